@@ -1,0 +1,28 @@
+"""r3kin — DH-free robot kinematics with NVO tables and cascaded R3 rotations.
+
+Everything is expressed in one right-handed world frame (the paper's CCR), in SI units
+(metres, radians). See ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+from .catalog import robots
+from .robot import Robot, load
+from .rotation import r3
+from .table import Frame, JointSpec, NvoTable, Row, TableError, Units
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Frame",
+    "JointSpec",
+    "NvoTable",
+    "Robot",
+    "Row",
+    "TableError",
+    "Units",
+    "__version__",
+    "load",
+    "r3",
+    "robots",
+]

@@ -1,0 +1,56 @@
+"""The ``r3kin`` command line. ``build_parser()`` and ``main(argv) -> int`` so tests drive it.
+
+Each sub-command lives in ``r3kin/commands/NAME.py`` with ``register(subparsers)``; the
+modules are listed in :data:`COMMANDS`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from . import __version__
+from .errors import MissingDependency
+from .table import TableError
+
+#: Sub-command modules under r3kin.commands, in the order --help lists them.
+COMMANDS: tuple[str, ...] = ("show", "fk")
+
+
+class CommandError(Exception):
+    """A user-facing error: printed as one line, exit status 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="r3kin",
+        description="DH-free robot kinematics with NVO tables (Brodtmann & Schilberg), "
+        "cross-checked against Pinocchio. ROBOT is a table file or a bundled robot's name "
+        "(r3kin show --list).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("--version", action="version", version=f"r3kin {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMANDS:
+        importlib.import_module(f"r3kin.commands.{name}").register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except (TableError, CommandError, FileNotFoundError, MissingDependency, ValueError) as exc:
+        print(f"r3kin {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("r3kin: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

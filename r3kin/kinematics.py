@@ -1,0 +1,292 @@
+"""Forward kinematics and the Jacobian of a :class:`~r3kin.chain.Chain` (pure numpy).
+
+Every kernel here takes *NVO joint values* ``theta`` (rad for rotary, m for telescope joints)
+of shape ``(M, dof)`` — a flat batch; :class:`r3kin.robot.Robot` handles source values,
+signs, offsets, shapes and checks. Loops run over the rows of the chain, never over samples.
+
+Two forms of the same kinematics (NVO-SPEC section 3):
+
+* :func:`cascade_reference` — the paper's building blocks, literally: rotate every later
+  vector about the current one. O(n^2) per configuration; kept as the reference.
+* the product form — ``R_k = R_{k-1} R3(u_k, theta_k)`` with the *home* vector ``u_k`` and
+  ``P_k = P_{k-1} + L_k(q) R_{k-1} u_k`` — in :func:`forward` (every point and rotation) and
+  :class:`TcpKernel` (TCP pose only, the fast path).
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .chain import Array, Chain
+from .rotation import r3_unchecked
+
+
+@dataclass(frozen=True)
+class ForwardResult:
+    """Everything forward kinematics knows about a batch of ``M`` configurations.
+
+    points : (M, n + 1, 3) kink points A, B, ... in the CCR (m).
+    rotations : (M, n + 1, 3, 3) cumulative rotation after each row (index 0: identity).
+    directions : (M, n, 3) current unit direction of every row, ``R_{k-1} u_k``.
+    """
+
+    points: Array
+    rotations: Array
+    directions: Array
+
+
+def forward(chain: Chain, theta: Array) -> ForwardResult:
+    """Product-form FK of every kink point and cumulative rotation; ``theta`` (M, dof)."""
+    m = theta.shape[0]
+    n = chain.n_rows
+    points = np.empty((m, n + 1, 3))
+    rotations = np.empty((m, n + 1, 3, 3))
+    directions = np.empty((m, n, 3))
+    rot = np.broadcast_to(np.eye(3), (m, 3, 3)).copy()
+    pos = np.broadcast_to(chain.base, (m, 3)).copy()
+    points[:, 0] = pos
+    rotations[:, 0] = rot
+    for k in range(n):
+        d = rot @ chain.u[k]  # (M, 3)
+        directions[:, k] = d
+        length = chain.length[k]
+        if chain.tel_joint[k] >= 0:
+            pos = pos + (length + theta[:, chain.tel_joint[k]])[:, None] * d
+        elif length != 0.0:
+            pos = pos + length * d
+        if chain.rot_joint[k] >= 0:
+            rot = rot @ r3_unchecked(chain.u[k], theta[:, chain.rot_joint[k]])
+        points[:, k + 1] = pos
+        rotations[:, k + 1] = rot
+    return ForwardResult(points, rotations, directions)
+
+
+def tcp_from_forward(chain: Chain, fwd: ForwardResult) -> Array:
+    """TCP poses ``(M, 4, 4)`` from a :class:`ForwardResult`."""
+    m = fwd.points.shape[0]
+    out = np.zeros((m, 4, 4))
+    out[:, :3, :3] = fwd.rotations[:, -1] @ chain.tool
+    out[:, :3, 3] = fwd.points[:, -1]
+    out[:, 3, 3] = 1.0
+    return out
+
+
+def frame_poses(chain: Chain, fwd: ForwardResult) -> Array:
+    """Poses ``(M, n_frames, 4, 4)`` of the chain's named frames."""
+    m = fwd.points.shape[0]
+    nf = chain.frame_point.shape[0]
+    out = np.zeros((m, nf, 4, 4))
+    # frame_row = -1 (the base) selects rotations[:, 0], the identity.
+    out[:, :, :3, :3] = fwd.rotations[:, chain.frame_row + 1] @ chain.frame_rot
+    out[:, :, :3, 3] = fwd.points[:, chain.frame_point]
+    out[:, :, 3, 3] = 1.0
+    return out
+
+
+def jacobian(chain: Chain, fwd: ForwardResult) -> Array:
+    """Geometric Jacobian ``(M, 6, dof)`` of the TCP in the CCR w.r.t. NVO joint values.
+
+    Rows are (linear; angular). A rotary row k contributes ``[d_k x (P_n - P_k); d_k]``
+    (``P_k`` the row's start point, on its axis), a telescope row ``[d_k; 0]``.
+    """
+    m = fwd.points.shape[0]
+    jac = np.zeros((m, 6, chain.dof))
+    tip = fwd.points[:, -1]
+    for j in range(chain.dof):
+        k = chain.joint_row[j]
+        d = fwd.directions[:, k]
+        if chain.is_rotary[j]:
+            jac[:, :3, j] = np.cross(d, tip - fwd.points[:, k])
+            jac[:, 3:, j] = d
+        else:
+            jac[:, :3, j] = d
+    return jac
+
+
+def cascade_reference(chain: Chain, theta: Array) -> tuple[Array, Array]:
+    """The paper's building-block cascade for one configuration ``theta`` (dof,).
+
+    Start with all home vectors; for row k in order: ``P_k = P_{k-1} + L_k v_k``; if row k is
+    rotary, rotate every later vector and the tool axes by ``R3(v_k, theta_k)`` about the
+    *current* vector ``v_k``. Returns the points ``(n + 1, 3)`` and the TCP pose ``(4, 4)``.
+    """
+    vectors = chain.u.copy()
+    tool = chain.tool.T.copy()  # rows: tool axes, rotated like every other vector
+    pos = chain.base.copy()
+    points = [pos.copy()]
+    for k in range(chain.n_rows):
+        length = chain.length[k]
+        if chain.tel_joint[k] >= 0:
+            length = length + theta[chain.tel_joint[k]]
+        pos = pos + length * vectors[k]
+        points.append(pos.copy())
+        if chain.rot_joint[k] >= 0:
+            rot = r3_unchecked(vectors[k], np.asarray(theta[chain.rot_joint[k]]))
+            vectors[k + 1 :] = vectors[k + 1 :] @ rot.T
+            tool = tool @ rot.T
+    pose = np.eye(4)
+    pose[:3, :3] = tool.T
+    pose[:3, 3] = pos
+    return np.array(points), pose
+
+
+# ---------------------------------------------------------------------------------------
+# The fast TCP kernel.
+#
+# The NVO structure makes most R3 products sparse: home vectors are mostly +-x, +-y, +-z, and
+# right-multiplying R by R3(+-e_i, a) mixes only two of R's columns. Consecutive fixed rows
+# collapse to one home-frame offset. The batch is processed in cache-sized chunks with the
+# rotation kept as three (3, chunk) column arrays, so every numpy call is a contiguous
+# vector operation.
+# ---------------------------------------------------------------------------------------
+
+#: Columns (a, b) of R mixed by a right-multiplied rotation about e_x, e_y, e_z.
+_MIXED_COLUMNS = ((1, 2), (2, 0), (0, 1))
+
+
+@dataclass(frozen=True)
+class _Move:
+    w: Array  # (3,) home-frame offset added as R @ w
+
+
+@dataclass(frozen=True)
+class _Stroke:
+    joint: int
+    u: Array  # (3,) home direction, scaled by theta[joint]
+
+
+@dataclass(frozen=True)
+class _Turn:
+    slot: int  # index into the precomputed cos/sin rows
+    axis: int  # 0, 1, 2 for +-e_x, +-e_y, +-e_z; -1 for a general axis
+    flip: float  # -1.0 for -e_i (R3(-e, a) = R3(e, -a))
+    u: Array  # (3,) home axis, used when axis == -1
+
+
+def _compile(chain: Chain) -> tuple[list[_Move | _Stroke | _Turn], NDArray[np.intp]]:
+    ops: list[_Move | _Stroke | _Turn] = []
+    rot_joints: list[int] = []
+    w = np.zeros(3)
+    for k in range(chain.n_rows):
+        w = w + chain.length[k] * chain.u[k]
+        if chain.tel_joint[k] >= 0 or chain.rot_joint[k] >= 0:
+            if np.any(w != 0.0):
+                ops.append(_Move(w))
+            w = np.zeros(3)
+        if chain.tel_joint[k] >= 0:
+            ops.append(_Stroke(int(chain.tel_joint[k]), chain.u[k]))
+        if chain.rot_joint[k] >= 0:
+            u = chain.u[k]
+            nz = np.flatnonzero(u)
+            axis, flip = -1, 1.0
+            if nz.size == 1 and abs(u[nz[0]]) == 1.0:
+                axis, flip = int(nz[0]), float(u[nz[0]])
+            ops.append(_Turn(len(rot_joints), axis, flip, u))
+            rot_joints.append(int(chain.rot_joint[k]))
+    if np.any(w != 0.0):
+        ops.append(_Move(w))
+    return ops, np.array(rot_joints, dtype=np.intp)
+
+
+class TcpKernel:
+    """Batched TCP pose ``(M, 4, 4)`` of a chain, the fast path of :meth:`Robot.fk`.
+
+    Parameters
+    ----------
+    chain : the compiled chain.
+    chunk : configurations per cache-sized block.
+    threads : worker threads for large batches (numpy releases the GIL in its loops).
+    """
+
+    def __init__(self, chain: Chain, *, chunk: int = 2048, threads: int | None = None) -> None:
+        self.chain = chain
+        self.ops, self.rot_joints = _compile(chain)
+        self.chunk = chunk
+        self.threads = threads if threads is not None else min(2, os.cpu_count() or 1)
+        self._tool_is_identity = bool(np.array_equal(chain.tool, np.eye(3)))
+
+    def __call__(self, theta: Array) -> Array:
+        m = theta.shape[0]
+        out = np.empty((m, 4, 4))
+        starts = range(0, m, self.chunk)
+        if self.threads > 1 and m >= 4 * self.chunk:
+            # One contiguous span per thread, each processed chunk by chunk.
+            spans = np.array_split(np.arange(len(starts)), self.threads)
+            with ThreadPoolExecutor(self.threads) as pool:
+                list(pool.map(lambda s: self._span(theta, out, s), spans))
+        else:
+            self._span(theta, out, np.arange(len(starts)))
+        return out
+
+    def _span(self, theta: Array, out: Array, blocks: NDArray[np.intp]) -> None:
+        for b in blocks:
+            lo = int(b) * self.chunk
+            hi = min(lo + self.chunk, theta.shape[0])
+            self._block(theta[lo:hi], out[lo:hi])
+
+    def _block(self, theta: Array, out: Array) -> None:
+        m = theta.shape[0]
+        ang = theta[:, self.rot_joints].T  # (n_rot, m), contiguous rows
+        cos = np.cos(ang)
+        sin = np.sin(ang)
+        cols = [np.zeros((3, m)) for _ in range(3)]
+        for i in range(3):
+            cols[i][i] = 1.0
+        pos = np.empty((3, m))
+        pos[:] = self.chain.base[:, None]
+        tmp = np.empty((3, m))
+        tmp2 = np.empty((3, m))
+        for op in self.ops:
+            if isinstance(op, _Turn):
+                c = cos[op.slot]
+                s = sin[op.slot] if op.flip > 0 else -sin[op.slot]
+                if op.axis >= 0:
+                    a, b = _MIXED_COLUMNS[op.axis]
+                    ca, cb = cols[a], cols[b]
+                    # [ca, cb] <- [c ca + s cb, c cb - s ca]
+                    np.multiply(ca, c, out=tmp)
+                    np.multiply(cb, s, out=tmp2)
+                    tmp += tmp2
+                    cb *= c
+                    np.multiply(ca, s, out=tmp2)
+                    cb -= tmp2
+                    cols[a], tmp = tmp, ca
+                else:
+                    cols = _turn_general(cols, op.u, c, s)
+            elif isinstance(op, _Move):
+                for i in range(3):
+                    if op.w[i] != 0.0:
+                        pos += op.w[i] * cols[i]
+            else:
+                d = theta[:, op.joint]
+                for i in range(3):
+                    if op.u[i] != 0.0:
+                        np.multiply(cols[i], d * op.u[i], out=tmp2)
+                        pos += tmp2
+        if self._tool_is_identity:
+            for j in range(3):
+                out[:, :3, j] = cols[j].T
+        else:
+            t = self.chain.tool
+            for j in range(3):
+                out[:, :3, j] = (cols[0] * t[0, j] + cols[1] * t[1, j] + cols[2] * t[2, j]).T
+        out[:, :3, 3] = pos.T
+        out[:, 3, :3] = 0.0
+        out[:, 3, 3] = 1.0
+
+
+def _turn_general(cols: list[Array], u: Array, c: Array, s: Array) -> list[Array]:
+    """Columns of ``R @ R3(u, a)`` for a general unit axis ``u``, given cos/sin rows."""
+    v = 1.0 - c
+    x, y, z = u
+    m = (
+        (x * x * v + c, x * y * v - z * s, x * z * v + y * s),
+        (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
+        (z * x * v - y * s, z * y * v + x * s, z * z * v + c),
+    )
+    return [cols[0] * m[0][j] + cols[1] * m[1][j] + cols[2] * m[2][j] for j in range(3)]

@@ -1,0 +1,193 @@
+"""``Robot``: the public face of an NVO table — SI units, argument checks, batches.
+
+The kernels live in :mod:`r3kin.kinematics`; this class validates arguments once, maps
+source joint values to NVO values (sign, offset), and reshapes batches. Everything is in the
+one frame, the CCR: there is no ``frame=`` argument anywhere.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import kinematics
+from .chain import Array, Chain, compile_chain
+from .table import NvoTable
+
+
+class Robot:
+    """A serial chain described by an :class:`~r3kin.table.NvoTable`.
+
+    Joint values ``q`` are the source's own (URDF / DH / table joint values), in SI:
+    radians for rotary joints, metres for telescope joints, ordered as :attr:`joint_names`.
+    Every method takes ``q`` of shape ``(dof,)`` or a batch ``(..., dof)`` and returns arrays
+    with the same leading shape.
+    """
+
+    def __init__(self, table: NvoTable, *, path: str | os.PathLike[str] | None = None) -> None:
+        self.table = table
+        self.path = None if path is None else os.fspath(path)
+        self.chain: Chain = compile_chain(table)
+
+    # -- description -------------------------------------------------------------------
+    @property
+    def name(self) -> str:
+        return self.table.name
+
+    @property
+    def dof(self) -> int:
+        """Number of joints."""
+        return self.chain.dof
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.table.joint_names
+
+    @property
+    def point_names(self) -> tuple[str, ...]:
+        """Kink point labels ``A``, ``B``, ...; the last one is the TCP."""
+        return self.table.point_names
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Named frames carried by the table (e.g. URDF link frames)."""
+        return tuple(f.name for f in self.table.frames)
+
+    @cached_property
+    def limits(self) -> Array:
+        """Joint limits ``(dof, 2)`` in SI (rad, m); ``-inf``/``inf`` for unlimited joints."""
+        out = np.empty((self.dof, 2))
+        for i, j in enumerate(self.table.joints):
+            scale = self.table.units.joint_scale(j.kind)
+            out[i] = (-np.inf, np.inf) if j.limits is None else np.array(j.limits) * scale
+        out.setflags(write=False)
+        return out
+
+    @cached_property
+    def is_rotary(self) -> Array:
+        """``(dof,)`` True for rotary joints, False for telescope joints."""
+        return self.chain.is_rotary
+
+    @cached_property
+    def reach(self) -> float:
+        """Upper bound (m) of the distance from A to the TCP: the sum of home lengths plus
+        the largest finite telescope strokes."""
+        total = float(np.sum(self.chain.length))
+        for i, k in enumerate(self.chain.joint_row):
+            if not self.chain.is_rotary[i]:
+                lo, hi = self.limits[i]
+                stroke = max(abs(lo), abs(hi)) if np.isfinite([lo, hi]).all() else 0.0
+                total += stroke
+        return total
+
+    def __repr__(self) -> str:
+        src = f" from {self.path}" if self.path else ""
+        return f"<Robot {self.name or 'unnamed'!r}: {self.dof} joints, {self.table.n_rows} rows{src}>"
+
+    # -- argument handling -------------------------------------------------------------
+    def _q(self, q: ArrayLike, check_limits: bool = False) -> tuple[Array, tuple[int, ...]]:
+        arr = np.asarray(q, dtype=float)
+        if arr.ndim == 0 or arr.shape[-1] != self.dof:
+            raise ValueError(
+                f"Expected `q` to have shape (..., {self.dof}) for {self.dof} joints "
+                f"{list(self.joint_names)}, got {arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            bad = np.argwhere(~np.isfinite(arr))[0]
+            raise ValueError(f"Expected finite `q`, got {arr[tuple(bad)]!r} at index {tuple(bad)}")
+        if check_limits:
+            self.check_limits(arr)
+        return arr.reshape(-1, self.dof), arr.shape[:-1]
+
+    def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> Array:
+        """Boolean ``(...)``: every joint of ``q`` inside its limits (widened by ``tol``)."""
+        arr = np.asarray(q, dtype=float)
+        lo, hi = self.limits[:, 0] - tol, self.limits[:, 1] + tol
+        return np.all((arr >= lo) & (arr <= hi), axis=-1)
+
+    def check_limits(self, q: ArrayLike) -> None:
+        """Raise ``ValueError`` naming the first joint of ``q`` outside its limits."""
+        arr = np.asarray(q, dtype=float).reshape(-1, self.dof)
+        bad = (arr < self.limits[:, 0]) | (arr > self.limits[:, 1])
+        if np.any(bad):
+            sample, joint = np.argwhere(bad)[0]
+            lo, hi = self.limits[joint]
+            raise ValueError(
+                f"joint {self.joint_names[joint]!r} = {arr[sample, joint]!r} is outside its "
+                f"limits [{lo!r}, {hi!r}]" + (f" (sample {sample})" if arr.shape[0] > 1 else "")
+            )
+
+    # -- kinematics --------------------------------------------------------------------
+    @cached_property
+    def _tcp_kernel(self) -> kinematics.TcpKernel:
+        return kinematics.TcpKernel(self.chain)
+
+    def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
+        """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
+        flat, lead = self._q(q, check_limits)
+        poses = self._tcp_kernel(self.chain.joint_values(flat))
+        return poses.reshape(*lead, 4, 4)
+
+    def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
+        """Every kink point, cumulative rotation and row direction, flat batch ``(M, ...)``."""
+        flat, _ = self._q(q, check_limits)
+        return kinematics.forward(self.chain, self.chain.joint_values(flat))
+
+    def points(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
+        """Kink points A, B, ... ``(n_points, 3)`` (m) or ``(..., n_points, 3)``."""
+        flat, lead = self._q(q, check_limits)
+        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
+        return fwd.points.reshape(*lead, self.table.n_rows + 1, 3)
+
+    def frames(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
+        """Poses of the named frames ``(n_frames, 4, 4)`` or ``(..., n_frames, 4, 4)``."""
+        flat, lead = self._q(q, check_limits)
+        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
+        return kinematics.frame_poses(self.chain, fwd).reshape(*lead, len(self.frame_names), 4, 4)
+
+    def jacobian(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
+        """Geometric TCP Jacobian ``(6, dof)`` or ``(..., 6, dof)`` in the CCR.
+
+        Rows are (linear velocity in m/s; angular velocity in rad/s) of the TCP point (the
+        last kink point) per unit rate of each source joint value.
+        """
+        flat, lead = self._q(q, check_limits)
+        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
+        jac = kinematics.jacobian(self.chain, fwd) * self.chain.sign  # d(theta)/dq = sign
+        return jac.reshape(*lead, 6, self.dof)
+
+    # -- conveniences ------------------------------------------------------------------
+    def zero(self) -> Array:
+        """The source joint values of mechanical zero: ``q`` with ``sign * q + offset = 0``."""
+        return -self.chain.offset * self.chain.sign
+
+    def to_si(self, values: Sequence[float]) -> Array:
+        """Joint values in the table's declared units (deg/mm, ...) -> SI (rad/m)."""
+        arr = np.asarray(values, dtype=float)
+        scale = np.array([self.table.units.joint_scale(j.kind) for j in self.table.joints])
+        return arr * scale
+
+    def from_si(self, q: ArrayLike) -> Array:
+        """Joint values in SI -> the table's declared units."""
+        arr = np.asarray(q, dtype=float)
+        scale = np.array([self.table.units.joint_scale(j.kind) for j in self.table.joints])
+        return arr / scale
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the table to ``path`` (TOML, exact round trip)."""
+        from .tablefile import save_table
+
+        save_table(self.table, path)
+
+
+def load(path_or_name: str | os.PathLike[str]) -> Robot:
+    """Load a robot from a table file, or a bundled robot by name (see :func:`robots`)."""
+    from .catalog import resolve
+    from .tablefile import load_table
+
+    path = resolve(path_or_name)
+    return Robot(load_table(path), path=path)

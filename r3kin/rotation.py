@@ -1,0 +1,110 @@
+"""The paper's R3 rotation matrix (Rodrigues' formula) and small rotation helpers.
+
+Pure numpy, no I/O. Every function broadcasts over leading batch axes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+#: How far an axis given to :func:`r3` may be from unit length before it is refused.
+UNIT_TOLERANCE = 1e-9
+
+
+def skew(v: ArrayLike) -> Array:
+    """Cross-product matrix ``[v]x`` of ``v`` with shape ``(..., 3)`` -> ``(..., 3, 3)``."""
+    v = np.asarray(v, dtype=float)
+    out = np.zeros((*v.shape[:-1], 3, 3))
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    out[..., 0, 1], out[..., 0, 2] = -z, y
+    out[..., 1, 0], out[..., 1, 2] = z, -x
+    out[..., 2, 0], out[..., 2, 1] = -y, x
+    return out
+
+
+def r3(axis: ArrayLike, angle: ArrayLike) -> Array:
+    """The R3 rotation matrix about a unit ``axis`` by ``angle`` (rad), right-handed.
+
+    ``R3(u, a) = cos a * I + sin a * [u]x + (1 - cos a) * u u^T`` — the matrix of the paper's
+    section "R3 Rotation Matrix", written element by element there.
+
+    Parameters
+    ----------
+    axis : array_like, shape (..., 3)
+        Unit rotation axis in the CCR.
+    angle : array_like, shape (...)
+        Rotation angle in radians; broadcasts against ``axis[..., 0]``.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    u = np.asarray(axis, dtype=float)
+    a = np.asarray(angle, dtype=float)
+    if u.shape[-1:] != (3,):
+        raise ValueError(f"Expected `axis` to have shape (..., 3), got {u.shape}")
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(a))):
+        raise ValueError("Expected finite `axis` and `angle`, got NaN or inf")
+    norm = np.linalg.norm(u, axis=-1)
+    if np.any(np.abs(norm - 1.0) > UNIT_TOLERANCE):
+        raise ValueError(
+            f"Expected `axis` to be a unit vector, got norm {norm.flat[np.argmax(np.abs(norm - 1))]!r}"
+        )
+    return r3_unchecked(u, a)
+
+
+def r3_unchecked(u: Array, a: Array) -> Array:
+    """:func:`r3` without argument checks, for kernels that validated once up front."""
+    c = np.cos(a)
+    s = np.sin(a)
+    v = 1.0 - c
+    x, y, z = u[..., 0], u[..., 1], u[..., 2]
+    shape = np.broadcast_shapes(x.shape, c.shape)
+    out = np.empty((*shape, 3, 3))
+    # Element by element as in the paper; the `v` factor is (1 - cos a).
+    out[..., 0, 0] = x * x * v + c
+    out[..., 0, 1] = x * y * v - z * s
+    out[..., 0, 2] = x * z * v + y * s
+    out[..., 1, 0] = y * x * v + z * s
+    out[..., 1, 1] = y * y * v + c
+    out[..., 1, 2] = y * z * v - x * s
+    out[..., 2, 0] = z * x * v - y * s
+    out[..., 2, 1] = z * y * v + x * s
+    out[..., 2, 2] = z * z * v + c
+    return out
+
+
+def rotation_angle(rot: ArrayLike) -> Array:
+    """Angle (rad, in [0, pi]) of rotation matrices ``(..., 3, 3)``, accurate near 0 and pi.
+
+    Uses ``atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)``, which keeps full precision for small
+    angles where ``arccos`` of the trace would lose half the digits.
+    """
+    r = np.asarray(rot, dtype=float)
+    w = np.stack(
+        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
+        axis=-1,
+    )
+    sin_a = 0.5 * np.linalg.norm(w, axis=-1)
+    cos_a = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
+    return np.arctan2(sin_a, cos_a)
+
+
+def rotation_distance(r1: ArrayLike, r2: ArrayLike) -> Array:
+    """Geodesic distance (rad) between rotation matrices: the angle of ``R1^T R2``."""
+    a = np.asarray(r1, dtype=float)
+    b = np.asarray(r2, dtype=float)
+    return rotation_angle(np.swapaxes(a, -1, -2) @ b)
+
+
+def is_rotation(rot: ArrayLike, tol: float = 1e-9) -> bool:
+    """True when ``rot`` (3, 3) is orthonormal with determinant +1 within ``tol``."""
+    r = np.asarray(rot, dtype=float)
+    if r.shape != (3, 3) or not np.all(np.isfinite(r)):
+        return False
+    return bool(
+        np.max(np.abs(r.T @ r - np.eye(3))) <= tol and abs(np.linalg.det(r) - 1.0) <= tol
+    )
