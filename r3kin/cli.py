@@ -1,13 +1,14 @@
 """The ``r3kin`` command line. ``build_parser()`` and ``main(argv) -> int`` so tests drive it.
 
-Each sub-command lives in ``r3kin/commands/NAME.py`` with ``register(subparsers)``; the
-modules are listed in :data:`COMMANDS`.
+Each sub-command lives in ``r3kin/commands/NAME.py`` with ``register(subparsers)`` and an
+integer ``ORDER`` (its place in ``--help``); modules there are discovered, not listed.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import sys
 from collections.abc import Sequence
 
@@ -15,8 +16,14 @@ from . import __version__
 from .errors import MissingDependency
 from .table import TableError
 
-#: Sub-command modules under r3kin.commands, in the order --help lists them.
-COMMANDS: tuple[str, ...] = ("show", "fk")
+
+def command_modules() -> list[str]:
+    """Names of the sub-command modules under ``r3kin.commands``, in ``--help`` order."""
+    from . import commands
+
+    mods = [importlib.import_module(f"r3kin.commands.{m.name}")
+            for m in pkgutil.iter_modules(commands.__path__) if not m.name.startswith("_")]
+    return [m.__name__.rsplit(".", 1)[1] for m in sorted(mods, key=lambda m: m.ORDER)]
 
 
 class CommandError(Exception):
@@ -34,7 +41,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"r3kin {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMANDS:
+    for name in command_modules():
         importlib.import_module(f"r3kin.commands.{name}").register(sub)
     return parser
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 from collections.abc import Sequence
 from functools import cached_property
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -17,6 +18,9 @@ from numpy.typing import ArrayLike
 from . import kinematics
 from .chain import Array, Chain, compile_chain
 from .table import NvoTable
+
+if TYPE_CHECKING:
+    from .ik.result import IKResult
 
 
 class Robot:
@@ -176,6 +180,19 @@ class Robot:
         arr = np.asarray(q, dtype=float)
         scale = np.array([self.table.units.joint_scale(j.kind) for j in self.table.joints])
         return arr / scale
+
+    def ik(self, target: ArrayLike, **options: Any) -> IKResult:
+        """Inverse kinematics for a pose ``(4, 4)`` or a batch ``(N, 4, 4)`` in the CCR.
+
+        Keyword options: ``q0``, ``strategy`` (see ``r3kin.ik.STRATEGIES``), ``mode``
+        (``"pose"``, ``"position"``, ``"position+yaw"``), ``position_tol`` (m),
+        ``orientation_tol`` (rad), and the strategy's own options. ``success`` is measured by
+        FK and the joint limits after the solve; unreachable targets return
+        ``success=False`` with the closest ``q`` and a ``reason``, never an exception.
+        """
+        from .ik import solve
+
+        return solve(self, target, **options)
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the table to ``path`` (TOML, exact round trip)."""

@@ -10,6 +10,8 @@ import numpy as np
 from ..display import fk_text
 from ..robot import load
 
+ORDER = 20
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(

@@ -10,6 +10,8 @@ from ..display import table_text
 from ..robot import load
 from ..tablefile import format_table
 
+ORDER = 10
+
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     p = sub.add_parser(

@@ -1,0 +1,39 @@
+"""Inverse kinematics: the paper's snapping strategies, SCARA closed form, general solvers.
+
+:func:`solve` is the one entry point behind :meth:`r3kin.Robot.ik`. It validates the
+target, picks a strategy, runs it, and then — for every strategy alike — *measures* the
+result by forward kinematics and the joint limits, so ``success`` never rests on a solver's
+own claim.
+
+Strategies register themselves in :data:`STRATEGIES` (see :func:`register`); a strategy is a
+function ``solver(robot, target, q0, **options) -> SolverOutput`` for one ``(4, 4)`` target,
+with an optional vectorized ``batch(robot, targets, q0, **options)`` for ``(N, 4, 4)``.
+"""
+
+from __future__ import annotations
+
+from .result import IKResult
+from .solve import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    STRATEGIES,
+    SolverOutput,
+    Strategy,
+    check_target,
+    evaluate,
+    register,
+    solve,
+)
+
+__all__ = [
+    "DEFAULT_ORIENTATION_TOL",
+    "DEFAULT_POSITION_TOL",
+    "STRATEGIES",
+    "IKResult",
+    "SolverOutput",
+    "Strategy",
+    "check_target",
+    "evaluate",
+    "register",
+    "solve",
+]

@@ -1,0 +1,222 @@
+"""Strategy registry, target checks and the FK-measured verdict shared by all IK solvers."""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..rotation import rotation_distance
+from .result import Array, IKResult
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+#: Default tolerances (m, rad) on the FK-measured error of the returned ``q``.
+DEFAULT_POSITION_TOL = 1e-9
+DEFAULT_ORIENTATION_TOL = 1e-9
+
+#: Target modes: full pose, position only, or position plus rotation about the CCR z axis.
+MODES = ("pose", "position", "position+yaw")
+
+
+@dataclass
+class SolverOutput:
+    """What a strategy returns: its best ``q`` and how it got there (no verdict)."""
+
+    q: Array
+    iterations: Any = 0
+    reason: Any = "converged"
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A registered IK strategy.
+
+    name : what users pass as ``strategy=``.
+    solve : one target ``(4, 4)`` -> :class:`SolverOutput`.
+    applies : whether the strategy can handle a robot (``auto`` tries them by ``priority``).
+    batch : optional vectorized form for ``(N, 4, 4)`` targets.
+    priority : lower runs first when ``strategy`` is ``None`` / ``"auto"``; None: never auto.
+    description : one line for docs and ``--help``.
+    """
+
+    name: str
+    solve: Callable[..., SolverOutput]
+    applies: Callable[[Robot], bool]
+    batch: Callable[..., SolverOutput] | None = None
+    priority: int | None = None
+    description: str = ""
+
+
+STRATEGIES: dict[str, Strategy] = {}
+
+#: Modules that register strategies on import (missing ones are skipped).
+_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic")
+
+
+def register(strategy: Strategy) -> Strategy:
+    """Add ``strategy`` to :data:`STRATEGIES` (replacing one of the same name)."""
+    STRATEGIES[strategy.name] = strategy
+    return strategy
+
+
+def _load_strategies() -> None:
+    for mod in _STRATEGY_MODULES:
+        try:
+            importlib.import_module(f"r3kin.ik.{mod}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"r3kin.ik.{mod}":
+                raise
+
+
+def check_target(target: ArrayLike, mode: str = "pose") -> Array:
+    """Validate a target: ``(4, 4)`` or ``(N, 4, 4)`` homogeneous poses in the CCR (m).
+
+    For ``mode="position"`` a ``(3,)`` or ``(N, 3)`` point is accepted too.
+    """
+    if mode not in MODES:
+        raise ValueError(f"Expected `mode` to be one of {MODES}, got {mode!r}")
+    t = np.asarray(target, dtype=float)
+    if mode == "position" and t.shape[-1:] == (3,) and t.ndim in (1, 2):
+        pose = np.broadcast_to(np.eye(4), (*t.shape[:-1], 4, 4)).copy()
+        pose[..., :3, 3] = t
+        t = pose
+    if t.shape[-2:] != (4, 4) or t.ndim not in (2, 3):
+        raise ValueError(f"Expected `target` to have shape (4, 4) or (N, 4, 4), got {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("Expected a finite `target`, got NaN or inf")
+    if not np.allclose(t[..., 3, :], [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+        raise ValueError("Expected the last row of `target` to be [0, 0, 0, 1]")
+    rot = t[..., :3, :3]
+    ortho = np.abs(np.swapaxes(rot, -1, -2) @ rot - np.eye(3)).max(axis=(-1, -2))
+    det = np.linalg.det(rot)
+    if mode != "position" and (np.any(ortho > 1e-6) or np.any(np.abs(det - 1.0) > 1e-6)):
+        raise ValueError("Expected the rotation part of `target` to be a rotation matrix "
+                         "(orthonormal, det +1 within 1e-6)")
+    return t
+
+
+def evaluate(
+    robot: Robot,
+    q: Array,
+    target: Array,
+    *,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+) -> tuple[Array, Array, Array, Array]:
+    """FK-measured errors of ``q`` (..., dof) against ``target`` (..., 4, 4).
+
+    Returns ``(success, position_error, orientation_error, within_limits)``. For
+    ``position+yaw`` the orientation error is the angle between the TCP x axes projected on
+    the CCR's xy plane.
+    """
+    pose = robot.fk(q)
+    pos_err = np.linalg.norm(pose[..., :3, 3] - target[..., :3, 3], axis=-1)
+    if mode == "pose":
+        rot_err = rotation_distance(pose[..., :3, :3], target[..., :3, :3])
+    elif mode == "position+yaw":
+        a = pose[..., :2, 0]
+        b = target[..., :2, 0]
+        cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+        dot = np.sum(a * b, axis=-1)
+        rot_err = np.abs(np.arctan2(cross, dot))
+    else:
+        rot_err = np.zeros_like(pos_err)
+    inside = robot.within_limits(q)
+    ok = (pos_err <= position_tol) & (rot_err <= orientation_tol) & inside
+    return ok, pos_err, rot_err, inside
+
+
+def solve(
+    robot: Robot,
+    target: ArrayLike,
+    *,
+    q0: ArrayLike | None = None,
+    strategy: str | None = None,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    **options: Any,
+) -> IKResult:
+    """Solve IK for one target ``(4, 4)`` or a batch ``(N, 4, 4)``; see :meth:`Robot.ik`."""
+    _load_strategies()
+    t = check_target(target, mode)
+    batched = t.ndim == 3
+    if q0 is not None:
+        q0 = np.asarray(q0, dtype=float)
+        want = (t.shape[0], robot.dof) if batched else (robot.dof,)
+        if q0.shape not in (want, (robot.dof,)):
+            raise ValueError(f"Expected `q0` to have shape {want} or ({robot.dof},), got "
+                             f"{q0.shape}")
+        if not np.all(np.isfinite(q0)):
+            raise ValueError("Expected a finite `q0`")
+    strat = _pick(robot, strategy)
+    common = dict(mode=mode, position_tol=position_tol, orientation_tol=orientation_tol)
+    if batched:
+        if strat.batch is not None:
+            out = strat.batch(robot, t, q0, **common, **options)
+        else:
+            q0s = None if q0 is None else np.broadcast_to(q0, (t.shape[0], robot.dof))
+            outs = [strat.solve(robot, t[i], None if q0s is None else q0s[i], **common,
+                                **options) for i in range(t.shape[0])]
+            out = SolverOutput(
+                q=np.array([o.q for o in outs]).reshape(t.shape[0], robot.dof),
+                iterations=np.array([o.iterations for o in outs]),
+                reason=[o.reason for o in outs],
+                info={"per_target": [o.info for o in outs]},
+            )
+    else:
+        out = strat.solve(robot, t, q0, **common, **options)
+    q = np.asarray(out.q, dtype=float)
+    ok, pos_err, rot_err, inside = evaluate(robot, q, t, mode=mode, position_tol=position_tol,
+                                            orientation_tol=orientation_tol)
+    reason = _reasons(out.reason, ok, pos_err, rot_err, inside, position_tol, orientation_tol)
+    if not batched:
+        return IKResult(q, bool(ok), float(pos_err), float(rot_err), int(out.iterations),
+                        strat.name, reason, bool(inside), out.info)
+    return IKResult(q, ok, pos_err, rot_err, np.asarray(out.iterations), strat.name, reason,
+                    inside, out.info)
+
+
+def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
+             rtol: float) -> Any:
+    """The solver's reason, corrected where the FK check disagrees with it."""
+    def one(r: str, ok: bool, p: float, a: float, lim: bool) -> str:
+        if ok:
+            return r if r else "converged"
+        if not lim:
+            return f"{r}; solution outside joint limits" if r else "solution outside joint limits"
+        if r in ("", "converged"):
+            return f"residual {p:.3g} m / {a:.3g} rad above tolerance {ptol:g} m / {rtol:g} rad"
+        return r
+    if np.ndim(ok) == 0:
+        return one(str(raw), bool(ok), float(pos), float(rot), bool(inside))
+    raws = raw if isinstance(raw, list) else [raw] * len(ok)
+    return [one(str(r), bool(o), float(p), float(a), bool(i))
+            for r, o, p, a, i in zip(raws, ok, pos, rot, inside)]
+
+
+def _pick(robot: Robot, strategy: str | None) -> Strategy:
+    if strategy is not None and strategy != "auto":
+        if strategy not in STRATEGIES:
+            raise ValueError(f"unknown IK strategy {strategy!r}; available: "
+                             f"{', '.join(sorted(STRATEGIES)) or 'none'}")
+        strat = STRATEGIES[strategy]
+        if not strat.applies(robot):
+            raise ValueError(f"IK strategy {strategy!r} does not apply to robot "
+                             f"{robot.name!r}: {strat.description}")
+        return strat
+    auto = sorted((s for s in STRATEGIES.values() if s.priority is not None),
+                  key=lambda s: s.priority or 0)
+    for s in auto:
+        if s.applies(robot):
+            return s
+    raise ValueError(f"no IK strategy applies to robot {robot.name!r}; available: "
+                     f"{', '.join(sorted(STRATEGIES)) or 'none'}")
