@@ -194,6 +194,13 @@ class Robot:
 
         return solve(self, target, **options)
 
+    def ik_all(self, target: ArrayLike, **options: Any) -> list[IKResult]:
+        """Every IK solution of one pose ``(4, 4)``, each FK-checked and labelled by its
+        silhouette in ``info["silhouette"]``; options as for :meth:`ik`."""
+        from .ik import solve_all
+
+        return solve_all(self, target, **options)
+
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the table to ``path`` (TOML, exact round trip)."""
         from .tablefile import save_table

@@ -23,6 +23,7 @@ from .solve import (
     evaluate,
     register,
     solve,
+    solve_all,
 )
 
 __all__ = [
@@ -36,4 +37,5 @@ __all__ = [
     "evaluate",
     "register",
     "solve",
+    "solve_all",
 ]

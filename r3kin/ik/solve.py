@@ -44,6 +44,9 @@ class Strategy:
     batch : optional vectorized form for ``(N, 4, 4)`` targets.
     priority : lower runs first when ``strategy`` is ``None`` / ``"auto"``; None: never auto.
     description : one line for docs and ``--help``.
+    all_solutions : optional ``(robot, target, **options) -> list[SolverOutput]``, every
+        solution of one target (each ``info`` should carry a ``"silhouette"`` label); used
+        by :func:`solve_all` / :meth:`Robot.ik_all`.
     """
 
     name: str
@@ -52,6 +55,7 @@ class Strategy:
     batch: Callable[..., SolverOutput] | None = None
     priority: int | None = None
     description: str = ""
+    all_solutions: Callable[..., list[SolverOutput]] | None = None
 
 
 STRATEGIES: dict[str, Strategy] = {}
@@ -183,6 +187,51 @@ def solve(
                         strat.name, reason, bool(inside), out.info)
     return IKResult(q, ok, pos_err, rot_err, np.asarray(out.iterations), strat.name, reason,
                     inside, out.info)
+
+
+def solve_all(
+    robot: Robot,
+    target: ArrayLike,
+    *,
+    strategy: str | None = None,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    **options: Any,
+) -> list[IKResult]:
+    """Every solution of one target ``(4, 4)``, each measured by FK; see :meth:`Robot.ik_all`.
+
+    Uses the named strategy, or the first applicable one (by priority) that can enumerate
+    solutions. Solutions outside the joint limits are kept with ``success=False``.
+    """
+    _load_strategies()
+    t = check_target(target, mode)
+    if t.ndim != 2:
+        raise ValueError(f"Expected one `target` of shape (4, 4), got {t.shape}")
+    if strategy is not None and strategy != "auto":
+        strat = _pick(robot, strategy)
+        if strat.all_solutions is None:
+            raise ValueError(f"IK strategy {strategy!r} cannot enumerate all solutions")
+    else:
+        cands = sorted((s for s in STRATEGIES.values() if s.all_solutions is not None
+                        and s.applies(robot)), key=lambda s: (s.priority is None,
+                                                              s.priority or 0))
+        if not cands:
+            raise ValueError(f"no IK strategy can enumerate the solutions of robot "
+                             f"{robot.name!r}")
+        strat = cands[0]
+    assert strat.all_solutions is not None
+    outs = strat.all_solutions(robot, t, mode=mode, position_tol=position_tol,
+                               orientation_tol=orientation_tol, **options)
+    results = []
+    for out in outs:
+        q = np.asarray(out.q, dtype=float)
+        ok, p, a, inside = evaluate(robot, q, t, mode=mode, position_tol=position_tol,
+                                    orientation_tol=orientation_tol)
+        reason = _reasons(out.reason, ok, p, a, inside, position_tol, orientation_tol)
+        results.append(IKResult(q, bool(ok), float(p), float(a), int(out.iterations),
+                                strat.name, reason, bool(inside), out.info))
+    return results
 
 
 def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
