@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .robot import Robot
-from .table import NvoTable, point_label, segment_label
+from .table import JointSpec, NvoTable, point_label, segment_label
 
 
 def _fmt(x: float, digits: int = 2) -> str:
@@ -30,7 +30,7 @@ def table_text(table: NvoTable) -> str:
     body = [["A", "", "", "", "", "", "", "", "", "", ""]]
     for k, row in enumerate(table.rows):
         joints = sorted(row.joints, key=lambda j: 0 if j.kind == "rotary" else 1)
-        def lim(j) -> str:  # type: ignore[no-untyped-def]
+        def lim(j: JointSpec) -> str:
             if j.limits is None:
                 return "none"
             unit = u.angle if j.kind == "rotary" else u.length

@@ -13,7 +13,7 @@ from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
 from .chain import Array, Chain, compile_chain
@@ -72,7 +72,7 @@ class Robot:
         return out
 
     @cached_property
-    def is_rotary(self) -> Array:
+    def is_rotary(self) -> NDArray[np.bool_]:
         """``(dof,)`` True for rotary joints, False for telescope joints."""
         return self.chain.is_rotary
 
@@ -81,7 +81,7 @@ class Robot:
         """Upper bound (m) of the distance from A to the TCP: the sum of home lengths plus
         the largest finite telescope strokes."""
         total = float(np.sum(self.chain.length))
-        for i, k in enumerate(self.chain.joint_row):
+        for i in range(self.dof):
             if not self.chain.is_rotary[i]:
                 lo, hi = self.limits[i]
                 stroke = max(abs(lo), abs(hi)) if np.isfinite([lo, hi]).all() else 0.0
@@ -90,7 +90,8 @@ class Robot:
 
     def __repr__(self) -> str:
         src = f" from {self.path}" if self.path else ""
-        return f"<Robot {self.name or 'unnamed'!r}: {self.dof} joints, {self.table.n_rows} rows{src}>"
+        name = self.name or "unnamed"
+        return f"<Robot {name!r}: {self.dof} joints, {self.table.n_rows} rows{src}>"
 
     # -- argument handling -------------------------------------------------------------
     def _q(self, q: ArrayLike, check_limits: bool = False) -> tuple[Array, tuple[int, ...]]:
@@ -102,10 +103,14 @@ class Robot:
             )
         if not np.all(np.isfinite(arr)):
             bad = np.argwhere(~np.isfinite(arr))[0]
-            raise ValueError(f"Expected finite `q`, got {arr[tuple(bad)]!r} at index {tuple(bad)}")
+            raise ValueError(
+                f"Expected finite `q`, got {float(arr[tuple(bad)])!r} at index "
+                f"{tuple(int(i) for i in bad)}"
+            )
         if check_limits:
             self.check_limits(arr)
-        return arr.reshape(-1, self.dof), arr.shape[:-1]
+        lead = arr.shape[:-1]
+        return arr.reshape(int(np.prod(lead)), self.dof), lead
 
     def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> Array:
         """Boolean ``(...)``: every joint of ``q`` inside its limits (widened by ``tol``)."""
@@ -115,14 +120,16 @@ class Robot:
 
     def check_limits(self, q: ArrayLike) -> None:
         """Raise ``ValueError`` naming the first joint of ``q`` outside its limits."""
-        arr = np.asarray(q, dtype=float).reshape(-1, self.dof)
+        arr = np.asarray(q, dtype=float)
+        arr = arr.reshape(int(np.prod(arr.shape[:-1])), self.dof)
         bad = (arr < self.limits[:, 0]) | (arr > self.limits[:, 1])
         if np.any(bad):
             sample, joint = np.argwhere(bad)[0]
-            lo, hi = self.limits[joint]
+            lo, hi = (float(v) for v in self.limits[joint])
             raise ValueError(
-                f"joint {self.joint_names[joint]!r} = {arr[sample, joint]!r} is outside its "
-                f"limits [{lo!r}, {hi!r}]" + (f" (sample {sample})" if arr.shape[0] > 1 else "")
+                f"joint {self.joint_names[joint]!r} = {float(arr[sample, joint])!r} is outside "
+                f"its limits [{lo!r}, {hi!r}]"
+                + (f" (sample {int(sample)})" if arr.shape[0] > 1 else "")
             )
 
     # -- kinematics --------------------------------------------------------------------

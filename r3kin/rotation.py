@@ -50,9 +50,8 @@ def r3(axis: ArrayLike, angle: ArrayLike) -> Array:
         raise ValueError("Expected finite `axis` and `angle`, got NaN or inf")
     norm = np.linalg.norm(u, axis=-1)
     if np.any(np.abs(norm - 1.0) > UNIT_TOLERANCE):
-        raise ValueError(
-            f"Expected `axis` to be a unit vector, got norm {norm.flat[np.argmax(np.abs(norm - 1))]!r}"
-        )
+        worst = float(norm.flat[np.argmax(np.abs(norm - 1))])
+        raise ValueError(f"Expected `axis` to be a unit vector, got norm {worst!r}")
     return r3_unchecked(u, a)
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, TypedDict
 
 #: Accepted length units and their size in metres.
 LENGTH_UNITS: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -24,6 +24,13 @@ MOTIONS: tuple[str, ...] = ("fixed", "rotary", "telescope", "rotary+telescope")
 NVO_TOLERANCE = 1e-4
 
 JointKind = Literal["rotary", "telescope"]
+
+
+class Where(TypedDict):
+    """Row context of a :class:`TableError` (0-based row index and its segment label)."""
+
+    row: int
+    label: str
 
 
 class TableError(ValueError):
@@ -293,7 +300,7 @@ def validate_table(table: NvoTable) -> None:
         raise TableError("the table has no rows")
     seen: dict[str, int] = {}
     for k, row in enumerate(table.rows):
-        where = {"row": k, "label": segment_label(k)}
+        where: Where = {"row": k, "label": segment_label(k)}
         _check_unit_vector(row.nvo, field="nvo", **where)
         if not (math.isfinite(row.length) and row.length >= 0.0):
             raise TableError(

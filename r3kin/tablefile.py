@@ -42,7 +42,17 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from .table import Frame, JointSpec, NvoTable, Row, TableError, Units, point_label, segment_label
+from .table import (
+    Frame,
+    JointSpec,
+    NvoTable,
+    Row,
+    TableError,
+    Units,
+    Where,
+    point_label,
+    segment_label,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -123,7 +133,7 @@ def _from_document(doc: Mapping[str, Any], default_name: str) -> NvoTable:
 
 def _row(k: int, raw: Any, units: Units) -> Row:
     label = segment_label(k)
-    where = {"row": k, "label": label}
+    where: Where = {"row": k, "label": label}
     if not isinstance(raw, Mapping):
         raise TableError("a row must be an inline table { ... }", **where)
     unknown = [key for key in raw if key not in _ROW_KEYS]

@@ -13,7 +13,7 @@ from ..robot import load
 ORDER = 20
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "fk",
         help="forward kinematics: kink points and TCP pose",

@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
+from typing import Any
 
 from ..catalog import robots
 from ..display import table_text
-from ..robot import load
+from ..robot import Robot, load
 from ..tablefile import format_table
 
 ORDER = 10
 
 
-def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "show",
         help="print a robot's NVO table",
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def table_json(robot) -> dict:  # type: ignore[no-untyped-def, type-arg]
+def table_json(robot: Robot) -> dict[str, Any]:
     t = robot.table
     return {
         "name": t.name,
