@@ -231,12 +231,11 @@ class TcpKernel:
 
     def _block(self, theta: Array, out: Array) -> None:
         m = theta.shape[0]
-        ang = theta[:, self.rot_joints].T  # (n_rot, m), contiguous rows
-        cos = np.cos(ang)
-        sin = np.sin(ang)
+        cos, sin = _cos_sin(theta[:, self.rot_joints].T)  # (n_rot, m) each
         cols = [np.zeros((3, m)) for _ in range(3)]
         for i in range(3):
             cols[i][i] = 1.0
+        identity = True  # R is still I: the first turn is written, not multiplied
         pos = np.empty((3, m))
         pos[:] = self.chain.base[:, None]
         tmp = np.empty((3, m))
@@ -248,16 +247,22 @@ class TcpKernel:
                 if op.axis >= 0:
                     a, b = _MIXED_COLUMNS[op.axis]
                     ca, cb = cols[a], cols[b]
-                    # [ca, cb] <- [c ca + s cb, c cb - s ca]
-                    np.multiply(ca, c, out=tmp)
-                    np.multiply(cb, s, out=tmp2)
-                    tmp += tmp2
-                    cb *= c
-                    np.multiply(ca, s, out=tmp2)
-                    cb -= tmp2
-                    cols[a], tmp = tmp, ca
+                    if identity:
+                        # I @ R3(e, t): columns a, b become (c e_a + s e_b), (c e_b - s e_a)
+                        ca[a], ca[b] = c, s
+                        cb[b], cb[a] = c, -s
+                    else:
+                        # [ca, cb] <- [c ca + s cb, c cb - s ca]
+                        np.multiply(ca, c, out=tmp)
+                        np.multiply(cb, s, out=tmp2)
+                        tmp += tmp2
+                        cb *= c
+                        np.multiply(ca, s, out=tmp2)
+                        cb -= tmp2
+                        cols[a], tmp = tmp, ca
                 else:
                     cols = _turn_general(cols, op.u, c, s)
+                identity = False
             elif isinstance(op, _Move):
                 for i in range(3):
                     if op.w[i] != 0.0:
@@ -268,16 +273,32 @@ class TcpKernel:
                     if op.u[i] != 0.0:
                         np.multiply(cols[i], d * op.u[i], out=tmp2)
                         pos += tmp2
+        # Assemble (4, 4, m) contiguously, then one transposed copy into (m, 4, 4).
+        block = np.empty((4, 4, m))
         if self._tool_is_identity:
             for j in range(3):
-                out[:, :3, j] = cols[j].T
+                block[:3, j] = cols[j]
         else:
             t = self.chain.tool
             for j in range(3):
-                out[:, :3, j] = (cols[0] * t[0, j] + cols[1] * t[1, j] + cols[2] * t[2, j]).T
-        out[:, :3, 3] = pos.T
-        out[:, 3, :3] = 0.0
-        out[:, 3, 3] = 1.0
+                block[:3, j] = cols[0] * t[0, j] + cols[1] * t[1, j] + cols[2] * t[2, j]
+        block[:3, 3] = pos
+        block[3, :3] = 0.0
+        block[3, 3] = 1.0
+        out[...] = block.transpose(2, 0, 1)
+
+
+def _cos_sin(angle: Array) -> tuple[Array, Array]:
+    """cos and sin from one ``tan`` of the half angle: t = tan(a/2), c = (1 - t^2)/(1 + t^2),
+    s = 2t/(1 + t^2). Exact to a few ulp (also at a = pi, where t is huge), and one
+    transcendental call instead of two."""
+    t = np.tan(0.5 * angle)
+    t2 = t * t
+    inv = 1.0 / (1.0 + t2)
+    np.multiply(t, 2.0 * inv, out=t)
+    np.subtract(1.0, t2, out=t2)
+    t2 *= inv
+    return t2, t
 
 
 def _turn_general(cols: list[Array], u: Array, c: Array, s: Array) -> list[Array]:

@@ -264,3 +264,15 @@ def test_limit_check_on_request():
         robot.fk(q, check_limits=True)
     assert not robot.within_limits(q)
     assert robot.within_limits(robot.zero())
+
+
+def test_fast_kernel_is_exact_at_special_angles():
+    # The TCP kernel takes cos/sin from tan(a/2); forward() uses np.cos/np.sin directly.
+    robot = r3kin.load("brodtmann-fig2")
+    special = np.array([0.0, np.pi, -np.pi, np.pi - 1e-9, np.pi + 1e-9, 1e-12, -1e-7,
+                        2 * np.pi, np.pi / 2, 1e4, -3 * np.pi])
+    q = np.stack([np.roll(np.resize(special, robot.dof), i) for i in range(len(special))])
+    poses = robot.fk(q)
+    fwd = robot.forward(q)
+    np.testing.assert_allclose(poses[:, :3, 3], fwd.points[:, -1], atol=2e-15)
+    np.testing.assert_allclose(poses[:, :3, :3], fwd.rotations[:, -1], atol=2e-15)
