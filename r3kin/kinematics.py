@@ -196,6 +196,9 @@ def _compile(chain: Chain) -> tuple[list[_Move | _Stroke | _Turn], NDArray[np.in
 class TcpKernel:
     """Batched TCP pose ``(M, 4, 4)`` of a chain, the fast path of :meth:`Robot.fk`.
 
+    Unlike the other kernels it takes *source* joint values ``q`` (M, dof) and applies the
+    sign and offset itself, per joint row after the transpose (cheaper than on (M, dof)).
+
     Parameters
     ----------
     chain : the compiled chain.
@@ -207,37 +210,42 @@ class TcpKernel:
         self.chain = chain
         self.ops, self.rot_joints = _compile(chain)
         self.chunk = chunk
-        self.threads = threads if threads is not None else min(2, os.cpu_count() or 1)
+        self.threads = threads if threads is not None else 1
         self._tool_is_identity = bool(np.array_equal(chain.tool, np.eye(3)))
+        self._rot_sign = chain.sign[self.rot_joints][:, None]
+        self._rot_offset = chain.offset[self.rot_joints][:, None]
 
-    def __call__(self, theta: Array) -> Array:
-        m = theta.shape[0]
+    def __call__(self, q: Array) -> Array:
+        """TCP poses ``(M, 4, 4)`` for source joint values ``q`` (M, dof)."""
+        m = q.shape[0]
         out = np.empty((m, 4, 4))
         starts = range(0, m, self.chunk)
         if self.threads > 1 and m >= 4 * self.chunk:
             # One contiguous span per thread, each processed chunk by chunk.
             spans = np.array_split(np.arange(len(starts)), self.threads)
             with ThreadPoolExecutor(self.threads) as pool:
-                list(pool.map(lambda s: self._span(theta, out, s), spans))
+                list(pool.map(lambda s: self._span(q, out, s), spans))
         else:
-            self._span(theta, out, np.arange(len(starts)))
+            self._span(q, out, np.arange(len(starts)))
         return out
 
-    def _span(self, theta: Array, out: Array, blocks: NDArray[np.intp]) -> None:
+    def _span(self, q: Array, out: Array, blocks: NDArray[np.intp]) -> None:
         for b in blocks:
             lo = int(b) * self.chunk
-            hi = min(lo + self.chunk, theta.shape[0])
-            self._block(theta[lo:hi], out[lo:hi])
+            hi = min(lo + self.chunk, q.shape[0])
+            self._block(q[lo:hi], out[lo:hi])
 
-    def _block(self, theta: Array, out: Array) -> None:
-        m = theta.shape[0]
-        cos, sin = _cos_sin(theta[:, self.rot_joints].T)  # (n_rot, m) each
+    def _block(self, q: Array, out: Array) -> None:
+        m = q.shape[0]
+        ch = self.chain
+        ang = q[:, self.rot_joints].T * self._rot_sign + self._rot_offset  # (n_rot, m)
+        cos, sin = _cos_sin(ang)
         cols = [np.zeros((3, m)) for _ in range(3)]
         for i in range(3):
             cols[i][i] = 1.0
         identity = True  # R is still I: the first turn is written, not multiplied
         pos = np.empty((3, m))
-        pos[:] = self.chain.base[:, None]
+        pos[:] = ch.base[:, None]
         tmp = np.empty((3, m))
         tmp2 = np.empty((3, m))
         for op in self.ops:
@@ -268,7 +276,7 @@ class TcpKernel:
                     if op.w[i] != 0.0:
                         pos += op.w[i] * cols[i]
             else:
-                d = theta[:, op.joint]
+                d = q[:, op.joint] * ch.sign[op.joint] + ch.offset[op.joint]
                 for i in range(3):
                     if op.u[i] != 0.0:
                         np.multiply(cols[i], d * op.u[i], out=tmp2)
@@ -279,7 +287,7 @@ class TcpKernel:
             for j in range(3):
                 block[:3, j] = cols[j]
         else:
-            t = self.chain.tool
+            t = ch.tool
             for j in range(3):
                 block[:3, j] = cols[0] * t[0, j] + cols[1] * t[1, j] + cols[2] * t[2, j]
         block[:3, 3] = pos

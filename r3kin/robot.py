@@ -140,7 +140,7 @@ class Robot:
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
         flat, lead = self._q(q, check_limits)
-        poses = self._tcp_kernel(self.chain.joint_values(flat))
+        poses = self._tcp_kernel(flat)
         return poses.reshape(*lead, 4, 4)
 
     def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
