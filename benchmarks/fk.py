@@ -80,7 +80,7 @@ def pinocchio_loop(robot: r3kin.Robot) -> tuple[Callable[[np.ndarray, bool], obj
             from r3kin.convert.sources import erd_root
 
             urdf = Path(erd_root()) / str(src["file"])
-        except Exception:  # noqa: BLE001 - fall back to the export below
+        except Exception:  # fall back to the export below
             urdf = None
     tip = str(src.get("tip_link", "tcp"))
     if urdf is None or not urdf.exists():
@@ -125,7 +125,7 @@ def main() -> None:
 
     for threads in (1, 2):
         kern = TcpKernel(robot.chain, threads=threads)
-        best, med = best_of(lambda k=kern: k(q), args.repeat)
+        best, _ = best_of(lambda k=kern: k(q), args.repeat)  # type: ignore[misc]
         rows.append((f"r3kin TcpKernel, {threads} thread(s)", args.n / best))
     best, _ = best_of(lambda: robot.fk(q), args.repeat)
     rows.append(("r3kin Robot.fk (default)", args.n / best))

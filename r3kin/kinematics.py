@@ -15,7 +15,6 @@ Two forms of the same kinematics (NVO-SPEC section 3):
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
