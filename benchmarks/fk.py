@@ -77,9 +77,9 @@ def pinocchio_loop(robot: r3kin.Robot) -> tuple[Callable[[np.ndarray, bool], obj
     urdf: Path | None = None
     if src.get("kind") == "urdf":
         try:
-            from r3kin.convert.sources import erd_root
+            from r3kin.convert.sources import source_path
 
-            urdf = Path(erd_root()) / str(src["file"])
+            urdf = source_path(src)
         except Exception:  # fall back to the export below
             urdf = None
     tip = str(src.get("tip_link", "tcp"))
