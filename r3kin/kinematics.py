@@ -15,8 +15,10 @@ Two forms of the same kinematics (NVO-SPEC section 3):
 
 from __future__ import annotations
 
+import math
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -213,10 +215,14 @@ class TcpKernel:
         self._tool_is_identity = bool(np.array_equal(chain.tool, np.eye(3)))
         self._rot_sign = chain.sign[self.rot_joints][:, None]
         self._rot_offset = chain.offset[self.rot_joints][:, None]
+        self._scalar_ops = self._scalar_program()
+        self._base = tuple(chain.base.tolist())
 
     def __call__(self, q: Array) -> Array:
         """TCP poses ``(M, 4, 4)`` for source joint values ``q`` (M, dof)."""
         m = q.shape[0]
+        if m == 1:
+            return self.single(q[0])[None]
         out = np.empty((m, 4, 4))
         starts = range(0, m, self.chunk)
         if self.threads > 1 and m >= 4 * self.chunk:
@@ -227,6 +233,60 @@ class TcpKernel:
         else:
             self._span(q, out, np.arange(len(starts)))
         return out
+
+    def single(self, q: Array) -> Array:
+        """TCP pose ``(4, 4)`` of one configuration ``q`` (dof,), in plain Python floats.
+
+        The same op list as the batched blocks; for one configuration the ~100 numpy calls
+        of a block cost more than the arithmetic, so this path does the arithmetic directly.
+        """
+        qs = q.tolist()
+        # r[i][j] = R_ij as nested lists; columns are mixed in place.
+        r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        p = list(self._base)
+        for kind, j, sg, off, data in self._scalar_ops:
+            if kind == 0:  # turn about +-e_axis (data = (a, b, flip)) or a general axis
+                ang = qs[j] * sg + off
+                if data[0] >= 0:
+                    a, b, flip = data
+                    c, s = math.cos(ang), math.sin(ang) * flip
+                    for row in r:
+                        ra, rb = row[a], row[b]
+                        row[a] = c * ra + s * rb
+                        row[b] = c * rb - s * ra
+                else:
+                    m3 = r3_unchecked(np.asarray(data[1]), np.asarray(ang)).tolist()
+                    r = [[row[0] * m3[0][c_] + row[1] * m3[1][c_] + row[2] * m3[2][c_]
+                          for c_ in range(3)] for row in r]
+            else:  # move by R @ w (kind 1) or telescope R @ (d u) (kind 2)
+                w0, w1, w2 = data
+                scale = 1.0 if kind == 1 else qs[j] * sg + off
+                for i in range(3):
+                    row = r[i]
+                    p[i] += scale * (row[0] * w0 + row[1] * w1 + row[2] * w2)
+        out = np.zeros((4, 4))
+        rot = np.array(r)
+        out[:3, :3] = rot if self._tool_is_identity else rot @ self.chain.tool
+        out[:3, 3] = p
+        out[3, 3] = 1.0
+        return out
+
+    def _scalar_program(self) -> list[tuple[int, int, float, float, tuple[Any, ...]]]:
+        ch = self.chain
+        prog: list[tuple[int, int, float, float, tuple[Any, ...]]] = []
+        for op in self.ops:
+            if isinstance(op, _Turn):
+                j = int(self.rot_joints[op.slot])
+                data: tuple[Any, ...] = (
+                    (*_MIXED_COLUMNS[op.axis], op.flip) if op.axis >= 0 else (-1, tuple(op.u))
+                )
+                prog.append((0, j, float(ch.sign[j]), float(ch.offset[j]), data))
+            elif isinstance(op, _Move):
+                prog.append((1, -1, 1.0, 0.0, tuple(op.w.tolist())))
+            else:
+                j = op.joint
+                prog.append((2, j, float(ch.sign[j]), float(ch.offset[j]), tuple(op.u.tolist())))
+        return prog
 
     def _span(self, q: Array, out: Array, blocks: NDArray[np.intp]) -> None:
         for b in blocks:

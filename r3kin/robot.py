@@ -101,7 +101,7 @@ class Robot:
                 f"Expected `q` to have shape (..., {self.dof}) for {self.dof} joints "
                 f"{list(self.joint_names)}, got {arr.shape}"
             )
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             bad = np.argwhere(~np.isfinite(arr))[0]
             raise ValueError(
                 f"Expected finite `q`, got {float(arr[tuple(bad)])!r} at index "
@@ -110,7 +110,10 @@ class Robot:
         if check_limits:
             self.check_limits(arr)
         lead = arr.shape[:-1]
-        return arr.reshape(int(np.prod(lead)), self.dof), lead
+        m = 1
+        for d in lead:
+            m *= d
+        return arr.reshape(m, self.dof), lead
 
     def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> Array:
         """Boolean ``(...)``: every joint of ``q`` inside its limits (widened by ``tol``)."""
@@ -213,6 +216,12 @@ class Robot:
         from .tablefile import save_table
 
         save_table(self.table, path)
+
+    def to_urdf(self, path: str | os.PathLike[str]) -> None:
+        """Write the chain as a URDF to ``path`` (see :mod:`r3kin.urdf_export`; atomic)."""
+        from .urdf_export import save_urdf
+
+        save_urdf(self, path)
 
 
 def load(path_or_name: str | os.PathLike[str]) -> Robot:

@@ -276,3 +276,13 @@ def test_fast_kernel_is_exact_at_special_angles():
     fwd = robot.forward(q)
     np.testing.assert_allclose(poses[:, :3, 3], fwd.points[:, -1], atol=2e-15)
     np.testing.assert_allclose(poses[:, :3, :3], fwd.rotations[:, -1], atol=2e-15)
+
+
+@given(nvo_tables(), st.integers(0, 2**32 - 1))
+def test_single_configuration_path_equals_batched(table, seed):
+    # Robot.fk of one q takes the plain-float path; a batch of 2 takes the numpy blocks.
+    robot = Robot(table)
+    q = np.random.default_rng(seed).uniform(-4, 4, size=(2, robot.dof))
+    both = robot.fk(q)
+    np.testing.assert_allclose(robot.fk(q[0]), both[0], atol=1e-14)
+    np.testing.assert_allclose(robot.fk(q[1:]), both[1:], atol=1e-14)
