@@ -1,0 +1,130 @@
+"""Comparisons of r3kin against a reference, one :class:`CheckResult` per quantity.
+
+No Pinocchio here: a reference is anything that fills a
+:class:`~validation.pinocchio_model.ReferenceResult` (Pinocchio, the DH product).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from r3kin import Robot
+from r3kin.rotation import rotation_distance
+
+from .pinocchio_model import ReferenceResult
+from .results import Array, CheckResult, Thresholds
+
+
+def _worst(errors: Array, names: Sequence[str], q: Array) -> tuple[Array, str, list[float]]:
+    """Per-sample maximum over items ``errors`` (K, n_items), the worst item and its q."""
+    if errors.ndim == 1:
+        errors = errors[:, None]
+    per_sample = errors.max(axis=1)
+    s, i = np.unravel_index(int(np.argmax(errors)), errors.shape)
+    item = names[int(i)] if names else ""
+    return per_sample, item, q[int(s)].tolist()
+
+
+def _check(name: str, reference: str, unit: str, errors: Array, names: Sequence[str],
+           q: Array, threshold: float) -> CheckResult:
+    per_sample, item, worst_q = _worst(errors, names, q)
+    return CheckResult(name, reference, unit, per_sample, threshold, item, worst_q,
+                       items=max(1, len(names)))
+
+
+def compare(robot: Robot, q: Array, ref: ReferenceResult, reference: str,
+            thresholds: Thresholds) -> list[CheckResult]:
+    """Every quantity ``ref`` provides, against r3kin at ``q`` (K, dof)."""
+    ptol = thresholds.position_for(robot.reach)
+    rtol = thresholds.rotation
+    out: list[CheckResult] = []
+    tcp = robot.fk(q)
+    out.append(_check("tcp_position", reference, "m",
+                      np.linalg.norm(tcp[:, :3, 3] - ref.tcp[:, :3, 3], axis=-1), [], q, ptol))
+    out.append(_check("tcp_rotation", reference, "rad",
+                      rotation_distance(tcp[:, :3, :3], ref.tcp[:, :3, :3]), [], q, rtol))
+    if ref.frames:
+        names = list(ref.frames)
+        mine = robot.frames(q)
+        index = {n: i for i, n in enumerate(robot.frame_names)}
+        theirs = np.stack([ref.frames[n] for n in names], axis=1)  # (K, F, 4, 4)
+        ours = mine[:, [index[n] for n in names]]
+        out.append(_check("frame_position", reference, "m",
+                          np.linalg.norm(ours[..., :3, 3] - theirs[..., :3, 3], axis=-1),
+                          names, q, ptol))
+        out.append(_check("frame_rotation", reference, "rad",
+                          rotation_distance(ours[..., :3, :3], theirs[..., :3, :3]),
+                          names, q, rtol))
+    if ref.points:
+        idx = sorted(ref.points)
+        pts = robot.points(q)[:, idx]
+        theirs_p = np.stack([ref.points[i] for i in idx], axis=1)
+        out.append(_check("point_position", reference, "m",
+                          np.linalg.norm(pts - theirs_p, axis=-1),
+                          [robot.point_names[i] for i in idx], q, ptol))
+    if ref.joint_axes:
+        out += _joint_checks(robot, q, ref, reference, ptol, rtol)
+    if ref.jacobian is not None:
+        jac = robot.jacobian(q)
+        diff = np.abs(jac - ref.jacobian)  # (K, 6, dof)
+        names = list(robot.joint_names)
+        out.append(_check("jacobian_linear", reference, "m", diff[:, :3].max(axis=1),
+                          names, q, ptol))
+        out.append(_check("jacobian_angular", reference, "rad", diff[:, 3:].max(axis=1),
+                          names, q, rtol))
+    return out
+
+
+def _joint_checks(robot: Robot, q: Array, ref: ReferenceResult, reference: str, ptol: float,
+                  rtol: float) -> list[CheckResult]:
+    """Joint axes (angle between the directions) and joint origins (distance of the
+    reference's joint origin from r3kin's axis line, which runs through the row's start
+    point along its current direction)."""
+    fwd = robot.forward(q)
+    chain = robot.chain
+    names = [n for n in robot.joint_names if n in ref.joint_axes]
+    j_index = {n: i for i, n in enumerate(robot.joint_names)}
+    axis_err = np.empty((q.shape[0], len(names)))
+    line_err = np.empty((q.shape[0], len(names)))
+    for c, name in enumerate(names):
+        j = j_index[name]
+        row = int(chain.joint_row[j])
+        d = fwd.directions[:, row] * chain.sign[j]
+        a = ref.joint_axes[name]
+        a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+        cross = np.linalg.norm(np.cross(d, a), axis=-1)
+        axis_err[:, c] = np.arctan2(cross, np.sum(d * a, axis=-1))
+        rel = ref.joint_origins[name] - fwd.points[:, row]
+        line_err[:, c] = np.linalg.norm(np.cross(rel, d), axis=-1)
+    return [
+        _check("joint_axis", reference, "rad", axis_err, names, q, rtol),
+        _check("joint_origin", reference, "m", line_err, names, q, ptol),
+    ]
+
+
+def batch_consistency(robot: Robot, q: Array, thresholds: Thresholds) -> CheckResult:
+    """One batched call against ``K`` single calls: TCP pose, named frames, Jacobian.
+
+    The error is the largest entry difference (m for positions and linear Jacobian rows,
+    unitless for rotation entries); the threshold is the position threshold.
+    """
+    calls: list[tuple[str, Callable[..., Array]]] = [("fk", robot.fk),
+                                                    ("jacobian", robot.jacobian)]
+    if robot.frame_names:
+        calls.append(("frames", robot.frames))
+    calls.append(("points", robot.points))
+    err = np.zeros((q.shape[0], len(calls)))
+    for c, (_, fn) in enumerate(calls):
+        batched = fn(q)
+        single = np.stack([fn(qi) for qi in q])
+        diff = np.abs(batched - single).reshape(q.shape[0], -1)
+        err[:, c] = diff.max(axis=1) if diff.shape[1] else 0.0
+    return _check("batch_vs_single", "r3kin", "m", err, [n for n, _ in calls], q,
+                  thresholds.position_for(robot.reach))
+
+
+def failed_check(name: str, reference: str, message: str) -> CheckResult:
+    """A check that could not run (a model that does not load, a mapping that fails)."""
+    return CheckResult(name, reference, "", np.zeros(0), 0.0, message=message)

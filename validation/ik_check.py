@@ -1,0 +1,82 @@
+"""IK cross-check: targets from Pinocchio FK, r3kin's batched IK, Pinocchio FK of the answer.
+
+Every strategy in :data:`r3kin.ik.STRATEGIES` that applies to the robot is run on the same
+targets. When none applies the summary says "not available" — it never invents a figure.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from typing import Any, Protocol
+
+import numpy as np
+
+from r3kin import Robot
+from r3kin.rotation import rotation_distance
+
+from .results import Array, IKSummary, Thresholds
+from .sampling import sample_q
+
+
+class TcpReference(Protocol):
+    def tcp(self, q: Array) -> Array: ...
+
+
+def load_strategies() -> dict[str, Any]:
+    """The IK strategy registry after the optional strategy modules registered themselves."""
+    solve_mod = importlib.import_module("r3kin.ik.solve")
+    loader = getattr(solve_mod, "_load_strategies", None)
+    if callable(loader):
+        loader()
+    return dict(importlib.import_module("r3kin.ik").STRATEGIES)
+
+
+def applicable(robot: Robot) -> list[str]:
+    """Names of the registered strategies that apply to ``robot`` (sorted by priority)."""
+    out = []
+    for name, strat in load_strategies().items():
+        try:
+            ok = bool(strat.applies(robot))
+        except Exception:  # a strategy's own check failing means it does not apply
+            ok = False
+        if ok:
+            out.append((strat.priority is None, strat.priority or 0, name))
+    return [n for *_, n in sorted(out)]
+
+
+def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
+                   thresholds: Thresholds, strategies: list[str] | None = None) -> list[IKSummary]:
+    """One :class:`IKSummary` per applicable strategy on ``n`` reachable targets."""
+    names = applicable(robot) if strategies is None else strategies
+    if not names:
+        registered = sorted(load_strategies())
+        why = ("no IK strategy is registered" if not registered else
+               f"none of the registered strategies ({', '.join(registered)}) applies")
+        return [IKSummary("none", False, why, min_success=thresholds.ik_min_success)]
+    q_true = sample_q(robot, n, seed, stream=1)
+    targets = reference.tcp(q_true)
+    out = []
+    for name in names:
+        t0 = time.perf_counter()
+        try:
+            res = robot.ik(targets, strategy=name, position_tol=thresholds.ik_position,
+                           orientation_tol=thresholds.ik_rotation)
+        except Exception as exc:  # a crashing solver is a reported result, not a crash
+            out.append(IKSummary(name, False, f"Robot.ik raised {type(exc).__name__}: {exc}",
+                                 min_success=thresholds.ik_min_success))
+            continue
+        seconds = time.perf_counter() - t0
+        q = np.asarray(res.q, dtype=float).reshape(n, robot.dof)
+        reached = reference.tcp(q)
+        pos = np.linalg.norm(reached[:, :3, 3] - targets[:, :3, 3], axis=-1)
+        rot = rotation_distance(reached[:, :3, :3], targets[:, :3, :3])
+        inside = np.asarray(robot.within_limits(q, tol=1e-12), dtype=bool)
+        solved = (pos <= thresholds.ik_position) & (rot <= thresholds.ik_rotation) & inside
+        out.append(IKSummary(
+            strategy=name, available=True, reason="",
+            position_errors=pos, rotation_errors=rot, solved=solved,
+            r3kin_success=np.asarray(res.success, dtype=bool).reshape(n),
+            limit_violations=int(np.sum(~inside)), seconds=seconds,
+            min_success=thresholds.ik_min_success))
+    return out

@@ -1,0 +1,87 @@
+"""PNG plots of the error distributions (matplotlib, imported only when plots are asked for).
+
+Per robot: histograms of log10 of the FK position and rotation errors of every check, and,
+when IK ran, of the IK position error and time per target.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from r3kin.errors import MissingDependency
+
+from .results import Array, RobotReport
+from .runner import RunReport
+
+#: Errors below this are drawn at this value (log scale; exact zeros are common).
+FLOOR = 1e-18
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as exc:
+        raise MissingDependency("matplotlib", "plot", "r3kin validate --plots") from exc
+    return plt
+
+
+def _log_hist(ax: Any, series: dict[str, Array], threshold: float, unit: str) -> None:
+    for label, err in series.items():
+        if err.size:
+            ax.hist(np.log10(np.maximum(err, FLOOR)), bins=40, alpha=0.6, label=label)
+    ax.axvline(np.log10(threshold), color="red", linestyle="--", label="threshold")
+    ax.set_xlabel(f"log10 error ({unit})")
+    ax.set_ylabel("samples")
+    ax.legend(fontsize=7)
+
+
+def robot_plots(rep: RobotReport, folder: Path) -> list[Path]:
+    """Write the plots of one robot to ``folder``; returns the files written."""
+    plt = _pyplot()
+    folder.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in rep.name)
+    pos = {c.key: c.errors for c in rep.checks if c.unit == "m" and c.errors.size}
+    rot = {c.key: c.errors for c in rep.checks if c.unit == "rad" and c.errors.size}
+    if pos or rot:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+        _log_hist(axes[0], pos, rep.position_tol, "m")
+        axes[0].set_title(f"{rep.name}: position / linear errors")
+        _log_hist(axes[1], rot, rep.rotation_tol, "rad")
+        axes[1].set_title(f"{rep.name}: rotation / angular errors")
+        fig.tight_layout()
+        path = folder / f"{safe}-fk.png"
+        fig.savefig(path, dpi=80)
+        plt.close(fig)
+        written.append(path)
+    done = [s for s in rep.ik if s.available and s.n]
+    if done:
+        fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+        for s in done:
+            axes[0].hist(np.log10(np.maximum(s.position_errors, FLOOR)), bins=30, alpha=0.6,
+                         label=s.strategy)
+            axes[1].bar(s.strategy, s.time_per_solve * 1e3)
+        axes[0].set_xlabel("log10 IK position error (m), Pinocchio FK")
+        axes[0].set_ylabel("targets")
+        axes[0].legend(fontsize=7)
+        axes[0].set_title(f"{rep.name}: IK error")
+        axes[1].set_ylabel("ms per solve (batched)")
+        axes[1].set_title(f"{rep.name}: IK time")
+        fig.tight_layout()
+        path = folder / f"{safe}-ik.png"
+        fig.savefig(path, dpi=80)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def write_plots(report: RunReport, folder: str | Path) -> dict[str, list[Path]]:
+    """Plots of every robot; returns ``robot name -> files``."""
+    out = Path(folder)
+    return {r.name: robot_plots(r, out) for r in report.robots}
