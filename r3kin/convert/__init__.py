@@ -1,0 +1,12 @@
+"""Converters to and from NVO tables: URDF (:func:`from_urdf`), DH (:func:`from_dh`).
+
+The geometry (joint origins and axes in the CCR -> compact rows) lives in
+:mod:`r3kin.convert.compact` and needs numpy only; yourdfpy is imported lazily by
+:mod:`r3kin.convert.urdf`.
+"""
+
+from __future__ import annotations
+
+from .urdf import from_urdf
+
+__all__ = ["from_urdf"]
