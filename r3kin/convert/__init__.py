@@ -7,6 +7,7 @@ The geometry (joint origins and axes in the CCR -> compact rows) lives in
 
 from __future__ import annotations
 
+from .dh import from_dh, from_dh_file
 from .urdf import from_urdf
 
-__all__ = ["from_urdf"]
+__all__ = ["from_dh", "from_dh_file", "from_urdf"]

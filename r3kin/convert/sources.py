@@ -49,6 +49,10 @@ def erd_share_dir() -> Path:
     raise FileNotFoundError(f"{ERD} {dist.version} is installed but ships no robots/ folder")
 
 
+#: The name the validation harness looks for.
+example_robot_data_dir = erd_share_dir
+
+
 @dataclass(frozen=True)
 class Source:
     """One serial arm of example-robot-data: its URDF and the chain to convert."""
