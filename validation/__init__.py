@@ -15,8 +15,22 @@ Markdown, JSON, JUnit), :mod:`.plots`.
 
 from __future__ import annotations
 
+from typing import Any
+
 from .results import CheckResult, IKSummary, RobotReport, Thresholds
-from .runner import RunConfig, RunReport, bundled_robots, run
+
+# The runner imports Pinocchio: load it on first use, so that `r3kin --help` (which reads
+# this package's defaults) works without Pinocchio installed.
+_LAZY = {"RunConfig", "RunReport", "bundled_robots", "run"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        from . import runner
+
+        return getattr(runner, name)
+    raise AttributeError(f"module 'validation' has no attribute {name!r}")
+
 
 __all__ = [
     "CheckResult",

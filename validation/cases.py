@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
+import pinocchio as pin
 
 import r3kin
 from r3kin import Robot
@@ -140,11 +141,15 @@ def dh_case(robot: Robot, name: str) -> Case:
         case.mapping_errors["dh"] = (f"{path.name} has {len(rows)} DH rows but the table has "
                                      f"{robot.dof} joints")
         return case
-    _add(case, "dh-product", lambda: dh.DHProductReference(rows, convention, base, tool))
+    names = robot.frame_names
+    _add(case, "dh-product",
+         lambda: dh.DHProductReference(rows, convention, base, tool, frame_names=names))
 
     def pin_ref() -> PinocchioReference:
         model = dh.pinocchio_model_from_dh(rows, convention, base, tool, robot.joint_names)
-        return PinocchioReference(model, robot.joint_names, "tcp", label="pinocchio-dh")
+        frames = [n for n in names if n.startswith("dh_") and model.existFrame(n)]
+        return PinocchioReference(model, robot.joint_names, "tcp", frame_names=frames,
+                                  label="pinocchio-dh")
 
     _add(case, "pinocchio-dh", pin_ref)
     return case
@@ -167,9 +172,9 @@ def read_dh_file(path: Path, source: Mapping[str, Any]
     ls = {"m": 1.0, "cm": 0.01, "mm": 0.001}[units.get("length", "m")]
     ang = {"rad": 1.0, "deg": np.pi / 180.0}[units.get("angle", "rad")]
     convention = str(source.get("convention") or doc.get("convention", "standard"))
-    raw = doc.get("rows") or doc.get("row") or doc.get("dh") or doc.get("table", {}).get("rows")
+    raw = doc.get("rows")
     if not raw:
-        raise ValueError(f"{path.name}: no DH rows found (expected 'rows' or [[row]])")
+        raise ValueError(f"{path.name}: no DH rows found (expected 'rows')")
     rows = dh.rows_from_dicts(raw, length_scale=ls, angle_scale=ang)
     return rows, dh.convention_name(convention), _pose(doc.get("base"), ls), \
         _pose(doc.get("tool"), ls)
@@ -219,12 +224,11 @@ def export_case(robot: Robot, name: str, workdir: Path) -> Case:
     def build() -> PinocchioReference:
         to_urdf(urdf)
         model = model_from_urdf(urdf)
-        points = {}
-        for i, label in enumerate(robot.point_names):
-            frame = export_point_frame(label)
-            if model.existFrame(frame):
-                points[i] = frame
-        frames = [f for f in robot.frame_names if model.existFrame(f)]
+        # Every kink point and every named frame must be in the export.
+        points = {i: export_point_frame(label) for i, label in enumerate(robot.point_names)}
+        frames = {}
+        for f in robot.frame_names:
+            frames[f] = f if model.existFrame(f, pin.FrameType.BODY) else f"frame_{f}"
         return PinocchioReference(model, robot.joint_names, EXPORT_TIP, frame_names=frames,
                                   point_frames=points, label="pinocchio-export")
 
@@ -236,9 +240,7 @@ def build_case(spec: str, workdir: Path, *, base_link: str | None = None,
                tip_link: str | None = None) -> Case:
     """The case for ``spec``: a bundled robot name, a table file (.toml) or a URDF file."""
     if spec.lower().endswith(".urdf") or spec.lower().endswith(".xml"):
-        from_urdf = getattr(r3kin, "from_urdf", None)
-        if from_urdf is None:
-            raise RuntimeError("r3kin.from_urdf is not available in this r3kin")
+        from r3kin.convert import from_urdf
         urdf = Path(spec).resolve()
         if not urdf.is_file():
             raise FileNotFoundError(f"{spec}: no such URDF file")

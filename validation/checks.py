@@ -17,21 +17,30 @@ from .pinocchio_model import ReferenceResult
 from .results import Array, CheckResult, Thresholds
 
 
-def _worst(errors: Array, names: Sequence[str], q: Array) -> tuple[Array, str, list[float]]:
-    """Per-sample maximum over items ``errors`` (K, n_items), the worst item and its q."""
+def _worst(errors: Array, names: Sequence[str], q: Array, threshold: float
+           ) -> tuple[Array, str, list[float], int]:
+    """Per-sample maximum over items of ``errors`` (K, n_items), the item to name, the worst
+    sample's q, and how many items exceed ``threshold`` there.
+
+    The item named is, for a failing check, the *first* item in chain order over the
+    threshold at the worst sample — where the error starts, since every later frame inherits
+    it — and otherwise the item with the largest error.
+    """
     if errors.ndim == 1:
         errors = errors[:, None]
     per_sample = errors.max(axis=1)
-    s, i = np.unravel_index(int(np.argmax(errors)), errors.shape)
-    item = names[int(i)] if names else ""
-    return per_sample, item, q[int(s)].tolist()
+    s = int(np.argmax(per_sample))
+    over = np.flatnonzero(~(errors[s] <= threshold))  # NaN counts as over
+    i = int(over[0]) if over.size else int(np.argmax(errors[s]))
+    item = names[i] if names else ""
+    return per_sample, item, q[s].tolist(), int(over.size)
 
 
 def _check(name: str, reference: str, unit: str, errors: Array, names: Sequence[str],
            q: Array, threshold: float) -> CheckResult:
-    per_sample, item, worst_q = _worst(errors, names, q)
+    per_sample, item, worst_q, n_over = _worst(errors, names, q, threshold)
     return CheckResult(name, reference, unit, per_sample, threshold, item, worst_q,
-                       items=max(1, len(names)))
+                       items=max(1, len(names)), items_over=n_over)
 
 
 def compare(robot: Robot, q: Array, ref: ReferenceResult, reference: str,
@@ -59,11 +68,18 @@ def compare(robot: Robot, q: Array, ref: ReferenceResult, reference: str,
                           names, q, rtol))
     if ref.points:
         idx = sorted(ref.points)
-        pts = robot.points(q)[:, idx]
+        labels = [robot.point_names[i] for i in idx]
+        fwd = robot.forward(q)
         theirs_p = np.stack([ref.points[i] for i in idx], axis=1)
         out.append(_check("point_position", reference, "m",
-                          np.linalg.norm(pts - theirs_p, axis=-1),
-                          [robot.point_names[i] for i in idx], q, ptol))
+                          np.linalg.norm(fwd.points[:, idx] - theirs_p, axis=-1),
+                          labels, q, ptol))
+        if ref.point_rotations:
+            # rotations[:, i] is the cumulative rotation after the rows before point i.
+            theirs_r = np.stack([ref.point_rotations[i] for i in idx], axis=1)
+            out.append(_check("point_rotation", reference, "rad",
+                              rotation_distance(fwd.rotations[:, idx], theirs_r),
+                              labels, q, rtol))
     if ref.joint_axes:
         out += _joint_checks(robot, q, ref, reference, ptol, rtol)
     if ref.jacobian is not None:

@@ -39,6 +39,9 @@ class ReferenceResult:
     tcp : (K, 4, 4) pose of the tip frame.
     frames : name -> (K, 4, 4) pose of each mapped named frame.
     points : kink point index -> (K, 3) position of each mapped kink point.
+    point_rotations : kink point index -> (K, 3, 3) rotation of the body frame at each mapped
+        kink point (the NVO body frame: CCR-aligned at mechanical zero, turned by every
+        rotary row before the point).
     joint_origins : joint name -> (K, 3) origin of each mapped joint.
     joint_axes : joint name -> (K, 3) unit joint axis (rotation axis or stroke direction).
     jacobian : (K, 6, dof) TCP Jacobian (linear; angular), or None.
@@ -47,6 +50,7 @@ class ReferenceResult:
     tcp: Array
     frames: dict[str, Array] = field(default_factory=dict)
     points: dict[int, Array] = field(default_factory=dict)
+    point_rotations: dict[int, Array] = field(default_factory=dict)
     joint_origins: dict[str, Array] = field(default_factory=dict)
     joint_axes: dict[str, Array] = field(default_factory=dict)
     jacobian: Array | None = None
@@ -61,7 +65,8 @@ class PinocchioReference:
     joint_names : r3kin joint names in chain order; each must name a 1-dof revolute or
         prismatic joint of ``model`` (continuous joints included).
     tip_frame : name of the Pinocchio frame whose origin and axes are r3kin's TCP.
-    frame_names : r3kin named frames to compare, each a Pinocchio frame of the same name.
+    frame_names : r3kin named frames to compare, each a Pinocchio frame of the same name, or
+        a mapping ``r3kin frame name -> Pinocchio frame name``.
     point_frames : kink point index -> Pinocchio frame name whose origin is that point.
     label : what the model was built from, for reports (e.g. ``"pinocchio (URDF)"``).
     """
@@ -72,7 +77,7 @@ class PinocchioReference:
         joint_names: Sequence[str],
         tip_frame: str,
         *,
-        frame_names: Sequence[str] = (),
+        frame_names: Sequence[str] | Mapping[str, str] = (),
         point_frames: Mapping[int, str] | None = None,
         label: str = "pinocchio",
     ) -> None:
@@ -106,15 +111,28 @@ class PinocchioReference:
             self.revolute.append(kind in _REVOLUTE)
         self.tip_id = self._frame_id(tip_frame, "tip")
         self.tip_frame = tip_frame
-        self.frame_ids = {n: self._frame_id(n, "named frame") for n in frame_names}
+        pairs = (frame_names.items() if isinstance(frame_names, Mapping)
+                 else ((n, n) for n in frame_names))
+        self.frame_ids = {mine: self._frame_id(theirs, f"named frame {mine!r}: frame")
+                          for mine, theirs in pairs}
         self.point_ids = {i: self._frame_id(n, f"kink point {i}")
                           for i, n in (point_frames or {}).items()}
         self.q_neutral = pin.neutral(model)
 
     def _frame_id(self, name: str, what: str) -> int:
-        if not self.model.existFrame(name):
+        """Id of frame ``name``: the link (BODY) frame when a joint of the same name exists
+        too (URDFs may name a joint like its child link), else the only frame so named."""
+        model = self.model
+        if model.existFrame(name, pin.FrameType.BODY):
+            return int(model.getFrameId(name, pin.FrameType.BODY))
+        matches = [i for i, f in enumerate(model.frames) if f.name == name]
+        if not matches:
             raise MappingError(f"{what} {name!r} is not a frame of the Pinocchio model")
-        return int(self.model.getFrameId(name))
+        if len(matches) > 1:
+            kinds = ", ".join(str(model.frames[i].type) for i in matches)
+            raise MappingError(f"{what} {name!r} names {len(matches)} Pinocchio frames "
+                               f"({kinds}) and none is a link")
+        return matches[0]
 
     @property
     def dof(self) -> int:
@@ -146,6 +164,7 @@ class PinocchioReference:
         tcp = np.empty((k, 4, 4))
         frames = {n: np.empty((k, 4, 4)) for n in self.frame_ids}
         points = {i: np.empty((k, 3)) for i in self.point_ids}
+        point_rot = {i: np.empty((k, 3, 3)) for i in self.point_ids}
         origins = {n: np.empty((k, 3)) for n in self.joint_names}
         axes = {n: np.empty((k, 3)) for n in self.joint_names}
         jac = np.empty((k, 6, self.dof)) if jacobian else None
@@ -160,6 +179,7 @@ class PinocchioReference:
                 frames[n][s] = data.oMf[fid].homogeneous
             for i, fid in self.point_ids.items():
                 points[i][s] = data.oMf[fid].translation
+                point_rot[i][s] = data.oMf[fid].rotation
             pin.computeJointJacobians(model, data, qp)
             for j, name in enumerate(self.joint_names):
                 jid = self.joint_ids[j]
@@ -169,7 +189,7 @@ class PinocchioReference:
             if jac is not None:
                 full = pin.computeFrameJacobian(model, data, qp, self.tip_id, lwa)
                 jac[s] = full[:, cols]
-        return ReferenceResult(tcp, frames, points, origins, axes, jac)
+        return ReferenceResult(tcp, frames, points, point_rot, origins, axes, jac)
 
 
 def model_from_urdf(path: str | os.PathLike[str]) -> pin.Model:

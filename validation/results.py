@@ -13,6 +13,10 @@ Array = NDArray[np.float64]
 #: Default thresholds: metres (per metre of reach above 1 m) and radians.
 DEFAULT_POSITION_TOL = 1e-12
 DEFAULT_ROTATION_TOL = 1e-12
+#: Default sample counts and seed: ``r3kin validate --all`` stays well under a minute on 2 cores.
+DEFAULT_SAMPLES = 500
+DEFAULT_IK_SAMPLES = 50
+DEFAULT_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -73,6 +77,7 @@ class CheckResult:
     worst_item: str = ""
     worst_q: list[float] = field(default_factory=list)
     items: int = 1
+    items_over: int = 0
     message: str = ""
 
     @property
@@ -105,6 +110,8 @@ class CheckResult:
         if self.message:
             return f"{self.key}: {self.message}"
         where = f" at {self.worst_item}" if self.worst_item else ""
+        if self.worst_item and self.items_over > 1:
+            where += f" (first of {self.items_over} of {self.items} over the limit)"
         verdict = "<=" if self.passed else ">"
         return (f"{self.key}: max error {self.max:.3e} {self.unit}{where} (sample "
                 f"{self.worst_sample}) {verdict} threshold {self.threshold:.1e} {self.unit}")
@@ -124,6 +131,7 @@ class CheckResult:
             "mean": _num(float(np.mean(self.errors))) if self.errors.size else None,
             "worst_sample": self.worst_sample,
             "worst_item": self.worst_item,
+            "items_over": self.items_over,
             "worst_q": self.worst_q,
             "message": self.message,
         }
@@ -271,7 +279,7 @@ class RobotReport:
 
 #: Check names grouped by what the terminal table shows.
 POSITION_CHECKS = ("tcp_position", "frame_position", "point_position", "joint_origin")
-ROTATION_CHECKS = ("tcp_rotation", "frame_rotation", "joint_axis")
+ROTATION_CHECKS = ("tcp_rotation", "frame_rotation", "point_rotation", "joint_axis")
 JACOBIAN_CHECKS = ("jacobian_linear", "jacobian_angular")
 
 

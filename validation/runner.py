@@ -21,13 +21,15 @@ import r3kin
 from .cases import Case, build_case, make_workdir
 from .checks import batch_consistency, compare, failed_check
 from .ik_check import ik_cross_check
-from .results import RobotReport, Thresholds
+from .results import (
+    DEFAULT_IK_SAMPLES,
+    DEFAULT_SAMPLES,
+    DEFAULT_SEED,
+    IKSummary,
+    RobotReport,
+    Thresholds,
+)
 from .sampling import sample_q
-
-#: Default sample counts: ``r3kin validate --all`` stays well under a minute on 2 cores.
-DEFAULT_SAMPLES = 500
-DEFAULT_IK_SAMPLES = 50
-DEFAULT_SEED = 0
 
 #: Steps reported to the progress callback per robot: load, references, batch, IK.
 STEPS_PER_ROBOT = 4
@@ -124,8 +126,6 @@ def validate_case(case: Case, config: RunConfig, progress: Progress | None = Non
     tick(f"{case.name}: IK")
     if config.ik:
         if case.ik_reference is None:
-            from .results import IKSummary
-
             rep.ik = [IKSummary("none", False, "no Pinocchio model to make targets",
                                 min_success=th.ik_min_success)]
         else:

@@ -30,8 +30,13 @@ cannot be loaded fails), 2 on usage errors.
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    from validation.results import DEFAULT_POSITION_TOL, DEFAULT_ROTATION_TOL
-    from validation.runner import DEFAULT_IK_SAMPLES, DEFAULT_SAMPLES, DEFAULT_SEED
+    from validation.results import (
+        DEFAULT_IK_SAMPLES,
+        DEFAULT_POSITION_TOL,
+        DEFAULT_ROTATION_TOL,
+        DEFAULT_SAMPLES,
+        DEFAULT_SEED,
+    )
 
     p = sub.add_parser(
         "validate",
