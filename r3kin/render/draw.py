@@ -42,6 +42,8 @@ PALETTE = ("#22304a", "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8
 AXIS_COLORS = ("#d62728", "#2ca02c", "#1f5fd6")
 PATH_COLOR = "#c2185b"
 DPI = 100
+#: Legend entries shown before "... N more".
+LEGEND_MAX = 10
 
 ViewKind = Literal["perspective", "plan", "side"]
 
@@ -224,8 +226,7 @@ def draw_scene(scene: Scene, view: View) -> Figure:
     unit_px = max(min(w, h) / 100.0, 1.0)  # ~1 % of the image
     font = max(6.0, min(11.0, min(w, h) / 55.0))
 
-    ground = min(0.0, float(robot.table.base[2]) * robot.table.units.length_scale,
-                 float(np.min(pts_m[:, 2])))
+    ground = 0.0  # the grid is the CCR xy plane; anything below it is drawn over it
     _draw_grid(pt, view, pts_m, ground, extent)
     _draw_ccr_axes(pt, extent, unit_px, font)
     _draw_base(pt, robot, extent, ground)
@@ -243,7 +244,10 @@ def draw_scene(scene: Scene, view: View) -> Figure:
 
         handles = [Line2D([], [], color=s.color or PALETTE[i % len(PALETTE)], lw=3,
                           label=s.label or f"q{i + 1}")
-                   for i, s in enumerate(scene.silhouettes)]
+                   for i, s in enumerate(scene.silhouettes[:LEGEND_MAX])]
+        if len(scene.silhouettes) > LEGEND_MAX:
+            handles.append(Line2D([], [], color="none",
+                                  label=f"... {len(scene.silhouettes) - LEGEND_MAX} more"))
         leg = ax.legend(handles=handles, loc="upper right", fontsize=font, frameon=True)
         leg.set_zorder(3000)
     if scene.caption:
@@ -370,6 +374,7 @@ def _draw_silhouette(pt: _Painter, robot: Robot, q: Array, color: str, unit_px: 
                 pt.arrow_head(mk[0], mk[1], size=1.2 * unit_px, color=color, zorder=z)
     # kink points and joint rings
     groups = _coincident(p)
+    placed: list[tuple[Array, str, list[int]]] = []  # label position, text, point run
     for members in groups:
         sp = pt.point(p[members[0]])
         if sp is None:
@@ -386,18 +391,26 @@ def _draw_silhouette(pt: _Painter, robot: Robot, q: Array, color: str, unit_px: 
             pt.ax.plot(*uv, marker="o", ms=1.05 * link_w * 72 / DPI * pt.scale(depth),
                        mfc="white", mec=color, mew=max(0.8, 0.18 * unit_px), zorder=z)
         if labels:
-            from matplotlib import patheffects
-
             names = [robot.point_names[i] for i in members]
             text = names[0] if len(names) == 1 else "=".join(names)
-            off = _label_offset(pt, p, members)
+            # points that meet on screen only (not in space) share one label: "C, D"
+            if placed and float(np.hypot(*(placed[-1][0] - uv))) < 0.5 * font:
+                placed[-1] = (placed[-1][0], f"{placed[-1][1]}, {text}",
+                              placed[-1][2] + members)
+            else:
+                placed.append((uv, text, list(members)))
+    if labels:
+        from matplotlib import patheffects
+
+        for uv, text, run in placed:
+            off = _label_offset(pt, p, run)
             xy = uv + 1.9 * unit_px * off
             pt.ax.text(xy[0], xy[1], text, fontsize=font, color="#111111",
                        ha="left" if off[0] > 0.35 else "right" if off[0] < -0.35 else "center",
                        va="top" if off[1] > 0.35 else "bottom" if off[1] < -0.35 else "center",
                        zorder=2000, weight="bold",
                        path_effects=[patheffects.withStroke(linewidth=2.5, foreground="white")])
-    _draw_tcp_frame(pt, robot, q, extent, unit_px)
+    _draw_tcp_frame(pt, robot, q, extent, unit_px, primary=primary)
 
 
 def _label_offset(pt: _Painter, p: Array, members: list[int]) -> Array:
@@ -437,13 +450,14 @@ def _coincident(p: Array, tol: float = 1e-9) -> list[list[int]]:
 
 
 def _draw_tcp_frame(pt: _Painter, robot: Robot, q: Array, extent: float,
-                    unit_px: float) -> None:
+                    unit_px: float, *, primary: bool = True) -> None:
     pose = robot.fk(q)
     o = pose[:3, 3]
-    length = 0.09 * extent
+    length = (0.09 if primary else 0.05) * extent
     for k, color in enumerate(AXIS_COLORS):
         e = o + length * pose[:3, k]
-        s = pt.line(o, e, width=0.45 * unit_px, color=color, depth_bias=0.7)
+        s = pt.line(o, e, width=(0.45 if primary else 0.3) * unit_px, color=color,
+                    depth_bias=0.7)
         if s is not None:
             sd = pt.seg(o, e)
             pt.arrow_head(s[0], s[1], size=1.4 * unit_px, color=color,
@@ -548,11 +562,12 @@ def render_gif(
                      azimuth=azimuth, elevation=elevation, distance=distance, fov=fov)
     frames = []
     unit = robot.table.units.length
+    nd = {"mm": 1, "cm": 2}.get(unit, 4)  # about 0.1 mm in any unit
     for i in steps:
         t = protocol.time[i]
         tcp = path[i] / robot.table.units.length_scale
         text = (f"step {int(protocol.step[i])}  " + (f"t = {t:.3f} s  " if np.isfinite(t) else "")
-                + f"TCP {tcp[0]:.1f} {tcp[1]:.1f} {tcp[2]:.1f} {unit}")
+                + "TCP " + " ".join(f"{v:.{nd}f}" for v in tcp) + f" {unit}")
         scene = Scene(robot, [Silhouette(protocol.q[i])], labels=labels, path=path,
                       deviation=protocol.deviation if deviation else None, path_upto=i + 1,
                       caption=caption, corner_text=text)

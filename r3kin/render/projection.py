@@ -319,7 +319,7 @@ def fit_camera(
 
 def fit_ortho(
     points: ArrayLike, kind: Literal["plan", "side"], width: int, height: int,
-    margin: float = 0.08,
+    margin: float = 0.1,
 ) -> OrthoView:
     """A plan or side view scaled so that ``points`` (m) fill the image up to ``margin``
     (fraction of the image on each side)."""
