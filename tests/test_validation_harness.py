@@ -12,14 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pinocchio", reason="the validation harness needs pin (r3kin[validate])")
-
-import r3kin  # noqa: E402
-from r3kin import Frame, NvoTable, Robot, Row  # noqa: E402
-from r3kin.cli import main  # noqa: E402
-from validation import report as rp  # noqa: E402
-from validation.results import Thresholds  # noqa: E402
-from validation.runner import RunConfig, run  # noqa: E402
+import r3kin
+from r3kin import Frame, NvoTable, Robot, Row
+from r3kin.cli import main
+from validation import report as rp
+from validation.results import Thresholds
+from validation.runner import RunConfig, run
 
 # A 3-joint arm written twice by hand: as URDF (revolute, continuous, prismatic joints and a
 # rotated tool frame) and as the NVO table a converter should make of it.

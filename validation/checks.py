@@ -28,6 +28,8 @@ def _worst(errors: Array, names: Sequence[str], q: Array, threshold: float
     """
     if errors.ndim == 1:
         errors = errors[:, None]
+    if errors.shape[1] == 0:  # nothing to compare (a robot without joints has no Jacobian)
+        return np.zeros(errors.shape[0]), "", q[0].tolist() if q.size else [], 0
     per_sample = errors.max(axis=1)
     s = int(np.argmax(per_sample))
     over = np.flatnonzero(~(errors[s] <= threshold))  # NaN counts as over

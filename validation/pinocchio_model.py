@@ -184,11 +184,13 @@ class PinocchioReference:
             for j, name in enumerate(self.joint_names):
                 jid = self.joint_ids[j]
                 origins[name][s] = data.oMi[jid].translation
-                col = pin.getJointJacobian(model, data, jid, lwa)[:, self.idx_v[j]]
+                # (6, nv); Pinocchio returns a flat (6,) array when nv == 1.
+                col = np.reshape(pin.getJointJacobian(model, data, jid, lwa),
+                                 (6, -1))[:, self.idx_v[j]]
                 axes[name][s] = col[3:] if self.revolute[j] else col[:3]
             if jac is not None:
                 full = pin.computeFrameJacobian(model, data, qp, self.tip_id, lwa)
-                jac[s] = full[:, cols]
+                jac[s] = np.reshape(full, (6, -1))[:, cols]
         return ReferenceResult(tcp, frames, points, point_rot, origins, axes, jac)
 
 
