@@ -1,0 +1,247 @@
+"""Fast batched pose + Jacobian kernel for the IK solvers (pure numpy).
+
+The chain is collapsed once into *stages*: a stage is the stretch of rows between two rotary
+joints, during which the cumulative rotation ``R_s`` is constant. With ``w_s`` the home-frame
+offset of the fixed lengths in stage ``s`` (and telescope strokes along their home
+directions), the product form of NVO-SPEC section 3 becomes
+
+    R_0 = I,  R_{j+1} = R_j R3(u_j, theta_j)     (one per rotary joint j)
+    P_end(s) = A + sum_{s' <= s} R_{s'} w_{s'}    (a point on the axis of rotary joint s)
+    TCP = P_end(last),  R_tcp = R_last R_tool.
+
+Everything below works on a flat batch of ``M`` configurations in *source* joint values
+``q`` (the solvers' variables); the NVO value is ``sign * q + offset``.
+"""
+
+from __future__ import annotations
+
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..chain import Array, Chain
+
+IntArray = NDArray[np.intp]
+
+
+def _skew(u: Array) -> Array:
+    x, y, z = u
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+@dataclass(frozen=True, eq=False)
+class PoseKernel:
+    """Compiled stages of a chain (see the module docstring).
+
+    rot : (n_rot,) joint index of each rotary joint, in chain order.
+    k1, k2 : (n_rot, 3, 3) ``[u]x`` and ``[u]x^2`` of each rotary joint's home axis.
+    u_rot : (n_rot, 3) home axes of the rotary joints.
+    w : (n_rot + 1, 3) fixed home-frame offset of each stage (m).
+    tel : (n_tel,) joint index of each telescope joint; ``tel_stage`` its stage,
+    ``u_tel`` (n_tel, 3) its home direction, ``tel_length`` unused (lengths are in ``w``).
+    sign, offset : (dof,) source -> NVO map.
+    base : (3,) point A; tool : (3, 3) TCP home rotation.
+    """
+
+    dof: int
+    rot: IntArray
+    k1: Array
+    k2: Array
+    u_rot: Array
+    w: Array
+    tel: IntArray
+    tel_stage: IntArray
+    u_tel: Array
+    sign: Array
+    offset: Array
+    base: Array
+    tool: Array
+    axis: IntArray  # (n_rot,) 0/1/2 for a home axis +-e_x/e_y/e_z, -1 for a general one
+    flip: Array  # (n_rot,) +1 or -1: the sign of that home axis
+
+    @property
+    def n_rot(self) -> int:
+        return int(self.rot.shape[0])
+
+    def pose_jacobian(self, q: Array, jac: bool = True) -> tuple[Array, Array, Array | None]:
+        """TCP position ``(M, 3)``, rotation ``(M, 3, 3)`` and Jacobian ``(M, 6, dof)``.
+
+        The Jacobian is w.r.t. the source values ``q`` (rows: linear m; angular rad), in the
+        CCR, for the TCP point — the same as :meth:`r3kin.Robot.jacobian`.
+        """
+        # Structure-of-arrays: the rotation is three column arrays (3, M); a turn about a
+        # home axis +-e_i mixes only two of them (cf. kinematics.TcpKernel).
+        m = q.shape[0]
+        theta = (q * self.sign + self.offset).T  # (dof, M)
+        nr = self.n_rot
+        if nr:
+            ang = theta[self.rot]
+            cos = np.cos(ang)
+            sin = np.sin(ang)
+        cols = [np.zeros((3, m)) for _ in range(3)]
+        for i in range(3):
+            cols[i][i] = 1.0
+        pos = np.empty((3, m))
+        pos[:] = self.base[:, None]
+        pts = np.empty((nr, 3, m))
+        dirs = np.empty((nr, 3, m))
+        dtel = np.empty((self.tel.shape[0], 3, m))
+        ti = 0
+        for s in range(nr + 1):
+            w = self.w[s]
+            for c in range(3):
+                if w[c] != 0.0:
+                    pos += w[c] * cols[c]
+            while ti < self.tel.shape[0] and self.tel_stage[ti] == s:
+                u = self.u_tel[ti]
+                d = u[0] * cols[0] + u[1] * cols[1] + u[2] * cols[2]
+                dtel[ti] = d
+                pos += theta[self.tel[ti]] * d
+                ti += 1
+            if s == nr:
+                break
+            pts[s] = pos
+            ax, fl = int(self.axis[s]), float(self.flip[s])
+            c_ = cos[s]
+            s_ = sin[s] if fl > 0 else -sin[s]
+            if ax >= 0:
+                dirs[s] = fl * cols[ax]
+                a, b = _MIXED[ax]
+                ca, cb = cols[a], cols[b]
+                cols[a] = ca * c_ + cb * s_
+                cols[b] = cb * c_ - ca * s_
+            else:
+                u = self.u_rot[s]
+                dirs[s] = u[0] * cols[0] + u[1] * cols[1] + u[2] * cols[2]
+                cols = _turn(cols, u, c_, sin[s])
+        t = self.tool
+        rot = np.empty((m, 3, 3))
+        for j in range(3):
+            rot[:, :, j] = (cols[0] * t[0, j] + cols[1] * t[1, j] + cols[2] * t[2, j]).T
+        tip = pos.T.copy()
+        if not jac:
+            return tip, rot, None
+        j6 = np.zeros((6, self.dof, m))
+        if nr:
+            r = pos[None] - pts
+            d = dirs
+            j6[0, self.rot] = d[:, 1] * r[:, 2] - d[:, 2] * r[:, 1]
+            j6[1, self.rot] = d[:, 2] * r[:, 0] - d[:, 0] * r[:, 2]
+            j6[2, self.rot] = d[:, 0] * r[:, 1] - d[:, 1] * r[:, 0]
+            j6[3:, self.rot] = np.swapaxes(d, 0, 1)
+        if self.tel.shape[0]:
+            j6[:3, self.tel] = np.swapaxes(dtel, 0, 1)
+        j6 *= self.sign[None, :, None]
+        return tip, rot, np.ascontiguousarray(j6.transpose(2, 0, 1))
+
+
+#: Columns (a, b) of R mixed by a right-multiplied rotation about e_x, e_y, e_z.
+_MIXED = ((1, 2), (2, 0), (0, 1))
+
+
+def _turn(cols: list[Array], u: Array, c: Array, s: Array) -> list[Array]:
+    """Columns of ``R @ R3(u, a)`` for a general unit axis ``u``."""
+    v = 1.0 - c
+    x, y, z = u
+    m = (
+        (x * x * v + c, x * y * v - z * s, x * z * v + y * s),
+        (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
+        (z * x * v - y * s, z * y * v + x * s, z * z * v + c),
+    )
+    return [cols[0] * m[0][j] + cols[1] * m[1][j] + cols[2] * m[2][j] for j in range(3)]
+
+
+_CACHE: weakref.WeakKeyDictionary[Chain, PoseKernel] = weakref.WeakKeyDictionary()
+
+
+def pose_kernel(chain: Chain) -> PoseKernel:
+    """The (cached) :class:`PoseKernel` of ``chain``."""
+    k = _CACHE.get(chain)
+    if k is None:
+        k = _build(chain)
+        _CACHE[chain] = k
+    return k
+
+
+def _build(chain: Chain) -> PoseKernel:
+    rot: list[int] = []
+    u_rot: list[Array] = []
+    w: list[Array] = [np.zeros(3)]
+    tel: list[int] = []
+    tel_stage: list[int] = []
+    u_tel: list[Array] = []
+    for k in range(chain.n_rows):
+        w[-1] = w[-1] + chain.length[k] * chain.u[k]
+        if chain.tel_joint[k] >= 0:
+            tel.append(int(chain.tel_joint[k]))
+            tel_stage.append(len(w) - 1)
+            u_tel.append(chain.u[k])
+        if chain.rot_joint[k] >= 0:
+            rot.append(int(chain.rot_joint[k]))
+            u_rot.append(chain.u[k])
+            w.append(np.zeros(3))
+    ur = np.array(u_rot, dtype=float).reshape(-1, 3)
+    axis: list[int] = []
+    flip: list[float] = []
+    for u in ur:
+        nz = np.flatnonzero(u)
+        if nz.size == 1 and abs(u[nz[0]]) == 1.0:
+            axis.append(int(nz[0]))
+            flip.append(float(u[nz[0]]))
+        else:
+            axis.append(-1)
+            flip.append(1.0)
+    k1 = np.array([_skew(u) for u in ur]).reshape(-1, 3, 3)
+    return PoseKernel(
+        dof=chain.dof,
+        rot=np.array(rot, dtype=np.intp),
+        k1=k1,
+        k2=k1 @ k1,
+        u_rot=ur,
+        w=np.array(w, dtype=float),
+        tel=np.array(tel, dtype=np.intp),
+        tel_stage=np.array(tel_stage, dtype=np.intp),
+        u_tel=np.array(u_tel, dtype=float).reshape(-1, 3),
+        sign=chain.sign.copy(),
+        offset=chain.offset.copy(),
+        base=chain.base.copy(),
+        tool=chain.tool.copy(),
+        axis=np.array(axis, dtype=np.intp),
+        flip=np.array(flip, dtype=float),
+    )
+
+
+def log_rotation(r: Array) -> Array:
+    """Rotation vectors ``(M, 3)`` (axis * angle, rad) of rotations ``(M, 3, 3)``.
+
+    Accurate near 0 (series) and near pi (axis from the symmetric part).
+    """
+    vee = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
+                    r[:, 1, 0] - r[:, 0, 1]], axis=-1)
+    s2 = np.linalg.norm(vee, axis=-1)  # 2 sin(angle)
+    c = 0.5 * (r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2] - 1.0)
+    ang = np.arctan2(0.5 * s2, c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fac = np.where(s2 > 1e-8, ang / np.where(s2 > 0, s2, 1.0), 0.5 + ang * ang / 12.0)
+    out = vee * fac[:, None]
+    near_pi = (c < 0.0) & (s2 < 1e-5)
+    if np.any(near_pi):
+        idx = np.flatnonzero(near_pi)
+        sym = 0.5 * (r[idx] + np.swapaxes(r[idx], 1, 2) + np.eye(3))  # ~ a a^T (1 - cos) / 2
+        col = np.argmax(np.diagonal(sym, axis1=1, axis2=2), axis=1)
+        a = sym[np.arange(idx.size), :, col]
+        a /= np.linalg.norm(a, axis=-1, keepdims=True)
+        flip = np.sum(a * vee[idx], axis=-1) < 0.0
+        a[flip] *= -1.0
+        out[idx] = a * ang[idx, None]
+    return out
+
+
+def rotation_error_angle(r: Array) -> Array:
+    """Angle (rad) of rotations ``(M, 3, 3)``, as :func:`r3kin.rotation.rotation_angle`."""
+    vee = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
+                    r[:, 1, 0] - r[:, 0, 1]], axis=-1)
+    return np.arctan2(0.5 * np.linalg.norm(vee, axis=-1),
+                      0.5 * (r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2] - 1.0))

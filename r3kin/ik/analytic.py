@@ -1,0 +1,503 @@
+"""Closed-form IK of 6-axis arms whose NVO geometry allows it, every solution labelled.
+
+The structure is read from the chain at mechanical zero (home axes ``h_j`` and a point
+``o_j`` on each axis), never from the robot's name:
+
+* ``"three-parallel"`` (UR-type): axes 2, 3, 4 parallel and axes 5, 6 intersecting
+  (1-based). The component of the wrist point along the parallel axes fixes joint 1
+  (2 roots), the tool axis along them fixes joint 5 (2 roots), then joint 6, the sum of
+  joints 2-4 and a planar two-link problem (2 roots): up to 8 solutions.
+* ``"spherical-wrist"`` (Puma/KUKA/ABB/Jaco-type): axes 4, 5, 6 meet in one point W, and
+  the wrist centre is placed by joints 1-3, solvable in closed form when axes 2 and 3 are
+  parallel, or axes 1 and 2 intersect, or axes 2 and 3 intersect (4 roots); the wrist
+  orientation has 2 roots: up to 8 solutions.
+
+The steps are the Paden–Kahan subproblems (rotate a vector onto another; a distance; a
+projection), batched over targets and branches. Each candidate is polished by a few
+Levenberg–Marquardt steps of :mod:`r3kin.ik.numeric` (so the FK-measured error reaches the
+requested tolerance, 1e-12 m / 1e-12 rad if asked) and labelled by its silhouette, e.g.
+``"shoulder=+ elbow=- wrist=+"`` (the sign of the root taken in each two-root step;
+``info["branch"]`` holds the three signs). Joint values are mapped into the limits modulo
+2 pi (nearest ``q0``, else nearest 0). See ``docs/ik-general.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..kinematics import forward
+from . import _kernel, numeric
+from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+#: Arrays of any dtype (float values, bool masks).
+Array = NDArray[Any]
+
+#: Geometric tolerance (m, and sine of an angle) for "parallel" and "intersecting" axes.
+GEOMETRY_TOL = 1e-9
+#: Two candidates closer than this (rad, modulo 2 pi) are the same solution.
+DUPLICATE_TOL = 1e-6
+
+
+# ---------------------------------------------------------------------------------------
+# Paden–Kahan subproblems, batched over a leading axis. The rotation axis ``k`` is always a
+# constant home axis (3,), with its cross-product matrix ``kx`` precomputed.
+# ---------------------------------------------------------------------------------------
+
+
+def _skew(k: Array) -> Array:
+    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+
+
+def _dot(a: Array, b: Array) -> Array:
+    return np.sum(a * b, axis=-1)
+
+
+def _rot(kx: Array, a: Array) -> Array:
+    """``R3(k, a)`` (..., 3, 3) from ``[k]x`` (3, 3) and angles (...)."""
+    s = np.sin(a)[..., None, None]
+    c = (1.0 - np.cos(a))[..., None, None]
+    out = s * kx + c * (kx @ kx)
+    out += np.eye(3)
+    return out
+
+
+def _apply(k: Array, kx: Array, a: Array, p: Array) -> Array:
+    """``R3(k, a) p`` for angles (...,) and vectors (..., 3)."""
+    c = np.cos(a)
+    s = np.sin(a)
+    return p * c[..., None] + (p @ kx.T) * s[..., None] + np.multiply.outer((p @ k) * (1.0 - c), k)
+
+
+def sp1(k: Array, kx: Array, p: Array, q: Array) -> Array:
+    """Angle ``a`` (rad) with ``R3(k, a) p`` closest to ``q`` (least squares)."""
+    return np.arctan2(-_dot(p, q @ kx.T), _dot(p, q) - (p @ k) * (q @ k))
+
+
+def sp4(h: Array, k: Array, kx: Array, p: Array, d: Array) -> tuple[Array, Array]:
+    """Both angles ``a`` (..., 2) with ``h . R3(k, a) p = d``, and whether they are exact
+    (...,); when not, the least-squares angle is returned twice."""
+    kp = p @ k
+    hk = h @ k if h.ndim == 1 else _dot(h, k)
+    a_ = (p @ h if h.ndim == 1 else _dot(h, p)) - kp * hk
+    b_ = _dot(h, p @ kx.T)
+    r = np.hypot(a_, b_)
+    phi = np.arctan2(b_, a_)
+    big = r > GEOMETRY_TOL
+    c = (d - kp * hk) / np.where(big, r, 1.0)
+    ok = big & (np.abs(c) <= 1.0 + 1e-9)
+    w = np.arccos(np.where(big, np.clip(c, -1.0, 1.0), 1.0))
+    return np.stack([phi + w, phi - w], axis=-1), ok
+
+
+def sp3(k: Array, kx: Array, p: Array, q: Array, d: Array) -> tuple[Array, Array]:
+    """Both angles ``a`` with ``|R3(k, a) p - q| = d``."""
+    pp = _dot(p, p) if p.ndim > 1 else float(p @ p)
+    return sp4(q, k, kx, p, 0.5 * (pp + _dot(q, q) - d * d))
+
+
+def sp2(k1: Array, kx1: Array, k2: Array, kx2: Array, p1: Array, p2: Array
+        ) -> tuple[Array, Array, Array]:
+    """Both pairs ``(a1, a2)`` (B, 2) with ``R3(k1, a1) p1 = R3(k2, a2) p2``; p1, p2 (B, 3)."""
+    a1, ok = sp4(k2, k1, kx1, p1, p2 @ k2)
+    v = _apply(k1, kx1, a1, p1[:, None, :])
+    a2 = sp1(k2, kx2, np.broadcast_to(p2[:, None, :], v.shape), v)
+    return a1, a2, ok
+
+
+def _split(a: Array, ok: Array, *rest: Array) -> tuple[Array, ...]:
+    """Flatten a two-root axis: angles (B, 2) -> (2B,), ``ok`` and ``rest`` repeated."""
+    return (a.reshape(-1), np.repeat(ok, 2, axis=0),
+            *(np.repeat(x, 2, axis=0) for x in rest))
+
+
+# ---------------------------------------------------------------------------------------
+# Structure detection
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Structure:
+    """What the closed form needs: kind, home axes ``h`` (6, 3), points ``o`` (6, 3) on
+    them (m), the wrist point ``w`` (3,), home tool pose ``m`` (4, 4) and, for
+    ``"spherical-wrist"``, which position case applies (``"parallel-23"``,
+    ``"intersect-12"``, ``"intersect-23"``, 1-based axes)."""
+
+    kind: str
+    h: Array
+    o: Array
+    w: Array
+    m: Array
+    case: str = ""
+
+    kx: Array = field(default_factory=lambda: np.zeros((6, 3, 3)))  # [h_j]x (6, 3, 3)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kx", np.array([_skew(k) for k in self.h]))
+
+
+def _cross_norm(a: Array, b: Array) -> float:
+    return float(np.linalg.norm(np.cross(a, b)))
+
+
+def _line_meet(o1: Array, h1: Array, o2: Array, h2: Array) -> Array | None:
+    """Intersection point of two non-parallel lines, or None when they do not meet."""
+    n = np.cross(h1, h2)
+    nn = float(n @ n)
+    if nn < GEOMETRY_TOL**2:
+        return None
+    d = o2 - o1
+    if abs(float(d @ n)) / np.sqrt(nn) > GEOMETRY_TOL:
+        return None
+    t = float(np.cross(d, h2) @ n) / nn
+    return np.asarray(o1 + t * h1, dtype=float)
+
+
+def _on_line(p: Array, o: Array, h: Array) -> bool:
+    return float(np.linalg.norm(np.cross(p - o, h))) <= GEOMETRY_TOL
+
+
+def structure(robot: Robot) -> Structure | None:
+    """The closed-form structure of ``robot``'s chain, or None (see the module docstring)."""
+    return _structure_cached(robot.chain)
+
+
+@lru_cache(maxsize=64)
+def _structure_cached(chain: Any) -> Structure | None:
+    if chain.dof != 6 or not np.all(chain.is_rotary):
+        return None
+    fwd = forward(chain, np.zeros((1, 6)))
+    rows = chain.joint_row
+    h = fwd.directions[0, rows]
+    o = fwd.points[0, rows]  # start point of each joint's row: on its axis
+    m = np.eye(4)
+    m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
+    m[:3, 3] = fwd.points[0, -1]
+    par = [_cross_norm(h[i], h[i + 1]) < GEOMETRY_TOL for i in range(5)]
+    if par[1] and par[2] and not par[0] and not par[3]:
+        w = _line_meet(o[4], h[4], o[5], h[5])
+        if w is not None:
+            return Structure("three-parallel", h, o, w, m)
+    w = _line_meet(o[3], h[3], o[4], h[4])
+    if w is not None and _on_line(w, o[5], h[5]) and not par[4]:
+        if par[1] and not par[0]:
+            return Structure("spherical-wrist", h, o, w, m, "parallel-23")
+        c = _line_meet(o[0], h[0], o[1], h[1])
+        if c is not None:
+            o = o.copy()
+            o[0] = o[1] = c
+            return Structure("spherical-wrist", h, o, w, m, "intersect-12")
+        d = _line_meet(o[1], h[1], o[2], h[2])
+        if d is not None:
+            o = o.copy()
+            o[1] = o[2] = d
+            return Structure("spherical-wrist", h, o, w, m, "intersect-23")
+    return None
+
+
+# ---------------------------------------------------------------------------------------
+# The closed forms: NVO angles (B, 8, 6), validity (B, 8). Branches are flattened into the
+# batch axis root by root (index = ((b * 2 + i) * 2 + j) * 2 + k) and reordered at the end.
+# ---------------------------------------------------------------------------------------
+
+#: Branch signs (shoulder, elbow, wrist) of the 8 candidates: +1 the first root, -1 the other.
+BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1)])
+
+
+def _wrist_point(st: Structure, tgt: Array) -> tuple[Array, Array]:
+    rt = tgt[:, :3, :3] @ st.m[:3, :3].T  # product of the six NVO rotations
+    return rt, tgt[:, :3, 3] + rt @ (st.w - st.m[:3, 3])
+
+
+def _three_parallel(st: Structure, tgt: Array) -> tuple[Array, Array]:
+    h, o, kx = st.h, st.o, st.kx
+    b = tgt.shape[0]
+    rt, wt = _wrist_point(st, tgt)
+    # Shoulder: h1 . R0^T (wt - o0) = h1 . (w - o0)  (rotations about the parallel axes
+    # keep the component along h1); solved for R0^T = R3(h0, -t0).
+    a0, ok = sp4(h[1], h[0], kx[0], wt - o[0], np.full(b, h[1] @ (st.w - o[0])))
+    m0, ok, rt, wt = _split(a0, ok, rt, wt)
+    r0t = _rot(kx[0], m0)
+    g = r0t @ rt  # R1 R2 R3 R4 R5
+    x = (r0t @ (wt - o[0])[:, :, None])[..., 0] + o[0]
+    # Wrist: h1 . R4 h5 = h1 . g h5.
+    gt_h1 = h[1] @ g  # g^T h1, (2B, 3)
+    a4, ok4 = sp4(h[1], h[4], kx[4], np.broadcast_to(h[5], (2 * b, 3)), gt_h1 @ h[5])
+    t4, ok, g, x, gt_h1, m0 = _split(a4, ok & ok4, g, x, gt_h1, m0)
+    r4 = _rot(kx[4], t4)
+    # Joint 6: R5^T R4^T h1 = g^T h1.
+    t5 = -sp1(h[5], kx[5], h[1] @ r4, gt_h1)
+    r45 = r4 @ _rot(kx[5], t5)
+    r123 = g @ np.swapaxes(r45, 1, 2)
+    ref = _perp(h[1])
+    t123 = sp1(h[1], kx[1], np.broadcast_to(ref, (4 * b, 3)), r123 @ ref)
+    y = x - o[1] - _rot(kx[1], t123) @ (st.w - o[3])
+    # Elbow: |R3(h1, t1) (o2 - o1) - y| = |o3 - o2|.
+    a1, ok1 = sp3(h[1], kx[1], o[2] - o[1], y, np.full(4 * b, np.linalg.norm(o[3] - o[2])))
+    t1, ok, y, t123, m0, t4, t5 = _split(a1, ok & ok1, y, t123, m0, t4, t5)
+    u = _apply(h[1], kx[1], -t1, y) - (o[2] - o[1])
+    t2 = sp1(h[1], kx[1], np.broadcast_to(o[3] - o[2], (8 * b, 3)), u)
+    # Axes 3, 4 may be antiparallel to axis 2: angles about h1 carry their sign.
+    s2, s3 = float(h[2] @ h[1]), float(h[3] @ h[1])
+    out = np.stack([-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], axis=1)
+    # Flattened order (shoulder, wrist, elbow) -> (shoulder, elbow, wrist).
+    out = out.reshape(b, 2, 2, 2, 6).transpose(0, 1, 3, 2, 4).reshape(b, 8, 6)
+    return out, ok.reshape(b, 2, 2, 2).transpose(0, 1, 3, 2).reshape(b, 8)
+
+
+def _perp(h: Array) -> Array:
+    a = np.eye(3)[int(np.argmin(np.abs(h)))]
+    v = np.cross(h, a)
+    return np.asarray(v / np.linalg.norm(v), dtype=float)
+
+
+def _spherical(st: Structure, tgt: Array) -> tuple[Array, Array]:
+    h, o, w, kx = st.h, st.o, st.w, st.kx
+    b = tgt.shape[0]
+    rt, wt = _wrist_point(st, tgt)
+    if st.case == "parallel-23":
+        a0, ok = sp4(h[1], h[0], kx[0], wt - o[0], np.full(b, h[1] @ (w - o[0])))
+        m0, ok, rt, wt = _split(a0, ok, rt, wt)
+        y = _apply(h[0], kx[0], m0, wt - o[0]) + o[0] - o[1]
+        a1, ok1 = sp3(h[1], kx[1], o[2] - o[1], y, np.full(2 * b, np.linalg.norm(w - o[2])))
+        t1, ok, y, m0, rt = _split(a1, ok & ok1, y, m0, rt)
+        t2 = sp1(h[2], kx[2], np.broadcast_to(w - o[2], (4 * b, 3)),
+                 _apply(h[1], kx[1], -t1, y) - (o[2] - o[1]))
+        pos = np.stack([-m0, t1, t2], axis=1)
+    elif st.case == "intersect-12":
+        c = o[0]
+        a2, ok = sp3(h[2], kx[2], w - o[2], np.broadcast_to(c - o[2], (b, 3)),
+                     np.linalg.norm(wt - c, axis=1))
+        t2, ok, rt, wt = _split(a2, ok, rt, wt)
+        v = _apply(h[2], kx[2], t2, np.broadcast_to(w - o[2], (2 * b, 3))) + o[2] - c
+        # R0 R1 v = wt - c  <=>  R3(h0, -t0) (wt - c) = R3(h1, t1) v
+        m0, t1, ok01 = sp2(h[0], kx[0], h[1], kx[1], wt - c, v)
+        ok = np.repeat(ok & ok01, 2)
+        t2 = np.repeat(t2, 2)
+        rt = np.repeat(rt, 2, axis=0)
+        pos = np.stack([-m0.reshape(-1), t1.reshape(-1), t2], axis=1)
+        # flattened order (elbow, shoulder) -> (shoulder, elbow)
+        perm = np.arange(4 * b).reshape(b, 2, 2).transpose(0, 2, 1).reshape(-1)
+        pos, ok, rt = pos[perm], ok[perm], rt[perm]
+    else:  # intersect-23
+        d = o[1]
+        a0, ok = sp3(h[0], kx[0], wt - o[0], np.broadcast_to(d - o[0], (b, 3)),
+                     np.full(b, np.linalg.norm(w - d)))
+        m0, ok, rt, wt = _split(a0, ok, rt, wt)
+        x = _apply(h[0], kx[0], m0, wt - o[0]) + o[0]
+        # R1 R2 (w - d) = x - d  <=>  R3(h1, -t1) (x - d) = R3(h2, t2) (w - d)
+        m1, t2, ok12 = sp2(h[1], kx[1], h[2], kx[2], x - d, np.broadcast_to(w - d, (2 * b, 3)))
+        ok = np.repeat(ok & ok12, 2)
+        pos = np.stack([-np.repeat(m0, 2), -m1.reshape(-1), t2.reshape(-1)], axis=1)
+        rt = np.repeat(rt, 2, axis=0)
+    # Wrist: R3 R4 R5 = (R0 R1 R2)^T rt; R3(h3, -t3) (rw h5) = R3(h4, t4) h5.
+    r012 = _rot(kx[0], pos[:, 0]) @ _rot(kx[1], pos[:, 1]) @ _rot(kx[2], pos[:, 2])
+    rw = np.swapaxes(r012, 1, 2) @ rt
+    m3, t4, ok34 = sp2(h[3], kx[3], h[4], kx[4], rw @ h[5], np.broadcast_to(h[5], (4 * b, 3)))
+    ok = np.repeat(ok & ok34, 2)
+    m3, t4 = m3.reshape(-1), t4.reshape(-1)
+    rw = np.repeat(rw, 2, axis=0)
+    pos = np.repeat(pos, 2, axis=0)
+    r5 = np.swapaxes(_rot(kx[3], -m3) @ _rot(kx[4], t4), 1, 2) @ rw
+    ref = _perp(h[5])
+    t5 = sp1(h[5], kx[5], np.broadcast_to(ref, (8 * b, 3)), r5 @ ref)
+    out = np.concatenate([pos, np.stack([-m3, t4, t5], axis=1)], axis=1)
+    return out.reshape(b, 8, 6), ok.reshape(b, 8)
+
+
+def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
+    """Raw closed-form candidates: source joint values ``(N, 8, 6)`` (unwrapped, before
+    polishing) and a flag ``(N, 8)`` that every subproblem had an exact root."""
+    st = structure(robot)
+    if st is None:
+        raise ValueError(f"robot {robot.name!r} has no closed-form structure")
+    fn = _three_parallel if st.kind == "three-parallel" else _spherical
+    theta, ok = fn(st, targets)
+    ch = robot.chain
+    q = (theta - ch.offset) * ch.sign
+    return q, ok
+
+
+# ---------------------------------------------------------------------------------------
+# Limits modulo 2 pi, polishing, labels
+# ---------------------------------------------------------------------------------------
+
+
+def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:
+    """Shift rotary joint values by multiples of 2 pi into the limits, nearest ``ref``
+    (default 0) among the representatives inside; outside when none is."""
+    lo, hi = robot.limits[:, 0], robot.limits[:, 1]
+    r = np.zeros_like(q) if ref is None else np.broadcast_to(ref, q.shape)
+    two = 2.0 * np.pi
+    # Nearest representative to ref, then step into [lo, hi] if possible.
+    x = q + two * np.round((r - q) / two)
+    x = np.where(x < lo, x + two * np.ceil((lo - x) / two), x)
+    x = np.where(x > hi, x - two * np.ceil((x - hi) / two), x)
+    x = np.where((x < lo) | (x > hi), q + two * np.round((r - q) / two), x)
+    return np.where(robot.is_rotary, x, q)
+
+
+def _label(signs: Array) -> str:
+    names = ("shoulder", "elbow", "wrist")
+    return " ".join(f"{n}={'+' if s > 0 else '-'}" for n, s in zip(names, signs))
+
+
+def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
+           position_tol: float = DEFAULT_POSITION_TOL,
+           orientation_tol: float = DEFAULT_ORIENTATION_TOL) -> tuple[Array, Array, Array]:
+    """Up to ``iterations`` Newton steps on the rows of ``q`` (M, dof) whose FK error is
+    above a tenth of the tolerances (limits ignored: a candidate keeps its branch; a step
+    is kept only when it lowers the error). Returns ``q``, position (m) and orientation
+    (rad) errors."""
+    ker = _kernel.pose_kernel(robot.chain)
+    tp, tr = targets[:, :3, 3], targets[:, :3, :3]
+    q = q.copy()
+
+    def errors(qq: Array, idx: Array) -> tuple[Array, Array, Array, Array | None]:
+        p, r, j = ker.pose_jacobian(qq, jac=True)
+        rerr = tr[idx] @ np.swapaxes(r, 1, 2)
+        e = np.concatenate([tp[idx] - p, _kernel.log_rotation(rerr)], axis=1)
+        return e, np.linalg.norm(e[:, :3], axis=1), _kernel.rotation_error_angle(rerr), j
+
+    p0, r0, _ = ker.pose_jacobian(q, jac=False)
+    perr = np.linalg.norm(tp - p0, axis=1)
+    aerr = _kernel.rotation_error_angle(tr @ np.swapaxes(r0, 1, 2))
+    need = np.flatnonzero((perr > 0.1 * position_tol) | (aerr > 0.1 * orientation_tol))
+    if need.size and iterations > 0:
+        e, pe, ae, j = errors(q[need], need)
+        for _ in range(iterations):
+            assert j is not None
+            jt = np.swapaxes(j, 1, 2)
+            h = jt @ j + 1e-14 * np.eye(robot.dof)
+            qn = q[need] + np.linalg.solve(h, jt @ e[:, :, None])[..., 0]
+            en, pn, an, jn = errors(qn, need)
+            better = pn + an < pe + ae
+            q[need[better]] = qn[better]
+            e = np.where(better[:, None], en, e)
+            pe, ae = np.where(better, pn, pe), np.where(better, an, ae)
+            assert jn is not None
+            j = np.where(better[:, None, None], jn, j)
+        perr[need], aerr[need] = pe, ae
+    return q, perr, aerr
+
+
+def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
+                ) -> tuple[Array, Array, Array]:
+    """Polished candidates ``(N, 8, dof)``, converged flags ``(N, 8)``, within limits."""
+    n = targets.shape[0]
+    q, _ = closed_form(robot, targets)
+    ref = None if q0 is None else np.broadcast_to(q0, (n, robot.dof))[:, None, :]
+    q = wrap_into_limits(q, robot, ref)
+    flat = q.reshape(n * 8, robot.dof)
+    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
+    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
+    qp, perr, aerr = polish(robot, flat, np.repeat(targets, 8, axis=0),
+                            opts.get("polish_iterations", 2), position_tol=ptol,
+                            orientation_tol=rtol)
+    conv = ((perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
+    # A polish that moved more than 0.1 rad left its branch: not this candidate.
+    conv &= np.max(np.abs(qp - flat), axis=1).reshape(n, 8) <= 0.1
+    qp = wrap_into_limits(qp, robot, None if ref is None else
+                          np.repeat(ref[:, 0], 8, axis=0))
+    qp = qp.reshape(n, 8, robot.dof)
+    inside = np.all((qp >= robot.limits[:, 0]) & (qp <= robot.limits[:, 1]), axis=2)
+    return qp, conv, inside
+
+
+def all_solutions(robot: Robot, target: Array, q0: Array | None = None,
+                  **options: Any) -> list[SolverOutput]:
+    """Every solution of one target, deduplicated, each labelled by its silhouette."""
+    qp, conv, _ = _candidates(robot, target[None], q0, options)
+    good = np.flatnonzero(conv[0])
+    if good.size == 0:
+        return []
+    keep = numeric.unique_solutions(qp[0, good], robot.is_rotary, DUPLICATE_TOL)
+    out = []
+    for i in good[keep]:
+        out.append(SolverOutput(q=qp[0, i], iterations=0, reason="converged",
+                                info={"silhouette": _label(BRANCHES[i]),
+                                      "branch": tuple(int(s) for s in BRANCHES[i]),
+                                      "structure": structure(robot).kind}))  # type: ignore[union-attr]
+    return out
+
+
+def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | None,
+            opts: dict[str, Any]) -> SolverOutput:
+    n = targets.shape[0]
+    qp, conv, inside = _candidates(robot, targets, q0, opts)
+    usable = conv & inside
+    if silhouette is not None:
+        labels = [_label(b) for b in BRANCHES]
+        if silhouette not in labels:
+            raise ValueError(f"unknown silhouette {silhouette!r}; expected one of {labels}")
+        want = np.array([lab == silhouette for lab in labels])
+        usable &= want[None, :]
+    if q0 is None:
+        cost = np.zeros((n, 8))
+    else:
+        d = qp - np.broadcast_to(q0, (n, robot.dof))[:, None, :]
+        cost = np.sum(d * d, axis=2)
+    cost = np.where(usable, cost, np.inf)
+    pick = np.argmin(cost, axis=1)
+    q = qp[np.arange(n), pick]
+    found = np.isfinite(cost[np.arange(n), pick])
+    reasons = ["converged" if f else "" for f in found]
+    miss = np.flatnonzero(~found)
+    iters = np.zeros(n, dtype=np.int64)
+    if miss.size and silhouette is None:
+        # No closed-form branch within limits converged (near a singular pose, or the
+        # target is unreachable within the limits): fall back to the general solver.
+        sub = numeric.solve_batch(robot, targets[miss], None if q0 is None else
+                                  np.broadcast_to(q0, (n, robot.dof))[miss], **opts)
+        q[miss] = sub.q
+        iters[miss] = sub.iterations
+        for j, t in enumerate(miss):
+            reasons[t] = sub.reason[j] + " (numeric fallback)"
+    elif miss.size:
+        for t in miss:
+            reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
+    sil = [_label(BRANCHES[p]) if f else "" for p, f in zip(pick, found)]
+    return SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
+
+
+def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
+                silhouette: str | None = None, mode: str = "pose",
+                **options: Any) -> SolverOutput:
+    """``N`` targets ``(N, 4, 4)``: the polished branch nearest ``q0`` (or the named
+    ``silhouette``) within limits; numeric fallback when no branch qualifies."""
+    if mode != "pose":
+        return numeric.solve_batch(robot, targets, q0, mode=mode, **options)
+    return _select(robot, np.asarray(targets, float), q0, silhouette, options)
+
+
+def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
+              ) -> SolverOutput:
+    out = solve_batch(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+                      **options)
+    return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
+                        reason=out.reason[0],
+                        info={k: v[0] if isinstance(v, list | np.ndarray) else v
+                              for k, v in out.info.items()})
+
+
+def _applies(robot: Robot) -> bool:
+    return structure(robot) is not None
+
+
+register(Strategy(
+    name="analytic",
+    solve=solve_one,
+    applies=_applies,
+    batch=solve_batch,
+    priority=50,
+    description="closed form (subproblems) for 6-axis arms with three parallel axes and "
+                "intersecting axes 5/6, or a spherical wrist; every solution, labelled",
+    all_solutions=all_solutions,
+))

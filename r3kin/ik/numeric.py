@@ -1,0 +1,576 @@
+"""General numerical IK: box-constrained Levenberg–Marquardt on the CCR pose error.
+
+Works for any chain (rotary and telescope joints, 1 to n axes). One call solves a batch of
+``N`` targets together: every iteration evaluates the pose and Jacobian of all active
+*lanes* (a lane is one start configuration of one target) in one numpy pass and solves all
+damped normal equations with one batched ``numpy.linalg.solve``; there is no Python loop
+over targets. See ``docs/ik-general.md`` for the method, options and guarantees.
+
+Per lane and iteration (``e``: the CCR error ``[p* - p; log(R* R^T)]``, ``J``: the R3
+Jacobian in source joint values)::
+
+    (J^T J + lam I) dq = J^T e               # damped step (minimal-norm on redundant arms)
+    joints leaving their box: clamped, frozen, step re-solved for the others (active set)
+    dq += N (k (q_ref - q))                  # redundant arms: null-space pull towards q_ref
+    accept if the error decreased (lam / 10) else reject (lam * 10)
+
+A lane stops when its FK-measured errors are within ``position_tol`` (m) and
+``orientation_tol`` (rad), when it stalls (``lam`` too large) or after ``max_iterations``;
+failed lanes are restarted from the next seed (nearest configurations of a cached seed
+library first, then uniform random within limits) until ``restarts`` or ``timeout`` run out.
+"""
+
+from __future__ import annotations
+
+import time
+import weakref
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..chain import Chain
+from ._kernel import PoseKernel, log_rotation, pose_kernel, rotation_error_angle
+from .solve import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    SolverOutput,
+    Strategy,
+    register,
+)
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+#: Arrays of any dtype (float values, int indices, bool masks).
+Array = NDArray[Any]
+
+#: Defaults (documented in docs/ik-general.md).
+MAX_ITERATIONS = 40
+STALL_WINDOW = 8  # iterations; a lane whose cost did not halve over a window restarts
+RESTARTS = 60
+TIMEOUT_SINGLE = 0.5  # s for one target
+TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
+LIBRARY_SIZE = 1024
+LAMBDA0 = 1e-3
+LAMBDA_MIN = 1e-12
+LAMBDA_MAX = 1e6
+NULLSPACE_GAIN = 0.0
+SINGULAR_SIGMA = 1e-5  # smallest singular value of J below which a pose counts as singular
+
+
+# ---------------------------------------------------------------------------------------
+# Problem setup
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class _Problem:
+    kernel: PoseKernel
+    lo: Array  # (dof,) limits, -inf/inf allowed
+    hi: Array
+    slo: Array  # (dof,) sampling box (finite)
+    shi: Array
+    free: Array  # (n_free,) indices of the joints the solver moves
+    q_fixed: Array  # (dof,) values of the fixed joints (others ignored)
+    mode: str
+    reach: float
+    base: Array
+
+
+def _sampling_box(robot: Robot) -> tuple[Array, Array]:
+    lo = robot.limits[:, 0].copy()
+    hi = robot.limits[:, 1].copy()
+    rot = robot.is_rotary
+    # Rotary joints: one turn is enough to reach every angle; telescopes: +-1 m if unlimited.
+    slo = np.where(rot, np.maximum(lo, -np.pi), np.maximum(lo, -1.0))
+    shi = np.where(rot, np.minimum(hi, np.pi), np.minimum(hi, 1.0))
+    bad = slo > shi  # a range that does not contain [-pi, pi]'s overlap: use the limits
+    slo = np.where(bad, np.where(np.isfinite(lo), lo, hi - 2 * np.pi), slo)
+    shi = np.where(bad, np.where(np.isfinite(hi), hi, lo + 2 * np.pi), shi)
+    return slo, shi
+
+
+def _problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | None) -> _Problem:
+    slo, shi = _sampling_box(robot)
+    q_fixed = np.zeros(robot.dof)
+    free = np.ones(robot.dof, dtype=bool)
+    for key, value in (fixed or {}).items():
+        if isinstance(key, str):
+            if key not in robot.joint_names:
+                raise ValueError(f"unknown joint {key!r} in `fixed`; joints: "
+                                 f"{list(robot.joint_names)}")
+            idx = robot.joint_names.index(key)
+        else:
+            idx = int(key)
+            if not 0 <= idx < robot.dof:
+                raise ValueError(f"joint index {idx} in `fixed` outside 0..{robot.dof - 1}")
+        free[idx] = False
+        q_fixed[idx] = float(value)
+    return _Problem(pose_kernel(robot.chain), robot.limits[:, 0], robot.limits[:, 1], slo, shi,
+                    np.flatnonzero(free), q_fixed, mode, robot.reach, robot.chain.base)
+
+
+# ---------------------------------------------------------------------------------------
+# Seed library: poses of uniformly sampled configurations, for nearest-pose starts.
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class _Library:
+    q: Array  # (K, dof)
+    feat: Array  # (K, 12) pose features
+    sq: Array  # (K,) squared feature norms
+    scale: float
+
+
+_LIBRARIES: weakref.WeakKeyDictionary[Chain, dict[tuple[Any, ...], _Library]] = (
+    weakref.WeakKeyDictionary())
+
+
+def _features(p: Array, r: Array, scale: float) -> Array:
+    return np.concatenate([p, scale * r.reshape(-1, 9)], axis=1)
+
+
+def _library(robot: Robot, size: int) -> _Library:
+    slo, shi = _sampling_box(robot)
+    key = (size, tuple(slo), tuple(shi))
+    per_chain = _LIBRARIES.setdefault(robot.chain, {})
+    lib = per_chain.get(key)
+    if lib is None:
+        rng = np.random.default_rng(20251214)
+        q = rng.uniform(slo, shi, size=(size, robot.dof))
+        p, r, _ = pose_kernel(robot.chain).pose_jacobian(q, jac=False)
+        scale = max(0.25 * robot.reach, 1e-3) / np.sqrt(2.0)
+        feat = _features(p, r, scale)
+        lib = _Library(q, feat, np.sum(feat * feat, axis=1), scale)
+        per_chain[key] = lib
+    return lib
+
+
+def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
+    """Indices ``(N, k)`` of the library configurations whose poses are nearest each target."""
+    ft = _features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
+    k = min(k, lib.q.shape[0])
+    out = np.empty((ft.shape[0], k), dtype=np.intp)
+    for lo in range(0, ft.shape[0], 512):  # bounded memory: (512, K) distances at a time
+        d = lib.sq[None, :] - 2.0 * np.dot(ft[lo:lo + 512], lib.feat.T)
+        part = np.argpartition(d, k - 1, axis=1)[:, :k] if k < d.shape[1] else \
+            np.tile(np.arange(d.shape[1]), (d.shape[0], 1))
+        order = np.argsort(np.take_along_axis(d, part, axis=1), axis=1)
+        out[lo:lo + 512] = np.take_along_axis(part, order, axis=1)
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Residuals
+# ---------------------------------------------------------------------------------------
+
+
+def _residual(prob: _Problem, q: Array, tp: Array, tr: Array,
+              jac: bool = True) -> tuple[Array, Array | None, Array, Array]:
+    """Error ``e`` (L, m), Jacobian (L, m, n_free), position and orientation errors (L,)."""
+    p, r, j6 = prob.kernel.pose_jacobian(q, jac)
+    ep = tp - p
+    perr = np.linalg.norm(ep, axis=1)
+    jf = None if j6 is None else j6[:, :, prob.free]
+    if prob.mode == "pose":
+        rerr_m = tr @ np.swapaxes(r, 1, 2)  # world-frame rotation error R* R^T
+        e = np.concatenate([ep, log_rotation(rerr_m)], axis=1)
+        aerr = rotation_error_angle(rerr_m)
+        return e, jf, perr, aerr
+    if prob.mode == "position":
+        return ep, None if jf is None else jf[:, :3], perr, np.zeros_like(perr)
+    # position+yaw: angle between the TCP x axes projected on the CCR xy plane.
+    a = r[:, :2, 0]
+    b = tr[:, :2, 0]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    yaw = np.arctan2(cross, np.sum(a * b, axis=1))
+    e = np.concatenate([ep, yaw[:, None]], axis=1)
+    if jf is None:
+        return e, None, perr, np.abs(yaw)
+    x = r[:, :, 0]
+    rho2 = np.maximum(x[:, 0] ** 2 + x[:, 1] ** 2, 1e-12)
+    g = np.stack([-x[:, 0] * x[:, 2], -x[:, 1] * x[:, 2], rho2], axis=1) / rho2[:, None]
+    jy = np.einsum("li,lij->lj", g, jf[:, 3:])
+    return e, np.concatenate([jf[:, :3], jy[:, None, :]], axis=1), perr, np.abs(yaw)
+
+
+# ---------------------------------------------------------------------------------------
+# The batched solver
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Lanes:
+    tid: Array  # (L,) target index (intp)
+    x: Array  # (L, n_free) free joint values
+    ref: Array  # (L, n_free) null-space reference
+    e: Array  # (L, m)
+    jac: Array  # (L, m, n_free)
+    f: Array  # (L,) cost 0.5 |e|^2 (inf: fresh lane, not yet evaluated)
+    lam: Array
+    it: Array  # iterations in this attempt
+    fref: Array  # cost at the start of the current stall window
+
+    def take(self, keep: Array) -> _Lanes:
+        return _Lanes(self.tid[keep], self.x[keep], self.ref[keep], self.e[keep],
+                      self.jac[keep], self.f[keep], self.lam[keep], self.it[keep],
+                      self.fref[keep])
+
+    @staticmethod
+    def cat(a: _Lanes, b: _Lanes) -> _Lanes:
+        return _Lanes(*(np.concatenate([getattr(a, k), getattr(b, k)])
+                        for k in ("tid", "x", "ref", "e", "jac", "f", "lam", "it", "fref")))
+
+
+def _full_q(prob: _Problem, x: Array) -> Array:
+    q = np.broadcast_to(prob.q_fixed, (x.shape[0], prob.q_fixed.shape[0])).copy()
+    q[:, prob.free] = x
+    return q
+
+
+def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Array:
+    """Box-constrained damped step ``dx`` (L, n_free) for non-fresh lanes."""
+    lo = prob.lo[prob.free]
+    hi = prob.hi[prob.free]
+    jac, e, x = ln.jac, ln.e, ln.x
+    n = x.shape[1]
+    jt = np.swapaxes(jac, 1, 2)
+    eye = np.eye(n)
+    h = jt @ jac
+    h += ln.lam[:, None, None] * eye
+    g = (jt @ e[:, :, None])[..., 0]
+    dx = np.linalg.solve(h, g[..., None])[..., 0]
+    m = jac.shape[1]
+    if gain > 0.0 and n > m:
+        # Null-space pull towards ref: (I - J^+ J) k (ref - x), J^+ = J^T (J J^T + mu I)^-1,
+        # only while the error is above 1e-6 so the last steps converge quadratically.
+        v = gain * (ln.ref - x) * (ln.f > 0.5e-12)[:, None]
+        jj = jac @ jt + 1e-12 * np.eye(m)
+        jv = (jac @ v[:, :, None])
+        dx += v - (jt @ np.linalg.solve(jj, jv))[..., 0]
+    if max_step is not None:
+        big = np.max(np.abs(dx), axis=1)
+        dx *= np.minimum(1.0, max_step / np.maximum(big, 1e-300))[:, None]
+    xn = x + dx
+    viol = (xn < lo) | (xn > hi)
+    rows = np.flatnonzero(np.any(viol, axis=1))
+    if rows.size:
+        # Active set: clamp the violators to their bound, freeze them, re-solve the rest.
+        vr = viol[rows]
+        xr = x[rows]
+        fix = np.where(vr, np.clip(xn[rows], lo, hi) - xr, 0.0)
+        jr = jac[rows] * (~vr)[:, None, :]
+        er = e[rows] - (jac[rows] @ fix[:, :, None])[..., 0]
+        jtr = np.swapaxes(jr, 1, 2)
+        hr = jtr @ jr + ln.lam[rows, None, None] * eye
+        dr = np.linalg.solve(hr, (jtr @ er[:, :, None]))[..., 0]
+        dx[rows] = np.where(vr, fix, dr)
+        xn[rows] = xr + dx[rows]
+    return np.clip(xn, lo, hi) - x
+
+
+def solve_batch(
+    robot: Robot,
+    targets: Array,
+    q0: Array | None = None,
+    *,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    max_iterations: int = MAX_ITERATIONS,
+    restarts: int = RESTARTS,
+    timeout: float | None = None,
+    seed: int = 0,
+    seeds: int | None = None,
+    library: int = LIBRARY_SIZE,
+    fixed: Mapping[str | int, float] | None = None,
+    nullspace_gain: float = NULLSPACE_GAIN,
+    max_step: float | None = None,
+    continuity: bool = False,
+    max_jump: float | None = None,
+    **_: Any,
+) -> SolverOutput:
+    """Solve ``N`` targets ``(N, 4, 4)`` together; ``q0`` ``(N, dof)``, ``(dof,)`` or None.
+
+    Options (see docs/ik-general.md): ``max_iterations`` per attempt; ``restarts`` extra
+    attempts per target; ``timeout`` wall-clock budget in s for the whole call; ``seed`` of
+    the random restarts (deterministic); ``seeds`` parallel start lanes per target for the
+    first attempt; ``library`` size of the nearest-pose seed library (0: off); ``fixed``
+    ``{joint name or index: value}`` joints held at a value; ``nullspace_gain`` pull of the
+    redundant joints towards ``q0`` (or the start); ``max_step`` largest joint change per
+    iteration (rad or m); ``continuity`` warm-start mode for paths: start from ``q0`` only,
+    no restarts, ``max_step`` 0.2 and ``max_jump`` 0.5 unless given; ``max_jump`` refuse
+    solutions farther than this from ``q0`` (infinity norm).
+    """
+    t0 = time.perf_counter()
+    targets = np.asarray(targets, dtype=float)
+    n_t = targets.shape[0]
+    dof = robot.dof
+    prob = _problem(robot, mode, fixed)
+    nf = prob.free.shape[0]
+    if continuity:
+        if q0 is None:
+            raise ValueError("`continuity=True` needs `q0` (the previous path point)")
+        restarts = 0
+        max_step = 0.2 if max_step is None else max_step
+        max_jump = 0.5 if max_jump is None else max_jump
+    if timeout is None:
+        timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
+    deadline = t0 + timeout
+    rng = np.random.default_rng(seed)
+    q0a = None if q0 is None else np.broadcast_to(np.asarray(q0, float), (n_t, dof))
+    tp = targets[:, :3, 3]
+    tr = targets[:, :3, :3]
+    m_rows = {"pose": 6, "position": 3, "position+yaw": 4}[mode]
+    lo_f, hi_f = prob.lo[prob.free], prob.hi[prob.free]
+    slo_f, shi_f = prob.slo[prob.free], prob.shi[prob.free]
+
+    # Results per target.
+    q_out = np.empty((n_t, dof))
+    done = np.zeros(n_t, dtype=bool)
+    best_f = np.full(n_t, np.inf)
+    best_x = np.empty((n_t, nf))
+    best_err = np.full((n_t, 2), np.inf)
+    iters = np.zeros(n_t, dtype=np.int64)
+    used = np.zeros(n_t, dtype=np.int64)  # attempts started
+    reasons: list[str] = ["" for _ in range(n_t)]
+
+    # Unreachable by the reach bound: fail now.
+    dist = np.linalg.norm(tp - prob.base, axis=1)
+    far = dist > prob.reach + max(position_tol, 1e-9)
+    for i in np.flatnonzero(far):
+        reasons[i] = (f"target out of reach: {dist[i]:.6g} m from A, the arm reaches at most "
+                      f"{prob.reach:.6g} m")
+    # Seed sources: q0 (clipped into the box), nearest library poses, then random.
+    n_lib = 0 if q0a is not None or library <= 0 else max(1, min(library, restarts + 1, 16))
+    lib_idx = None
+    lib = None
+    if n_lib:
+        lib = _library(robot, library)
+        lib_idx = _nearest_seeds(lib, targets, n_lib)
+
+    def seed_x(tids: Array, attempt: Array) -> Array:
+        x = rng.uniform(slo_f, shi_f, size=(tids.shape[0], nf))
+        if q0a is not None:
+            first = attempt == 0
+            x[first] = np.clip(q0a[tids[first]][:, prob.free], lo_f, hi_f)
+        elif lib_idx is not None and lib is not None:
+            from_lib = attempt < n_lib
+            if np.any(from_lib):
+                k = lib_idx[tids[from_lib], attempt[from_lib]]
+                x[from_lib] = lib.q[k][:, prob.free]
+        return x
+
+    def new_lanes(tids: Array, attempt: Array) -> _Lanes:
+        x = seed_x(tids, attempt)
+        ref = x if q0a is None else np.clip(q0a[tids][:, prob.free], lo_f, hi_f)
+        ln = len(tids)
+        return _Lanes(tids, x, ref.copy(), np.zeros((ln, m_rows)), np.zeros((ln, m_rows, nf)),
+                      np.full(ln, np.inf), np.full(ln, LAMBDA0), np.zeros(ln, dtype=np.int64),
+                      np.full(ln, np.inf))
+
+    first = seeds if seeds is not None else (1 if (q0a is not None or n_t > 1) else 2)
+    first = max(1, min(first, restarts + 1))
+    start = np.flatnonzero(~far)
+    tids = np.repeat(start, first)
+    att = np.tile(np.arange(first), start.size)
+    used[start] = first
+    lanes = new_lanes(tids, att)
+    ptol = position_tol
+    rtol = orientation_tol if mode != "position" else np.inf
+    timed_out = False
+
+    while lanes.tid.size:
+        if time.perf_counter() > deadline:
+            timed_out = True
+            break
+        fresh = ~np.isfinite(lanes.f)
+        dx = np.zeros_like(lanes.x)
+        old = np.flatnonzero(~fresh)
+        if old.size:
+            dx[old] = _step(prob, lanes.take(old), nullspace_gain, max_step)
+        xn = lanes.x + dx
+        e, jac, perr, aerr = _residual(prob, _full_q(prob, xn), tp[lanes.tid], tr[lanes.tid])
+        assert jac is not None
+        fn = 0.5 * np.sum(e * e, axis=1)
+        conv = (perr <= ptol) & (aerr <= rtol)
+        accept = (fn < lanes.f) | conv | fresh
+        acc = np.flatnonzero(accept)
+        lanes.x[acc] = xn[acc]
+        lanes.e[acc] = e[acc]
+        lanes.jac[acc] = jac[acc]
+        lanes.f[acc] = fn[acc]
+        lanes.lam = np.where(accept, np.maximum(lanes.lam * 0.1, LAMBDA_MIN), lanes.lam * 10.0)
+        lanes.lam[fresh] = LAMBDA0
+        lanes.it += ~fresh
+        np.add.at(iters, lanes.tid, (~fresh).astype(np.int64))
+        # Track each target's best lane (the lowest cost; converged lanes win).
+        score = np.where(conv, -1.0, fn)
+        cand = np.flatnonzero(accept & (score < best_f[lanes.tid]))
+        if cand.size:
+            order = cand[np.lexsort((score[cand], lanes.tid[cand]))]
+            ct = lanes.tid[order]
+            firsts = order[np.r_[True, ct[1:] != ct[:-1]]]
+            t_ = lanes.tid[firsts]
+            best_f[t_] = score[firsts]
+            best_x[t_] = xn[firsts]
+            best_err[t_, 0] = perr[firsts]
+            best_err[t_, 1] = aerr[firsts]
+            done[t_[conv[firsts]]] = True
+        window = (lanes.it > 0) & (lanes.it % STALL_WINDOW == 0)
+        stalled = window & (lanes.f > 0.5 * lanes.fref)
+        lanes.fref = np.where(window | fresh, lanes.f, lanes.fref)
+        stuck = (lanes.lam > LAMBDA_MAX) | (lanes.it >= max_iterations) | stalled
+        keep = ~done[lanes.tid] & ~stuck
+        dead_t = np.unique(lanes.tid[~keep & ~done[lanes.tid]])
+        lanes = lanes.take(np.flatnonzero(keep))
+        if dead_t.size:
+            alive = np.zeros(n_t, dtype=bool)
+            alive[lanes.tid] = True
+            need = dead_t[~alive[dead_t] & (used[dead_t] < restarts + 1)]
+            if need.size:
+                # Later restarts use more lanes at once: 1, 2, 4 (bounded by what is left).
+                burst = np.minimum(np.minimum(2 ** np.minimum(used[need] // 4, 2), 4),
+                                   restarts + 1 - used[need])
+                nt_ = np.repeat(need, burst)
+                offs = np.concatenate([np.arange(b) for b in burst])
+                att = np.repeat(used[need], burst) + offs
+                used[need] += burst
+                lanes = _Lanes.cat(lanes, new_lanes(nt_, att))
+
+    # Assemble.
+    for t in range(n_t):
+        if far[t]:
+            base_q = q0a[t] if q0a is not None else robot.zero()
+            q_out[t] = np.clip(base_q, np.where(np.isfinite(prob.lo), prob.lo, -1e300),
+                               np.where(np.isfinite(prob.hi), prob.hi, 1e300))
+            continue
+        q_out[t] = _full_q(prob, best_x[t:t + 1])[0]
+        if done[t]:
+            reasons[t] = "converged"
+        elif timed_out and np.isfinite(best_f[t]):
+            reasons[t] = (f"time budget of {timeout:g} s exhausted after {used[t]} attempt(s); "
+                          f"best residual {best_err[t, 0]:.3g} m / {best_err[t, 1]:.3g} rad")
+        elif timed_out:
+            reasons[t] = f"time budget of {timeout:g} s exhausted before this target was tried"
+            q_out[t] = _full_q(prob, seed_x(np.array([t]), np.array([0])))[0]
+        else:
+            reasons[t] = (f"no solution within joint limits found in {used[t]} attempt(s) "
+                          f"of <= {max_iterations} iterations; best residual "
+                          f"{best_err[t, 0]:.3g} m / {best_err[t, 1]:.3g} rad")
+    info: dict[str, Any] = {"attempts": used.copy(), "time": time.perf_counter() - t0}
+    if max_jump is not None and q0a is not None:
+        jump = np.max(np.abs(q_out - q0a), axis=1)
+        for tj in np.flatnonzero(done & (jump > max_jump)):
+            t = int(tj)
+            reasons[t] = (f"joint jump {jump[t]:.3g} > max_jump {max_jump:g} from q0: "
+                          "refusing to change branch")
+            q_out[t] = q0a[t]
+        info["jump"] = jump
+    sig = singular_values(robot, q_out)
+    info["sigma_min"] = sig[:, -1] if sig.shape[1] else np.zeros(n_t)
+    info["near_singular"] = info["sigma_min"] < SINGULAR_SIGMA
+    return SolverOutput(q=q_out, iterations=iters, reason=reasons, info=info)
+
+
+def singular_values(robot: Robot, q: Array) -> Array:
+    """Singular values ``(M, min(6, dof))`` of the TCP Jacobian at ``q`` (M, dof), descending.
+
+    The smallest one measures the distance to a singular pose (stretched arm, aligned wrist);
+    :func:`solve_batch` reports it in ``info["sigma_min"]``.
+    """
+    _, _, j = pose_kernel(robot.chain).pose_jacobian(np.asarray(q, float).reshape(-1, robot.dof))
+    assert j is not None
+    return np.asarray(np.linalg.svd(j, compute_uv=False))
+
+
+def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
+              ) -> SolverOutput:
+    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
+    out = solve_batch(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+                      **options)
+    info = {k: (v[0] if isinstance(v, np.ndarray) and v.ndim else v)
+            for k, v in out.info.items()}
+    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
+                        info=info)
+
+
+# ---------------------------------------------------------------------------------------
+# All solutions by multi-start (general chains) and by sampling the self-motion (7 axes)
+# ---------------------------------------------------------------------------------------
+
+
+def unique_solutions(q: Array, is_rotary: Array, tol: float = 1e-6) -> Array:
+    """Indices of the distinct rows of ``q`` (M, dof): rows closer than ``tol`` (rad/m,
+    rotary joints compared modulo 2 pi) are the same solution; the first one is kept."""
+    keep: list[int] = []
+    for i in range(q.shape[0]):
+        d = q[keep] - q[i] if keep else np.empty((0, q.shape[1]))
+        d = np.where(is_rotary, np.angle(np.exp(1j * d)), d)
+        if not keep or np.min(np.max(np.abs(d), axis=1)) > tol:
+            keep.append(i)
+    return np.array(keep, dtype=np.intp)
+
+
+def all_solutions(robot: Robot, target: Array, *, starts: int = 64, samples: int = 36,
+                  free_joint: str | int | None = None, seed: int = 0,
+                  **options: Any) -> list[SolverOutput]:
+    """Every solution found from ``starts`` spread starts (general chains, not a proof of
+    completeness). On a redundant arm (dof > 6 in pose mode) the self-motion is sampled:
+    ``free_joint`` (default: the third joint) is held at ``samples`` values evenly spaced
+    over its range (resolution ``range / samples``), each solved from ``starts // 8`` starts.
+    Solutions are deduplicated (1e-6, modulo 2 pi) and labelled ``"numeric-k"``.
+    """
+    options.pop("q0", None)
+    mode = options.get("mode", "pose")
+    rng = np.random.default_rng(seed)
+    slo, shi = _sampling_box(robot)
+    m_rows = {"pose": 6, "position": 3, "position+yaw": 4}[mode]
+    opts = dict(options, restarts=0, library=0)
+    found: list[Array] = []
+    if robot.dof > m_rows:
+        j = 2 if free_joint is None else (robot.joint_names.index(free_joint)
+                                          if isinstance(free_joint, str) else int(free_joint))
+        vals = slo[j] + (np.arange(samples) + 0.5) * (shi[j] - slo[j]) / samples
+        per = max(1, starts // 8)
+        q0 = rng.uniform(slo, shi, size=(samples * per, robot.dof))
+        q0[:, j] = np.repeat(vals, per)
+        tg = np.broadcast_to(target, (q0.shape[0], 4, 4))
+        # One batched solve per sample value would need per-lane fixed values; the joint is
+        # instead held by a box of zero width around each value.
+        for v in vals:
+            sel = q0[:, j] == v
+            out = solve_batch(robot, tg[sel], q0[sel], fixed={j: float(v)}, **opts)
+            found.extend(out.q[[r == "converged" for r in out.reason]])
+        label = f"self-motion {robot.joint_names[j]}"
+    else:
+        q0 = rng.uniform(slo, shi, size=(starts, robot.dof))
+        out = solve_batch(robot, np.broadcast_to(target, (starts, 4, 4)), q0, **opts)
+        found.extend(out.q[[r == "converged" for r in out.reason]])
+        label = "numeric"
+    if not found:
+        return []
+    qs = np.array(found)
+    idx = unique_solutions(qs, robot.is_rotary)
+    return [SolverOutput(q=qs[i], iterations=0, reason="converged",
+                         info={"silhouette": f"{label}-{n}"}) for n, i in enumerate(idx)]
+
+
+def _applies(robot: Robot) -> bool:
+    return robot.dof >= 1
+
+
+register(Strategy(
+    name="numeric",
+    solve=solve_one,
+    applies=_applies,
+    batch=solve_batch,
+    priority=100,
+    description="box-constrained Levenberg-Marquardt on the CCR pose error with the R3 "
+                "Jacobian, seeded restarts; any serial chain",
+    all_solutions=all_solutions,
+))
