@@ -15,8 +15,10 @@ mechanical zero and in SI units:
   line; the part along the axis becomes the axis row's own length (the paper's ``B/C 100``),
   and the row ends on the joint;
 * a rotary joint reached square to its axis (no part along it) gets a row that *starts* on
-  the joint and carries the next offset's part along the axis instead; the joint's frame
-  then sits at the row's start point and turns with it (``after_row`` = that row);
+  the joint and carries the next offset instead, when that offset runs along the axis, or
+  lies in the plane of this axis and the next joint's (then each axis row carries its part);
+  the joint's frame sits at the row's start point and turns with it (``after_row`` = that
+  row);
 * an axis row points along its segment; when the segment runs against the joint's axis the
   row's direction is flipped and the joint records ``sign = -1`` (a zero-length row keeps
   the joint's axis and ``sign = +1``);
@@ -120,6 +122,25 @@ def _unit(v: Array) -> Array:
     return np.asarray(v / np.linalg.norm(v), dtype=float)
 
 
+def _carried(a: Array, nxt: Axis | Waypoint, d: Array) -> float:
+    """How much of the next offset ``d`` (3,) a square-reached rotary row along ``a`` carries.
+
+    All of it when ``d`` runs along ``a``; when the next step is a joint and ``d`` lies in
+    the plane of both axes, the part along ``a`` of ``d = c a + b a_next`` (the next joint's
+    own row then carries ``b``); otherwise nothing, and ``d`` is left to fixed rows. This
+    keeps conversion idempotent: converting an exported table gives the table back.
+    """
+    c = float(d @ a)
+    if isinstance(nxt, Axis):
+        b = _unit(np.asarray(nxt.axis, dtype=float).reshape(3))
+        if np.linalg.norm(np.cross(a, b)) > 1e-9:
+            basis = np.stack([a, b], axis=1)
+            sol = np.linalg.lstsq(basis, d, rcond=None)[0]
+            if np.linalg.norm(d - basis @ sol) <= LENGTH_EPS:
+                return float(sol[0])
+    return c if np.linalg.norm(d - c * a) <= LENGTH_EPS else 0.0
+
+
 def build_rows(
     base: ArrayLike,
     steps: Sequence[Axis | Waypoint],
@@ -184,8 +205,7 @@ def build_rows(
             # carries the next offset's part along the axis (UR wrists: y 0.093, -z 0.0946).
             fixed(target - pos)
             record(step.frame, len(rows), len(rows))
-            ahead = np.asarray(nxt.target, dtype=float).reshape(3)
-            axis_row(step, a, float((ahead - pos) @ a))
+            axis_row(step, a, _carried(a, nxt, np.asarray(nxt.target, dtype=float) - pos))
     return rows, frames
 
 
