@@ -302,13 +302,39 @@ def _chromium(args: list[str], profile: Path) -> subprocess.CompletedProcess[str
 
 
 def _tcp_in_page(html_file: Path, query: str, profile: Path) -> np.ndarray:
+    """TCP pose (4, 4) the page computed, read from the dumped DOM."""
     url = html_file.resolve().as_uri() + query
     res = _chromium(["--run-all-compositor-stages-before-draw", "--dump-dom", url], profile)
     import re
 
-    m = re.search(r'<span id="tcp" data-m="([^"]*)"', res.stdout)
+    m = re.search(r'<span id="tcp" data-m="([^"]*)" data-r="([^"]*)"', res.stdout)
     assert m, f"no TCP span in the dumped DOM: {res.stderr[-500:]}"
-    return np.asarray(json.loads(m.group(1)), dtype=float)
+    pose = np.eye(4)
+    pose[:3, 3] = json.loads(m.group(1))
+    pose[:3, :3] = json.loads(m.group(2))
+    return pose
+
+
+def _odd_robot(tmp_path: Path) -> tuple[str, list[float]]:
+    """A table file with what the paper robots lack: signs -1, offsets, a rotary+telescope
+    row, a skewed fixed row, an offset base and turned tool axes (mm / deg)."""
+    from r3kin.table import JointSpec, NvoTable, Row, Units
+
+    rows = (
+        Row.telescope((1, 0, 0), 0.0, "x", limits=(-500, 1000), sign=-1, offset=100),
+        Row.rotary((0, 0, 1), 200, "j1", limits=(-170, 170), sign=-1, offset=17),
+        Row.rotary((0, 1, 0), 100, "j2", limits=(-170, 170), offset=-11),
+        Row.fixed((0.6, 0, 0.8), 400),
+        Row((0, 0, 1), 300, "rotary+telescope",
+            (JointSpec("j3", "rotary", (-170, 170), 1, 5), JointSpec("s3", "telescope",
+                                                                  (-100, 200), -1, 50))),
+        Row.rotary((1, 0, 0), 0, "j4", limits=(-170, 170), sign=-1),
+    )
+    table = NvoTable(rows, units=Units("mm", "deg"), base=(100, -200, 50),
+                     tool_axes=((0, 1, 0), (-1, 0, 0), (0, 0, 1)), name="odd")
+    path = tmp_path / "odd.toml"
+    r3kin.Robot(table).save(path)
+    return str(path), [300, 40, -25, 60, 80, 35]
 
 
 @pytest.mark.skipif(not Path(CHROMIUM).exists() or shutil.which(CHROMIUM) is None,
@@ -316,18 +342,21 @@ def _tcp_in_page(html_file: Path, query: str, profile: Path) -> np.ndarray:
 @pytest.mark.parametrize("name, q", [
     ("brodtmann-fig2", [10, 20, 30, 40, 50, 60, 70, 80]),
     ("brodtmann-fig3-scara", [20, -40, 35, 60, 15, -25]),  # with a rotary+telescope row
+    ("odd", []),
 ])
 def test_html_view_in_headless_chromium(name: str, q: list[float], tmp_path: Path) -> None:
     from PIL import Image
 
+    if name == "odd":
+        name, q = _odd_robot(tmp_path)
     robot = r3kin.load(name)
     page = tmp_path / "view.html"
     assert main(["render", name, "--html", str(page)]) == 0
     at_zero = _tcp_in_page(page, "", tmp_path / "p0")
-    np.testing.assert_allclose(at_zero, robot.fk(robot.zero())[:3, 3], atol=1e-9, rtol=0)
+    np.testing.assert_allclose(at_zero, robot.fk(robot.zero()), atol=1e-9, rtol=0)
     moved = _tcp_in_page(page, "?q=" + ",".join(map(str, q)), tmp_path / "p1")
-    expected = robot.fk(robot.to_si(q))[:3, 3]
-    assert np.linalg.norm(moved - at_zero) > 1e-3, "the joint values did not move the TCP"
+    expected = robot.fk(robot.to_si(q))
+    assert np.linalg.norm(moved[:3, 3] - at_zero[:3, 3]) > 1e-3, "the joints did not move the TCP"
     np.testing.assert_allclose(moved, expected, atol=1e-9, rtol=0)
     # the fragment form works too, and the page draws something
     shot = tmp_path / "shot.png"
@@ -338,3 +367,31 @@ def test_html_view_in_headless_chromium(name: str, q: list[float], tmp_path: Pat
     canvas = im[:, : im.shape[1] - 300]  # left of the slider panel
     assert canvas.std() > 5 and (canvas < 100).mean() > 0.001, "blank canvas"
     assert math.isfinite(float(canvas.mean()))
+
+
+def test_camera_inside_the_scene_clips_instead_of_failing(tmp_path: Path) -> None:
+    from PIL import Image
+
+    # 300 mm from the bounding-box centre of a 2.5 m arm: much of it is behind the camera
+    out = tmp_path / "near.png"
+    assert main(["render", "brodtmann-fig2", "--q", "0", "30", "60", "0", "45", "0", "30", "0",
+                 "--view=20,5,300", "--labels", "--size", "160x120", "-o", str(out)]) == 0
+    assert Image.open(out).size == (160, 120)
+
+
+def test_gif_of_a_standing_robot_still_has_one_frame_per_step(tmp_path: Path) -> None:
+    from PIL import Image
+
+    robot = r3kin.load("brodtmann-fig3-scara")
+    names = [f"q:{j}" for j in robot.joint_names]
+    protocol = tmp_path / "still.csv"
+    with protocol.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["step", "time", *names])
+        for i in range(4):
+            w.writerow([i, 0.1 * i, *([10.0] * robot.dof)])
+    gif = tmp_path / "still.gif"
+    assert main(["render", "brodtmann-fig3-scara", "--path", str(protocol), "--fps", "5",
+                 "--size", "100x80", "-o", str(gif)]) == 0
+    with Image.open(gif) as im:
+        assert im.n_frames == 4 and im.info.get("duration") == 200

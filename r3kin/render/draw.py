@@ -218,7 +218,6 @@ def draw_scene(scene: Scene, view: View) -> Figure:
     ref = float(np.median(depths[vis])) if np.any(vis) else 1.0
     span = float(np.ptp(depths[vis])) if np.any(vis) else 1.0
     pt = _Painter(ax, view, ref, span + 1e-3)
-    ppm_ref = float(view.pixels_per_metre(np.asarray(ref)))
     # the robot's size on screen sets every width, so small images stay readable
     pts_m = frame_pts
     extent = float(np.max(np.ptp(pts_m, axis=0))) if len(pts_m) > 1 else 1.0
@@ -256,7 +255,6 @@ def draw_scene(scene: Scene, view: View) -> Figure:
     if scene.corner_text:
         ax.text(0.012 * w, 0.015 * h, scene.corner_text, fontsize=font, color="#222222",
                 ha="left", va="top", zorder=3000, family="monospace")
-    del ppm_ref
     return fig
 
 

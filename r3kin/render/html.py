@@ -13,7 +13,8 @@ form of NVO-SPEC section 3 in JavaScript::
 The camera is the same orbit camera as :mod:`r3kin.render.projection` (azimuth from the
 CCR x axis, elevation, distance; z up; central projection). Joint values can be set from
 the URL: ``page.html?q=10,20,...`` or ``page.html#q=10,20,...`` (declared units). The
-current TCP position is in ``<span id="tcp" data-m="[x, y, z]">`` (metres, full precision).
+current TCP position is in ``<span id="tcp" data-m="[x, y, z]">`` (metres, full precision),
+its rotation (rows of the 3x3 matrix, TCP axes as columns) in ``data-r``.
 """
 
 from __future__ import annotations
@@ -343,6 +344,7 @@ function update() {
   const t = state.points[state.points.length - 1], ls = ROBOT.units.length_scale;
   const span = document.getElementById("tcp");
   span.dataset.m = JSON.stringify(t);
+  span.dataset.r = JSON.stringify(state.tool);
   span.textContent = t.map(v => (v / ls).toFixed(3)).join("  ") + " " + ROBOT.units.length;
   draw();
 }
