@@ -20,6 +20,7 @@ from .chain import Array, Chain, compile_chain
 from .table import NvoTable
 
 if TYPE_CHECKING:
+    from .ik.path import Motion
     from .ik.result import IKResult
 
 
@@ -210,6 +211,14 @@ class Robot:
         from .ik import solve_all
 
         return solve_all(self, target, **options)
+
+    def follow(self, poses: ArrayLike, **options: Any) -> Motion:
+        """Joint trajectory through ``poses`` ``(N, 4, 4)`` with one strategy, each step
+        from the previous one; see :func:`r3kin.ik.path.follow` (options ``strategy``,
+        ``q0``, ``mode`` and the strategy's own)."""
+        from .ik.path import follow
+
+        return follow(self, poses, **options)
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the table to ``path`` (TOML, exact round trip)."""

@@ -1,0 +1,208 @@
+"""Continuous path control: a straight-line helper and :func:`follow` (pure numpy, no I/O).
+
+``follow`` solves the poses in order, each from the previous solution: held joints (the Fig.
+2 wrist pitch, the parallel strategy's ``G/H`` direction, gantry strokes) stay where they
+were, and every branch the strategy leaves open (front/back, wrist, elbow of a two-arm catch)
+is the one nearest the *linear prediction* ``2 q[k-1] - q[k-2]``. With one strategy the
+silhouette therefore stays and the joints move continuously: for a Cartesian step ``dx`` the
+joint step is first order in ``dx`` (``|dq| <= L |dx|`` with ``L`` the largest norm of the
+strategy's inverse along the path, reported as :attr:`Motion.lipschitz`; halving the steps
+halves the largest joint step — see tests/test_ik_path.py).
+
+Telescope strategy (paper Fig. 5c-f, 6d): the telescope axis (``G/H``'s direction) is fixed
+once for the whole path, along the motion of the target arm's point ``H'`` from the first to
+the last pose. Where ``C/D`` and ``E/F`` pass through the stretched singularity (the arm
+``E/F`` collinear with ``C/D``, Fig. 6d), the prediction picks the branch that passes
+*through* it — the elbow changes side smoothly instead of bouncing back — as the paper
+describes ("the axes D/E and F/G (arm E/F) pass through the singularity point").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..chain import Array
+from .solve import check_target, solve
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+
+@dataclass(frozen=True)
+class Motion:
+    """A solved joint trajectory (SI). ``N`` steps.
+
+    q : (N, dof) joint values, continuous (rotary joints are not wrapped between steps).
+    targets : (N, 4, 4) the requested poses.
+    tcp : (N, 3) TCP positions reached (FK of ``q``), m.
+    deviation : (N,) TCP position deviation from the target, m.
+    orientation_error : (N,) rad.
+    success : (N,) bool, per step as in :class:`~r3kin.ik.IKResult`.
+    reasons : per step.
+    joint_steps : (N - 1,) largest joint change per step (rad or m, infinity norm).
+    lipschitz : largest ``joint_steps / |dx|`` over steps that move (rad per m).
+    strategy : the strategy used.
+    """
+
+    q: Array
+    targets: Array
+    tcp: Array
+    deviation: Array
+    orientation_error: Array
+    success: NDArray[np.bool_]
+    reasons: list[str]
+    joint_steps: Array
+    lipschitz: float
+    strategy: str
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """Every step succeeded."""
+        return bool(np.all(self.success))
+
+    @property
+    def max_deviation(self) -> float:
+        return float(np.max(self.deviation)) if self.deviation.size else 0.0
+
+
+# ---------------------------------------------------------------------------------------
+# Straight line with slerp
+# ---------------------------------------------------------------------------------------
+
+
+def quaternion(rot: Array) -> Array:
+    """Unit quaternion ``(w, x, y, z)`` of a rotation matrix (3, 3) (Shepperd's method)."""
+    m = rot
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    cands = np.array([tr, m[0, 0], m[1, 1], m[2, 2]])
+    i = int(np.argmax(cands))
+    if i == 0:
+        s = math.sqrt(1.0 + tr) * 2.0
+        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+    elif i == 1:
+        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2.0
+        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+    elif i == 2:
+        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2.0
+        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+    else:
+        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2.0
+        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+    out = np.array(q)
+    return out / np.linalg.norm(out)
+
+
+def rotation_from_quaternion(q: Array) -> Array:
+    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) ``(w, x, y, z)``."""
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    out = np.empty((*q.shape[:-1], 3, 3))
+    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    out[..., 0, 1] = 2 * (x * y - w * z)
+    out[..., 0, 2] = 2 * (x * z + w * y)
+    out[..., 1, 0] = 2 * (x * y + w * z)
+    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    out[..., 1, 2] = 2 * (y * z - w * x)
+    out[..., 2, 0] = 2 * (x * z - w * y)
+    out[..., 2, 1] = 2 * (y * z + w * x)
+    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return out
+
+
+def line(pose_a: ArrayLike, pose_b: ArrayLike, steps: int) -> Array:
+    """``steps`` poses (steps, 4, 4) from ``pose_a`` to ``pose_b`` inclusive: position linear,
+    orientation by spherical linear interpolation (the shorter way), both at the same rate."""
+    a = check_target(pose_a)
+    b = check_target(pose_b)
+    if a.ndim != 2 or b.ndim != 2:
+        raise ValueError("Expected `pose_a` and `pose_b` of shape (4, 4)")
+    if int(steps) != steps or steps < 2:
+        raise ValueError(f"Expected `steps` to be an integer >= 2, got {steps!r}")
+    t = np.linspace(0.0, 1.0, int(steps))
+    qa, qb = quaternion(a[:3, :3]), quaternion(b[:3, :3])
+    dot = float(qa @ qb)
+    if dot < 0.0:
+        qb, dot = -qb, -dot
+    if dot > 1.0 - 1e-12:
+        quat = qa[None] + t[:, None] * (qb - qa)[None]
+    else:
+        om = math.acos(min(dot, 1.0))
+        quat = (np.sin((1.0 - t) * om)[:, None] * qa + np.sin(t * om)[:, None] * qb) / math.sin(om)
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    out = np.zeros((int(steps), 4, 4))
+    out[:, :3, :3] = rotation_from_quaternion(quat)
+    out[:, :3, 3] = a[:3, 3] + t[:, None] * (b[:3, 3] - a[:3, 3])
+    out[:, 3, 3] = 1.0
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Following a path
+# ---------------------------------------------------------------------------------------
+
+
+def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
+           q0: ArrayLike | None = None, mode: str = "pose", **options: Any) -> Motion:
+    """Solve ``poses`` (N, 4, 4) in order with one strategy; see the module docstring.
+
+    ``q0`` (dof,) selects the start branches and supplies the held joints; options are
+    passed to the strategy (e.g. ``base``, ``wrist``, ``elbow``, ``axis``). Steps that fail
+    keep the previous ``q`` (the trajectory never contains NaN) and are marked.
+    """
+    targets = check_target(poses, mode)
+    if targets.ndim == 2:
+        targets = targets[None]
+    n = targets.shape[0]
+    prev = None if q0 is None else np.asarray(q0, dtype=float)
+    if prev is not None and prev.shape != (robot.dof,):
+        raise ValueError(f"Expected `q0` to have shape ({robot.dof},), got {prev.shape}")
+    opts = dict(options)
+    if strategy == "telescope" and "axis" not in opts and n >= 2:
+        from .planar import telescope_axis
+
+        opts["axis"] = telescope_axis(robot, targets[0], targets[-1], prev)
+    qs = np.empty((n, robot.dof))
+    dev = np.empty(n)
+    rot = np.empty(n)
+    ok = np.zeros(n, dtype=bool)
+    reasons: list[str] = []
+    used = strategy or "auto"
+    for k in range(n):
+        if k >= 2:
+            guess = 2.0 * qs[k - 1] - qs[k - 2]
+        elif k == 1:
+            guess = qs[0]
+        else:
+            guess = prev
+        res = solve(robot, targets[k], q0=guess, strategy=strategy, mode=mode, **opts)
+        used = res.strategy
+        q = np.asarray(res.q, dtype=float)
+        if k > 0:  # unwrap rotary joints to the previous step (continuous angles)
+            rotm = robot.chain.is_rotary
+            d = q[rotm] - qs[k - 1][rotm]
+            cand = q.copy()
+            cand[rotm] = qs[k - 1][rotm] + (d + math.pi) % (2 * math.pi) - math.pi
+            if bool(robot.within_limits(cand)):
+                q = cand
+        if not res.success and k > 0:
+            q = qs[k - 1]
+        qs[k] = q
+        ok[k] = bool(res.success)
+        reasons.append(str(res.reason))
+        dev[k] = float(res.position_error)
+        rot[k] = float(res.orientation_error)
+    pose = robot.fk(qs)
+    dev = np.linalg.norm(pose[:, :3, 3] - targets[:, :3, 3], axis=1)
+    steps = np.max(np.abs(np.diff(qs, axis=0)), axis=1) if n > 1 else np.zeros(0)
+    dx = np.linalg.norm(np.diff(targets[:, :3, 3], axis=0), axis=1) if n > 1 else np.zeros(0)
+    moving = dx > 1e-12
+    lip = float(np.max(steps[moving] / dx[moving])) if np.any(moving) else 0.0
+    return Motion(q=qs, targets=targets, tcp=pose[:, :3, 3], deviation=dev,
+                  orientation_error=rot, success=ok, reasons=reasons, joint_steps=steps,
+                  lipschitz=lip, strategy=used,
+                  info={"axis": opts.get("axis")} if "axis" in opts else {})

@@ -1,0 +1,850 @@
+"""Inverse parallel-plane kinematics: the paper's snapping strategies (NVO-SPEC section 6).
+
+Applies to chains of the form (read from the NVO table, never from a robot's name)::
+
+    [fixed / telescope rows]  one rotary row along +-z (the base yaw)
+    [fixed rows]  m >= 3 rotary rows whose axes are parallel to one horizontal p  (swivel arms)
+    [fixed rows]  two more rotary rows w1, w2 (the wrist)  [fixed rows: the tool]
+
+— the Fig. 2 arm (five parallel +-y swivels B/C ... J/K, wrist K/L roll + L/M pitch), its
+Fig. 1b footpoint and gantry variants (gantry strokes held), and UR-type arms (shoulder,
+elbow, wrist 1 parallel; wrist 2, wrist 3).
+
+The solve follows the paper's snap process, every step vectorized over a batch of targets:
+
+1. *Target arm, "forward kinematics backwards".* The TCP orientation gives the rotation after
+   the last joint, so the start point ``W`` of the last rotary row (M' ... ) is known.
+2. *Rotate the arm to zero about z.* The base yaw turns ``W`` into the plane of the swivel
+   arms; the sum of the lateral (``p``) offsets fixes it up to front/back (no solution inside
+   the base column, the cylinder of that radius about the yaw axis).
+3. *Wrist.* ``R = Rz(yaw) Rp(phi) R3(w1, t1) R3(w2, t2)`` is split (Davenport angles; two
+   wrist branches), giving ``phi``, the direction of the last swivel arm.
+4. *Target arm in 2-D.* From ``W`` back along the swivel arms whose joints the strategy holds
+   (their values come from ``q0``, default mechanical zero) to the point ``H'``.
+5. *Catch.* The remaining arms ``C/D`` (about the start arm's axis), ``E/F`` (the middle
+   element) and ``G/H`` (about ``H'``) close the gap; the strategy fixes the silhouette.
+
+Strategies (each a registered :class:`~r3kin.ik.solve.Strategy`; see docs/ik-strategies.md):
+``convex``, ``concave``, ``zigzag-a``, ``zigzag-b`` (three catching arms), ``parallel`` and
+``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (iterative snap from a
+hand-posed ``q0``, no branch change). With two catching arms (UR type) ``convex`` / ``concave``
+are elbow up / down. "Above" means on the left of the line from the first swivel point ``C``
+to ``H'`` in the arm plane (x outward, z up): for an arm reaching outward, above.
+
+Redundancy (the Fig. 2 arm has 8 joints for a 6-D pose): the wrist pitch ``J/K`` — every
+swivel joint after the third catching arm — is held at its ``q0`` value (default 0: ``I/J``
+collinear with the roll axis ``K/L``), which leaves one degree of freedom in the catch, fixed
+by the strategy's silhouette rule. Gantry strokes (rows before the yaw) are held at ``q0``.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..chain import Array
+from ..rotation import r3_unchecked
+from .solve import SolverOutput, Strategy, register
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+IntArray = NDArray[np.intp]
+BoolArray = NDArray[np.bool_]
+TWO_PI = 2.0 * math.pi
+#: |v_perp| below which the wrist counts as singular (w2's image parallel to the swivel axis).
+WRIST_SINGULAR = 1e-10
+#: Newton polish stops when the FK residual is below this (m and rad).
+POLISH_TOL = 1e-13
+SEMI_ITERATIONS = 40
+
+
+# ---------------------------------------------------------------------------------------
+# Structure detection
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarStructure:
+    """A parallel-plane chain, as the snap process sees it (SI; planar coords are (x, z)).
+
+    pre_joints : joints of rows before the yaw row (telescopes; held at ``q0``).
+    yaw_row, yaw_joint, yaw_sign : the base yaw row, its joint, +1 for +z, -1 for -z.
+    p, ex, ez : swivel axis (home), outward direction ``p x z`` and up ``z``.
+    par_joints, par_sign : the m parallel joints and the sign of their axis along ``p``.
+    links : (m, 2) in-plane home vector of the arm after each parallel joint.
+    start : (2,) in-plane position of ``C`` (first swivel point) relative to the yaw point.
+    lateral : total offset along ``p`` from the yaw point to ``W``.
+    w1, w2, w1_joint, w2_joint : the wrist's home axes and joints.
+    tail : (3,) home vector from ``W`` to the TCP (rows from the last rotary row on).
+    n_catch : catching arms (3, or 2 for UR type); held : parallel joints held at ``q0``.
+    """
+
+    pre_joints: IntArray
+    pre_rows: IntArray
+    yaw_row: int
+    yaw_joint: int
+    yaw_sign: float
+    p: Array
+    ex: Array
+    ez: Array
+    par_joints: IntArray
+    par_sign: Array
+    links: Array
+    start: Array
+    lateral: float
+    w1: Array
+    w2: Array
+    w1_joint: int
+    w2_joint: int
+    tail: Array
+    n_catch: int
+    held: IntArray
+
+
+_CACHE: weakref.WeakKeyDictionary[Any, PlanarStructure | None] = weakref.WeakKeyDictionary()
+
+
+def structure(robot: Robot) -> PlanarStructure | None:
+    """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
+    ch = robot.chain
+    if ch in _CACHE:
+        return _CACHE[ch]
+    st = _detect(robot)
+    _CACHE[ch] = st
+    return st
+
+
+def _parallel(a: Array, b: Array) -> float:
+    """+1 / -1 when unit vectors ``a`` and ``b`` are (anti)parallel, else 0."""
+    d = float(a @ b)
+    return float(np.sign(d)) if abs(abs(d) - 1.0) < 1e-12 else 0.0
+
+
+def _detect(robot: Robot) -> PlanarStructure | None:
+    ch = robot.chain
+    n = ch.n_rows
+    rot_rows = [k for k in range(n) if ch.rot_joint[k] >= 0]
+    if len(rot_rows) < 6:
+        return None
+    yaw = rot_rows[0]
+    z = np.array([0.0, 0.0, 1.0])
+    yaw_sign = _parallel(ch.u[yaw], z)
+    if yaw_sign == 0.0 or ch.tel_joint[yaw] >= 0:
+        return None
+    if any(ch.tel_joint[k] >= 0 for k in range(yaw, n)):
+        return None
+    p = ch.u[rot_rows[1]]
+    if abs(p @ z) > 1e-12:
+        return None
+    par = [rot_rows[1]]
+    for k in rot_rows[2:]:
+        if _parallel(ch.u[k], p) != 0.0:
+            par.append(k)
+        else:
+            break
+    rest = [k for k in rot_rows if k > par[-1]]
+    if len(par) < 3 or len(rest) != 2:
+        return None
+    w1_row, w2_row = rest
+    if _parallel(ch.u[w1_row], p) != 0.0:
+        return None
+    if np.any(ch.length[w1_row + 1:w2_row] != 0.0):
+        return None  # arm lengths between the two wrist rotations are not supported
+    ex = np.cross(p, z)
+    vec = ch.length[:, None] * ch.u  # (n, 3) home row vectors
+
+    def planar(v: Array) -> Array:
+        return np.array([v @ ex, v @ z])
+
+    start3 = vec[yaw:par[0] + 1].sum(axis=0)
+    bounds = [*par, w2_row]
+    links3 = [vec[bounds[i] + 1:bounds[i + 1] + (1 if i < len(par) - 1 else 0)].sum(axis=0)
+              for i in range(len(par))]
+    # rows j_i+1 .. j_{i+1} (the next parallel row's own length is before its rotation);
+    # the last arm runs up to the row before w2 (w1's own length included).
+    links = np.array([planar(v) for v in links3])
+    lateral = float(start3 @ p + sum(v @ p for v in links3))
+    m = len(par)
+    n_catch = 3 if m >= 4 else 2
+    if np.any(np.linalg.norm(links[:n_catch], axis=1) < 1e-9):
+        return None
+    pre_rows = np.arange(yaw)
+    pre_joints = np.array([ch.tel_joint[k] for k in pre_rows if ch.tel_joint[k] >= 0],
+                          dtype=np.intp)
+    return PlanarStructure(
+        pre_joints=pre_joints,
+        pre_rows=pre_rows.astype(np.intp),
+        yaw_row=yaw,
+        yaw_joint=int(ch.rot_joint[yaw]),
+        yaw_sign=yaw_sign,
+        p=p.copy(),
+        ex=ex,
+        ez=z,
+        par_joints=np.array([ch.rot_joint[k] for k in par], dtype=np.intp),
+        par_sign=np.array([_parallel(ch.u[k], p) for k in par]),
+        links=links,
+        start=planar(start3),
+        lateral=lateral,
+        w1=ch.u[w1_row].copy(),
+        w2=ch.u[w2_row].copy(),
+        w1_joint=int(ch.rot_joint[w1_row]),
+        w2_joint=int(ch.rot_joint[w2_row]),
+        tail=vec[w2_row:].sum(axis=0),
+        n_catch=n_catch,
+        held=np.array([ch.rot_joint[k] for k in par[n_catch + 1:]], dtype=np.intp),
+    )
+
+
+# ---------------------------------------------------------------------------------------
+# Small vectorized geometry
+# ---------------------------------------------------------------------------------------
+
+
+def _ang(v: Array) -> Array:
+    """Planar angle of (x, z) vectors, measured from +z towards +x (rad), (...,)."""
+    return np.arctan2(v[..., 0], v[..., 1])
+
+
+def _rot(phi: Array, v: Array) -> Array:
+    """Rotate in-plane vectors ``v`` (..., 2) by ``phi`` (...,): the swivel rotation."""
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack([v[..., 0] * c + v[..., 1] * s, -v[..., 0] * s + v[..., 1] * c], axis=-1)
+
+
+def _normal(d: Array) -> Array:
+    """Left normal of in-plane directions (x, z): for d = +x (outward) it is +z (up)."""
+    return np.stack([-d[..., 1], d[..., 0]], axis=-1)
+
+
+def _unit(d: Array, fallback: Array) -> tuple[Array, Array]:
+    n = np.linalg.norm(d, axis=-1)
+    safe = n > 1e-15
+    out = np.where(safe[..., None], d / np.where(safe, n, 1.0)[..., None], fallback)
+    return out, n
+
+
+def _rotv(axis: Array, angle: Array, v: Array) -> Array:
+    """Rotate vectors ``v`` (N, 3) by ``R3(axis, angle)`` (Rodrigues on vectors)."""
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return v * c + _cross(axis, v) * s + np.outer(v @ axis, axis) * (1.0 - c)
+
+
+def _cross(a: Array, b: Array) -> Array:
+    """Cross product of (3,) or (N, 3) with (N, 3), without numpy.cross's overhead."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+
+
+def davenport(m: Array, p: Array, w1: Array, w2: Array, branch: Array,
+              phi_pref: Array) -> tuple[Array, Array, Array, BoolArray, BoolArray]:
+    """Split rotations ``m`` (N, 3, 3) as ``R3(p, phi) R3(w1, t1) R3(w2, t2)``.
+
+    ``branch`` (N,) +-1 picks one of the two ``t1``; where the split is singular (``w2``'s
+    image parallel to ``p``) ``phi = phi_pref``. Returns ``phi, t1, t2, feasible, singular``
+    (rad, (N,) each); infeasible rotations get the clamped nearest ``t1``.
+    """
+    k = float(w1 @ w2)
+    w12 = np.cross(w1, w2)
+    c0 = k * float(p @ w1)
+    a = float(p @ w2) - c0
+    b = float(p @ w12)
+    r = math.hypot(a, b)
+    mw = m @ w2  # (N, 3)
+    lhs = mw @ p
+    x = (lhs - c0) / r if r > 0 else np.zeros_like(lhs)
+    feasible = np.abs(x) <= 1.0 + 1e-12
+    t1 = math.atan2(b, a) + branch * np.arccos(np.clip(x, -1.0, 1.0))
+    c1, s1 = np.cos(t1)[:, None], np.sin(t1)[:, None]
+    v = w2 * c1 + w12 * s1 + (k * w1) * (1.0 - c1)  # R3(w1, t1) w2
+    vp = v - np.outer(v @ p, p)
+    mp = mw - np.outer(lhs, p)
+    singular = (np.sqrt(np.sum(vp * vp, axis=1)) < WRIST_SINGULAR) | (
+        np.sqrt(np.sum(mp * mp, axis=1)) < WRIST_SINGULAR)
+    phi = np.arctan2(_cross(vp, mp) @ p, np.sum(vp * mp, axis=1))
+    phi = np.where(singular, phi_pref, phi)
+    xa = np.cross(w2, [1.0, 0.0, 0.0] if abs(w2[0]) < 0.9 else [0.0, 1.0, 0.0])
+    xa = xa / np.linalg.norm(xa)
+    # R3(w2, t2) xa = R3(w1, -t1) R3(p, -phi) m xa
+    nx = _rotv(w1, -t1, _rotv(p, -phi, m @ xa))
+    t2 = np.arctan2(_cross(xa, nx) @ w2, nx @ xa)
+    return phi, t1, t2, feasible, singular
+
+
+def two_link(s: Array, t: Array, a: float, b: float, side: Array,
+             pref: Array) -> tuple[Array, BoolArray]:
+    """Elbow point ``D`` (N, 2) with ``|D - s| = a``, ``|t - D| = b`` on ``side`` (+1: left
+    of s->t). Out of reach: the stretched / folded arm towards ``t``. ``pref`` (N, 2) is the
+    unit direction of ``D - s`` used when ``s = t`` (the singular fold). Returns D, ok."""
+    d, length = _unit(t - s, pref)
+    x = (length**2 + a * a - b * b) / (2.0 * np.maximum(length, 1e-300))
+    h2 = a * a - x * x
+    ok = (h2 >= -1e-18 * a * a) & (length > 1e-12)
+    fold = length <= 1e-12
+    ok |= fold & (abs(a - b) < 1e-12)
+    x = np.clip(x, -a, a)
+    h = np.sqrt(np.maximum(a * a - x * x, 0.0))
+    dpt = s + x[:, None] * d + (side * h)[:, None] * _normal(d)
+    dpt = np.where(fold[:, None], s + a * pref, dpt)
+    return dpt, ok
+
+
+def catch3(s: Array, t: Array, a: float, b: float, c: float, side_d: Array, side_g: Array,
+           pref: Array) -> tuple[Array, Array, BoolArray]:
+    """Three arms ``a`` (about ``s``), ``b`` (middle), ``c`` (about ``t``) closing the gap.
+
+    Same sides (convex / concave): equal angles ``s`` of both outer arms to the line s->t
+    (the snap with mirrored angular velocities), ``4ac u^2 - 2L(a+c) u + L^2 + (c-a)^2 - b^2
+    = 0`` with ``u = cos s``, the smaller root. Opposite sides (zigzag): the outer arms are
+    parallel, ``u = (L^2 + (a+c)^2 - b^2) / (2L(a+c))``. Returns ``D, G`` (N, 2), ok.
+    """
+    d, length = _unit(t - s, pref)
+    nrm = _normal(d)
+    same = side_d == side_g
+    big = np.maximum(length, 1e-300)
+    kk = length**2 + (c - a) ** 2 - b * b
+    disc = length**2 * (a + c) ** 2 - 4.0 * a * c * kk
+    u_same = (length * (a + c) - np.sqrt(np.maximum(disc, 0.0))) / (4.0 * a * c)
+    ok_same = disc >= 0.0
+    u_zig = (length**2 + (a + c) ** 2 - b * b) / (2.0 * big * (a + c))
+    u = np.where(same, u_same, u_zig)
+    ok = np.where(same, ok_same, True) & (u <= 1.0 + 1e-12) & (u >= -1.0 - 1e-12)
+    ok &= length > 1e-12
+    u = np.clip(u, -1.0, 1.0)
+    sn = np.sqrt(np.maximum(1.0 - u * u, 0.0))
+    dpt = s + a * (u[:, None] * d + (side_d * sn)[:, None] * nrm)
+    gpt = t + c * (-u[:, None] * d + (side_g * sn)[:, None] * nrm)
+    return dpt, gpt, ok
+
+
+# ---------------------------------------------------------------------------------------
+# The snap process
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass
+class Snap:
+    """One batch of snap solutions (NVO joint values and the arm's in-plane points)."""
+
+    theta: Array  # (N, dof)
+    ok: BoolArray  # (N,) the geometry closed (no clamping)
+    reason: list[str]
+    c: Array  # (N, 2) first swivel point C (in-plane, relative to the yaw point)
+    d: Array  # (N, 2) end of the first catching arm (D)
+    g: Array  # (N, 2) start of the last catching arm (G)
+    h: Array  # (N, 2) the target arm's point H'
+
+
+def _theta_ref(robot: Robot, q: Array) -> Array:
+    return np.asarray(robot.chain.joint_values(q), dtype=float)
+
+
+def link_angles(st: PlanarStructure, theta: Array) -> Array:
+    """Absolute swivel angles ``Phi_i`` (N, m) of the parallel arms for NVO values."""
+    return np.cumsum(theta[:, st.par_joints] * st.par_sign, axis=1)
+
+
+def arm_points(st: PlanarStructure, theta: Array) -> Array:
+    """In-plane points (N, m + 1, 2): C, then the end of every parallel arm."""
+    phis = link_angles(st, theta)
+    vecs = _rot(phis, np.broadcast_to(st.links, (theta.shape[0], *st.links.shape)))
+    pts = np.concatenate([np.broadcast_to(st.start, (theta.shape[0], 1, 2)), vecs], axis=1)
+    return np.cumsum(pts, axis=1)
+
+
+def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, shape: str,
+         base: Array, wrist: Array, elbow: Array | None = None,
+         g_angle: Array | None = None) -> Snap:
+    """The snap process for ``targets`` (N, 4, 4), branch choices per target.
+
+    shape : ``"same"``/``"zig"`` (three catching arms; sides from ``elbow`` as (N, 2)),
+        ``"two"`` (two catching arms, ``elbow`` (N,) side of D), or ``"held"`` (``G/H`` held
+        at absolute angle ``g_angle`` (N,), ``C/D`` + ``E/F`` catch with side ``elbow``).
+    base : (N,) +1 front / -1 back; wrist : (N,) +-1 branch of the wrist split.
+    q_hold : (N, dof) source values supplying held joints and singular-wrist preferences.
+    """
+    ch = robot.chain
+    nt = targets.shape[0]
+    theta_h = _theta_ref(robot, q_hold)
+    theta = theta_h.copy()
+    reasons = [""] * nt
+    ok = np.ones(nt, dtype=bool)
+    # Yaw point: base plus the (held) pre-yaw rows.
+    y0 = np.broadcast_to(ch.base, (nt, 3)).copy()
+    for k in st.pre_rows:
+        ln = ch.length[k] + (theta_h[:, ch.tel_joint[k]] if ch.tel_joint[k] >= 0 else 0.0)
+        y0 = y0 + np.asarray(ln)[..., None] * ch.u[k]
+    r_n = targets[:, :3, :3] @ ch.tool.T
+    w = targets[:, :3, 3] - r_n @ st.tail - y0
+    # Rotate to zero about z: the lateral offset fixes the yaw up to front / back.
+    wx, wp = w @ st.ex, w @ st.p
+    rho = np.hypot(wx, wp)
+    beta = np.arctan2(wp, wx)
+    ratio = st.lateral / np.maximum(rho, 1e-300)
+    inside = np.abs(ratio) > 1.0
+    gamma = np.arcsin(np.clip(ratio, -1.0, 1.0))
+    gamma = np.where(base > 0, gamma, math.pi - gamma)
+    alpha = beta - gamma
+    theta[:, st.yaw_joint] = st.yaw_sign * alpha
+    r_plane = rho * np.cos(gamma)
+    wpl = np.stack([np.where(inside, 0.0, r_plane), w[:, 2]], axis=1)
+    ok &= ~inside
+    for i in np.flatnonzero(inside):
+        reasons[i] = (f"target inside the base column (wrist point {rho[i]:.6g} m from the "
+                      f"yaw axis, lateral offset {abs(st.lateral):.6g} m)")
+    # Wrist split.
+    rz = r3_unchecked(np.array([0.0, 0.0, 1.0]), alpha)
+    mz = np.swapaxes(rz, 1, 2) @ r_n
+    phi_pref = link_angles(st, theta_h)[:, -1]
+    phi, t1, t2, feas, _sing = davenport(mz, st.p, st.w1, st.w2, wrist, phi_pref)
+    theta[:, st.w1_joint] = t1
+    theta[:, st.w2_joint] = t2
+    for i in np.flatnonzero(~feas & ok):
+        reasons[i] = "orientation out of the wrist's reach"
+    ok &= feas
+    # Target arm backwards: the last arm (direction phi), then the held arms.
+    m = st.par_joints.shape[0]
+    links = st.links
+    phis = np.empty((nt, m))
+    phis[:, m - 1] = phi
+    pt = wpl - _rot(phi, np.broadcast_to(links[m - 1], (nt, 2)))
+    for ih in range(m - 2, st.n_catch - 1, -1):  # arms held by the joint after them
+        jh = int(st.par_joints[ih + 1])
+        phis[:, ih] = phis[:, ih + 1] - st.par_sign[ih + 1] * theta_h[:, jh]
+        pt = pt - _rot(phis[:, ih], np.broadcast_to(links[ih], (nt, 2)))
+    hpt = pt
+    cpt = np.broadcast_to(st.start, (nt, 2)).copy()
+    la = np.linalg.norm(links, axis=1)
+    ref = arm_points(st, theta_h)
+    pref = _unit(ref[:, 2] - ref[:, 1], np.array([1.0, 0.0]))[0]
+    if shape in ("same", "zig"):
+        assert elbow is not None
+        dpt, gpt, cok = catch3(cpt, hpt, la[0], la[1], la[2], elbow[:, 0], elbow[:, 1],
+                               np.array([1.0, 0.0]))
+        phis[:, 0] = _ang(dpt - cpt) - _ang(links[0])
+        phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
+        phis[:, 2] = _ang(hpt - gpt) - _ang(links[2])
+    elif shape == "held":
+        assert elbow is not None and g_angle is not None
+        phis[:, 2] = g_angle - _ang(links[2])
+        gpt = hpt - _rot(phis[:, 2], np.broadcast_to(links[2], (nt, 2)))
+        dpt, cok = two_link(cpt, gpt, la[0], la[1], elbow, pref)
+        phis[:, 0] = _ang(dpt - cpt) - _ang(links[0])
+        phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
+    elif shape == "semi":
+        dpt, gpt, cok = _semi_catch(st, cpt, hpt, link_angles(st, theta_h))
+        phis[:, 0] = _ang(dpt - cpt) - _ang(links[0])
+        phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
+        phis[:, 2] = _ang(hpt - gpt) - _ang(links[2])
+    else:  # two catching arms
+        assert elbow is not None
+        gpt = hpt
+        dpt, cok = two_link(cpt, gpt, la[0], la[1], elbow, pref)
+        phis[:, 0] = _ang(dpt - cpt) - _ang(links[0])
+        phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
+    for i in np.flatnonzero(~cok & ok):
+        dist = float(np.linalg.norm(hpt[i] - cpt[i]))
+        reasons[i] = f"target out of reach for this silhouette (C to H' {dist:.6g} m)"
+    ok &= cok
+    rel = np.diff(phis, axis=1, prepend=0.0)
+    theta[:, st.par_joints] = rel * st.par_sign
+    return Snap(theta, ok, reasons, cpt, dpt, gpt, hpt)
+
+
+def _semi_catch(st: PlanarStructure, c: Array, h: Array,
+                phis0: Array) -> tuple[Array, Array, BoolArray]:
+    """Iterative snap from ``q0``: turn ``C/D`` about C and ``G/H`` about H' from their
+    ``q0`` angles, in the ratio of the gap's gradient (the fastest-closing angular
+    velocities), until ``|G - D|`` equals the middle arm ``E/F``; Newton-converged."""
+    la = np.linalg.norm(st.links, axis=1)
+    a, b, cc = la[0], la[1], la[2]
+    psi1 = phis0[:, 0] + _ang(st.links[0])
+    psi3 = phis0[:, 2] + _ang(st.links[2])
+    scale = b * b
+    f = np.zeros_like(psi1)
+    for _ in range(SEMI_ITERATIONS):
+        e1 = np.stack([np.sin(psi1), np.cos(psi1)], axis=1)
+        e3 = np.stack([np.sin(psi3), np.cos(psi3)], axis=1)
+        dpt = c + a * e1
+        gpt = h - cc * e3
+        gap = gpt - dpt
+        f = np.sum(gap * gap, axis=1) - b * b
+        if np.all(np.abs(f) < 1e-15 * scale):
+            break
+        de1 = np.stack([np.cos(psi1), -np.sin(psi1)], axis=1)
+        de3 = np.stack([np.cos(psi3), -np.sin(psi3)], axis=1)
+        g1 = -2.0 * a * np.sum(gap * de1, axis=1)
+        g3 = -2.0 * cc * np.sum(gap * de3, axis=1)
+        gn = g1 * g1 + g3 * g3
+        step = -f / np.maximum(gn, 1e-300)
+        d1, d3 = step * g1, step * g3
+        big = np.hypot(d1, d3)
+        lim = np.where(big > 0.3, 0.3 / np.maximum(big, 1e-300), 1.0)
+        psi1 = psi1 + d1 * lim
+        psi3 = psi3 + d3 * lim
+    e1 = np.stack([np.sin(psi1), np.cos(psi1)], axis=1)
+    e3 = np.stack([np.sin(psi3), np.cos(psi3)], axis=1)
+    dpt = c + a * e1
+    gpt = h - cc * e3
+    gap = gpt - dpt
+    f = np.sum(gap * gap, axis=1) - b * b
+    return dpt, gpt, np.abs(f) < 1e-12 * scale
+
+
+# ---------------------------------------------------------------------------------------
+# From NVO values to source values; polish; branch choice
+# ---------------------------------------------------------------------------------------
+
+
+def to_source(robot: Robot, theta: Array, ref: Array) -> Array:
+    """Source joint values of NVO values ``theta``; rotary joints wrapped by 2 pi into their
+    limits, nearest to ``ref`` (N, dof)."""
+    ch = robot.chain
+    q = (theta - ch.offset) * ch.sign
+    rot = ch.is_rotary
+    lo, hi = robot.limits[:, 0], robot.limits[:, 1]
+    base = q[:, rot] + TWO_PI * np.round((ref[:, rot] - q[:, rot]) / TWO_PI)
+    best = base.copy()
+    lo_r, hi_r = lo[rot], hi[rot]
+    inside = (base >= lo_r) & (base <= hi_r)
+    for k in (1, -1, 2, -2):
+        cand = base + k * TWO_PI
+        take = ~inside & (cand >= lo_r) & (cand <= hi_r)
+        best = np.where(take, cand, best)
+        inside |= take
+    q[:, rot] = best
+    return q
+
+
+def _pose_error(robot: Robot, q: Array, targets: Array) -> tuple[Array, Array]:
+    from ._kernel import log_rotation
+
+    pose = robot.fk(q)
+    e = np.empty((q.shape[0], 6))
+    e[:, :3] = targets[:, :3, 3] - pose[:, :3, 3]
+    e[:, 3:] = log_rotation(targets[:, :3, :3] @ np.swapaxes(pose[:, :3, :3], 1, 2))
+    return e, np.maximum(np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1))
+
+
+def polish(robot: Robot, q: Array, targets: Array, active: BoolArray,
+           iterations: int = 3) -> tuple[Array, Array]:
+    """Newton steps (least-norm, full Jacobian) on the FK residual of the ``active`` rows.
+
+    The closed-form snap is already at ~1e-13; this removes rounding left by near-singular
+    splits. Steps larger than 1e-3 rad are refused (the silhouette must not move)."""
+    q = q.copy()
+    its = np.zeros(q.shape[0], dtype=int)
+    for _ in range(iterations):
+        e, err = _pose_error(robot, q, targets)
+        act = active & (err > POLISH_TOL) & (err < 1e-4)
+        if not np.any(act):
+            break
+        jac = robot.jacobian(q[act])
+        dq = np.einsum("nij,nj->ni", np.linalg.pinv(jac, rcond=1e-10), e[act])
+        small = np.max(np.abs(dq), axis=1) < 1e-3
+        idx = np.flatnonzero(act)[small]
+        q[idx] += dq[small]
+        its[idx] += 1
+    return q, its
+
+
+
+
+def signature(st: PlanarStructure, theta: Array) -> Array:
+    """Branch signs (N, k) of NVO values: front/back (in-plane x of ``W``), the turn of every
+    swivel arm relative to the previous one, and the wrist. ``0`` marks a configuration on a
+    singular value (collinear arms, wrist aligned, ``W`` on the yaw plane): "don't care"."""
+    phis = link_angles(st, theta)
+    nz = np.linalg.norm(st.links, axis=1) > 1e-12
+    psi = (phis + _ang(st.links))[:, nz]
+    turns = np.sin(np.diff(psi, axis=1))
+    k = float(st.w1 @ st.w2)
+    a = float(st.p @ st.w2) - k * float(st.p @ st.w1)
+    b = float(st.p @ np.cross(st.w1, st.w2))
+    wr = np.sin(theta[:, st.w1_joint] - math.atan2(b, a))
+    x = arm_points(st, theta)[:, -1, 0]
+    raw = np.concatenate([x[:, None], turns, wr[:, None]], axis=1)
+    return np.where(np.abs(raw) < 1e-9, 0.0, np.sign(raw))
+
+
+def silhouette(st: PlanarStructure, sn: Snap, base: Array, wrist: Array) -> list[str]:
+    """Labels ``front|back / convex|concave|zigzag-a|zigzag-b / wrist+|wrist-`` per row;
+    the shape is measured from the solution's points: the sides of D and G w.r.t. the line
+    C -> H' (elbow-up / elbow-down with two catching arms)."""
+    d, _ = _unit(sn.h - sn.c, np.array([1.0, 0.0]))
+    nrm = _normal(d)
+    sd = np.sum((sn.d - sn.c) * nrm, axis=1) >= 0
+    sg = np.sum((sn.g - sn.c) * nrm, axis=1) >= 0
+    out = []
+    for i in range(sd.shape[0]):
+        if st.n_catch == 2:
+            shape = "elbow-up" if sd[i] else "elbow-down"
+        else:
+            shape = {(True, True): "convex", (False, False): "concave",
+                     (True, False): "zigzag-a", (False, True): "zigzag-b"}[
+                (bool(sd[i]), bool(sg[i]))]
+        out.append(f"{'front' if base[i] > 0 else 'back'}/{shape}/"
+                   f"{'wrist+' if wrist[i] > 0 else 'wrist-'}")
+    return out
+
+
+# ---------------------------------------------------------------------------------------
+# Strategies
+# ---------------------------------------------------------------------------------------
+
+#: Sides (D, G) of the line C -> H' for the three-arm silhouettes.
+SHAPES: dict[str, tuple[float, float]] = {
+    "convex": (1.0, 1.0),
+    "concave": (-1.0, -1.0),
+    "zigzag-a": (1.0, -1.0),
+    "zigzag-b": (-1.0, 1.0),
+}
+
+
+def _wrapdist(robot: Robot, q: Array, ref: Array) -> Array:
+    d = q - ref
+    rot = robot.chain.is_rotary
+    d[..., rot] = (d[..., rot] + math.pi) % TWO_PI - math.pi
+    return np.sum(d * d, axis=-1)
+
+
+def _branch(value: Any, name: str, words: dict[str, float]) -> list[float]:
+    if value is None or value == "auto":
+        return list(dict.fromkeys(words.values()))
+    if value in words:
+        return [words[value]]
+    raise ValueError(f"Expected `{name}` to be one of {sorted(words)} or None, got {value!r}")
+
+
+_BASE = {"front": 1.0, "back": -1.0}
+_WRIST = {"+": 1.0, "-": -1.0, "wrist+": 1.0, "wrist-": -1.0}
+_ELBOW = {"up": 1.0, "down": -1.0, "left": 1.0, "right": -1.0}
+
+
+def _prepare(robot: Robot, targets: Array, q0: Array | None, mode: str) -> tuple[Array, Array]:
+    n = targets.shape[0]
+    ref = np.broadcast_to(robot.zero() if q0 is None else np.asarray(q0, dtype=float),
+                          (n, robot.dof)).copy()
+    if mode == "position":  # orientation free: keep the one of q0 (or mechanical zero)
+        targets = targets.copy()
+        targets[:, :3, :3] = robot.fk(ref)[:, :3, :3]
+    return targets, ref
+
+
+def _g_angle(st: PlanarStructure, theta: Array) -> Array:
+    """Absolute in-plane angle (rad, from +z towards +x) of the third arm G/H."""
+    return link_angles(st, theta)[:, 2] + _ang(st.links[2])
+
+
+def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
+        mode: str = "pose", base: str | None = None, wrist: str | None = None,
+        elbow: str | None = None, axis: Any = None, polish_steps: int = 0,
+        **_: Any) -> SolverOutput:
+    """Solve ``targets`` (N, 4, 4) with a paper strategy; every branch not fixed by the
+    strategy or an option is the one nearest ``q0`` (front, wrist+, elbow up without q0)."""
+    st = structure(robot)
+    if st is None:
+        raise ValueError(f"robot {robot.name!r} has no parallel-plane structure")
+    targets, ref = _prepare(robot, targets, q0, mode)
+    n = targets.shape[0]
+    theta_ref = _theta_ref(robot, ref)
+    bases = _branch(base, "base", _BASE)
+    wrists = _branch(wrist, "wrist", _WRIST)
+    elbows: list[float] = [0.0]
+    g_angle = None
+    if strategy in SHAPES:
+        if st.n_catch == 3:
+            shape = "same" if SHAPES[strategy][0] == SHAPES[strategy][1] else "zig"
+        else:
+            shape = "two"
+            elbows = [SHAPES[strategy][0]]
+    elif strategy in ("parallel", "telescope"):
+        shape = "held"
+        elbows = _branch(elbow, "elbow", _ELBOW)
+        g_angle = _g_angle(st, theta_ref)
+        if axis is not None:
+            g_angle = np.broadcast_to(np.asarray(axis, dtype=float), (n,)).copy()
+        elif q0 is None:
+            g_angle = None  # filled per target below: G/H along the line C -> H'
+    elif strategy == "semi-automatic":
+        shape = "semi" if st.n_catch == 3 else "two"
+        if shape == "two":
+            elbows = _branch(elbow, "elbow", _ELBOW)
+    else:  # pragma: no cover - guarded by the registry
+        raise ValueError(f"unknown planar strategy {strategy!r}")
+    combos = [(b, w, e) for b in bases for w in wrists for e in elbows]
+    nc = len(combos)
+    cb = np.repeat(np.array(combos), n, axis=0)  # (nc * n, 3), combo-major
+    tt = np.tile(targets, (nc, 1, 1))
+    rr = np.tile(ref, (nc, 1))
+    if shape in ("same", "zig"):
+        sides = np.broadcast_to(np.array(SHAPES[strategy]), (nc * n, 2))
+        sn = snap(robot, st, tt, rr, shape=shape, base=cb[:, 0], wrist=cb[:, 1], elbow=sides)
+    elif shape == "held":
+        if g_angle is None:
+            g_angle = _default_g(robot, st, tt, rr, cb)
+        elif strategy == "telescope" and axis is None:
+            g_angle = _telescope_axis(robot, st, tt, rr, cb, np.tile(g_angle, nc))
+        else:
+            g_angle = np.tile(g_angle, nc)
+        sn = snap(robot, st, tt, rr, shape=shape, base=cb[:, 0], wrist=cb[:, 1],
+                  elbow=cb[:, 2], g_angle=g_angle)
+    else:
+        sn = snap(robot, st, tt, rr, shape=shape, base=cb[:, 0], wrist=cb[:, 1],
+                  elbow=cb[:, 2])
+    q = to_source(robot, sn.theta, rr)
+    # Choose per target: a closed snap first, then nearest q0 (or the first combo).
+    score = _wrapdist(robot, q, rr) if q0 is not None else np.repeat(np.arange(nc), n) * 1.0
+    score = score + np.where(sn.ok, 0.0, 1e12)
+    pick = np.argmin(score.reshape(nc, n), axis=0)
+    idx = pick * n + np.arange(n)
+    q = q[idx]
+    ok = sn.ok[idx]
+    reasons = [sn.reason[i] or "converged" for i in idx]
+    info: dict[str, Any] = {"silhouette": None}
+    sub = Snap(sn.theta[idx], ok, reasons, sn.c[idx], sn.d[idx], sn.g[idx], sn.h[idx])
+    labels = silhouette(st, sub, cb[idx, 0], cb[idx, 1])
+    if strategy == "semi-automatic" and q0 is not None:
+        q, ok, reasons = _keep_silhouette(robot, st, q, ok, reasons, ref)
+    its = np.zeros(n, dtype=int)
+    if polish_steps > 0 and np.any(ok):
+        q, its = polish(robot, q, targets, ok, polish_steps)
+    info["silhouette"] = labels
+    info["points"] = {"C": sub.c, "D": sub.d, "G": sub.g, "H'": sub.h}
+    return SolverOutput(q=q, iterations=its, reason=reasons, info=info)
+
+
+def _keep_silhouette(robot: Robot, st: PlanarStructure, q: Array, ok: BoolArray,
+                     reasons: list[str], ref: Array) -> tuple[Array, BoolArray, list[str]]:
+    """Semi-automatic: refuse (return ``q0``) a solution whose branch signs differ from
+    ``q0``'s wherever ``q0`` is not on a singular value."""
+    s_new = signature(st, _theta_ref(robot, q))
+    s_old = signature(st, _theta_ref(robot, ref))
+    bad = np.any((s_old != 0) & (s_new != s_old), axis=1) & ok
+    q = np.where(bad[:, None], ref, q)
+    for i in np.flatnonzero(bad):
+        reasons[i] = "reaching the target would change q0's silhouette (a joint crosses a " \
+                     "singular value)"
+    return q, ok & ~bad, reasons
+
+
+def _default_g(robot: Robot, st: PlanarStructure, tt: Array, rr: Array, cb: Array) -> Array:
+    """Without ``q0``: G/H along the line from C to the target arm's point H'."""
+    probe = snap(robot, st, tt, rr, shape="same", base=cb[:, 0], wrist=cb[:, 1],
+                 elbow=np.ones((tt.shape[0], 2)))
+    return _ang(probe.h - probe.c)
+
+
+def _telescope_axis(robot: Robot, st: PlanarStructure, tt: Array, rr: Array, cb: Array,
+                    g_ref: Array) -> Array:
+    """Telescope: G/H along the motion of H, from ``q0``'s H to the target's H' (in-plane
+    angle, rad), with the sign nearest ``q0``'s G/H; ``q0``'s G/H when H does not move."""
+    h0 = arm_points(st, _theta_ref(robot, rr))[:, 3]
+    probe = snap(robot, st, tt, rr, shape="same", base=cb[:, 0], wrist=cb[:, 1],
+                 elbow=np.ones((tt.shape[0], 2)))
+    move = probe.h - h0
+    ang = _ang(move)
+    ang = np.where(np.cos(ang - g_ref) < 0, ang + math.pi, ang)
+    return np.where(np.linalg.norm(move, axis=1) < 1e-9, g_ref, ang)
+
+
+def _applies_shape(n_catch: tuple[int, ...]) -> Any:
+    def applies(robot: Robot) -> bool:
+        st = structure(robot)
+        return st is not None and st.n_catch in n_catch
+    return applies
+
+
+def _make(strategy: str) -> tuple[Any, Any]:
+    def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
+        return run(robot, targets, q0, strategy, **opts)
+
+    def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
+        out = run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+                  strategy, **opts)
+        return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]),
+                            reason=out.reason[0],
+                            info={"silhouette": out.info["silhouette"][0],
+                                  "points": {k: v[0] for k, v in out.info["points"].items()}})
+    return one, batch
+
+
+def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array | None = None,
+                  **opts: Any) -> list[SolverOutput]:
+    """Every branch combination: base front/back x wrist +/- x silhouette (convex, concave,
+    zigzag-a, zigzag-b; or elbow up/down with two catching arms). Snaps that do not close
+    are left out; the rest are labelled in ``info["silhouette"]``."""
+    st = structure(robot)
+    assert st is not None
+    shapes = list(SHAPES) if st.n_catch == 3 else ["convex", "concave"]
+    outs: list[SolverOutput] = []
+    seen: list[Array] = []
+    for shape in shapes:
+        for b in ("front", "back"):
+            for w in ("+", "-"):
+                out = run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+                          shape, mode=mode, base=b, wrist=w)
+                if out.reason[0] != "converged":
+                    continue
+                q = out.q[0]
+                if any(np.max(np.abs(q - s)) < 1e-9 for s in seen):
+                    continue
+                seen.append(q)
+                outs.append(SolverOutput(q=q, iterations=int(out.iterations[0]),
+                                         reason="converged",
+                                         info={"silhouette": out.info["silhouette"][0]}))
+    return outs
+
+
+_DESCRIPTIONS = {
+    "convex": "parallel-plane snap, middle arm E/F above the line C -> H' (arch); "
+              "two catching arms: elbow up",
+    "concave": "parallel-plane snap, middle arm below the line C -> H'; two arms: elbow down",
+    "zigzag-a": "parallel-plane snap, D above and G below the line C -> H' (outer arms "
+                "parallel)",
+    "zigzag-b": "parallel-plane snap, D below and G above the line C -> H'",
+    "parallel": "parallel-plane snap with G/H held at q0's direction (end effector moves "
+                "parallel to itself); C/D snaps alone",
+    "telescope": "parallel-plane snap with G/H along the motion of H (telescopic "
+                 "extension); C/D snaps alone",
+    "semi-automatic": "iterative snap from a hand-posed q0 without changing its silhouette",
+}
+_PRIORITY = {"convex": 20}
+_APPLIES = {name: _applies_shape((2, 3)) for name in ("convex", "concave", "semi-automatic")}
+for _name in ("zigzag-a", "zigzag-b", "parallel", "telescope"):
+    _APPLIES[_name] = _applies_shape((3,))
+
+for _name, _desc in _DESCRIPTIONS.items():
+    _one, _batch = _make(_name)
+    register(Strategy(
+        name=_name,
+        solve=_one,
+        applies=_APPLIES[_name],
+        batch=_batch,
+        priority=_PRIORITY.get(_name),
+        description=_desc,
+        all_solutions=all_solutions if _name == "convex" else None,
+    ))
+
+
+def telescope_axis(robot: Robot, pose_a: Array, pose_b: Array, q0: Array | None) -> float:
+    """In-plane angle (rad) of the motion of H' from ``pose_a`` to ``pose_b`` (branches
+    nearest ``q0``), signed to agree with ``q0``'s G/H: the path's telescope axis."""
+    st = structure(robot)
+    if st is None or st.n_catch != 3:
+        raise ValueError(f"robot {robot.name!r} has no telescope strategy")
+    ref = None if q0 is None else np.broadcast_to(np.asarray(q0, dtype=float), (2, robot.dof))
+    out = run(robot, np.stack([pose_a, pose_b]), ref, "convex")
+    h = out.info["points"]["H'"]
+    ang = float(_ang(h[1] - h[0]))
+    g_ref = float(_g_angle(st, _theta_ref(robot, robot.zero()[None] if q0 is None
+                                          else np.asarray(q0, dtype=float)[None]))[0])
+    if q0 is not None and math.cos(ang - g_ref) < 0:
+        ang += math.pi
+    return ang
