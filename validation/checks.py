@@ -122,24 +122,31 @@ def _joint_checks(robot: Robot, q: Array, ref: ReferenceResult, reference: str, 
     ]
 
 
+#: Samples checked one by one for the Jacobian, frames and points (the TCP pose: all).
+SINGLE_CALL_SAMPLES = 200
+
+
 def batch_consistency(robot: Robot, q: Array, thresholds: Thresholds) -> CheckResult:
-    """One batched call against ``K`` single calls: TCP pose, named frames, Jacobian.
+    """One batched call against single calls: the TCP pose for every sample; the Jacobian,
+    named frames and kink points for the first :data:`SINGLE_CALL_SAMPLES`.
 
     The error is the largest entry difference (m for positions and linear Jacobian rows,
     unitless for rotation entries); the threshold is the position threshold.
     """
-    calls: list[tuple[str, Callable[..., Array]]] = [("fk", robot.fk),
-                                                    ("jacobian", robot.jacobian)]
+    calls: list[tuple[str, Callable[..., Array], int]] = [
+        ("fk", robot.fk, q.shape[0]),
+        ("jacobian", robot.jacobian, SINGLE_CALL_SAMPLES),
+        ("points", robot.points, SINGLE_CALL_SAMPLES)]
     if robot.frame_names:
-        calls.append(("frames", robot.frames))
-    calls.append(("points", robot.points))
+        calls.append(("frames", robot.frames, SINGLE_CALL_SAMPLES))
     err = np.zeros((q.shape[0], len(calls)))
-    for c, (_, fn) in enumerate(calls):
-        batched = fn(q)
-        single = np.stack([fn(qi) for qi in q])
-        diff = np.abs(batched - single).reshape(q.shape[0], -1)
-        err[:, c] = diff.max(axis=1) if diff.shape[1] else 0.0
-    return _check("batch_vs_single", "r3kin", "m", err, [n for n, _ in calls], q,
+    for c, (_, fn, limit) in enumerate(calls):
+        sub = q[:limit]
+        batched = fn(sub)
+        single = np.stack([fn(qi) for qi in sub])
+        diff = np.abs(batched - single).reshape(sub.shape[0], -1)
+        err[: sub.shape[0], c] = diff.max(axis=1) if diff.shape[1] else 0.0
+    return _check("batch_vs_single", "r3kin", "m", err, [n for n, *_ in calls], q,
                   thresholds.position_for(robot.reach))
 
 

@@ -1,7 +1,9 @@
 """PNG plots of the error distributions (matplotlib, imported only when plots are asked for).
 
 Per robot: histograms of log10 of the FK position and rotation errors of every check, and,
-when IK ran, of the IK position error and time per target.
+when IK ran, of the IK position error (Pinocchio FK of r3kin's answer) per strategy and a bar
+of the time per solve (the batched call's wall time over the number of targets: per-target
+times do not exist for a batched solve).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ def _log_hist(ax: Any, series: dict[str, Array], threshold: float, unit: str) ->
         if err.size:
             ax.hist(np.log10(np.maximum(err, FLOOR)), bins=40, alpha=0.6, label=label)
     ax.axvline(np.log10(threshold), color="red", linestyle="--", label="threshold")
-    ax.set_xlabel(f"log10 error ({unit})")
+    ax.set_xlabel(f"log10 error ({unit}); exact zeros at {np.log10(FLOOR):.0f}")
     ax.set_ylabel("samples")
     ax.legend(fontsize=7)
 
@@ -71,7 +73,8 @@ def robot_plots(rep: RobotReport, folder: Path) -> list[Path]:
         axes[0].set_ylabel("targets")
         axes[0].legend(fontsize=7)
         axes[0].set_title(f"{rep.name}: IK error")
-        axes[1].set_ylabel("ms per solve (batched)")
+        axes[1].set_ylabel("ms per solve (batched call / targets)")
+        axes[1].tick_params(axis="x", labelrotation=30)
         axes[1].set_title(f"{rep.name}: IK time")
         fig.tight_layout()
         path = folder / f"{safe}-ik.png"

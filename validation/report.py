@@ -132,7 +132,7 @@ def _robot_table(r: RobotReport, table_cls: Any) -> Any:
     if r.error:
         t.add_row("load", "", "", "", r.error.splitlines()[0], "[bold red]FAIL[/]")
     for c in r.checks:
-        t.add_row(c.key, f"{fmt(c.max)} {c.unit}", fmt(c.median), f"{c.threshold:.0e}",
+        t.add_row(c.key, f"{fmt(c.max)} {c.unit}", fmt(c.median), f"{c.threshold:.2g}",
                   c.message or c.worst_item,
                   "[green]PASS[/]" if c.passed else "[bold red]FAIL[/]")
     for s in r.ik:
@@ -208,7 +208,7 @@ def _md_robot(r: RobotReport, pngs: list[Path], relative_to: Path | None) -> lis
             where = c.message or (f"{c.worst_item} (sample {c.worst_sample})" if c.worst_item
                                   else f"sample {c.worst_sample}")
             out.append(f"| {c.name} | {c.reference} | {fmt(c.max)} {c.unit} | {fmt(c.median)} | "
-                       f"{fmt(c.p95)} | {c.threshold:.0e} | {_md(where)} | "
+                       f"{fmt(c.p95)} | {c.threshold:.2g} | {_md(where)} | "
                        f"{'✅' if c.passed else '❌'} |")
         out.append("")
     if r.ik:

@@ -14,7 +14,7 @@ Array = NDArray[np.float64]
 DEFAULT_POSITION_TOL = 1e-12
 DEFAULT_ROTATION_TOL = 1e-12
 #: Default sample counts and seed: ``r3kin validate --all`` stays well under a minute on 2 cores.
-DEFAULT_SAMPLES = 500
+DEFAULT_SAMPLES = 1000
 DEFAULT_IK_SAMPLES = 50
 DEFAULT_SEED = 0
 
