@@ -64,9 +64,10 @@ def assert_matches_pinocchio(robot, model, tip, q, *, frames=True, jacobian=True
         if frames:
             for k, fid in enumerate(ids):
                 worst = max(worst, np.abs(data.oMf[fid].homogeneous - poses[i, k]).max())
-        if jacobian:
+        if jacobian and robot.dof:
             pin.computeJointJacobians(model, data, x)
-            ref = pin.getFrameJacobian(model, data, tip_id, pin.LOCAL_WORLD_ALIGNED)[:, cols]
+            ref = np.asarray(pin.getFrameJacobian(model, data, tip_id, pin.LOCAL_WORLD_ALIGNED))
+            ref = ref[:, np.array(cols, dtype=int)]
             worst = max(worst, np.abs(ref - jac[i]).max())
     assert worst <= TOL, f"max deviation from Pinocchio {worst:.3g}"
     return worst
