@@ -196,3 +196,58 @@ def test_position_threshold_scales_with_reach() -> None:
     th = Thresholds(position=1e-12)
     assert th.position_for(0.5) == 1e-12
     assert math.isclose(th.position_for(3.0), 3e-12)
+
+
+def test_broken_dh_table_fails_against_the_dh_references(tmp_path: Path,
+                                                         capsys: pytest.CaptureFixture[str]
+                                                         ) -> None:
+    from r3kin.convert.dh import from_dh_file
+
+    dh_file = tmp_path / "arm-dh.toml"
+    rows = ('rows = [\n'
+            '  { a = 0.0, alpha = 1.5707963267948966, d = 0.3, theta = 0.0, type = "R" },\n'
+            '  { a = 0.4, alpha = 0.0, d = 0.0, theta = 0.0, type = "R", offset = 0.2 },\n'
+            '  { a = 0.3, alpha = 0.0, d = 0.0, theta = 0.0, type = "R", flip = true },\n'
+            ']\n')
+    dh_file.write_text(f'format = "r3kin-dh/1"\nname = "arm-dh"\nconvention = "standard"\n'
+                       f'{rows}')
+    table = tmp_path / "arm-dh-nvo.toml"
+    from_dh_file(dh_file).save(table)
+    assert main(["validate", str(table), "--samples", "20", "--no-ik", "--no-progress"]) == 0
+    capsys.readouterr()
+    # The NVO table stays; the DH source now says the second link is 1 cm longer.
+    dh_file.write_text(dh_file.read_text().replace("a = 0.4", "a = 0.41"))
+    assert main(["validate", str(table), "--samples", "20", "--no-ik", "--no-progress"]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL arm-dh: dh-product:tcp_position: max error" in out
+    assert "FAIL arm-dh: pinocchio-dh:tcp_position: max error" in out
+    assert "at dh_2" in out  # the first DH frame after the wrong link
+
+
+def test_plots_without_matplotlib_give_the_install_hint(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_matplotlib(name: str, *args: object, **kwargs: object) -> object:
+        if name == "matplotlib" or name.startswith("matplotlib."):
+            raise ImportError("No module named 'matplotlib'")
+        return real_import(name, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(builtins, "__import__", no_matplotlib)
+    status = main(["validate", str(write_tiny(tmp_path)), "--samples", "5", "--no-ik",
+                   "--no-progress", "--plots", str(tmp_path / "plots")])
+    assert status == 2
+    assert "pip install 'r3kin[plot]'" in capsys.readouterr().err
+
+
+def test_the_cli_does_not_import_pinocchio() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys, r3kin, r3kin.cli; r3kin.cli.build_parser(); "
+            "r3kin.load('brodtmann-fig2').fk([0.0] * 8); "
+            "assert 'pinocchio' not in sys.modules, 'r3kin imported pinocchio'")
+    subprocess.run([sys.executable, "-c", code], check=True)
