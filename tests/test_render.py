@@ -369,6 +369,21 @@ def test_html_view_in_headless_chromium(name: str, q: list[float], tmp_path: Pat
     assert math.isfinite(float(canvas.mean()))
 
 
+def test_render_target_puts_that_point_at_the_image_centre(tmp_path: Path) -> None:
+    from PIL import Image
+
+    # arm bent into an L: the centre of its bounding box is empty, A (the base) is not
+    q = ["--q", "0", "90", "-90", "0", "0", "0", "0", "0", "--view=-35,18,3000", "--size",
+         "200x150"]
+    out = tmp_path / "target.png"
+    centre = (slice(65, 86), slice(90, 111))
+    assert main(["render", "brodtmann-fig2", *q, "-o", str(out)]) == 0
+    assert np.asarray(Image.open(out).convert("L"))[centre].min() == 255
+    assert main(["render", "brodtmann-fig2", *q, "--target=0,0,0", "-o", str(out)]) == 0
+    assert np.asarray(Image.open(out).convert("L"))[centre].min() < 120
+    assert main(["render", "brodtmann-fig2", "--target", "0,0", "-o", str(out)]) == 2
+
+
 def test_camera_inside_the_scene_clips_instead_of_failing(tmp_path: Path) -> None:
     from PIL import Image
 

@@ -41,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--q", nargs="+", type=float, action="append", default=None, metavar="V",
                    help="joint values in table order; repeat for several silhouettes")
     p.add_argument("--si", action="store_true",
-                   help="--q and the --view distance are in rad / m")
+                   help="--q, the --view distance and --target are in rad / m")
     p.add_argument("--ik-all", action="store_true",
                    help="overlay every IK solution (Robot.ik_all) of the TCP pose of --q")
     views = p.add_mutually_exclusive_group()
@@ -53,6 +53,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     views.add_argument("--plan", action="store_true", help="orthographic plan (top) view")
     views.add_argument("--side", action="store_true",
                        help="orthographic side view (x right, z up, seen from -y)")
+    p.add_argument("--target", metavar="X,Y,Z",
+                   help="point the perspective camera looks at, in the table's length unit "
+                   "(default: the centre of the drawn points)")
     p.add_argument("--fov", type=float, default=30.0, metavar="DEG",
                    help="vertical field of view of the perspective camera (default 30)")
     p.add_argument("--path", metavar="FILE", help="motion protocol (.csv or .json) to draw")
@@ -93,6 +96,16 @@ def parse_view(text: str) -> tuple[float, float, float | None]:
     if len(parts) == 3 and parts[2] <= 0:
         raise ValueError(f"--view: the distance must be > 0, got {parts[2]!r}")
     return parts[0], parts[1], parts[2] if len(parts) == 3 else None
+
+
+def _parse_target(text: str) -> np.ndarray:
+    try:
+        t = np.array([float(v) for v in text.split(",")])
+    except ValueError:
+        t = np.array([])
+    if t.shape != (3,) or not np.all(np.isfinite(t)):
+        raise ValueError(f"--target: expected X,Y,Z, got {text!r}")
+    return t
 
 
 def _joint_sets(robot: Robot, args: argparse.Namespace) -> list[np.ndarray]:
@@ -156,6 +169,13 @@ def run(args: argparse.Namespace) -> int:
     az, el, dist = parse_view(args.view) if args.view else (-35.0, 18.0, None)
     if dist is not None and not args.si:
         dist *= robot.table.units.length_scale
+    target = None
+    if args.target:
+        target = _parse_target(args.target)
+        if args.plan or args.side:
+            raise ValueError("--target applies to the perspective view, not --plan/--side")
+        if not args.si:
+            target = target * robot.table.units.length_scale
     caption = robot.table.title or robot.name if args.title is None else args.title
 
     protocol = None
@@ -168,7 +188,7 @@ def run(args: argparse.Namespace) -> int:
         n = render_gif(robot, protocol, out, width=width, height=height, every=args.every,
                        fps=args.fps, labels=args.labels, deviation=args.deviation,
                        caption=caption, kind=kind, azimuth=az, elevation=el, distance=dist,
-                       fov=args.fov)
+                       fov=args.fov, target=target)
         print(f"wrote {out} ({n} frames)")
         return 0
 
@@ -188,7 +208,8 @@ def run(args: argparse.Namespace) -> int:
     if not sils:
         sils = [Silhouette(robot.zero())]
     view = make_view(scene_points(robot, [s.q for s in sils], path), width, height,
-                     kind=kind, azimuth=az, elevation=el, distance=dist, fov=args.fov)
+                     kind=kind, azimuth=az, elevation=el, distance=dist, fov=args.fov,
+                     target=target)
     scene = Scene(robot, sils, labels=args.labels, path=path,
                   deviation=dev if args.deviation else None, caption=caption)
     save_figure(draw_scene(scene, view), out)

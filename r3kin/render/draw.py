@@ -109,12 +109,13 @@ def make_view(
     elevation: float = 18.0,
     distance: float | None = None,
     fov: float = 30.0,
+    target: Array | None = None,
 ) -> View:
-    """A view framing ``points``: perspective from (azimuth, elevation[, distance m]),
-    or the plan / side orthographic view."""
+    """A view framing ``points``: perspective from (azimuth, elevation[, distance m]) looking
+    at ``target`` (m; default the centre of the points), or the plan / side view."""
     if kind == "perspective":
         return fit_camera(points, width, height, azimuth=azimuth, elevation=elevation,
-                          distance=distance, fov=fov)
+                          distance=distance, fov=fov, target=target)
     if kind in ("plan", "side"):
         return fit_ortho(points, kind, width, height)
     raise ValueError(f"Expected view kind perspective, plan or side, got {kind!r}")
@@ -538,6 +539,7 @@ def render_gif(
     elevation: float = 18.0,
     distance: float | None = None,
     fov: float = 30.0,
+    target: Array | None = None,
     every: int = 1,
     fps: float | None = None,
     labels: bool = True,
@@ -557,7 +559,8 @@ def render_gif(
     if steps[-1] != len(protocol) - 1:
         steps.append(len(protocol) - 1)
     view = make_view(scene_points(robot, list(protocol.q), path), width, height, kind=kind,
-                     azimuth=azimuth, elevation=elevation, distance=distance, fov=fov)
+                     azimuth=azimuth, elevation=elevation, distance=distance, fov=fov,
+                     target=target)
     frames = []
     unit = robot.table.units.length
     nd = {"mm": 1, "cm": 2}.get(unit, 4)  # about 0.1 mm in any unit
