@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time
 import weakref
+import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -292,6 +293,7 @@ def solve_batch(
     max_step: float | None = None,
     continuity: bool = False,
     max_jump: float | None = None,
+    burst: int = 4,
     **_: Any,
 ) -> SolverOutput:
     """Solve ``N`` targets ``(N, 4, 4)`` together; ``q0`` ``(N, dof)``, ``(dof,)`` or None.
@@ -304,7 +306,8 @@ def solve_batch(
     redundant joints towards ``q0`` (or the start); ``max_step`` largest joint change per
     iteration (rad or m); ``continuity`` warm-start mode for paths: start from ``q0`` only,
     no restarts, ``max_step`` 0.2 and ``max_jump`` 0.5 unless given; ``max_jump`` refuse
-    solutions farther than this from ``q0`` (infinity norm).
+    solutions farther than this from ``q0`` (infinity norm); ``burst`` lanes started at
+    once per restart.
     """
     t0 = time.perf_counter()
     targets = np.asarray(targets, dtype=float)
@@ -321,7 +324,6 @@ def solve_batch(
     if timeout is None:
         timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
     deadline = t0 + timeout
-    rng = np.random.default_rng(seed)
     q0a = None if q0 is None else np.broadcast_to(np.asarray(q0, float), (n_t, dof))
     tp = targets[:, :3, 3]
     tr = targets[:, :3, :3]
@@ -353,16 +355,28 @@ def solve_batch(
         lib = _library(robot, library)
         lib_idx = _nearest_seeds(lib, targets, n_lib)
 
+    keys: dict[int, int] = {}
+
     def seed_x(tids: Array, attempt: Array) -> Array:
-        x = rng.uniform(slo_f, shi_f, size=(tids.shape[0], nf))
+        # Random starts come from a generator keyed by (seed, target, attempt), so a target
+        # gets the same starts alone or in any batch.
+        x = np.empty((tids.shape[0], nf))
+        rand = np.ones(tids.shape[0], dtype=bool)
         if q0a is not None:
             first = attempt == 0
             x[first] = np.clip(q0a[tids[first]][:, prob.free], lo_f, hi_f)
+            rand &= ~first
         elif lib_idx is not None and lib is not None:
             from_lib = attempt < n_lib
             if np.any(from_lib):
                 k = lib_idx[tids[from_lib], attempt[from_lib]]
                 x[from_lib] = lib.q[k][:, prob.free]
+            rand &= ~from_lib
+        for i in np.flatnonzero(rand).tolist():
+            t, a = int(tids[i]), int(attempt[i])
+            if t not in keys:
+                keys[t] = zlib.crc32(targets[t].tobytes())
+            x[i] = np.random.default_rng([seed, keys[t], a]).uniform(slo_f, shi_f)
         return x
 
     def new_lanes(tids: Array, attempt: Array) -> _Lanes:
@@ -373,7 +387,7 @@ def solve_batch(
                       np.full(ln, np.inf), np.full(ln, LAMBDA0), np.zeros(ln, dtype=np.int64),
                       np.full(ln, np.inf))
 
-    first = seeds if seeds is not None else (1 if (q0a is not None or n_t > 1) else 2)
+    first = 1 if seeds is None else seeds
     first = max(1, min(first, restarts + 1))
     start = np.flatnonzero(~far)
     tids = np.repeat(start, first)
@@ -397,8 +411,11 @@ def solve_batch(
         e, jac, perr, aerr = _residual(prob, _full_q(prob, xn), tp[lanes.tid], tr[lanes.tid])
         assert jac is not None
         fn = 0.5 * np.sum(e * e, axis=1)
-        conv = (perr <= ptol) & (aerr <= rtol)
-        accept = (fn < lanes.f) | conv | fresh
+        # Converged: within half the tolerances (a margin for another FK's rounding); a
+        # lane that stops within the tolerances themselves counts too (score -0.5).
+        loose = (perr <= ptol) & (aerr <= rtol)
+        conv = loose & (perr <= 0.5 * ptol) & (aerr <= 0.5 * rtol)
+        accept = (fn < lanes.f) | loose | fresh
         acc = np.flatnonzero(accept)
         lanes.x[acc] = xn[acc]
         lanes.e[acc] = e[acc]
@@ -409,7 +426,7 @@ def solve_batch(
         lanes.it += ~fresh
         np.add.at(iters, lanes.tid, (~fresh).astype(np.int64))
         # Track each target's best lane (the lowest cost; converged lanes win).
-        score = np.where(conv, -1.0, fn)
+        score = np.where(conv, -1.0, np.where(loose, -0.5, fn))
         cand = np.flatnonzero(accept & (score < best_f[lanes.tid]))
         if cand.size:
             order = cand[np.lexsort((score[cand], lanes.tid[cand]))]
@@ -429,17 +446,21 @@ def solve_batch(
         dead_t = np.unique(lanes.tid[~keep & ~done[lanes.tid]])
         lanes = lanes.take(np.flatnonzero(keep))
         if dead_t.size:
+            ended = dead_t[best_f[dead_t] <= -0.5]  # within tolerance, not better: done
+            done[ended] = True
+            dead_t = dead_t[best_f[dead_t] > -0.5]
+        if dead_t.size:
             alive = np.zeros(n_t, dtype=bool)
             alive[lanes.tid] = True
             need = dead_t[~alive[dead_t] & (used[dead_t] < restarts + 1)]
             if need.size:
-                # Later restarts use more lanes at once: 1, 2, 4 (bounded by what is left).
-                burst = np.minimum(np.minimum(2 ** np.minimum(used[need] // 4, 2), 4),
-                                   restarts + 1 - used[need])
-                nt_ = np.repeat(need, burst)
-                offs = np.concatenate([np.arange(b) for b in burst])
-                att = np.repeat(used[need], burst) + offs
-                used[need] += burst
+                # A restart starts `burst` lanes at once (bounded by the attempts left):
+                # the few hard targets then cost few extra loops.
+                nb = np.minimum(burst, restarts + 1 - used[need])
+                nt_ = np.repeat(need, nb)
+                offs = np.arange(nt_.size) - np.repeat(np.cumsum(nb) - nb, nb)
+                att = np.repeat(used[need], nb) + offs
+                used[need] += nb
                 lanes = _Lanes.cat(lanes, new_lanes(nt_, att))
 
     # Assemble.

@@ -1,0 +1,146 @@
+"""Closed-form IK (issue 6): structure detection from the NVO chain, every solution of
+6-axis arms labelled by silhouette, checked by Pinocchio FK and the paper cascade."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from ik_reference import PinocchioFK, pose_errors, robot, sample_q
+
+from r3kin import NvoTable, Robot, Row
+from r3kin.ik import analytic, numeric
+from r3kin.kinematics import cascade_reference
+
+TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
+
+SIX_AXIS = {"ur5": ("three-parallel", ""), "z1": ("three-parallel", ""),
+            "kinova": ("spherical-wrist", "parallel-23"),
+            "talos-left-arm": ("spherical-wrist", "intersect-12")}
+
+
+def _wrapped_distance(qs: np.ndarray, q: np.ndarray, rotary: np.ndarray) -> np.ndarray:
+    d = qs - q
+    d = np.where(rotary, np.angle(np.exp(1j * d)), d)
+    return np.max(np.abs(d), axis=-1)
+
+
+def _intersect23(perturb: float = 0.0) -> Robot:
+    """A 6R arm whose axes 2 and 3 meet (1-based) and whose wrist is spherical."""
+    rows = [Row.rotary((0, 0, 1), 0.3, "j1", limits=(-3, 3)),
+            Row.fixed((1, 0, 0), 0.1),
+            Row.rotary((0, 1, 0), 0.0, "j2", limits=(-3, 3)),
+            Row.fixed((0, 0, 1), perturb),
+            Row.rotary((1, 0, 0), 0.0, "j3", limits=(-3, 3)),
+            Row.fixed((0, 0, 1), 0.35),
+            Row.rotary((0, 0, 1), 0.3, "j4", limits=(-3, 3)),
+            Row.rotary((0, 1, 0), 0.0, "j5", limits=(-3, 3)),
+            Row.rotary((0, 0, 1), 0.12, "j6", limits=(-3, 3))]
+    return Robot(NvoTable(rows=tuple(rows), name="intersect-23"))
+
+
+@pytest.mark.parametrize("name", sorted(SIX_AXIS))
+def test_structure_detected_from_the_chain(name: str) -> None:
+    st = analytic.structure(robot(name))
+    assert st is not None and (st.kind, st.case) == SIX_AXIS[name]
+
+
+def test_structure_rejects_other_chains() -> None:
+    assert analytic.structure(robot("panda")) is None  # 7 axes
+    assert analytic.structure(_intersect23(1e-3)) is None  # axes 2/3 no longer meet
+    st = analytic.structure(_intersect23())
+    assert st is not None and st.case == "intersect-23"
+
+
+@pytest.mark.parametrize("name", sorted(SIX_AXIS))
+def test_ik_all_contains_generator_labelled_no_duplicates(name: str) -> None:
+    rob = robot(name)
+    pin_fk = PinocchioFK(rob)
+    q = sample_q(rob, 40, seed=13)
+    targets = rob.fk(q)
+    for qi, t in zip(q, targets):
+        sols = rob.ik_all(t, strategy="analytic", **TOL)
+        assert 1 <= len(sols) <= 8
+        qs = np.array([s.q for s in sols])
+        assert _wrapped_distance(qs, qi, rob.is_rotary).min() < 1e-6  # generator found
+        assert len(numeric.unique_solutions(qs, rob.is_rotary, 1e-6)) == len(sols)
+        labels = [s.info["silhouette"] for s in sols]
+        assert len(set(labels)) == len(labels)
+        assert all(s.success == s.within_limits for s in sols)  # exact; only limits fail
+        perr, aerr = pose_errors(pin_fk(qs), t[None])
+        assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
+
+
+@pytest.mark.parametrize("name", sorted(SIX_AXIS))
+def test_batch_solve_within_limits_and_equal_to_single(name: str) -> None:
+    rob = robot(name)
+    targets = rob.fk(sample_q(rob, 60, seed=17))
+    res = rob.ik(targets, strategy="analytic", **TOL)
+    assert res.success.all(), [r for r, ok in zip(res.reason, res.success) if not ok][:3]
+    assert rob.within_limits(res.q).all()
+    for i in range(0, 60, 15):
+        one = rob.ik(targets[i], strategy="analytic", **TOL)
+        np.testing.assert_array_equal(one.q, res.q[i])
+        assert one.info["silhouette"] == res.info["silhouette"][i]
+
+
+def test_q0_picks_the_nearest_branch_and_silhouette_picks_a_named_one() -> None:
+    rob = robot("ur5")
+    q = np.array([0.4, -1.0, 1.2, -1.9, -1.4, 0.3])
+    target = rob.fk(q)
+    res = rob.ik(target, q0=q + 0.02, strategy="analytic", **TOL)
+    assert res.success and _wrapped_distance(res.q, q, rob.is_rotary) < 1e-9
+    for sol in rob.ik_all(target, strategy="analytic", **TOL):
+        if not sol.success:
+            continue
+        res = rob.ik(target, strategy="analytic", silhouette=sol.info["silhouette"], **TOL)
+        assert res.success
+        assert _wrapped_distance(res.q, sol.q, rob.is_rotary) < 1e-9
+    with pytest.raises(ValueError, match="silhouette"):
+        rob.ik(target, strategy="analytic", silhouette="sideways")
+
+
+def test_intersect23_against_paper_cascade() -> None:
+    rob = _intersect23()
+    ch = rob.chain
+    q = sample_q(rob, 30, seed=5)
+    for qi in q:
+        target = cascade_reference(ch, ch.joint_values(qi))[1]
+        sols = rob.ik_all(target, strategy="analytic", **TOL)
+        qs = np.array([s.q for s in sols])
+        assert _wrapped_distance(qs, qi, rob.is_rotary).min() < 1e-6
+        back = np.array([cascade_reference(ch, ch.joint_values(x))[1] for x in qs])
+        perr, aerr = pose_errors(back, target[None])
+        assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
+
+
+def test_unreachable_target() -> None:
+    rob = robot("ur5")
+    far = np.eye(4)
+    far[:3, 3] = (2.0, 0.0, 0.3)
+    assert rob.ik_all(far, strategy="analytic") == []
+    res = rob.ik(far, strategy="analytic")
+    assert not res.success and res.reason and np.all(np.isfinite(res.q))
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova"])
+def test_singular_target_never_crashes(name: str) -> None:
+    rob = robot(name)
+    q = np.clip(rob.zero(), rob.limits[:, 0], rob.limits[:, 1])
+    if name == "kinova":  # wrist axes 4 and 6 aligned (joint 5 at pi), rest generic
+        q = np.array([0.3, 2.5, 2.0, 0.4, np.pi, 0.2])
+    target = rob.fk(q)
+    sols = rob.ik_all(target, strategy="analytic", **TOL)
+    for s in sols:
+        assert np.all(np.isfinite(s.q))
+    res = rob.ik(target, strategy="analytic", **TOL)
+    assert np.all(np.isfinite(res.q))
+    assert res.success or res.reason
+
+
+def test_auto_prefers_analytic_over_numeric() -> None:
+    from r3kin.ik import STRATEGIES
+
+    robot("kinova").ik(robot("kinova").fk(sample_q(robot("kinova"), 1, 0)[0]))
+    assert STRATEGIES["analytic"].priority is not None
+    assert STRATEGIES["analytic"].priority < (STRATEGIES["numeric"].priority or 0)
+    assert STRATEGIES["analytic"].all_solutions is not None

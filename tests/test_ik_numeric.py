@@ -1,0 +1,221 @@
+"""The general numerical IK strategy (issue 6): accuracy by Pinocchio FK, limits, batches,
+unreachable and singular targets, redundancy options, continuity."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from ik_reference import URDF_ARMS, PinocchioFK, pose_errors, robot, sample_q
+
+import r3kin
+from r3kin import NvoTable, Robot, Row
+from r3kin.ik import numeric
+from r3kin.kinematics import cascade_reference
+
+TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
+
+
+@pytest.mark.parametrize("name", URDF_ARMS)
+def test_random_targets_solved_within_limits_checked_by_pinocchio(name: str) -> None:
+    rob = robot(name)
+    q = sample_q(rob, 60, seed=7)
+    targets = rob.fk(q)
+    res = rob.ik(targets, strategy="numeric", **TOL)
+    assert res.strategy == "numeric"
+    assert res.success.all(), [r for r, ok in zip(res.reason, res.success) if not ok][:3]
+    assert rob.within_limits(res.q).all()
+    perr, aerr = pose_errors(PinocchioFK(rob)(res.q), targets)
+    # r3kin's FK says <= 1e-12; Pinocchio's own FK of the same q agrees to rounding.
+    assert perr.max() <= 1e-12 and aerr.max() <= 1e-12, (perr.max(), aerr.max())
+
+
+def test_batch_equals_single() -> None:
+    rob = robot("panda")
+    targets = rob.fk(sample_q(rob, 8, seed=3))
+    batch = rob.ik(targets, strategy="numeric", **TOL)
+    for i in range(len(targets)):
+        one = rob.ik(targets[i], strategy="numeric", **TOL)
+        assert one.success == batch.success[i]
+        np.testing.assert_array_equal(one.q, batch.q[i])
+
+
+def test_q0_shapes_and_warm_start_stays_near_q0() -> None:
+    rob = robot("xarm7")
+    q = sample_q(rob, 10, seed=11)
+    targets = rob.fk(q)
+    # A warm start close to the generating q returns (nearly) that q: the damped
+    # minimal-norm steps of a redundant arm do not wander along the self-motion.
+    q0 = np.clip(q + 0.01, rob.limits[:, 0], rob.limits[:, 1])
+    res = rob.ik(targets, q0=q0, strategy="numeric", **TOL)
+    assert res.success.all()
+    assert np.max(np.abs(res.q - q)) < 0.1
+    res1 = rob.ik(targets, q0=q0[0], strategy="numeric", **TOL)  # (dof,) for all
+    assert res1.success.all()
+
+
+def test_fixed_joint_holds_its_value() -> None:
+    rob = robot("panda")
+    q = sample_q(rob, 10, seed=5)
+    targets = rob.fk(q)
+    res = rob.ik(targets, strategy="numeric", fixed={"panda_joint3": q[0, 2]}, **TOL)
+    assert np.all(res.q[:, 2] == q[0, 2])
+    assert res.success[0]  # target 0 was generated with exactly this value
+    with pytest.raises(ValueError, match="unknown joint"):
+        rob.ik(targets[0], strategy="numeric", fixed={"nope": 0.0})
+
+
+def test_unreachable_target_reports_in_bounded_time() -> None:
+    rob = robot("panda")
+    far = np.eye(4)
+    far[:3, 3] = (3.0, 0.0, 0.5)
+    t0 = time.perf_counter()
+    res = rob.ik(far, strategy="numeric")
+    assert time.perf_counter() - t0 < 0.5
+    assert not res.success and "out of reach" in res.reason
+    assert np.all(np.isfinite(res.q)) and rob.within_limits(res.q)
+    # Inside the reach sphere but not reachable (the hole of a two-link arm's annulus):
+    # restarts run out, success is False with a reason, no NaN.
+    rows = (Row.rotary((0, 0, 1), 0.0, "a"), Row.rotary((0, 1, 0), 0.0, "b"),
+            Row.fixed((0, 0, 1), 0.4), Row.rotary((0, 1, 0), 0.0, "c", limits=(-2.0, 2.0)),
+            Row.fixed((0, 0, 1), 0.1))
+    arm = Robot(NvoTable(rows=rows, name="annulus"))
+    t0 = time.perf_counter()
+    res = arm.ik(np.array([0.1, 0.0, 0.0]), strategy="numeric", mode="position", restarts=8)
+    assert time.perf_counter() - t0 < 2.0
+    assert not res.success and "no solution" in res.reason
+    assert np.all(np.isfinite(res.q)) and arm.within_limits(res.q)
+
+
+def _one_joint() -> Robot:
+    rows = [Row.rotary((0, 0, 1), 0.1, "j", limits=(-0.5, 0.5)), Row.fixed((1, 0, 0), 0.4)]
+    return Robot(NvoTable(rows=tuple(rows), name="one-joint"))
+
+
+def test_target_reachable_only_outside_limits_fails_with_reason() -> None:
+    rob = _one_joint()
+    target = rob.fk(np.array([1.0]))
+    res = rob.ik(target, strategy="numeric", mode="position")
+    assert not res.success
+    assert rob.within_limits(res.q)
+    assert "limits" in res.reason
+    # The closest point within the limits is the bound itself.
+    assert res.q[0] == pytest.approx(0.5)
+
+
+def test_timeout_is_honest() -> None:
+    rob = robot("baxter-left-arm")
+    targets = rob.fk(sample_q(rob, 50, seed=2))
+    res = rob.ik(targets, strategy="numeric", timeout=1e-9, **TOL)
+    assert not res.success.all()
+    assert any("time budget" in r for r in res.reason)
+
+
+def _stretched_planar() -> Robot:
+    rows = [Row.rotary((0, 0, 1), 0.2, "a"), Row.rotary((0, 1, 0), 0.0, "b"),
+            Row.fixed((0, 0, 1), 0.4), Row.rotary((0, 1, 0), 0.0, "c"),
+            Row.fixed((0, 0, 1), 0.3), Row.rotary((0, 1, 0), 0.0, "d"),
+            Row.rotary((0, 0, 1), 0.0, "e"), Row.rotary((0, 1, 0), 0.1, "f")]
+    return Robot(NvoTable(rows=tuple(rows), name="stretched"))
+
+
+@pytest.mark.parametrize("name", ["stretched", "ur5"])
+def test_singular_target_solved_or_reported(name: str) -> None:
+    rob = _stretched_planar() if name == "stretched" else robot("ur5")
+    target = rob.fk(rob.zero())  # arm straight, wrist axes aligned
+    res = rob.ik(target, strategy="numeric", **TOL)
+    assert np.all(np.isfinite(res.q))
+    assert res.success or res.reason
+    assert res.info["near_singular"] == (res.info["sigma_min"] < numeric.SINGULAR_SIGMA)
+    assert numeric.singular_values(rob, rob.zero())[0, -1] < 1e-9  # it is singular
+    # Solved from a start near the singular configuration too.
+    res = rob.ik(target, q0=rob.zero() + 0.05, strategy="numeric", **TOL)
+    assert res.success, res.reason
+
+
+def _mixed_chain() -> Robot:
+    """Telescope, a skewed axis, sign/offset, a zero-length ball joint: a general chain."""
+    rows = [Row.telescope((1, 0, 0), 0.0, "x", limits=(-0.5, 0.5)),
+            Row.rotary((0, 0, 1), 0.3, "a", limits=(-3, 3)),
+            Row.rotary((0.6, 0.0, 0.8), 0.25, "b", limits=(-3, 3), sign=-1, offset=0.2),
+            Row.rotary((0, 1, 0), 0.0, "c", limits=(-3, 3)),
+            Row.fixed((0, 0, 1), 0.3),
+            Row.rotary((0, 0, 1), 0.0, "d", limits=(-3, 3)),
+            Row.rotary((0, 1, 0), 0.0, "e", limits=(-3, 3)),
+            Row.rotary((1, 0, 0), 0.1, "f", limits=(-3, 3))]
+    return Robot(NvoTable(rows=tuple(rows), name="mixed"))
+
+
+def test_constructed_chain_against_paper_cascade() -> None:
+    rob = _mixed_chain()
+    q = sample_q(rob, 40, seed=9)
+    ch = rob.chain
+    targets = np.array([cascade_reference(ch, ch.joint_values(qi))[1] for qi in q])
+    res = rob.ik(targets, strategy="numeric", **TOL)
+    assert res.success.all()
+    back = np.array([cascade_reference(ch, ch.joint_values(qi))[1] for qi in res.q])
+    perr, aerr = pose_errors(back, targets)
+    assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
+
+
+@pytest.mark.parametrize("mode", ["position", "position+yaw"])
+def test_reduced_modes(mode: str) -> None:
+    rob = robot("panda")
+    targets = rob.fk(sample_q(rob, 20, seed=4))
+    res = rob.ik(targets, strategy="numeric", mode=mode, **TOL)
+    assert res.success.all()
+    assert res.position_error.max() <= 1e-12
+
+
+def test_continuity_warm_start_follows_a_path_without_jumps() -> None:
+    rob = robot("ur5")
+    s = np.linspace(0.0, 1.0, 40)[:, None]
+    qa = np.array([0.3, -1.2, 1.4, -1.6, -1.5, 0.2])
+    path_q = qa + s * np.array([0.6, 0.3, -0.5, 0.4, 0.3, -0.8])
+    targets = rob.fk(path_q)
+    q = path_q[0]
+    steps = []
+    for t in targets[1:]:
+        res = rob.ik(t, q0=q, strategy="numeric", continuity=True, **TOL)
+        assert res.success, res.reason
+        steps.append(np.max(np.abs(res.q - q)))
+        q = res.q
+    assert max(steps) < 0.1  # no branch flip: every step small
+    np.testing.assert_allclose(q, path_q[-1], atol=1e-6)  # stayed on the same branch
+    with pytest.raises(ValueError, match="q0"):
+        rob.ik(targets[0], strategy="numeric", continuity=True)
+
+
+def test_continuity_refuses_a_far_target() -> None:
+    rob = robot("ur5")
+    qa = np.array([0.3, -1.2, 1.4, -1.6, -1.5, 0.2])
+    target = rob.fk(qa + 1.0)
+    res = rob.ik(target, q0=qa, strategy="numeric", continuity=True, max_jump=0.3)
+    assert not res.success
+    assert "jump" in res.reason or "no solution" in res.reason
+    if "jump" in res.reason:  # the far solution is refused: q0 comes back unchanged
+        np.testing.assert_array_equal(res.q, qa)
+
+
+def test_self_motion_sampling_of_a_redundant_arm() -> None:
+    rob = robot("panda")
+    target = rob.fk(sample_q(rob, 1, seed=21)[0])
+    sols = rob.ik_all(target, strategy="numeric", samples=8, starts=16, **TOL)
+    assert sols
+    qs = np.array([s.q for s in sols])
+    assert len(numeric.unique_solutions(qs, rob.is_rotary)) == len(sols)
+    assert all(s.success for s in sols)
+    # Distinct values of the sampled joint: the self-motion, not one point of it.
+    assert len(np.unique(np.round(qs[:, 2], 6))) >= 3
+    labels = [s.info["silhouette"] for s in sols]
+    assert len(set(labels)) == len(labels)
+
+
+def test_registered_with_priority_after_closed_forms() -> None:
+    from r3kin.ik import STRATEGIES, solve
+
+    solve(robot("panda"), robot("panda").fk(robot("panda").zero()))  # loads strategies
+    assert STRATEGIES["numeric"].priority == 100
+    assert STRATEGIES["numeric"].batch is not None
+    assert r3kin.load("panda").ik(robot("panda").fk(sample_q(robot("panda"), 1, 1)[0])).success
