@@ -44,6 +44,13 @@ def _picture(robot: Robot, sils: list[Silhouette], out: Path, *, caption: str,
     return out
 
 
+def _solutions(robot: Robot, q: np.ndarray) -> list[np.ndarray]:
+    """The successful ``Robot.ik_all`` solutions for the pose of ``q``, in a fixed order
+    (by rounded joint values) so that the pictures do not depend on the solver's order."""
+    sols = [np.asarray(s.q, dtype=float) for s in robot.ik_all(robot.fk(q)) if bool(s.success)]
+    return sorted(sols, key=lambda v: [round(float(x), 6) for x in v])
+
+
 def ur5_circle(robot: Robot, steps: int = 48, radius: float = 0.12) -> MotionProtocol:
     """A horizontal TCP circle (m) at fixed orientation, solved step by step by IK with the
     previous step as the start (one silhouette throughout); deviation measured by FK."""
@@ -83,9 +90,9 @@ def build(outdir: str | Path) -> list[Path]:
     written.append(_picture(scara, [Silhouette(qs)], out / "scara.png",
                             caption=scara.table.title, azimuth=-25.0, elevation=22.0))
     # the paper's Fig. 4 style: a plan projection with the alternative silhouette in blue
-    sols = [s for s in scara.ik_all(scara.fk(qs)) if bool(s.success)]
+    sols = _solutions(scara, qs)
     written.append(_picture(
-        scara, [Silhouette(np.asarray(s.q), f"IK solution {i + 1}") for i, s in enumerate(sols)],
+        scara, [Silhouette(q, f"IK solution {i + 1}") for i, q in enumerate(sols)],
         out / "scara-plan.png", kind="plan",
         caption=f"{scara.name}: plan view of its {len(sols)} IK silhouettes for one TCP pose"))
 
@@ -104,9 +111,9 @@ def build(outdir: str | Path) -> list[Path]:
         render_gif(ur5, motion, gif, width=400, height=300, every=2, azimuth=-50.0,
                    elevation=25.0, labels=False, caption="UR5 circle")
         written.append(gif)
-        sols = [s for s in ur5.ik_all(ur5.fk(motion.q[0])) if bool(s.success)]
+        sols = _solutions(ur5, motion.q[0])
         written.append(_picture(
-            ur5, [Silhouette(np.asarray(s.q), f"solution {i + 1}") for i, s in enumerate(sols)],
+            ur5, [Silhouette(q, f"solution {i + 1}") for i, q in enumerate(sols)],
             out / "ur5-ik-all.png", labels=False, azimuth=-50.0, elevation=25.0,
             caption=f"UR5: all {len(sols)} IK silhouettes (Robot.ik_all) of one TCP pose"))
     return written
