@@ -401,15 +401,52 @@ def _draw_silhouette(pt: _Painter, robot: Robot, q: Array, color: str, unit_px: 
     if labels:
         from matplotlib import patheffects
 
+        boxes: list[Array] = []
         for uv, text, run in placed:
-            off = _label_offset(pt, p, run)
-            xy = uv + 1.9 * unit_px * off
+            xy, off = _free_spot(uv, _label_offset(pt, p, run), text, 1.9 * unit_px,
+                                 font * DPI / 72.0, boxes, pt.view.width, pt.view.height)
             pt.ax.text(xy[0], xy[1], text, fontsize=font, color="#111111",
-                       ha="left" if off[0] > 0.35 else "right" if off[0] < -0.35 else "center",
-                       va="top" if off[1] > 0.35 else "bottom" if off[1] < -0.35 else "center",
-                       zorder=2000, weight="bold",
+                       ha=_ha(off), va=_va(off), zorder=2000, weight="bold",
                        path_effects=[patheffects.withStroke(linewidth=2.5, foreground="white")])
     _draw_tcp_frame(pt, robot, q, extent, unit_px, primary=primary)
+
+
+def _ha(off: Array) -> str:
+    return "left" if off[0] > 0.35 else "right" if off[0] < -0.35 else "center"
+
+
+def _va(off: Array) -> str:  # pixel v grows downwards: "top" puts the text below the point
+    return "top" if off[1] > 0.35 else "bottom" if off[1] < -0.35 else "center"
+
+
+def _free_spot(uv: Array, off: Array, text: str, gap: float, font_px: float,
+               boxes: list[Array], width: int, height: int) -> tuple[Array, Array]:
+    """Label anchor and direction: the preferred ``off`` unless its (estimated) text box
+    overlaps a label already placed or leaves the image; then the nearest free direction.
+    The chosen box is appended to ``boxes`` (x0, y0, x1, y1 in pixels)."""
+    w, h = 0.64 * font_px * len(text), 1.15 * font_px
+
+    def box(o: Array) -> Array:
+        xy = uv + gap * o
+        x0 = xy[0] if _ha(o) == "left" else xy[0] - w if _ha(o) == "right" else xy[0] - w / 2
+        y0 = xy[1] if _va(o) == "top" else xy[1] - h if _va(o) == "bottom" else xy[1] - h / 2
+        return np.array([x0, y0, x0 + w, y0 + h])
+
+    def free(b: Array) -> bool:
+        inside = b[0] >= 0 and b[1] >= 0 and b[2] <= width and b[3] <= height
+        return inside and not any(b[0] < c[2] and c[0] < b[2] and b[1] < c[3] and c[1] < b[3]
+                                  for c in boxes)
+
+    for angle in (0, 45, -45, 90, -90, 135, -135, 180):
+        a = np.radians(angle)
+        o = np.array([np.cos(a) * off[0] - np.sin(a) * off[1],
+                      np.sin(a) * off[0] + np.cos(a) * off[1]])
+        b = box(o)
+        if free(b):
+            boxes.append(b)
+            return uv + gap * o, o
+    boxes.append(box(off))
+    return uv + gap * off, off
 
 
 def _label_offset(pt: _Painter, p: Array, members: list[int]) -> Array:
