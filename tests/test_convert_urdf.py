@@ -205,6 +205,17 @@ def test_random_urdf_chains_match_pinocchio(tmp_path_factory, chain, seed):
     # The root as base puts point A at the mount's origin.
     whole = from_urdf(path, tip_link=f"l{n}")
     assert_matches_pinocchio(whole, model, f"l{n}", q, jacobian=False)
+    # Converting the table's own URDF export gives the table back (idempotent compaction).
+    export = path.with_name("export.urdf")
+    robot.to_urdf(export)
+    again = from_urdf(export, base_link="point_A", tip_link="tcp").table
+    assert [(r.motion, r.joints) for r in again.rows] == [
+        (r.motion, r.joints) for r in robot.table.rows]
+    for a, b in zip(robot.table.rows, again.rows):
+        np.testing.assert_allclose(np.multiply(a.length, a.nvo), np.multiply(b.length, b.nvo),
+                                   atol=TOL)
+        if a.joints:
+            np.testing.assert_allclose(a.nvo, b.nvo, atol=TOL)
 
 
 # -- bad input ---------------------------------------------------------------------------------
