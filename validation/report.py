@@ -54,19 +54,23 @@ def header_lines(report: RunReport) -> list[str]:
     ]
 
 
-def _ik_cell(rep: RobotReport) -> str:
+def _ik_cell(rep: RobotReport, *, compact: bool = False) -> str:
+    """The best strategy (highest success rate, then priority): rate, p95 error, time."""
     done = [s for s in rep.ik if s.available]
     if not rep.ik:
         return "–"
     if not done:
         return "not available"
     best = max(done, key=lambda s: s.success_rate)
-    return (f"{best.strategy}: {best.success_rate:.0%}, p95 "
+    more = f" (+{len(done) - 1})" if len(done) > 1 else ""
+    if compact:
+        return f"{best.strategy} {best.success_rate:.0%} {best.time_per_solve * 1e3:.2g} ms"
+    return (f"{best.strategy}{more}: {best.success_rate:.0%}, p95 "
             f"{fmt(best.percentile('position', 95))} m, "
             f"{best.time_per_solve * 1e3:.2g} ms")
 
 
-def summary_rows(report: RunReport) -> list[dict[str, str]]:
+def summary_rows(report: RunReport, *, compact: bool = False) -> list[dict[str, str]]:
     """One row per robot: the columns of the terminal and Markdown summary tables."""
     rows = []
     for r in report.robots:
@@ -80,7 +84,7 @@ def summary_rows(report: RunReport) -> list[dict[str, str]]:
             "max rot (rad)": fmt(r.largest(ROTATION_CHECKS)),
             "Jacobian": fmt(r.largest(JACOBIAN_CHECKS)),
             "batch": fmt(r.largest(("batch_vs_single",))),
-            "IK": _ik_cell(r),
+            "IK": _ik_cell(r, compact=compact),
             "result": "PASS" if r.passed else "FAIL",
         })
     return rows
@@ -101,14 +105,24 @@ def print_terminal(report: RunReport, *, details: bool = False, console: Any = N
     for r in report.robots:
         if details or not r.passed:
             con.print(_robot_table(r, Table))
-    table = Table(title="r3kin vs Pinocchio", title_justify="left")
-    cols = {"robot": "robot", "dof": "dof", "samples": "K", "max pos (m)": "max pos m",
-            "median pos (m)": "med pos m", "max rot (rad)": "max rot rad",
-            "Jacobian": "Jacobian", "IK": "IK", "result": "result"}
+    from rich import box
+
+    table = Table(title=f"r3kin vs Pinocchio: {report.config.samples} samples per robot; "
+                  "errors in m (pos), rad (rot), largest Jacobian entry (Jac)",
+                  title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False,
+                  padding=(0, 1), collapse_padding=True)
+    cols = {"robot": "robot", "dof": "dof", "max pos (m)": "pos max",
+            "median pos (m)": "pos med", "max rot (rad)": "rot max",
+            "Jacobian": "Jac max", "IK": "IK (best strategy)", "result": "result"}
+    if con.width < 96:  # no room for the IK column: it stays in --details, Markdown, JSON
+        del cols["IK"]
+        con.print("(IK column hidden: terminal narrower than 96 columns; see --details)",
+                  style="dim", highlight=False)
     for head in cols.values():
-        table.add_column(head, justify="left" if head in ("robot", "IK") else "right",
-                         overflow="fold")
-    for row in summary_rows(report):
+        ik = head == "IK (best strategy)"
+        table.add_column(head, justify="left" if ik or head == "robot" else "right",
+                         no_wrap=not ik, overflow="fold")
+    for row in summary_rows(report, compact=True):
         style = "green" if row["result"] == "PASS" else "bold red"
         cells = [row[k] for k in cols]
         cells[-1] = f"[{style}]{cells[-1]}[/]"
