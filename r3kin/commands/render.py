@@ -21,13 +21,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "render",
         help="draw the robot silhouette / a motion protocol (PNG, SVG, GIF, HTML)",
-        description="Draw the robot in a true perspective (or the plan / side view): links "
-        "by motion type, kink points A, B, ..., the TCP frame, the CCR axes and the ground. "
-        "Joint values are in the table's declared units (deg/mm for the paper's robots) "
-        "unless --si is given; omitted values mean mechanical zero. Repeat --q to overlay "
-        "several silhouettes. The output format follows the extension of -o: .png, .svg, "
-        "or .gif (an animation of --path, one frame per step). --html writes a "
-        "self-contained page with a slider per joint.",
+        description="Draw the robot in a true perspective (or the plan / side view): links by\n"
+        "motion type, kink points A, B, ..., the TCP frame, the CCR axes and the ground.\n"
+        "Joint values are in the table's declared units (deg/mm for the paper's robots)\n"
+        "unless --si is given; omitted values mean mechanical zero. Repeat --q to overlay\n"
+        "several silhouettes. The output format follows the extension of -o: .png, .svg, or\n"
+        ".gif (an animation of --path, one frame per step). --html writes a self-contained\n"
+        "page with a slider per joint. Conventions: docs/rendering.md.",
         epilog="examples:\n"
         "  r3kin render brodtmann-fig2 --q 0 30 60 0 45 0 30 0 --labels -o arm.png\n"
         "  r3kin render brodtmann-fig2 --q 0 30 60 0 0 0 0 0 --q 0 -30 -60 0 0 0 0 0 "
