@@ -163,6 +163,28 @@ CATALOG: dict[str, Source] = {
         "the CCR is the quadruped's 'base' frame, legs at zero). Tip gripperStator, as for "
         "the Z1.",
     ),
+    "tiago-pro-left-arm": Source(
+        "robots/tiago_pro_description/robots/tiago_pro.urdf", "torso_lift_link",
+        "arm_left_tool_link",
+        "PAL TIAGo Pro left arm (example-robot-data tiago_pro.urdf), torso_lift_link to "
+        "arm_left_tool_link",
+        "Base torso_lift_link, the top of the torso lift (torso at its zero), so the table is "
+        "the 7-joint left arm. Tip arm_left_tool_link, the arm's tool flange.",
+    ),
+    "finger-edu": Source(
+        "robots/finger_edu_description/robots/finger_edu.urdf", "base_link",
+        "finger_tip_link",
+        "TriFinger-Edu finger (example-robot-data finger_edu.urdf), base_link to "
+        "finger_tip_link",
+        "Base base_link (the root; the finger hangs 0.283 m above it). Tip finger_tip_link, "
+        "the fingertip (the only leaf): a 3-joint serial chain.",
+    ),
+    "asr-twodof": Source(
+        "robots/asr_twodof_description/urdf/TwoDofs.urdf", "ground", "Tip",
+        "ASR two-DOF planar arm (example-robot-data TwoDofs.urdf), ground to Tip",
+        "Base ground ('world' above it is an identity joint). Tip Tip, the end point (the "
+        "only leaf): two parallel vertical axes.",
+    ),
     "double-pendulum": Source(
         "robots/double_pendulum_description/urdf/double_pendulum.urdf", "base_link", "link2",
         "Double pendulum (example-robot-data double_pendulum.urdf), base_link to link2",
