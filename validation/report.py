@@ -107,8 +107,8 @@ def print_terminal(report: RunReport, *, details: bool = False, console: Any = N
             con.print(_robot_table(r, Table))
     from rich import box
 
-    table = Table(title=f"r3kin vs Pinocchio: {report.config.samples} samples per robot; "
-                  "errors in m (pos), rad (rot), largest Jacobian entry (Jac)",
+    table = Table(title=f"r3kin vs Pinocchio ({report.config.samples} samples per robot; "
+                  "pos in m, rot in rad)",
                   title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False,
                   padding=(0, 1), collapse_padding=True)
     cols = {"robot": "robot", "dof": "dof", "max pos (m)": "pos max",
