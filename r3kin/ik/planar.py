@@ -29,7 +29,9 @@ Strategies (each a registered :class:`~r3kin.ik.solve.Strategy`; see docs/ik-str
 ``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (iterative snap from a
 hand-posed ``q0``, no branch change). With two catching arms (UR type) ``convex`` / ``concave``
 are elbow up / down. "Above" means on the left of the line from the first swivel point ``C``
-to ``H'`` in the arm plane (x outward, z up): for an arm reaching outward, above.
+to ``H'`` in the arm plane seen along ``+p`` (x outward, z up) — for an arm reaching outward,
+above; for the "back" branch (reaching over the yaw axis) the plane is mirrored, so above is
+again the world's up side.
 
 Redundancy (the Fig. 2 arm has 8 joints for a 6-D pose): the wrist pitch ``J/K`` — every
 swivel joint after the third catching arm — is held at its ``q0`` value (default 0: ``I/J``
@@ -454,6 +456,7 @@ def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, sh
     ok &= cok
     rel = np.diff(phis, axis=1, prepend=0.0)
     theta[:, st.par_joints] = rel * st.par_sign
+    theta[:, st.held] = theta_h[:, st.held]  # exactly as held (no round-off from the sums)
     return Snap(theta, ok, reasons, cpt, dpt, gpt, hpt)
 
 
@@ -578,7 +581,7 @@ def silhouette(st: PlanarStructure, sn: Snap, base: Array, wrist: Array) -> list
     the shape is measured from the solution's points: the sides of D and G w.r.t. the line
     C -> H' (elbow-up / elbow-down with two catching arms)."""
     d, _ = _unit(sn.h - sn.c, np.array([1.0, 0.0]))
-    nrm = _normal(d)
+    nrm = _normal(d) * base[:, None]  # reaching back (over the yaw axis) mirrors the plane
     sd = np.sum((sn.d - sn.c) * nrm, axis=1) >= 0
     sg = np.sum((sn.g - sn.c) * nrm, axis=1) >= 0
     out = []
@@ -684,7 +687,7 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
     tt = np.tile(targets, (nc, 1, 1))
     rr = np.tile(ref, (nc, 1))
     if shape in ("same", "zig"):
-        sides = np.broadcast_to(np.array(SHAPES[strategy]), (nc * n, 2))
+        sides = np.array(SHAPES[strategy])[None, :] * cb[:, :1]  # "above" in the world
         sn = snap(robot, st, tt, rr, shape=shape, base=cb[:, 0], wrist=cb[:, 1], elbow=sides)
     elif shape == "held":
         if g_angle is None:
@@ -694,14 +697,14 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
         else:
             g_angle = np.tile(g_angle, nc)
         sn = snap(robot, st, tt, rr, shape=shape, base=cb[:, 0], wrist=cb[:, 1],
-                  elbow=cb[:, 2], g_angle=g_angle)
+                  elbow=cb[:, 2] * cb[:, 0], g_angle=g_angle)
     else:
         sn = snap(robot, st, tt, rr, shape=shape, base=cb[:, 0], wrist=cb[:, 1],
-                  elbow=cb[:, 2])
+                  elbow=cb[:, 2] * cb[:, 0])
     q = to_source(robot, sn.theta, rr)
     # Choose per target: a closed snap first, then nearest q0 (or the first combo).
     score = _wrapdist(robot, q, rr) if q0 is not None else np.repeat(np.arange(nc), n) * 1.0
-    score = score + np.where(sn.ok, 0.0, 1e12)
+    score = score + np.where(sn.ok, 0.0, 1e12) + np.where(robot.within_limits(q), 0.0, 1e6)
     pick = np.argmin(score.reshape(nc, n), axis=0)
     idx = pick * n + np.arange(n)
     q = q[idx]
@@ -782,23 +785,30 @@ def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array 
     are left out; the rest are labelled in ``info["silhouette"]``."""
     st = structure(robot)
     assert st is not None
-    shapes = list(SHAPES) if st.n_catch == 3 else ["convex", "concave"]
+    targets, ref = _prepare(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+                            mode)
+    combos = np.array([(b, w) for b in (1.0, -1.0) for w in (1.0, -1.0)])
+    tt = np.repeat(targets, 4, axis=0)
+    rr = np.repeat(ref, 4, axis=0)
     outs: list[SolverOutput] = []
     seen: list[Array] = []
-    for shape in shapes:
-        for b in ("front", "back"):
-            for w in ("+", "-"):
-                out = run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
-                          shape, mode=mode, base=b, wrist=w)
-                if out.reason[0] != "converged":
-                    continue
-                q = out.q[0]
-                if any(np.max(np.abs(q - s)) < 1e-9 for s in seen):
-                    continue
-                seen.append(q)
-                outs.append(SolverOutput(q=q, iterations=int(out.iterations[0]),
-                                         reason="converged",
-                                         info={"silhouette": out.info["silhouette"][0]}))
+    for name in (SHAPES if st.n_catch == 3 else ("convex", "concave")):
+        sides = np.array(SHAPES[name])[None, :] * combos[:, :1]
+        if st.n_catch == 3:
+            shape = "same" if SHAPES[name][0] == SHAPES[name][1] else "zig"
+            sn = snap(robot, st, tt, rr, shape=shape, base=combos[:, 0], wrist=combos[:, 1],
+                      elbow=sides)
+        else:
+            sn = snap(robot, st, tt, rr, shape="two", base=combos[:, 0], wrist=combos[:, 1],
+                      elbow=sides[:, 0])
+        qs = to_source(robot, sn.theta, rr)
+        labels = silhouette(st, sn, combos[:, 0], combos[:, 1])
+        for i in np.flatnonzero(sn.ok):
+            if any(np.max(np.abs(qs[i] - s)) < 1e-9 for s in seen):
+                continue
+            seen.append(qs[i])
+            outs.append(SolverOutput(q=qs[i], reason="converged",
+                                     info={"silhouette": labels[i]}))
     return outs
 
 

@@ -220,8 +220,6 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
     ref = np.broadcast_to(robot.zero() if q0 is None else np.asarray(q0, dtype=float),
                           (n, robot.dof)).copy()
     elbows = _elbow_side(elbow)
-    if elbow is None and q0 is None:
-        elbows = [-1.0]
     balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
     if st.ball_joints.size == 0 or mode != "pose":
         balls = [1.0]
