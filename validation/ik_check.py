@@ -33,7 +33,8 @@ def load_strategies() -> dict[str, Any]:
 
 
 def applicable(robot: Robot) -> list[str]:
-    """Names of the registered strategies that apply to ``robot`` (sorted by priority)."""
+    """Names of the registered strategies that apply to ``robot``, sorted by priority (the
+    automatic ones first, so the first name is the one ``Robot.ik`` picks by itself)."""
     out = []
     for name, strat in load_strategies().items():
         try:
@@ -53,7 +54,8 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
         registered = sorted(load_strategies())
         why = ("no IK strategy is registered" if not registered else
                f"none of the registered strategies ({', '.join(registered)}) applies")
-        return [IKSummary("none", False, why, min_success=thresholds.ik_min_success)]
+        return [IKSummary("none", False, why, min_success=thresholds.ik_min_success,
+                          primary=True)]
     q_true = sample_q(robot, n, seed, stream=1)
     targets = reference.tcp(q_true)
     out = []
@@ -79,4 +81,15 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
             r3kin_success=np.asarray(res.success, dtype=bool).reshape(n),
             limit_violations=int(np.sum(~inside)), seconds=seconds,
             min_success=thresholds.ik_min_success))
+    _mark_primary(robot, out)
     return out
+
+
+def _mark_primary(robot: Robot, summaries: list[IKSummary]) -> None:
+    """Mark the strategy ``Robot.ik`` uses by itself, else the best one, as primary."""
+    strategies = load_strategies()
+    auto = [s for s in summaries
+            if getattr(strategies.get(s.strategy), "priority", None) is not None]
+    ran = [s for s in summaries if s.available]
+    pick = auto[0] if auto else max(ran, key=lambda s: s.success_rate) if ran else summaries[0]
+    pick.primary = True

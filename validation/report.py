@@ -55,13 +55,13 @@ def header_lines(report: RunReport) -> list[str]:
 
 
 def _ik_cell(rep: RobotReport, *, compact: bool = False) -> str:
-    """The best strategy (highest success rate, then priority): rate, p95 error, time."""
+    """The primary strategy (the one ``Robot.ik`` picks by itself): rate, p95 error, time."""
     done = [s for s in rep.ik if s.available]
     if not rep.ik:
         return "–"
     if not done:
         return "not available"
-    best = max(done, key=lambda s: s.success_rate)
+    best = next((s for s in done if s.primary), None) or max(done, key=lambda s: s.success_rate)
     more = f" (+{len(done) - 1})" if len(done) > 1 else ""
     if compact:
         return f"{best.strategy} {best.success_rate:.0%} {best.time_per_solve * 1e3:.2g} ms"
@@ -97,11 +97,12 @@ def print_terminal(report: RunReport, *, details: bool = False, console: Any = N
     """Summary table (one row per robot), then the check table of every failing robot (of
     every robot with ``details``), then one line per failure naming robot, check and error."""
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     con = console or Console()
     for line in header_lines(report):
-        con.print(line, style="dim", highlight=False)
+        con.print(line, style="dim", highlight=False, markup=False)
     for r in report.robots:
         if details or not r.passed:
             con.print(_robot_table(r, Table))
@@ -113,23 +114,23 @@ def print_terminal(report: RunReport, *, details: bool = False, console: Any = N
                   padding=(0, 1), collapse_padding=True)
     cols = {"robot": "robot", "dof": "dof", "max pos (m)": "pos max",
             "median pos (m)": "pos med", "max rot (rad)": "rot max",
-            "Jacobian": "Jac max", "IK": "IK (best strategy)", "result": "result"}
+            "Jacobian": "Jac max", "IK": "IK (default strategy)", "result": "result"}
     if con.width < 96:  # no room for the IK column: it stays in --details, Markdown, JSON
         del cols["IK"]
         con.print("(IK column hidden: terminal narrower than 96 columns; see --details)",
                   style="dim", highlight=False)
     for head in cols.values():
-        ik = head == "IK (best strategy)"
+        ik = head == "IK (default strategy)"
         table.add_column(head, justify="left" if ik or head == "robot" else "right",
                          no_wrap=not ik, overflow="fold")
     for row in summary_rows(report, compact=True):
         style = "green" if row["result"] == "PASS" else "bold red"
-        cells = [row[k] for k in cols]
+        cells = [escape(row[k]) for k in cols]
         cells[-1] = f"[{style}]{cells[-1]}[/]"
         table.add_row(*cells)
     con.print(table)
     for f in report.failures:
-        con.print(f"FAIL {f}", style="red", highlight=False, soft_wrap=True)
+        con.print(f"FAIL {f}", style="red", highlight=False, soft_wrap=True, markup=False)
     n_fail = sum(not r.passed for r in report.robots)
     verdict = "PASS" if report.passed else "FAIL"
     con.print(f"{verdict}: {len(report.robots) - n_fail} of {len(report.robots)} robots pass "
@@ -138,21 +139,25 @@ def print_terminal(report: RunReport, *, details: bool = False, console: Any = N
 
 
 def _robot_table(r: RobotReport, table_cls: Any) -> Any:
-    t = table_cls(title=f"{r.name}: {r.kind}, {r.dof} dof, {r.samples} samples, reach "
+    from rich.markup import escape
+
+    t = table_cls(title=f"{escape(r.name)}: {r.kind}, {r.dof} dof, {r.samples} samples, reach "
                   f"{r.reach:.3g} m — {'PASS' if r.passed else 'FAIL'}", title_justify="left")
     for col in ("check", "max", "median", "limit", "worst at / note", "result"):
         t.add_column(col, justify="right" if col in ("max", "median", "limit") else "left",
                      overflow="fold")
     if r.error:
-        t.add_row("load", "", "", "", r.error.splitlines()[0], "[bold red]FAIL[/]")
+        t.add_row("load", "", "", "", escape(r.error.splitlines()[0]), "[bold red]FAIL[/]")
     for c in r.checks:
-        t.add_row(c.key, f"{fmt(c.max)} {c.unit}", fmt(c.median), f"{c.threshold:.2g}",
-                  c.message or c.worst_item,
+        t.add_row(escape(c.key), f"{fmt(c.max)} {c.unit}", fmt(c.median), f"{c.threshold:.2g}",
+                  escape(c.message or c.worst_item),
                   "[green]PASS[/]" if c.passed else "[bold red]FAIL[/]")
     for s in r.ik:
-        t.add_row(f"ik:{s.strategy}", *_ik_cells(s),
-                  "" if not r.ik_required else ("[green]PASS[/]" if s.passed else
-                                                "[bold red]FAIL[/]"))
+        t.add_row(escape(f"ik:{s.strategy}") + (" (default)" if s.primary and s.available
+                                                 else ""),
+                  *(escape(x) for x in _ik_cells(s)),
+                  "" if not (r.ik_required and s.primary) else
+                  ("[green]PASS[/]" if s.passed else "[bold red]FAIL[/]"))
     return t
 
 
@@ -234,7 +239,8 @@ def _md_robot(r: RobotReport, pngs: list[Path], relative_to: Path | None) -> lis
                 out.append(f"| IK: not available | | | {_md(s.reason)} | | | |")
                 continue
             pos = " / ".join(fmt(s.percentile("position", p)) for p in (50, 95, 100))
-            out.append(f"| {s.strategy} | {s.n} | {s.success_rate:.1%} | {pos} | "
+            label = f"**{s.strategy}** (default)" if s.primary else s.strategy
+            out.append(f"| {label} | {s.n} | {s.success_rate:.1%} | {pos} | "
                        f"{fmt(s.percentile('rotation', 100))} | {s.limit_violations} | "
                        f"{s.time_per_solve * 1e3:.3g} |")
         out.append("")
@@ -268,7 +274,8 @@ def to_junit(report: RunReport) -> str:
     """JUnit XML: one ``<testcase>`` per robot and check (``classname`` = the robot).
 
     A robot that did not load is one ``load`` test case with an ``<error>``. IK results are
-    test cases too; unless IK is required they never fail (a missing IK is ``<skipped>``).
+    test cases too; only the default strategy with ``--ik-required`` can fail (a missing IK
+    is ``<skipped>``).
     """
     suites = ET.Element("testsuites", name="r3kin validate")
     totals = {"tests": 0, "failures": 0, "errors": 0, "skipped": 0}
@@ -299,7 +306,7 @@ def to_junit(report: RunReport) -> str:
             case = ET.SubElement(suite, "testcase", classname=cls, name=f"ik:{s.strategy}",
                                  time=f"{s.seconds:.4f}")
             counts["tests"] += 1
-            if r.ik_required and not s.passed:
+            if r.ik_required and s.primary and not s.passed:
                 ET.SubElement(case, "failure", message=s.describe()[:500],
                               type="IKBelowThreshold").text = s.describe()
                 counts["failures"] += 1

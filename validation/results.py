@@ -146,6 +146,9 @@ class IKSummary:
     solved : (N,) the answer is within the IK tolerances and the joint limits.
     limit_violations : answers outside the joint limits.
     seconds : wall time of the batched ``Robot.ik`` call.
+    primary : the strategy ``Robot.ik`` picks by itself for this robot (the first applicable
+        one by priority; the best one when no strategy is automatic). ``--ik-required``
+        judges this one; the others are reported.
     """
 
     strategy: str
@@ -158,6 +161,7 @@ class IKSummary:
     limit_violations: int = 0
     seconds: float = 0.0
     min_success: float = 0.99
+    primary: bool = False
 
     @property
     def n(self) -> int:
@@ -205,6 +209,7 @@ class IKSummary:
             "seconds": self.seconds,
             "seconds_per_solve": self.time_per_solve,
             "min_success": self.min_success,
+            "primary": self.primary,
             "passed": self.passed,
         }
 
@@ -242,8 +247,9 @@ class RobotReport:
         if self.error:
             out.insert(0, f"{self.name}: {self.error}")
         if self.ik_required:
-            out += [f"{self.name}: {s.describe()}" for s in self.ik if not s.passed]
-            if not self.ik:
+            judged = [s for s in self.ik if s.primary]
+            out += [f"{self.name}: {s.describe()}" for s in judged if not s.passed]
+            if not judged:
                 out.append(f"{self.name}: IK required but not run")
         return out
 

@@ -127,7 +127,7 @@ def validate_case(case: Case, config: RunConfig, progress: Progress | None = Non
     if config.ik:
         if case.ik_reference is None:
             rep.ik = [IKSummary("none", False, "no Pinocchio model to make targets",
-                                min_success=th.ik_min_success)]
+                                min_success=th.ik_min_success, primary=True)]
         else:
             rep.ik = ik_cross_check(robot, case.ik_reference, config.ik_samples, config.seed,
                                     th)
