@@ -186,8 +186,10 @@ def test_ik_figures_measured_by_pinocchio(tmp_path: Path) -> None:
         pytest.fail("expected a general IK strategy (numeric) to apply to a 3-dof arm; "
                     f"registered: {sorted(r3kin.ik.STRATEGIES)}")
     rep = run([str(write_tiny(tmp_path))], RunConfig(samples=5, ik_samples=8))
+    assert sum(s.primary for s in rep.robots[0].ik) == 1
     for s in rep.robots[0].ik:
         assert s.available and s.n == 8
+        assert s.disagreements == 0  # r3kin's own FK verdict agrees with Pinocchio's
         assert s.position_errors.shape == (8,) and np.all(np.isfinite(s.position_errors))
         assert s.seconds > 0 and 0.0 <= s.success_rate <= 1.0
 

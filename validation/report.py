@@ -232,17 +232,18 @@ def _md_robot(r: RobotReport, pngs: list[Path], relative_to: Path | None) -> lis
         out.append("")
     if r.ik:
         out += ["| IK strategy | targets | solved | p50 / p95 / max position error (m) | "
-                "max rotation error (rad) | outside limits | ms per solve |",
-                "|---|---:|---:|---:|---:|---:|---:|"]
+                "max rotation error (rad) | outside limits | r3kin's verdict differs | "
+                "ms per solve |",
+                "|---|---:|---:|---:|---:|---:|---:|---:|"]
         for s in r.ik:
             if not s.available:
-                out.append(f"| IK: not available | | | {_md(s.reason)} | | | |")
+                out.append(f"| IK: not available | | | {_md(s.reason)} | | | | |")
                 continue
             pos = " / ".join(fmt(s.percentile("position", p)) for p in (50, 95, 100))
             label = f"**{s.strategy}** (default)" if s.primary else s.strategy
             out.append(f"| {label} | {s.n} | {s.success_rate:.1%} | {pos} | "
                        f"{fmt(s.percentile('rotation', 100))} | {s.limit_violations} | "
-                       f"{s.time_per_solve * 1e3:.3g} |")
+                       f"{s.disagreements} | {s.time_per_solve * 1e3:.3g} |")
         out.append("")
     for png in pngs:
         rel = os.path.relpath(png, relative_to) if relative_to else str(png)

@@ -172,6 +172,13 @@ class IKSummary:
         return float(np.mean(self.solved)) if self.n else float("nan")
 
     @property
+    def disagreements(self) -> int:
+        """Targets where r3kin's own ``success`` differs from the Pinocchio-measured one."""
+        if self.r3kin_success.shape != self.solved.shape:
+            return 0
+        return int(np.sum(self.r3kin_success != self.solved))
+
+    @property
     def time_per_solve(self) -> float:
         return self.seconds / self.n if self.n else float("nan")
 
@@ -201,6 +208,7 @@ class IKSummary:
             "targets": self.n,
             "success_rate": self.success_rate,
             "r3kin_success_rate": float(np.mean(self.r3kin_success)) if self.n else None,
+            "verdict_disagreements": self.disagreements,
             "position_error_m": {f"p{p}": _num(self.percentile("position", p))
                                  for p in (50, 95, 100)},
             "rotation_error_rad": {f"p{p}": _num(self.percentile("rotation", p))
