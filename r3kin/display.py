@@ -8,8 +8,22 @@ from .robot import Robot
 from .table import JointSpec, NvoTable, point_label, segment_label
 
 
+#: Decimals shown per declared unit: the paper's mm tables show 2; metres need 6.
+_DECIMALS = {"mm": 2, "cm": 3, "m": 6, "deg": 2, "rad": 4}
+
+
 def _fmt(x: float, digits: int = 2) -> str:
     return f"{x:.{digits}f}"
+
+
+def _component(x: float) -> str:
+    """A unit-vector component: 2 decimals for the 0|1 system, more when needed, and
+    scientific notation for tiny non-zero values (so a 5e-12 tilt is not shown as 0)."""
+    if x in (0.0, 1.0, -1.0):
+        return f"{x:.2f}"
+    if abs(x) < 1e-4:
+        return f"{x:.1e}"
+    return f"{x:.4f}"
 
 
 def table_text(table: NvoTable) -> str:
@@ -18,7 +32,7 @@ def table_text(table: NvoTable) -> str:
     lines = [
         f"{table.name or 'unnamed'}" + (f" — {table.title}" if table.title else ""),
         f"units: length {u.length}, angle {u.angle}; "
-        f"base point A at {' | '.join(_fmt(v) for v in table.base)}",
+        f"base point A at {' | '.join(_fmt(v, _DECIMALS[u.length]) for v in table.base)}",
     ]
     if table.source:
         src = ", ".join(f"{k}: {v}" for k, v in table.source.items() if k in ("kind", "file",
@@ -34,17 +48,19 @@ def table_text(table: NvoTable) -> str:
             if j.limits is None:
                 return "none"
             unit = u.angle if j.kind == "rotary" else u.length
-            return f"{_fmt(j.limits[0])} .. {_fmt(j.limits[1])} {unit}"
+            d = _DECIMALS[unit]
+            return f"{_fmt(j.limits[0], d)} .. {_fmt(j.limits[1], d)} {unit}"
         body.append([
             point_label(k + 1),
             segment_label(k),
-            *(_fmt(c, 4 if c not in (0.0, 1.0, -1.0) else 2) for c in row.nvo),
-            _fmt(row.length),
+            *(_component(c) for c in row.nvo),
+            _fmt(row.length, _DECIMALS[u.length]),
             row.motion,
             " + ".join(j.name for j in joints),
             " + ".join(lim(j) for j in joints),
             " ".join(f"{j.sign:+d}" for j in joints),
-            " ".join(_fmt(j.offset) for j in joints),
+            " ".join(_fmt(j.offset, _DECIMALS[u.angle if j.kind == "rotary" else u.length])
+                     for j in joints),
         ])
     widths = [max(len(r[i]) for r in [header, *body]) for i in range(len(header))]
     right = {2, 3, 4, 5}
@@ -56,7 +72,7 @@ def table_text(table: NvoTable) -> str:
     lines += [line(r) for r in body]
     tool = table.tool_axes
     lines.append("TCP axes at mechanical zero: " + "; ".join(
-        f"{a} = {' | '.join(_fmt(c) for c in v)}" for a, v in zip("xyz", tool)))
+        f"{a} = {' | '.join(_component(c) for c in v)}" for a, v in zip("xyz", tool)))
     return "\n".join(lines)
 
 
