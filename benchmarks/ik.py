@@ -1,0 +1,413 @@
+"""IK acceptance sweep (issue 6): r3kin against Pinocchio CLIK and installed peers, one run.
+
+    python benchmarks/ik.py [--robots ur5,panda,...] [--n 1000] [--single 200]
+                            [--peer-n 200] [--no-peers]
+
+For each robot: ``n`` random reachable targets (FK of q uniform within limits, fixed seed).
+Every solver's returned q is checked by **Pinocchio FK of the source URDF** (tip link, body
+frame): success = position error <= 1e-12 m and orientation error <= 1e-12 rad *and* q
+within the URDF limits. Printed: success %, within limits %, error percentiles, time per
+target (single call median, and a batched call), solutions per target for ``ik_all`` and
+whether they contain the generating q (modulo 2 pi), and ratios r3kin / peer measured in
+the same process. Peers (optional, skipped when not installed): Pinocchio's CLIK loop
+(damped Gauss-Newton with ``pin.log6``, from Python), roboticstoolbox ``ik_LM`` (C++),
+ikpy, EAIK (analytic, 6-axis). The machine is shared: read the ratios. Not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+import r3kin
+from r3kin.convert.sources import source_path
+from r3kin.rotation import rotation_distance
+
+ROBOTS = ("ur5", "panda", "kinova", "xarm7", "z1", "talos-left-arm", "baxter-left-arm")
+TOL = 1e-12
+
+
+# ---------------------------------------------------------------------------------------
+# Reference: Pinocchio model of the arm's joints (others locked at neutral)
+# ---------------------------------------------------------------------------------------
+
+
+class Reference:
+    def __init__(self, rob: r3kin.Robot) -> None:
+        import pinocchio as pin
+
+        self.pin = pin
+        src = rob.table.source
+        self.urdf = str(source_path(src))
+        full = pin.buildModelFromUrdf(self.urdf)
+        keep = set(rob.joint_names)
+        lock = [full.getJointId(n) for n in list(full.names)[1:] if n not in keep]
+        self.model = (pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full)
+        self.data = self.model.createData()
+        self.tip = self.model.getFrameId(src["tip_link"], pin.FrameType.BODY)
+        self.base_link = src["base_link"]
+        self.tip_link = src["tip_link"]
+        self.jidx = []
+        for n in rob.joint_names:
+            jm = self.model.joints[self.model.getJointId(n)]
+            self.jidx.append((jm.idx_q, jm.nq == 2))
+
+    def config(self, q: np.ndarray) -> np.ndarray:
+        out = self.pin.neutral(self.model)
+        for j, (i, unb) in enumerate(self.jidx):
+            if unb:
+                out[i], out[i + 1] = np.cos(q[j]), np.sin(q[j])
+            else:
+                out[i] = q[j]
+        return out
+
+    def angles(self, qp: np.ndarray) -> np.ndarray:
+        return np.array([np.arctan2(qp[i + 1], qp[i]) if unb else qp[i]
+                         for i, unb in self.jidx])
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        out = np.empty((q.shape[0], 4, 4))
+        for s in range(q.shape[0]):
+            self.pin.framesForwardKinematics(self.model, self.data, self.config(q[s]))
+            out[s] = self.data.oMf[self.tip].homogeneous
+        return out
+
+
+@dataclass
+class Row:
+    solver: str
+    n: int
+    success: float = float("nan")
+    inside: float = float("nan")
+    perr: tuple[float, ...] = ()
+    aerr: tuple[float, ...] = ()
+    single_ms: float = float("nan")
+    batch_per_s: float = float("nan")
+    sols: float = float("nan")
+    contains: float = float("nan")
+    note: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def verdict(ref: Reference, rob: r3kin.Robot, q: np.ndarray, targets: np.ndarray,
+            row: Row) -> None:
+    ok_q = np.all(np.isfinite(q), axis=1)
+    qq = np.where(ok_q[:, None], q, 0.0)
+    pose = ref.fk(qq)
+    perr = np.where(ok_q, np.linalg.norm(pose[:, :3, 3] - targets[:, :3, 3], axis=1), np.inf)
+    aerr = np.where(ok_q, rotation_distance(pose[:, :3, :3], targets[:, :3, :3]), np.inf)
+    inside = rob.within_limits(qq) & ok_q
+    row.success = 100.0 * float(np.mean((perr <= TOL) & (aerr <= TOL) & inside))
+    row.inside = 100.0 * float(np.mean(inside))
+    fin = np.isfinite(perr)
+    row.perr = tuple(np.percentile(perr[fin], [50, 99, 100])) if fin.any() else ()
+    row.aerr = tuple(np.percentile(aerr[fin], [50, 99, 100])) if fin.any() else ()
+
+
+def median_time(fn: Callable[[int], Any], idx: range) -> float:
+    ts = []
+    for i in idx:
+        t0 = time.perf_counter()
+        fn(i)
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+# ---------------------------------------------------------------------------------------
+# Solvers
+# ---------------------------------------------------------------------------------------
+
+
+def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np.ndarray,
+               n_single: int) -> list[Row]:
+    from r3kin.ik import analytic
+
+    rows = []
+    strategies = ["numeric"] + (["analytic"] if analytic.structure(rob) is not None else [])
+    opts = dict(position_tol=TOL, orientation_tol=TOL)
+    for strat in strategies:
+        row = Row(f"r3kin {strat}", len(targets))
+        rob.ik(targets[:4], strategy=strat, **opts)  # warm-up (seed library, caches)
+        t0 = time.perf_counter()
+        res = rob.ik(targets, strategy=strat, **opts)
+        row.batch_per_s = len(targets) / (time.perf_counter() - t0)
+        verdict(ref, rob, res.q, targets, row)
+        row.single_ms = 1e3 * median_time(
+            lambda i: rob.ik(targets[i], strategy=strat, **opts), range(n_single))
+        own = float(np.mean(res.success)) * 100.0
+        row.note = f"own verdict {own:.1f}%"
+        if strat == "analytic":
+            counts, hits, ts = [], [], []
+            for i in range(n_single):
+                t0 = time.perf_counter()
+                sols = rob.ik_all(targets[i], strategy="analytic", **opts)
+                ts.append(time.perf_counter() - t0)
+                counts.append(len(sols))
+                qs = np.array([s.q for s in sols]).reshape(-1, rob.dof)
+                d = np.where(rob.is_rotary, np.angle(np.exp(1j * (qs - q_true[i]))),
+                             qs - q_true[i])
+                hits.append(bool(len(qs)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
+            row.sols = float(np.mean(counts))
+            row.contains = 100.0 * float(np.mean(hits))
+            row.extra["ik_all_ms"] = 1e3 * statistics.median(ts)
+        rows.append(row)
+    return rows
+
+
+def pinocchio_clik(rob: r3kin.Robot, ref: Reference, targets: np.ndarray,
+                   n: int) -> Row:
+    pin = ref.pin
+    model, data, fid = ref.model, ref.data, ref.tip
+    row = Row("pinocchio CLIK", n)
+    rng = np.random.default_rng(0)
+
+    def solve(i: int) -> np.ndarray:
+        odes = pin.SE3(targets[i][:3, :3], targets[i][:3, 3])
+        q = pin.neutral(model)
+        for attempt in range(6):
+            for _ in range(100):
+                pin.framesForwardKinematics(model, data, q)
+                imd = data.oMf[fid].actInv(odes)
+                err = pin.log(imd).vector
+                if np.linalg.norm(err[:3]) < 0.5 * TOL and np.linalg.norm(err[3:]) < 0.5 * TOL:
+                    return q
+                jac = pin.computeFrameJacobian(model, data, q, fid)
+                jac = -pin.Jlog6(imd.inverse()) @ jac
+                v = -jac.T @ np.linalg.solve(jac @ jac.T + 1e-12 * np.eye(6), err)
+                q = pin.integrate(model, q, v)
+            q = pin.randomConfiguration(model) if attempt < 5 else q
+            _ = rng
+        return q
+
+    qs, ts = [], []
+    for i in range(n):
+        t0 = time.perf_counter()
+        qs.append(ref.angles(solve(i)))
+        ts.append(time.perf_counter() - t0)
+    verdict(ref, rob, np.array(qs), targets[:n], row)
+    row.single_ms = 1e3 * statistics.median(ts)
+    row.batch_per_s = n / sum(ts)
+    row.note = "Gauss-Newton + log6, from neutral, <= 5 random restarts, no limits"
+    return row
+
+
+def rtb_ik_lm(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -> Row | None:
+    try:
+        import roboticstoolbox as rtb
+    except Exception:  # noqa: BLE001 - optional peer
+        return None
+    row = Row("rtb ik_LM (C++)", n)
+    try:
+        import re
+
+        from roboticstoolbox.models.URDF.URDFRobot import URDF_file
+
+        def strip(text: str) -> str:  # meshes and transmissions are not kinematics
+            return re.sub(r"<(visual|collision|transmission)\b.*?</\1>", "", text,
+                          flags=re.S)
+
+        elinks, name, *_ = URDF_file(ref.urdf, patch=strip)
+        ets = rtb.Robot(elinks, name=name).ets(start=ref.base_link, end=ref.tip_link)
+    except Exception as exc:  # noqa: BLE001
+        row.note = f"could not load: {type(exc).__name__}: {exc}"[:120]
+        return row
+    names = [et.jindex for et in ets if et.isjoint]
+    if len(names) != rob.dof:
+        row.note = f"chain has {len(names)} joints, table {rob.dof}"
+        return row
+    qs, ts = [], []
+    for i in range(n):
+        t0 = time.perf_counter()
+        sol = ets.ik_LM(targets[i], ilimit=30, slimit=100, tol=1e-13, joint_limits=True)
+        ts.append(time.perf_counter() - t0)
+        qs.append(np.asarray(sol.q, float))
+    verdict(ref, rob, np.array(qs), targets[:n], row)
+    row.single_ms = 1e3 * statistics.median(ts)
+    row.batch_per_s = n / sum(ts)
+    row.note = "tol 1e-13 (its own squared-error measure), joint_limits=True"
+    return row
+
+
+def ikpy_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -> Row | None:
+    try:
+        import warnings
+
+        from ikpy.chain import Chain
+    except Exception:  # noqa: BLE001 - optional peer
+        return None
+    row = Row("ikpy", n)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            chain = Chain.from_urdf_file(ref.urdf, base_elements=_urdf_path(ref),
+                                         last_link_vector=None)
+    except Exception as exc:  # noqa: BLE001
+        row.note = f"could not load: {type(exc).__name__}: {exc}"[:120]
+        return row
+    active = [i for i, link in enumerate(chain.links) if link.name in rob.joint_names]
+    if len(active) != rob.dof:
+        row.note = f"chain has {len(active)} of the {rob.dof} joints"
+        return row
+    qs, ts = [], []
+    for i in range(n):
+        t0 = time.perf_counter()
+        sol = chain.inverse_kinematics_frame(targets[i], orientation_mode="all")
+        ts.append(time.perf_counter() - t0)
+        qs.append(np.asarray(sol)[active])
+    verdict(ref, rob, np.array(qs), targets[:n], row)
+    row.single_ms = 1e3 * statistics.median(ts)
+    row.batch_per_s = n / sum(ts)
+    row.note = "inverse_kinematics_frame, orientation_mode='all'"
+    return row
+
+
+def _urdf_path(ref: Reference) -> list[str]:
+    """Alternating link and joint names from the base link to the tip link (for ikpy)."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(ref.urdf).getroot()
+    parent = {j.find("child").get("link"): (j.get("name"), j.find("parent").get("link"))
+              for j in root.findall("joint")}  # type: ignore[union-attr]
+    out = [ref.tip_link]
+    link = ref.tip_link
+    while link != ref.base_link:
+        joint, link = parent[link]
+        out += [joint, link]
+    return out[::-1]
+
+
+def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np.ndarray,
+                n: int) -> Row | None:
+    from r3kin.ik import analytic
+
+    st = analytic.structure(rob)
+    if rob.dof != 6 or st is None:
+        return None
+    try:
+        from eaik.IK_HP import HPRobot
+    except Exception:  # noqa: BLE001 - optional peer
+        return None
+    row = Row("EAIK (C++, analytic)", n)
+    ch = rob.chain
+    from eaik.IK_URDF import UrdfRobot
+
+    # EAIK's own URDF parser first (its q = the URDF's q); its tip frame may differ from
+    # the table's by a constant transform B: T_r3kin = T_eaik B.
+    try:
+        bot: Any = UrdfRobot(ref.urdf)
+        probe = np.random.default_rng(1).uniform(-1, 1, (3, 6))
+        tips = [np.linalg.inv(bot.fwdKin(p)) @ rob.fk(p) for p in probe]
+        same = max(np.abs(t - tips[0]).max() for t in tips) < 1e-9
+    except Exception:  # noqa: BLE001 - e.g. a URDF with more joints than the arm
+        same = False
+    if same:
+        b_inv = np.linalg.inv(tips[0])
+        poses = targets @ b_inv
+
+        def to_q(theta: np.ndarray) -> np.ndarray:
+            return np.asarray(theta, float)
+        row.note = "UrdfRobot; "
+    else:
+        # The same geometry as r3kin's closed form: home axes and axis-point offsets.
+        pts = np.vstack([ch.base, st.o, st.m[:3, 3]])
+        hh = np.where(np.abs(st.h) < 1e-9, 0.0, st.h)
+        hh /= np.linalg.norm(hh, axis=1, keepdims=True)
+        bot = HPRobot(hh, np.diff(pts, axis=0))
+        poses = targets.copy()
+        poses[:, :3, :3] = targets[:, :3, :3] @ st.m[:3, :3].T
+
+        def to_q(theta: np.ndarray) -> np.ndarray:
+            return np.asarray((theta - ch.offset) * ch.sign, float)
+        row.note = "HPRobot from the NVO axes; "
+
+    qs, ts, counts, hits = [], [], [], []
+    lo, hi = rob.limits[:, 0], rob.limits[:, 1]
+    for i in range(n):
+        t0 = time.perf_counter()
+        sol = bot.IK(poses[i])
+        ts.append(time.perf_counter() - t0)
+        cand = [to_q(np.asarray(qq)) for qq, ls in zip(sol.Q, sol.is_LS) if not ls]
+        counts.append(len(cand))
+        best = None
+        for c in cand:
+            c = analytic.wrap_into_limits(c, rob)
+            if np.all((c >= lo) & (c <= hi)):
+                best = c
+                break
+        qs.append(best if best is not None else np.full(rob.dof, np.nan))
+        cq = np.array(cand).reshape(-1, 6)
+        d = np.angle(np.exp(1j * (cq - q_true[i])))
+        hits.append(bool(len(cq)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
+    verdict(ref, rob, np.array(qs), targets[:n], row)
+    row.single_ms = 1e3 * statistics.median(ts)
+    t0 = time.perf_counter()
+    bot.IK_batched(poses[:n], num_worker_threads=2)
+    row.batch_per_s = n / (time.perf_counter() - t0)
+    row.sols = float(np.mean(counts))
+    row.contains = 100.0 * float(np.mean(hits))
+    row.note += "all solutions (time = ik_all); verdict on the first within limits"
+    return row
+
+
+# ---------------------------------------------------------------------------------------
+
+
+def fmt(row: Row) -> str:
+    def p(v: tuple[float, ...]) -> str:
+        return "/".join(f"{x:.1e}" for x in v) if v else "-"
+    sols = "" if np.isnan(row.sols) else f" sols {row.sols:.2f} gen {row.contains:.1f}%"
+    allms = f" ik_all {row.extra['ik_all_ms']:.3f} ms" if "ik_all_ms" in row.extra else ""
+    return (f"  {row.solver:<22} n={row.n:<5} ok {row.success:6.2f}%  in-limits "
+            f"{row.inside:6.2f}%  pos p50/99/max {p(row.perr)} m  rot {p(row.aerr)} rad  "
+            f"single {row.single_ms:8.3f} ms  batch {row.batch_per_s:9.0f}/s{sols}{allms}"
+            f"  [{row.note}]")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robots", default=",".join(ROBOTS))
+    ap.add_argument("--n", type=int, default=1000, help="targets per robot (r3kin batch)")
+    ap.add_argument("--single", type=int, default=200, help="targets timed one by one")
+    ap.add_argument("--peer-n", type=int, default=200, help="targets for the Python peers")
+    ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--seed", type=int, default=2026)
+    args = ap.parse_args(argv)
+    for name in args.robots.split(","):
+        rob = r3kin.load(name)
+        ref = Reference(rob)
+        lo = np.where(np.isfinite(rob.limits[:, 0]), rob.limits[:, 0], -np.pi)
+        hi = np.where(np.isfinite(rob.limits[:, 1]), rob.limits[:, 1], np.pi)
+        q = np.random.default_rng(args.seed).uniform(lo, hi, size=(args.n, rob.dof))
+        targets = ref.fk(q)  # the reference's FK defines the targets
+        print(f"{name}: {rob.dof} joints, {args.n} targets (seed {args.seed})", flush=True)
+        rows = r3kin_rows(rob, ref, targets, q, min(args.single, args.n))
+        for r in rows:
+            print(fmt(r), flush=True)
+        if args.no_peers:
+            continue
+        m = min(args.peer_n, args.n)
+        peers: list[Row | None] = [pinocchio_clik(rob, ref, targets, m)]
+        peers.append(rtb_ik_lm(rob, ref, targets, m))
+        peers.append(eaik_solver(rob, ref, targets, q, m))
+        peers.append(ikpy_solver(rob, ref, targets, min(m, 50)))
+        best = min(rows, key=lambda r: r.single_ms)
+        for peer in peers:
+            if peer is None:
+                continue
+            print(fmt(peer), flush=True)
+            if not np.isnan(peer.single_ms):
+                print(f"    ratio r3kin {best.solver.split()[-1]} / {peer.solver}: single "
+                      f"{best.single_ms / peer.single_ms:.2f}x time, batch "
+                      f"{max(r.batch_per_s for r in rows) / peer.batch_per_s:.2f}x rate",
+                      flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
