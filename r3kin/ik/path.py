@@ -3,7 +3,9 @@
 ``follow`` solves the poses in order, each from the previous solution: held joints (the Fig.
 2 wrist pitch, the parallel strategy's ``G/H`` direction, gantry strokes) stay where they
 were, and every branch the strategy leaves open (front/back, wrist, elbow of a two-arm catch)
-is the one nearest the *linear prediction* ``2 q[k-1] - q[k-2]``. With one strategy the
+is the one nearest the *linear prediction* ``2 q[k-1] - q[k-2]``. Semi-automatic snaps every
+step from the hand pose ``q0`` itself, so its silhouette holds for the whole path (a step
+that would change it is refused). With one strategy the
 silhouette therefore stays and the joints move continuously: for a Cartesian step ``dx`` the
 joint step is first order in ``dx`` (``|dq| <= L |dx|`` with ``L`` the largest norm of the
 strategy's inverse along the path, reported as :attr:`Motion.lipschitz`; halving the steps
@@ -166,6 +168,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         from .planar import telescope_axis
 
         opts["axis"] = telescope_axis(robot, targets[0], targets[-1], prev)
+    semi = strategy == "semi-automatic" and prev is not None
     qs = np.empty((n, robot.dof))
     dev = np.empty(n)
     rot = np.empty(n)
@@ -173,7 +176,9 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     reasons: list[str] = []
     used = strategy or "auto"
     for k in range(n):
-        if k >= 2:
+        if semi:  # every step snaps from the hand pose itself: its silhouette holds
+            guess = prev
+        elif k >= 2:
             guess = 2.0 * qs[k - 1] - qs[k - 2]
         elif k == 1:
             guess = qs[0]
@@ -182,6 +187,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         res = solve(robot, targets[k], q0=guess, strategy=strategy, mode=mode, **opts)
         used = res.strategy
         q = np.asarray(res.q, dtype=float)
+        success, reason = bool(res.success), str(res.reason)
         if k > 0:  # unwrap rotary joints to the previous step (continuous angles)
             rotm = robot.chain.is_rotary
             d = q[rotm] - qs[k - 1][rotm]
@@ -189,11 +195,16 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
             cand[rotm] = qs[k - 1][rotm] + (d + math.pi) % (2 * math.pi) - math.pi
             if bool(robot.within_limits(cand)):
                 q = cand
-        if not res.success and k > 0:
+            elif success:  # the continuous value leaves the limits: a 2 pi jump, refused
+                bad = int(np.argmax(np.abs(q - cand)))
+                success = False
+                reason = (f"joint {robot.joint_names[bad]!r} would leave its limits here "
+                          f"(continuing needs {cand[bad]:.6g}); refused instead of a jump")
+        if not success and k > 0:
             q = qs[k - 1]
         qs[k] = q
-        ok[k] = bool(res.success)
-        reasons.append(str(res.reason))
+        ok[k] = success
+        reasons.append(reason)
         dev[k] = float(res.position_error)
         rot[k] = float(res.orientation_error)
     pose = robot.fk(qs)

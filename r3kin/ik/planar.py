@@ -24,6 +24,11 @@ The solve follows the paper's snap process, every step vectorized over a batch o
 5. *Catch.* The remaining arms ``C/D`` (about the start arm's axis), ``E/F`` (the middle
    element) and ``G/H`` (about ``H'``) close the gap; the strategy fixes the silhouette.
 
+Options: ``base`` ("front"/"back"), ``wrist`` ("+"/"-"), ``elbow`` ("up"/"down", two-arm
+catches), ``axis`` (parallel / telescope: in-plane angle of G/H, rad from +z towards +x),
+``keep`` (semi-automatic: the configuration whose silhouette must be kept, default ``q0``),
+``polish_steps`` (Newton steps on the FK residual, default 0: the snap is closed form).
+
 Strategies (each a registered :class:`~r3kin.ik.solve.Strategy`; see docs/ik-strategies.md):
 ``convex``, ``concave``, ``zigzag-a``, ``zigzag-b`` (three catching arms), ``parallel`` and
 ``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (iterative snap from a
@@ -424,7 +429,7 @@ def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, sh
     cpt = np.broadcast_to(st.start, (nt, 2)).copy()
     la = np.linalg.norm(links, axis=1)
     ref = arm_points(st, theta_h)
-    pref = _unit(ref[:, 2] - ref[:, 1], np.array([1.0, 0.0]))[0]
+    pref = _unit(ref[:, 1] - ref[:, 0], np.array([1.0, 0.0]))[0]  # q0's C -> D
     if shape in ("same", "zig"):
         assert elbow is not None
         dpt, gpt, cok = catch3(cpt, hpt, la[0], la[1], la[2], elbow[:, 0], elbow[:, 1],
@@ -648,7 +653,7 @@ def _g_angle(st: PlanarStructure, theta: Array) -> Array:
 def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
         mode: str = "pose", base: str | None = None, wrist: str | None = None,
         elbow: str | None = None, axis: Any = None, polish_steps: int = 0,
-        **_: Any) -> SolverOutput:
+        keep: Array | None = None, **_: Any) -> SolverOutput:
     """Solve ``targets`` (N, 4, 4) with a paper strategy; every branch not fixed by the
     strategy or an option is the one nearest ``q0`` (front, wrist+, elbow up without q0)."""
     st = structure(robot)
@@ -714,7 +719,9 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
     sub = Snap(sn.theta[idx], ok, reasons, sn.c[idx], sn.d[idx], sn.g[idx], sn.h[idx])
     labels = silhouette(st, sub, cb[idx, 0], cb[idx, 1])
     if strategy == "semi-automatic" and q0 is not None:
-        q, ok, reasons = _keep_silhouette(robot, st, q, ok, reasons, ref)
+        keep_ref = ref if keep is None else np.broadcast_to(np.asarray(keep, dtype=float),
+                                                            ref.shape)
+        q, ok, reasons = _keep_silhouette(robot, st, q, ok, reasons, ref, keep_ref)
     its = np.zeros(n, dtype=int)
     if polish_steps > 0 and np.any(ok):
         q, its = polish(robot, q, targets, ok, polish_steps)
@@ -724,11 +731,12 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
 
 
 def _keep_silhouette(robot: Robot, st: PlanarStructure, q: Array, ok: BoolArray,
-                     reasons: list[str], ref: Array) -> tuple[Array, BoolArray, list[str]]:
+                     reasons: list[str], ref: Array,
+                     keep: Array) -> tuple[Array, BoolArray, list[str]]:
     """Semi-automatic: refuse (return ``q0``) a solution whose branch signs differ from
-    ``q0``'s wherever ``q0`` is not on a singular value."""
+    those of ``keep`` (default ``q0``) wherever ``keep`` is not on a singular value."""
     s_new = signature(st, _theta_ref(robot, q))
-    s_old = signature(st, _theta_ref(robot, ref))
+    s_old = signature(st, _theta_ref(robot, keep))
     bad = np.any((s_old != 0) & (s_new != s_old), axis=1) & ok
     q = np.where(bad[:, None], ref, q)
     for i in np.flatnonzero(bad):
