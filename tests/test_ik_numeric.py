@@ -36,9 +36,15 @@ def test_batch_equals_single() -> None:
     targets = rob.fk(sample_q(rob, 8, seed=3))
     batch = rob.ik(targets, strategy="numeric", **TOL)
     for i in range(len(targets)):
-        one = rob.ik(targets[i], strategy="numeric", **TOL)
+        # The numpy path on one target is the batch, bit for bit (per-target seeds).
+        one = rob.ik(targets[i], strategy="numeric", scalar=False, **TOL)
         assert one.success == batch.success[i]
         np.testing.assert_array_equal(one.q, batch.q[i])
+        # The scalar single-target path runs the same iteration on Python floats: the same
+        # solution up to rounding (a redundant arm's null space amplifies it a little).
+        one = rob.ik(targets[i], strategy="numeric", **TOL)
+        assert one.success == batch.success[i]
+        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-8)
 
 
 def test_q0_shapes_and_warm_start_stays_near_q0() -> None:
@@ -219,3 +225,33 @@ def test_registered_with_priority_after_closed_forms() -> None:
     assert STRATEGIES["numeric"].priority == 100
     assert STRATEGIES["numeric"].batch is not None
     assert r3kin.load("panda").ik(robot("panda").fk(sample_q(robot("panda"), 1, 1)[0])).success
+
+
+def test_follow_with_numeric_continuity_on_a_redundant_arm() -> None:
+    from r3kin.ik.path import line
+
+    rob = robot("panda")
+    q0 = np.array([0.3, -0.4, 0.2, -1.8, 0.1, 1.6, 0.4])
+    a = rob.fk(q0)
+    b = a.copy()
+    b[:3, 3] += (0.1, 0.15, -0.1)
+    motion = rob.follow(line(a, b, 60), strategy="numeric", q0=q0, continuity=True, **TOL)
+    assert motion.success.all(), motion.reasons[:3]
+    assert motion.joint_steps.max() < 0.05  # smooth: no self-motion jumps between steps
+    assert motion.deviation.max() <= 1e-12
+
+
+def test_follow_into_the_stretched_singularity_reports() -> None:
+    from r3kin.ik.path import line
+
+    rob = _stretched_planar()
+    q0 = np.array([0.0, 0.4, -0.8, 0.4, 0.0, 0.0])
+    a = rob.fk(q0)
+    b = a.copy()
+    b[:3, 3] *= 1.0 + (rob.reach - np.linalg.norm(a[:3, 3])) / np.linalg.norm(a[:3, 3]) + 0.05
+    motion = rob.follow(line(a, b, 40), strategy="numeric", q0=q0, continuity=True, **TOL)
+    assert motion.success[0] and not motion.success[-1]  # beyond the stretched arm: fails
+    assert all(r for r, ok in zip(motion.reasons, motion.success) if not ok)
+    assert np.all(np.isfinite(motion.q))
+    ok_steps = motion.joint_steps[motion.success[1:] & motion.success[:-1]]
+    assert ok_steps.max() < 0.5  # slows down near the singularity, never flips the elbow

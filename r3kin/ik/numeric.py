@@ -22,10 +22,11 @@ library first, then uniform random within limits) until ``restarts`` or ``timeou
 
 from __future__ import annotations
 
+import math
 import time
 import weakref
 import zlib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -34,6 +35,7 @@ from numpy.typing import NDArray
 
 from ..chain import Chain
 from ._kernel import PoseKernel, log_rotation, pose_kernel, rotation_error_angle
+from ._scalar import ScalarKernel
 from .solve import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -50,7 +52,8 @@ Array = NDArray[Any]
 
 #: Defaults (documented in docs/ik-general.md).
 MAX_ITERATIONS = 40
-STALL_WINDOW = 8  # iterations; a lane whose cost did not halve over a window restarts
+STALL_WINDOW = 5  # iterations; a lane whose cost did not drop by STALL_FACTOR restarts
+STALL_FACTOR = 0.5
 RESTARTS = 60
 TIMEOUT_SINGLE = 0.5  # s for one target
 TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
@@ -94,7 +97,21 @@ def _sampling_box(robot: Robot) -> tuple[Array, Array]:
     return slo, shi
 
 
+_PROBLEMS: weakref.WeakKeyDictionary[Chain, dict[tuple[Any, ...], _Problem]] = (
+    weakref.WeakKeyDictionary())
+
+
 def _problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | None) -> _Problem:
+    key = (mode, tuple(sorted((str(k), float(v)) for k, v in (fixed or {}).items())))
+    per = _PROBLEMS.setdefault(robot.chain, {})
+    prob = per.get(key)
+    if prob is None:
+        prob = per[key] = _make_problem(robot, mode, fixed)
+    return prob
+
+
+def _make_problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | None
+                  ) -> _Problem:
     slo, shi = _sampling_box(robot)
     q_fixed = np.zeros(robot.dof)
     free = np.ones(robot.dof, dtype=bool)
@@ -136,11 +153,11 @@ def _features(p: Array, r: Array, scale: float) -> Array:
 
 
 def _library(robot: Robot, size: int) -> _Library:
-    slo, shi = _sampling_box(robot)
-    key = (size, tuple(slo), tuple(shi))
+    key = (size,)
     per_chain = _LIBRARIES.setdefault(robot.chain, {})
     lib = per_chain.get(key)
     if lib is None:
+        slo, shi = _sampling_box(robot)
         rng = np.random.default_rng(20251214)
         q = rng.uniform(slo, shi, size=(size, robot.dof))
         p, r, _ = pose_kernel(robot.chain).pose_jacobian(q, jac=False)
@@ -294,6 +311,7 @@ def solve_batch(
     continuity: bool = False,
     max_jump: float | None = None,
     burst: int = 4,
+    scalar: bool = True,
     **_: Any,
 ) -> SolverOutput:
     """Solve ``N`` targets ``(N, 4, 4)`` together; ``q0`` ``(N, dof)``, ``(dof,)`` or None.
@@ -307,7 +325,7 @@ def solve_batch(
     iteration (rad or m); ``continuity`` warm-start mode for paths: start from ``q0`` only,
     no restarts, ``max_step`` 0.2 and ``max_jump`` 0.5 unless given; ``max_jump`` refuse
     solutions farther than this from ``q0`` (infinity norm); ``burst`` lanes started at
-    once per restart.
+    once per restart; ``scalar`` one target on Python floats (False: the numpy path).
     """
     t0 = time.perf_counter()
     targets = np.asarray(targets, dtype=float)
@@ -389,14 +407,28 @@ def solve_batch(
 
     first = 1 if seeds is None else seeds
     first = max(1, min(first, restarts + 1))
+    ptol = position_tol
+    rtol = orientation_tol if mode != "position" else np.inf
+    timed_out = False
+    sigma: Array | None = None
     start = np.flatnonzero(~far)
+    if n_t == 1 and not far[0] and scalar and first == 1:
+        # One target: the same iteration on Python floats (numpy's per-call overhead
+        # dominates at batch size 1); attempts run one after another, a burst of restarts
+        # is won by the attempt converging in the fewest iterations, as in the batch.
+        sk = _scalar_kernel(robot.chain)
+        out1 = _solve_scalar(prob, sk, targets[0], lambda a: seed_x(np.zeros(len(a), np.intp),
+                                                                    np.asarray(a)),
+                             None if q0a is None else np.clip(q0a[0][prob.free], lo_f, hi_f),
+                             restarts, burst, max_iterations, nullspace_gain, max_step,
+                             ptol, rtol, deadline)
+        done[0], best_x[0], best_f[0], best_err[0], iters[0], used[0], timed_out = out1[:7]
+        sigma = out1[7]
+        start = start[:0]
     tids = np.repeat(start, first)
     att = np.tile(np.arange(first), start.size)
     used[start] = first
     lanes = new_lanes(tids, att)
-    ptol = position_tol
-    rtol = orientation_tol if mode != "position" else np.inf
-    timed_out = False
 
     while lanes.tid.size:
         if time.perf_counter() > deadline:
@@ -439,7 +471,7 @@ def solve_batch(
             best_err[t_, 1] = aerr[firsts]
             done[t_[conv[firsts]]] = True
         window = (lanes.it > 0) & (lanes.it % STALL_WINDOW == 0)
-        stalled = window & (lanes.f > 0.5 * lanes.fref)
+        stalled = window & (lanes.f > STALL_FACTOR * lanes.fref)
         lanes.fref = np.where(window | fresh, lanes.f, lanes.fref)
         stuck = (lanes.lam > LAMBDA_MAX) | (lanes.it >= max_iterations) | stalled
         keep = ~done[lanes.tid] & ~stuck
@@ -464,15 +496,14 @@ def solve_batch(
                 lanes = _Lanes.cat(lanes, new_lanes(nt_, att))
 
     # Assemble.
-    for t in range(n_t):
+    near = ~far
+    q_out[near] = _full_q(prob, best_x[near])
+    for ti in np.flatnonzero(far | ~done).tolist():
+        t = int(ti)
         if far[t]:
             base_q = q0a[t] if q0a is not None else robot.zero()
             q_out[t] = np.clip(base_q, np.where(np.isfinite(prob.lo), prob.lo, -1e300),
                                np.where(np.isfinite(prob.hi), prob.hi, 1e300))
-            continue
-        q_out[t] = _full_q(prob, best_x[t:t + 1])[0]
-        if done[t]:
-            reasons[t] = "converged"
         elif timed_out and np.isfinite(best_f[t]):
             reasons[t] = (f"time budget of {timeout:g} s exhausted after {used[t]} attempt(s); "
                           f"best residual {best_err[t, 0]:.3g} m / {best_err[t, 1]:.3g} rad")
@@ -480,9 +511,11 @@ def solve_batch(
             reasons[t] = f"time budget of {timeout:g} s exhausted before this target was tried"
             q_out[t] = _full_q(prob, seed_x(np.array([t]), np.array([0])))[0]
         else:
-            reasons[t] = (f"no solution within joint limits found in {used[t]} attempt(s) "
+            reasons[t] = (f"no solution (within the joint limits) found in {used[t]} attempt(s) "
                           f"of <= {max_iterations} iterations; best residual "
                           f"{best_err[t, 0]:.3g} m / {best_err[t, 1]:.3g} rad")
+    for ti in np.flatnonzero(done).tolist():
+        reasons[int(ti)] = "converged"
     info: dict[str, Any] = {"attempts": used.copy(), "time": time.perf_counter() - t0}
     if max_jump is not None and q0a is not None:
         jump = np.max(np.abs(q_out - q0a), axis=1)
@@ -492,10 +525,146 @@ def solve_batch(
                           "refusing to change branch")
             q_out[t] = q0a[t]
         info["jump"] = jump
-    sig = singular_values(robot, q_out)
+    sig = singular_values(robot, q_out) if sigma is None else sigma[None]
     info["sigma_min"] = sig[:, -1] if sig.shape[1] else np.zeros(n_t)
     info["near_singular"] = info["sigma_min"] < SINGULAR_SIGMA
+    for ti in np.flatnonzero(info["near_singular"] & ~done & ~far).tolist():
+        reasons[int(ti)] += (f"; near a singular pose (smallest singular value of J "
+                             f"{info['sigma_min'][ti]:.2g})")
     return SolverOutput(q=q_out, iterations=iters, reason=reasons, info=info)
+
+
+_SCALARS: weakref.WeakKeyDictionary[Chain, ScalarKernel] = weakref.WeakKeyDictionary()
+
+
+def _scalar_kernel(chain: Chain) -> ScalarKernel:
+    k = _SCALARS.get(chain)
+    if k is None:
+        k = ScalarKernel.from_kernel(pose_kernel(chain))
+        _SCALARS[chain] = k
+    return k
+
+
+def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float],
+                     tr: list[list[float]]) -> tuple[Array, Array, float, float]:
+    """Error (m,), Jacobian (m, n_free), position (m) and orientation (rad) errors."""
+    q = prob.q_fixed.copy()
+    q[prob.free] = x
+    p, r, cols = sk.pose_jacobian(q.tolist())
+    ex, ey, ez = tp[0] - p[0], tp[1] - p[1], tp[2] - p[2]
+    perr = math.sqrt(ex * ex + ey * ey + ez * ez)
+    jac = np.array(cols).T[:, prob.free]
+    if prob.mode == "position":
+        return np.array([ex, ey, ez]), jac[:3], perr, 0.0
+    # E = R* R^T (world-frame error rotation)
+    m = [[tr[i][0] * r[j][0] + tr[i][1] * r[j][1] + tr[i][2] * r[j][2] for j in range(3)]
+         for i in range(3)]
+    if prob.mode == "position+yaw":
+        ax, ay, bx, by = r[0][0], r[1][0], tr[0][0], tr[1][0]
+        yaw = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
+        xx, xy, xz = r[0][0], r[1][0], r[2][0]
+        rho2 = max(xx * xx + xy * xy, 1e-12)
+        g = np.array([-xx * xz, -xy * xz, rho2]) / rho2
+        return (np.array([ex, ey, ez, yaw]), np.vstack([jac[:3], g @ jac[3:]]), perr,
+                abs(yaw))
+    vx, vy, vz = m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]
+    s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
+    c = 0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)
+    ang = math.atan2(0.5 * s2, c)
+    if c < 0.0 and s2 < 1e-5:
+        w = log_rotation(np.array([m]))[0]
+    else:
+        fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
+        w = np.array([vx * fac, vy * fac, vz * fac])
+    return np.array([ex, ey, ez, w[0], w[1], w[2]]), jac, perr, ang
+
+
+def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
+                  seed: Callable[[list[int]], Array], ref0: Array | None, restarts: int,
+                  burst: int, max_iterations: int, gain: float, max_step: float | None,
+                  ptol: float, rtol: float, deadline: float
+                  ) -> tuple[bool, Array, float, tuple[float, float], int, int, bool, Array]:
+    """One target, attempts in turn; see :func:`solve_batch` (same iteration)."""
+    tp = target[:3, 3].tolist()
+    tr = target[:3, :3].tolist()
+    lo, hi = prob.lo[prob.free], prob.hi[prob.free]
+    n = prob.free.shape[0]
+    eye = np.eye(n)
+    total_it = 0
+    best: tuple[float, Array, tuple[float, float]] = (math.inf, seed([0])[0], (math.inf,
+                                                                                math.inf))
+    used = 0
+    group = [0]
+    while group:
+        used = group[-1] + 1
+        won: tuple[int, float, Array, tuple[float, float]] | None = None
+        for a in group:
+            x = seed([a])[0]
+            ref = x.copy() if ref0 is None else ref0
+            e, jac, pe, ae = _scalar_residual(prob, sk, x, tp, tr)
+            f = 0.5 * float(e @ e)
+            lam, it, fref = LAMBDA0, 0, f
+            while True:
+                loose = pe <= ptol and ae <= rtol
+                conv = loose and pe <= 0.5 * ptol and ae <= 0.5 * rtol
+                score = -1.0 if conv else (-0.5 if loose else f)
+                if score < best[0]:
+                    best = (score, x, (pe, ae))
+                if conv or it >= max_iterations or lam > LAMBDA_MAX or (
+                        won is not None and it >= won[0]):
+                    break
+                if time.perf_counter() > deadline:
+                    return (False, best[1], best[0], best[2], total_it, used, True,
+                            _sigma(prob, sk, best[1]))
+                # Box-constrained damped step (as _step).
+                jt = jac.T
+                dx = np.linalg.solve(jt @ jac + lam * eye, jt @ e)
+                if gain > 0.0 and n > jac.shape[0] and f > 0.5e-12:
+                    v = gain * (ref - x)
+                    jj = jac @ jt + 1e-12 * np.eye(jac.shape[0])
+                    dx += v - jt @ np.linalg.solve(jj, jac @ v)
+                if max_step is not None:
+                    big = float(np.max(np.abs(dx)))
+                    if big > max_step:
+                        dx *= max_step / big
+                xn = x + dx
+                viol = (xn < lo) | (xn > hi)
+                if viol.any():
+                    fix = np.where(viol, np.clip(xn, lo, hi) - x, 0.0)
+                    jr = jac * ~viol
+                    dr = np.linalg.solve(jr.T @ jr + lam * eye, jr.T @ (e - jac @ fix))
+                    xn = x + np.where(viol, fix, dr)
+                xn = np.clip(xn, lo, hi)
+                en, jn, pn, an = _scalar_residual(prob, sk, xn, tp, tr)
+                fn = 0.5 * float(en @ en)
+                it += 1
+                total_it += 1
+                if fn < f or (pn <= ptol and an <= rtol):
+                    x, e, jac, pe, ae, f = xn, en, jn, pn, an, fn
+                    lam = max(lam * 0.1, LAMBDA_MIN)
+                else:
+                    lam *= 10.0
+                if it % STALL_WINDOW == 0:
+                    if f > STALL_FACTOR * fref:
+                        break
+                    fref = f
+            if conv and (won is None or it < won[0]):
+                won = (it, f, x, (pe, ae))
+        if won is not None:
+            return True, won[2], -1.0, won[3], total_it, used, False, _sigma(prob, sk, won[2])
+        if best[0] <= -0.5:
+            return (True, best[1], best[0], best[2], total_it, used, False,
+                    _sigma(prob, sk, best[1]))
+        nxt = min(burst, restarts + 1 - used)
+        group = list(range(used, used + nxt)) if nxt > 0 else []
+    return False, best[1], best[0], best[2], total_it, used, False, _sigma(prob, sk, best[1])
+
+
+def _sigma(prob: _Problem, sk: ScalarKernel, x: Array) -> Array:
+    q = prob.q_fixed.copy()
+    q[prob.free] = x
+    _, _, cols = sk.pose_jacobian(q.tolist())
+    return np.asarray(np.linalg.svd(np.array(cols).T, compute_uv=False))
 
 
 def singular_values(robot: Robot, q: Array) -> Array:
