@@ -289,3 +289,23 @@ def test_ur_all_branches(name: str, tmp_path_factory: pytest.TempPathFactory) ->
     q, q0 = hand_posed(rob, 3 * N, 17, 2.0)
     semi = rob.ik(pin(q), strategy="semi-automatic", q0=q0)
     assert np.all(semi.success) and np.all(wrapped(semi.q, q, rob) < 1e-8)
+
+
+@pytest.mark.parametrize("name", ["brodtmann-fig2", "brodtmann-fig2-gantry",
+                                  "brodtmann-fig1b-footpoint", *UR])
+def test_single_target_fast_path_agrees_with_the_batch(name: str) -> None:
+    rob = r3kin.load(name)
+    st = planar.structure(rob)
+    assert st is not None
+    q = sample(rob, 40, 18)
+    targets = rob.fk(q)
+    names = ["convex", "concave"] + (["zigzag-a", "zigzag-b", "parallel", "telescope"]
+                                     if st.n_catch == 3 else [])
+    for strategy in names:
+        for q0 in (None, q):
+            batch = planar.run(rob, targets, q0, strategy)
+            for i in range(0, 40, 3):
+                one = planar.run_one(rob, targets[i], None if q0 is None else q0[i], strategy)
+                assert one is not None
+                np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9, rtol=0)
+                assert one.reason == batch.reason[i]

@@ -777,6 +777,9 @@ def _make(strategy: str) -> tuple[Any, Any]:
         return run(robot, targets, q0, strategy, **opts)
 
     def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
+        fast = run_one(robot, target, q0, strategy, **opts)
+        if fast is not None:
+            return fast
         out = run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
                   strategy, **opts)
         return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]),
@@ -866,3 +869,353 @@ def telescope_axis(robot: Robot, pose_a: Array, pose_b: Array, q0: Array | None)
     if q0 is not None and math.cos(ang - g_ref) < 0:
         ang += math.pi
     return ang
+
+
+# ---------------------------------------------------------------------------------------
+# Single-target fast path: the same snap in Python floats (numpy's per-call overhead
+# dominates a single (4, 4) target; tests/test_ik_planar.py checks both paths agree).
+# ---------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class _Scalars:
+    p: tuple[float, float, float]
+    ex: tuple[float, float, float]
+    w1: tuple[float, float, float]
+    w2: tuple[float, float, float]
+    w12: tuple[float, float, float]
+    xa: tuple[float, float, float]
+    k: float
+    c0: float
+    a: float
+    b: float
+    r: float
+    t0: float
+    links: tuple[tuple[float, float], ...]
+    lens: tuple[float, ...]
+    angs: tuple[float, ...]
+    start: tuple[float, float]
+    tail: tuple[float, float, float]
+    par: tuple[int, ...]
+    sgn: tuple[float, ...]
+    held: tuple[int, ...]
+    pre: tuple[tuple[float, float, float, float, int], ...]  # L, u, telescope joint
+    base: tuple[float, float, float]
+    tool: tuple[tuple[float, ...], ...] | None
+    sign: tuple[float, ...]
+    offset: tuple[float, ...]
+    rotary: tuple[bool, ...]
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+
+
+_SCALARS: weakref.WeakKeyDictionary[Any, _Scalars] = weakref.WeakKeyDictionary()
+
+
+def _t3(v: Any) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _scalars(robot: Robot, st: PlanarStructure) -> _Scalars:
+    ch = robot.chain
+    if ch in _SCALARS:
+        return _SCALARS[ch]
+    k = float(st.w1 @ st.w2)
+    w12 = np.cross(st.w1, st.w2)
+    c0 = k * float(st.p @ st.w1)
+    a = float(st.p @ st.w2) - c0
+    b = float(st.p @ w12)
+    xa = np.cross(st.w2, [1.0, 0.0, 0.0] if abs(st.w2[0]) < 0.9 else [0.0, 1.0, 0.0])
+    xa = xa / np.linalg.norm(xa)
+    tool = None if np.array_equal(ch.tool, np.eye(3)) else tuple(
+        tuple(float(x) for x in row) for row in ch.tool)
+    sc = _Scalars(
+        p=_t3(st.p), ex=_t3(st.ex), w1=_t3(st.w1), w2=_t3(st.w2), w12=_t3(w12), xa=_t3(xa),
+        k=k, c0=c0, a=a, b=b, r=math.hypot(a, b), t0=math.atan2(b, a),
+        links=tuple((float(v[0]), float(v[1])) for v in st.links),
+        lens=tuple(float(x) for x in np.linalg.norm(st.links, axis=1)),
+        angs=tuple(math.atan2(float(v[0]), float(v[1])) for v in st.links),
+        start=(float(st.start[0]), float(st.start[1])), tail=_t3(st.tail),
+        par=tuple(int(j) for j in st.par_joints), sgn=tuple(float(s) for s in st.par_sign),
+        held=tuple(int(j) for j in st.held),
+        pre=tuple((float(ch.length[kk]), *_t3(ch.u[kk]), int(ch.tel_joint[kk]))
+                  for kk in st.pre_rows),
+        base=_t3(ch.base), tool=tool,
+        sign=tuple(float(x) for x in ch.sign), offset=tuple(float(x) for x in ch.offset),
+        rotary=tuple(bool(x) for x in ch.is_rotary),
+        lo=tuple(float(x) for x in robot.limits[:, 0]),
+        hi=tuple(float(x) for x in robot.limits[:, 1]),
+    )
+    _SCALARS[ch] = sc
+    return sc
+
+
+def _rotv1(u: tuple[float, float, float], ang: float,
+           v: tuple[float, float, float]) -> tuple[float, float, float]:
+    c, s = math.cos(ang), math.sin(ang)
+    d = (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) * (1.0 - c)
+    return (v[0] * c + (u[1] * v[2] - u[2] * v[1]) * s + u[0] * d,
+            v[1] * c + (u[2] * v[0] - u[0] * v[2]) * s + u[1] * d,
+            v[2] * c + (u[0] * v[1] - u[1] * v[0]) * s + u[2] * d)
+
+
+def _dot(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _snap1(sc: _Scalars, rot: list[list[float]], pos: list[float], th: list[float],
+           yaw_joint: int, yaw_sign: float, w1j: int, w2j: int, lateral: float,
+           n_catch: int, shape: str, base: float, wrist: float, elbow: float,
+           g_angle: float | None) -> tuple[list[float], bool, str, tuple[tuple[float, float],
+                                                                        ...]]:
+    """:func:`snap` for one target; ``rot``/``pos`` the target, ``th`` q_hold's NVO values.
+    Returns NVO values, ok, reason and the in-plane points (C, D, G, H')."""
+    theta = list(th)
+    reason = ""
+    ok = True
+    y0 = list(sc.base)
+    for ln, ux, uy, uz, tj in sc.pre:
+        ln = ln + (th[tj] if tj >= 0 else 0.0)
+        y0[0] += ln * ux
+        y0[1] += ln * uy
+        y0[2] += ln * uz
+    if sc.tool is not None:  # R_n = R_target tool^T: (R t^T)[i][j] = sum_m R[i][m] t[j][m]
+        t = sc.tool
+        rot = [[sum(rot[i][m] * t[j][m] for m in range(3)) for j in range(3)] for i in range(3)]
+    tl = sc.tail
+    w = [pos[i] - (rot[i][0] * tl[0] + rot[i][1] * tl[1] + rot[i][2] * tl[2]) - y0[i]
+         for i in range(3)]
+    p, ex = sc.p, sc.ex
+    wx = w[0] * ex[0] + w[1] * ex[1] + w[2] * ex[2]
+    wp = w[0] * p[0] + w[1] * p[1] + w[2] * p[2]
+    rho = math.hypot(wx, wp)
+    beta = math.atan2(wp, wx)
+    ratio = lateral / rho if rho > 0 else math.inf
+    inside = abs(ratio) > 1.0
+    gamma = math.asin(max(-1.0, min(1.0, ratio)))
+    if base < 0:
+        gamma = math.pi - gamma
+    alpha = beta - gamma
+    theta[yaw_joint] = yaw_sign * alpha
+    if inside:
+        ok = False
+        reason = (f"target inside the base column (wrist point {rho:.6g} m from the yaw axis, "
+                  f"lateral offset {abs(lateral):.6g} m)")
+    wpl = (0.0 if inside else rho * math.cos(gamma), w[2])
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    mrow = [[ca * rot[0][j] + sa * rot[1][j] for j in range(3)],
+            [-sa * rot[0][j] + ca * rot[1][j] for j in range(3)],
+            [rot[2][j] for j in range(3)]]
+
+    def mv(v: tuple[float, float, float]) -> tuple[float, float, float]:
+        return (_dot(tuple(mrow[0]), v), _dot(tuple(mrow[1]), v), _dot(tuple(mrow[2]), v))
+
+    mw = mv(sc.w2)
+    lhs = _dot(p, mw)
+    x = (lhs - sc.c0) / sc.r if sc.r > 0 else 0.0
+    if abs(x) > 1.0 + 1e-12 and ok:
+        ok, reason = False, "orientation out of the wrist's reach"
+    t1 = sc.t0 + wrist * math.acos(max(-1.0, min(1.0, x)))
+    c1, s1 = math.cos(t1), math.sin(t1)
+    v = tuple(sc.w2[i] * c1 + sc.w12[i] * s1 + sc.k * sc.w1[i] * (1.0 - c1) for i in range(3))
+    vpd = _dot(v, p)
+    vp = tuple(v[i] - vpd * p[i] for i in range(3))
+    mp = tuple(mw[i] - lhs * p[i] for i in range(3))
+    if math.sqrt(_dot(vp, vp)) < WRIST_SINGULAR or math.sqrt(_dot(mp, mp)) < WRIST_SINGULAR:
+        phi = 0.0
+        for j, s in zip(sc.par, sc.sgn):
+            phi += th[j] * s
+    else:
+        cr = (vp[1] * mp[2] - vp[2] * mp[1], vp[2] * mp[0] - vp[0] * mp[2],
+              vp[0] * mp[1] - vp[1] * mp[0])
+        phi = math.atan2(_dot(cr, p), _dot(vp, mp))
+    nx = _rotv1(sc.w1, -t1, _rotv1(p, -phi, mv(sc.xa)))
+    xa, w2 = sc.xa, sc.w2
+    cr = (xa[1] * nx[2] - xa[2] * nx[1], xa[2] * nx[0] - xa[0] * nx[2],
+          xa[0] * nx[1] - xa[1] * nx[0])
+    theta[w1j] = t1
+    theta[w2j] = math.atan2(_dot(cr, w2), _dot(xa, nx))
+    m = len(sc.par)
+    phis = [0.0] * m
+    phis[m - 1] = phi
+
+    def rot2(ang: float, vv: tuple[float, float]) -> tuple[float, float]:
+        c, s = math.cos(ang), math.sin(ang)
+        return (vv[0] * c + vv[1] * s, -vv[0] * s + vv[1] * c)
+
+    lv = rot2(phi, sc.links[m - 1])
+    hx, hz = wpl[0] - lv[0], wpl[1] - lv[1]
+    for ih in range(m - 2, n_catch - 1, -1):
+        phis[ih] = phis[ih + 1] - sc.sgn[ih + 1] * th[sc.par[ih + 1]]
+        lv = rot2(phis[ih], sc.links[ih])
+        hx, hz = hx - lv[0], hz - lv[1]
+    cx, cz = sc.start
+    la, lb = sc.lens[0], sc.lens[1]
+    cok = True
+    if shape in ("same", "zig"):
+        lc = sc.lens[2]
+        dx, dz = hx - cx, hz - cz
+        ln = math.hypot(dx, dz)
+        if ln > 1e-15:
+            dx, dz = dx / ln, dz / ln
+        else:
+            dx, dz = 1.0, 0.0
+        nxx, nzz = -dz, dx
+        if shape == "same":
+            kk = ln * ln + (lc - la) ** 2 - lb * lb
+            disc = ln * ln * (la + lc) ** 2 - 4.0 * la * lc * kk
+            u = (ln * (la + lc) - math.sqrt(max(disc, 0.0))) / (4.0 * la * lc)
+            cok = disc >= 0.0
+            sd = sg = elbow
+        else:
+            u = (ln * ln + (la + lc) ** 2 - lb * lb) / (2.0 * max(ln, 1e-300) * (la + lc))
+            sd, sg = elbow, -elbow
+        cok = cok and -1.0 - 1e-12 <= u <= 1.0 + 1e-12 and ln > 1e-12
+        u = max(-1.0, min(1.0, u))
+        sn = math.sqrt(max(1.0 - u * u, 0.0))
+        dpt = (cx + la * (u * dx + sd * sn * nxx), cz + la * (u * dz + sd * sn * nzz))
+        gpt = (hx + lc * (-u * dx + sg * sn * nxx), hz + lc * (-u * dz + sg * sn * nzz))
+        phis[0] = math.atan2(dpt[0] - cx, dpt[1] - cz) - sc.angs[0]
+        phis[1] = math.atan2(gpt[0] - dpt[0], gpt[1] - dpt[1]) - sc.angs[1]
+        phis[2] = math.atan2(hx - gpt[0], hz - gpt[1]) - sc.angs[2]
+    else:
+        if shape == "held":
+            assert g_angle is not None
+            phis[2] = g_angle - sc.angs[2]
+            lv = rot2(phis[2], sc.links[2])
+            gpt = (hx - lv[0], hz - lv[1])
+        else:
+            gpt = (hx, hz)
+        dx, dz = gpt[0] - cx, gpt[1] - cz
+        ln = math.hypot(dx, dz)
+        if ln <= 1e-12:  # the fold: D along q_hold's C -> D
+            a0 = sum(th[j] * s for j, s in zip(sc.par[:1], sc.sgn[:1])) + sc.angs[0]
+            dpt = (cx + la * math.sin(a0), cz + la * math.cos(a0))
+            cok = abs(la - lb) < 1e-12
+        else:
+            dx, dz = dx / ln, dz / ln
+            xx = (ln * ln + la * la - lb * lb) / (2.0 * ln)
+            h2 = la * la - xx * xx
+            cok = h2 >= -1e-18 * la * la
+            xx = max(-la, min(la, xx))
+            hh = math.sqrt(max(la * la - xx * xx, 0.0))
+            dpt = (cx + xx * dx - elbow * hh * dz, cz + xx * dz + elbow * hh * dx)
+        phis[0] = math.atan2(dpt[0] - cx, dpt[1] - cz) - sc.angs[0]
+        phis[1] = math.atan2(gpt[0] - dpt[0], gpt[1] - dpt[1]) - sc.angs[1]
+    if not cok and ok:
+        ok = False
+        reason = (f"target out of reach for this silhouette (C to H' "
+                  f"{math.hypot(hx - cx, hz - cz):.6g} m)")
+    prev = 0.0
+    for i, (j, s) in enumerate(zip(sc.par, sc.sgn)):
+        theta[j] = (phis[i] - prev) * s
+        prev = phis[i]
+    for j in sc.held:
+        theta[j] = th[j]
+    return theta, ok, reason, ((cx, cz), dpt, gpt, (hx, hz))
+
+
+def _source1(sc: _Scalars, theta: list[float], ref: list[float]) -> list[float]:
+    q = [(t - o) * s for t, o, s in zip(theta, sc.offset, sc.sign)]
+    for j, rotary in enumerate(sc.rotary):
+        if not rotary:
+            continue
+        v = q[j] + TWO_PI * round((ref[j] - q[j]) / TWO_PI)
+        if not sc.lo[j] <= v <= sc.hi[j]:
+            for kk in (1, -1, 2, -2):
+                cand = v + kk * TWO_PI
+                if sc.lo[j] <= cand <= sc.hi[j]:
+                    v = cand
+                    break
+        q[j] = v
+    return q
+
+
+def run_one(robot: Robot, target: Array, q0: Array | None, strategy: str, *,
+            mode: str = "pose", base: str | None = None, wrist: str | None = None,
+            elbow: str | None = None, axis: Any = None, **opts: Any) -> SolverOutput | None:
+    """The fast path of :func:`run` for one target (closed-form strategies only); None
+    when the request needs the vectorized path (semi-automatic, polish, position mode)."""
+    st = structure(robot)
+    if (st is None or strategy == "semi-automatic" or mode == "position"
+            or opts.get("polish_steps", 0) or opts.get("keep") is not None):
+        return None
+    sc = _scalars(robot, st)
+    ref_q = robot.zero() if q0 is None else np.asarray(q0, dtype=float)
+    ref = [float(x) for x in ref_q]
+    th = [(x * s + o) for x, s, o in zip(ref, sc.sign, sc.offset)]
+    rot = target[:3, :3].tolist()
+    pos = [float(x) for x in target[:3, 3]]
+    bases = _branch(base, "base", _BASE)
+    wrists = _branch(wrist, "wrist", _WRIST)
+    elbows = [0.0]
+    g_fixed: float | None = None
+    if strategy in SHAPES:
+        if st.n_catch == 3:
+            shape = "same" if SHAPES[strategy][0] == SHAPES[strategy][1] else "zig"
+        else:
+            shape = "two"
+        elbows = [SHAPES[strategy][0]]
+    else:  # parallel / telescope
+        shape = "held"
+        elbows = _branch(elbow, "elbow", _ELBOW)
+        if axis is not None:
+            g_fixed = float(axis)
+        elif q0 is not None:
+            g_fixed = sum(th[j] * s for j, s in zip(sc.par[:3], sc.sgn[:3])) + sc.angs[2]
+    args = (st.yaw_joint, st.yaw_sign, st.w1_joint, st.w2_joint, st.lateral, st.n_catch)
+    best: tuple[float, list[float], bool, str, Any, float, float] | None = None
+    for i, (b, w, e) in enumerate((b, w, e) for b in bases for w in wrists for e in elbows):
+        g = g_fixed
+        if shape == "held" and (g is None or (strategy == "telescope" and axis is None)):
+            _, _, _, pts = _snap1(sc, rot, pos, th, *args, "same", b, w, b, None)
+            hx, hz = pts[3]
+            if g is None:  # no q0: G/H along the line C -> H'
+                g = math.atan2(hx - pts[0][0], hz - pts[0][1])
+            else:  # telescope: along the motion of H from q0
+                ph = [sum(th[j] * s for j, s in zip(sc.par[:k + 1], sc.sgn[:k + 1]))
+                      for k in range(3)]
+                h0 = list(sc.start)
+                for k in range(3):
+                    c, s_ = math.cos(ph[k]), math.sin(ph[k])
+                    vx, vz = sc.links[k]
+                    h0[0] += vx * c + vz * s_
+                    h0[1] += -vx * s_ + vz * c
+                mx, mz = hx - h0[0], hz - h0[1]
+                if math.hypot(mx, mz) >= 1e-9:
+                    ang = math.atan2(mx, mz)
+                    g = ang + math.pi if math.cos(ang - g) < 0 else ang
+        side = e * b  # "above" is the world's up side, front and back
+        theta, ok, reason, pts = _snap1(sc, rot, pos, th, *args, shape, b, w, side, g)
+        q = _source1(sc, theta, ref)
+        inside = all(lo <= x <= hi for x, lo, hi in zip(q, sc.lo, sc.hi))
+        if q0 is not None:
+            dist = 0.0
+            for j, (x, r) in enumerate(zip(q, ref)):
+                d = x - r
+                if sc.rotary[j]:
+                    d = (d + math.pi) % TWO_PI - math.pi
+                dist += d * d
+        else:
+            dist = float(i)
+        score = dist + (0.0 if ok else 1e12) + (0.0 if inside else 1e6)
+        if best is None or score < best[0]:
+            best = (score, q, ok, reason, pts, b, w)
+    assert best is not None
+    _, q, ok, reason, pts, b, w = best
+    (cx, cz), d, g2, (hx, hz) = pts
+    lx, lz = hx - cx, hz - cz
+    ln = math.hypot(lx, lz) or 1.0
+    nx_, nz_ = -lz / ln * b, lx / ln * b
+    sd = (d[0] - cx) * nx_ + (d[1] - cz) * nz_ >= 0
+    sg = (g2[0] - cx) * nx_ + (g2[1] - cz) * nz_ >= 0
+    if st.n_catch == 2:
+        label = "elbow-up" if sd else "elbow-down"
+    else:
+        label = {(True, True): "convex", (False, False): "concave", (True, False): "zigzag-a",
+                 (False, True): "zigzag-b"}[(sd, sg)]
+    sil = f"{'front' if b > 0 else 'back'}/{label}/{'wrist+' if w > 0 else 'wrist-'}"
+    pts_info = {"C": np.array(pts[0]), "D": np.array(d), "G": np.array(g2),
+                "H'": np.array(pts[3])}
+    return SolverOutput(q=np.array(q), iterations=0, reason=reason or "converged",
+                        info={"silhouette": sil, "points": pts_info})
