@@ -184,3 +184,19 @@ def test_a_general_scara_table() -> None:
     assert np.all(res.success) and np.all(wrapped(res.q, q, rob) < 1e-9)
     res = rob.ik(targets)  # full pose: only yaw rotations exist, so it is reachable
     assert np.all(res.success)
+
+
+@pytest.mark.parametrize("mode", ["pose", "position+yaw", "position"])
+def test_single_target_fast_path_agrees_with_the_batch(fig3: r3kin.Robot, mode: str) -> None:
+    for rob in (fig3, general_scara()):
+        q = sample(rob, 40, 6)
+        targets = rob.fk(q)
+        for q0 in (None, q):
+            for elbow in (None, "left", "right"):
+                batch = scara.run(rob, targets, q0, mode=mode, elbow=elbow)
+                for i in range(0, 40, 3):
+                    one = scara.run_one(rob, targets[i], None if q0 is None else q0[i],
+                                        mode=mode, elbow=elbow)
+                    np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9, rtol=0)
+                    assert one.reason == batch.reason[i]
+                    assert one.info["silhouette"] == batch.info["silhouette"][i]

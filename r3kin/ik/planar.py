@@ -1219,3 +1219,49 @@ def run_one(robot: Robot, target: Array, q0: Array | None, strategy: str, *,
                 "H'": np.array(pts[3])}
     return SolverOutput(q=np.array(q), iterations=0, reason=reason or "converged",
                         info={"silhouette": sil, "points": pts_info})
+
+
+def davenport1(m: list[list[float]], p: tuple[float, float, float],
+               w1: tuple[float, float, float], w2: tuple[float, float, float], branch: float,
+               phi_pref: float) -> tuple[float, float, float, bool]:
+    """:func:`davenport` for one rotation ``m`` (rows); returns ``phi, t1, t2, feasible``."""
+    k = _dot(w1, w2)
+    w12 = (w1[1] * w2[2] - w1[2] * w2[1], w1[2] * w2[0] - w1[0] * w2[2],
+           w1[0] * w2[1] - w1[1] * w2[0])
+    c0 = k * _dot(p, w1)
+    a = _dot(p, w2) - c0
+    b = _dot(p, w12)
+    r = math.hypot(a, b)
+
+    def mv(v: tuple[float, float, float]) -> tuple[float, float, float]:
+        return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+                m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+                m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])
+
+    mw = mv(w2)
+    lhs = _dot(p, mw)
+    x = (lhs - c0) / r if r > 0 else 0.0
+    feasible = abs(x) <= 1.0 + 1e-12
+    t1 = math.atan2(b, a) + branch * math.acos(max(-1.0, min(1.0, x)))
+    c1, s1 = math.cos(t1), math.sin(t1)
+    v = (w2[0] * c1 + w12[0] * s1 + k * w1[0] * (1 - c1),
+         w2[1] * c1 + w12[1] * s1 + k * w1[1] * (1 - c1),
+         w2[2] * c1 + w12[2] * s1 + k * w1[2] * (1 - c1))
+    vpd = _dot(v, p)
+    vp = (v[0] - vpd * p[0], v[1] - vpd * p[1], v[2] - vpd * p[2])
+    mp = (mw[0] - lhs * p[0], mw[1] - lhs * p[1], mw[2] - lhs * p[2])
+    if math.sqrt(_dot(vp, vp)) < WRIST_SINGULAR or math.sqrt(_dot(mp, mp)) < WRIST_SINGULAR:
+        phi = phi_pref
+    else:
+        cr = (vp[1] * mp[2] - vp[2] * mp[1], vp[2] * mp[0] - vp[0] * mp[2],
+              vp[0] * mp[1] - vp[1] * mp[0])
+        phi = math.atan2(_dot(cr, p), _dot(vp, mp))
+    xa0 = (1.0, 0.0, 0.0) if abs(w2[0]) < 0.9 else (0.0, 1.0, 0.0)
+    xa = (w2[1] * xa0[2] - w2[2] * xa0[1], w2[2] * xa0[0] - w2[0] * xa0[2],
+          w2[0] * xa0[1] - w2[1] * xa0[0])
+    nrm = math.sqrt(_dot(xa, xa))
+    xa = (xa[0] / nrm, xa[1] / nrm, xa[2] / nrm)
+    nx = _rotv1(w1, -t1, _rotv1(p, -phi, mv(xa)))
+    cr = (xa[1] * nx[2] - xa[2] * nx[1], xa[2] * nx[0] - xa[0] * nx[2],
+          xa[0] * nx[1] - xa[1] * nx[0])
+    return phi, t1, math.atan2(_dot(cr, w2), _dot(xa, nx)), feasible

@@ -27,6 +27,7 @@ without ``q0``). Strategies ``scara`` (auto), ``left`` and ``right``.
 
 from __future__ import annotations
 
+import math
 import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -36,7 +37,7 @@ from numpy.typing import NDArray
 
 from ..chain import Array
 from ..rotation import r3_unchecked
-from .planar import _wrapdist, davenport, to_source
+from .planar import _wrapdist, davenport, davenport1, to_source
 from .solve import SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -243,6 +244,134 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
                         info={"silhouette": labels})
 
 
+def _r3rows(u: tuple[float, float, float], a: float) -> list[list[float]]:
+    c, s = math.cos(a), math.sin(a)
+    v = 1.0 - c
+    x, y, z = u
+    return [[x * x * v + c, x * y * v - z * s, x * z * v + y * s],
+            [y * x * v + z * s, y * y * v + c, y * z * v - x * s],
+            [z * x * v - y * s, z * y * v + x * s, z * z * v + c]]
+
+
+def _mm(a: list[list[float]], b: list[list[float]]) -> list[list[float]]:
+    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)]
+            for i in range(3)]
+
+
+def run_one(robot: Robot, target: Array, q0: Array | None, *, mode: str = "pose",
+            elbow: str | None = None, ball: str | None = None, **_: Any) -> SolverOutput:
+    """:func:`run` for one target in Python floats (numpy's per-call overhead dominates a
+    single target); tests/test_ik_scara.py checks both paths agree."""
+    st = structure(robot)
+    if st is None:
+        raise ValueError(f"robot {robot.name!r} is not a SCARA chain")
+    ch = robot.chain
+    ref = [float(x) for x in (robot.zero() if q0 is None else np.asarray(q0, dtype=float))]
+    sign = ch.sign.tolist()
+    off = ch.offset.tolist()
+    th = [x * s + o for x, s, o in zip(ref, sign, off)]
+    rot = (target[:3, :3] @ ch.tool.T).tolist()
+    pos = target[:3, 3].tolist()
+    elbows = _elbow_side(elbow)
+    balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
+    nball = int(st.ball_joints.size)
+    if nball == 0 or mode != "pose":
+        balls = [1.0]
+    zj = [int(j) for j in st.z_joints]
+    zs = [float(x) for x in st.z_sign]
+    zsum = sum(th[j] * s for j, s in zip(zj, zs))
+    a = math.hypot(*st.links[0])
+    b = math.hypot(*st.links[1])
+    ang = [math.atan2(float(v[1]), float(v[0])) for v in st.links[:2]]
+    l3 = (float(st.links[2][0]), float(st.links[2][1]))
+    sh = (float(st.shoulder[0]), float(st.shoulder[1]))
+    lo, hi = robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist()
+    rotary = ch.is_rotary.tolist()
+    tail_rows = [(float(ch.length[k]), tuple(float(x) for x in ch.u[k]), int(ch.rot_joint[k]))
+                 for k in st.tail_rows]
+    best: tuple[float, list[float], str, str] | None = None
+    for ib, bb in enumerate(balls):
+        theta = list(th)
+        reason = ""
+        if mode == "pose" and nball == 2:
+            b1 = tuple(float(x) for x in st.ball_axes[0])
+            b2 = tuple(float(x) for x in st.ball_axes[1])
+            yaw, t1, t2, feas = davenport1(rot, (0.0, 0.0, 1.0), b1, b2, bb,  # type: ignore[arg-type]
+                                           zsum)
+            theta[int(st.ball_joints[0])] = t1
+            theta[int(st.ball_joints[1])] = t2
+            if not feas:
+                reason = "tool tilt out of the ball joint's reach"
+        brot = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        tail = [0.0, 0.0, 0.0]
+        for ln, u, rj in tail_rows:
+            if ln != 0.0:
+                for i in range(3):
+                    tail[i] += ln * (brot[i][0] * u[0] + brot[i][1] * u[1] + brot[i][2] * u[2])
+            if rj >= 0:
+                brot = _mm(brot, _r3rows(u, theta[rj]))  # type: ignore[arg-type]
+        if not (mode == "pose" and nball == 2):
+            if mode == "position":
+                yaw = zsum
+            else:
+                t = ch.tool
+                xh0 = sum(brot[0][m] * t[m, 0] for m in range(3))
+                xh1 = sum(brot[1][m] * t[m, 0] for m in range(3))
+                yaw = (math.atan2(float(target[1, 0]), float(target[0, 0]))
+                       - math.atan2(xh1, xh0))
+        c, s = math.cos(yaw), math.sin(yaw)
+        f = [pos[0] - (c * tail[0] - s * tail[1]), pos[1] - (s * tail[0] + c * tail[1]),
+             pos[2] - tail[2]]
+        theta[st.stroke] = (f[2] - st.z0) * st.stroke_dir
+        wx = f[0] - (c * l3[0] - s * l3[1]) - sh[0]
+        wy = f[1] - (s * l3[0] + c * l3[1]) - sh[1]
+        dist = math.hypot(wx, wy)
+        x = (dist * dist + a * a - b * b) / (2.0 * max(dist, 1e-300))
+        if not (x * x <= a * a * (1 + 1e-12) and dist > 1e-12) and not reason:
+            reason = (f"target out of reach (wrist axis {dist:.6g} m from the shoulder axis; "
+                      f"the arms reach {abs(a - b):.6g} to {a + b:.6g} m)")
+        x = max(-a, min(a, x))
+        h = math.sqrt(max(a * a - x * x, 0.0))
+        dux, duy = (wx / dist, wy / dist) if dist > 1e-12 else (1.0, 0.0)
+        for ie, e in enumerate(elbows):
+            ex_ = sh[0] + x * dux - e * h * duy
+            ey_ = sh[1] + x * duy + e * h * dux
+            phi1 = math.atan2(ey_ - sh[1], ex_ - sh[0]) - ang[0]
+            phi2 = math.atan2(sh[1] + wy - ey_, sh[0] + wx - ex_) - ang[1]
+            th2 = list(theta)
+            th2[zj[0]] = zs[0] * phi1
+            th2[zj[1]] = zs[1] * (phi2 - phi1)
+            th2[zj[2]] = zs[2] * (yaw - phi2)
+            q = [(t_ - o) * sg for t_, o, sg in zip(th2, off, sign)]
+            for j, isrot in enumerate(rotary):
+                if isrot:
+                    v = q[j] + 2 * math.pi * round((ref[j] - q[j]) / (2 * math.pi))
+                    if not lo[j] <= v <= hi[j]:
+                        for kk in (1, -1, 2, -2):
+                            if lo[j] <= v + kk * 2 * math.pi <= hi[j]:
+                                v += kk * 2 * math.pi
+                                break
+                    q[j] = v
+            inside = all(lo_ <= v <= hi_ for v, lo_, hi_ in zip(q, lo, hi))
+            if q0 is not None:
+                dist2 = 0.0
+                for j, (v, r) in enumerate(zip(q, ref)):
+                    d = v - r
+                    if rotary[j]:
+                        d = (d + math.pi) % (2 * math.pi) - math.pi
+                    dist2 += d * d
+            else:
+                dist2 = float(ie * len(balls) + ib)
+            score = dist2 + (1e12 if reason else 0.0) + (0.0 if inside else 1e6)
+            label = ("left" if e > 0 else "right") + (
+                "" if nball == 0 or mode != "pose" else ("/ball+" if bb > 0 else "/ball-"))
+            if best is None or score < best[0]:
+                best = (score, q, reason, label)
+    assert best is not None
+    return SolverOutput(q=np.array(best[1]), iterations=0, reason=best[2] or "converged",
+                        info={"silhouette": best[3]})
+
+
 def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array | None = None,
                   **_: Any) -> list[SolverOutput]:
     """Both elbows (and both ball branches for full poses); snaps out of reach left out."""
@@ -270,9 +399,9 @@ def _make(fixed: str | None) -> tuple[Any, Any]:
         return run(robot, targets, q0, **opts)
 
     def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        out = batch(robot, target[None], None if q0 is None else np.asarray(q0)[None], **opts)
-        return SolverOutput(q=out.q[0], iterations=0, reason=out.reason[0],
-                            info={"silhouette": out.info["silhouette"][0]})
+        if fixed is not None:
+            opts["elbow"] = fixed
+        return run_one(robot, target, q0, **opts)
     return one, batch
 
 
