@@ -138,8 +138,10 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         res = rob.ik(targets, strategy=strat, **opts)
         row.batch_per_s = len(targets) / (time.perf_counter() - t0)
         verdict(ref, rob, res.q, targets, row)
-        row.single_ms = 1e3 * median_time(
-            lambda i: rob.ik(targets[i], strategy=strat, **opts), range(n_single))
+        def one(i: int, s: str = strat) -> Any:
+            return rob.ik(targets[i], strategy=s, **opts)
+
+        row.single_ms = 1e3 * median_time(one, range(n_single))
         own = float(np.mean(res.success)) * 100.0
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
@@ -165,11 +167,11 @@ def pinocchio_clik(rob: r3kin.Robot, ref: Reference, targets: np.ndarray,
     pin = ref.pin
     model, data, fid = ref.model, ref.data, ref.tip
     row = Row("pinocchio CLIK", n)
-    rng = np.random.default_rng(0)
+    pin.seed(0)
 
     def solve(i: int) -> np.ndarray:
         odes = pin.SE3(targets[i][:3, :3], targets[i][:3, 3])
-        q = pin.neutral(model)
+        q = pin.randomConfiguration(model)  # within the URDF limits
         for attempt in range(6):
             for _ in range(100):
                 pin.framesForwardKinematics(model, data, q)
@@ -182,7 +184,6 @@ def pinocchio_clik(rob: r3kin.Robot, ref: Reference, targets: np.ndarray,
                 v = -jac.T @ np.linalg.solve(jac @ jac.T + 1e-12 * np.eye(6), err)
                 q = pin.integrate(model, q, v)
             q = pin.randomConfiguration(model) if attempt < 5 else q
-            _ = rng
         return q
 
     qs, ts = [], []
@@ -193,14 +194,14 @@ def pinocchio_clik(rob: r3kin.Robot, ref: Reference, targets: np.ndarray,
     verdict(ref, rob, np.array(qs), targets[:n], row)
     row.single_ms = 1e3 * statistics.median(ts)
     row.batch_per_s = n / sum(ts)
-    row.note = "Gauss-Newton + log6, from neutral, <= 5 random restarts, no limits"
+    row.note = "Gauss-Newton + log6 from a random q within limits, <= 5 restarts, no limits"
     return row
 
 
 def rtb_ik_lm(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -> Row | None:
     try:
         import roboticstoolbox as rtb
-    except Exception:  # noqa: BLE001 - optional peer
+    except Exception:
         return None
     row = Row("rtb ik_LM (C++)", n)
     try:
@@ -214,7 +215,7 @@ def rtb_ik_lm(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -> 
 
         elinks, name, *_ = URDF_file(ref.urdf, patch=strip)
         ets = rtb.Robot(elinks, name=name).ets(start=ref.base_link, end=ref.tip_link)
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         row.note = f"could not load: {type(exc).__name__}: {exc}"[:120]
         return row
     names = [et.jindex for et in ets if et.isjoint]
@@ -239,7 +240,7 @@ def ikpy_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -
         import warnings
 
         from ikpy.chain import Chain
-    except Exception:  # noqa: BLE001 - optional peer
+    except Exception:
         return None
     row = Row("ikpy", n)
     try:
@@ -247,7 +248,7 @@ def ikpy_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -
             warnings.simplefilter("ignore")
             chain = Chain.from_urdf_file(ref.urdf, base_elements=_urdf_path(ref),
                                          last_link_vector=None)
-    except Exception as exc:  # noqa: BLE001
+    except Exception as exc:
         row.note = f"could not load: {type(exc).__name__}: {exc}"[:120]
         return row
     active = [i for i, link in enumerate(chain.links) if link.name in rob.joint_names]
@@ -272,8 +273,11 @@ def _urdf_path(ref: Reference) -> list[str]:
     import xml.etree.ElementTree as ET
 
     root = ET.parse(ref.urdf).getroot()
-    parent = {j.find("child").get("link"): (j.get("name"), j.find("parent").get("link"))
-              for j in root.findall("joint")}  # type: ignore[union-attr]
+    parent: dict[str, tuple[str, str]] = {}
+    for j in root.findall("joint"):
+        child, par = j.find("child"), j.find("parent")
+        if child is not None and par is not None:
+            parent[str(child.get("link"))] = (str(j.get("name")), str(par.get("link")))
     out = [ref.tip_link]
     link = ref.tip_link
     while link != ref.base_link:
@@ -291,7 +295,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         return None
     try:
         from eaik.IK_HP import HPRobot
-    except Exception:  # noqa: BLE001 - optional peer
+    except Exception:
         return None
     row = Row("EAIK (C++, analytic)", n)
     ch = rob.chain
@@ -304,7 +308,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         probe = np.random.default_rng(1).uniform(-1, 1, (3, 6))
         tips = [np.linalg.inv(bot.fwdKin(p)) @ rob.fk(p) for p in probe]
         same = max(np.abs(t - tips[0]).max() for t in tips) < 1e-9
-    except Exception:  # noqa: BLE001 - e.g. a URDF with more joints than the arm
+    except Exception:
         same = False
     if same:
         b_inv = np.linalg.inv(tips[0])
@@ -402,10 +406,12 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             print(fmt(peer), flush=True)
             if not np.isnan(peer.single_ms):
-                print(f"    ratio r3kin {best.solver.split()[-1]} / {peer.solver}: single "
-                      f"{best.single_ms / peer.single_ms:.2f}x time, batch "
-                      f"{max(r.batch_per_s for r in rows) / peer.batch_per_s:.2f}x rate",
-                      flush=True)
+                fast = max(rows, key=lambda r: r.batch_per_s)
+                print(f"    ratio vs {peer.solver}: single-call time r3kin "
+                      f"{best.solver.split()[-1]}/peer = "
+                      f"{best.single_ms / peer.single_ms:.2f}; throughput r3kin "
+                      f"{fast.solver.split()[-1]} batched / peer = "
+                      f"{fast.batch_per_s / peer.batch_per_s:.2f}", flush=True)
     return 0
 
 
