@@ -255,16 +255,21 @@ def ikpy_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, n: int) -
     if len(active) != rob.dof:
         row.note = f"chain has {len(active)} of the {rob.dof} joints"
         return row
-    qs, ts = [], []
+    qs, ts, errors = [], [], 0
     for i in range(n):
         t0 = time.perf_counter()
-        sol = chain.inverse_kinematics_frame(targets[i], orientation_mode="all")
+        try:
+            sol = np.asarray(chain.inverse_kinematics_frame(targets[i], orientation_mode="all"))
+        except ValueError:  # e.g. scipy refusing the bounds of a continuous joint
+            errors += 1
+            sol = np.full(len(chain.links), np.nan)
         ts.append(time.perf_counter() - t0)
-        qs.append(np.asarray(sol)[active])
+        qs.append(sol[active])
     verdict(ref, rob, np.array(qs), targets[:n], row)
     row.single_ms = 1e3 * statistics.median(ts)
     row.batch_per_s = n / sum(ts)
-    row.note = "inverse_kinematics_frame, orientation_mode='all'"
+    row.note = "inverse_kinematics_frame, orientation_mode='all'" + (
+        f"; {errors} calls raised" if errors else "")
     return row
 
 

@@ -85,16 +85,17 @@ class _Problem:
 
 
 def _sampling_box(robot: Robot) -> tuple[Array, Array]:
+    """Finite box ``(slo, shi)`` that random starts are drawn from: the limits, cut to one
+    turn (nearest 0) for rotary joints with more range than 2 pi; +-pi rad / +-1 m where a
+    joint is unlimited."""
     lo = robot.limits[:, 0].copy()
     hi = robot.limits[:, 1].copy()
-    rot = robot.is_rotary
-    # Rotary joints: one turn is enough to reach every angle; telescopes: +-1 m if unlimited.
-    slo = np.where(rot, np.maximum(lo, -np.pi), np.maximum(lo, -1.0))
-    shi = np.where(rot, np.minimum(hi, np.pi), np.minimum(hi, 1.0))
-    bad = slo > shi  # a range that does not contain [-pi, pi]'s overlap: use the limits
-    slo = np.where(bad, np.where(np.isfinite(lo), lo, hi - 2 * np.pi), slo)
-    shi = np.where(bad, np.where(np.isfinite(hi), hi, lo + 2 * np.pi), shi)
-    return slo, shi
+    span = np.where(robot.is_rotary, 2.0 * np.pi, 2.0)
+    lo = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - span, -0.5 * span))
+    hi = np.where(np.isfinite(hi), hi, lo + span)
+    wide = robot.is_rotary & (hi - lo > span)
+    c = np.clip(0.0, lo + 0.5 * span, hi - 0.5 * span)
+    return np.where(wide, c - 0.5 * span, lo), np.where(wide, c + 0.5 * span, hi)
 
 
 _PROBLEMS: weakref.WeakKeyDictionary[Chain, dict[tuple[Any, ...], _Problem]] = (
