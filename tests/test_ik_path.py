@@ -69,7 +69,7 @@ def fig2_line(rob: r3kin.Robot, steps: int, short: bool = False) -> tuple[np.nda
 @pytest.mark.parametrize("strategy", ["convex", "semi-automatic"])
 def test_straight_line_1000_steps(fig2: r3kin.Robot, strategy: str,
                                   tmp_path_factory: pytest.TempPathFactory) -> None:
-    poses, q0 = fig2_line(fig2, 1000, short=strategy == "semi-automatic")
+    poses, q0 = fig2_line(fig2, 1000)
     motion = fig2.follow(poses, strategy=strategy, q0=q0)
     assert motion.ok, set(motion.reasons)
     pin = PinFK(fig2, tmp_path_factory.mktemp("urdf"))

@@ -31,8 +31,8 @@ catches), ``axis`` (parallel / telescope: in-plane angle of G/H, rad from +z tow
 
 Strategies (each a registered :class:`~r3kin.ik.solve.Strategy`; see docs/ik-strategies.md):
 ``convex``, ``concave``, ``zigzag-a``, ``zigzag-b`` (three catching arms), ``parallel`` and
-``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (iterative snap from a
-hand-posed ``q0``, no branch change). With two catching arms (UR type) ``convex`` / ``concave``
+``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (the closing pose
+nearest a hand-posed ``q0`` that keeps every joint on ``q0``'s side of its singular values). With two catching arms (UR type) ``convex`` / ``concave``
 are elbow up / down. "Above" means on the left of the line from the first swivel point ``C``
 to ``H'`` in the arm plane seen along ``+p`` (x outward, z up) — for an arm reaching outward,
 above; for the "back" branch (reaching over the yaw axis) the plane is mirrored, so above is
@@ -68,7 +68,8 @@ TWO_PI = 2.0 * math.pi
 WRIST_SINGULAR = 1e-10
 #: Newton polish stops when the FK residual is below this (m and rad).
 POLISH_TOL = 1e-13
-SEMI_ITERATIONS = 40
+SEMI_SAMPLES = 240
+SEMI_REFINE = 40
 
 
 # ---------------------------------------------------------------------------------------
@@ -445,7 +446,8 @@ def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, sh
         phis[:, 0] = _ang(dpt - cpt) - _ang(links[0])
         phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
     elif shape == "semi":
-        dpt, gpt, cok = _semi_catch(st, cpt, hpt, link_angles(st, theta_h))
+        psi4 = phis[:, 3] + _ang(links[3]) if m > 3 and la[3] > 1e-12 else None
+        dpt, gpt, cok = _semi_catch(st, cpt, hpt, link_angles(st, theta_h), psi4)
         phis[:, 0] = _ang(dpt - cpt) - _ang(links[0])
         phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
         phis[:, 2] = _ang(hpt - gpt) - _ang(links[2])
@@ -457,7 +459,10 @@ def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, sh
         phis[:, 1] = _ang(gpt - dpt) - _ang(links[1])
     for i in np.flatnonzero(~cok & ok):
         dist = float(np.linalg.norm(hpt[i] - cpt[i]))
-        reasons[i] = f"target out of reach for this silhouette (C to H' {dist:.6g} m)"
+        if shape == "semi" and dist <= la[0] + la[1] + la[2]:
+            reasons[i] = f"no closing pose keeps q0's silhouette (C to H' {dist:.6g} m)"
+        else:
+            reasons[i] = f"target out of reach for this silhouette (C to H' {dist:.6g} m)"
     ok &= cok
     rel = np.diff(phis, axis=1, prepend=0.0)
     theta[:, st.par_joints] = rel * st.par_sign
@@ -465,44 +470,91 @@ def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, sh
     return Snap(theta, ok, reasons, cpt, dpt, gpt, hpt)
 
 
-def _semi_catch(st: PlanarStructure, c: Array, h: Array,
-                phis0: Array) -> tuple[Array, Array, BoolArray]:
-    """Iterative snap from ``q0``: turn ``C/D`` about C and ``G/H`` about H' from their
-    ``q0`` angles, in the ratio of the gap's gradient (the fastest-closing angular
-    velocities), until ``|G - D|`` equals the middle arm ``E/F``; Newton-converged."""
+def _semi_catch(st: PlanarStructure, c: Array, h: Array, phis0: Array,
+                psi4: Array | None) -> tuple[Array, Array, BoolArray]:
+    """Semi-automatic catch: the point of the closure curve ``|G - D| = |E/F|`` nearest the
+    hand pose ``q0`` on which every joint keeps ``q0``'s side of its singular values.
+
+    The curve is walked as the paper's snap does — C/D turning about C, G about H' on the
+    side of ``q0``'s G — sampled at ``SEMI_SAMPLES`` angles of C/D, the best admissible sample
+    refined by golden section. The closure is exact at every sample (circle intersection), so
+    the refinement only decides *which* closing pose; "nearest" is the sum of squared changes
+    of the swivel joints B/C, D/E, F/G, H/I."""
     la = np.linalg.norm(st.links, axis=1)
     a, b, cc = la[0], la[1], la[2]
-    psi1 = phis0[:, 0] + _ang(st.links[0])
-    psi3 = phis0[:, 2] + _ang(st.links[2])
-    scale = b * b
-    f = np.zeros_like(psi1)
-    for _ in range(SEMI_ITERATIONS):
-        e1 = np.stack([np.sin(psi1), np.cos(psi1)], axis=1)
-        e3 = np.stack([np.sin(psi3), np.cos(psi3)], axis=1)
-        dpt = c + a * e1
-        gpt = h - cc * e3
-        gap = gpt - dpt
-        f = np.sum(gap * gap, axis=1) - b * b
-        if np.all(np.abs(f) < 1e-15 * scale):
-            break
-        de1 = np.stack([np.cos(psi1), -np.sin(psi1)], axis=1)
-        de3 = np.stack([np.cos(psi3), -np.sin(psi3)], axis=1)
-        g1 = -2.0 * a * np.sum(gap * de1, axis=1)
-        g3 = -2.0 * cc * np.sum(gap * de3, axis=1)
-        gn = g1 * g1 + g3 * g3
-        step = -f / np.maximum(gn, 1e-300)
-        d1, d3 = step * g1, step * g3
-        big = np.hypot(d1, d3)
-        lim = np.where(big > 0.3, 0.3 / np.maximum(big, 1e-300), 1.0)
-        psi1 = psi1 + d1 * lim
-        psi3 = psi3 + d3 * lim
-    e1 = np.stack([np.sin(psi1), np.cos(psi1)], axis=1)
-    e3 = np.stack([np.sin(psi3), np.cos(psi3)], axis=1)
-    dpt = c + a * e1
-    gpt = h - cc * e3
-    gap = gpt - dpt
-    f = np.sum(gap * gap, axis=1) - b * b
-    return dpt, gpt, np.abs(f) < 1e-12 * scale
+    nt = c.shape[0]
+    k0 = min(4, phis0.shape[1])
+    psi0 = phis0[:, :k0] + np.array([math.atan2(v[0], v[1]) for v in st.links[:k0]])[None]
+    q_turns = np.sin(np.diff(psi0[:, :3], axis=1))  # D/E, F/G turns of q0
+    want = np.where(np.abs(q_turns) < 1e-9, 0.0, np.sign(q_turns))
+    # side of G w.r.t. the line D -> H' in q0 (the branch of the circle intersection)
+    d0 = c + a * np.stack([np.sin(psi0[:, 0]), np.cos(psi0[:, 0])], axis=1)
+    g0 = d0 + b * np.stack([np.sin(psi0[:, 1]), np.cos(psi0[:, 1])], axis=1)
+    h0 = g0 + cc * np.stack([np.sin(psi0[:, 2]), np.cos(psi0[:, 2])], axis=1)
+    side0 = np.sign(_cross2(h0 - d0, g0 - d0))
+    side0 = np.where(side0 == 0, 1.0, side0)
+    want4 = None
+    if psi4 is not None and psi0.shape[1] > 3:
+        w4 = np.sin(psi0[:, 3] - psi0[:, 2])
+        want4 = np.where(np.abs(w4) < 1e-9, 0.0, np.sign(w4))
+
+    def evaluate(psi1: Array) -> tuple[Array, Array, Array]:
+        """Cost (inf where inadmissible), D and G for angles ``psi1`` (nt, k)."""
+        dd = c[:, None] + a * np.stack([np.sin(psi1), np.cos(psi1)], axis=-1)
+        v = h[:, None] - dd
+        ln = np.linalg.norm(v, axis=-1)
+        x = (ln * ln + b * b - cc * cc) / (2.0 * np.maximum(ln, 1e-300))
+        hh2 = b * b - x * x
+        ok = (hh2 >= 0.0) & (ln > 1e-12)
+        u = v / np.maximum(ln, 1e-300)[..., None]
+        nrm = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+        hh = side0[:, None] * np.sqrt(np.maximum(hh2, 0.0))
+        gg = dd + x[..., None] * u + hh[..., None] * nrm
+        psi2 = _ang(gg - dd)
+        psi3 = _ang(h[:, None] - gg)
+        t1, t2 = np.sin(psi2 - psi1), np.sin(psi3 - psi2)
+        ok &= ((want[:, :1] == 0) | (np.sign(t1) == want[:, :1])) & (np.abs(t1) > 1e-9)
+        ok &= ((want[:, 1:2] == 0) | (np.sign(t2) == want[:, 1:2])) & (np.abs(t2) > 1e-9)
+        rel = [psi1 - psi0[:, :1], (psi2 - psi1) - (psi0[:, 1:2] - psi0[:, :1]),
+               (psi3 - psi2) - (psi0[:, 2:3] - psi0[:, 1:2])]
+        if want4 is not None and psi4 is not None:
+            t3 = np.sin(psi4[:, None] - psi3)
+            ok &= ((want4[:, None] == 0) | (np.sign(t3) == want4[:, None])) & (np.abs(t3) > 1e-9)
+            rel.append((psi4[:, None] - psi3) - (psi0[:, 3:4] - psi0[:, 2:3]))
+        cost = sum(((r + math.pi) % TWO_PI - math.pi) ** 2 for r in rel)
+        return np.where(ok, cost, np.inf), dd, gg
+
+    grid = psi0[:, :1] + np.linspace(-math.pi, math.pi, SEMI_SAMPLES, endpoint=False)[None]
+    cost, _, _ = evaluate(grid)
+    best = np.argmin(cost, axis=1)
+    found = np.isfinite(cost[np.arange(nt), best])
+    step = TWO_PI / SEMI_SAMPLES
+    lo = grid[np.arange(nt), best] - step
+    hi = grid[np.arange(nt), best] + step
+    gr = (math.sqrt(5.0) - 1.0) / 2.0
+    x1 = hi - gr * (hi - lo)
+    x2 = lo + gr * (hi - lo)
+    f1 = evaluate(x1[:, None])[0][:, 0]
+    f2 = evaluate(x2[:, None])[0][:, 0]
+    for _ in range(SEMI_REFINE):
+        left = f1 < f2
+        hi = np.where(left, x2, hi)
+        lo = np.where(left, lo, x1)
+        nx1 = np.where(left, hi - gr * (hi - lo), x2)
+        nx2 = np.where(left, x1, lo + gr * (hi - lo))
+        fnew = evaluate(np.where(left, nx1, nx2)[:, None])[0][:, 0]
+        f1, f2 = np.where(left, fnew, f2), np.where(left, f1, fnew)
+        x1, x2 = nx1, nx2
+    cand = np.stack([x1, x2, grid[np.arange(nt), best]], axis=1)
+    cc_, dd, gg = evaluate(cand)
+    pick = np.argmin(cc_, axis=1)
+    idx = np.arange(nt)
+    ok = found & np.isfinite(cc_[idx, pick])
+    return dd[idx, pick], gg[idx, pick], ok
+
+
+def _cross2(a: Array, b: Array) -> Array:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
 # ---------------------------------------------------------------------------------------
