@@ -151,22 +151,22 @@ class Row:
         return Row(_vec3(nvo), float(length), "fixed", (), note)
 
     @staticmethod
-    def rotary(
-        nvo: Sequence[float],
-        length: float,
-        joint: str,
-        *,
-        limits: tuple[float, float] | None = None,
-        sign: int = 1,
-        offset: float = 0.0,
-        note: str = "",
-    ) -> Row:
-        """A segment that turns about its own direction, driven by ``joint``."""
-        spec = JointSpec(joint, "rotary", _limits(limits), sign, float(offset))
-        return Row(_vec3(nvo), float(length), "rotary", (spec,), note)
+    def rotary(nvo: Sequence[float], length: float, joint: str, **spec: Any) -> Row:
+        """A segment that turns about its own direction, driven by ``joint``.
+
+        Keyword arguments: ``limits`` (declared units, ``None``: unlimited), ``sign``,
+        ``offset`` (see :class:`JointSpec`) and ``note``.
+        """
+        return Row._moving("rotary", nvo, length, joint, **spec)
 
     @staticmethod
-    def telescope(
+    def telescope(nvo: Sequence[float], length: float, joint: str, **spec: Any) -> Row:
+        """A segment whose length grows by the joint value; keywords as for :meth:`rotary`."""
+        return Row._moving("telescope", nvo, length, joint, **spec)
+
+    @staticmethod
+    def _moving(
+        kind: JointKind,
         nvo: Sequence[float],
         length: float,
         joint: str,
@@ -176,9 +176,8 @@ class Row:
         offset: float = 0.0,
         note: str = "",
     ) -> Row:
-        """A segment whose length grows by the joint value."""
-        spec = JointSpec(joint, "telescope", _limits(limits), sign, float(offset))
-        return Row(_vec3(nvo), float(length), "telescope", (spec,), note)
+        spec = JointSpec(joint, kind, _limits(limits), sign, float(offset))
+        return Row(_vec3(nvo), float(length), kind, (spec,), note)
 
     @property
     def rotary_joint(self) -> JointSpec | None:

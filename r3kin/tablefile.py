@@ -42,6 +42,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from .fileio import write_atomic
 from .table import (
     Frame,
     JointSpec,
@@ -389,12 +390,4 @@ def _bare_key(key: str) -> str:
 
 def save_table(table: NvoTable, path: str | os.PathLike[str]) -> None:
     """Write ``table`` to ``path`` atomically (a failed write leaves no partial file)."""
-    p = Path(path)
-    text = format_table(table)
-    tmp = p.with_name(f".{p.name}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_atomic(path, format_table(table))

@@ -23,11 +23,11 @@ from __future__ import annotations
 import math
 import os
 import xml.etree.ElementTree as ET
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .fileio import write_atomic
 from .rotation import r3_unchecked
 from .table import point_label
 
@@ -157,12 +157,4 @@ def urdf_text(robot: Robot, *, name: str | None = None) -> str:
 
 def save_urdf(robot: Robot, path: str | os.PathLike[str], *, name: str | None = None) -> None:
     """Write ``robot`` as a URDF to ``path`` atomically (no partial file on failure)."""
-    p = Path(path)
-    text = urdf_text(robot, name=name)
-    tmp = p.with_name(f".{p.name}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, p)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_atomic(path, urdf_text(robot, name=name))
