@@ -33,11 +33,13 @@ def sample(rob: r3kin.Robot, n: int, rng: np.random.Generator) -> np.ndarray:
     return rng.uniform(lo, hi, (n, rob.dof))
 
 
-def cases(n: int, seed: int) -> list[tuple[str, r3kin.Robot, str, np.ndarray, np.ndarray | None,
-                                          np.ndarray]]:
+Case = tuple[str, r3kin.Robot, str, np.ndarray, "np.ndarray | None", np.ndarray]
+
+
+def cases(n: int, seed: int) -> list[Case]:
     """(robot name, robot, strategy, targets, q0 or None, CLIK start) per benchmark row."""
     rng = np.random.default_rng(seed)
-    out = []
+    out: list[Case] = []
     fig2 = r3kin.load("brodtmann-fig2")
     start2 = fig2.to_si([0, 30, -60, 40, -20, 0, 30, 40])
     q = sample(fig2, 3 * n, rng)

@@ -182,7 +182,7 @@ def test_cli_writes_the_motion_protocol(tmp_path: Path, fig2: r3kin.Robot) -> No
     np.testing.assert_allclose(data[:, 1], 0.02 * np.arange(25))
     np.testing.assert_allclose(data[0, 2:10], [10, 30, -60, 40, -20, 0, 30, 40], atol=1e-9)
     np.testing.assert_allclose(data[-1, 10:13], [1233.25, 971.9, -132.1], atol=1e-6)  # mm
-    q = fig2.to_si(data[:, 2:10])
+    q = fig2.to_si(data[:, 2:10].tolist())
     np.testing.assert_allclose(fig2.fk(q)[:, :3, 3] * 1000, data[:, 10:13], atol=1e-9)
     assert data[:, -1].max() < 1e-6
     js = tmp_path / "motion.json"

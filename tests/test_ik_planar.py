@@ -284,7 +284,7 @@ def test_ur_all_branches(name: str, tmp_path_factory: pytest.TempPathFactory) ->
     recovered = 0
     for qi, t in zip(q, targets):
         sols = [s for s in rob.ik_all(t, strategy="convex") if s.success]
-        recovered += bool(sols) and min(wrapped(s.q, qi, rob) for s in sols) < 1e-8
+        recovered += int(bool(sols) and min(wrapped(s.q, qi, rob) for s in sols) < 1e-8)
     assert recovered >= 0.999 * N
     q, q0 = hand_posed(rob, 3 * N, 17, 2.0)
     semi = rob.ik(pin(q), strategy="semi-automatic", q0=q0)

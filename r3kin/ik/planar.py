@@ -32,7 +32,8 @@ catches), ``axis`` (parallel / telescope: in-plane angle of G/H, rad from +z tow
 Strategies (each a registered :class:`~r3kin.ik.solve.Strategy`; see docs/ik-strategies.md):
 ``convex``, ``concave``, ``zigzag-a``, ``zigzag-b`` (three catching arms), ``parallel`` and
 ``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (the closing pose
-nearest a hand-posed ``q0`` that keeps every joint on ``q0``'s side of its singular values). With two catching arms (UR type) ``convex`` / ``concave``
+nearest a hand-posed ``q0`` that keeps every joint on ``q0``'s side of its singular values).
+With two catching arms (UR type) ``convex`` / ``concave``
 are elbow up / down. "Above" means on the left of the line from the first swivel point ``C``
 to ``H'`` in the arm plane seen along ``+p`` (x outward, z up) — for an arm reaching outward,
 above; for the "back" branch (reaching over the yaw axis) the plane is mirrored, so above is
