@@ -1023,6 +1023,19 @@ def _snap1(sc: _Scalars, rot: list[list[float]], pos: list[float], th: list[floa
                                                                         ...]]:
     """:func:`snap` for one target; ``rot``/``pos`` the target, ``th`` q_hold's NVO values.
     Returns NVO values, ok, reason and the in-plane points (C, D, G, H')."""
+    arm = _arm1(sc, rot, pos, th, yaw_joint, yaw_sign, w1j, w2j, lateral, n_catch, base,
+                wrist)
+    return _catch1(sc, arm, th, shape, elbow, g_angle)
+
+
+_Arm = tuple[list[float], bool, str, list[float], float, float]
+
+
+def _arm1(sc: _Scalars, rot: list[list[float]], pos: list[float], th: list[float],
+          yaw_joint: int, yaw_sign: float, w1j: int, w2j: int, lateral: float,
+          n_catch: int, base: float, wrist: float) -> _Arm:
+    """Steps 1-4 of the snap for one target: yaw, wrist, target arm back to H'. Returns
+    NVO values so far, ok, reason, swivel angles so far and H' (x, z)."""
     theta = list(th)
     reason = ""
     ok = True
@@ -1102,6 +1115,21 @@ def _snap1(sc: _Scalars, rot: list[list[float]], pos: list[float], th: list[floa
         phis[ih] = phis[ih + 1] - sc.sgn[ih + 1] * th[sc.par[ih + 1]]
         lv = rot2(phis[ih], sc.links[ih])
         hx, hz = hx - lv[0], hz - lv[1]
+    return theta, ok, reason, phis, hx, hz
+
+
+def _catch1(sc: _Scalars, arm: _Arm, th: list[float], shape: str, elbow: float,
+            g_angle: float | None) -> tuple[list[float], bool, str,
+                                            tuple[tuple[float, float], ...]]:
+    """Step 5 of the snap for one target: the catch with the strategy's shape."""
+    theta0, ok, reason, phis0, hx, hz = arm
+    theta = list(theta0)
+    phis = list(phis0)
+
+    def rot2(ang: float, vv: tuple[float, float]) -> tuple[float, float]:
+        c, s = math.cos(ang), math.sin(ang)
+        return (vv[0] * c + vv[1] * s, -vv[0] * s + vv[1] * c)
+
     cx, cz = sc.start
     la, lb = sc.lens[0], sc.lens[1]
     cok = True
@@ -1218,13 +1246,16 @@ def run_one(robot: Robot, target: Array, q0: Array | None, strategy: str, *,
             g_fixed = sum(th[j] * s for j, s in zip(sc.par[:3], sc.sgn[:3])) + sc.angs[2]
     args = (st.yaw_joint, st.yaw_sign, st.w1_joint, st.w2_joint, st.lateral, st.n_catch)
     best: tuple[float, list[float], bool, str, Any, float, float] | None = None
+    arms: dict[tuple[float, float], _Arm] = {}
     for i, (b, w, e) in enumerate((b, w, e) for b in bases for w in wrists for e in elbows):
         g = g_fixed
+        arm = arms.get((b, w))
+        if arm is None:
+            arm = arms[(b, w)] = _arm1(sc, rot, pos, th, *args, b, w)
         if shape == "held" and (g is None or (strategy == "telescope" and axis is None)):
-            _, _, _, pts = _snap1(sc, rot, pos, th, *args, "same", b, w, b, None)
-            hx, hz = pts[3]
+            hx, hz = arm[4], arm[5]
             if g is None:  # no q0: G/H along the line C -> H'
-                g = math.atan2(hx - pts[0][0], hz - pts[0][1])
+                g = math.atan2(hx - sc.start[0], hz - sc.start[1])
             else:  # telescope: along the motion of H from q0
                 ph = [sum(th[j] * s for j, s in zip(sc.par[:k + 1], sc.sgn[:k + 1]))
                       for k in range(3)]
@@ -1239,7 +1270,7 @@ def run_one(robot: Robot, target: Array, q0: Array | None, strategy: str, *,
                     ang = math.atan2(mx, mz)
                     g = ang + math.pi if math.cos(ang - g) < 0 else ang
         side = e * b  # "above" is the world's up side, front and back
-        theta, ok, reason, pts = _snap1(sc, rot, pos, th, *args, shape, b, w, side, g)
+        theta, ok, reason, pts = _catch1(sc, arm, th, shape, side, g)
         q = _source1(sc, theta, ref)
         inside = all(lo <= x <= hi for x, lo, hi in zip(q, sc.lo, sc.hi))
         if q0 is not None:
