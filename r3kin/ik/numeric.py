@@ -54,7 +54,10 @@ Array = NDArray[Any]
 MAX_ITERATIONS = 40
 STALL_WINDOW = 5  # iterations; a lane whose cost did not drop by STALL_FACTOR restarts
 STALL_FACTOR = 0.5
-RESTARTS = 60
+STALL_NEAR = 1e-6  # cost 0.5 |e|^2 below which a lane is never declared stalled
+HOP = 0.1  # std of a basin hop from the best point, as a fraction of each joint's box
+RESTARTS = 200
+MAX_BURST = 32  # starts launched together by one restart round (bursts double up to it)
 TIMEOUT_SINGLE = 0.5  # s for one target
 TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
 LIBRARY_SIZE = 1024
@@ -376,9 +379,11 @@ def solve_batch(
 
     keys: dict[int, int] = {}
 
-    def seed_x(tids: Array, attempt: Array) -> Array:
+    def seed_x(tids: Array, attempt: Array, around: Array | None = None) -> Array:
         # Random starts come from a generator keyed by (seed, target, attempt), so a target
-        # gets the same starts alone or in any batch.
+        # gets the same starts alone or in any batch. Every second random attempt hops from
+        # the best point found so far (``around``, NaN rows: none yet): near-misses on the
+        # limits are usually one basin away.
         x = np.empty((tids.shape[0], nf))
         rand = np.ones(tids.shape[0], dtype=bool)
         if q0a is not None:
@@ -395,11 +400,18 @@ def solve_batch(
             t, a = int(tids[i]), int(attempt[i])
             if t not in keys:
                 keys[t] = zlib.crc32(targets[t].tobytes())
-            x[i] = np.random.default_rng([seed, keys[t], a]).uniform(slo_f, shi_f)
+            gen = np.random.default_rng([seed, keys[t], a])
+            if a % 2 == 1 and around is not None and np.all(np.isfinite(around[i])):
+                x[i] = np.clip(around[i] + gen.normal(0.0, 1.0, nf) * hop, lo_f, hi_f)
+            else:
+                x[i] = gen.uniform(slo_f, shi_f)
         return x
 
+    hop = HOP * (shi_f - slo_f)
+
     def new_lanes(tids: Array, attempt: Array) -> _Lanes:
-        x = seed_x(tids, attempt)
+        around = np.where(np.isfinite(best_f[tids])[:, None], best_x[tids], np.nan)
+        x = seed_x(tids, attempt, around)
         ref = x if q0a is None else np.clip(q0a[tids][:, prob.free], lo_f, hi_f)
         ln = len(tids)
         return _Lanes(tids, x, ref.copy(), np.zeros((ln, m_rows)), np.zeros((ln, m_rows, nf)),
@@ -418,8 +430,8 @@ def solve_batch(
         # dominates at batch size 1); attempts run one after another, a burst of restarts
         # is won by the attempt converging in the fewest iterations, as in the batch.
         sk = _scalar_kernel(robot.chain)
-        out1 = _solve_scalar(prob, sk, targets[0], lambda a: seed_x(np.zeros(len(a), np.intp),
-                                                                    np.asarray(a)),
+        out1 = _solve_scalar(prob, sk, targets[0],
+                             lambda a, c: seed_x(np.zeros(len(a), np.intp), np.asarray(a), c),
                              None if q0a is None else np.clip(q0a[0][prob.free], lo_f, hi_f),
                              restarts, burst, max_iterations, nullspace_gain, max_step,
                              ptol, rtol, deadline)
@@ -472,7 +484,8 @@ def solve_batch(
             best_err[t_, 1] = aerr[firsts]
             done[t_[conv[firsts]]] = True
         window = (lanes.it > 0) & (lanes.it % STALL_WINDOW == 0)
-        stalled = window & (lanes.f > STALL_FACTOR * lanes.fref)
+        # Patience near a solution (|e| < ~1.4e-3): near-singular targets converge slowly.
+        stalled = window & (lanes.f > STALL_FACTOR * lanes.fref) & (lanes.f > STALL_NEAR)
         lanes.fref = np.where(window | fresh, lanes.f, lanes.fref)
         stuck = (lanes.lam > LAMBDA_MAX) | (lanes.it >= max_iterations) | stalled
         keep = ~done[lanes.tid] & ~stuck
@@ -487,9 +500,10 @@ def solve_batch(
             alive[lanes.tid] = True
             need = dead_t[~alive[dead_t] & (used[dead_t] < restarts + 1)]
             if need.size:
-                # A restart starts `burst` lanes at once (bounded by the attempts left):
-                # the few hard targets then cost few extra loops.
-                nb = np.minimum(burst, restarts + 1 - used[need])
+                # A restart round starts `burst` lanes at once, then as many as were tried
+                # before (doubling, up to MAX_BURST; bounded by the attempts left): the few
+                # hard targets cost few extra loops.
+                nb = np.minimum(np.clip(used[need], burst, MAX_BURST), restarts + 1 - used[need])
                 nt_ = np.repeat(need, nb)
                 offs = np.arange(nt_.size) - np.repeat(np.cumsum(nb) - nb, nb)
                 att = np.repeat(used[need], nb) + offs
@@ -581,7 +595,8 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
 
 
 def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
-                  seed: Callable[[list[int]], Array], ref0: Array | None, restarts: int,
+                  seed: Callable[[list[int], Array | None], Array], ref0: Array | None,
+                  restarts: int,
                   burst: int, max_iterations: int, gain: float, max_step: float | None,
                   ptol: float, rtol: float, deadline: float
                   ) -> tuple[bool, Array, float, tuple[float, float], int, int, bool, Array]:
@@ -592,15 +607,16 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
     n = prob.free.shape[0]
     eye = np.eye(n)
     total_it = 0
-    best: tuple[float, Array, tuple[float, float]] = (math.inf, seed([0])[0], (math.inf,
-                                                                                math.inf))
+    best: tuple[float, Array, tuple[float, float]] = (math.inf, np.full(n, np.nan),
+                                                       (math.inf, math.inf))
     used = 0
     group = [0]
     while group:
         used = group[-1] + 1
         won: tuple[int, float, Array, tuple[float, float]] | None = None
-        for a in group:
-            x = seed([a])[0]
+        around = None if not math.isfinite(best[0]) else np.tile(best[1], (len(group), 1))
+        starts = seed(group, around)
+        for x in starts:
             ref = x.copy() if ref0 is None else ref0
             e, jac, pe, ae = _scalar_residual(prob, sk, x, tp, tr)
             f = 0.5 * float(e @ e)
@@ -646,7 +662,7 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
                 else:
                     lam *= 10.0
                 if it % STALL_WINDOW == 0:
-                    if f > STALL_FACTOR * fref:
+                    if f > STALL_FACTOR * fref and f > STALL_NEAR:
                         break
                     fref = f
             if conv and (won is None or it < won[0]):
@@ -656,7 +672,7 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
         if best[0] <= -0.5:
             return (True, best[1], best[0], best[2], total_it, used, False,
                     _sigma(prob, sk, best[1]))
-        nxt = min(burst, restarts + 1 - used)
+        nxt = min(max(burst, min(used, MAX_BURST)), restarts + 1 - used)
         group = list(range(used, used + nxt)) if nxt > 0 else []
     return False, best[1], best[0], best[2], total_it, used, False, _sigma(prob, sk, best[1])
 
