@@ -353,7 +353,7 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
            position_tol: float = DEFAULT_POSITION_TOL,
            orientation_tol: float = DEFAULT_ORIENTATION_TOL) -> tuple[Array, Array, Array]:
     """Up to ``iterations`` Newton steps on the rows of ``q`` (M, dof) whose FK error is
-    above a tenth of the tolerances (limits ignored: a candidate keeps its branch; a step
+    above half the tolerances (limits ignored: a candidate keeps its branch; a step
     is kept only when it lowers the error). Returns ``q``, position (m) and orientation
     (rad) errors."""
     ker = _kernel.pose_kernel(robot.chain)
@@ -369,7 +369,7 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
     p0, r0, _ = ker.pose_jacobian(q, jac=False)
     perr = np.linalg.norm(tp - p0, axis=1)
     aerr = _kernel.rotation_error_angle(tr @ np.swapaxes(r0, 1, 2))
-    need = np.flatnonzero((perr > 0.1 * position_tol) | (aerr > 0.1 * orientation_tol))
+    need = np.flatnonzero((perr > 0.5 * position_tol) | (aerr > 0.5 * orientation_tol))
     if need.size and iterations > 0:
         e, pe, ae, j = errors(q[need], need)
         for _ in range(iterations):
