@@ -70,7 +70,7 @@ WRIST_SINGULAR = 1e-10
 #: Newton polish stops when the FK residual is below this (m and rad).
 POLISH_TOL = 1e-13
 SEMI_SAMPLES = 240
-SEMI_REFINE = 40
+SEMI_REFINE = 14
 
 
 # ---------------------------------------------------------------------------------------
@@ -478,7 +478,8 @@ def _semi_catch(st: PlanarStructure, c: Array, h: Array, phis0: Array,
 
     The curve is walked as the paper's snap does — C/D turning about C, G about H' on the
     side of ``q0``'s G — sampled at ``SEMI_SAMPLES`` angles of C/D, the best admissible sample
-    refined by golden section. The closure is exact at every sample (circle intersection), so
+    refined by Newton steps on the cost (central differences, shrinking bracket). The
+    closure is exact at every sample (circle intersection), so
     the refinement only decides *which* closing pose; "nearest" is the sum of squared changes
     of the swivel joints B/C, D/E, F/G, H/I."""
     la = np.linalg.norm(st.links, axis=1)
@@ -529,27 +530,21 @@ def _semi_catch(st: PlanarStructure, c: Array, h: Array, phis0: Array,
     cost, _, _ = evaluate(grid)
     best = np.argmin(cost, axis=1)
     found = np.isfinite(cost[np.arange(nt), best])
-    step = TWO_PI / SEMI_SAMPLES
-    lo = grid[np.arange(nt), best] - step
-    hi = grid[np.arange(nt), best] + step
-    gr = (math.sqrt(5.0) - 1.0) / 2.0
-    x1 = hi - gr * (hi - lo)
-    x2 = lo + gr * (hi - lo)
-    f1 = evaluate(x1[:, None])[0][:, 0]
-    f2 = evaluate(x2[:, None])[0][:, 0]
-    for _ in range(SEMI_REFINE):
-        left = f1 < f2
-        hi = np.where(left, x2, hi)
-        lo = np.where(left, lo, x1)
-        nx1 = np.where(left, hi - gr * (hi - lo), x2)
-        nx2 = np.where(left, x1, lo + gr * (hi - lo))
-        fnew = evaluate(np.where(left, nx1, nx2)[:, None])[0][:, 0]
-        f1, f2 = np.where(left, fnew, f2), np.where(left, f1, fnew)
-        x1, x2 = nx1, nx2
-    cand = np.stack([x1, x2, grid[np.arange(nt), best]], axis=1)
+    idx = np.arange(nt)
+    x = grid[idx, best]
+    hw = np.full(nt, 0.5 * TWO_PI / SEMI_SAMPLES)
+    for _ in range(SEMI_REFINE):  # Newton on the cost from central differences
+        pts = x[:, None] + hw[:, None] * np.array([-1.0, 0.0, 1.0])
+        f = evaluate(pts)[0]
+        with np.errstate(invalid="ignore", divide="ignore"):  # inf: inadmissible samples
+            curv = f[:, 2] - 2.0 * f[:, 1] + f[:, 0]
+            newton = x - hw * (f[:, 2] - f[:, 0]) / (2.0 * curv)
+        good = np.isfinite(f).all(axis=1) & (curv > 0) & (np.abs(newton - x) <= hw)
+        x = np.where(good, newton, pts[idx, np.argmin(f, axis=1)])
+        hw = hw * np.where(good, 0.25, 0.5)
+    cand = np.stack([x, grid[idx, best]], axis=1)
     cc_, dd, gg = evaluate(cand)
     pick = np.argmin(cc_, axis=1)
-    idx = np.arange(nt)
     ok = found & np.isfinite(cc_[idx, pick])
     return dd[idx, pick], gg[idx, pick], ok
 
