@@ -35,7 +35,7 @@ POSE_HELP = (
     "a pose: 'x,y,z' (table length unit; orientation kept: that of --q0 for --from, that "
     "of --from for --to), 'x,y,z,rx,ry,rz' (rx, ry, rz in the table's angle unit: fixed-axis "
     "angles, R = Rz(rz) Ry(ry) Rx(rx)), or 'q:v1,v2,...' (joint values, table units; the "
-    "pose is their forward kinematics)"
+    "pose is their forward kinematics); write --to=-1,2,3 when a value starts with '-'"
 )
 
 
@@ -50,8 +50,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "  r3kin path brodtmann-fig2 --q0 q:10,30,-60,40,-20,0,30,40 \\\n"
         "      --from q:10,30,-60,40,-20,0,30,40 --to 900,300,700 --steps 200 \\\n"
         "      --strategy convex -o motion.csv\n"
-        "  r3kin path brodtmann-fig3-scara --from 600,300,100,180,0,0 --to 300,-500,50,180,0,90"
-        " --steps 100 -o motion.json\n\n"
+        "  r3kin path brodtmann-fig3-scara --from q:-30,90,60,50,10,-20 --to=-106,787,16 \\\n"
+        "      --steps 100 -o motion.json\n\n"
         f"--from / --to: {POSE_HELP}",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
