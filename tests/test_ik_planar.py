@@ -78,7 +78,7 @@ def test_structure_is_read_from_the_table(fig2: r3kin.Robot) -> None:
     assert st.lateral == pytest.approx(0.1)
     for name in ("brodtmann-fig1b-footpoint", "brodtmann-fig2-gantry"):
         assert planar.structure(r3kin.load(name)) is not None
-    assert fig2.ik(fig2.fk(fig2_q(fig2, 1, 0)[0])).strategy == "convex"
+    assert fig2.ik(fig2.fk(fig2_q(fig2, 1, 0)[0])).strategy == "parallel-plane"
 
 
 @pytest.mark.parametrize("strategy,expect", [("convex", (1, 1)), ("concave", (-1, -1)),
@@ -309,3 +309,18 @@ def test_single_target_fast_path_agrees_with_the_batch(name: str) -> None:
                 assert one is not None
                 np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9, rtol=0)
                 assert one.reason == batch.reason[i]
+
+
+@pytest.mark.parametrize("name", [n for n in ("z1", "ur5") if n in r3kin.robots()])
+def test_auto_falls_back_to_the_next_silhouette_inside_the_limits(name: str) -> None:
+    rob = r3kin.load(name)
+    q = sample(rob, N, 19)
+    targets = rob.fk(q)
+    res = rob.ik(targets)  # auto: parallel-plane (convex, then concave, ...)
+    assert res.strategy == "parallel-plane"
+    assert np.all(res.success), [r for r, o in zip(res.reason, res.success) if not o][:3]
+    for i in range(0, N, 10):
+        one = rob.ik(targets[i])
+        assert one.success and one.info["silhouette"] == res.info["silhouette"][i]
+    near = rob.ik(targets, q0=q)
+    assert np.all(near.success) and np.all(wrapped(near.q, q, rob) < 1e-8)

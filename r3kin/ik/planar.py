@@ -884,7 +884,7 @@ _DESCRIPTIONS = {
                  "extension); C/D snaps alone",
     "semi-automatic": "iterative snap from a hand-posed q0 without changing its silhouette",
 }
-_PRIORITY = {"convex": 20}
+_PRIORITY: dict[str, int] = {}
 _APPLIES = {name: _applies_shape((2, 3)) for name in ("convex", "concave", "semi-automatic")}
 for _name in ("zigzag-a", "zigzag-b", "parallel", "telescope"):
     _APPLIES[_name] = _applies_shape((3,))
@@ -1344,3 +1344,69 @@ def davenport1(m: list[list[float]], p: tuple[float, float, float],
     cr = (xa[1] * nx[2] - xa[2] * nx[1], xa[2] * nx[0] - xa[0] * nx[2],
           xa[0] * nx[1] - xa[1] * nx[0])
     return phi, t1, math.atan2(_dot(cr, w2), _dot(xa, nx)), feasible
+
+
+# ---------------------------------------------------------------------------------------
+# auto: the paper's silhouettes in order, the first that closes inside the joint limits
+# ---------------------------------------------------------------------------------------
+
+AUTO_ORDER = ("convex", "concave", "zigzag-a", "zigzag-b")
+
+
+def _auto_shapes(robot: Robot) -> tuple[str, ...]:
+    st = structure(robot)
+    return AUTO_ORDER if st is not None and st.n_catch == 3 else AUTO_ORDER[:2]
+
+
+def _auto_batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
+    """Each silhouette on all targets; per target the first (or, with ``q0``, the nearest)
+    that closes inside the limits."""
+    outs = [run(robot, targets, q0, name, **opts) for name in _auto_shapes(robot)]
+    n = targets.shape[0]
+    ref = np.broadcast_to(robot.zero() if q0 is None else np.asarray(q0, dtype=float),
+                          (n, robot.dof))
+    score = np.empty((len(outs), n))
+    for k, out in enumerate(outs):
+        good = np.array([r == "converged" for r in out.reason]) & robot.within_limits(out.q)
+        base = _wrapdist(robot, out.q, ref) if q0 is not None else np.full(n, float(k))
+        score[k] = base + np.where(good, 0.0, 1e12)
+    pick = np.argmin(score, axis=0)
+    idx = np.arange(n)
+    q = np.stack([o.q for o in outs])[pick, idx]
+    reasons = [outs[k].reason[i] for i, k in enumerate(pick)]
+    labels = [outs[k].info["silhouette"][i] for i, k in enumerate(pick)]
+    return SolverOutput(q=q, iterations=np.zeros(n, dtype=int), reason=reasons,
+                        info={"silhouette": labels})
+
+
+def _auto_one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
+    best: tuple[float, SolverOutput] | None = None
+    for k, name in enumerate(_auto_shapes(robot)):
+        out = run_one(robot, target, q0, name, **opts)
+        if out is None:
+            b = _auto_batch(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+                            **opts)
+            return SolverOutput(q=b.q[0], reason=b.reason[0],
+                                info={"silhouette": b.info["silhouette"][0]})
+        good = out.reason == "converged" and bool(robot.within_limits(out.q))
+        if good and q0 is None:
+            return out
+        score = (float(_wrapdist(robot, out.q, np.asarray(q0, dtype=float)))
+                 if q0 is not None else float(k)) + (0.0 if good else 1e12)
+        if best is None or score < best[0]:
+            best = (score, out)
+    assert best is not None
+    return best[1]
+
+
+register(Strategy(
+    name="parallel-plane",
+    solve=_auto_one,
+    applies=_applies_shape((2, 3)),
+    batch=_auto_batch,
+    priority=20,
+    description="the paper's parallel-plane snapping, silhouettes convex, concave, zigzag-a, "
+                "zigzag-b in that order: the first that closes inside the limits (nearest q0 "
+                "when given)",
+    all_solutions=all_solutions,
+))
