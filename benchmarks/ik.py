@@ -126,6 +126,8 @@ def median_time(fn: Callable[[int], Any], idx: range) -> float:
 
 def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np.ndarray,
                n_single: int) -> list[Row]:
+    """r3kin's strategies: batch over all targets, single calls on the first ``n_single``,
+    ``ik_all`` (analytic) on every target."""
     from r3kin.ik import analytic
 
     rows = []
@@ -146,7 +148,7 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
             counts, hits, ts = [], [], []
-            for i in range(n_single):
+            for i in range(len(targets)):  # every target: the >= 99.9 % criterion
                 t0 = time.perf_counter()
                 sols = rob.ik_all(targets[i], strategy="analytic", **opts)
                 ts.append(time.perf_counter() - t0)

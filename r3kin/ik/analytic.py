@@ -369,7 +369,10 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
     p0, r0, _ = ker.pose_jacobian(q, jac=False)
     perr = np.linalg.norm(tp - p0, axis=1)
     aerr = _kernel.rotation_error_angle(tr @ np.swapaxes(r0, 1, 2))
-    need = np.flatnonzero((perr > 0.5 * position_tol) | (aerr > 0.5 * orientation_tol))
+    # Only near-solutions (within 1e-6): a root that missed by more (no exact root, target
+    # out of reach) is not a solution of this branch and Newton would leave the branch.
+    need = np.flatnonzero(((perr > 0.5 * position_tol) | (aerr > 0.5 * orientation_tol))
+                          & (perr < 1e-6) & (aerr < 1e-6))
     if need.size and iterations > 0:
         e, pe, ae, j = errors(q[need], need)
         for _ in range(iterations):
