@@ -46,7 +46,7 @@ def cases(n: int, seed: int) -> list[Case]:
     q[:, 5] = 0.0  # the held wrist pitch J/K (strategy workspace without q0)
     pts = fig2.points(q)
     targets = fig2.fk(q[:n])
-    for strategy in ("convex", "concave"):
+    for strategy in ("parallel-plane", "convex", "concave"):
         out.append(("brodtmann-fig2", fig2, strategy, targets, None, start2))
     # zigzag: |C H'| >= 0.75 m (C/D + G/H - E/F)
     yaw = q[:, 0]
@@ -72,7 +72,7 @@ def cases(n: int, seed: int) -> list[Case]:
         ur = r3kin.load(name)
         qu = rng.uniform(-np.pi, np.pi, (n, ur.dof))
         start = np.array([0.0, -1.2, 1.5, -1.5, -1.5, 0.0])
-        for strategy in ("convex", "concave"):
+        for strategy in ("parallel-plane", "convex", "concave"):
             out.append((name, ur, strategy, ur.fk(qu), None, start))
         out.append((name, ur, "semi-automatic", ur.fk(qu), qu + 0.02, start))
     return out
@@ -130,6 +130,7 @@ def stats(ts: list[float]) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--n", type=int, default=1000, help="targets per robot and strategy")
+    # parallel-plane is what strategy=None picks for these arms
     ap.add_argument("--clik-n", type=int, default=200, help="targets for the CLIK loop")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()

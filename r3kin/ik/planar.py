@@ -1280,6 +1280,8 @@ def run_one(robot: Robot, target: Array, q0: Array | None, strategy: str, *,
         score = dist + (0.0 if ok else 1e12) + (0.0 if inside else 1e6)
         if best is None or score < best[0]:
             best = (score, q, ok, reason, pts, b, w)
+        if q0 is None and ok and inside:
+            break  # without q0 the first good branch wins
     assert best is not None
     _, q, ok, reason, pts, b, w = best
     (cx, cz), d, g2, (hx, hz) = pts
