@@ -70,7 +70,7 @@ WRIST_SINGULAR = 1e-10
 #: Newton polish stops when the FK residual is below this (m and rad).
 POLISH_TOL = 1e-13
 SEMI_SAMPLES = 240
-SEMI_REFINE = 14
+SEMI_REFINE = 7
 
 
 # ---------------------------------------------------------------------------------------
