@@ -21,12 +21,11 @@ import json
 import math
 import os
 import sys
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from ..chain import Array
+from ..fileio import write_atomic
 from ..robot import Robot, load
 
 ORDER = 50
@@ -122,21 +121,6 @@ def protocol_rows(robot: Robot, q: Array, tcp: Array, deviation: Array,
     rows = [[float(k), k * dt, *qt[k].tolist(), *(tcp[k] / lscale).tolist(),
              float(deviation[k] / lscale)] for k in range(q.shape[0])]
     return header, rows
-
-
-def write_atomic(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder and a rename."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def run(args: argparse.Namespace) -> int:
