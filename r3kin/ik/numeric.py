@@ -55,6 +55,7 @@ MAX_ITERATIONS = 40
 STALL_WINDOW = 5  # iterations; a lane whose cost did not drop by STALL_FACTOR restarts
 STALL_FACTOR = 0.5
 STALL_NEAR = 1e-6  # cost 0.5 |e|^2 below which a lane is never declared stalled
+NEAR_PATIENCE = 2  # ... and may run this many times max_iterations
 HOP = 0.1  # std of a basin hop from the best point, as a fraction of each joint's box
 RESTARTS = 200
 MAX_BURST = 32  # starts launched together by one restart round (bursts double up to it)
@@ -487,7 +488,10 @@ def solve_batch(
         # Patience near a solution (|e| < ~1.4e-3): near-singular targets converge slowly.
         stalled = window & (lanes.f > STALL_FACTOR * lanes.fref) & (lanes.f > STALL_NEAR)
         lanes.fref = np.where(window | fresh, lanes.f, lanes.fref)
-        stuck = (lanes.lam > LAMBDA_MAX) | (lanes.it >= max_iterations) | stalled
+        # Near a solution a lane gets NEAR_PATIENCE x the iterations (near-singular targets
+        # converge linearly, not quadratically).
+        limit = np.where(lanes.f < STALL_NEAR, NEAR_PATIENCE * max_iterations, max_iterations)
+        stuck = (lanes.lam > LAMBDA_MAX) | (lanes.it >= limit) | stalled
         keep = ~done[lanes.tid] & ~stuck
         dead_t = np.unique(lanes.tid[~keep & ~done[lanes.tid]])
         lanes = lanes.take(np.flatnonzero(keep))
@@ -627,7 +631,8 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
                 score = -1.0 if conv else (-0.5 if loose else f)
                 if score < best[0]:
                     best = (score, x, (pe, ae))
-                if conv or it >= max_iterations or lam > LAMBDA_MAX or (
+                limit = NEAR_PATIENCE * max_iterations if f < STALL_NEAR else max_iterations
+                if conv or it >= limit or lam > LAMBDA_MAX or (
                         won is not None and it >= won[0]):
                     break
                 if time.perf_counter() > deadline:
