@@ -7,7 +7,6 @@ import numpy as np
 from .robot import Robot
 from .table import JointSpec, NvoTable, point_label, segment_label
 
-
 #: Decimals shown per declared unit: the paper's mm tables show 2; metres need 6.
 _DECIMALS = {"mm": 2, "cm": 3, "m": 6, "deg": 2, "rad": 4}
 

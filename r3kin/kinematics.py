@@ -255,7 +255,12 @@ class TcpKernel:
                         row[a] = c * ra + s * rb
                         row[b] = c * rb - s * ra
                 else:
-                    m3 = r3_unchecked(np.asarray(data[1]), np.asarray(ang)).tolist()
+                    x, y, z = data[1]
+                    c, s = math.cos(ang), math.sin(ang)
+                    v = 1.0 - c
+                    m3 = ((x * x * v + c, x * y * v - z * s, x * z * v + y * s),
+                          (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
+                          (z * x * v - y * s, z * y * v + x * s, z * z * v + c))
                     r = [[row[0] * m3[0][c_] + row[1] * m3[1][c_] + row[2] * m3[2][c_]
                           for c_ in range(3)] for row in r]
             else:  # move by R @ w (kind 1) or telescope R @ (d u) (kind 2)

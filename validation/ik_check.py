@@ -48,8 +48,14 @@ def applicable(robot: Robot) -> list[str]:
 
 def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
                    thresholds: Thresholds, strategies: list[str] | None = None) -> list[IKSummary]:
-    """One :class:`IKSummary` per applicable strategy on ``n`` reachable targets."""
+    """One :class:`IKSummary` per applicable strategy on ``n`` reachable targets, plus
+    ``auto`` (no strategy given: what ``Robot.ik`` does by itself) when more than one of the
+    automatic strategies applies."""
     names = applicable(robot) if strategies is None else strategies
+    registry = load_strategies()
+    n_auto = sum(registry[s].priority is not None for s in names if s in registry)
+    if strategies is None and n_auto > 1:
+        names = ["auto", *names]
     if not names:
         registered = sorted(load_strategies())
         why = ("no IK strategy is registered" if not registered else
@@ -62,7 +68,8 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
     for name in names:
         t0 = time.perf_counter()
         try:
-            res = robot.ik(targets, strategy=name, position_tol=thresholds.ik_position,
+            res = robot.ik(targets, strategy=None if name == "auto" else name,
+                           position_tol=thresholds.ik_position,
                            orientation_tol=thresholds.ik_rotation)
         except Exception as exc:  # a crashing solver is a reported result, not a crash
             out.append(IKSummary(name, False, f"Robot.ik raised {type(exc).__name__}: {exc}",
@@ -88,8 +95,8 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
 def _mark_primary(robot: Robot, summaries: list[IKSummary]) -> None:
     """Mark the strategy ``Robot.ik`` uses by itself, else the best one, as primary."""
     strategies = load_strategies()
-    auto = [s for s in summaries
-            if getattr(strategies.get(s.strategy), "priority", None) is not None]
+    auto = [s for s in summaries if s.strategy == "auto"] + [
+        s for s in summaries if getattr(strategies.get(s.strategy), "priority", None) is not None]
     ran = [s for s in summaries if s.available]
     pick = auto[0] if auto else max(ran, key=lambda s: s.success_rate) if ran else summaries[0]
     pick.primary = True

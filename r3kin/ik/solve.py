@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -93,17 +94,26 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
         t = pose
     if t.shape[-2:] != (4, 4) or t.ndim not in (2, 3):
         raise ValueError(f"Expected `target` to have shape (4, 4) or (N, 4, 4), got {t.shape}")
-    if not np.all(np.isfinite(t)):
+    if not np.isfinite(t).all():
         raise ValueError("Expected a finite `target`, got NaN or inf")
-    if not np.allclose(t[..., 3, :], [0.0, 0.0, 0.0, 1.0], atol=1e-12):
+    if np.abs(t[..., 3, :] - _LAST_ROW).max() > 1e-12:
         raise ValueError("Expected the last row of `target` to be [0, 0, 0, 1]")
-    rot = t[..., :3, :3]
-    ortho = np.abs(np.swapaxes(rot, -1, -2) @ rot - np.eye(3)).max(axis=(-1, -2))
-    det = np.linalg.det(rot)
-    if mode != "position" and (np.any(ortho > 1e-6) or np.any(np.abs(det - 1.0) > 1e-6)):
-        raise ValueError("Expected the rotation part of `target` to be a rotation matrix "
-                         "(orthonormal, det +1 within 1e-6)")
+    if mode != "position":
+        rot = t[..., :3, :3]
+        ortho = np.abs(np.swapaxes(rot, -1, -2) @ rot - _EYE3).max()
+        # det by cofactors along the first row (np.linalg.det and np.cross cost ~10 us each)
+        r = rot
+        det = (r[..., 0, 0] * (r[..., 1, 1] * r[..., 2, 2] - r[..., 1, 2] * r[..., 2, 1])
+               - r[..., 0, 1] * (r[..., 1, 0] * r[..., 2, 2] - r[..., 1, 2] * r[..., 2, 0])
+               + r[..., 0, 2] * (r[..., 1, 0] * r[..., 2, 1] - r[..., 1, 1] * r[..., 2, 0]))
+        if ortho > 1e-6 or np.abs(det - 1.0).max() > 1e-6:
+            raise ValueError("Expected the rotation part of `target` to be a rotation matrix "
+                             "(orthonormal, det +1 within 1e-6)")
     return t
+
+
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_EYE3 = np.eye(3)
 
 
 def evaluate(
@@ -122,6 +132,8 @@ def evaluate(
     the CCR's xy plane.
     """
     pose = robot.fk(q)
+    if pose.ndim == 2:
+        return _evaluate_one(robot, q, pose, target, mode, position_tol, orientation_tol)
     pos_err = np.linalg.norm(pose[..., :3, 3] - target[..., :3, 3], axis=-1)
     if mode == "pose":
         rot_err = rotation_distance(pose[..., :3, :3], target[..., :3, :3])
@@ -136,6 +148,31 @@ def evaluate(
     inside = robot.within_limits(q)
     ok = (pos_err <= position_tol) & (rot_err <= orientation_tol) & inside
     return ok, pos_err, rot_err, inside
+
+
+def _evaluate_one(robot: Robot, q: Array, pose: Array, target: Array, mode: str,
+                  position_tol: float, orientation_tol: float) -> tuple[Any, Any, Any, Any]:
+    """:func:`evaluate` for one configuration in Python floats (numpy calls on 3x3 arrays
+    cost more than the arithmetic). Same formulas as :func:`r3kin.rotation.rotation_angle`."""
+    p, t = pose.tolist(), target.tolist()
+    pos_err = math.sqrt(sum((p[i][3] - t[i][3]) ** 2 for i in range(3)))
+    if mode == "pose":
+        # M = R_pose^T R_target; angle = atan2(|vee(M - M^T)| / 2, (tr M - 1) / 2)
+        m = [[sum(p[k][i] * t[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+        w = (m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1])
+        rot_err = math.atan2(0.5 * math.sqrt(w[0] ** 2 + w[1] ** 2 + w[2] ** 2),
+                             0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0))
+    elif mode == "position+yaw":
+        cross = p[0][0] * t[1][0] - p[1][0] * t[0][0]
+        dot = p[0][0] * t[0][0] + p[1][0] * t[1][0]
+        rot_err = abs(math.atan2(cross, dot))
+    else:
+        rot_err = 0.0
+    lim = robot.limits
+    inside = all(lo <= v <= hi for v, lo, hi in zip(q.tolist(), lim[:, 0].tolist(),
+                                                    lim[:, 1].tolist()))
+    ok = pos_err <= position_tol and rot_err <= orientation_tol and inside
+    return np.bool_(ok), np.float64(pos_err), np.float64(rot_err), np.bool_(inside)
 
 
 def solve(
@@ -161,32 +198,108 @@ def solve(
                              f"{q0.shape}")
         if not np.all(np.isfinite(q0)):
             raise ValueError("Expected a finite `q0`")
-    strat = _pick(robot, strategy)
     common = dict(mode=mode, position_tol=position_tol, orientation_tol=orientation_tol)
-    if batched:
-        if strat.batch is not None:
-            out = strat.batch(robot, t, q0, **common, **options)
-        else:
-            q0s = None if q0 is None else np.broadcast_to(q0, (t.shape[0], robot.dof))
-            outs = [strat.solve(robot, t[i], None if q0s is None else q0s[i], **common,
-                                **options) for i in range(t.shape[0])]
-            out = SolverOutput(
-                q=np.array([o.q for o in outs]).reshape(t.shape[0], robot.dof),
-                iterations=np.array([o.iterations for o in outs]),
-                reason=[o.reason for o in outs],
-                info={"per_target": [o.info for o in outs]},
-            )
+    if strategy is not None and strategy != "auto":
+        chain = [_pick(robot, strategy)]
     else:
-        out = strat.solve(robot, t, q0, **common, **options)
+        chain = _auto_chain(robot)
+    if batched:
+        return _solve_batch(chain, robot, t, q0, common, options)
+    return _solve_single(chain, robot, t, q0, common, options)
+
+
+def _verdict(strat: Strategy, robot: Robot, out: SolverOutput, t: Array,
+             common: dict[str, Any]) -> IKResult:
+    """Measure a strategy's output by FK and the limits: the one place success is decided."""
     q = np.asarray(out.q, dtype=float)
-    ok, pos_err, rot_err, inside = evaluate(robot, q, t, mode=mode, position_tol=position_tol,
-                                            orientation_tol=orientation_tol)
-    reason = _reasons(out.reason, ok, pos_err, rot_err, inside, position_tol, orientation_tol)
-    if not batched:
+    ok, pos_err, rot_err, inside = evaluate(robot, q, t, **common)
+    reason = _reasons(out.reason, ok, pos_err, rot_err, inside, common["position_tol"],
+                      common["orientation_tol"])
+    if q.ndim == 1:
         return IKResult(q, bool(ok), float(pos_err), float(rot_err), int(out.iterations),
                         strat.name, reason, bool(inside), out.info)
     return IKResult(q, ok, pos_err, rot_err, np.asarray(out.iterations), strat.name, reason,
                     inside, out.info)
+
+
+def _solve_single(chain: list[Strategy], robot: Robot, t: Array, q0: Array | None,
+                  common: dict[str, Any], options: dict[str, Any]) -> IKResult:
+    """Try the strategies in order; the first success wins, else the closest answer."""
+    best: IKResult | None = None
+    tried: list[str] = []
+    for strat in chain:
+        res = _verdict(strat, robot, strat.solve(robot, t, q0, **common, **options), t, common)
+        if res.success:
+            return res if not tried else replace(res, info={**res.info, "tried": tried})
+        tried.append(f"{strat.name}: {res.reason}")
+        if best is None or _closer(res, best):
+            best = res
+    assert best is not None
+    if len(chain) == 1:
+        return best
+    return replace(best, reason="; ".join(tried), info={**best.info, "tried": tried})
+
+
+def _closer(a: IKResult, b: IKResult) -> bool:
+    """``a`` is the better failure: inside the limits first, then smaller error."""
+    if a.within_limits != b.within_limits:
+        return bool(a.within_limits)
+    return bool(a.position_error + a.orientation_error < b.position_error + b.orientation_error)
+
+
+def _run_batch(strat: Strategy, robot: Robot, t: Array, q0: Array | None,
+               common: dict[str, Any], options: dict[str, Any]) -> SolverOutput:
+    if strat.batch is not None:
+        return strat.batch(robot, t, q0, **common, **options)
+    q0s = None if q0 is None else np.broadcast_to(q0, (t.shape[0], robot.dof))
+    outs = [strat.solve(robot, t[i], None if q0s is None else q0s[i], **common, **options)
+            for i in range(t.shape[0])]
+    return SolverOutput(
+        q=np.array([o.q for o in outs]).reshape(t.shape[0], robot.dof),
+        iterations=np.array([o.iterations for o in outs]),
+        reason=[o.reason for o in outs],
+        info={"per_target": [o.info for o in outs]},
+    )
+
+
+def _solve_batch(chain: list[Strategy], robot: Robot, t: Array, q0: Array | None,
+                 common: dict[str, Any], options: dict[str, Any]) -> IKResult:
+    """Batched :func:`_solve_single`: each later strategy gets only the targets still failing."""
+    first = _verdict(chain[0], robot, _run_batch(chain[0], robot, t, q0, common, options), t,
+                     common)
+    if len(chain) == 1 or np.all(first.success):
+        return first
+    n = t.shape[0]
+    q = first.q.copy()
+    ok, pos, rot, inside = (np.array(first.success), np.array(first.position_error),
+                            np.array(first.orientation_error), np.array(first.within_limits))
+    iters = np.array(first.iterations)
+    reasons = [f"{chain[0].name}: {r}" for r in first.reason]
+    names = np.array([chain[0].name] * n, dtype=object)
+    pending = np.flatnonzero(~ok)
+    for strat in chain[1:]:
+        sub_q0 = q0[pending] if q0 is not None and q0.ndim == 2 else q0
+        res = _verdict(strat, robot, _run_batch(strat, robot, t[pending], sub_q0, common,
+                                                options), t[pending], common)
+        better = res.success | (~inside[pending] & res.within_limits) | (
+            (inside[pending] == res.within_limits)
+            & (res.position_error + res.orientation_error < pos[pending] + rot[pending]))
+        for j, i in enumerate(pending):
+            reasons[i] = (str(res.reason[j]) if res.success[j]
+                          else f"{reasons[i]}; {strat.name}: {res.reason[j]}")
+        take = pending[better]
+        q[take] = res.q[better]
+        ok[take], pos[take], rot[take] = res.success[better], res.position_error[better], \
+            res.orientation_error[better]
+        inside[take], iters[take], names[take] = res.within_limits[better], \
+            np.asarray(res.iterations)[better], strat.name
+        pending = np.flatnonzero(~ok)
+        if pending.size == 0:
+            break
+    used = sorted(set(names.tolist()))
+    name = used[0] if len(used) == 1 else "auto"
+    return IKResult(q, ok, pos, rot, iters, name, reasons, inside,
+                    {"strategy": names.tolist(), "tried": [s.name for s in chain]})
 
 
 def solve_all(
@@ -252,6 +365,26 @@ def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
             for r, o, p, a, i in zip(raws, ok, pos, rot, inside)]
 
 
+def auto_strategies(robot: Robot) -> list[str]:
+    """Names of the strategies ``strategy=None`` / ``"auto"`` tries on ``robot``, in order.
+
+    Per target the first one whose answer passes the FK check wins; a target none solves gets
+    the closest answer (inside the limits first) and every strategy's reason.
+    """
+    _load_strategies()
+    return [s.name for s in _auto_chain(robot)]
+
+
+def _auto_chain(robot: Robot) -> list[Strategy]:
+    """Every strategy ``auto`` may use on ``robot``, lowest priority value first."""
+    chain = sorted((s for s in STRATEGIES.values() if s.priority is not None and
+                    s.applies(robot)), key=lambda s: s.priority or 0)
+    if not chain:
+        raise ValueError(f"no IK strategy applies to robot {robot.name!r}; available: "
+                         f"{', '.join(sorted(STRATEGIES)) or 'none'}")
+    return chain
+
+
 def _pick(robot: Robot, strategy: str | None) -> Strategy:
     if strategy is not None and strategy != "auto":
         if strategy not in STRATEGIES:
@@ -262,10 +395,4 @@ def _pick(robot: Robot, strategy: str | None) -> Strategy:
             raise ValueError(f"IK strategy {strategy!r} does not apply to robot "
                              f"{robot.name!r}: {strat.description}")
         return strat
-    auto = sorted((s for s in STRATEGIES.values() if s.priority is not None),
-                  key=lambda s: s.priority or 0)
-    for s in auto:
-        if s.applies(robot):
-            return s
-    raise ValueError(f"no IK strategy applies to robot {robot.name!r}; available: "
-                     f"{', '.join(sorted(STRATEGIES)) or 'none'}")
+    return _auto_chain(robot)[0]
