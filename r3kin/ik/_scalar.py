@@ -50,8 +50,9 @@ class ScalarKernel:
             tool=[[float(x) for x in row] for row in k.tool],
         )
 
-    def pose_jacobian(self, q: Vec) -> tuple[Vec, list[Vec], list[Vec]]:
-        """Position (3,), rotation rows (3, 3) and Jacobian columns (dof, 6) at ``q``."""
+    def pose_jacobian(self, q: Vec, jac: bool = True) -> tuple[Vec, list[Vec], list[Vec]]:
+        """Position (3,), rotation rows (3, 3) and Jacobian columns (dof, 6) at ``q``
+        (``jac=False``: no columns, an empty list)."""
         th = [q[i] * self.sign[i] + self.offset[i] for i in range(self.dof)]
         # Columns of the cumulative rotation.
         c = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
@@ -107,6 +108,8 @@ class ScalarKernel:
         c0, c1, c2 = c
         rot = [[c0[r] * tl[0][k] + c1[r] * tl[1][k] + c2[r] * tl[2][k] for k in range(3)]
                for r in range(3)]
+        if not jac:
+            return [px, py, pz], rot, []
         cols: list[Vec] = [[0.0] * 6 for _ in range(self.dof)]
         for s in range(nr):
             j = rots[s][0]

@@ -23,6 +23,9 @@ requested tolerance, 1e-12 m / 1e-12 rad if asked) and labelled by its silhouett
 
 from __future__ import annotations
 
+import math
+import weakref
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
@@ -32,6 +35,7 @@ from numpy.typing import NDArray
 
 from ..kinematics import forward
 from . import _kernel, numeric
+from ._scalar import ScalarKernel
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -414,9 +418,12 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     return qp, conv, inside
 
 
-def all_solutions(robot: Robot, target: Array, q0: Array | None = None,
-                  **options: Any) -> list[SolverOutput]:
-    """Every solution of one target, deduplicated, each labelled by its silhouette."""
+def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
+                  scalar: bool = True, **options: Any) -> list[SolverOutput]:
+    """Every solution of one target, deduplicated, each labelled by its silhouette
+    (``scalar``: in Python floats; False: the numpy batch path with N = 1)."""
+    if scalar:
+        return _all_solutions_one(robot, np.asarray(target, float), q0, options)
     qp, conv, _ = _candidates(robot, target[None], q0, options)
     good = np.flatnonzero(conv[0])
     if good.size == 0:
@@ -480,14 +487,406 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     return _select(robot, np.asarray(targets, float), q0, silhouette, options)
 
 
-def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
-              ) -> SolverOutput:
+def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
+              silhouette: str | None = None, mode: str = "pose", scalar: bool = True,
+              **options: Any) -> SolverOutput:
+    """One target ``(4, 4)``: as :func:`solve_batch`; ``scalar`` (default) in Python floats,
+    False: the numpy batch path with N = 1 (equal to the batch bit for bit)."""
+    if mode == "pose" and scalar:
+        return _solve_one_scalar(robot, np.asarray(target, float), q0, silhouette,
+                                 dict(options, scalar=scalar))
     out = solve_batch(robot, target[None], None if q0 is None else np.asarray(q0)[None],
-                      **options)
+                      silhouette=silhouette, mode=mode, scalar=scalar, **options)
     return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
                         reason=out.reason[0],
                         info={k: v[0] if isinstance(v, list | np.ndarray) else v
                               for k, v in out.info.items()})
+
+
+# ---------------------------------------------------------------------------------------
+# One target in Python floats: the same closed forms, subproblems and candidate checks on
+# 3-tuples (numpy calls on 3-vectors cost 5-17 us each, more than the arithmetic).
+# ---------------------------------------------------------------------------------------
+
+V3 = tuple[float, float, float]
+M3 = tuple[V3, V3, V3]
+
+
+def _d(a: V3, b: V3) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _sub(a: V3, b: V3) -> V3:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _add(a: V3, b: V3) -> V3:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _cr(a: V3, b: V3) -> V3:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _mv(m: M3, v: V3) -> V3:
+    return (_d(m[0], v), _d(m[1], v), _d(m[2], v))
+
+
+def _mtv(m: M3, v: V3) -> V3:
+    """``m^T v``."""
+    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+            m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
+
+
+def _mm(a: M3, b: M3) -> M3:
+    bt = tuple(zip(*b))
+    return tuple(tuple(_d(r, c) for c in bt) for r in a)  # type: ignore[return-value]
+
+
+def _mtm(a: M3, b: M3) -> M3:
+    """``a^T b``."""
+    return _mm(tuple(zip(*a)), b)  # type: ignore[arg-type]
+
+
+def _mmt(a: M3, b: M3) -> M3:
+    """``a b^T``."""
+    return tuple(tuple(_d(r, c) for c in b) for r in a)  # type: ignore[return-value]
+
+
+def _rot1(k: V3, a: float) -> M3:
+    """``R3(k, a)`` for a unit axis ``k``."""
+    c, s = math.cos(a), math.sin(a)
+    v = 1.0 - c
+    x, y, z = k
+    return ((x * x * v + c, x * y * v - z * s, x * z * v + y * s),
+            (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
+            (z * x * v - y * s, z * y * v + x * s, z * z * v + c))
+
+
+def _apply1(k: V3, a: float, p: V3) -> V3:
+    """``R3(k, a) p``."""
+    c, s = math.cos(a), math.sin(a)
+    kp = _d(p, k) * (1.0 - c)
+    kxp = _cr(k, p)
+    return (p[0] * c + kxp[0] * s + kp * k[0], p[1] * c + kxp[1] * s + kp * k[1],
+            p[2] * c + kxp[2] * s + kp * k[2])
+
+
+def _sp1(k: V3, p: V3, q: V3) -> float:
+    return math.atan2(-_d(p, _cr(k, q)), _d(p, q) - _d(p, k) * _d(q, k))
+
+
+def _sp4(h: V3, k: V3, p: V3, d: float) -> tuple[tuple[float, float], bool]:
+    kp = _d(p, k)
+    hk = _d(h, k)
+    a_ = _d(p, h) - kp * hk
+    b_ = _d(h, _cr(k, p))
+    r = math.hypot(a_, b_)
+    phi = math.atan2(b_, a_)
+    if r <= GEOMETRY_TOL:
+        return (phi, phi), False
+    c = (d - kp * hk) / r
+    w = math.acos(min(1.0, max(-1.0, c)))
+    return (phi + w, phi - w), abs(c) <= 1.0 + 1e-9
+
+
+def _sp3(k: V3, p: V3, q: V3, d: float) -> tuple[tuple[float, float], bool]:
+    return _sp4(q, k, p, 0.5 * (_d(p, p) + _d(q, q) - d * d))
+
+
+def _sp2(k1: V3, k2: V3, p1: V3, p2: V3) -> tuple[list[tuple[float, float]], bool]:
+    a1, ok = _sp4(k2, k1, p1, _d(p2, k2))
+    return [(a, _sp1(k2, p2, _apply1(k1, a, p1))) for a in a1], ok
+
+
+@dataclass(frozen=True, eq=False)
+class _ScalarStructure:
+    """A :class:`Structure` as tuples, with the constants of the closed forms."""
+
+    kind: str
+    case: str
+    h: tuple[V3, ...]
+    o: tuple[V3, ...]
+    w: V3
+    mr: M3  # home tool rotation
+    mp: V3  # home tool position
+    perp1: V3
+    perp5: V3
+
+
+def _tup(v: Array) -> V3:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+_SCALAR_STRUCTURES: dict[int, tuple[Structure, _ScalarStructure]] = {}
+
+
+def _scalar_structure(st: Structure) -> _ScalarStructure:
+    """The (cached) tuple form of ``st`` (structures live in :func:`_structure_cached`)."""
+    hit = _SCALAR_STRUCTURES.get(id(st))
+    if hit is not None and hit[0] is st:
+        return hit[1]
+    ss = _ScalarStructure(st.kind, st.case, tuple(_tup(x) for x in st.h),
+                          tuple(_tup(x) for x in st.o), _tup(st.w),
+                          tuple(_tup(r) for r in st.m[:3, :3]),  # type: ignore[arg-type]
+                          _tup(st.m[:3, 3]), _tup(_perp(st.h[1])), _tup(_perp(st.h[5])))
+    if len(_SCALAR_STRUCTURES) > 64:
+        _SCALAR_STRUCTURES.clear()
+    _SCALAR_STRUCTURES[id(st)] = (st, ss)
+    return ss
+
+
+def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
+                     ) -> list[tuple[list[float], bool]]:
+    """NVO angles and exactness of the 8 candidates of one target (branch order)."""
+    h, o, w = ss.h, ss.o, ss.w
+    rtg: M3 = tuple(tuple(r[:3]) for r in tgt[:3])  # type: ignore[assignment]
+    rt = _mmt(rtg, ss.mr)
+    wt = _add((tgt[0][3], tgt[1][3], tgt[2][3]), _mv(rt, _sub(w, ss.mp)))
+    out: list[tuple[list[float], bool]] = [([0.0] * 6, False)] * 8
+    if ss.kind == "three-parallel":
+        a0, ok0 = _sp4(h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
+        o21, o32, w3 = _sub(o[2], o[1]), _sub(o[3], o[2]), _sub(w, o[3])
+        l32 = math.sqrt(_d(o32, o32))
+        s2, s3 = _d(h[2], h[1]), _d(h[3], h[1])
+        for i0, m0 in enumerate(a0):
+            r0t = _rot1(h[0], m0)
+            g = _mm(r0t, rt)
+            x = _add(_mv(r0t, _sub(wt, o[0])), o[0])
+            gt_h1 = _mtv(g, h[1])
+            a4, ok4 = _sp4(h[1], h[4], h[5], _d(gt_h1, h[5]))
+            for i4, t4 in enumerate(a4):
+                r4 = _rot1(h[4], t4)
+                t5 = -_sp1(h[5], _mtv(r4, h[1]), gt_h1)
+                r123 = _mmt(g, _mm(r4, _rot1(h[5], t5)))
+                t123 = _sp1(h[1], ss.perp1, _mv(r123, ss.perp1))
+                y = _sub(_sub(x, o[1]), _apply1(h[1], t123, w3))
+                a1, ok1 = _sp3(h[1], o21, y, l32)
+                for i1, t1 in enumerate(a1):
+                    u = _sub(_apply1(h[1], -t1, y), o21)
+                    t2 = _sp1(h[1], o32, u)
+                    out[i0 * 4 + i1 * 2 + i4] = (
+                        [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], ok0 and ok4 and ok1)
+        return out
+    pos: list[tuple[tuple[float, float, float], bool]] = [((0.0, 0.0, 0.0), False)] * 4
+    if ss.case == "parallel-23":
+        a0, ok0 = _sp4(h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
+        o21, w2 = _sub(o[2], o[1]), _sub(w, o[2])
+        lw2 = math.sqrt(_d(w2, w2))
+        for i0, m0 in enumerate(a0):
+            y = _sub(_add(_apply1(h[0], m0, _sub(wt, o[0])), o[0]), o[1])
+            a1, ok1 = _sp3(h[1], o21, y, lw2)
+            for i1, t1 in enumerate(a1):
+                t2 = _sp1(h[2], w2, _sub(_apply1(h[1], -t1, y), o21))
+                pos[i0 * 2 + i1] = ((-m0, t1, t2), ok0 and ok1)
+    elif ss.case == "intersect-12":
+        c = o[0]
+        w2, c2, wc = _sub(w, o[2]), _sub(c, o[2]), _sub(wt, c)
+        a2, ok2 = _sp3(h[2], w2, c2, math.sqrt(_d(wc, wc)))
+        for i2, t2 in enumerate(a2):
+            v = _add(_apply1(h[2], t2, w2), _sub(o[2], c))
+            pairs, ok01 = _sp2(h[0], h[1], wc, v)
+            for i01, (m0, t1) in enumerate(pairs):
+                pos[i01 * 2 + i2] = ((-m0, t1, t2), ok2 and ok01)
+    else:  # intersect-23
+        dd = o[1]
+        wd = _sub(w, dd)
+        a0, ok0 = _sp3(h[0], _sub(wt, o[0]), _sub(dd, o[0]), math.sqrt(_d(wd, wd)))
+        for i0, m0 in enumerate(a0):
+            x = _add(_apply1(h[0], m0, _sub(wt, o[0])), o[0])
+            pairs, ok12 = _sp2(h[1], h[2], _sub(x, dd), wd)
+            for i12, (m1, t2) in enumerate(pairs):
+                pos[i0 * 2 + i12] = ((-m0, -m1, t2), ok0 and ok12)
+    for ip, ((p0, p1, p2), okp) in enumerate(pos):
+        r012 = _mm(_mm(_rot1(h[0], p0), _rot1(h[1], p1)), _rot1(h[2], p2))
+        rw = _mtm(r012, rt)
+        pairs, ok34 = _sp2(h[3], h[4], _mv(rw, h[5]), h[5])
+        for i34, (m3, t4) in enumerate(pairs):
+            r5 = _mtm(_mm(_rot1(h[3], -m3), _rot1(h[4], t4)), rw)
+            t5 = _sp1(h[5], ss.perp5, _mv(r5, ss.perp5))
+            out[ip * 2 + i34] = ([p0, p1, p2, -m3, t4, t5], okp and ok34)
+    return out
+
+
+def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[bool],
+              ref: list[float] | None) -> list[float]:
+    """:func:`wrap_into_limits` of one configuration, in Python floats."""
+    two = 2.0 * math.pi
+    out = []
+    for j, v in enumerate(q):
+        if not rotary[j]:
+            out.append(v)
+            continue
+        near = v + two * round(((0.0 if ref is None else ref[j]) - v) / two)
+        x = near
+        if x < lo[j]:
+            x = x + two * math.ceil((lo[j] - x) / two)
+        if x > hi[j]:
+            x = x - two * math.ceil((x - hi[j]) / two)
+        out.append(near if (x < lo[j] or x > hi[j]) else x)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class _OneContext:
+    """What checking one target's candidates needs, in Python floats."""
+
+    sk: ScalarKernel
+    prob: Any  # numeric._Problem (pose mode, every joint free)
+    lo: list[float]
+    hi: list[float]
+    rotary: list[bool]
+    offset: list[float]
+    sign: list[float]
+
+
+_CONTEXTS: weakref.WeakKeyDictionary[Any, _OneContext] = weakref.WeakKeyDictionary()
+
+
+def _context(robot: Robot) -> _OneContext:
+    ctx = _CONTEXTS.get(robot.chain)
+    if ctx is None:
+        ch = robot.chain
+        ctx = _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
+                          robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
+                          [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
+                          ch.sign.tolist())
+        _CONTEXTS[ch] = ctx
+    return ctx
+
+
+def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
+                     tr: list[list[float]]) -> tuple[float, float]:
+    """FK position (m) and orientation (rad) errors of one configuration."""
+    p, r, _ = ctx.sk.pose_jacobian(q, jac=False)
+    ex, ey, ez = tp[0] - p[0], tp[1] - p[1], tp[2] - p[2]
+    m = [[tr[i][0] * r[j][0] + tr[i][1] * r[j][1] + tr[i][2] * r[j][2] for j in range(3)]
+         for i in range(3)]  # R* R^T
+    vx, vy, vz = m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]
+    return (math.sqrt(ex * ex + ey * ey + ez * ez),
+            math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz),
+                       0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)))
+
+
+def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[float]],
+               iterations: int, ptol: float, rtol: float
+               ) -> tuple[list[float], float, float]:
+    """:func:`polish` of one candidate: FK errors, then up to ``iterations`` Newton steps
+    (each kept only when it lowers the error) when above half the tolerances but within
+    1e-6. Returns ``q``, position and orientation errors."""
+    pe, ae = _pose_errors_one(ctx, q, tp, tr)
+    if not ((pe > 0.5 * ptol or ae > 0.5 * rtol) and pe < 1e-6 and ae < 1e-6
+            and iterations > 0):
+        return q, pe, ae
+    x = np.array(q)
+    e, j, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
+    eye = 1e-14 * np.eye(x.shape[0])
+    for _ in range(iterations):
+        jt = j.T
+        xn = x + np.linalg.solve(jt @ j + eye, jt @ e)
+        en, jn, pn, an = numeric._scalar_residual(ctx.prob, ctx.sk, xn, tp, tr)
+        if pn + an < pe + ae:
+            x, e, j, pe, ae = xn, en, jn, pn, an
+    return x.tolist(), pe, ae
+
+
+def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[str, Any],
+                    usable: Callable[[int, list[float], bool], bool] | None = None
+                    ) -> list[tuple[int, list[float], bool, bool]]:
+    """:func:`_candidates` of one target in Python floats: ``(branch, q, converged,
+    inside)`` per candidate with an exact root. With ``usable`` (branch, q, inside) ->
+    bool, candidates are checked in order of their distance to ``q0`` (branch order
+    without ``q0``) and the list ends at the first usable one whose distance no later
+    candidate can beat."""
+    st = structure(robot)
+    assert st is not None
+    ctx = _context(robot)
+    tl = target.tolist()
+    tp = [tl[0][3], tl[1][3], tl[2][3]]
+    tr = [row[:3] for row in tl[:3]]
+    ref = None if q0 is None else [float(v) for v in q0]
+    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
+    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
+    iterations = opts.get("polish_iterations", 2)
+    raw = []
+    for b, (theta, _ok) in enumerate(_closed_form_one(_scalar_structure(st), tl)):
+        q = [(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)]
+        raw.append((b, _wrap_one(q, ctx.lo, ctx.hi, ctx.rotary, ref)))
+    if ref is not None and usable is not None:
+        raw.sort(key=lambda c: _dist2(c[1], ref))
+    out = []
+    best = math.inf
+    bound = 0.1 * math.sqrt(len(ctx.lo)) + 1e-9  # largest move of a converged polish
+    for b, q in raw:
+        if best < math.inf and math.sqrt(_dist2(q, ref)) > math.sqrt(best) + bound:
+            break  # sorted by distance: no later candidate can come nearer than `best`
+        qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol)
+        conv = pe <= ptol and ae <= rtol and max(abs(a - c) for a, c in zip(qp, q)) <= 0.1
+        if qp is not q:
+            qp = _wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
+        inside = all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi))
+        out.append((b, qp, conv, inside))
+        if usable is not None and conv and usable(b, qp, inside):
+            if ref is None:
+                break
+            best = min(best, _dist2(qp, ref))
+    return out
+
+
+def _dist2(q: list[float], ref: list[float] | None) -> float:
+    return 0.0 if ref is None else sum((a - b) * (a - b) for a, b in zip(q, ref))
+
+
+def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
+                       options: dict[str, Any]) -> list[SolverOutput]:
+    cands = [c for c in _candidates_one(robot, target, q0, options) if c[2]]
+    keep: list[tuple[int, list[float]]] = []
+    rotary = _context(robot).rotary
+    for b, q, _, _ in cands:
+        if all(max(abs(math.remainder(a - c, 2.0 * math.pi)) if r else abs(a - c)
+                   for a, c, r in zip(q, k, rotary)) > DUPLICATE_TOL for _, k in keep):
+            keep.append((b, q))
+    kind = structure(robot).kind  # type: ignore[union-attr]
+    return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
+                         info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
+                               "structure": kind}) for b, q in keep]
+
+
+def _solve_one_scalar(robot: Robot, target: Array, q0: Array | None, silhouette: str | None,
+                      opts: dict[str, Any]) -> SolverOutput:
+    want = _silhouette_index(silhouette)
+
+    def usable(b: int, q: list[float], inside: bool) -> bool:
+        return inside and (want is None or b == want)
+
+    cands = _candidates_one(robot, target, q0, opts, usable)
+    ok = [c for c in cands if c[2] and usable(c[0], c[1], c[3])]
+    if ok:
+        ref = None if q0 is None else [float(v) for v in q0]
+        b, q, _, _ = min(ok, key=lambda c: _dist2(c[1], ref))
+        return SolverOutput(q=np.array(q), iterations=0, reason="converged",
+                            info={"silhouette": _LABELS[b]})
+    if silhouette is not None:
+        return SolverOutput(q=np.array(next(c[1] for c in cands if c[0] == 0)), iterations=0,
+                            reason=f"silhouette {silhouette!r} has no solution within limits",
+                            info={"silhouette": ""})
+    sub = numeric.solve_batch(robot, target[None], None if q0 is None else
+                              np.asarray(q0, float)[None], **opts)
+    return SolverOutput(q=sub.q[0], iterations=int(sub.iterations[0]),
+                        reason=sub.reason[0] + " (numeric fallback)", info={"silhouette": ""})
+
+
+_LABELS = [_label(b) for b in BRANCHES]
+_BRANCH_TUPLES = [tuple(int(s) for s in b) for b in BRANCHES]
+
+
+def _silhouette_index(silhouette: str | None) -> int | None:
+    if silhouette is None:
+        return None
+    if silhouette not in _LABELS:
+        raise ValueError(f"unknown silhouette {silhouette!r}; expected one of {_LABELS}")
+    return _LABELS.index(silhouette)
 
 
 def _applies(robot: Robot) -> bool:
