@@ -255,3 +255,23 @@ def test_follow_into_the_stretched_singularity_reports() -> None:
     assert np.all(np.isfinite(motion.q))
     ok_steps = motion.joint_steps[motion.success[1:] & motion.success[:-1]]
     assert ok_steps.max() < 0.5  # slows down near the singularity, never flips the elbow
+
+
+@pytest.mark.parametrize("name", [*URDF_ARMS, "mixed"])
+def test_generated_scalar_kernel_equals_loop_and_jacobian(name: str) -> None:
+    """The straight-line generated pose + Jacobian of one configuration equals the loop over
+    the stages (rounding aside) and the robot's own FK and Jacobian, telescopes included."""
+    rob = _mixed_chain() if name == "mixed" else robot(name)
+    sk = numeric._scalar_kernel(rob.chain)
+    for qi in sample_q(rob, 20, seed=23):
+        p, r, cols = sk.pose_jacobian(qi.tolist())
+        p0, r0, cols0 = sk.pose_jacobian_reference(qi.tolist())
+        np.testing.assert_allclose(p, p0, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(r, r0, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(cols, cols0, rtol=0, atol=1e-14)
+        pose = rob.fk(qi)
+        np.testing.assert_allclose(p, pose[:3, 3], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(r, pose[:3, :3], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(np.array(cols).T, rob.jacobian(qi), rtol=0, atol=1e-13)
+        pp, rr, none = sk.pose_jacobian(qi.tolist(), jac=False)
+        assert pp == p and rr == r and none == []

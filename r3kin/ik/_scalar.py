@@ -2,14 +2,18 @@
 
 The same stages as :class:`r3kin.ik._kernel.PoseKernel`, evaluated with Python floats: for
 one configuration this is several times faster than numpy calls on ``(1, ...)`` arrays,
-whose per-call overhead dominates at that size. Used by the single-target path of
-:mod:`r3kin.ik.numeric`; the batch path keeps the vectorized kernel.
+whose per-call overhead dominates at that size. The stages are unrolled once per chain into
+straight-line Python (:func:`generate`; constants folded), ~4x faster than the loop kept as
+:meth:`ScalarKernel.pose_jacobian_reference`. Used by the single-target paths of
+:mod:`r3kin.ik.numeric` and :mod:`r3kin.ik.analytic`; batches keep the vectorized kernel.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
 
 from ._kernel import PoseKernel
 
@@ -28,6 +32,18 @@ class ScalarKernel:
     offset: list[float]
     base: tuple[float, float, float]
     tool: list[list[float]]
+    _pj: Callable[[Vec], Any] = field(init=False, repr=False)
+    _pose: Callable[[Vec], Any] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_pj", generate(self, jac=True))
+        object.__setattr__(self, "_pose", generate(self, jac=False))
+
+    def pose_jacobian(self, q: Vec, jac: bool = True) -> tuple[Vec, list[Vec], list[Vec]]:
+        """Position (3,), rotation rows (3, 3) and Jacobian columns (dof, 6) at ``q``
+        (``jac=False``: no columns, an empty list). Straight-line generated code (see
+        :func:`generate`), ~4x faster than :meth:`pose_jacobian_reference`."""
+        return self._pj(q) if jac else self._pose(q)
 
     @staticmethod
     def from_kernel(k: PoseKernel) -> ScalarKernel:
@@ -50,9 +66,10 @@ class ScalarKernel:
             tool=[[float(x) for x in row] for row in k.tool],
         )
 
-    def pose_jacobian(self, q: Vec, jac: bool = True) -> tuple[Vec, list[Vec], list[Vec]]:
-        """Position (3,), rotation rows (3, 3) and Jacobian columns (dof, 6) at ``q``
-        (``jac=False``: no columns, an empty list)."""
+    def pose_jacobian_reference(self, q: Vec, jac: bool = True
+                                ) -> tuple[Vec, list[Vec], list[Vec]]:
+        """:meth:`pose_jacobian` by a loop over the stages (the reference of the generated
+        code)."""
         th = [q[i] * self.sign[i] + self.offset[i] for i in range(self.dof)]
         # Columns of the cumulative rotation.
         c = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
@@ -123,3 +140,131 @@ class ScalarKernel:
             sg = self.sign[j]
             cols[j] = [sg * dx, sg * dy, sg * dz, 0.0, 0.0, 0.0]
         return [px, py, pz], rot, cols
+
+
+# ---------------------------------------------------------------------------------------
+# Straight-line code: the stages unrolled for one chain into a Python function, with the
+# constants folded (zero entries of the rotation dropped, unit ones not multiplied). Same
+# arithmetic as :meth:`ScalarKernel.pose_jacobian` up to the order of the additions.
+# ---------------------------------------------------------------------------------------
+
+Entry = float | str  # a known constant or the name of a generated variable
+
+
+class _Emitter:
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.n = 0
+
+    def var(self, expr: str) -> str:
+        name = f"v{self.n}"
+        self.n += 1
+        self.lines.append(f"    {name} = {expr}")
+        return name
+
+    def lin(self, terms: list[tuple[float, list[Entry]]]) -> Entry:
+        """``sum k * prod(factors)``: a constant when every factor is, else a variable."""
+        const = 0.0
+        parts: list[str] = []
+        for k, factors in terms:
+            names = []
+            for f in factors:
+                if isinstance(f, str):
+                    names.append(f)
+                else:
+                    k *= f
+            if k == 0.0:
+                continue
+            if not names:
+                const += k
+                continue
+            prod = "*".join(names)
+            parts.append(prod if k == 1.0 else f"-{prod}" if k == -1.0 else f"{k!r}*{prod}")
+        if not parts:
+            return const
+        if const != 0.0:
+            parts.append(repr(const))
+        if len(parts) == 1 and parts[0].isidentifier():
+            return parts[0]
+        return self.var(" + ".join(parts))
+
+
+def _src(x: Entry) -> str:
+    return x if isinstance(x, str) else repr(float(x))
+
+
+def generate(sk: ScalarKernel, jac: bool) -> Callable[[Vec], Any]:
+    """Compile ``q -> (p, rot rows[, Jacobian columns])`` for ``sk`` (see the section note)."""
+    em = _Emitter()
+    c: list[list[Entry]] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    p: list[Entry] = list(sk.base)
+    pts: list[list[Entry]] = []
+    dirs: list[list[Entry]] = []
+    tel_dirs: list[tuple[int, list[Entry]]] = []
+    nr = len(sk.rots)
+
+    def theta(j: int) -> str:
+        sg, off = sk.sign[j], sk.offset[j]
+        expr = f"q[{j}]" if sg == 1.0 else f"-q[{j}]" if sg == -1.0 else f"q[{j}]*{sg!r}"
+        return em.var(expr if off == 0.0 else f"{expr} + {off!r}")
+
+    for s in range(nr + 1):
+        w = sk.stages[s]
+        if any(x != 0.0 for x in w):
+            p = [em.lin([(1.0, [p[r]])] + [(w[k], [c[k][r]]) for k in range(3)])
+                 for r in range(3)]
+        for j, ux, uy, uz in sk.tels[s]:
+            d = [em.lin([(ux, [c[0][r]]), (uy, [c[1][r]]), (uz, [c[2][r]])]) for r in range(3)]
+            tel_dirs.append((j, d))
+            t = theta(j)
+            p = [em.lin([(1.0, [p[r]]), (1.0, [t, d[r]])]) for r in range(3)]
+        if s == nr:
+            break
+        pts.append(list(p))
+        j, ax, fl, ux, uy, uz = sk.rots[s]
+        a = theta(j)
+        ca = em.var(f"_cos({a})")
+        sa = em.var(f"_sin({a})" if fl > 0 or ax < 0 else f"-_sin({a})")
+        if ax >= 0:
+            dirs.append([em.lin([(fl, [c[ax][r]])]) for r in range(3)])
+            i1, i2 = ((1, 2), (2, 0), (0, 1))[ax]
+            e1, e2 = c[i1], c[i2]
+            c[i1] = [em.lin([(1.0, [ca, e1[r]]), (1.0, [sa, e2[r]])]) for r in range(3)]
+            c[i2] = [em.lin([(1.0, [ca, e2[r]]), (-1.0, [sa, e1[r]])]) for r in range(3)]
+        else:
+            dirs.append([em.lin([(ux, [c[0][r]]), (uy, [c[1][r]]), (uz, [c[2][r]])])
+                         for r in range(3)])
+            v = em.var(f"1.0 - {ca}")
+            u = (ux, uy, uz)
+            # R3(u, a) = (1 - cos) u u^T + cos I + sin [u]x
+            skew = ((0.0, -uz, uy), (uz, 0.0, -ux), (-uy, ux, 0.0))
+            m = [[em.lin([(u[i] * u[k], [v]), (1.0 if i == k else 0.0, [ca]),
+                          (skew[i][k], [sa])]) for k in range(3)] for i in range(3)]
+            c = [[em.lin([(1.0, [c[0][r], m[0][k]]), (1.0, [c[1][r], m[1][k]]),
+                          (1.0, [c[2][r], m[2][k]])]) for r in range(3)] for k in range(3)]
+    tl = sk.tool
+    rot = [[em.lin([(tl[i][k], [c[i][r]]) for i in range(3)]) for k in range(3)]
+           for r in range(3)]
+    ret = (f"[{', '.join(map(_src, p))}], "
+           f"[{', '.join('[' + ', '.join(map(_src, row)) + ']' for row in rot)}]")
+    if jac:
+        cols: list[list[Entry]] = [[0.0] * 6 for _ in range(sk.dof)]
+        for s in range(nr):
+            j = sk.rots[s][0]
+            sg = sk.sign[j]
+            d = dirs[s]
+            r_ = [em.lin([(1.0, [p[i]]), (-1.0, [pts[s][i]])]) for i in range(3)]
+            cols[j] = [em.lin([(sg, [d[1], r_[2]]), (-sg, [d[2], r_[1]])]),
+                       em.lin([(sg, [d[2], r_[0]]), (-sg, [d[0], r_[2]])]),
+                       em.lin([(sg, [d[0], r_[1]]), (-sg, [d[1], r_[0]])]),
+                       *(em.lin([(sg, [d[i]])]) for i in range(3))]
+        for j, d in tel_dirs:
+            sg = sk.sign[j]
+            cols[j] = [*(em.lin([(sg, [d[i]])]) for i in range(3)), 0.0, 0.0, 0.0]
+        ret += f", [{', '.join('[' + ', '.join(map(_src, col)) + ']' for col in cols)}]"
+    else:
+        ret += ", []"
+    src = "def _f(q):\n" + "\n".join(em.lines) + f"\n    return {ret}\n"
+    scope: dict[str, Any] = {"_cos": math.cos, "_sin": math.sin}
+    exec(compile(src, f"<r3kin scalar kernel dof={sk.dof}>", "exec"), scope)
+    return scope["_f"]

@@ -357,9 +357,9 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
            position_tol: float = DEFAULT_POSITION_TOL,
            orientation_tol: float = DEFAULT_ORIENTATION_TOL) -> tuple[Array, Array, Array]:
     """Up to ``iterations`` Newton steps on the rows of ``q`` (M, dof) whose FK error is
-    above half the tolerances (limits ignored: a candidate keeps its branch; a step
-    is kept only when it lowers the error). Returns ``q``, position (m) and orientation
-    (rad) errors."""
+    above half the tolerances, each row until it is within them (limits ignored: a
+    candidate keeps its branch; a step is kept only when it lowers the error). Returns
+    ``q``, position (m) and orientation (rad) errors."""
     ker = _kernel.pose_kernel(robot.chain)
     tp, tr = targets[:, :3, 3], targets[:, :3, :3]
     q = q.copy()
@@ -387,11 +387,17 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
             en, pn, an, jn = errors(qn, need)
             better = pn + an < pe + ae
             q[need[better]] = qn[better]
-            e = np.where(better[:, None], en, e)
             pe, ae = np.where(better, pn, pe), np.where(better, an, ae)
+            perr[need], aerr[need] = pe, ae
+            # Rows now within half the tolerances are done (a closed form polished by one
+            # Newton step is at ~1e-16); the others take the next step.
+            more = (pe > 0.5 * position_tol) | (ae > 0.5 * orientation_tol)
+            if not more.any():
+                break
             assert jn is not None
-            j = np.where(better[:, None, None], jn, j)
-        perr[need], aerr[need] = pe, ae
+            e = np.where(better[:, None], en, e)[more]
+            j = np.where(better[:, None, None], jn, j)[more]
+            need, pe, ae = need[more], pe[more], ae[more]
     return q, perr, aerr
 
 
@@ -529,7 +535,10 @@ def _cr(a: V3, b: V3) -> V3:
 
 
 def _mv(m: M3, v: V3) -> V3:
-    return (_d(m[0], v), _d(m[1], v), _d(m[2], v))
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
+    x, y, z = v
+    return (m00 * x + m01 * y + m02 * z, m10 * x + m11 * y + m12 * z,
+            m20 * x + m21 * y + m22 * z)
 
 
 def _mtv(m: M3, v: V3) -> V3:
@@ -540,18 +549,26 @@ def _mtv(m: M3, v: V3) -> V3:
 
 
 def _mm(a: M3, b: M3) -> M3:
-    bt = tuple(zip(*b))
-    return tuple(tuple(_d(r, c) for c in bt) for r in a)  # type: ignore[return-value]
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b
+    return ((a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
+             a00 * b02 + a01 * b12 + a02 * b22),
+            (a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
+             a10 * b02 + a11 * b12 + a12 * b22),
+            (a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
+             a20 * b02 + a21 * b12 + a22 * b22))
 
 
 def _mtm(a: M3, b: M3) -> M3:
     """``a^T b``."""
-    return _mm(tuple(zip(*a)), b)  # type: ignore[arg-type]
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
+    return _mm(((a00, a10, a20), (a01, a11, a21), (a02, a12, a22)), b)
 
 
 def _mmt(a: M3, b: M3) -> M3:
     """``a b^T``."""
-    return tuple(tuple(_d(r, c) for c in b) for r in a)  # type: ignore[return-value]
+    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b
+    return _mm(a, ((b00, b10, b20), (b01, b11, b21), (b02, b12, b22)))
 
 
 def _rot1(k: V3, a: float) -> M3:
@@ -567,21 +584,33 @@ def _rot1(k: V3, a: float) -> M3:
 def _apply1(k: V3, a: float, p: V3) -> V3:
     """``R3(k, a) p``."""
     c, s = math.cos(a), math.sin(a)
-    kp = _d(p, k) * (1.0 - c)
-    kxp = _cr(k, p)
-    return (p[0] * c + kxp[0] * s + kp * k[0], p[1] * c + kxp[1] * s + kp * k[1],
-            p[2] * c + kxp[2] * s + kp * k[2])
+    kx, ky, kz = k
+    px, py, pz = p
+    kp = (px * kx + py * ky + pz * kz) * (1.0 - c)
+    return (px * c + (ky * pz - kz * py) * s + kp * kx,
+            py * c + (kz * px - kx * pz) * s + kp * ky,
+            pz * c + (kx * py - ky * px) * s + kp * kz)
 
 
 def _sp1(k: V3, p: V3, q: V3) -> float:
-    return math.atan2(-_d(p, _cr(k, q)), _d(p, q) - _d(p, k) * _d(q, k))
+    kx, ky, kz = k
+    px, py, pz = p
+    qx, qy, qz = q
+    # -p . (k x q),  p . q - (p . k)(q . k)
+    return math.atan2(-(px * (ky * qz - kz * qy) + py * (kz * qx - kx * qz)
+                        + pz * (kx * qy - ky * qx)),
+                      px * qx + py * qy + pz * qz
+                      - (px * kx + py * ky + pz * kz) * (qx * kx + qy * ky + qz * kz))
 
 
 def _sp4(h: V3, k: V3, p: V3, d: float) -> tuple[tuple[float, float], bool]:
-    kp = _d(p, k)
-    hk = _d(h, k)
-    a_ = _d(p, h) - kp * hk
-    b_ = _d(h, _cr(k, p))
+    hx, hy, hz = h
+    kx, ky, kz = k
+    px, py, pz = p
+    kp = px * kx + py * ky + pz * kz
+    hk = hx * kx + hy * ky + hz * kz
+    a_ = px * hx + py * hy + pz * hz - kp * hk
+    b_ = hx * (ky * pz - kz * py) + hy * (kz * px - kx * pz) + hz * (kx * py - ky * px)
     r = math.hypot(a_, b_)
     phi = math.atan2(b_, a_)
     if r <= GEOMETRY_TOL:
@@ -773,7 +802,7 @@ def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[
                iterations: int, ptol: float, rtol: float
                ) -> tuple[list[float], float, float]:
     """:func:`polish` of one candidate: FK errors, then up to ``iterations`` Newton steps
-    (each kept only when it lowers the error) when above half the tolerances but within
+    (each kept only when it lowers the error) while above half the tolerances but within
     1e-6. Returns ``q``, position and orientation errors."""
     pe, ae = _pose_errors_one(ctx, q, tp, tr)
     if not ((pe > 0.5 * ptol or ae > 0.5 * rtol) and pe < 1e-6 and ae < 1e-6
@@ -788,6 +817,8 @@ def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[
         en, jn, pn, an = numeric._scalar_residual(ctx.prob, ctx.sk, xn, tp, tr)
         if pn + an < pe + ae:
             x, e, j, pe, ae = xn, en, jn, pn, an
+        if pe <= 0.5 * ptol and ae <= 0.5 * rtol:
+            break
     return x.tolist(), pe, ae
 
 
