@@ -177,6 +177,10 @@ def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
     """Indices ``(N, k)`` of the library configurations whose poses are nearest each target."""
     ft = _features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
     k = min(k, lib.q.shape[0])
+    if ft.shape[0] == 1 and k < lib.q.shape[0]:  # one target: the same, fewer numpy calls
+        d1 = lib.sq - 2.0 * np.dot(ft, lib.feat.T)[0]
+        part = np.argpartition(d1, k - 1)[:k]
+        return part[np.argsort(d1[part])][None]
     out = np.empty((ft.shape[0], k), dtype=np.intp)
     for lo in range(0, ft.shape[0], 512):  # bounded memory: (512, K) distances at a time
         d = lib.sq[None, :] - 2.0 * np.dot(ft[lo:lo + 512], lib.feat.T)
@@ -442,9 +446,9 @@ def solve_batch(
     tids = np.repeat(start, first)
     att = np.tile(np.arange(first), start.size)
     used[start] = first
-    lanes = new_lanes(tids, att)
+    lanes = new_lanes(tids, att) if start.size else None
 
-    while lanes.tid.size:
+    while lanes is not None and lanes.tid.size:
         if time.perf_counter() > deadline:
             timed_out = True
             break
@@ -567,12 +571,16 @@ def _scalar_kernel(chain: Chain) -> ScalarKernel:
 def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float],
                      tr: list[list[float]]) -> tuple[Array, Array, float, float]:
     """Error (m,), Jacobian (m, n_free), position (m) and orientation (rad) errors."""
-    q = prob.q_fixed.copy()
-    q[prob.free] = x
-    p, r, cols = sk.pose_jacobian(q.tolist())
+    if prob.free.shape[0] == sk.dof:  # every joint free: q is x
+        p, r, cols = sk.pose_jacobian(x.tolist())
+        jac = np.array(cols).T
+    else:
+        q = prob.q_fixed.copy()
+        q[prob.free] = x
+        p, r, cols = sk.pose_jacobian(q.tolist())
+        jac = np.array(cols).T[:, prob.free]
     ex, ey, ez = tp[0] - p[0], tp[1] - p[1], tp[2] - p[2]
     perr = math.sqrt(ex * ex + ey * ey + ez * ez)
-    jac = np.array(cols).T[:, prob.free]
     if prob.mode == "position":
         return np.array([ex, ey, ez]), jac[:3], perr, 0.0
     # E = R* R^T (world-frame error rotation)
@@ -655,8 +663,8 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
                     fix = np.where(viol, np.clip(xn, lo, hi) - x, 0.0)
                     jr = jac * ~viol
                     dr = np.linalg.solve(jr.T @ jr + lam * eye, jr.T @ (e - jac @ fix))
-                    xn = x + np.where(viol, fix, dr)
-                xn = np.clip(xn, lo, hi)
+                    xn = np.clip(x + np.where(viol, fix, dr), lo, hi)
+                # (no violation: xn is inside the box, the clip would be the identity)
                 en, jn, pn, an = _scalar_residual(prob, sk, xn, tp, tr)
                 fn = 0.5 * float(en @ en)
                 it += 1
