@@ -353,6 +353,17 @@ def _label(signs: Array) -> str:
     return " ".join(f"{n}={'+' if s > 0 else '-'}" for n, s in zip(names, signs))
 
 
+def _angle_between(ra: Array, rb: Array) -> Array:
+    """Angle (rad) of ``ra rb^T`` for rotations (M, 3, 3), as
+    :func:`r3kin.ik._kernel.rotation_error_angle`, without forming the product."""
+    # (ra rb^T)_ij = sum_k ra_ik rb_jk: trace and the skew part from elementwise products.
+    tr = np.einsum("mik,mik->m", ra, rb)
+    vx = np.einsum("mk,mk->m", ra[:, 2], rb[:, 1]) - np.einsum("mk,mk->m", ra[:, 1], rb[:, 2])
+    vy = np.einsum("mk,mk->m", ra[:, 0], rb[:, 2]) - np.einsum("mk,mk->m", ra[:, 2], rb[:, 0])
+    vz = np.einsum("mk,mk->m", ra[:, 1], rb[:, 0]) - np.einsum("mk,mk->m", ra[:, 0], rb[:, 1])
+    return np.arctan2(0.5 * np.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (tr - 1.0))
+
+
 def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
            position_tol: float = DEFAULT_POSITION_TOL,
            orientation_tol: float = DEFAULT_ORIENTATION_TOL) -> tuple[Array, Array, Array]:
@@ -370,9 +381,9 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
         e = np.concatenate([tp[idx] - p, _kernel.log_rotation(rerr)], axis=1)
         return e, np.linalg.norm(e[:, :3], axis=1), _kernel.rotation_error_angle(rerr), j
 
-    p0, r0, _ = ker.pose_jacobian(q, jac=False)
-    perr = np.linalg.norm(tp - p0, axis=1)
-    aerr = _kernel.rotation_error_angle(tr @ np.swapaxes(r0, 1, 2))
+    pose = robot.fk(q)  # the fast TCP kernel (the verdict's FK)
+    perr = np.linalg.norm(tp - pose[:, :3, 3], axis=1)
+    aerr = _angle_between(tr, pose[:, :3, :3])
     # Only near-solutions (within 1e-6): a root that missed by more (no exact root, target
     # out of reach) is not a solution of this branch and Newton would leave the branch.
     need = np.flatnonzero(((perr > 0.5 * position_tol) | (aerr > 0.5 * orientation_tol))
@@ -415,10 +426,13 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
                             opts.get("polish_iterations", 2), position_tol=ptol,
                             orientation_tol=rtol)
     conv = ((perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
-    # A polish that moved more than 0.1 rad left its branch: not this candidate.
-    conv &= np.max(np.abs(qp - flat), axis=1).reshape(n, 8) <= 0.1
-    qp = wrap_into_limits(qp, robot, None if ref is None else
-                          np.repeat(ref[:, 0], 8, axis=0))
+    moved = np.flatnonzero(np.any(qp != flat, axis=1))
+    if moved.size:
+        # A polish that moved more than 0.1 rad left its branch: not this candidate.
+        conv.reshape(-1)[moved] &= np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
+        # Only polished rows can have left the limits' representative.
+        qp[moved] = wrap_into_limits(qp[moved], robot, None if ref is None else
+                                     np.repeat(ref[:, 0], 8, axis=0)[moved])
     qp = qp.reshape(n, 8, robot.dof)
     inside = np.all((qp >= robot.limits[:, 0]) & (qp <= robot.limits[:, 1]), axis=2)
     return qp, conv, inside
