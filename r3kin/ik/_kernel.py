@@ -22,8 +22,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import Array, Chain
+from ..kinematics import _MIXED_COLUMNS as _MIXED
+from ..kinematics import _turn_general as _turn
 
 IntArray = NDArray[np.intp]
+
+#: Configurations per block of :meth:`PoseKernel.pose_jacobian` on large batches.
+_CHUNK = 2048
 
 
 def _skew(u: Array) -> Array:
@@ -71,9 +76,13 @@ class PoseKernel:
         The Jacobian is w.r.t. the source values ``q`` (rows: linear m; angular rad), in the
         CCR, for the TCP point — the same as :meth:`r3kin.Robot.jacobian`.
         """
+        m = q.shape[0]
+        if m > 2 * _CHUNK:  # cache-sized blocks (the (3, M) temporaries stay in cache)
+            parts = [self.pose_jacobian(q[i:i + _CHUNK], jac) for i in range(0, m, _CHUNK)]
+            return (np.concatenate([x[0] for x in parts]), np.concatenate([x[1] for x in parts]),
+                    np.concatenate([x[2] for x in parts]) if jac else None)
         # Structure-of-arrays: the rotation is three column arrays (3, M); a turn about a
         # home axis +-e_i mixes only two of them (cf. kinematics.TcpKernel).
-        m = q.shape[0]
         theta = (q * self.sign + self.offset).T  # (dof, M)
         nr = self.n_rot
         if nr:
@@ -85,8 +94,8 @@ class PoseKernel:
             cols[i][i] = 1.0
         pos = np.empty((3, m))
         pos[:] = self.base[:, None]
-        pts = np.empty((nr, 3, m))
-        dirs = np.empty((nr, 3, m))
+        pts = np.empty((nr if jac else 0, 3, m))
+        dirs = np.empty((nr if jac else 0, 3, m))
         dtel = np.empty((self.tel.shape[0], 3, m))
         ti = 0
         for s in range(nr + 1):
@@ -102,20 +111,23 @@ class PoseKernel:
                 ti += 1
             if s == nr:
                 break
-            pts[s] = pos
             ax, fl = int(self.axis[s]), float(self.flip[s])
             c_ = cos[s]
             s_ = sin[s] if fl > 0 else -sin[s]
+            if jac:
+                pts[s] = pos
+                if ax >= 0:
+                    dirs[s] = fl * cols[ax]
+                else:
+                    u = self.u_rot[s]
+                    dirs[s] = u[0] * cols[0] + u[1] * cols[1] + u[2] * cols[2]
             if ax >= 0:
-                dirs[s] = fl * cols[ax]
                 a, b = _MIXED[ax]
                 ca, cb = cols[a], cols[b]
                 cols[a] = ca * c_ + cb * s_
                 cols[b] = cb * c_ - ca * s_
             else:
-                u = self.u_rot[s]
-                dirs[s] = u[0] * cols[0] + u[1] * cols[1] + u[2] * cols[2]
-                cols = _turn(cols, u, c_, sin[s])
+                cols = _turn(cols, self.u_rot[s], c_, sin[s])
         t = self.tool
         rot = np.empty((m, 3, 3))
         for j in range(3):
@@ -135,22 +147,6 @@ class PoseKernel:
             j6[:3, self.tel] = np.swapaxes(dtel, 0, 1)
         j6 *= self.sign[None, :, None]
         return tip, rot, np.ascontiguousarray(j6.transpose(2, 0, 1))
-
-
-#: Columns (a, b) of R mixed by a right-multiplied rotation about e_x, e_y, e_z.
-_MIXED = ((1, 2), (2, 0), (0, 1))
-
-
-def _turn(cols: list[Array], u: Array, c: Array, s: Array) -> list[Array]:
-    """Columns of ``R @ R3(u, a)`` for a general unit axis ``u``."""
-    v = 1.0 - c
-    x, y, z = u
-    m = (
-        (x * x * v + c, x * y * v - z * s, x * z * v + y * s),
-        (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
-        (z * x * v - y * s, z * y * v + x * s, z * z * v + c),
-    )
-    return [cols[0] * m[0][j] + cols[1] * m[1][j] + cols[2] * m[2][j] for j in range(3)]
 
 
 _CACHE: weakref.WeakKeyDictionary[Chain, PoseKernel] = weakref.WeakKeyDictionary()

@@ -179,11 +179,16 @@ def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
     k = min(k, lib.q.shape[0])
     if ft.shape[0] == 1 and k < lib.q.shape[0]:  # one target: the same, fewer numpy calls
         d1 = lib.sq - 2.0 * np.dot(ft, lib.feat.T)[0]
+        if k == 1:
+            return np.array([[np.argmin(d1)]], dtype=np.intp)
         part = np.argpartition(d1, k - 1)[:k]
         return part[np.argsort(d1[part])][None]
     out = np.empty((ft.shape[0], k), dtype=np.intp)
     for lo in range(0, ft.shape[0], 512):  # bounded memory: (512, K) distances at a time
         d = lib.sq[None, :] - 2.0 * np.dot(ft[lo:lo + 512], lib.feat.T)
+        if k == 1:
+            out[lo:lo + 512, 0] = np.argmin(d, axis=1)
+            continue
         part = np.argpartition(d, k - 1, axis=1)[:, :k] if k < d.shape[1] else \
             np.tile(np.arange(d.shape[1]), (d.shape[0], 1))
         order = np.argsort(np.take_along_axis(d, part, axis=1), axis=1)
@@ -380,7 +385,9 @@ def solve_batch(
     lib = None
     if n_lib:
         lib = _library(robot, library)
-        lib_idx = _nearest_seeds(lib, targets, n_lib)
+        # The nearest configuration now; the next ones only for targets that need them.
+        lib_idx = np.full((n_t, n_lib), -1, dtype=np.intp)
+        lib_idx[:, 0] = _nearest_seeds(lib, targets, 1)[:, 0]
 
     keys: dict[int, int] = {}
 
@@ -398,7 +405,11 @@ def solve_batch(
         elif lib_idx is not None and lib is not None:
             from_lib = attempt < n_lib
             if np.any(from_lib):
-                k = lib_idx[tids[from_lib], attempt[from_lib]]
+                tl, al = tids[from_lib], attempt[from_lib]
+                miss = np.unique(tl[lib_idx[tl, al] < 0])
+                if miss.size:
+                    lib_idx[miss] = _nearest_seeds(lib, targets[miss], n_lib)
+                k = lib_idx[tl, al]
                 x[from_lib] = lib.q[k][:, prob.free]
             rand &= ~from_lib
         for i in np.flatnonzero(rand).tolist():
