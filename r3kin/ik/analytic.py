@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
@@ -683,11 +683,17 @@ def _scalar_structure(st: Structure) -> _ScalarStructure:
 def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
                      ) -> list[tuple[list[float], bool]]:
     """NVO angles and exactness of the 8 candidates of one target (branch order)."""
+    return [(theta, ok) for _, theta, ok in _closed_form_iter(ss, tgt)]
+
+
+def _closed_form_iter(ss: _ScalarStructure, tgt: list[list[float]]
+                      ) -> Iterator[tuple[int, list[float], bool]]:
+    """``(branch, NVO angles, exact)`` of one target's candidates in branch order, each
+    computed when asked for (shared steps once): the first usable one costs ~1/4 of all."""
     h, o, w = ss.h, ss.o, ss.w
     rtg: M3 = tuple(tuple(r[:3]) for r in tgt[:3])  # type: ignore[assignment]
     rt = _mmt(rtg, ss.mr)
     wt = _add((tgt[0][3], tgt[1][3], tgt[2][3]), _mv(rt, _sub(w, ss.mp)))
-    out: list[tuple[list[float], bool]] = [([0.0] * 6, False)] * 8
     if ss.kind == "three-parallel":
         a0, ok0 = _sp4(h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
         o21, o32, w3 = _sub(o[2], o[1]), _sub(o[3], o[2]), _sub(w, o[3])
@@ -699,20 +705,41 @@ def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
             x = _add(_mv(r0t, _sub(wt, o[0])), o[0])
             gt_h1 = _mtv(g, h[1])
             a4, ok4 = _sp4(h[1], h[4], h[5], _d(gt_h1, h[5]))
-            for i4, t4 in enumerate(a4):
-                r4 = _rot1(h[4], t4)
-                t5 = -_sp1(h[5], _mtv(r4, h[1]), gt_h1)
-                r123 = _mmt(g, _mm(r4, _rot1(h[5], t5)))
-                t123 = _sp1(h[1], ss.perp1, _mv(r123, ss.perp1))
-                y = _sub(_sub(x, o[1]), _apply1(h[1], t123, w3))
-                a1, ok1 = _sp3(h[1], o21, y, l32)
-                for i1, t1 in enumerate(a1):
+            wrists: dict[int, tuple[float, float, V3, tuple[float, float], bool]] = {}
+            for i1 in (0, 1):
+                for i4 in (0, 1):  # branch index i0 * 4 + i1 * 2 + i4
+                    if i4 not in wrists:
+                        t4 = a4[i4]
+                        r4 = _rot1(h[4], t4)
+                        t5 = -_sp1(h[5], _mtv(r4, h[1]), gt_h1)
+                        r123 = _mmt(g, _mm(r4, _rot1(h[5], t5)))
+                        t123 = _sp1(h[1], ss.perp1, _mv(r123, ss.perp1))
+                        y = _sub(_sub(x, o[1]), _apply1(h[1], t123, w3))
+                        a1, ok1 = _sp3(h[1], o21, y, l32)
+                        wrists[i4] = (t5, t123, y, a1, ok1)
+                    t5, t123, y, a1, ok1 = wrists[i4]
+                    t1 = a1[i1]
                     u = _sub(_apply1(h[1], -t1, y), o21)
                     t2 = _sp1(h[1], o32, u)
-                    out[i0 * 4 + i1 * 2 + i4] = (
-                        [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], ok0 and ok4 and ok1)
-        return out
-    pos: list[tuple[tuple[float, float, float], bool]] = [((0.0, 0.0, 0.0), False)] * 4
+                    yield (i0 * 4 + i1 * 2 + i4,
+                           [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), a4[i4], t5],
+                           ok0 and ok4 and ok1)
+        return
+    for ip, (p0, p1, p2), okp in _positions_iter(ss, wt):
+        r012 = _mm(_mm(_rot1(h[0], p0), _rot1(h[1], p1)), _rot1(h[2], p2))
+        rw = _mtm(r012, rt)
+        pairs, ok34 = _sp2(h[3], h[4], _mv(rw, h[5]), h[5])
+        for i34, (m3, t4) in enumerate(pairs):
+            r5 = _mtm(_mm(_rot1(h[3], -m3), _rot1(h[4], t4)), rw)
+            t5 = _sp1(h[5], ss.perp5, _mv(r5, ss.perp5))
+            yield ip * 2 + i34, [p0, p1, p2, -m3, t4, t5], okp and ok34
+
+
+def _positions_iter(ss: _ScalarStructure, wt: V3
+                    ) -> Iterator[tuple[int, tuple[float, float, float], bool]]:
+    """Spherical wrist: joints 1-3 placing the wrist centre at ``wt``, in (shoulder,
+    elbow) order, each when asked for."""
+    h, o, w = ss.h, ss.o, ss.w
     if ss.case == "parallel-23":
         a0, ok0 = _sp4(h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
         o21, w2 = _sub(o[2], o[1]), _sub(w, o[2])
@@ -722,16 +749,20 @@ def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
             a1, ok1 = _sp3(h[1], o21, y, lw2)
             for i1, t1 in enumerate(a1):
                 t2 = _sp1(h[2], w2, _sub(_apply1(h[1], -t1, y), o21))
-                pos[i0 * 2 + i1] = ((-m0, t1, t2), ok0 and ok1)
+                yield i0 * 2 + i1, (-m0, t1, t2), ok0 and ok1
     elif ss.case == "intersect-12":
         c = o[0]
         w2, c2, wc = _sub(w, o[2]), _sub(c, o[2]), _sub(wt, c)
         a2, ok2 = _sp3(h[2], w2, c2, math.sqrt(_d(wc, wc)))
-        for i2, t2 in enumerate(a2):
-            v = _add(_apply1(h[2], t2, w2), _sub(o[2], c))
-            pairs, ok01 = _sp2(h[0], h[1], wc, v)
-            for i01, (m0, t1) in enumerate(pairs):
-                pos[i01 * 2 + i2] = ((-m0, t1, t2), ok2 and ok01)
+        shoulders: dict[int, tuple[list[tuple[float, float]], bool]] = {}
+        for i01 in (0, 1):
+            for i2 in (0, 1):  # index i01 * 2 + i2
+                if i2 not in shoulders:
+                    v = _add(_apply1(h[2], a2[i2], w2), _sub(o[2], c))
+                    shoulders[i2] = _sp2(h[0], h[1], wc, v)
+                pairs, ok01 = shoulders[i2]
+                m0, t1 = pairs[i01]
+                yield i01 * 2 + i2, (-m0, t1, a2[i2]), ok2 and ok01
     else:  # intersect-23
         dd = o[1]
         wd = _sub(w, dd)
@@ -740,16 +771,7 @@ def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
             x = _add(_apply1(h[0], m0, _sub(wt, o[0])), o[0])
             pairs, ok12 = _sp2(h[1], h[2], _sub(x, dd), wd)
             for i12, (m1, t2) in enumerate(pairs):
-                pos[i0 * 2 + i12] = ((-m0, -m1, t2), ok0 and ok12)
-    for ip, ((p0, p1, p2), okp) in enumerate(pos):
-        r012 = _mm(_mm(_rot1(h[0], p0), _rot1(h[1], p1)), _rot1(h[2], p2))
-        rw = _mtm(r012, rt)
-        pairs, ok34 = _sp2(h[3], h[4], _mv(rw, h[5]), h[5])
-        for i34, (m3, t4) in enumerate(pairs):
-            r5 = _mtm(_mm(_rot1(h[3], -m3), _rot1(h[4], t4)), rw)
-            t5 = _sp1(h[5], ss.perp5, _mv(r5, ss.perp5))
-            out[ip * 2 + i34] = ([p0, p1, p2, -m3, t4, t5], okp and ok34)
-    return out
+                yield i0 * 2 + i12, (-m0, -m1, t2), ok0 and ok12
 
 
 def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[bool],
@@ -854,12 +876,14 @@ def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[st
     ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
     iterations = opts.get("polish_iterations", 2)
-    raw = []
-    for b, (theta, _ok) in enumerate(_closed_form_one(_scalar_structure(st), tl)):
-        q = [(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)]
-        raw.append((b, _wrap_one(q, ctx.lo, ctx.hi, ctx.rotary, ref)))
+    # Without q0 the candidates are taken in branch order as they are computed (a usable
+    # first one ends the search); with q0 all are needed, nearest first.
+    raw: Iterable[tuple[int, list[float]]] = (
+        (b, _wrap_one([(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)],
+                      ctx.lo, ctx.hi, ctx.rotary, ref))
+        for b, theta, _ in _closed_form_iter(_scalar_structure(st), tl))
     if ref is not None and usable is not None:
-        raw.sort(key=lambda c: _dist2(c[1], ref))
+        raw = sorted(raw, key=lambda c: _dist2(c[1], ref))
     out = []
     best = math.inf
     bound = 0.1 * math.sqrt(len(ctx.lo)) + 1e-9  # largest move of a converged polish
