@@ -8,10 +8,11 @@ Every solver's returned q is checked by **Pinocchio FK of the source URDF** (tip
 frame): success = position error <= 1e-12 m and orientation error <= 1e-12 rad *and* q
 within the URDF limits. Printed: success %, within limits %, error percentiles, time per
 target (single call median, and a batched call), solutions per target for ``ik_all`` and
-whether they contain the generating q (modulo 2 pi), and ratios r3kin / peer measured in
-the same process. Peers (optional, skipped when not installed): Pinocchio's CLIK loop
-(damped Gauss-Newton with ``pin.log6``, from Python), roboticstoolbox ``ik_LM`` (C++),
-ikpy, EAIK (analytic, 6-axis). The machine is shared: read the ratios. Not a test.
+whether they contain the generating q (modulo 2 pi), the batched all-candidates time per
+target, and ratios r3kin / peer measured in the same process. Peers (optional, skipped
+when not installed): Pinocchio's CLIK loop (damped Gauss-Newton with ``pin.log6``, from
+Python), roboticstoolbox ``ik_LM`` (C++), ikpy, EAIK (analytic, 6-axis). The machine is
+shared: read the ratios. Not a test.
 """
 
 from __future__ import annotations
@@ -160,6 +161,11 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
             row.sols = float(np.mean(counts))
             row.contains = 100.0 * float(np.mean(hits))
             row.extra["ik_all_ms"] = 1e3 * statistics.median(ts)
+            # All 8 polished, checked candidates of every target in one vectorized call
+            # (what ik_all computes per target, without the per-solution verdict objects).
+            t0 = time.perf_counter()
+            analytic._candidates(rob, targets, None, opts)
+            row.extra["all_batch_us"] = 1e6 * (time.perf_counter() - t0) / len(targets)
         rows.append(row)
     return rows
 
@@ -374,6 +380,8 @@ def fmt(row: Row) -> str:
         return "/".join(f"{x:.1e}" for x in v) if v else "-"
     sols = "" if np.isnan(row.sols) else f" sols {row.sols:.2f} gen {row.contains:.1f}%"
     allms = f" ik_all {row.extra['ik_all_ms']:.3f} ms" if "ik_all_ms" in row.extra else ""
+    if "all_batch_us" in row.extra:
+        allms += f" (batched {row.extra['all_batch_us']:.1f} us/target)"
     return (f"  {row.solver:<22} n={row.n:<5} ok {row.success:6.2f}%  in-limits "
             f"{row.inside:6.2f}%  pos p50/99/max {p(row.perr)} m  rot {p(row.aerr)} rad  "
             f"single {row.single_ms:8.3f} ms  batch {row.batch_per_s:9.0f}/s{sols}{allms}"
