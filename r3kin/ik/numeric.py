@@ -61,7 +61,7 @@ RESTARTS = 200
 MAX_BURST = 32  # starts launched together by one restart round (bursts double up to it)
 TIMEOUT_SINGLE = 0.5  # s for one target
 TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
-LIBRARY_SIZE = 1024
+LIBRARY_SIZE = 4096
 LAMBDA0 = 1e-3
 LAMBDA_MIN = 1e-12
 LAMBDA_MAX = 1e6
@@ -659,7 +659,9 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
                             _sigma(prob, sk, best[1]))
                 # Box-constrained damped step (as _step).
                 jt = jac.T
-                dx = np.linalg.solve(jt @ jac + lam * eye, jt @ e)
+                hh = jt @ jac
+                hh.flat[::n + 1] += lam  # + lam I
+                dx = np.linalg.solve(hh, jt @ e)
                 if gain > 0.0 and n > jac.shape[0] and f > 0.5e-12:
                     v = gain * (ref - x)
                     jj = jac @ jt + 1e-12 * np.eye(jac.shape[0])
