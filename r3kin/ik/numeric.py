@@ -454,10 +454,12 @@ def solve_batch(
         done[0], best_x[0], best_f[0], best_err[0], iters[0], used[0], timed_out = out1[:7]
         sigma = out1[7]
         start = start[:0]
-    tids = np.repeat(start, first)
-    att = np.tile(np.arange(first), start.size)
-    used[start] = first
-    lanes = new_lanes(tids, att) if start.size else None
+    lanes = None
+    if start.size:
+        tids = np.repeat(start, first)
+        att = np.tile(np.arange(first), start.size)
+        used[start] = first
+        lanes = new_lanes(tids, att)
 
     while lanes is not None and lanes.tid.size:
         if time.perf_counter() > deadline:
