@@ -826,12 +826,16 @@ def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
     """FK position (m) and orientation (rad) errors of one configuration."""
     p, r, _ = ctx.sk.pose_jacobian(q, jac=False)
     ex, ey, ez = tp[0] - p[0], tp[1] - p[1], tp[2] - p[2]
-    m = [[tr[i][0] * r[j][0] + tr[i][1] * r[j][1] + tr[i][2] * r[j][2] for j in range(3)]
-         for i in range(3)]  # R* R^T
-    vx, vy, vz = m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
+    # M = R* R^T: M_ij = tr_i . r_j; the trace and the skew part only.
+    vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
+    vy = (a0 * z0 + a1 * z1 + a2 * z2) - (c0 * x0 + c1 * x1 + c2 * x2)
+    vz = (b0 * x0 + b1 * x1 + b2 * x2) - (a0 * y0 + a1 * y1 + a2 * y2)
+    trace = (a0 * x0 + a1 * x1 + a2 * x2) + (b0 * y0 + b1 * y1 + b2 * y2) \
+        + (c0 * z0 + c1 * z1 + c2 * z2)
     return (math.sqrt(ex * ex + ey * ey + ez * ez),
-            math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz),
-                       0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)))
+            math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (trace - 1.0)))
 
 
 def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[float]],
@@ -891,8 +895,9 @@ def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[st
         if best < math.inf and math.sqrt(_dist2(q, ref)) > math.sqrt(best) + bound:
             break  # sorted by distance: no later candidate can come nearer than `best`
         qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol)
-        conv = pe <= ptol and ae <= rtol and max(abs(a - c) for a, c in zip(qp, q)) <= 0.1
-        if qp is not q:
+        conv = pe <= ptol and ae <= rtol
+        if qp is not q:  # polished: a move of more than 0.1 rad left the branch
+            conv = conv and max(abs(a - c) for a, c in zip(qp, q)) <= 0.1
             qp = _wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
         inside = all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi))
         out.append((b, qp, conv, inside))
@@ -913,13 +918,22 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
     keep: list[tuple[int, list[float]]] = []
     rotary = _context(robot).rotary
     for b, q, _, _ in cands:
-        if all(max(abs(math.remainder(a - c, 2.0 * math.pi)) if r else abs(a - c)
-                   for a, c, r in zip(q, k, rotary)) > DUPLICATE_TOL for _, k in keep):
+        if not any(_same(q, k, rotary) for _, k in keep):
             keep.append((b, q))
     kind = structure(robot).kind  # type: ignore[union-attr]
     return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
                          info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
                                "structure": kind}) for b, q in keep]
+
+
+def _same(a: list[float], b: list[float], rotary: list[bool]) -> bool:
+    """Whether two configurations are within :data:`DUPLICATE_TOL` (rotary joints modulo
+    2 pi), as :func:`r3kin.ik.numeric.unique_solutions`."""
+    for x, y, r in zip(a, b, rotary):
+        d = math.remainder(x - y, 2.0 * math.pi) if r else x - y
+        if abs(d) > DUPLICATE_TOL:
+            return False
+    return True
 
 
 def _solve_one_scalar(robot: Robot, target: Array, q0: Array | None, silhouette: str | None,
