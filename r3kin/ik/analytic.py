@@ -851,15 +851,18 @@ def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[
     x = np.array(q)
     e, j, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
     eye = 1e-14 * np.eye(x.shape[0])
-    for _ in range(iterations):
+    for k in range(iterations):
         jt = j.T
         xn = x + np.linalg.solve(jt @ j + eye, jt @ e)
-        en, jn, pn, an = numeric._scalar_residual(ctx.prob, ctx.sk, xn, tp, tr)
-        if pn + an < pe + ae:
-            x, e, j, pe, ae = xn, en, jn, pn, an
-        if pe <= 0.5 * ptol and ae <= 0.5 * rtol:
+        qn = xn.tolist()
+        pn, an = _pose_errors_one(ctx, qn, tp, tr)  # the residual's errors, no Jacobian
+        if not pn + an < pe + ae:
+            break  # rejected: the next step would be this one again
+        x, q, pe, ae = xn, qn, pn, an
+        if (pe <= 0.5 * ptol and ae <= 0.5 * rtol) or k + 1 == iterations:
             break
-    return x.tolist(), pe, ae
+        e, j, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
+    return list(q), pe, ae
 
 
 def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[str, Any],
