@@ -406,10 +406,11 @@ def solve_batch(
             from_lib = attempt < n_lib
             if np.any(from_lib):
                 tl, al = tids[from_lib], attempt[from_lib]
-                miss = np.unique(tl[lib_idx[tl, al] < 0])
-                if miss.size:
-                    lib_idx[miss] = _nearest_seeds(lib, targets[miss], n_lib)
                 k = lib_idx[tl, al]
+                if np.any(k < 0):
+                    miss = np.unique(tl[k < 0])
+                    lib_idx[miss] = _nearest_seeds(lib, targets[miss], n_lib)
+                    k = lib_idx[tl, al]
                 x[from_lib] = lib.q[k][:, prob.free]
             rand &= ~from_lib
         for i in np.flatnonzero(rand).tolist():
