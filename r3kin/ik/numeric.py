@@ -598,8 +598,11 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
     if prob.mode == "position":
         return np.array([ex, ey, ez]), jac[:3], perr, 0.0
     # E = R* R^T (world-frame error rotation)
-    m = [[tr[i][0] * r[j][0] + tr[i][1] * r[j][1] + tr[i][2] * r[j][2] for j in range(3)]
-         for i in range(3)]
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
+    r0, r1, r2 = r
+    m = [[a0 * rj[0] + a1 * rj[1] + a2 * rj[2] for rj in (r0, r1, r2)],
+         [b0 * rj[0] + b1 * rj[1] + b2 * rj[2] for rj in (r0, r1, r2)],
+         [c0 * rj[0] + c1 * rj[1] + c2 * rj[2] for rj in (r0, r1, r2)]]
     if prob.mode == "position+yaw":
         ax, ay, bx, by = r[0][0], r[1][0], tr[0][0], tr[1][0]
         yaw = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
@@ -614,10 +617,9 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
     ang = math.atan2(0.5 * s2, c)
     if c < 0.0 and s2 < 1e-5:
         w = log_rotation(np.array([m]))[0]
-    else:
-        fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
-        w = np.array([vx * fac, vy * fac, vz * fac])
-    return np.array([ex, ey, ez, w[0], w[1], w[2]]), jac, perr, ang
+        return np.array([ex, ey, ez, w[0], w[1], w[2]]), jac, perr, ang
+    fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
+    return np.array([ex, ey, ez, vx * fac, vy * fac, vz * fac]), jac, perr, ang
 
 
 def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
