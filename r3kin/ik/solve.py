@@ -336,15 +336,19 @@ def solve_all(
     assert strat.all_solutions is not None
     outs = strat.all_solutions(robot, t, mode=mode, position_tol=position_tol,
                                orientation_tol=orientation_tol, **options)
-    results = []
-    for out in outs:
-        q = np.asarray(out.q, dtype=float)
-        ok, p, a, inside = evaluate(robot, q, t, mode=mode, position_tol=position_tol,
-                                    orientation_tol=orientation_tol)
-        reason = _reasons(out.reason, ok, p, a, inside, position_tol, orientation_tol)
-        results.append(IKResult(q, bool(ok), float(p), float(a), int(out.iterations),
-                                strat.name, reason, bool(inside), out.info))
-    return results
+    if not outs:
+        return []
+    # One batched FK verdict for all solutions (one call per solution cost ~30 us each).
+    qs = np.array([np.asarray(o.q, dtype=float) for o in outs])
+    ts = np.broadcast_to(t, (len(outs), 4, 4))
+    ok, p, a, inside = evaluate(robot, qs, ts, mode=mode, position_tol=position_tol,
+                                orientation_tol=orientation_tol)
+    return [
+        IKResult(qs[i], bool(ok[i]), float(p[i]), float(a[i]), int(out.iterations),
+                 strat.name, _reasons(out.reason, ok[i], p[i], a[i], inside[i], position_tol,
+                                      orientation_tol), bool(inside[i]), out.info)
+        for i, out in enumerate(outs)
+    ]
 
 
 def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
