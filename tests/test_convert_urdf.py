@@ -11,8 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
+from pin_reference import pin_config, sample_q
 
 import r3kin
 from r3kin.cli import main
@@ -26,25 +27,6 @@ pytest.importorskip("yourdfpy")
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 TOL = 1e-12
-
-
-def pin_config(model, names, q):
-    """Pinocchio configuration for URDF joint values ``q`` (other joints neutral)."""
-    x = pin.neutral(model)
-    for n, v in zip(names, q):
-        jm = model.joints[model.getJointId(n)]
-        if jm.nq == 2:  # continuous joint: (cos, sin)
-            x[jm.idx_q : jm.idx_q + 2] = (math.cos(v), math.sin(v))
-        else:
-            x[jm.idx_q] = v
-    return x
-
-
-def sample(robot, n, seed=0):
-    """``n`` configurations inside the limits (unlimited joints: [-pi, pi])."""
-    lo = np.where(np.isfinite(robot.limits[:, 0]), robot.limits[:, 0], -np.pi)
-    hi = np.where(np.isfinite(robot.limits[:, 1]), robot.limits[:, 1], np.pi)
-    return np.random.default_rng(seed).uniform(lo, hi, (n, robot.dof))
 
 
 def assert_matches_pinocchio(robot, model, tip, q, *, frames=True, jacobian=True):
@@ -94,7 +76,7 @@ def test_committed_table_matches_pinocchio(name):
     assert urdf.is_file() and urdf.is_relative_to(erd_share_dir())
     model = pin.buildModelFromUrdf(str(urdf))
     assert robot.frame_names[0] == src["base_link"] and robot.frame_names[-1] == src["tip_link"]
-    assert_matches_pinocchio(robot, model, src["tip_link"], sample(robot, 200))
+    assert_matches_pinocchio(robot, model, src["tip_link"], sample_q(robot, 200))
 
 
 @pytest.mark.parametrize("name", list(CATALOG))
@@ -106,7 +88,7 @@ def test_joint_origin_is_the_child_link_frame_and_joints_keep_their_names():
     robot = r3kin.load("ur5")
     model = pin.buildModelFromUrdf(str(source_path(robot.table.source)))
     data = model.createData()
-    q = sample(robot, 1, seed=3)[0]
+    q = sample_q(robot, 1, seed=3)[0]
     pin.forwardKinematics(model, data, pin_config(model, robot.joint_names, q))
     child = {"shoulder_pan_joint": "shoulder_link", "shoulder_lift_joint": "upper_arm_link",
              "elbow_joint": "forearm_link", "wrist_1_joint": "wrist_1_link",
@@ -192,8 +174,23 @@ def urdf_chains(draw):
     return "\n".join(parts), n
 
 
+# Found by hypothesis: three joints on one axis line, the last one 0.5 m back along it. The
+# compaction once let the middle joint's row carry that offset, and the export (joints at row
+# ends) then converted to an equivalent but different table.
+_COLLINEAR = "\n".join([
+    '<robot name="random">', '<link name="root"/>', '<link name="l0"/>',
+    '<joint name="mount" type="fixed"><parent link="root"/><child link="l0"/>'
+    '<origin xyz="0 0 0" rpy="0 0 0"/></joint>',
+    *(f'<link name="l{i}"/><joint name="j{i}" type="revolute"><parent link="l{i - 1}"/>'
+      f'<child link="l{i}"/><origin xyz="{x} 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>'
+      '<limit lower="-2.5" upper="2.5" effort="1" velocity="1"/></joint>'
+      for i, x in ((1, 0.0), (2, 0.0), (3, -0.5))),
+    "</robot>"])
+
+
 @settings(max_examples=25)
 @given(urdf_chains(), st.integers(0, 2**31 - 1))
+@example(chain=(_COLLINEAR, 3), seed=0)
 def test_random_urdf_chains_match_pinocchio(tmp_path_factory, chain, seed):
     text, n = chain
     path = tmp_path_factory.mktemp("urdf") / "random.urdf"

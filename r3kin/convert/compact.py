@@ -125,7 +125,8 @@ def _unit(v: Array) -> Array:
 def _carried(a: Array, nxt: Axis | Waypoint, d: Array) -> float:
     """How much of the next offset ``d`` (3,) a square-reached rotary row along ``a`` carries.
 
-    All of it when ``d`` runs along ``a``; when the next step is a joint and ``d`` lies in
+    Nothing when the next step is a joint on the same axis line (its own row takes the
+    offset); all of it when ``d`` runs along ``a``; when the next step is a joint and ``d`` lies in
     the plane of both axes, the part along ``a`` of ``d = c a + b a_next`` (the next joint's
     own row then carries ``b``); otherwise nothing, and ``d`` is left to fixed rows. This
     keeps conversion idempotent: converting an exported table gives the table back.
@@ -133,6 +134,10 @@ def _carried(a: Array, nxt: Axis | Waypoint, d: Array) -> float:
     c = float(d @ a)
     if isinstance(nxt, Axis):
         b = _unit(np.asarray(nxt.axis, dtype=float).reshape(3))
+        if np.linalg.norm(np.cross(a, b)) <= 1e-9 and np.linalg.norm(d - c * a) <= LENGTH_EPS:
+            # The next joint turns about the same line: its own row carries the offset and
+            # ends on it, which is where an exported URDF puts it (round trips stay exact).
+            return 0.0
         if np.linalg.norm(np.cross(a, b)) > 1e-9:
             basis = np.stack([a, b], axis=1)
             sol = np.linalg.lstsq(basis, d, rcond=None)[0]
