@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from ik_reference import PinocchioFK, pose_errors, robot, sample_q
+from pin_reference import PinocchioFK, pose_errors, robot, sample_q
 
 from r3kin import NvoTable, Robot, Row
 from r3kin.ik import analytic, numeric

@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 import pytest
-from ik_reference import URDF_ARMS, PinocchioFK, pose_errors, robot, sample_q
+from pin_reference import URDF_ARMS, PinocchioFK, pose_errors, robot, sample_q
 
 import r3kin
 from r3kin import NvoTable, Robot, Row

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from pin_reference import PinocchioFK
 from test_ik_planar import sides
-from test_ik_scara import PinFK
 
 import r3kin
 from r3kin.cli import main
@@ -72,7 +72,7 @@ def test_straight_line_1000_steps(fig2: r3kin.Robot, strategy: str,
     poses, q0 = fig2_line(fig2, 1000)
     motion = fig2.follow(poses, strategy=strategy, q0=q0)
     assert motion.ok, set(motion.reasons)
-    pin = PinFK(fig2, tmp_path_factory.mktemp("urdf"))
+    pin = PinocchioFK.of_export(fig2, tmp_path_factory.mktemp("urdf"))
     reached = pin(motion.q)
     dev = np.linalg.norm(reached[:, :3, 3] - poses[:, :3, 3], axis=1)
     assert dev.max() <= 1e-8 and motion.max_deviation <= 1e-8

@@ -11,7 +11,8 @@ import time
 
 import numpy as np
 import pytest
-from test_ik_scara import PinFK, sample, wrapped
+from pin_reference import PinocchioFK, sample_q
+from test_ik_scara import wrapped
 
 import r3kin
 from r3kin.ik import planar
@@ -30,19 +31,19 @@ def fig2() -> r3kin.Robot:
 
 
 @pytest.fixture(scope="module")
-def fig2_pin(fig2: r3kin.Robot, tmp_path_factory: pytest.TempPathFactory) -> PinFK:
-    return PinFK(fig2, tmp_path_factory.mktemp("urdf"))
+def fig2_pin(fig2: r3kin.Robot, tmp_path_factory: pytest.TempPathFactory) -> PinocchioFK:
+    return PinocchioFK.of_export(fig2, tmp_path_factory.mktemp("urdf"))
 
 
 def fig2_q(rob: r3kin.Robot, n: int, seed: int) -> np.ndarray:
     """Random q within the limits with the held wrist pitch J/K at 0 (the strategies'
     workspace without q0)."""
-    q = sample(rob, n, seed)
+    q = sample_q(rob, n, seed)
     q[:, 5] = 0.0
     return q
 
 
-def check_reached(pin: PinFK, q: np.ndarray, targets: np.ndarray, tol: float = 1e-9) -> None:
+def check_reached(pin: PinocchioFK, q: np.ndarray, targets: np.ndarray, tol: float = 1e-9) -> None:
     reached = pin(q)
     perr = np.linalg.norm(reached[:, :3, 3] - targets[:, :3, 3], axis=1)
     rerr = rotation_distance(reached[:, :3, :3], targets[:, :3, :3])
@@ -83,7 +84,7 @@ def test_structure_is_read_from_the_table(fig2: r3kin.Robot) -> None:
 
 @pytest.mark.parametrize("strategy,expect", [("convex", (1, 1)), ("concave", (-1, -1)),
                                              ("zigzag-a", (1, -1)), ("zigzag-b", (-1, 1))])
-def test_three_arm_silhouettes(fig2: r3kin.Robot, fig2_pin: PinFK, strategy: str,
+def test_three_arm_silhouettes(fig2: r3kin.Robot, fig2_pin: PinocchioFK, strategy: str,
                                expect: tuple[int, int]) -> None:
     q = fig2_q(fig2, 3 * N, 10)
     targets = fig2_pin(q)
@@ -129,7 +130,7 @@ def same_branches(rob: r3kin.Robot, res: r3kin.ik.IKResult, q0: np.ndarray,
                                    for a, b in zip(res.info["silhouette"], own)])
 
 
-def test_parallel_keeps_the_end_effector_parallel(fig2: r3kin.Robot, fig2_pin: PinFK) -> None:
+def test_parallel_keeps_the_end_effector_parallel(fig2: r3kin.Robot, fig2_pin: PinocchioFK) -> None:
     q0 = fig2_q(fig2, N, 11)
     q0[:, 5] = np.radians(20.0)
     targets = fig2.fk(q0)
@@ -157,7 +158,7 @@ def test_parallel_keeps_the_end_effector_parallel(fig2: r3kin.Robot, fig2_pin: P
                                atol=1e-9)
 
 
-def test_telescope_moves_h_along_g_h(fig2: r3kin.Robot, fig2_pin: PinFK) -> None:
+def test_telescope_moves_h_along_g_h(fig2: r3kin.Robot, fig2_pin: PinocchioFK) -> None:
     q0 = fig2_q(fig2, N, 12)
     pts = fig2.points(q0)
     gh = (pts[:, 7] - pts[:, 6]) / 0.75
@@ -190,7 +191,7 @@ def hand_posed(rob: r3kin.Robot, n: int, seed: int, deg: float) -> tuple[np.ndar
     refusal, tested separately)."""
     st = planar.structure(rob)
     assert st is not None
-    q = sample(rob, n, seed)
+    q = sample_q(rob, n, seed)
     q0 = np.clip(q + np.radians(np.random.default_rng(seed).uniform(-deg, deg, q.shape)),
                  rob.limits[:, 0], rob.limits[:, 1])
     s_q = planar.signature(st, rob.chain.joint_values(q))
@@ -215,7 +216,7 @@ def test_semi_automatic_refuses_a_branch_change(fig2: r3kin.Robot) -> None:
 
 
 def test_semi_automatic_keeps_the_hand_posed_silhouette(fig2: r3kin.Robot,
-                                                        fig2_pin: PinFK) -> None:
+                                                        fig2_pin: PinocchioFK) -> None:
     q, q0 = hand_posed(fig2, 3 * N, 13, 4.0)
     q0[:, 5] = q[:, 5]  # the held wrist pitch as the target was made (else H' differs)
     targets = fig2_pin(q)
@@ -233,12 +234,12 @@ def test_semi_automatic_keeps_the_hand_posed_silhouette(fig2: r3kin.Robot,
 
 def test_variants_footpoint_and_gantry() -> None:
     foot = r3kin.load("brodtmann-fig1b-footpoint")
-    q = sample(foot, N, 14)
+    q = sample_q(foot, N, 14)
     q[:, 5] = 0.0  # K/L: the held wrist pitch of this table
     res = foot.ik(foot.fk(q), strategy="convex")
     assert np.all(res.success)
     gantry = r3kin.load("brodtmann-fig2-gantry")
-    q = sample(gantry, N, 15)
+    q = sample_q(gantry, N, 15)
     res = gantry.ik(gantry.fk(q), strategy="concave", q0=q)
     assert np.all(res.success)
     assert np.array_equal(res.q[:, :3], q[:, :3]) and np.array_equal(res.q[:, 8], q[:, 8])
@@ -272,7 +273,7 @@ def test_ur_all_branches(name: str, tmp_path_factory: pytest.TempPathFactory) ->
     rob = r3kin.load(name)
     st = planar.structure(rob)
     assert st is not None and st.n_catch == 2
-    pin = PinFK(rob, tmp_path_factory.mktemp(name))
+    pin = PinocchioFK.of_export(rob, tmp_path_factory.mktemp(name))
     q = np.random.default_rng(16).uniform(-np.pi, np.pi, (N, rob.dof))
     targets = pin(q)
     up = rob.ik(targets, strategy="convex")
@@ -297,7 +298,7 @@ def test_single_target_fast_path_agrees_with_the_batch(name: str) -> None:
     rob = r3kin.load(name)
     st = planar.structure(rob)
     assert st is not None
-    q = sample(rob, 40, 18)
+    q = sample_q(rob, 40, 18)
     targets = rob.fk(q)
     names = ["convex", "concave"] + (["zigzag-a", "zigzag-b", "parallel", "telescope"]
                                      if st.n_catch == 3 else [])
@@ -314,7 +315,7 @@ def test_single_target_fast_path_agrees_with_the_batch(name: str) -> None:
 @pytest.mark.parametrize("name", [n for n in ("z1", "ur5") if n in r3kin.robots()])
 def test_auto_falls_back_to_the_next_silhouette_inside_the_limits(name: str) -> None:
     rob = r3kin.load(name)
-    q = sample(rob, N, 19)
+    q = sample_q(rob, N, 19)
     targets = rob.fk(q)
     res = rob.ik(targets)  # auto: parallel-plane (convex, then concave, ...)
     assert res.strategy == "parallel-plane"

@@ -7,10 +7,10 @@ measures the answers; the elbow side is checked on the kink points in top view.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
+from pin_reference import PinocchioFK, sample_q
 
 import r3kin
 from r3kin import NvoTable, Row, Units
@@ -20,51 +20,14 @@ from r3kin.rotation import rotation_distance
 N = 100
 
 
-class PinFK:
-    """Pinocchio FK of a table's exported URDF (frame ``tcp``), independent of r3kin's FK."""
-
-    def __init__(self, rob: r3kin.Robot, folder: Path) -> None:
-        pin = pytest.importorskip("pinocchio")
-        path = folder / f"{rob.name or 'robot'}.urdf"
-        rob.to_urdf(path)
-        self.pin = pin
-        self.model = pin.buildModelFromUrdf(str(path))
-        self.data = self.model.createData()
-        self.tcp = self.model.getFrameId("tcp")
-        self.idx = []
-        for name in rob.joint_names:
-            jm = self.model.joints[self.model.getJointId(name)]
-            self.idx.append((jm.idx_q, jm.nq == 2))
-
-    def __call__(self, q: np.ndarray) -> np.ndarray:
-        q = np.atleast_2d(q)
-        out = np.empty((q.shape[0], 4, 4))
-        for s in range(q.shape[0]):
-            qp = self.pin.neutral(self.model)
-            for j, (i, unbounded) in enumerate(self.idx):
-                if unbounded:
-                    qp[i], qp[i + 1] = np.cos(q[s, j]), np.sin(q[s, j])
-                else:
-                    qp[i] = q[s, j]
-            self.pin.framesForwardKinematics(self.model, self.data, qp)
-            out[s] = self.data.oMf[self.tcp].homogeneous
-        return out
-
-
 @pytest.fixture(scope="module")
 def fig3() -> r3kin.Robot:
     return r3kin.load("brodtmann-fig3-scara")
 
 
 @pytest.fixture(scope="module")
-def fig3_pin(fig3: r3kin.Robot, tmp_path_factory: pytest.TempPathFactory) -> PinFK:
-    return PinFK(fig3, tmp_path_factory.mktemp("urdf"))
-
-
-def sample(rob: r3kin.Robot, n: int, seed: int) -> np.ndarray:
-    lo = np.where(np.isfinite(rob.limits[:, 0]), rob.limits[:, 0], -np.pi)
-    hi = np.where(np.isfinite(rob.limits[:, 1]), rob.limits[:, 1], np.pi)
-    return np.random.default_rng(seed).uniform(lo, hi, (n, rob.dof))
+def fig3_pin(fig3: r3kin.Robot, tmp_path_factory: pytest.TempPathFactory) -> PinocchioFK:
+    return PinocchioFK.of_export(fig3, tmp_path_factory.mktemp("urdf"))
 
 
 def wrapped(a: np.ndarray, b: np.ndarray, rob: r3kin.Robot) -> np.ndarray:
@@ -85,8 +48,8 @@ def test_structure_is_read_from_the_table(fig3: r3kin.Robot) -> None:
     assert "scara" in r3kin.ik.STRATEGIES and fig3.ik(fig3.fk(fig3.zero())).strategy == "scara"
 
 
-def test_random_full_poses_measured_by_pinocchio(fig3: r3kin.Robot, fig3_pin: PinFK) -> None:
-    q = sample(fig3, N, 1)
+def test_random_full_poses_measured_by_pinocchio(fig3: r3kin.Robot, fig3_pin: PinocchioFK) -> None:
+    q = sample_q(fig3, N, 1)
     targets = fig3_pin(q)
     res = fig3.ik(targets)  # auto -> scara, full pose (ball joint solves the tilt)
     assert res.strategy == "scara"
@@ -106,8 +69,8 @@ def _elbow_side(rob: r3kin.Robot, q: np.ndarray) -> np.ndarray:
     return np.sign(d[..., 0] * e[..., 1] - d[..., 1] * e[..., 0])
 
 
-def test_left_and_right_elbows_are_geometric(fig3: r3kin.Robot, fig3_pin: PinFK) -> None:
-    q = sample(fig3, N, 2)
+def test_left_and_right_elbows_are_geometric(fig3: r3kin.Robot, fig3_pin: PinocchioFK) -> None:
+    q = sample_q(fig3, N, 2)
     q[:, 4:] = 0.0  # ball at zero: both elbows usually inside the limits
     targets = fig3_pin(q)
     left = fig3.ik(targets, strategy="left")
@@ -122,8 +85,8 @@ def test_left_and_right_elbows_are_geometric(fig3: r3kin.Robot, fig3_pin: PinFK)
     assert np.all(near.success) and np.all(wrapped(near.q, q, fig3) < 1e-9)
 
 
-def test_ik_all_recovers_the_generating_q(fig3: r3kin.Robot, fig3_pin: PinFK) -> None:
-    q = sample(fig3, 30, 3)
+def test_ik_all_recovers_the_generating_q(fig3: r3kin.Robot, fig3_pin: PinocchioFK) -> None:
+    q = sample_q(fig3, 30, 3)
     targets = fig3_pin(q)
     for qi, t in zip(q, targets):
         sols = fig3.ik_all(t)
@@ -134,7 +97,7 @@ def test_ik_all_recovers_the_generating_q(fig3: r3kin.Robot, fig3_pin: PinFK) ->
 
 
 def test_position_yaw_mode_holds_the_ball(fig3: r3kin.Robot) -> None:
-    q = sample(fig3, N, 4)
+    q = sample_q(fig3, N, 4)
     q[:, 4:] = 0.0
     targets = fig3.fk(q)
     tilted = targets.copy()  # the tilt is ignored in position+yaw: only the heading counts
@@ -178,7 +141,7 @@ def general_scara() -> r3kin.Robot:
 def test_a_general_scara_table() -> None:
     rob = general_scara()
     assert scara.structure(rob) is not None
-    q = sample(rob, N, 5)
+    q = sample_q(rob, N, 5)
     targets = rob.fk(q)
     res = rob.ik(targets, mode="position+yaw", q0=q)
     assert np.all(res.success) and np.all(wrapped(res.q, q, rob) < 1e-9)
@@ -189,7 +152,7 @@ def test_a_general_scara_table() -> None:
 @pytest.mark.parametrize("mode", ["pose", "position+yaw", "position"])
 def test_single_target_fast_path_agrees_with_the_batch(fig3: r3kin.Robot, mode: str) -> None:
     for rob in (fig3, general_scara()):
-        q = sample(rob, 40, 6)
+        q = sample_q(rob, 40, 6)
         targets = rob.fk(q)
         for q0 in (None, q):
             for elbow in (None, "left", "right"):

@@ -3,13 +3,13 @@ URDF -> NVO -> URDF -> NVO gives the same table."""
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pin_reference import pin_config, sample_q
 
 import r3kin
 from r3kin.convert import from_urdf
@@ -23,23 +23,6 @@ yourdfpy = pytest.importorskip("yourdfpy")
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 ALL = sorted(p.stem for p in ROBOTS.glob("*.toml"))
 TOL = 1e-12
-
-
-def pin_config(model, names, q):
-    x = pin.neutral(model)
-    for n, v in zip(names, q):
-        jm = model.joints[model.getJointId(n)]
-        if jm.nq == 2:  # continuous joint: (cos, sin)
-            x[jm.idx_q : jm.idx_q + 2] = (math.cos(v), math.sin(v))
-        else:
-            x[jm.idx_q] = v
-    return x
-
-
-def sample(robot, n, seed=0):
-    lo = np.where(np.isfinite(robot.limits[:, 0]), robot.limits[:, 0], -np.pi)
-    hi = np.where(np.isfinite(robot.limits[:, 1]), robot.limits[:, 1], np.pi)
-    return np.random.default_rng(seed).uniform(lo, hi, (n, robot.dof))
 
 
 def frame_link(robot, name):
@@ -73,7 +56,7 @@ def check_export(robot, path, q):
 @pytest.mark.parametrize("name", ALL)
 def test_export_loads_in_pinocchio_with_equal_fk(tmp_path, name):
     robot = r3kin.load(ROBOTS / f"{name}.toml")
-    check_export(robot, tmp_path / f"{name}.urdf", sample(robot, 100))
+    check_export(robot, tmp_path / f"{name}.urdf", sample_q(robot, 100))
 
 
 @pytest.mark.parametrize("name", ["brodtmann-fig3-scara", "brodtmann-fig2-gantry", "kinova",
@@ -84,7 +67,7 @@ def test_export_loads_in_yourdfpy_with_equal_fk(tmp_path, name):
     robot.to_urdf(path)
     urdf = yourdfpy.URDF.load(str(path), build_scene_graph=True, load_meshes=False)
     assert list(urdf.actuated_joint_names) == list(robot.joint_names)
-    q = sample(robot, 10, seed=5)
+    q = sample_q(robot, 10, seed=5)
     tcp = robot.fk(q)
     for i, qi in enumerate(q):
         urdf.update_cfg(qi)
@@ -102,7 +85,7 @@ def test_scara_rotary_telescope_row_is_two_joints_and_zero_rows_are_kept(tmp_pat
     # The ball joint F/G, G/H (zero length) shares one point F = G = H.
     data = model.createData()
     pin.framesForwardKinematics(model, data, pin_config(model, robot.joint_names,
-                                                        sample(robot, 1)[0]))
+                                                        sample_q(robot, 1)[0]))
     f, g, h = (data.oMf[model.getFrameId(f"point_{p}", pin.FrameType.BODY)].translation
                for p in "FGH")
     np.testing.assert_allclose(f, g, atol=1e-15)
@@ -156,7 +139,7 @@ def tables(draw):
 @given(tables(), st.integers(0, 2**31 - 1))
 def test_random_tables_export_with_equal_fk(tmp_path_factory, table, seed):
     robot = r3kin.Robot(table)
-    q = sample(robot, 10, seed) if robot.dof else np.zeros((3, 0))
+    q = sample_q(robot, 10, seed) if robot.dof else np.zeros((3, 0))
     check_export(robot, tmp_path_factory.mktemp("export") / "t.urdf", q)
 
 
