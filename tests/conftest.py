@@ -1,4 +1,9 @@
-"""Shared fixtures and hypothesis profiles (CI runs the modest default profile)."""
+"""Shared fixtures and hypothesis profiles.
+
+The default profile (CI) is modest and derandomized, so a run is reproducible and a
+landing never depends on luck; ``HYPOTHESIS_PROFILE=thorough`` explores with fresh random
+examples (and 1000 per test where a test does not set its own count).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +16,9 @@ from hypothesis import HealthCheck, settings
 sys.path.insert(0, str(Path(__file__).parent))
 
 settings.register_profile(
-    "default", max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+    "default", max_examples=60, deadline=None, derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
 )
-settings.register_profile("thorough", max_examples=1000, deadline=None)
+settings.register_profile("thorough", max_examples=1000, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
