@@ -5,7 +5,11 @@ Pure numpy, no I/O. Built once per robot; read-only afterwards.
 
 from __future__ import annotations
 
+import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import wraps
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -125,3 +129,24 @@ def compile_chain(table: NvoTable) -> Chain:
         frame_row=np.array([f.after_row for f in frames], dtype=np.intp),
         frame_rot=frame_rot,
     )
+
+
+T = TypeVar("T")
+
+
+def per_chain(fn: Callable[[Any], T]) -> Callable[[Any], T]:
+    """Memoise ``fn(x)`` per :class:`Chain`, for ``x`` a chain or anything with ``.chain``
+    (a Robot). Entries are weak: they go with the chain. For derived data that solvers
+    build once per robot (structure detection, compiled kernels)."""
+    cache: weakref.WeakKeyDictionary[Chain, T] = weakref.WeakKeyDictionary()
+
+    @wraps(fn)
+    def cached(x: Any) -> T:
+        chain = x if isinstance(x, Chain) else x.chain
+        try:
+            return cache[chain]
+        except KeyError:
+            value = cache[chain] = fn(x)
+            return value
+
+    return cached

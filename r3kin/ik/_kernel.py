@@ -15,13 +15,12 @@ Everything below works on a flat batch of ``M`` configurations in *source* joint
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import Array, Chain
+from ..chain import Array, Chain, per_chain
 from ..kinematics import _MIXED_COLUMNS as _MIXED
 from ..kinematics import _turn_general as _turn
 
@@ -149,16 +148,10 @@ class PoseKernel:
         return tip, rot, np.ascontiguousarray(j6.transpose(2, 0, 1))
 
 
-_CACHE: weakref.WeakKeyDictionary[Chain, PoseKernel] = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def pose_kernel(chain: Chain) -> PoseKernel:
     """The (cached) :class:`PoseKernel` of ``chain``."""
-    k = _CACHE.get(chain)
-    if k is None:
-        k = _build(chain)
-        _CACHE[chain] = k
-    return k
+    return _build(chain)
 
 
 def _build(chain: Chain) -> PoseKernel:

@@ -24,7 +24,6 @@ requested tolerance, 1e-12 m / 1e-12 rad if asked) and labelled by its silhouett
 from __future__ import annotations
 
 import math
-import weakref
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -33,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..chain import per_chain
 from ..kinematics import forward
 from . import _kernel, numeric
 from ._scalar import ScalarKernel
@@ -806,19 +806,13 @@ class _OneContext:
     sign: list[float]
 
 
-_CONTEXTS: weakref.WeakKeyDictionary[Any, _OneContext] = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def _context(robot: Robot) -> _OneContext:
-    ctx = _CONTEXTS.get(robot.chain)
-    if ctx is None:
-        ch = robot.chain
-        ctx = _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
-                          robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
-                          [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
-                          ch.sign.tolist())
-        _CONTEXTS[ch] = ctx
-    return ctx
+    ch = robot.chain
+    return _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
+                       robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
+                       [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
+                       ch.sign.tolist())
 
 
 def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],

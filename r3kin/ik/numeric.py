@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import Chain
+from ..chain import Chain, per_chain
 from ._kernel import PoseKernel, log_rotation, pose_kernel, rotation_error_angle
 from ._scalar import ScalarKernel
 from .solve import (
@@ -571,15 +571,9 @@ def solve_batch(
     return SolverOutput(q=q_out, iterations=iters, reason=reasons, info=info)
 
 
-_SCALARS: weakref.WeakKeyDictionary[Chain, ScalarKernel] = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def _scalar_kernel(chain: Chain) -> ScalarKernel:
-    k = _SCALARS.get(chain)
-    if k is None:
-        k = ScalarKernel.from_kernel(pose_kernel(chain))
-        _SCALARS[chain] = k
-    return k
+    return ScalarKernel.from_kernel(pose_kernel(chain))
 
 
 def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float],

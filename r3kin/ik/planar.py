@@ -55,7 +55,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import Array
+from ..chain import Array, per_chain
 from ..rotation import r3_unchecked
 from .solve import SolverOutput, Strategy, register
 
@@ -116,17 +116,10 @@ class PlanarStructure:
     held: IntArray
 
 
-_CACHE: weakref.WeakKeyDictionary[Any, PlanarStructure | None] = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def structure(robot: Robot) -> PlanarStructure | None:
     """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
-    ch = robot.chain
-    if ch in _CACHE:
-        return _CACHE[ch]
-    st = _detect(robot)
-    _CACHE[ch] = st
-    return st
+    return _detect(robot)
 
 
 def _parallel(a: Array, b: Array) -> float:

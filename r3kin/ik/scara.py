@@ -28,14 +28,13 @@ without ``q0``). Strategies ``scara`` (auto), ``left`` and ``right``.
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import Array
+from ..chain import Array, per_chain
 from ..rotation import r3_unchecked
 from .planar import _wrapdist, davenport, davenport1, to_source
 from .solve import SolverOutput, Strategy, register
@@ -72,15 +71,10 @@ class ScaraStructure:
     tail_rows: IntArray
 
 
-_CACHE: weakref.WeakKeyDictionary[Any, ScaraStructure | None] = weakref.WeakKeyDictionary()
-
-
+@per_chain
 def structure(robot: Robot) -> ScaraStructure | None:
     """The SCARA structure of ``robot``'s chain, or None."""
-    ch = robot.chain
-    if ch not in _CACHE:
-        _CACHE[ch] = _detect(robot)
-    return _CACHE[ch]
+    return _detect(robot)
 
 
 def _vertical(u: Array) -> float:
