@@ -16,6 +16,7 @@ Two forms of the same kinematics (NVO-SPEC section 3):
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
@@ -215,8 +216,9 @@ class TcpKernel:
         self._tool_is_identity = bool(np.array_equal(chain.tool, np.eye(3)))
         self._rot_sign = chain.sign[self.rot_joints][:, None]
         self._rot_offset = chain.offset[self.rot_joints][:, None]
-        self._scalar_ops = self._scalar_program()
-        self._base = tuple(chain.base.tolist())
+        self._single = _generate_single(
+            self._scalar_program(), tuple(chain.base.tolist()),
+            None if self._tool_is_identity else chain.tool.tolist())
 
     def __call__(self, q: Array) -> Array:
         """TCP poses ``(M, 4, 4)`` for source joint values ``q`` (M, dof)."""
@@ -237,44 +239,11 @@ class TcpKernel:
     def single(self, q: Array) -> Array:
         """TCP pose ``(4, 4)`` of one configuration ``q`` (dof,), in plain Python floats.
 
-        The same op list as the batched blocks; for one configuration the ~100 numpy calls
-        of a block cost more than the arithmetic, so this path does the arithmetic directly.
+        The same op list as the batched blocks, unrolled once per chain into straight-line
+        Python with the constants folded (:func:`_generate_single`): for one configuration
+        the ~100 numpy calls of a block cost far more than the arithmetic.
         """
-        qs = q.tolist()
-        # r[i][j] = R_ij as nested lists; columns are mixed in place.
-        r = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-        p = list(self._base)
-        for kind, j, sg, off, data in self._scalar_ops:
-            if kind == 0:  # turn about +-e_axis (data = (a, b, flip)) or a general axis
-                ang = qs[j] * sg + off
-                if data[0] >= 0:
-                    a, b, flip = data
-                    c, s = math.cos(ang), math.sin(ang) * flip
-                    for row in r:
-                        ra, rb = row[a], row[b]
-                        row[a] = c * ra + s * rb
-                        row[b] = c * rb - s * ra
-                else:
-                    x, y, z = data[1]
-                    c, s = math.cos(ang), math.sin(ang)
-                    v = 1.0 - c
-                    m3 = ((x * x * v + c, x * y * v - z * s, x * z * v + y * s),
-                          (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
-                          (z * x * v - y * s, z * y * v + x * s, z * z * v + c))
-                    r = [[row[0] * m3[0][c_] + row[1] * m3[1][c_] + row[2] * m3[2][c_]
-                          for c_ in range(3)] for row in r]
-            else:  # move by R @ w (kind 1) or telescope R @ (d u) (kind 2)
-                w0, w1, w2 = data
-                scale = 1.0 if kind == 1 else qs[j] * sg + off
-                for i in range(3):
-                    row = r[i]
-                    p[i] += scale * (row[0] * w0 + row[1] * w1 + row[2] * w2)
-        out = np.zeros((4, 4))
-        rot = np.array(r)
-        out[:3, :3] = rot if self._tool_is_identity else rot @ self.chain.tool
-        out[:3, 3] = p
-        out[3, 3] = 1.0
-        return out
+        return np.array(self._single(q.tolist())).reshape(4, 4)
 
     def _scalar_program(self) -> list[tuple[int, int, float, float, tuple[Any, ...]]]:
         ch = self.chain
@@ -358,6 +327,104 @@ class TcpKernel:
         block[3, :3] = 0.0
         block[3, 3] = 1.0
         out[...] = block.transpose(2, 0, 1)
+
+
+_Entry = float | str  # a folded constant, or the name of a local in the generated code
+
+
+def _generate_single(
+    prog: list[tuple[int, int, float, float, tuple[Any, ...]]],
+    base: tuple[float, ...],
+    tool: list[list[float]] | None,
+) -> Callable[[list[float]], list[float]]:
+    """Straight-line Python for one TCP pose: ``f(q) -> 16 floats`` (row-major 4x4).
+
+    ``prog`` is :meth:`TcpKernel._scalar_program`. R starts as the identity and every entry
+    is tracked as a constant until an operation makes it depend on q, so zero and unit
+    factors of the NVO structure never reach the generated code.
+    """
+    lines: list[str] = []
+    counter = iter(range(1 << 30))
+
+    def emit(expr: str) -> str:
+        name = f"v{next(counter)}"
+        lines.append(f"    {name} = {expr}")
+        return name
+
+    def prod(x: _Entry, y: _Entry) -> _Entry:
+        if isinstance(x, float) and isinstance(y, float):
+            return x * y
+        if isinstance(x, float):
+            x, y = y, x
+        if isinstance(y, float):
+            if y == 0.0:
+                return 0.0
+            return x if y == 1.0 else f"{x}*{y!r}"
+        return f"{x}*{y}"
+
+    def total(items: list[_Entry]) -> _Entry:
+        const = 0.0
+        exprs: list[str] = []
+        for it in items:
+            if isinstance(it, float):
+                const += it
+            else:
+                exprs.append(it)
+        if not exprs:
+            return const
+        if const != 0.0:
+            exprs.append(repr(const))
+        if len(exprs) == 1 and exprs[0].isidentifier():
+            return exprs[0]
+        return emit(" + ".join(exprs))
+
+    def theta(j: int, sg: float, off: float) -> str:
+        if sg == 1.0 and off == 0.0:
+            return f"q[{j}]"
+        return emit(f"q[{j}]*{sg!r} + {off!r}")
+
+    r: list[list[_Entry]] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    p: list[_Entry] = [float(x) for x in base]
+    for kind, j, sg, off, data in prog:
+        if kind == 0:
+            ang = theta(j, sg, off)
+            c = emit(f"cos({ang})")
+            if data[0] >= 0:
+                a, b, flip = data
+                s = emit(f"sin({ang})" if flip > 0 else f"-sin({ang})")
+                ns = emit(f"-{s}")
+                for row in r:
+                    ra, rb = row[a], row[b]
+                    row[a] = total([prod(c, ra), prod(s, rb)])
+                    row[b] = total([prod(c, rb), prod(ns, ra)])
+            else:
+                x, y, z = (float(t) for t in data[1])
+                s = emit(f"sin({ang})")
+                v = emit(f"1.0 - {c}")
+                m = [[total([prod(v, x * x), c]), total([prod(v, x * y), prod(s, -z)]),
+                      total([prod(v, x * z), prod(s, y)])],
+                     [total([prod(v, y * x), prod(s, z)]), total([prod(v, y * y), c]),
+                      total([prod(v, y * z), prod(s, -x)])],
+                     [total([prod(v, z * x), prod(s, -y)]), total([prod(v, z * y), prod(s, x)]),
+                      total([prod(v, z * z), c])]]
+                r = [[total([prod(row[0], m[0][k]), prod(row[1], m[1][k]),
+                             prod(row[2], m[2][k])]) for k in range(3)] for row in r]
+        else:  # move by R @ w (kind 1) or telescope stroke d * R @ u (kind 2)
+            scale = None if kind == 1 else theta(j, sg, off)
+            for i in range(3):
+                dot = total([prod(r[i][k], float(data[k])) for k in range(3)])
+                p[i] = total([p[i], dot if scale is None else prod(scale, dot)])
+    rot = r if tool is None else [
+        [total([prod(r[i][k], float(tool[k][jj])) for k in range(3)]) for jj in range(3)]
+        for i in range(3)]
+    cells = [*rot[0], p[0], *rot[1], p[1], *rot[2], p[2], 0.0, 0.0, 0.0, 1.0]
+    src = "def _pose(q):\n" + "\n".join(lines) + (
+        "\n    return [" + ", ".join(repr(x) if isinstance(x, float) else x for x in cells)
+        + "]\n")
+    scope: dict[str, Any] = {"cos": math.cos, "sin": math.sin}
+    exec(compile(src, "<r3kin tcp kernel>", "exec"), scope)  # constants and q only
+    fn: Callable[[list[float]], list[float]] = scope["_pose"]
+    return fn
 
 
 def _cos_sin(angle: Array) -> tuple[Array, Array]:

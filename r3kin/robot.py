@@ -144,8 +144,9 @@ class Robot:
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
         flat, lead = self._q(q, check_limits)
-        poses = self._tcp_kernel(flat)
-        return poses.reshape(*lead, 4, 4)
+        if not lead:  # one configuration: the generated plain-float path
+            return self._tcp_kernel.single(flat[0])
+        return self._tcp_kernel(flat).reshape(*lead, 4, 4)
 
     def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
         """Every kink point, cumulative rotation and row direction, flat batch ``(M, ...)``."""
