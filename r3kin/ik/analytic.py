@@ -177,13 +177,26 @@ def structure(robot: Robot) -> Structure | None:
 def _structure_cached(chain: Any) -> Structure | None:
     if chain.dof != 6 or not np.all(chain.is_rotary):
         return None
+    h, o = home_axes(chain)
     fwd = forward(chain, np.zeros((1, 6)))
-    rows = chain.joint_row
-    h = fwd.directions[0, rows]
-    o = fwd.points[0, rows]  # start point of each joint's row: on its axis
     m = np.eye(4)
     m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
     m[:3, 3] = fwd.points[0, -1]
+    return detect(h, o, m)
+
+
+def home_axes(chain: Any) -> tuple[Array, Array]:
+    """Home axis directions ``h`` (dof, 3) and a point ``o`` (dof, 3) (m) on each joint's
+    axis line, at mechanical zero in the CCR."""
+    fwd = forward(chain, np.zeros((1, chain.dof)))
+    rows = chain.joint_row
+    return fwd.directions[0, rows], fwd.points[0, rows]  # a joint's row starts on its axis
+
+
+def detect(h: Array, o: Array, m: Array) -> Structure | None:
+    """The closed-form structure of six rotary axes (home directions ``h`` (6, 3), points
+    ``o`` (6, 3) on them, home tool pose ``m`` (4, 4)) as products of exponentials, or
+    None."""
     par = [_cross_norm(h[i], h[i + 1]) < GEOMETRY_TOL for i in range(5)]
     if par[1] and par[2] and not par[0] and not par[3]:
         w = _line_meet(o[4], h[4], o[5], h[5])
@@ -316,14 +329,20 @@ def _spherical(st: Structure, tgt: Array) -> tuple[Array, Array]:
     return out.reshape(b, 8, 6), ok.reshape(b, 8)
 
 
+def closed_form_angles(st: Structure, targets: Array) -> tuple[Array, Array]:
+    """NVO angles ``(N, 8, 6)`` (rad, branch order of :data:`BRANCHES`) of the six axes of
+    ``st`` for ``targets`` (N, 4, 4), and whether every subproblem had an exact root."""
+    fn = _three_parallel if st.kind == "three-parallel" else _spherical
+    return fn(st, targets)
+
+
 def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
     """Raw closed-form candidates: source joint values ``(N, 8, 6)`` (unwrapped, before
     polishing) and a flag ``(N, 8)`` that every subproblem had an exact root."""
     st = structure(robot)
     if st is None:
         raise ValueError(f"robot {robot.name!r} has no closed-form structure")
-    fn = _three_parallel if st.kind == "three-parallel" else _spherical
-    theta, ok = fn(st, targets)
+    theta, ok = closed_form_angles(st, targets)
     ch = robot.chain
     q = (theta - ch.offset) * ch.sign
     return q, ok
