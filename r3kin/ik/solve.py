@@ -62,7 +62,7 @@ class Strategy:
 STRATEGIES: dict[str, Strategy] = {}
 
 #: Modules that register strategies on import (missing ones are skipped).
-_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic")
+_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant")
 
 
 def register(strategy: Strategy) -> Strategy:
