@@ -880,12 +880,12 @@ def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[
 
 def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[str, Any],
                     usable: Callable[[int, list[float], bool], bool] | None = None
-                    ) -> list[tuple[int, list[float], bool, bool]]:
+                    ) -> list[tuple[int, list[float], bool, bool, float, float]]:
     """:func:`_candidates` of one target in Python floats: ``(branch, q, converged,
-    inside)`` per candidate with an exact root. With ``usable`` (branch, q, inside) ->
-    bool, candidates are checked in order of their distance to ``q0`` (branch order
-    without ``q0``) and the list ends at the first usable one whose distance no later
-    candidate can beat."""
+    inside, position error, orientation error)`` (errors: FK of that ``q``) per candidate
+    with an exact root. With ``usable`` (branch, q, inside) -> bool, candidates are checked
+    in order of their distance to ``q0`` (branch order without ``q0``) and the list ends
+    at the first usable one whose distance no later candidate can beat."""
     st = structure(robot)
     assert st is not None
     ctx = _context(robot)
@@ -911,12 +911,16 @@ def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[st
         if best < math.inf and math.sqrt(_dist2(q, ref)) > math.sqrt(best) + bound:
             break  # sorted by distance: no later candidate can come nearer than `best`
         qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol)
-        conv = pe <= ptol and ae <= rtol
+        moved_ok = True
         if qp is not q:  # polished: a move of more than 0.1 rad left the branch
-            conv = conv and max(abs(a - c) for a, c in zip(qp, q)) <= 0.1
-            qp = _wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
+            moved_ok = max(abs(a - c) for a, c in zip(qp, q)) <= 0.1
+            qw = _wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
+            if qw != qp:  # the errors are those of the q returned: measure the shifted one
+                qp = qw
+                pe, ae = _pose_errors_one(ctx, qp, tp, tr)
+        conv = pe <= ptol and ae <= rtol and moved_ok
         inside = all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi))
-        out.append((b, qp, conv, inside))
+        out.append((b, qp, conv, inside, pe, ae))
         if usable is not None and conv and usable(b, qp, inside):
             if ref is None:
                 break
@@ -930,16 +934,17 @@ def _dist2(q: list[float], ref: list[float] | None) -> float:
 
 def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
                        options: dict[str, Any]) -> list[SolverOutput]:
-    cands = [c for c in _candidates_one(robot, target, q0, options) if c[2]]
-    keep: list[tuple[int, list[float]]] = []
+    keep: list[tuple[int, list[float], float, float]] = []
     rotary = _context(robot).rotary
-    for b, q, _, _ in cands:
-        if not any(_same(q, k, rotary) for _, k in keep):
-            keep.append((b, q))
+    for b, q, conv, _, pe, ae in _candidates_one(robot, target, q0, options):
+        if conv and not any(_same(q, k[1], rotary) for k in keep):
+            keep.append((b, q, pe, ae))
     kind = structure(robot).kind  # type: ignore[union-attr]
+    # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
     return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
                          info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
-                               "structure": kind}) for b, q in keep]
+                               "structure": kind}, measured=(pe, ae))
+            for b, q, pe, ae in keep]
 
 
 def _same(a: list[float], b: list[float], rotary: list[bool]) -> bool:
@@ -963,7 +968,7 @@ def _solve_one_scalar(robot: Robot, target: Array, q0: Array | None, silhouette:
     ok = [c for c in cands if c[2] and usable(c[0], c[1], c[3])]
     if ok:
         ref = None if q0 is None else [float(v) for v in q0]
-        b, q, _, _ = min(ok, key=lambda c: _dist2(c[1], ref))
+        b, q = min(ok, key=lambda c: _dist2(c[1], ref))[:2]
         return SolverOutput(q=np.array(q), iterations=0, reason="converged",
                             info={"silhouette": _LABELS[b]})
     if silhouette is not None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -27,12 +28,19 @@ MODES = ("pose", "position", "position+yaw")
 
 @dataclass
 class SolverOutput:
-    """What a strategy returns: its best ``q`` and how it got there (no verdict)."""
+    """What a strategy returns: its best ``q`` and how it got there (no verdict).
+
+    ``measured``: optional ``(position m, orientation rad)`` pose errors of exactly this
+    ``q`` against the target, measured by the strategy with FK (r3kin's scalar pose
+    kernel). :func:`solve_all` then uses them instead of a second FK of the same ``q`` (the
+    limits and tolerances are still applied there).
+    """
 
     q: Array
     iterations: Any = 0
     reason: Any = "converged"
     info: dict[str, Any] = field(default_factory=dict)
+    measured: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -88,6 +96,8 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
     if mode not in MODES:
         raise ValueError(f"Expected `mode` to be one of {MODES}, got {mode!r}")
     t = np.asarray(target, dtype=float)
+    if t.shape == (4, 4) and mode != "position" and _pose_ok_one(t.tolist()):
+        return t  # one valid pose, checked in Python floats (the checks below, ~20 us)
     if mode == "position" and t.shape[-1:] == (3,) and t.ndim in (1, 2):
         pose = np.broadcast_to(np.eye(4), (*t.shape[:-1], 4, 4)).copy()
         pose[..., :3, 3] = t
@@ -110,6 +120,27 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
             raise ValueError("Expected the rotation part of `target` to be a rotation matrix "
                              "(orthonormal, det +1 within 1e-6)")
     return t
+
+
+def _pose_ok_one(t: list[list[float]]) -> bool:
+    """Whether one pose (as nested lists) passes every check of :func:`check_target`
+    (False: let the numpy checks raise their error)."""
+    for row in t:
+        for v in row:
+            if not math.isfinite(v):
+                return False
+    if max(abs(t[3][0]), abs(t[3][1]), abs(t[3][2]), abs(t[3][3] - 1.0)) > 1e-12:
+        return False
+    (a, b, c), (d, e, f), (g, h, i) = t[0][:3], t[1][:3], t[2][:3]
+    cols = ((a, d, g), (b, e, h), (c, f, i))
+    for m in range(3):
+        for n in range(m, 3):
+            x, y = cols[m], cols[n]
+            dot = x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+            if abs(dot - (1.0 if m == n else 0.0)) > 1e-6:
+                return False
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return abs(det - 1.0) <= 1e-6
 
 
 _LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
@@ -338,6 +369,9 @@ def solve_all(
                                orientation_tol=orientation_tol, **options)
     if not outs:
         return []
+    if mode == "pose" and all(o.measured is not None for o in outs):
+        return [_verdict_measured(strat, robot, o, position_tol, orientation_tol)
+                for o in outs]
     # One batched FK verdict for all solutions (one call per solution cost ~30 us each).
     qs = np.array([np.asarray(o.q, dtype=float) for o in outs])
     ts = np.broadcast_to(t, (len(outs), 4, 4))
@@ -349,6 +383,33 @@ def solve_all(
                                       orientation_tol), bool(inside[i]), out.info)
         for i, out in enumerate(outs)
     ]
+
+
+def _verdict_measured(strat: Strategy, robot: Robot, out: SolverOutput, ptol: float,
+                      rtol: float) -> IKResult:
+    """The verdict of a ``q`` the strategy measured by FK already (the same ``q`` against
+    the same target, ``out.measured``): those errors, the tolerances and the limits, in
+    Python floats."""
+    q = np.asarray(out.q, dtype=float)
+    assert out.measured is not None
+    p, a = out.measured
+    lo, hi = _limit_lists(robot)
+    inside = all(lo[j] <= v <= hi[j] for j, v in enumerate(q.tolist()))
+    ok = p <= ptol and a <= rtol and inside
+    return IKResult(q, ok, p, a, int(out.iterations), strat.name,
+                    _reasons(out.reason, ok, p, a, inside, ptol, rtol), inside, out.info)
+
+
+def _limit_lists(robot: Robot) -> tuple[list[float], list[float]]:
+    """``robot.limits`` as two lists of floats (cached per robot)."""
+    hit = _LIMIT_LISTS.get(robot)
+    if hit is None:
+        hit = _LIMIT_LISTS[robot] = (robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist())
+    return hit
+
+
+_LIMIT_LISTS: weakref.WeakKeyDictionary[Any, tuple[list[float], list[float]]] = \
+    weakref.WeakKeyDictionary()
 
 
 def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
