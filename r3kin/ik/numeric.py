@@ -26,11 +26,12 @@ import math
 import time
 import weakref
 import zlib
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.linalg import _umath_linalg
 from numpy.typing import NDArray
 
 from ..chain import Chain, per_chain
@@ -67,6 +68,26 @@ LAMBDA_MIN = 1e-12
 LAMBDA_MAX = 1e6
 NULLSPACE_GAIN = 0.0
 SINGULAR_SIGMA = 1e-5  # smallest singular value of J below which a pose counts as singular
+
+
+# numpy.linalg's wrappers (type checks, error state) cost ~5 us per call, several times the
+# LAPACK work on a 7x7 system; the gufuncs behind them are used directly where present.
+_GESV = getattr(_umath_linalg, "solve1", None)
+_SVD = getattr(_umath_linalg, "svd", None)
+
+
+def _solve_small(a: Array, b: Array) -> Array:
+    """``a^-1 b`` for one system ``a`` (n, n), ``b`` (n,) (LU, as ``numpy.linalg.solve``)."""
+    if _GESV is None:
+        return np.linalg.solve(a, b)
+    return np.asarray(_GESV(a, b))
+
+
+def _svd_values(a: Array) -> Array:
+    """Singular values of ``a`` (m, n), descending (as ``numpy.linalg.svd``)."""
+    if _SVD is None or getattr(_SVD, "signature", "") != "(m,n)->(p)":
+        return np.asarray(np.linalg.svd(a, compute_uv=False))
+    return np.asarray(_SVD(a))
 
 
 # ---------------------------------------------------------------------------------------
@@ -147,10 +168,14 @@ class _Library:
     feat: Array  # (K, 12) pose features
     sq: Array  # (K,) squared feature norms
     scale: float
+    aug_t: Array  # (13, K): rows feat^T and -sq/2, so argmax(f_t . aug) is the nearest pose
 
 
 _LIBRARIES: weakref.WeakKeyDictionary[Chain, dict[tuple[Any, ...], _Library]] = (
     weakref.WeakKeyDictionary())
+
+#: Targets per block of the nearest-seed search: (block, K) distances stay cache-sized.
+_NEAREST_BLOCK = 128
 
 
 def _features(p: Array, r: Array, scale: float) -> Array:
@@ -168,31 +193,31 @@ def _library(robot: Robot, size: int) -> _Library:
         p, r, _ = pose_kernel(robot.chain).pose_jacobian(q, jac=False)
         scale = max(0.25 * robot.reach, 1e-3) / np.sqrt(2.0)
         feat = _features(p, r, scale)
-        lib = _Library(q, feat, np.sum(feat * feat, axis=1), scale)
+        sq = np.sum(feat * feat, axis=1)
+        aug_t = np.ascontiguousarray(np.concatenate([feat, -0.5 * sq[:, None]], axis=1).T)
+        lib = _Library(q, feat, sq, scale, aug_t)
         per_chain[key] = lib
     return lib
 
 
 def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
-    """Indices ``(N, k)`` of the library configurations whose poses are nearest each target."""
+    """Indices ``(N, k)`` of the library configurations whose poses are nearest each target
+    (``targets`` (N, 4, 4)), nearest first. |f - f_t|^2 = |f_t|^2 - 2 (f_t . f - |f|^2 / 2):
+    one matrix product per block of targets, then an argmax (argpartition for k > 1)."""
     ft = _features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
-    k = min(k, lib.q.shape[0])
-    if ft.shape[0] == 1 and k < lib.q.shape[0]:  # one target: the same, fewer numpy calls
-        d1 = lib.sq - 2.0 * np.dot(ft, lib.feat.T)[0]
-        if k == 1:
-            return np.array([[np.argmin(d1)]], dtype=np.intp)
-        part = np.argpartition(d1, k - 1)[:k]
-        return part[np.argsort(d1[part])][None]
+    fa = np.concatenate([ft, np.ones((ft.shape[0], 1))], axis=1)
+    size = lib.q.shape[0]
+    k = min(k, size)
     out = np.empty((ft.shape[0], k), dtype=np.intp)
-    for lo in range(0, ft.shape[0], 512):  # bounded memory: (512, K) distances at a time
-        d = lib.sq[None, :] - 2.0 * np.dot(ft[lo:lo + 512], lib.feat.T)
+    for lo in range(0, ft.shape[0], _NEAREST_BLOCK):
+        s = fa[lo:lo + _NEAREST_BLOCK] @ lib.aug_t  # (block, K): larger is nearer
         if k == 1:
-            out[lo:lo + 512, 0] = np.argmin(d, axis=1)
+            out[lo:lo + _NEAREST_BLOCK, 0] = np.argmax(s, axis=1)
             continue
-        part = np.argpartition(d, k - 1, axis=1)[:, :k] if k < d.shape[1] else \
-            np.tile(np.arange(d.shape[1]), (d.shape[0], 1))
-        order = np.argsort(np.take_along_axis(d, part, axis=1), axis=1)
-        out[lo:lo + 512] = np.take_along_axis(part, order, axis=1)
+        part = np.argpartition(s, size - k, axis=1)[:, size - k:] if k < size else \
+            np.tile(np.arange(size), (s.shape[0], 1))
+        order = np.argsort(-np.take_along_axis(s, part, axis=1), axis=1, kind="stable")
+        out[lo:lo + _NEAREST_BLOCK] = np.take_along_axis(part, order, axis=1)
     return out
 
 
@@ -305,6 +330,74 @@ def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Ar
     return np.clip(xn, lo, hi) - x
 
 
+class _Seeds:
+    """Start configurations (free joints) per ``(target, attempt)``, the same for a target
+    alone or inside any batch: attempt 0 is ``q0`` (clipped into the box) when given; else
+    attempts ``0 .. n_lib-1`` are the nearest library poses (the nearest found for every
+    target at once, the next ones only for targets that need them); later attempts come
+    from a generator keyed by ``(seed, target, attempt)``: odd ones hop from the best point
+    so far (``around``), even ones are uniform in the sampling box."""
+
+    def __init__(self, prob: _Problem, targets: Array, q0a: Array | None,
+                 lib_robot: Robot | None, library: int, restarts: int, seed: int) -> None:
+        self.prob = prob
+        self.targets = targets
+        self.q0a = q0a
+        self.seed = seed
+        self.lo, self.hi = prob.lo[prob.free], prob.hi[prob.free]
+        self.slo, self.shi = prob.slo[prob.free], prob.shi[prob.free]
+        self.hop = HOP * (self.shi - self.slo)
+        self.keys: dict[int, int] = {}
+        self.n_lib = 0 if lib_robot is None else max(1, min(library, restarts + 1, 16))
+        self.lib: _Library | None = None
+        self.lib_idx: Array | None = None
+        if lib_robot is not None:
+            self.lib = _library(lib_robot, library)
+            self.lib_idx = np.full((targets.shape[0], self.n_lib), -1, dtype=np.intp)
+            self.lib_idx[:, 0] = _nearest_seeds(self.lib, targets, 1)[:, 0]
+
+    def first(self, t: int) -> Array:
+        """Attempt 0 of target ``t`` ``(n_free,)`` (the common case, without the general
+        bookkeeping of :meth:`starts`)."""
+        if self.q0a is not None:
+            return np.minimum(np.maximum(self.q0a[t][self.prob.free], self.lo), self.hi)
+        if self.lib is not None and self.lib_idx is not None:
+            return self.lib.q[self.lib_idx[t, 0]][self.prob.free]
+        return self.starts(np.array([t]), np.array([0]))[0]
+
+    def starts(self, tids: Array, attempt: Array, around: Array | None = None) -> Array:
+        """Starts ``(L, n_free)`` of targets ``tids`` (L,) at attempts ``attempt`` (L,);
+        ``around`` (L, n_free): each target's best point so far (NaN rows: none yet)."""
+        nf = self.prob.free.shape[0]
+        x = np.empty((tids.shape[0], nf))
+        rand = np.ones(tids.shape[0], dtype=bool)
+        if self.q0a is not None:
+            first = attempt == 0
+            x[first] = np.clip(self.q0a[tids[first]][:, self.prob.free], self.lo, self.hi)
+            rand &= ~first
+        elif self.lib_idx is not None and self.lib is not None:
+            from_lib = attempt < self.n_lib
+            if np.any(from_lib):
+                tl, al = tids[from_lib], attempt[from_lib]
+                k = self.lib_idx[tl, al]
+                if np.any(k < 0):
+                    miss = np.unique(tl[k < 0])
+                    self.lib_idx[miss] = _nearest_seeds(self.lib, self.targets[miss], self.n_lib)
+                    k = self.lib_idx[tl, al]
+                x[from_lib] = self.lib.q[k][:, self.prob.free]
+            rand &= ~from_lib
+        for i in np.flatnonzero(rand).tolist():
+            t, a = int(tids[i]), int(attempt[i])
+            if t not in self.keys:
+                self.keys[t] = zlib.crc32(self.targets[t].tobytes())
+            gen = np.random.default_rng([self.seed, self.keys[t], a])
+            if a % 2 == 1 and around is not None and np.all(np.isfinite(around[i])):
+                x[i] = np.clip(around[i] + gen.normal(0.0, 1.0, nf) * self.hop, self.lo, self.hi)
+            else:
+                x[i] = gen.uniform(self.slo, self.shi)
+        return x
+
+
 def solve_batch(
     robot: Robot,
     targets: Array,
@@ -357,11 +450,20 @@ def solve_batch(
         timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
     deadline = t0 + timeout
     q0a = None if q0 is None else np.broadcast_to(np.asarray(q0, float), (n_t, dof))
+    first = 1 if seeds is None else seeds
+    first = max(1, min(first, restarts + 1))
+    rtol = orientation_tol if mode != "position" else np.inf
+    if n_t == 1 and scalar and first == 1:
+        one = _solve_one_scalar(robot, prob, targets[0], None if q0a is None else q0a[0],
+                                library, restarts, seed, burst, max_iterations,
+                                nullspace_gain, max_step, max_jump, position_tol, rtol,
+                                t0, timeout)
+        if one is not None:
+            return one
     tp = targets[:, :3, 3]
     tr = targets[:, :3, :3]
     m_rows = {"pose": 6, "position": 3, "position+yaw": 4}[mode]
     lo_f, hi_f = prob.lo[prob.free], prob.hi[prob.free]
-    slo_f, shi_f = prob.slo[prob.free], prob.shi[prob.free]
 
     # Results per target.
     q_out = np.empty((n_t, dof))
@@ -379,52 +481,9 @@ def solve_batch(
     for i in np.flatnonzero(far):
         reasons[i] = (f"target out of reach: {dist[i]:.6g} m from A, the arm reaches at most "
                       f"{prob.reach:.6g} m")
-    # Seed sources: q0 (clipped into the box), nearest library poses, then random.
-    n_lib = 0 if q0a is not None or library <= 0 else max(1, min(library, restarts + 1, 16))
-    lib_idx = None
-    lib = None
-    if n_lib:
-        lib = _library(robot, library)
-        # The nearest configuration now; the next ones only for targets that need them.
-        lib_idx = np.full((n_t, n_lib), -1, dtype=np.intp)
-        lib_idx[:, 0] = _nearest_seeds(lib, targets, 1)[:, 0]
-
-    keys: dict[int, int] = {}
-
-    def seed_x(tids: Array, attempt: Array, around: Array | None = None) -> Array:
-        # Random starts come from a generator keyed by (seed, target, attempt), so a target
-        # gets the same starts alone or in any batch. Every second random attempt hops from
-        # the best point found so far (``around``, NaN rows: none yet): near-misses on the
-        # limits are usually one basin away.
-        x = np.empty((tids.shape[0], nf))
-        rand = np.ones(tids.shape[0], dtype=bool)
-        if q0a is not None:
-            first = attempt == 0
-            x[first] = np.clip(q0a[tids[first]][:, prob.free], lo_f, hi_f)
-            rand &= ~first
-        elif lib_idx is not None and lib is not None:
-            from_lib = attempt < n_lib
-            if np.any(from_lib):
-                tl, al = tids[from_lib], attempt[from_lib]
-                k = lib_idx[tl, al]
-                if np.any(k < 0):
-                    miss = np.unique(tl[k < 0])
-                    lib_idx[miss] = _nearest_seeds(lib, targets[miss], n_lib)
-                    k = lib_idx[tl, al]
-                x[from_lib] = lib.q[k][:, prob.free]
-            rand &= ~from_lib
-        for i in np.flatnonzero(rand).tolist():
-            t, a = int(tids[i]), int(attempt[i])
-            if t not in keys:
-                keys[t] = zlib.crc32(targets[t].tobytes())
-            gen = np.random.default_rng([seed, keys[t], a])
-            if a % 2 == 1 and around is not None and np.all(np.isfinite(around[i])):
-                x[i] = np.clip(around[i] + gen.normal(0.0, 1.0, nf) * hop, lo_f, hi_f)
-            else:
-                x[i] = gen.uniform(slo_f, shi_f)
-        return x
-
-    hop = HOP * (shi_f - slo_f)
+    seeder = _Seeds(prob, targets, q0a, robot if q0a is None and library > 0 else None,
+                    library, restarts, seed)
+    seed_x = seeder.starts
 
     def new_lanes(tids: Array, attempt: Array) -> _Lanes:
         around = np.where(np.isfinite(best_f[tids])[:, None], best_x[tids], np.nan)
@@ -435,10 +494,7 @@ def solve_batch(
                       np.full(ln, np.inf), np.full(ln, LAMBDA0), np.zeros(ln, dtype=np.int64),
                       np.full(ln, np.inf))
 
-    first = 1 if seeds is None else seeds
-    first = max(1, min(first, restarts + 1))
     ptol = position_tol
-    rtol = orientation_tol if mode != "position" else np.inf
     timed_out = False
     sigma: Array | None = None
     start = np.flatnonzero(~far)
@@ -447,9 +503,8 @@ def solve_batch(
         # dominates at batch size 1); attempts run one after another, a burst of restarts
         # is won by the attempt converging in the fewest iterations, as in the batch.
         sk = _scalar_kernel(robot.chain)
-        out1 = _solve_scalar(prob, sk, targets[0],
-                             lambda a, c: seed_x(np.zeros(len(a), np.intp), np.asarray(a), c),
-                             None if q0a is None else np.clip(q0a[0][prob.free], lo_f, hi_f),
+        out1 = _solve_scalar(prob, sk, targets[0], seeder,
+                             None if q0a is None else seeder.first(0),
                              restarts, burst, max_iterations, nullspace_gain, max_step,
                              ptol, rtol, deadline)
         done[0], best_x[0], best_f[0], best_err[0], iters[0], used[0], timed_out = out1[:7]
@@ -571,6 +626,59 @@ def solve_batch(
     return SolverOutput(q=q_out, iterations=iters, reason=reasons, info=info)
 
 
+def _solve_one_scalar(robot: Robot, prob: _Problem, target: Array, q0: Array | None,
+                      library: int, restarts: int, seed: int, burst: int,
+                      max_iterations: int, gain: float, max_step: float | None,
+                      max_jump: float | None, ptol: float, rtol: float, t0: float,
+                      timeout: float) -> SolverOutput | None:
+    """:func:`solve_batch` of one target ``(4, 4)`` on Python floats (:func:`_solve_scalar`)
+    with the batch's bookkeeping cut to one target (its numpy calls on arrays of one cost
+    more than the solve). Same results and reasons; None for a target beyond the reach
+    bound (the batch path reports it)."""
+    px, py, pz = target[:3, 3].tolist()
+    bx, by, bz = prob.base.tolist()
+    if math.sqrt((px - bx) ** 2 + (py - by) ** 2 + (pz - bz) ** 2) > \
+            prob.reach + max(ptol, 1e-9):
+        return None
+    q0a = None if q0 is None else q0[None]
+    seeder = _Seeds(prob, target[None], q0a, robot if q0 is None and library > 0 else None,
+                    library, restarts, seed)
+    sk = _scalar_kernel(robot.chain)
+    ok, x, score, (pe, ae), iters, used, timed_out, sig = _solve_scalar(
+        prob, sk, target, seeder, None if q0 is None else seeder.first(0), restarts, burst,
+        max_iterations, gain, max_step, ptol, rtol, t0 + timeout)
+    if not math.isfinite(score):  # timed out before the first start was evaluated
+        x = seeder.first(0)
+    q = prob.q_fixed.copy()
+    q[prob.free] = x
+    if ok:
+        reason = "converged"
+    elif timed_out and math.isfinite(score):
+        reason = (f"time budget of {timeout:g} s exhausted after {used} attempt(s); "
+                  f"best residual {pe:.3g} m / {ae:.3g} rad")
+    elif timed_out:
+        reason = f"time budget of {timeout:g} s exhausted before this target was tried"
+    else:
+        reason = (f"no solution (within the joint limits) found in {used} attempt(s) "
+                  f"of <= {max_iterations} iterations; best residual "
+                  f"{pe:.3g} m / {ae:.3g} rad")
+    info: dict[str, Any] = {"attempts": np.array([used]), "time": time.perf_counter() - t0}
+    if max_jump is not None and q0 is not None:
+        jump = float(np.max(np.abs(q - q0)))
+        if ok and jump > max_jump:
+            reason = (f"joint jump {jump:.3g} > max_jump {max_jump:g} from q0: "
+                      "refusing to change branch")
+            q = np.array(q0, dtype=float)
+        info["jump"] = np.array([jump])
+    smin = float(sig[-1]) if sig.shape[0] else 0.0
+    info["sigma_min"] = np.array([smin])
+    info["near_singular"] = info["sigma_min"] < SINGULAR_SIGMA
+    if smin < SINGULAR_SIGMA and not ok:
+        reason += f"; near a singular pose (smallest singular value of J {smin:.2g})"
+    return SolverOutput(q=q[None], iterations=np.array([iters], dtype=np.int64),
+                        reason=[reason], info=info)
+
+
 @per_chain
 def _scalar_kernel(chain: Chain) -> ScalarKernel:
     return ScalarKernel.from_kernel(pose_kernel(chain))
@@ -616,28 +724,33 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
     return np.array([ex, ey, ez, vx * fac, vy * fac, vz * fac]), jac, perr, ang
 
 
-def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
-                  seed: Callable[[list[int], Array | None], Array], ref0: Array | None,
-                  restarts: int,
+def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array, seeder: _Seeds,
+                  ref0: Array | None, restarts: int,
                   burst: int, max_iterations: int, gain: float, max_step: float | None,
                   ptol: float, rtol: float, deadline: float
                   ) -> tuple[bool, Array, float, tuple[float, float], int, int, bool, Array]:
-    """One target, attempts in turn; see :func:`solve_batch` (same iteration)."""
+    """One target, attempts in turn; see :func:`solve_batch` (same iteration). Returns
+    ``(converged, x, score, (position m, orientation rad) errors, iterations, attempts,
+    timed out, singular values of J at x)``."""
     tp = target[:3, 3].tolist()
     tr = target[:3, :3].tolist()
     lo, hi = prob.lo[prob.free], prob.hi[prob.free]
     n = prob.free.shape[0]
     eye = np.eye(n)
     total_it = 0
-    best: tuple[float, Array, tuple[float, float]] = (math.inf, np.full(n, np.nan),
-                                                       (math.inf, math.inf))
+    # (score, x, errors, Jacobian at x): the best point so far (see solve_batch's scores)
+    best: tuple[float, Array, tuple[float, float], Array | None] = (
+        math.inf, np.full(n, np.nan), (math.inf, math.inf), None)
     used = 0
     group = [0]
     while group:
         used = group[-1] + 1
-        won: tuple[int, float, Array, tuple[float, float]] | None = None
-        around = None if not math.isfinite(best[0]) else np.tile(best[1], (len(group), 1))
-        starts = seed(group, around)
+        won: tuple[int, float, Array, tuple[float, float], Array] | None = None
+        if group == [0]:
+            starts = [seeder.first(0)]
+        else:
+            around = None if not math.isfinite(best[0]) else np.tile(best[1], (len(group), 1))
+            starts = list(seeder.starts(np.zeros(len(group), np.intp), np.asarray(group), around))
         for x in starts:
             ref = x.copy() if ref0 is None else ref0
             e, jac, pe, ae = _scalar_residual(prob, sk, x, tp, tr)
@@ -648,35 +761,16 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
                 conv = loose and pe <= 0.5 * ptol and ae <= 0.5 * rtol
                 score = -1.0 if conv else (-0.5 if loose else f)
                 if score < best[0]:
-                    best = (score, x, (pe, ae))
+                    best = (score, x, (pe, ae), jac)
                 limit = NEAR_PATIENCE * max_iterations if f < STALL_NEAR else max_iterations
                 if conv or it >= limit or lam > LAMBDA_MAX or (
                         won is not None and it >= won[0]):
                     break
                 if time.perf_counter() > deadline:
                     return (False, best[1], best[0], best[2], total_it, used, True,
-                            _sigma(prob, sk, best[1]))
-                # Box-constrained damped step (as _step).
-                jt = jac.T
-                hh = jt @ jac
-                hh.flat[::n + 1] += lam  # + lam I
-                dx = np.linalg.solve(hh, jt @ e)
-                if gain > 0.0 and n > jac.shape[0] and f > 0.5e-12:
-                    v = gain * (ref - x)
-                    jj = jac @ jt + 1e-12 * np.eye(jac.shape[0])
-                    dx += v - jt @ np.linalg.solve(jj, jac @ v)
-                if max_step is not None:
-                    big = float(np.max(np.abs(dx)))
-                    if big > max_step:
-                        dx *= max_step / big
-                xn = x + dx
-                viol = (xn < lo) | (xn > hi)
-                if viol.any():
-                    fix = np.where(viol, np.clip(xn, lo, hi) - x, 0.0)
-                    jr = jac * ~viol
-                    dr = np.linalg.solve(jr.T @ jr + lam * eye, jr.T @ (e - jac @ fix))
-                    xn = np.clip(x + np.where(viol, fix, dr), lo, hi)
-                # (no violation: xn is inside the box, the clip would be the identity)
+                            _sigma(prob, sk, best[1], best[3]))
+                xn = x + _scalar_step(jac, e, x, lam, lo, hi, eye, gain * (f > 0.5e-12), ref,
+                                      max_step)
                 en, jn, pn, an = _scalar_residual(prob, sk, xn, tp, tr)
                 fn = 0.5 * float(en @ en)
                 it += 1
@@ -691,22 +785,55 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array,
                         break
                     fref = f
             if conv and (won is None or it < won[0]):
-                won = (it, f, x, (pe, ae))
+                won = (it, f, x, (pe, ae), jac)
         if won is not None:
-            return True, won[2], -1.0, won[3], total_it, used, False, _sigma(prob, sk, won[2])
+            return (True, won[2], -1.0, won[3], total_it, used, False,
+                    _sigma(prob, sk, won[2], won[4]))
         if best[0] <= -0.5:
             return (True, best[1], best[0], best[2], total_it, used, False,
-                    _sigma(prob, sk, best[1]))
+                    _sigma(prob, sk, best[1], best[3]))
         nxt = min(max(burst, min(used, MAX_BURST)), restarts + 1 - used)
         group = list(range(used, used + nxt)) if nxt > 0 else []
-    return False, best[1], best[0], best[2], total_it, used, False, _sigma(prob, sk, best[1])
+    return (False, best[1], best[0], best[2], total_it, used, False,
+            _sigma(prob, sk, best[1], best[3]))
 
 
-def _sigma(prob: _Problem, sk: ScalarKernel, x: Array) -> Array:
-    q = prob.q_fixed.copy()
-    q[prob.free] = x
-    _, _, cols = sk.pose_jacobian(q.tolist())
-    return np.asarray(np.linalg.svd(np.array(cols).T, compute_uv=False))
+def _scalar_step(jac: Array, e: Array, x: Array, lam: float, lo: Array, hi: Array,
+                 eye: Array, gain: float, ref: Array, max_step: float | None) -> Array:
+    """:func:`_step` of one lane (``jac`` (m, n), ``e`` (m,), ``x`` (n,)): the damped step,
+    the null-space pull (``gain`` > 0 on a redundant arm), ``max_step`` and the active set,
+    with as few numpy calls as the arithmetic allows (their overhead dominates at n <= 7)."""
+    jt = jac.T
+    dx = _solve_small(jt @ jac + lam * eye, jt @ e)
+    m = jac.shape[0]
+    if gain > 0.0 and x.shape[0] > m:
+        v = gain * (ref - x)
+        dx += v - jt @ _solve_small(jac @ jt + 1e-12 * np.eye(m), jac @ v)
+    if max_step is not None:
+        big = float(np.max(np.abs(dx)))
+        if big > max_step:
+            dx *= max_step / big
+    xn = x + dx
+    viol = (xn < lo) | (xn > hi)
+    if not viol.any():
+        return dx  # inside the box: the projection would be the identity
+    # Active set: clamp the violators to their bound, freeze them, re-solve the rest.
+    fix = np.where(viol, np.minimum(np.maximum(xn, lo), hi) - x, 0.0)
+    jr = jac * ~viol
+    jrt = jr.T
+    dr = _solve_small(jrt @ jr + lam * eye, jrt @ (e - jac @ fix))
+    return np.minimum(np.maximum(x + np.where(viol, fix, dr), lo), hi) - x
+
+
+def _sigma(prob: _Problem, sk: ScalarKernel, x: Array, jac: Array | None = None) -> Array:
+    """Singular values of the full TCP Jacobian at the free values ``x``; ``jac`` (m, n_free)
+    is reused when it is already that Jacobian (every joint free, pose mode)."""
+    if jac is None or prob.free.shape[0] != sk.dof or prob.mode != "pose":
+        q = prob.q_fixed.copy()
+        q[prob.free] = x
+        _, _, cols = sk.pose_jacobian(q.tolist())
+        jac = np.array(cols).T
+    return _svd_values(jac)
 
 
 def singular_values(robot: Robot, q: Array) -> Array:
