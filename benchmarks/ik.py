@@ -161,10 +161,9 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
             row.sols = float(np.mean(counts))
             row.contains = 100.0 * float(np.mean(hits))
             row.extra["ik_all_ms"] = 1e3 * statistics.median(ts)
-            # All 8 polished, checked candidates of every target in one vectorized call
-            # (what ik_all computes per target, without the per-solution verdict objects).
+            # Every solution of every target in one vectorized, FK-checked call.
             t0 = time.perf_counter()
-            analytic._candidates(rob, targets, None, opts)
+            rob.ik_all(targets, strategy="analytic", **opts)
             row.extra["all_batch_us"] = 1e6 * (time.perf_counter() - t0) / len(targets)
         rows.append(row)
     return rows

@@ -206,11 +206,21 @@ class Robot:
 
         return solve(self, target, **options)
 
-    def ik_all(self, target: ArrayLike, **options: Any) -> list[IKResult]:
-        """Every IK solution of one pose ``(4, 4)``, each FK-checked and labelled by its
-        silhouette in ``info["silhouette"]``; options as for :meth:`ik`."""
-        from .ik import solve_all
+    def ik_all(self, target: ArrayLike, **options: Any) -> Any:
+        """Every IK solution of one pose ``(4, 4)`` or of a batch ``(N, 4, 4)``, each
+        FK-checked and labelled by its silhouette; options as for :meth:`ik`.
 
+        One pose: a ``list[IKResult]`` of the distinct solutions (``info["silhouette"]``,
+        ``info["branch"]``; solutions outside the limits with ``success=False``). A batch:
+        one :class:`~r3kin.ik.result.IKSolutions` with ``q`` ``(N, S, dof)`` in ``S`` slots
+        (one per silhouette, ``labels``), masks ``valid`` (converged, FK-checked,
+        duplicates masked), ``within_limits`` and ``success``, and the errors ``(N, S)``;
+        vectorized over the targets (strategies with ``all_batch``, e.g. ``analytic``).
+        """
+        from .ik import solve_all, solve_all_batch
+
+        if np.ndim(target) == 3:
+            return solve_all_batch(self, target, **options)
         return solve_all(self, target, **options)
 
     def follow(self, poses: ArrayLike, **options: Any) -> Motion:

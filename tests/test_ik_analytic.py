@@ -192,3 +192,97 @@ def test_auto_prefers_analytic_over_numeric() -> None:
     assert STRATEGIES["analytic"].priority is not None
     assert STRATEGIES["analytic"].priority < (STRATEGIES["numeric"].priority or 0)
     assert STRATEGIES["analytic"].all_solutions is not None
+
+
+# ---------------------------------------------------------------------------------------
+# Batched ik_all: Robot.ik_all on (N, 4, 4) -> IKSolutions
+# ---------------------------------------------------------------------------------------
+
+
+def _assert_same_as_single(rob: Robot, res: object, targets: np.ndarray, i: int,
+                           atol: float | None = 1e-9, **kw: object) -> None:
+    """Target ``i`` of a batched ``ik_all`` holds what the single-target call returns
+    (``q`` to ``atol``; None: labels and verdicts only, for singular targets, where the
+    split between joints turning about one line is free)."""
+    sols = rob.ik_all(targets[i], strategy="analytic", **kw, **TOL)
+    got = res.solutions(i)  # type: ignore[attr-defined]
+    assert [lab for lab, _ in got] == [s.info["silhouette"] for s in sols]
+    for (lab, q), s in zip(got, sols):
+        k = res.labels.index(lab)  # type: ignore[attr-defined]
+        if atol is not None:
+            np.testing.assert_allclose(q, s.q, rtol=0, atol=atol)
+        assert res.success[i, k] == s.success  # type: ignore[attr-defined]
+        assert res.within_limits[i, k] == s.within_limits  # type: ignore[attr-defined]
+        assert tuple(res.branch[k]) == s.info["branch"]  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("name", sorted(SIX_AXIS))
+def test_ik_all_batch_checked_by_pinocchio_and_equal_to_single(name: str) -> None:
+    rob = robot(name)
+    pin_fk = PinocchioFK(rob)
+    n = 30
+    q = sample_q(rob, n, seed=41)
+    targets = rob.fk(q)
+    res = rob.ik_all(targets, strategy="analytic", **TOL)
+    assert res.q.shape == (n, 8, rob.dof) and res.valid.shape == (n, 8)
+    assert res.labels == tuple(analytic._label(b) for b in analytic.BRANCHES)
+    assert res.strategy == "analytic" and res.info["structure"] == SIX_AXIS[name][0]
+    np.testing.assert_array_equal(res.branch, analytic.BRANCHES)
+    assert res.valid.any(axis=1).all()
+    # Every valid slot is a solution by Pinocchio's FK, and the errors reported are FK's
+    # of exactly that q.
+    qv = res.q[res.valid]
+    perr, aerr = pose_errors(pin_fk(qv), np.repeat(targets, res.count, axis=0))
+    assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
+    np.testing.assert_allclose(res.position_error[res.valid], perr, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(res.orientation_error[res.valid], aerr, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(res.within_limits, rob.within_limits(res.q))
+    np.testing.assert_array_equal(res.success, res.valid & res.within_limits)
+    for i in range(n):
+        # The generator is among the valid slots, and no two valid slots are one solution.
+        d = _wrapped_distance(res.q[i], q[i], rob.is_rotary)
+        assert d[res.valid[i]].min() < 1e-6
+        qs = res.q[i, res.valid[i]]
+        assert len(numeric.unique_solutions(qs, rob.is_rotary, 1e-6)) == len(qs)
+        _assert_same_as_single(rob, res, targets, i)
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova"])
+def test_ik_all_batch_singular_unreachable_and_q0(name: str) -> None:
+    """Branches that merge at a singular target are masked as duplicates, as the single
+    call drops them; an unreachable target has no valid slot; q0 picks the 2 pi
+    representatives as in the single call."""
+    rob = robot(name)
+    q = sample_q(rob, 6, seed=43)
+    if name == "ur5":
+        q[1] = np.clip(rob.zero(), rob.limits[:, 0], rob.limits[:, 1])
+        q[2] = (0.4, -1.0, 1.2, -1.9, 0.0, 0.3)  # wrist singular: joint 5 at 0
+    else:
+        q[1] = (0.3, 2.5, 2.0, 0.4, np.pi, 0.2)  # wrist axes 4 and 6 aligned
+    targets = rob.fk(q)
+    targets[3, :3, 3] = (2.0, 0.0, 0.3)  # out of reach
+    res = rob.ik_all(targets, strategy="analytic", **TOL)
+    assert not res.valid[3].any()
+    assert res.count[1] < 8 or name == "kinova"
+    singular = (1, 2) if name == "ur5" else (1,)
+    for i in range(6):
+        _assert_same_as_single(rob, res, targets, i, None if i in singular else 1e-9)
+    q0 = np.clip(q + 2.0 * np.pi, rob.limits[:, 0], rob.limits[:, 1])
+    res0 = rob.ik_all(targets, q0=q0, strategy="analytic", **TOL)
+    for i in range(6):
+        _assert_same_as_single(rob, res0, targets, i, None if i in singular else 1e-9,
+                               q0=q0[i])
+
+
+def test_ik_all_batch_refuses_what_it_cannot_do() -> None:
+    rob = robot("ur5")
+    targets = rob.fk(sample_q(rob, 2, seed=1))
+    with pytest.raises(ValueError, match="q0"):
+        rob.ik_all(targets, q0=np.zeros(5), strategy="analytic")
+    with pytest.raises(ValueError, match="cannot enumerate"):
+        rob.ik_all(targets, strategy="numeric")
+    with pytest.raises(ValueError, match="shape"):
+        rob.ik_all(targets[:, :3], strategy="analytic")
+    panda = robot("panda")
+    with pytest.raises(ValueError, match="per target"):
+        panda.ik_all(panda.fk(sample_q(panda, 2, seed=1)))

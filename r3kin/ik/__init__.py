@@ -12,7 +12,7 @@ with an optional vectorized ``batch(robot, targets, q0, **options)`` for ``(N, 4
 
 from __future__ import annotations
 
-from .result import IKResult
+from .result import IKResult, IKSolutions
 from .solve import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -25,6 +25,7 @@ from .solve import (
     register,
     solve,
     solve_all,
+    solve_all_batch,
 )
 
 __all__ = [
@@ -32,6 +33,7 @@ __all__ = [
     "DEFAULT_POSITION_TOL",
     "STRATEGIES",
     "IKResult",
+    "IKSolutions",
     "SolverOutput",
     "Strategy",
     "auto_strategies",
@@ -40,4 +42,5 @@ __all__ = [
     "register",
     "solve",
     "solve_all",
+    "solve_all_batch",
 ]

@@ -432,8 +432,10 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
-                ) -> tuple[Array, Array, Array]:
-    """Polished candidates ``(N, 8, dof)``, converged flags ``(N, 8)``, within limits."""
+                ) -> tuple[Array, Array, Array, Array, Array]:
+    """Polished candidates ``(N, 8, dof)``, converged flags ``(N, 8)``, within limits
+    ``(N, 8)`` and the FK position / orientation errors ``(N, 8)`` of exactly the ``q``
+    returned."""
     n = targets.shape[0]
     q, _ = closed_form(robot, targets)
     ref = None if q0 is None else np.broadcast_to(q0, (n, robot.dof))[:, None, :]
@@ -441,20 +443,76 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     flat = q.reshape(n * 8, robot.dof)
     ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    qp, perr, aerr = polish(robot, flat, np.repeat(targets, 8, axis=0),
-                            opts.get("polish_iterations", 2), position_tol=ptol,
-                            orientation_tol=rtol)
-    conv = ((perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
+    tt = np.broadcast_to(targets[:, None], (n, 8, 4, 4)).reshape(n * 8, 4, 4)
+    qp, perr, aerr = polish(robot, flat, tt, opts.get("polish_iterations", 2),
+                            position_tol=ptol, orientation_tol=rtol)
+    ok = np.ones(n * 8, dtype=bool)
     moved = np.flatnonzero(np.any(qp != flat, axis=1))
     if moved.size:
         # A polish that moved more than 0.1 rad left its branch: not this candidate.
-        conv.reshape(-1)[moved] &= np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
-        # Only polished rows can have left the limits' representative.
-        qp[moved] = wrap_into_limits(qp[moved], robot, None if ref is None else
-                                     np.repeat(ref[:, 0], 8, axis=0)[moved])
+        ok[moved] = np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
+        # Only polished rows can have left the limits' representative; a row shifted by
+        # 2 pi is measured again (the errors are those of the q returned).
+        wq = wrap_into_limits(qp[moved], robot, None if ref is None else
+                              np.repeat(ref[:, 0], 8, axis=0)[moved])
+        shifted = np.flatnonzero(np.any(wq != qp[moved], axis=1))
+        qp[moved] = wq
+        if shifted.size:
+            rows = moved[shifted]
+            pose = robot.fk(qp[rows])
+            perr[rows] = np.linalg.norm(tt[rows, :3, 3] - pose[:, :3, 3], axis=1)
+            aerr[rows] = _angle_between(tt[rows, :3, :3], pose[:, :3, :3])
+    conv = (ok & (perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
     qp = qp.reshape(n, 8, robot.dof)
     inside = np.all((qp >= robot.limits[:, 0]) & (qp <= robot.limits[:, 1]), axis=2)
-    return qp, conv, inside
+    return qp, conv, inside, perr.reshape(n, 8), aerr.reshape(n, 8)
+
+
+#: The 28 slot pairs (i, j), j < i, compared for duplicates.
+_PAIR_I, _PAIR_J = (np.array(x) for x in zip(*[(i, j) for i in range(8) for j in range(i)]))
+
+
+def _first_distinct(q: Array, conv: Array, rotary: Array) -> Array:
+    """``(N, 8)``: converged slots not within :data:`DUPLICATE_TOL` (rotary joints modulo
+    2 pi) of an earlier kept slot, as the single-target path keeps them."""
+    keep = conv.copy()
+    n_i, p_i = np.nonzero(conv[:, _PAIR_I] & conv[:, _PAIR_J])  # candidate pairs
+    two = 2.0 * np.pi
+    for j in range(q.shape[2]):  # joint by joint, on the pairs still equal (few after one)
+        d = q[n_i, _PAIR_I[p_i], j] - q[n_i, _PAIR_J[p_i], j]
+        if rotary[j]:
+            d = d - two * np.round(d / two)
+        near = np.abs(d) <= DUPLICATE_TOL
+        n_i, p_i = n_i[near], p_i[near]
+        if n_i.size == 0:
+            return keep
+    # Duplicates (singular targets): slots in order, a duplicate of a dropped slot is kept.
+    rows = np.unique(n_i)
+    same = np.zeros((rows.size, 28), dtype=bool)
+    same[np.searchsorted(rows, n_i), p_i] = True
+    sub = keep[rows]
+    k = 0
+    for i in range(1, 8):
+        sub[:, i] &= ~np.any(same[:, k:k + i] & sub[:, :i], axis=1)
+        k += i
+    keep[rows] = sub
+    return keep
+
+
+def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
+                        **options: Any) -> SolverOutput:
+    """Every solution of ``N`` targets ``(N, 4, 4)`` in 8 slots (branch order of
+    :data:`BRANCHES`): ``q`` ``(N, 8, dof)``, ``info["candidate"]`` ``(N, 8)`` (exact root,
+    converged, first of its duplicates), ``measured`` the FK errors of ``q``; no loop over
+    targets. The verdict is :func:`r3kin.ik.solve.solve_all_batch`'s."""
+    st = structure(robot)
+    assert st is not None
+    qp, conv, _, perr, aerr = _candidates(robot, np.asarray(targets, float), q0, options)
+    keep = _first_distinct(qp, conv, robot.is_rotary)
+    return SolverOutput(q=qp, iterations=0, reason="converged",
+                        info={"candidate": keep, "labels": tuple(_LABELS),
+                              "branch": BRANCHES.copy(), "structure": st.kind},
+                        measured=(perr, aerr))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
@@ -463,7 +521,7 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
     (``scalar``: in Python floats; False: the numpy batch path with N = 1)."""
     if scalar:
         return _all_solutions_one(robot, np.asarray(target, float), q0, options)
-    qp, conv, _ = _candidates(robot, target[None], q0, options)
+    qp, conv, _, perr, aerr = _candidates(robot, target[None], q0, options)
     good = np.flatnonzero(conv[0])
     if good.size == 0:
         return []
@@ -473,14 +531,15 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
         out.append(SolverOutput(q=qp[0, i], iterations=0, reason="converged",
                                 info={"silhouette": _label(BRANCHES[i]),
                                       "branch": tuple(int(s) for s in BRANCHES[i]),
-                                      "structure": structure(robot).kind}))  # type: ignore[union-attr]
+                                      "structure": structure(robot).kind},  # type: ignore[union-attr]
+                                measured=(float(perr[0, i]), float(aerr[0, i]))))
     return out
 
 
 def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | None,
             opts: dict[str, Any]) -> SolverOutput:
     n = targets.shape[0]
-    qp, conv, inside = _candidates(robot, targets, q0, opts)
+    qp, conv, inside, _, _ = _candidates(robot, targets, q0, opts)
     usable = conv & inside
     if silhouette is not None:
         labels = [_label(b) for b in BRANCHES]
@@ -1006,4 +1065,5 @@ register(Strategy(
     description="closed form (subproblems) for 6-axis arms with three parallel axes and "
                 "intersecting axes 5/6, or a spherical wrist; every solution, labelled",
     all_solutions=all_solutions,
+    all_batch=all_solutions_batch,
 ))

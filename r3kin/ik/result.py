@@ -41,3 +41,45 @@ class IKResult:
 
     def __bool__(self) -> bool:
         return bool(np.all(self.success))
+
+
+@dataclass(frozen=True)
+class IKSolutions:
+    """Every solution of ``N`` targets at once (:meth:`Robot.ik_all` on ``(N, 4, 4)``),
+    checked by forward kinematics like :class:`IKResult`.
+
+    The solutions sit in ``S`` fixed slots, one per silhouette (``S = 8`` for the closed
+    forms, slot ``k`` labelled ``labels[k]``); slots without a solution are masked.
+
+    q : ``(N, S, dof)`` joint values of each slot (meaningful where ``valid``).
+    valid : ``(N, S)`` the slot holds a solution: its branch had an exact root, the FK
+        errors of ``q`` are within tolerance, and no earlier slot holds the same solution
+        (duplicates, where branches merge at singular targets, are masked).
+    within_limits : ``(N, S)`` ``q`` inside the joint limits.
+    success : ``(N, S)`` ``valid & within_limits`` (what :class:`IKResult` calls success).
+    position_error, orientation_error : ``(N, S)`` FK-measured errors (m, rad) of ``q``.
+    labels : ``(S,)`` silhouette of each slot, e.g. ``"shoulder=+ elbow=- wrist=+"``.
+    branch : ``(S, 3)`` the signs of each slot's roots (shoulder, elbow, wrist).
+    strategy : the strategy that produced the solutions.
+    info : solver-specific extras (``"structure"``).
+    """
+
+    q: Array
+    valid: Any
+    within_limits: Any
+    success: Any
+    position_error: Array
+    orientation_error: Array
+    labels: tuple[str, ...]
+    branch: Any
+    strategy: str
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def count(self) -> Any:
+        """``(N,)`` number of distinct solutions per target (``valid`` slots)."""
+        return np.sum(self.valid, axis=1)
+
+    def solutions(self, i: int) -> list[tuple[str, Array]]:
+        """The ``(label, q)`` of target ``i``'s valid slots, in slot order."""
+        return [(self.labels[k], self.q[i, k]) for k in np.flatnonzero(self.valid[i])]

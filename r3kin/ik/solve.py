@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..rotation import rotation_distance
-from .result import Array, IKResult
+from .result import Array, IKResult, IKSolutions
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -31,16 +31,17 @@ class SolverOutput:
     """What a strategy returns: its best ``q`` and how it got there (no verdict).
 
     ``measured``: optional ``(position m, orientation rad)`` pose errors of exactly this
-    ``q`` against the target, measured by the strategy with FK (r3kin's scalar pose
-    kernel). :func:`solve_all` then uses them instead of a second FK of the same ``q`` (the
-    limits and tolerances are still applied there).
+    ``q`` against the target (floats, or arrays shaped like ``q`` without its last axis),
+    measured by the strategy with FK. :func:`solve_all` / :func:`solve_all_batch` then use
+    them instead of a second FK of the same ``q`` (the tolerances and limits are still
+    applied there).
     """
 
     q: Array
     iterations: Any = 0
     reason: Any = "converged"
     info: dict[str, Any] = field(default_factory=dict)
-    measured: tuple[float, float] | None = None
+    measured: tuple[Any, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,11 @@ class Strategy:
     all_solutions : optional ``(robot, target, **options) -> list[SolverOutput]``, every
         solution of one target (each ``info`` should carry a ``"silhouette"`` label); used
         by :func:`solve_all` / :meth:`Robot.ik_all`.
+    all_batch : optional ``(robot, targets, q0, **options) -> SolverOutput``, every solution
+        of ``N`` targets at once in fixed slots: ``q`` ``(N, S, dof)``, ``info["candidate"]``
+        ``(N, S)`` (the slot holds a distinct solution of its branch), ``info["labels"]``
+        ``(S,)`` and optionally ``info["branch"]`` and ``measured`` (errors ``(N, S)``);
+        used by :func:`solve_all_batch` (:meth:`Robot.ik_all` on ``(N, 4, 4)``).
     """
 
     name: str
@@ -65,6 +71,7 @@ class Strategy:
     priority: int | None = None
     description: str = ""
     all_solutions: Callable[..., list[SolverOutput]] | None = None
+    all_batch: Callable[..., SolverOutput] | None = None
 
 
 STRATEGIES: dict[str, Strategy] = {}
@@ -352,18 +359,7 @@ def solve_all(
     t = check_target(target, mode)
     if t.ndim != 2:
         raise ValueError(f"Expected one `target` of shape (4, 4), got {t.shape}")
-    if strategy is not None and strategy != "auto":
-        strat = _pick(robot, strategy)
-        if strat.all_solutions is None:
-            raise ValueError(f"IK strategy {strategy!r} cannot enumerate all solutions")
-    else:
-        cands = sorted((s for s in STRATEGIES.values() if s.all_solutions is not None
-                        and s.applies(robot)), key=lambda s: (s.priority is None,
-                                                              s.priority or 0))
-        if not cands:
-            raise ValueError(f"no IK strategy can enumerate the solutions of robot "
-                             f"{robot.name!r}")
-        strat = cands[0]
+    strat = _pick_all(robot, strategy, "all_solutions")
     assert strat.all_solutions is not None
     outs = strat.all_solutions(robot, t, mode=mode, position_tol=position_tol,
                                orientation_tol=orientation_tol, **options)
@@ -383,6 +379,70 @@ def solve_all(
                                       orientation_tol), bool(inside[i]), out.info)
         for i, out in enumerate(outs)
     ]
+
+
+def _pick_all(robot: Robot, strategy: str | None, attr: str) -> Strategy:
+    """The named strategy, or the first applicable one by priority, that has ``attr``
+    (``"all_solutions"`` or ``"all_batch"``)."""
+    what = "enumerate all solutions" if attr == "all_solutions" else \
+        "enumerate all solutions of a batch of targets"
+    if strategy is not None and strategy != "auto":
+        strat = _pick(robot, strategy)
+        if getattr(strat, attr) is None:
+            raise ValueError(f"IK strategy {strategy!r} cannot {what}")
+        return strat
+    cands = sorted((s for s in STRATEGIES.values() if getattr(s, attr) is not None
+                    and s.applies(robot)), key=lambda s: (s.priority is None, s.priority or 0))
+    if not cands:
+        raise ValueError(f"no IK strategy can {what} of robot {robot.name!r}"
+                         + ("" if attr == "all_solutions" else
+                            "; call ik_all per target"))
+    return cands[0]
+
+
+def solve_all_batch(
+    robot: Robot,
+    targets: ArrayLike,
+    *,
+    q0: ArrayLike | None = None,
+    strategy: str | None = None,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    **options: Any,
+) -> IKSolutions:
+    """Every solution of ``N`` targets ``(N, 4, 4)`` at once, measured by FK and the
+    limits; see :meth:`Robot.ik_all` and :class:`IKSolutions`. Uses the named strategy, or
+    the first applicable one (by priority) with a batched enumeration (``all_batch``)."""
+    _load_strategies()
+    t = check_target(targets, mode)
+    if t.ndim != 3:
+        raise ValueError(f"Expected targets of shape (N, 4, 4), got {t.shape}")
+    n = t.shape[0]
+    if q0 is not None:
+        q0 = np.asarray(q0, dtype=float)
+        if q0.shape not in ((n, robot.dof), (robot.dof,)):
+            raise ValueError(f"Expected `q0` to have shape {(n, robot.dof)} or "
+                             f"({robot.dof},), got {q0.shape}")
+        if not np.all(np.isfinite(q0)):
+            raise ValueError("Expected a finite `q0`")
+    strat = _pick_all(robot, strategy, "all_batch")
+    assert strat.all_batch is not None
+    out = strat.all_batch(robot, t, q0, mode=mode, position_tol=position_tol,
+                          orientation_tol=orientation_tol, **options)
+    q = np.asarray(out.q, dtype=float)
+    if mode == "pose" and out.measured is not None:
+        perr, aerr = (np.asarray(x, dtype=float) for x in out.measured)
+    else:
+        _, perr, aerr, _ = evaluate(robot, q, np.broadcast_to(t[:, None], (*q.shape[:2], 4, 4)),
+                                    mode=mode, position_tol=position_tol,
+                                    orientation_tol=orientation_tol)
+    valid = np.asarray(out.info["candidate"], dtype=bool) & (perr <= position_tol) & \
+        (aerr <= orientation_tol)
+    inside = np.asarray(robot.within_limits(q), dtype=bool)
+    info = {k: v for k, v in out.info.items() if k not in ("candidate", "labels", "branch")}
+    return IKSolutions(q, valid, inside, valid & inside, perr, aerr,
+                       tuple(out.info["labels"]), out.info.get("branch"), strat.name, info)
 
 
 def _verdict_measured(strat: Strategy, robot: Robot, out: SolverOutput, ptol: float,
