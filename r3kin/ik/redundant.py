@@ -228,6 +228,8 @@ def _checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | Non
         tk = targets[rows // 8]
         rk = None if ref is None else ref[rows // 8]
         flat = analytic.wrap_into_limits(q[rows], robot, rk)
+        j = reduction(robot).joint  # type: ignore[union-attr]
+        flat[:, j] = q[rows, j]  # the held value as given, not shifted by 2 pi
         if reduction(robot).approximate:  # type: ignore[union-attr]
             flat = _newton(robot, flat, tk)
         ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
@@ -404,9 +406,12 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
     if held is not None:
         return out
     pending = np.flatnonzero(~out.found)
-    if pending.size and seeds.shape[1] > 1:
-        s = seeds[pending, 1:]
-        q, _, usable = candidates(robot, targets[pending], s[:, :, j], s, **opts)
+    for i in range(1, seeds.shape[1]):  # the next seeds, one at a time
+        pending = np.flatnonzero(~out.found)
+        if pending.size == 0:
+            break
+        s = seeds[pending, i]
+        q, _, usable = candidates(robot, targets[pending], s[:, j, None], s, **opts)
         out.take(pending, q, _only(usable, want), _dist2(q, s))
     lo, hi = window(robot, held0)
     rings = math.ceil(float(np.max(np.maximum(hi - held0, held0 - lo))) / step)
@@ -604,28 +609,25 @@ def _subtarget_one(red: Reduction, target: Array, t: float) -> Array:
 
 
 def _tries(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-           held: float | None, step: float) -> Iterator[tuple[float, list[float]]]:
-    """The schedule of :func:`_hold` for one target: (held value, reference)."""
+           held: float | None, step: float
+           ) -> Iterator[list[tuple[float, list[float], float]]]:
+    """The rounds of :func:`_hold` for one target: lists of (held value, reference, cost
+    added to the squared distance to the reference)."""
     if q0 is not None:
-        ref = [float(v) for v in q0]
-        yield (ref[red.joint] if held is None else held), ref
-        if held is not None:
-            return
-        firsts = [ref]
+        seeds = [[float(v) for v in q0]]
     else:
         seeds = _seeds(robot, target[None], 4)[0].tolist()
-        if held is not None:
-            yield held, seeds[0]
-            return
-        for s in seeds:
-            yield s[red.joint], s
-        firsts = seeds[:1]
-    lo, hi = _range(robot)
-    h0 = firsts[0][red.joint]
-    for k in range(1, math.ceil((hi - lo) / step) + 2):
-        for v in (h0 + k * step, h0 - k * step):
-            if lo <= v <= hi:
-                yield v, firsts[0]
+    if held is not None:
+        yield [(held, seeds[0], 0.0)]
+        return
+    for s in seeds:
+        yield [(s[red.joint], s, 0.0)]
+    h0 = seeds[0][red.joint]
+    lo, hi = (float(x[0]) for x in window(robot, np.array([h0])))
+    rings = math.ceil(max(hi - h0, h0 - lo) / step)
+    for k in range(1, rings + 1, 2):
+        offs = [k * step, -k * step, (k + 1) * step, -(k + 1) * step]
+        yield [(min(max(h0 + o, lo), hi), seeds[0], 1e4 * abs(o)) for o in offs]
 
 
 def _newton_one(ctx: Any, free: Array, q: list[float], tp: list[float],
@@ -657,42 +659,45 @@ def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | N
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
     iterations = opts.get("polish_iterations", 2)
     bound = 0.1 * math.sqrt(7.0) + 1e-9  # largest move of an accepted polish
-    for value, ref in _tries(robot, red, target, q0, held, step):
-        t = value * sj + oj
-        raw = []
-        for b, six, ok in analytic._closed_form_iter(ss, _subtarget_one(red, target, t)
-                                                      .tolist()):
-            if not ok or (want is not None and b != want):
-                continue
-            theta = [0.0] * 7
-            for i, a in zip(order, six):
-                theta[i] = a
-            theta[j] = t
-            q = [(a - o) * s for a, o, s in zip(theta, ctx.offset, ctx.sign)]
-            q[j] = value
-            q = analytic._wrap_one(q, ctx.lo, ctx.hi, ctx.rotary, ref)
-            if all(lo - 1e-3 <= v <= hi + 1e-3 for v, lo, hi in zip(q, ctx.lo, ctx.hi)):
-                raw.append((sum((a - c) * (a - c) for a, c in zip(q, ref)), b, q))
-        raw.sort(key=lambda c: c[0])
+    for group in _tries(robot, red, target, q0, held, step):
         best: tuple[float, list[float], int] | None = None
-        for d0, b, q in raw:
-            if best is not None and math.sqrt(d0) > math.sqrt(best[0]) + bound:
-                break
-            if red.approximate:
-                q = _newton_one(ctx, _free(robot), q, tp, tr)
-            qp, pe, ae = analytic._check_one(ctx, q, tp, tr, iterations, ptol, rtol)
-            if not (pe <= ptol and ae <= rtol):
-                continue
-            if qp is not q:
-                if max(abs(a - c) for a, c in zip(qp, q)) > 0.1:
-                    continue  # the polish left the branch
-                qp = analytic._wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
-                qp[j] = q[j]  # the held value, exactly
-            if not all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi)):
-                continue
-            d = sum((a - c) * (a - c) for a, c in zip(qp, ref))
-            if best is None or d < best[0]:
-                best = (d, list(qp), b)
+        for value, ref, penalty in group:
+            t = value * sj + oj
+            raw = []
+            for b, six, ok in analytic._closed_form_iter(ss, _subtarget_one(red, target, t)
+                                                          .tolist()):
+                if not ok or (want is not None and b != want):
+                    continue
+                theta = [0.0] * 7
+                for i, a in zip(order, six):
+                    theta[i] = a
+                theta[j] = t
+                q = [(a - o) * s for a, o, s in zip(theta, ctx.offset, ctx.sign)]
+                q[j] = value
+                q = analytic._wrap_one(q, ctx.lo, ctx.hi, ctx.rotary, ref)
+                q[j] = value  # the held value as given, not shifted by 2 pi
+                if all(lo - 1e-3 <= v <= hi + 1e-3 for v, lo, hi in zip(q, ctx.lo, ctx.hi)):
+                    raw.append((sum((a - c) * (a - c) for a, c in zip(q, ref)), b, q))
+            raw.sort(key=lambda c: c[0])
+            for d0, b, q in raw:
+                if best is not None and math.sqrt(d0 + penalty) > \
+                        math.sqrt(best[0]) + bound:
+                    break
+                if red.approximate:
+                    q = _newton_one(ctx, _free(robot), q, tp, tr)
+                qp, pe, ae = analytic._check_one(ctx, q, tp, tr, iterations, ptol, rtol)
+                if not (pe <= ptol and ae <= rtol):
+                    continue
+                if qp is not q:
+                    if max(abs(a - c) for a, c in zip(qp, q)) > 0.1:
+                        continue  # the polish left the branch
+                    qp = analytic._wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
+                    qp[j] = q[j]  # the held value, exactly
+                if not all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi)):
+                    continue
+                d = sum((a - c) * (a - c) for a, c in zip(qp, ref)) + penalty
+                if best is None or d < best[0]:
+                    best = (d, list(qp), b)
         if best is not None:
             return best[1], best[2]
     return None

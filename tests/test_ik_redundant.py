@@ -1,0 +1,170 @@
+"""Closed-form IK of 7-axis arms with one end joint held (issue 6, r3kin.ik.redundant):
+detection from the NVO geometry, every redundancy mode, ik_all's self-motion samples and
+paths, each answer checked by Pinocchio FK of the source URDF."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from pin_reference import PinocchioFK, pose_errors, robot, sample_q
+
+from r3kin.ik import redundant
+from r3kin.ik.path import line
+
+TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
+ARMS = ("panda", "xarm7")
+
+
+def _wrapped(d: np.ndarray) -> np.ndarray:
+    return np.abs(np.angle(np.exp(1j * d)))
+
+
+def _targets(name: str, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray, PinocchioFK]:
+    rob = robot(name)
+    pin = PinocchioFK(rob)
+    qg = sample_q(rob, n, seed)
+    return qg, pin(qg), pin
+
+
+def _check_by_pinocchio(pin: PinocchioFK, q: np.ndarray, targets: np.ndarray,
+                        ok: np.ndarray) -> None:
+    pe, ae = pose_errors(pin(q[ok]), targets[ok])
+    assert pe.max(initial=0.0) <= 1e-12 and ae.max(initial=0.0) <= 1e-12
+
+
+def test_reduction_detected_from_the_geometry() -> None:
+    panda = redundant.reduction(robot("panda"))
+    assert panda is not None
+    # Panda: joint 7 held, the six read backwards; their wrist is Panda's shoulder.
+    assert (panda.joint, panda.backwards, panda.st.kind, panda.st.case) == \
+        (6, True, "spherical-wrist", "intersect-12")
+    assert not panda.approximate
+    xarm = redundant.reduction(robot("xarm7"))
+    assert xarm is not None and xarm.approximate  # pi/2 written as 1.5708 in its URDF
+    # Baxter's shoulder and wrist offsets leave no closed form; 6-axis arms are analytic's.
+    assert redundant.reduction(robot("baxter-left-arm")) is None
+    assert redundant.reduction(robot("ur5")) is None
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_closed_form_at_the_generating_value_contains_the_generator(name: str) -> None:
+    rob = robot(name)
+    red = redundant.reduction(rob)
+    assert red is not None
+    qg, targets, pin = _targets(name, 60, seed=3)
+    q, conv, _ = redundant.candidates(rob, targets, qg[:, red.joint, None], qg, **TOL)
+    d = np.max(_wrapped(q - qg[:, None, None, :]), axis=-1)[:, 0]  # (N, 8)
+    hit = np.argmin(np.where(conv[:, 0], d, np.inf), axis=1)
+    assert np.all(d[np.arange(60), hit] < 1e-6)
+    sols = q[np.arange(60), 0, hit]
+    assert np.all(sols[:, red.joint] == qg[:, red.joint])  # held exactly
+    _check_by_pinocchio(pin, sols, targets, np.ones(60, dtype=bool))
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_hold_solves_every_target_within_limits(name: str) -> None:
+    rob = robot(name)
+    _, targets, pin = _targets(name, 150, seed=11)
+    res = rob.ik(targets, strategy="redundant", **TOL)
+    assert np.all(res.success) and np.all(res.within_limits)
+    assert np.all(rob.within_limits(res.q))
+    _check_by_pinocchio(pin, res.q, targets, res.success)
+    assert all(s for s in res.info["silhouette"])
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_single_scalar_path_equals_the_batch(name: str) -> None:
+    rob = robot(name)
+    _, targets, _ = _targets(name, 25, seed=5)
+    batch = redundant.solve_batch(rob, targets, **TOL)
+    for i in range(25):
+        one = redundant.solve_one(rob, targets[i], **TOL)
+        assert one.info["silhouette"] == batch.info["silhouette"][i]
+        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9)
+
+
+def test_q0_at_the_generator_is_returned_by_hold_and_nearest() -> None:
+    rob = robot("panda")
+    qg, targets, pin = _targets("panda", 30, seed=7)
+    hold = rob.ik(targets, q0=qg, strategy="redundant", **TOL)
+    assert np.all(hold.success)
+    assert np.max(np.abs(hold.q - qg)) < 1e-9
+    near = rob.ik(targets, q0=qg + 0.05, strategy="redundant", redundancy="nearest", **TOL)
+    assert np.all(near.success)
+    _check_by_pinocchio(pin, near.q, targets, near.success)
+    # Nearer q0 than holding q0's joint 7 (the minimum over the self-motion, on a grid).
+    hold2 = rob.ik(targets, q0=qg + 0.05, strategy="redundant", **TOL)
+    dn = np.linalg.norm(near.q - (qg + 0.05), axis=1)
+    dh = np.linalg.norm(hold2.q - (qg + 0.05), axis=1)
+    assert np.all(dn <= dh + 1e-3)
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_ratio_of_angular_velocities_holds(name: str) -> None:
+    rob = robot(name)
+    red = redundant.reduction(rob)
+    assert red is not None
+    qg, targets, pin = _targets(name, 30, seed=9)
+    q0 = qg + 0.1
+    res = rob.ik(targets, q0=q0, strategy="redundant", redundancy="ratio", ratio=0.5, **TOL)
+    ok = res.success
+    assert ok.mean() >= 0.5
+    moved_held = res.q[ok, red.joint] - q0[ok, red.joint]
+    moved_other = res.q[ok, red.other] - q0[ok, red.other]
+    assert np.max(np.abs(moved_held - 0.5 * moved_other)) < 1e-9
+    _check_by_pinocchio(pin, res.q, targets, ok)
+    assert all("ratio" in r for r in np.asarray(res.reason)[~ok])
+
+
+def test_fixed_value_of_the_held_joint_is_exact_or_reported() -> None:
+    rob = robot("xarm7")
+    _, targets, pin = _targets("xarm7", 40, seed=13)
+    res = rob.ik(targets, strategy="redundant", fixed={"joint7": 0.3}, **TOL)
+    assert np.all(res.q[res.success, 6] == 0.3)
+    assert 0 < res.success.sum() < 40  # some targets cannot be reached with joint 7 at 0.3
+    assert all("joint7 held at 0.3" in r for r in np.asarray(res.reason)[~res.success])
+    _check_by_pinocchio(pin, res.q, targets, res.success)
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_ik_all_samples_the_self_motion(name: str) -> None:
+    rob = robot(name)
+    red = redundant.reduction(rob)
+    assert red is not None
+    qg, targets, pin = _targets(name, 3, seed=17)
+    for i in range(3):
+        sols = rob.ik_all(targets[i], q0=qg[i], strategy="redundant", **TOL)
+        qs = np.array([s.q for s in sols])
+        assert np.min(np.max(_wrapped(qs - qg[i]), axis=1)) < 1e-9  # q0's value included
+        held = {s.info["held"][1] for s in sols}
+        assert len(held) >= 10  # many samples of the self-motion, 5 degrees apart
+        pe, ae = pose_errors(pin(qs), np.broadcast_to(targets[i], (len(qs), 4, 4)))
+        assert pe.max() <= 1e-12 and ae.max() <= 1e-12
+        assert all(s.info["silhouette"] in red.labels for s in sols)
+
+
+def test_path_keeps_the_held_joint_and_moves_continuously() -> None:
+    rob = robot("panda")
+    q0 = np.array([0.2, -0.4, 0.1, -2.0, 0.1, 1.8, 0.6])
+    start = rob.fk(q0)
+    end = start.copy()
+    end[:3, 3] += (0.1, -0.15, 0.05)
+    motion = rob.follow(line(start, end, 200), q0=q0, strategy="redundant", **TOL)
+    assert np.all(motion.success)
+    assert np.max(np.abs(motion.q[:, 6] - q0[6])) < 1e-12  # held (the prediction's value)
+    assert np.max(np.abs(np.diff(motion.q, axis=0))) < 0.02
+    assert motion.deviation.max() < 1e-12
+
+
+def test_unreachable_target_fails_with_a_reason_in_bounded_time() -> None:
+    rob = robot("panda")
+    far = np.eye(4)
+    far[:3, 3] = (3.0, 0.0, 0.5)
+    res = rob.ik(far, strategy="redundant", timeout=0.5)
+    assert not res.success and res.reason
+    assert np.all(np.isfinite(res.q))
+    stretched = rob.fk(np.array([0.0, 0.0, 0.0, -0.07, 0.0, math.pi / 2, 0.0]))
+    res = rob.ik(stretched, strategy="redundant", **TOL)  # near the elbow limit
+    assert np.all(np.isfinite(res.q))
