@@ -127,12 +127,14 @@ def median_time(fn: Callable[[int], Any], idx: range) -> float:
 
 def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np.ndarray,
                n_single: int) -> list[Row]:
-    """r3kin's strategies: batch over all targets, single calls on the first ``n_single``,
+    """r3kin's strategies (numeric, and analytic / redundant where the geometry has a
+    closed form): batch over all targets, single calls on the first ``n_single``,
     ``ik_all`` (analytic) on every target."""
-    from r3kin.ik import analytic
+    from r3kin.ik import analytic, redundant
 
     rows = []
-    strategies = ["numeric"] + (["analytic"] if analytic.structure(rob) is not None else [])
+    strategies = ["numeric"] + (["analytic"] if analytic.structure(rob) is not None else []) \
+        + (["redundant"] if redundant.reduction(rob) is not None else [])
     opts = dict(position_tol=TOL, orientation_tol=TOL)
     for strat in strategies:
         row = Row(f"r3kin {strat}", len(targets))

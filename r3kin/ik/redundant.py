@@ -230,20 +230,21 @@ def _checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | Non
         flat = analytic.wrap_into_limits(q[rows], robot, rk)
         j = reduction(robot).joint  # type: ignore[union-attr]
         flat[:, j] = q[rows, j]  # the held value as given, not shifted by 2 pi
-        if reduction(robot).approximate:  # type: ignore[union-attr]
-            flat = _newton(robot, flat, tk)
         ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
         rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-        qp, perr, aerr = analytic.polish(robot, flat, tk, opts.get("polish_iterations", 2),
-                                         position_tol=ptol, orientation_tol=rtol)
+        # Newton on the six free joints where the error is above a quarter of the
+        # tolerances (always the case for an approximate geometry's first guesses).
+        qp = _newton(robot, flat, tk, 0.25 * min(ptol, rtol))
+        _, perr, aerr = analytic.polish(robot, qp, tk, 0, position_tol=ptol,
+                                        orientation_tol=rtol)  # FK errors only
         good = (perr <= ptol) & (aerr <= rtol)
         moved = np.flatnonzero(np.any(qp != flat, axis=1))
-        if moved.size:  # a polish that moved more than 0.1 rad left its branch
+        if moved.size:  # a Newton that moved more than 0.1 rad left its branch
             good[moved] &= np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
+            keep = qp[moved, j]
             qp[moved] = analytic.wrap_into_limits(qp[moved], robot,
                                                   None if rk is None else rk[moved])
-        held = _free(robot)  # every joint but the held one: reset that one exactly
-        qp = np.where(np.isin(np.arange(dof), held), qp, flat)
+            qp[moved, j] = keep
         q[rows], conv[rows] = qp, good
     q = q.reshape(k, 8, dof)
     inside = np.all((q >= robot.limits[:, 0]) & (q <= robot.limits[:, 1]), axis=2)
@@ -251,10 +252,10 @@ def _checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | Non
     return q, conv, inside & conv
 
 
-def _newton(robot: Robot, q: Array, targets: Array) -> Array:
-    """:data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints of the rows of ``q``
-    (M, dof) within 1e-3 of their targets (M, 4, 4) (the first guesses of an approximate
-    geometry); the held joint keeps its value."""
+def _newton(robot: Robot, q: Array, targets: Array, above: float = 1e-15) -> Array:
+    """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints of the rows of
+    ``q`` (M, dof) whose error (largest component, m or rad) is within 1e-3 of their
+    targets (M, 4, 4) and above ``above``; the held joint keeps its value."""
     ker = _kernel.pose_kernel(robot.chain)
     free = _free(robot)
     q = q.copy()
@@ -265,7 +266,7 @@ def _newton(robot: Robot, q: Array, targets: Array) -> Array:
         e = np.concatenate([targets[rows, :3, 3] - p, _kernel.log_rotation(
             targets[rows, :3, :3] @ np.swapaxes(r, 1, 2))], axis=1)
         size = np.max(np.abs(e), axis=1)
-        near = (size < 1e-3) & (size > 1e-15)
+        near = (size < 1e-3) & (size > above)
         rows, e, j = rows[near], e[near], j[near][:, :, free]
         if rows.size == 0:
             break
@@ -636,7 +637,7 @@ def _newton_one(ctx: Any, free: Array, q: list[float], tp: list[float],
     x = np.array(q)
     for _ in range(NEWTON_STEPS):
         e, jac, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
-        if not (pe + ae > 1e-15 and pe < 1e-3 and ae < 1e-3):
+        if not (max(pe, ae) > 1e-16 and pe < 1e-3 and ae < 1e-3):
             break
         jf = jac[:, free]
         x[free] += np.linalg.solve(jf.T @ jf + 1e-14 * np.eye(6), jf.T @ e)
@@ -657,7 +658,6 @@ def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | N
     tr = [row[:3] for row in tl[:3]]
     ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    iterations = opts.get("polish_iterations", 2)
     bound = 0.1 * math.sqrt(7.0) + 1e-9  # largest move of an accepted polish
     for group in _tries(robot, red, target, q0, held, step):
         best: tuple[float, list[float], int] | None = None
@@ -683,16 +683,16 @@ def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | N
                 if best is not None and math.sqrt(d0 + penalty) > \
                         math.sqrt(best[0]) + bound:
                     break
-                if red.approximate:
-                    q = _newton_one(ctx, _free(robot), q, tp, tr)
-                qp, pe, ae = analytic._check_one(ctx, q, tp, tr, iterations, ptol, rtol)
+                qp, pe, ae = analytic._check_one(ctx, q, tp, tr, 0, ptol, rtol)
+                if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:
+                    qp = _newton_one(ctx, _free(robot), q, tp, tr)  # held joint kept
+                    if max(abs(a - c) for a, c in zip(qp, q)) > 0.1:
+                        continue  # Newton left the branch
+                    qp = analytic._wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
+                    qp[j] = q[j]
+                    qp, pe, ae = analytic._check_one(ctx, qp, tp, tr, 0, ptol, rtol)
                 if not (pe <= ptol and ae <= rtol):
                     continue
-                if qp is not q:
-                    if max(abs(a - c) for a, c in zip(qp, q)) > 0.1:
-                        continue  # the polish left the branch
-                    qp = analytic._wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
-                    qp[j] = q[j]  # the held value, exactly
                 if not all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi)):
                     continue
                 d = sum((a - c) * (a - c) for a, c in zip(qp, ref)) + penalty
