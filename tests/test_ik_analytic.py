@@ -286,3 +286,46 @@ def test_ik_all_batch_refuses_what_it_cannot_do() -> None:
     panda = robot("panda")
     with pytest.raises(ValueError, match="per target"):
         panda.ik_all(panda.fk(sample_q(panda, 2, seed=1)))
+
+
+@pytest.mark.parametrize("name", [*sorted(SIX_AXIS), "puma560", "intersect-23"])
+def test_generated_closed_forms_equal_the_reference(name: str) -> None:
+    """The generated straight-line closed forms (numpy arrays; Python floats) give the
+    numpy reference's exactness flags and angles (modulo 2 pi), branch for branch."""
+    rob = _intersect23() if name == "intersect-23" else robot(name)
+    st = analytic.structure(rob)
+    assert st is not None
+    targets = rob.fk(sample_q(rob, 200, seed=47))
+    ref, ok_ref = analytic._closed_form_reference(st, targets)
+    arr, ok_arr = analytic._generated(st, "array")(targets, analytic.GEOMETRY_TOL)
+    np.testing.assert_array_equal(ok_arr, ok_ref)
+    assert ok_ref.mean() > 0.4  # mostly exact roots: the comparison is not vacuous
+    d = np.angle(np.exp(1j * (arr - ref)))
+    assert np.abs(d[ok_ref]).max() < 1e-9
+    fn = analytic._scalar_code(st)
+    for t, r, okr in zip(targets[:40], ref, ok_ref):
+        one = fn(t.tolist(), analytic.GEOMETRY_TOL)
+        assert [bool(c[1]) for c in one] == okr.tolist()
+        d = np.angle(np.exp(1j * (np.array([c[0] for c in one]) - r)))
+        assert np.abs(d[okr]).max(initial=0.0) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova"])
+def test_ik_all_verdict_is_the_fk_verdict(name: str) -> None:
+    """ik_all's verdict of each solution (from the errors the strategy measured of exactly
+    that q) is what evaluate() measures by FK, limits included."""
+    import dataclasses
+
+    from r3kin.ik import evaluate
+
+    rob = robot(name)
+    q = sample_q(rob, 20, seed=53)
+    j = int(np.flatnonzero(np.isfinite(rob.limits[:, 0]))[0])
+    q[::4, j] = rob.limits[j, 0] + 1e-3  # solutions near and beyond a limit
+    for t in rob.fk(q):
+        for s in rob.ik_all(t, strategy="analytic", **TOL):
+            ok, p, a, inside = evaluate(rob, s.q, t, **TOL)
+            assert (s.success, s.within_limits) == (bool(ok), bool(inside))
+            assert abs(s.position_error - p) <= 1e-15 and abs(s.orientation_error - a) <= 1e-15
+            assert dataclasses.replace(s, reason="x").q is s.q
+            assert set(vars(s)) == {f.name for f in dataclasses.fields(s)}

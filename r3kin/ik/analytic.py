@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from ..chain import per_chain
 from ..kinematics import forward
-from . import _kernel, numeric
+from . import _closed_code, _kernel, numeric
 from ._scalar import ScalarKernel
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
@@ -331,9 +331,43 @@ def _spherical(st: Structure, tgt: Array) -> tuple[Array, Array]:
 
 def closed_form_angles(st: Structure, targets: Array) -> tuple[Array, Array]:
     """NVO angles ``(N, 8, 6)`` (rad, branch order of :data:`BRANCHES`) of the six axes of
-    ``st`` for ``targets`` (N, 4, 4), and whether every subproblem had an exact root."""
+    ``st`` for ``targets`` (N, 4, 4), and whether every subproblem had an exact root.
+
+    Runs the straight-line code generated for ``st`` (:mod:`r3kin.ik._closed_code`: the
+    subproblems with the constant geometry folded in, every branch in its own arrays of
+    ``N``), 1.5-3x faster than :func:`_three_parallel` / :func:`_spherical`, the numpy
+    reference it is tested against."""
+    fn = _generated(st, "array")
+    if fn.source.count("\n") > _MAX_ARRAY_LINES:  # type: ignore[attr-defined]
+        return _closed_form_reference(st, targets)
+    return fn(np.asarray(targets, dtype=float), GEOMETRY_TOL)
+
+
+#: Above this many generated lines (geometry with nothing to fold: axes ~1e-11 off the
+#: coordinate axes, as Kinova's), the numpy reference is as fast: one op per line on (N,).
+_MAX_ARRAY_LINES = 2000
+
+
+def _closed_form_reference(st: Structure, targets: Array) -> tuple[Array, Array]:
+    """:func:`closed_form_angles` by the numpy subproblems (branches flattened into the
+    batch axis)."""
     fn = _three_parallel if st.kind == "three-parallel" else _spherical
     return fn(st, targets)
+
+
+_GENERATED: dict[tuple[Any, ...], Callable[..., Any]] = {}
+
+
+def _generated(st: Structure, backend: str) -> Callable[..., Any]:
+    """The generated closed form of ``st`` (cached by its geometry, not its identity)."""
+    key = (backend, st.kind, st.case, st.h.tobytes(), st.o.tobytes(), st.w.tobytes(),
+           st.m.tobytes())
+    fn = _GENERATED.get(key)
+    if fn is None:
+        if len(_GENERATED) > 64:
+            _GENERATED.clear()
+        fn = _GENERATED[key] = _closed_code.generate(_scalar_structure(st), backend)
+    return fn
 
 
 def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
@@ -758,6 +792,22 @@ def _scalar_structure(st: Structure) -> _ScalarStructure:
     return ss
 
 
+_SCALAR_CODE: dict[int, tuple[Structure, Callable[..., Any]]] = {}
+
+
+def _scalar_code(st: Structure) -> Callable[..., Any]:
+    """The generated scalar closed form of ``st`` (``f(target lists, tol)`` -> 8
+    ``(angles, exact)``), cached by identity in front of :func:`_generated`."""
+    hit = _SCALAR_CODE.get(id(st))
+    if hit is not None and hit[0] is st:
+        return hit[1]
+    fn = _generated(st, "scalar")
+    if len(_SCALAR_CODE) > 64:
+        _SCALAR_CODE.clear()
+    _SCALAR_CODE[id(st)] = (st, fn)
+    return fn
+
+
 def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
                      ) -> list[tuple[list[float], bool]]:
     """NVO angles and exactness of the 8 candidates of one target (branch order)."""
@@ -882,6 +932,7 @@ class _OneContext:
     rotary: list[bool]
     offset: list[float]
     sign: list[float]
+    joints: list[tuple[float, float, bool, float, float]]  # (offset, sign, rotary, lo, hi)
 
 
 @per_chain
@@ -890,7 +941,10 @@ def _context(robot: Robot) -> _OneContext:
     return _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
                        robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
                        [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
-                       ch.sign.tolist())
+                       ch.sign.tolist(),
+                       list(zip(ch.offset.tolist(), ch.sign.tolist(),
+                                [bool(x) for x in robot.is_rotary],
+                                robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist())))
 
 
 def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
@@ -911,12 +965,13 @@ def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
 
 
 def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[float]],
-               iterations: int, ptol: float, rtol: float
+               iterations: int, ptol: float, rtol: float,
+               errors: tuple[float, float] | None = None
                ) -> tuple[list[float], float, float]:
-    """:func:`polish` of one candidate: FK errors, then up to ``iterations`` Newton steps
-    (each kept only when it lowers the error) while above half the tolerances but within
-    1e-6. Returns ``q``, position and orientation errors."""
-    pe, ae = _pose_errors_one(ctx, q, tp, tr)
+    """:func:`polish` of one candidate: FK errors (``errors`` if measured already), then up
+    to ``iterations`` Newton steps (each kept only when it lowers the error) while above
+    half the tolerances but within 1e-6. Returns ``q``, position and orientation errors."""
+    pe, ae = _pose_errors_one(ctx, q, tp, tr) if errors is None else errors
     if not ((pe > 0.5 * ptol or ae > 0.5 * rtol) and pe < 1e-6 and ae < 1e-6
             and iterations > 0):
         return q, pe, ae
@@ -957,10 +1012,15 @@ def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[st
     iterations = opts.get("polish_iterations", 2)
     # Without q0 the candidates are taken in branch order as they are computed (a usable
     # first one ends the search); with q0 all are needed, nearest first.
+    # ik_all (no `usable`) takes all eight: the generated straight-line code forms them at
+    # once (~2x faster than the lazy tuple code).
+    thetas: Iterable[tuple[int, list[float], Any]] = (
+        _closed_form_iter(_scalar_structure(st), tl) if usable is not None else
+        ((b, th, ok) for b, (th, ok) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL))))
     raw: Iterable[tuple[int, list[float]]] = (
         (b, _wrap_one([(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)],
                       ctx.lo, ctx.hi, ctx.rotary, ref))
-        for b, theta, _ in _closed_form_iter(_scalar_structure(st), tl))
+        for b, theta, _ in thetas)
     if ref is not None and usable is not None:
         raw = sorted(raw, key=lambda c: _dist2(c[1], ref))
     out = []
@@ -993,12 +1053,76 @@ def _dist2(q: list[float], ref: list[float] | None) -> float:
 
 def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
                        options: dict[str, Any]) -> list[SolverOutput]:
+    """Every solution of one target in Python floats: the eight generated closed-form
+    candidates, each mapped into the limits, FK-checked (polished when above half the
+    tolerances), and kept unless it repeats an earlier one (:func:`_candidates_one` and
+    the deduplication of :func:`all_solutions` fused into one loop)."""
+    st = structure(robot)
+    assert st is not None
+    ctx = _context(robot)
+    tl = target.tolist()
+    tp = [tl[0][3], tl[1][3], tl[2][3]]
+    tr = [row[:3] for row in tl[:3]]
+    ref = None if q0 is None else [float(v) for v in q0]
+    ptol = options.get("position_tol", DEFAULT_POSITION_TOL)
+    rtol = options.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
+    half_p, half_r = 0.5 * ptol, 0.5 * rtol
+    iterations = options.get("polish_iterations", 2)
+    pose = ctx.sk.pose_jacobian
+    joints = ctx.joints
+    lo, hi, rotary = ctx.lo, ctx.hi, ctx.rotary
+    two = 2.0 * math.pi
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
+    tx, ty, tz = tp
     keep: list[tuple[int, list[float], float, float]] = []
-    rotary = _context(robot).rotary
-    for b, q, conv, _, pe, ae in _candidates_one(robot, target, q0, options):
-        if conv and not any(_same(q, k[1], rotary) for k in keep):
+    for b, (theta, _) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)):
+        # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0):
+        # _wrap_one inlined.
+        q = []
+        for j, (off, sg, rot, lj, hj) in enumerate(joints):
+            v = (theta[j] - off) * sg
+            if rot:
+                near = v + two * round(((0.0 if ref is None else ref[j]) - v) / two)
+                x = near
+                if x < lj:
+                    x = x + two * math.ceil((lj - x) / two)
+                if x > hj:
+                    x = x - two * math.ceil((x - hj) / two)
+                v = near if (x < lj or x > hj) else x
+            q.append(v)
+        # FK check (_pose_errors_one inlined).
+        p, r, _ = pose(q, False)
+        ex, ey, ez = tx - p[0], ty - p[1], tz - p[2]
+        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
+        vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
+        vy = (a0 * z0 + a1 * z1 + a2 * z2) - (c0 * x0 + c1 * x1 + c2 * x2)
+        vz = (b0 * x0 + b1 * x1 + b2 * x2) - (a0 * y0 + a1 * y1 + a2 * y2)
+        trace = (a0 * x0 + a1 * x1 + a2 * x2) + (b0 * y0 + b1 * y1 + b2 * y2) \
+            + (c0 * z0 + c1 * z1 + c2 * z2)
+        pe = math.sqrt(ex * ex + ey * ey + ez * ez)
+        ae = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (trace - 1.0))
+        if pe > half_p or ae > half_r:
+            # Polished only when within 1e-6 (farther: no exact root of this branch).
+            qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol, (pe, ae))
+            if qp is not q:  # polished: a move of more than 0.1 rad left the branch
+                if max(abs(u - w) for u, w in zip(qp, q)) > 0.1:
+                    continue
+                qw = _wrap_one(qp, lo, hi, rotary, ref)
+                if qw != qp:  # measure the q returned
+                    pe, ae = _pose_errors_one(ctx, qw, tp, tr)
+                q = qw
+            if not (pe <= ptol and ae <= rtol):
+                continue
+        for _, k, _, _ in keep:  # a duplicate of a kept solution (_same inlined)?
+            for u, w, rot in zip(q, k, rotary):
+                d = math.remainder(u - w, two) if rot else u - w
+                if d > DUPLICATE_TOL or d < -DUPLICATE_TOL:
+                    break
+            else:
+                break
+        else:
             keep.append((b, q, pe, ae))
-    kind = structure(robot).kind  # type: ignore[union-attr]
+    kind = st.kind
     # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
     return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
                          info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import operator
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -454,10 +455,18 @@ def _verdict_measured(strat: Strategy, robot: Robot, out: SolverOutput, ptol: fl
     assert out.measured is not None
     p, a = out.measured
     lo, hi = _limit_lists(robot)
-    inside = all(lo[j] <= v <= hi[j] for j, v in enumerate(q.tolist()))
+    ql = q.tolist()
+    inside = all(map(operator.le, lo, ql)) and all(map(operator.le, ql, hi))
     ok = p <= ptol and a <= rtol and inside
-    return IKResult(q, ok, p, a, int(out.iterations), strat.name,
-                    _reasons(out.reason, ok, p, a, inside, ptol, rtol), inside, out.info)
+    reason = (out.reason or "converged") if ok else _reasons(out.reason, ok, p, a, inside,
+                                                             ptol, rtol)
+    # IKResult(...) without the frozen dataclass's per-field object.__setattr__ (~2 us of
+    # the ~4 us per solution); the same fields, in declaration order.
+    res = object.__new__(IKResult)
+    res.__dict__.update(q=q, success=ok, position_error=p, orientation_error=a,
+                        iterations=int(out.iterations), strategy=strat.name, reason=reason,
+                        within_limits=inside, info=out.info)
+    return res
 
 
 def _limit_lists(robot: Robot) -> tuple[list[float], list[float]]:

@@ -1,0 +1,382 @@
+"""The closed forms of :mod:`r3kin.ik.analytic` as straight-line code, generated per arm.
+
+:func:`generate` traces the subproblem chain of one structure (its constant axes and points
+folded in: a product with an exact 0 of an axis-aligned axis is dropped, a 1 not
+multiplied) into one Python function computing all 8 branches, each branch in its own
+variables (no repeat of the batch per root). Two backends share the trace:
+
+* ``"scalar"``: Python floats (``math``), for one target: ``f(tl, tol)`` with ``tl`` the
+  target as nested lists returns 8 ``(angles, exact)`` in branch order;
+* ``"array"``: numpy arrays ``(N,)`` per component, for ``N`` targets: ``f(T, tol)`` with
+  ``T`` ``(N, 4, 4)`` returns NVO angles ``(N, 8, 6)`` and exactness ``(N, 8)``.
+
+The arithmetic is the one of the tuple code in :mod:`r3kin.ik.analytic`
+(``_closed_form_iter``) step for step; ``tol`` is the geometric tolerance of a degenerate
+subproblem (``analytic.GEOMETRY_TOL``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any, Union
+
+import numpy as np
+
+Val = Union[float, "Sym"]
+
+
+class _Code:
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.n = 0
+
+    def var(self, expr: str) -> Sym:
+        name = f"v{self.n}"
+        self.n += 1
+        self.lines.append(f"    {name} = {expr}")
+        return Sym(self, name)
+
+
+def _s(x: Val) -> str:
+    return x.name if isinstance(x, Sym) else repr(float(x))
+
+
+class Sym:
+    """A traced value: a generated variable (constants stay Python floats)."""
+
+    __slots__ = ("code", "name")
+
+    def __init__(self, code: _Code, name: str) -> None:
+        self.code, self.name = code, name
+
+    def __add__(self, o: Val) -> Val:
+        if not isinstance(o, Sym) and o == 0.0:
+            return self
+        return self.code.var(f"{self.name} + {_s(o)}")
+
+    def __radd__(self, o: Val) -> Val:
+        if not isinstance(o, Sym) and o == 0.0:
+            return self
+        return self.code.var(f"{_s(o)} + {self.name}")
+
+    def __sub__(self, o: Val) -> Val:
+        if not isinstance(o, Sym) and o == 0.0:
+            return self
+        return self.code.var(f"{self.name} - {_s(o)}")
+
+    def __rsub__(self, o: Val) -> Val:
+        if not isinstance(o, Sym) and o == 0.0:
+            return -self
+        return self.code.var(f"{_s(o)} - {self.name}")
+
+    def __mul__(self, o: Val) -> Val:
+        if not isinstance(o, Sym):
+            if o == 0.0:
+                return 0.0
+            if o == 1.0:
+                return self
+            if o == -1.0:
+                return -self
+        return self.code.var(f"{self.name} * {_s(o)}")
+
+    def __rmul__(self, o: Val) -> Val:
+        if not isinstance(o, Sym):
+            if o == 0.0:
+                return 0.0
+            if o == 1.0:
+                return self
+            if o == -1.0:
+                return -self
+        return self.code.var(f"{_s(o)} * {self.name}")
+
+    def __truediv__(self, o: Val) -> Val:
+        return self.code.var(f"{self.name} / {_s(o)}")
+
+    def __rtruediv__(self, o: Val) -> Val:
+        return self.code.var(f"{_s(o)} / {self.name}")
+
+    def __neg__(self) -> Val:
+        return self.code.var(f"-{self.name}")
+
+
+class _Ops:
+    """The functions of one backend, emitting calls (constants are computed at once)."""
+
+    def __init__(self, code: _Code, array: bool) -> None:
+        self.code, self.array = code, array
+
+    def _call(self, fn: str, const: Callable[..., float], *args: Val) -> Val:
+        if not any(isinstance(a, Sym) for a in args):
+            return const(*args)
+        return self.code.var(f"{fn}({', '.join(map(_s, args))})")
+
+    def cos(self, a: Val) -> Val:
+        return self._call("_cos", math.cos, a)
+
+    def sin(self, a: Val) -> Val:
+        return self._call("_sin", math.sin, a)
+
+    def atan2(self, y: Val, x: Val) -> Val:
+        return self._call("_atan2", math.atan2, y, x)
+
+    def hypot(self, x: Val, y: Val) -> Val:
+        return self._call("_hypot", math.hypot, x, y)
+
+    def sqrt(self, x: Val) -> Val:
+        return self._call("_sqrt", math.sqrt, x)
+
+    def acos_clip(self, x: Val) -> Val:
+        """``acos`` of ``x`` clipped to [-1, 1]."""
+        return self._call("_acos_clip", lambda v: math.acos(min(1.0, max(-1.0, v))), x)
+
+    def where(self, c: Sym, a: Val, b: Val) -> Val:
+        if self.array:
+            return self.code.var(f"_where({c.name}, {_s(a)}, {_s(b)})")
+        return self.code.var(f"{_s(a)} if {c.name} else {_s(b)}")
+
+    def gt(self, a: Val, b: str) -> Sym:
+        return self.code.var(f"{_s(a)} > {b}")
+
+    def exact(self, big: Sym, c: Val) -> Sym:
+        """``big and |c| <= 1 + 1e-9``."""
+        op = "&" if self.array else "and"
+        return self.code.var(f"{big.name} {op} (_abs({_s(c)}) <= 1.000000001)")
+
+    def both(self, a: Val, b: Val) -> Val:
+        if not isinstance(a, Sym):
+            return b if a else False
+        if not isinstance(b, Sym):
+            return a if b else False
+        return self.code.var(f"{a.name} {'&' if self.array else 'and'} {b.name}")
+
+
+V = tuple[Val, Val, Val]
+M = tuple[V, V, V]
+
+
+def _d(a: V, b: V) -> Val:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _sub(a: V, b: V) -> V:
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+def _add(a: V, b: V) -> V:
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+def _mv(m: M, v: V) -> V:
+    return (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])
+
+
+def _mtv(m: M, v: V) -> V:
+    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+            m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
+
+
+def _tr(a: M) -> M:
+    return ((a[0][0], a[1][0], a[2][0]), (a[0][1], a[1][1], a[2][1]),
+            (a[0][2], a[1][2], a[2][2]))
+
+
+def _mm(a: M, b: M) -> M:
+    def row(i: int) -> V:
+        return (a[i][0] * b[0][0] + a[i][1] * b[1][0] + a[i][2] * b[2][0],
+                a[i][0] * b[0][1] + a[i][1] * b[1][1] + a[i][2] * b[2][1],
+                a[i][0] * b[0][2] + a[i][1] * b[1][2] + a[i][2] * b[2][2])
+    return (row(0), row(1), row(2))
+
+
+def _length(v: V) -> float:
+    """Length of a constant vector (geometry of the structure)."""
+    x = _d(v, v)
+    assert not isinstance(x, Sym)
+    return math.sqrt(x)
+
+
+def _rot1(F: _Ops, k: V, a: Val) -> M:
+    c, s = F.cos(a), F.sin(a)
+    v = 1.0 - c
+    x, y, z = k
+    return ((x * x * v + c, x * y * v - z * s, x * z * v + y * s),
+            (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
+            (z * x * v - y * s, z * y * v + x * s, z * z * v + c))
+
+
+def _apply1(F: _Ops, k: V, a: Val, p: V) -> V:
+    c, s = F.cos(a), F.sin(a)
+    kx, ky, kz = k
+    px, py, pz = p
+    kp = (px * kx + py * ky + pz * kz) * (1.0 - c)
+    return (px * c + (ky * pz - kz * py) * s + kp * kx,
+            py * c + (kz * px - kx * pz) * s + kp * ky,
+            pz * c + (kx * py - ky * px) * s + kp * kz)
+
+
+def _sp1(F: _Ops, k: V, p: V, q: V) -> Val:
+    kx, ky, kz = k
+    px, py, pz = p
+    qx, qy, qz = q
+    return F.atan2(-(px * (ky * qz - kz * qy) + py * (kz * qx - kx * qz)
+                     + pz * (kx * qy - ky * qx)),
+                   px * qx + py * qy + pz * qz
+                   - (px * kx + py * ky + pz * kz) * (qx * kx + qy * ky + qz * kz))
+
+
+def _sp4(F: _Ops, h: V, k: V, p: V, d: Val) -> tuple[tuple[Val, Val], Val]:
+    hx, hy, hz = h
+    kx, ky, kz = k
+    px, py, pz = p
+    kp = px * kx + py * ky + pz * kz
+    hk = hx * kx + hy * ky + hz * kz
+    a_ = px * hx + py * hy + pz * hz - kp * hk
+    b_ = hx * (ky * pz - kz * py) + hy * (kz * px - kx * pz) + hz * (kx * py - ky * px)
+    r = F.hypot(a_, b_)
+    phi = F.atan2(b_, a_)
+    big = F.gt(r, "tol")  # (constant geometry: a constant r, still compared at run time)
+    c = F.where(big, (d - kp * hk) / F.where(big, r, 1.0), 1.0)
+    w = F.acos_clip(c)
+    return (phi + w, phi - w), F.exact(big, c)
+
+
+def _sp3(F: _Ops, k: V, p: V, q: V, d: float) -> tuple[tuple[Val, Val], Val]:
+    return _sp4(F, q, k, p, 0.5 * (_d(p, p) + _d(q, q) - d * d))
+
+
+def _sp2(F: _Ops, k1: V, k2: V, p1: V, p2: V) -> tuple[list[tuple[Val, Val]], Val]:
+    a1, ok = _sp4(F, k2, k1, p1, _d(p2, k2))
+    return [(a, _sp1(F, k2, p2, _apply1(F, k1, a, p1))) for a in a1], ok
+
+
+def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
+    """All 8 ``(angles, exact)`` of the structure ``ss`` in branch order (the tuple code
+    of ``analytic._closed_form_iter``)."""
+    h, o, w = ss.h, ss.o, ss.w
+    rt = _mm(rtg, _tr(ss.mr))
+    wt = _add(tp, _mv(rt, _sub(w, ss.mp)))
+    out: list[tuple[list[Val], Val]] = [([], False)] * 8
+    if ss.kind == "three-parallel":
+        a0, ok0 = _sp4(F, h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
+        o21, o32, w3 = _sub(o[2], o[1]), _sub(o[3], o[2]), _sub(w, o[3])
+        l32 = _length(o32)
+        s2, s3 = _d(h[2], h[1]), _d(h[3], h[1])
+        for i0, m0 in enumerate(a0):
+            r0t = _rot1(F, h[0], m0)
+            g = _mm(r0t, rt)
+            x = _add(_mv(r0t, _sub(wt, o[0])), o[0])
+            gt_h1 = _mtv(g, h[1])
+            a4, ok4 = _sp4(F, h[1], h[4], h[5], _d(gt_h1, h[5]))
+            for i4 in (0, 1):
+                t4 = a4[i4]
+                r4 = _rot1(F, h[4], t4)
+                t5 = -_sp1(F, h[5], _mtv(r4, h[1]), gt_h1)
+                r123 = _mm(g, _tr(_mm(r4, _rot1(F, h[5], t5))))
+                t123 = _sp1(F, h[1], ss.perp1, _mv(r123, ss.perp1))
+                y = _sub(_sub(x, o[1]), _apply1(F, h[1], t123, w3))
+                a1, ok1 = _sp3(F, h[1], o21, y, l32)
+                ok04 = F.both(F.both(ok0, ok4), ok1)
+                for i1 in (0, 1):
+                    t1 = a1[i1]
+                    u = _sub(_apply1(F, h[1], -t1, y), o21)
+                    t2 = _sp1(F, h[1], o32, u)
+                    out[i0 * 4 + i1 * 2 + i4] = (
+                        [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], ok04)
+        return out
+    for ip, (p0, p1, p2), okp in _positions(F, ss, wt):
+        r012 = _mm(_mm(_rot1(F, h[0], p0), _rot1(F, h[1], p1)), _rot1(F, h[2], p2))
+        rw = _mm(_tr(r012), rt)
+        pairs, ok34 = _sp2(F, h[3], h[4], _mv(rw, h[5]), h[5])
+        ok = F.both(okp, ok34)
+        for i34, (m3, t4) in enumerate(pairs):
+            r5 = _mm(_tr(_mm(_rot1(F, h[3], -m3), _rot1(F, h[4], t4))), rw)
+            t5 = _sp1(F, h[5], ss.perp5, _mv(r5, ss.perp5))
+            out[ip * 2 + i34] = ([p0, p1, p2, -m3, t4, t5], ok)
+    return out
+
+
+def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val], Val]]:
+    h, o, w = ss.h, ss.o, ss.w
+    res: list[tuple[int, tuple[Val, Val, Val], Val]] = []
+    if ss.case == "parallel-23":
+        a0, ok0 = _sp4(F, h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
+        o21, w2 = _sub(o[2], o[1]), _sub(w, o[2])
+        lw2 = _length(w2)
+        for i0, m0 in enumerate(a0):
+            y = _sub(_add(_apply1(F, h[0], m0, _sub(wt, o[0])), o[0]), o[1])
+            a1, ok1 = _sp3(F, h[1], o21, y, lw2)
+            ok = F.both(ok0, ok1)
+            for i1, t1 in enumerate(a1):
+                t2 = _sp1(F, h[2], w2, _sub(_apply1(F, h[1], -t1, y), o21))
+                res.append((i0 * 2 + i1, (-m0, t1, t2), ok))
+    elif ss.case == "intersect-12":
+        c = o[0]
+        w2, c2, wc = _sub(w, o[2]), _sub(c, o[2]), _sub(wt, c)
+        lwc = F.sqrt(_d(wc, wc))
+        a2, ok2 = _sp4(F, c2, h[2], w2, 0.5 * (_d(w2, w2) + _d(c2, c2) - lwc * lwc))
+        shoulders = []
+        for i2 in (0, 1):
+            v = _add(_apply1(F, h[2], a2[i2], w2), _sub(o[2], c))
+            shoulders.append(_sp2(F, h[0], h[1], wc, v))
+        for i01 in (0, 1):
+            for i2 in (0, 1):
+                pairs, ok01 = shoulders[i2]
+                m0, t1 = pairs[i01]
+                res.append((i01 * 2 + i2, (-m0, t1, a2[i2]), F.both(ok2, ok01)))
+    else:  # intersect-23
+        dd = o[1]
+        wd = _sub(w, dd)
+        a0, ok0 = _sp3(F, h[0], _sub(wt, o[0]), _sub(dd, o[0]), _length(wd))
+        for i0, m0 in enumerate(a0):
+            x = _add(_apply1(F, h[0], m0, _sub(wt, o[0])), o[0])
+            pairs, ok12 = _sp2(F, h[1], h[2], _sub(x, dd), wd)
+            for i12, (m1, t2) in enumerate(pairs):
+                res.append((i0 * 2 + i12, (-m0, -m1, t2), F.both(ok0, ok12)))
+    return res
+
+
+def generate(ss: Any, backend: str) -> Callable[..., Any]:
+    """Compile the closed form of ``ss`` (an ``analytic._ScalarStructure``) for
+    ``backend`` ``"scalar"`` or ``"array"`` (see the module docstring)."""
+    code = _Code()
+    array = backend == "array"
+    F = _Ops(code, array)
+    if array:
+        code.lines.append("    n = T.shape[0]")
+        code.lines.append("    c = T.reshape(n, 16)[:, :12].T.copy()")
+        comp = [code.var(f"c[{i}]") for i in range(12)]
+    else:
+        comp = [code.var(f"T[{i // 4}][{i % 4}]") for i in range(12)]
+    rtg: M = tuple(tuple(comp[4 * r + k] for k in range(3)) for r in range(3))  # type: ignore[assignment]
+    tp: V = (comp[3], comp[7], comp[11])
+    branches = _trace(F, ss, rtg, tp)
+    if array:
+        code.lines.append("    out = _empty((8, 6, n))")
+        code.lines.append("    ok = _empty((8, n), dtype=bool)")
+        for b, (theta, ok) in enumerate(branches):
+            for j, t in enumerate(theta):
+                code.lines.append(f"    out[{b}, {j}] = {_s(t)}")
+            code.lines.append(f"    ok[{b}] = {_s(ok) if isinstance(ok, Sym) else bool(ok)}")
+        ret = "out.transpose(2, 0, 1).copy(), ok.T.copy()"
+    else:
+        ret = "[" + ", ".join(
+            f"([{', '.join(map(_s, theta))}], {_s(ok) if isinstance(ok, Sym) else bool(ok)})"
+            for theta, ok in branches) + "]"
+    src = "def _f(T, tol):\n" + "\n".join(code.lines) + f"\n    return {ret}\n"
+    if array:
+        scope: dict[str, Any] = {
+            "_cos": np.cos, "_sin": np.sin, "_atan2": np.arctan2, "_hypot": np.hypot,
+            "_sqrt": np.sqrt, "_abs": np.abs, "_where": np.where, "_empty": np.empty,
+            "_acos_clip": lambda x: np.arccos(np.clip(x, -1.0, 1.0))}
+    else:
+        scope = {"_cos": math.cos, "_sin": math.sin, "_atan2": math.atan2,
+                 "_hypot": math.hypot, "_sqrt": math.sqrt, "_abs": abs,
+                 "_acos_clip": lambda x: math.acos(1.0 if x > 1.0 else -1.0 if x < -1.0 else x)}
+    exec(compile(src, f"<r3kin closed form {ss.kind} {ss.case} {backend}>", "exec"), scope)
+    fn: Callable[..., Any] = scope["_f"]
+    fn.source = src  # type: ignore[attr-defined]
+    return fn
