@@ -168,3 +168,37 @@ def test_unreachable_target_fails_with_a_reason_in_bounded_time() -> None:
     stretched = rob.fk(np.array([0.0, 0.0, 0.0, -0.07, 0.0, math.pi / 2, 0.0]))
     res = rob.ik(stretched, strategy="redundant", **TOL)  # near the elbow limit
     assert np.all(np.isfinite(res.q))
+
+
+def test_path_with_a_ratio_keeps_the_ratio_along_the_whole_path() -> None:
+    # The paper: keeping the start positions and the ratio of angular velocities while the
+    # target moves gives a continuously moving silhouette.
+    rob = robot("panda")
+    q0 = np.array([0.2, -0.4, 0.1, -2.0, 0.1, 1.8, 0.6])
+    start = rob.fk(q0)
+    end = start.copy()
+    end[:3, 3] += (-0.12, 0.1, 0.08)
+    motion = rob.follow(line(start, end, 150), q0=q0, strategy="redundant",
+                        redundancy="ratio", ratio=-0.7, **TOL)
+    assert np.all(motion.success)
+    moved = motion.q - q0
+    assert np.max(np.abs(moved[:, 6] - (-0.7) * moved[:, 0])) < 1e-9
+    assert np.max(np.abs(moved[:, 0])) > 0.05  # joint 1 did move, so the ratio mattered
+    assert np.max(np.abs(np.diff(motion.q, axis=0))) < 0.02
+
+
+@pytest.mark.parametrize("q", [
+    [0.0, 0.0, 0.0, -0.07, 0.0, 0.0, 0.0],  # wrist axes 5 and 7 aligned, elbow at its limit
+    [0.3, 0.5, -0.2, -1.5, 0.4, 0.0, -0.3],  # aligned wrist
+])
+def test_singular_targets_are_solved_or_reported(q: list[float]) -> None:
+    rob = robot("panda")
+    pin = PinocchioFK(rob)
+    target = pin(np.array(q))[0]
+    res = rob.ik(target, strategy="redundant", **TOL)
+    assert np.all(np.isfinite(res.q))
+    if res.success:
+        pe, ae = pose_errors(pin(res.q)[0], target)
+        assert pe <= 1e-12 and ae <= 1e-12
+    else:
+        assert res.reason

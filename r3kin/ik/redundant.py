@@ -68,8 +68,8 @@ STEP = math.radians(5.0)
 #: form is then a first guess that :data:`NEWTON_STEPS` Gauss-Newton steps make exact.
 APPROX_TOL = 1e-5
 NEWTON_STEPS = 3
-#: Bisection steps of the ratio root search (the bracket shrinks to step / 2^40).
-BISECTIONS = 40
+#: Largest number of false-position steps of the ratio root search (usually < 12).
+BISECTIONS = 60
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
 BLOCK = 64
 REDUNDANCY = ("hold", "nearest", "ratio")
@@ -115,10 +115,9 @@ class Reduction:
         object.__setattr__(self, "minv", np.linalg.inv(self.m))
         object.__setattr__(self, "hx", analytic._skew(self.h))
         object.__setattr__(self, "hh", np.outer(self.h, self.h))
+        object.__setattr__(self, "labels", tuple(analytic._label(b) for b in self.branches))
 
-    @property
-    def labels(self) -> list[str]:
-        return [analytic._label(b) for b in self.branches]
+    labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
 
 
 def reduction(robot: Robot) -> Reduction | None:
@@ -215,28 +214,40 @@ def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array
 
 
 def _checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | None,
-             opts: dict[str, Any]) -> tuple[Array, Array, Array]:
+             opts: dict[str, Any], inside_only: bool = True) -> tuple[Array, Array, Array]:
     """Wrap the exact-root rows of ``q`` (K, 8, dof) into the limits (nearest ``ref``
-    (K, dof)), polish and FK-check them against ``targets`` (K, 4, 4): ``q``, converged
-    (K, 8), usable = converged and within limits (K, 8). Rows without an exact root are
-    not converged."""
+    (K, dof)), make them exact and FK-check them against ``targets`` (K, 4, 4): ``q``,
+    converged (K, 8), usable = converged and within limits (K, 8). Rows without an exact
+    root are not converged; with ``inside_only`` neither are rows outside the limits (by
+    more than Newton could move them) — they are not worked on."""
     k, dof = q.shape[0], robot.dof
+    j = reduction(robot).joint  # type: ignore[union-attr]
     q = q.reshape(k * 8, dof).copy()
     rows = np.flatnonzero(ok.reshape(-1))
     conv = np.zeros(k * 8, dtype=bool)
     if rows.size:
-        tk = targets[rows // 8]
         rk = None if ref is None else ref[rows // 8]
         flat = analytic.wrap_into_limits(q[rows], robot, rk)
-        j = reduction(robot).joint  # type: ignore[union-attr]
         flat[:, j] = q[rows, j]  # the held value as given, not shifted by 2 pi
+        q[rows] = flat
+        if inside_only:
+            near = np.all((flat >= robot.limits[:, 0] - 1e-3)
+                          & (flat <= robot.limits[:, 1] + 1e-3), axis=1)
+            rows, flat = rows[near], flat[near]
+            rk = None if rk is None else rk[near]
+    if rows.size:
+        tk = targets[rows // 8]
         ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
         rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
         # Newton on the six free joints where the error is above a quarter of the
         # tolerances (always the case for an approximate geometry's first guesses).
-        qp = _newton(robot, flat, tk, 0.25 * min(ptol, rtol))
-        _, perr, aerr = analytic.polish(robot, qp, tk, 0, position_tol=ptol,
-                                        orientation_tol=rtol)  # FK errors only
+        _, perr, aerr = analytic.polish(robot, flat, tk, 0)  # FK errors only
+        qp = flat.copy()
+        need = np.flatnonzero(((perr > 0.25 * ptol) | (aerr > 0.25 * rtol))
+                              & (perr < 1e-3) & (aerr < 1e-3))
+        if need.size:
+            qp[need] = _newton(robot, flat[need], tk[need], 0.25 * min(ptol, rtol))
+            _, perr[need], aerr[need] = analytic.polish(robot, qp[need], tk[need], 0)
         good = (perr <= ptol) & (aerr <= rtol)
         moved = np.flatnonzero(np.any(qp != flat, axis=1))
         if moved.size:  # a Newton that moved more than 0.1 rad left its branch
@@ -285,16 +296,17 @@ def _free(robot: Robot) -> Array:
 
 
 def candidates(robot: Robot, targets: Array, held: Array, ref: Array | None = None,
-               **opts: Any) -> tuple[Array, Array, Array]:
+               inside_only: bool = True, **opts: Any) -> tuple[Array, Array, Array]:
     """Checked candidates of ``targets`` (N, 4, 4) at held values ``held`` (N, G):
     ``q`` (N, G, 8, dof), converged (N, G, 8), usable = converged and within limits
-    (N, G, 8); ``ref`` (N, dof) or (N, G, dof) picks the representatives modulo 2 pi."""
+    (N, G, 8); ``ref`` (N, dof) or (N, G, dof) picks the representatives modulo 2 pi;
+    ``inside_only``: candidates outside the limits are not checked (not converged)."""
     n, g = held.shape
     tk = np.repeat(targets, g, axis=0)
     rk = None if ref is None else (ref.reshape(n * g, -1) if ref.ndim == 3 else
                                    np.repeat(ref, g, axis=0))
     raw, ok = closed_form(robot, tk, held.reshape(-1))
-    q, conv, usable = _checked(robot, raw, ok, tk, rk, opts)
+    q, conv, usable = _checked(robot, raw, ok, tk, rk, opts, inside_only)
     return (q.reshape(n, g, 8, robot.dof), conv.reshape(n, g, 8), usable.reshape(n, g, 8))
 
 
@@ -398,7 +410,7 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
     ``step`` ever farther from the first, two each side per round, over the range."""
     n, j = targets.shape[0], red.joint
     out = _Picked.empty(n, robot.dof)
-    seeds = _seeds(robot, targets, 4) if q0 is None else \
+    seeds = _seeds(robot, targets, 1) if q0 is None else \
         np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
     ref = seeds[:, 0]
     held0 = np.full(n, held) if held is not None else ref[:, j]
@@ -407,11 +419,15 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
     if held is not None:
         return out
     pending = np.flatnonzero(~out.found)
-    for i in range(1, seeds.shape[1]):  # the next seeds, one at a time
-        pending = np.flatnonzero(~out.found)
+    pending = np.flatnonzero(~out.found)
+    more = _seeds(robot, targets[pending], 4) if q0 is None and pending.size else \
+        np.zeros((pending.size, 1, robot.dof))
+    for i in range(1, more.shape[1]):  # the next seeds, one at a time
+        keep = ~out.found[pending]
+        pending, more = pending[keep], more[keep]
         if pending.size == 0:
             break
-        s = seeds[pending, i]
+        s = more[:, i]
         q, _, usable = candidates(robot, targets[pending], s[:, j, None], s, **opts)
         out.take(pending, q, _only(usable, want), _dist2(q, s))
     lo, hi = window(robot, held0)
@@ -458,8 +474,9 @@ def _ratio(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: floa
            want: int | None, step: float, opts: dict[str, Any]) -> _Picked:
     """Redundancy ``"ratio"``: per branch the roots of ``f(v) = (v - h0) - ratio (o(v) -
     o0)`` over the held value ``v`` (``o(v)``: the joint at the other end on that branch,
-    ``h0``, ``o0``: their values in ``ref``), by sign changes on the grid and bisection;
-    the root nearest ``ref`` within limits wins."""
+    ``h0``, ``o0``: their values in ``ref``), by sign changes on a grid and bisection;
+    the root nearest ``ref`` within limits wins, searched within two steps of ``h0`` first,
+    then over the whole range."""
     n, j, k = targets.shape[0], red.joint, red.other
     out = _Picked.empty(n, robot.dof)
     klo, khi = robot.limits[k]
@@ -473,9 +490,7 @@ def _ratio(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: floa
         x = np.where(x > khi, x - two * np.ceil((x - khi) / two), x)
         return (v - r[..., j]) - ratio * (x - r[..., k])
 
-    for lo in range(0, n, BLOCK):
-        sub = np.arange(lo, min(n, lo + BLOCK))
-        hv = window_grid(robot, ref[sub, j], step)
+    def search(sub: Array, hv: Array) -> None:
         g = hv.shape[1]
         tk = np.repeat(targets[sub], g, axis=0)
         raw, ok = closed_form(robot, tk, hv.reshape(-1))
@@ -488,17 +503,27 @@ def _ratio(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: floa
             & (np.abs(fv[:, :-1] - fv[:, 1:]) < math.pi)  # not a 2 pi wrap of `other`
         ti, gi, bi = np.nonzero(change)  # brackets: (target, interval, branch)
         if ti.size == 0:
-            continue
-        a, b, fa = hv[ti, gi], hv[ti, gi + 1], fv[ti, gi, bi]
+            return
+        a, b = hv[ti, gi], hv[ti, gi + 1]
+        fa, fb = fv[ti, gi, bi], fv[ti, gi + 1, bi]
         tg, rr, rows = targets[sub][ti], ref[sub][ti], np.arange(ti.size)
+        # Illinois false position on every bracket at once (superlinear; bisection's
+        # safety: the root stays bracketed).
         for _ in range(BISECTIONS):
-            mid = 0.5 * (a + b)
+            live = np.abs(b - a) > 1e-14
+            if not live.any():
+                break
+            mid = np.where(fb != fa, b - fb * (b - a) / (fb - fa), 0.5 * (a + b))
+            mid = np.where(live, mid, a)
             qm = closed_form(robot, tg, mid)[0][rows, bi]
             if red.approximate:
                 qm = _newton(robot, qm, tg)
             fm = f(mid, qm[:, k], rr)
-            left = np.sign(fm) == np.sign(fa)
-            a, fa, b = np.where(left, mid, a), np.where(left, fm, fa), np.where(left, b, mid)
+            same = np.sign(fm) == np.sign(fb)  # root in [a, mid]: b <- mid, halve f(a)
+            a, fa, b, fb = (np.where(same, a, b), np.where(same, 0.5 * fa, fb),
+                            mid, fm)
+            done = (fm == 0.0) | ~live
+            a, b = np.where(done, mid, a), np.where(done, mid, b)
         root = 0.5 * (a + b)
         raw, ok = closed_form(robot, tg, root)
         qc, _, usable = _checked(robot, raw, ok, tg, rr, opts)
@@ -512,6 +537,16 @@ def _ratio(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: floa
                 break
             if not out.found[t]:
                 out.q[t], out.branch[t], out.found[t] = qsel[r], bi[r], True
+
+    # Near q0's held value first (a path's next step), then the whole range.
+    wlo, whi = window(robot, ref[:, j])
+    for lo in range(0, n, BLOCK):
+        sub = np.arange(lo, min(n, lo + BLOCK))
+        search(sub, np.clip(ref[sub, j, None] + step * np.arange(-2.0, 3.0),
+                            wlo[sub, None], whi[sub, None]))
+        sub = sub[~out.found[sub]]
+        if sub.size:
+            search(sub, window_grid(robot, ref[sub, j], step))
     return out
 
 
@@ -744,7 +779,7 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
         values = np.unique(np.append(values, float(np.asarray(q0)[red.joint])))
     t = np.asarray(target, float)[None]
     ref = None if q0 is None else np.asarray(q0, float)[None]
-    q, conv, _ = candidates(robot, t, values[None], ref, **options)
+    q, conv, _ = candidates(robot, t, values[None], ref, inside_only=False, **options)
     name = robot.joint_names[red.joint]
     out = []
     for g, b in zip(*np.nonzero(conv[0])):
