@@ -202,3 +202,21 @@ def test_singular_targets_are_solved_or_reported(q: list[float]) -> None:
         assert pe <= 1e-12 and ae <= 1e-12
     else:
         assert res.reason
+
+
+def test_batched_ik_all_equals_single_and_is_exact() -> None:
+    rob = robot("panda")
+    _, targets, pin = _targets("panda", 6, seed=21)
+    sols = rob.ik_all(targets, strategy="redundant", **TOL)
+    assert sols.q.shape[1] == len(sols.labels) == 8 * redundant.grid(rob).size
+    for i in range(6):
+        single = rob.ik_all(targets[i], strategy="redundant", **TOL)
+        assert sols.count[i] == len(single)
+        qs = sols.q[i, sols.valid[i]]
+        assert {s.info["silhouette"] for s in single} == \
+            {lab.split(" panda_joint7")[0] for lab, v in zip(sols.labels, sols.valid[i]) if v}
+        np.testing.assert_allclose(np.sort(qs, axis=0), np.sort([s.q for s in single], axis=0),
+                                   atol=1e-9)
+        pe, ae = pose_errors(pin(qs), np.broadcast_to(targets[i], (len(qs), 4, 4)))
+        assert pe.max() <= 1e-12 and ae.max() <= 1e-12
+    assert np.array_equal(sols.success, sols.valid & sols.within_limits)

@@ -791,6 +791,40 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
     return out
 
 
+def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
+                        step: float = STEP, **options: Any) -> SolverOutput:
+    """The self-motion of ``N`` targets ``(N, 4, 4)`` sampled at ``step`` in fixed slots:
+    ``G`` held values of :func:`grid` times the 8 branches, ``q`` ``(N, G * 8, dof)``,
+    slot labels ``"<silhouette> <joint>=<value>"``; ``q0`` picks representatives modulo
+    2 pi. No loop over targets (blocks of :data:`BLOCK` bound the memory)."""
+    red = reduction(robot)
+    assert red is not None
+    targets = np.asarray(targets, float)
+    n, dof = targets.shape[0], robot.dof
+    values = grid(robot, step)
+    g = values.size
+    ref = None if q0 is None else np.array(np.broadcast_to(q0, (n, dof)), dtype=float)
+    q = np.empty((n, g, 8, dof))
+    keep = np.zeros((n, g, 8), dtype=bool)
+    for lo in range(0, n, BLOCK):
+        sub = slice(lo, min(n, lo + BLOCK))
+        m = targets[sub].shape[0]
+        qs, conv, _ = candidates(robot, targets[sub], np.broadcast_to(values, (m, g)),
+                                 None if ref is None else ref[sub], inside_only=False,
+                                 **options)
+        q[sub] = qs
+        keep[sub] = analytic._first_distinct(qs.reshape(m * g, 8, dof),
+                                             conv.reshape(m * g, 8),
+                                             robot.is_rotary).reshape(m, g, 8)
+    name = robot.joint_names[red.joint]
+    labels = tuple(f"{lab} {name}={v:+.4f}" for v in values for lab in red.labels)
+    return SolverOutput(q=q.reshape(n, g * 8, dof), iterations=0, reason="converged",
+                        info={"candidate": keep.reshape(n, g * 8), "labels": labels,
+                              "branch": np.tile(red.branches, (g, 1)),
+                              "held": (name, values),
+                              "structure": f"{red.st.kind} ({name} held)"})
+
+
 def _applies(robot: Robot) -> bool:
     return reduction(robot) is not None
 
@@ -804,4 +838,5 @@ register(Strategy(
     description="7-axis arms whose six other axes have a closed form with the first or "
                 "last joint held: closed form plus a 1-D search over the held joint",
     all_solutions=all_solutions,
+    all_batch=all_solutions_batch,
 ))
