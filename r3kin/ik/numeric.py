@@ -26,7 +26,7 @@ import math
 import time
 import weakref
 import zlib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -57,12 +57,18 @@ STALL_WINDOW = 5  # iterations; a lane whose cost did not drop by STALL_FACTOR r
 STALL_FACTOR = 0.5
 STALL_NEAR = 1e-6  # cost 0.5 |e|^2 below which a lane is never declared stalled
 NEAR_PATIENCE = 2  # ... and may run this many times max_iterations
+NEAR_STALL_FACTOR = 0.9  # ... unless its cost fell by less than this factor in a window
 HOP = 0.1  # std of a basin hop from the best point, as a fraction of each joint's box
 RESTARTS = 200
 MAX_BURST = 32  # starts launched together by one restart round (bursts double up to it)
+ROUND_LOOPS = 10  # loops after which an unconverged target's next round starts regardless
 TIMEOUT_SINGLE = 0.5  # s for one target
 TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
 LIBRARY_SIZE = 4096
+# Library configurations are drawn this fraction of each joint's range inside the limits: a
+# start away from the limits reaches a solution near them more often than the reverse
+# (first-attempt success on 1000 targets: Panda 80 -> 91 %, xArm7 82 -> 89 %).
+LIBRARY_INSET = 0.125
 LAMBDA0 = 1e-3
 LAMBDA_MIN = 1e-12
 LAMBDA_MAX = 1e6
@@ -80,6 +86,13 @@ def _solve_small(a: Array, b: Array) -> Array:
     """``a^-1 b`` for one system ``a`` (n, n), ``b`` (n,) (LU, as ``numpy.linalg.solve``)."""
     if _GESV is None:
         return np.linalg.solve(a, b)
+    return np.asarray(_GESV(a, b))
+
+
+def _solve_stack(a: Array, b: Array) -> Array:
+    """``a^-1 b`` for a stack of systems ``a`` (L, n, n), ``b`` (L, n)."""
+    if _GESV is None:
+        return np.linalg.solve(a, b[..., None])[..., 0]
     return np.asarray(_GESV(a, b))
 
 
@@ -188,8 +201,9 @@ def _library(robot: Robot, size: int) -> _Library:
     lib = per_chain.get(key)
     if lib is None:
         slo, shi = _sampling_box(robot)
+        inset = LIBRARY_INSET * (shi - slo)
         rng = np.random.default_rng(20251214)
-        q = rng.uniform(slo, shi, size=(size, robot.dof))
+        q = rng.uniform(slo + inset, shi - inset, size=(size, robot.dof))
         p, r, _ = pose_kernel(robot.chain).pose_jacobian(q, jac=False)
         scale = max(0.25 * robot.reach, 1e-3) / np.sqrt(2.0)
         feat = _features(p, r, scale)
@@ -299,8 +313,7 @@ def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Ar
     eye = np.eye(n)
     h = jt @ jac
     h += ln.lam[:, None, None] * eye
-    g = (jt @ e[:, :, None])[..., 0]
-    dx = np.linalg.solve(h, g[..., None])[..., 0]
+    dx = _solve_stack(h, (jt @ e[:, :, None])[..., 0])
     m = jac.shape[1]
     if gain > 0.0 and n > m:
         # Null-space pull towards ref: (I - J^+ J) k (ref - x), J^+ = J^T (J J^T + mu I)^-1,
@@ -324,7 +337,7 @@ def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Ar
         er = e[rows] - (jac[rows] @ fix[:, :, None])[..., 0]
         jtr = np.swapaxes(jr, 1, 2)
         hr = jtr @ jr + ln.lam[rows, None, None] * eye
-        dr = np.linalg.solve(hr, (jtr @ er[:, :, None]))[..., 0]
+        dr = _solve_stack(hr, (jtr @ er[:, :, None])[..., 0])
         dx[rows] = np.where(vr, fix, dr)
         xn[rows] = xr + dx[rows]
     return np.clip(xn, lo, hi) - x
@@ -496,20 +509,7 @@ def solve_batch(
 
     ptol = position_tol
     timed_out = False
-    sigma: Array | None = None
     start = np.flatnonzero(~far)
-    if n_t == 1 and not far[0] and scalar and first == 1:
-        # One target: the same iteration on Python floats (numpy's per-call overhead
-        # dominates at batch size 1); attempts run one after another, a burst of restarts
-        # is won by the attempt converging in the fewest iterations, as in the batch.
-        sk = _scalar_kernel(robot.chain)
-        out1 = _solve_scalar(prob, sk, targets[0], seeder,
-                             None if q0a is None else seeder.first(0),
-                             restarts, burst, max_iterations, nullspace_gain, max_step,
-                             ptol, rtol, deadline)
-        done[0], best_x[0], best_f[0], best_err[0], iters[0], used[0], timed_out = out1[:7]
-        sigma = out1[7]
-        start = start[:0]
     lanes = None
     if start.size:
         tids = np.repeat(start, first)
@@ -517,6 +517,8 @@ def solve_batch(
         used[start] = first
         lanes = new_lanes(tids, att)
 
+    round_start = np.zeros(n_t, dtype=np.int64)  # loop at which each target's round began
+    loop = 0
     while lanes is not None and lanes.tid.size:
         if time.perf_counter() > deadline:
             timed_out = True
@@ -559,7 +561,8 @@ def solve_batch(
             done[t_[conv[firsts]]] = True
         window = (lanes.it > 0) & (lanes.it % STALL_WINDOW == 0)
         # Patience near a solution (|e| < ~1.4e-3): near-singular targets converge slowly.
-        stalled = window & (lanes.f > STALL_FACTOR * lanes.fref) & (lanes.f > STALL_NEAR)
+        stalled = window & (lanes.f > STALL_FACTOR * lanes.fref) & (
+            (lanes.f > STALL_NEAR) | (lanes.f > NEAR_STALL_FACTOR * lanes.fref))
         lanes.fref = np.where(window | fresh, lanes.f, lanes.fref)
         # Near a solution a lane gets NEAR_PATIENCE x the iterations (near-singular targets
         # converge linearly, not quadratically).
@@ -571,21 +574,24 @@ def solve_batch(
         if dead_t.size:
             ended = dead_t[best_f[dead_t] <= -0.5]  # within tolerance, not better: done
             done[ended] = True
-            dead_t = dead_t[best_f[dead_t] > -0.5]
-        if dead_t.size:
-            alive = np.zeros(n_t, dtype=bool)
-            alive[lanes.tid] = True
-            need = dead_t[~alive[dead_t] & (used[dead_t] < restarts + 1)]
-            if need.size:
-                # A restart round starts `burst` lanes at once, then as many as were tried
-                # before (doubling, up to MAX_BURST; bounded by the attempts left): the few
-                # hard targets cost few extra loops.
-                nb = np.minimum(np.clip(used[need], burst, MAX_BURST), restarts + 1 - used[need])
-                nt_ = np.repeat(need, nb)
-                offs = np.arange(nt_.size) - np.repeat(np.cumsum(nb) - nb, nb)
-                att = np.repeat(used[need], nb) + offs
-                used[need] += nb
-                lanes = _Lanes.cat(lanes, new_lanes(nt_, att))
+        # A restart round for each target whose lanes all died, and for each target whose
+        # current round has run ROUND_LOOPS loops unconverged (its lanes keep running): a
+        # lane creeping along a limit does not hold up the next starts.
+        alive = np.zeros(n_t, dtype=bool)
+        alive[lanes.tid] = True
+        need = np.flatnonzero(~done & ~far & (used < restarts + 1)
+                              & (~alive | (loop - round_start >= ROUND_LOOPS)))
+        if need.size:
+            # A round starts `burst` lanes at once, then as many as were tried before
+            # (doubling, up to MAX_BURST; bounded by the attempts left).
+            nb = np.minimum(np.clip(used[need], burst, MAX_BURST), restarts + 1 - used[need])
+            nt_ = np.repeat(need, nb)
+            offs = np.arange(nt_.size) - np.repeat(np.cumsum(nb) - nb, nb)
+            att = np.repeat(used[need], nb) + offs
+            used[need] += nb
+            round_start[need] = loop
+            lanes = _Lanes.cat(lanes, new_lanes(nt_, att))
+        loop += 1
 
     # Assemble.
     near = ~far
@@ -617,7 +623,7 @@ def solve_batch(
                           "refusing to change branch")
             q_out[t] = q0a[t]
         info["jump"] = jump
-    sig = singular_values(robot, q_out) if sigma is None else sigma[None]
+    sig = singular_values(robot, q_out)
     info["sigma_min"] = sig[:, -1] if sig.shape[1] else np.zeros(n_t)
     info["near_singular"] = info["sigma_min"] < SINGULAR_SIGMA
     for ti in np.flatnonzero(info["near_singular"] & ~done & ~far).tolist():
@@ -724,76 +730,105 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
     return np.array([ex, ey, ez, vx * fac, vy * fac, vz * fac]), jac, perr, ang
 
 
+#: What a scalar lane reports per loop: (accepted, score, x, (position m, orientation rad)
+#: errors, Jacobian at x, ended). Scores as in solve_batch: -1 converged (within half the
+#: tolerances), -0.5 within the tolerances, else the cost 0.5 |e|^2.
+_LaneState = tuple[bool, float, Array, tuple[float, float], Array, bool]
+
+
+def _scalar_lane(prob: _Problem, sk: ScalarKernel, x: Array, ref: Array, tp: list[float],
+                 tr: list[list[float]], eye: Array, gain: float, max_step: float | None,
+                 max_iterations: int, ptol: float, rtol: float
+                 ) -> Iterator[_LaneState]:
+    """One start of :func:`solve_batch`'s iteration on Python floats: the first state is the
+    evaluation of the start ``x``, each later one an LM step (accepted or rejected) and its
+    evaluation; the lane ends (last state ``ended``) on the batch's stall rules."""
+    lo, hi = prob.lo[prob.free], prob.hi[prob.free]
+    e, jac, pe, ae = _scalar_residual(prob, sk, x, tp, tr)  # fresh: the start itself
+    f = fn = 0.5 * float(e @ e)
+    pn, an = pe, ae
+    lam, it, fref = LAMBDA0, 0, f
+    fresh = accept = True
+    loose = pe <= ptol and ae <= rtol
+    while True:
+        if not fresh:
+            xn = x + _scalar_step(jac, e, x, lam, lo, hi, eye, gain * (f > 0.5e-12), ref,
+                                  max_step)
+            en, jn, pn, an = _scalar_residual(prob, sk, xn, tp, tr)
+            fn = 0.5 * float(en @ en)
+            loose = pn <= ptol and an <= rtol
+            accept = fn < f or loose
+            if accept:
+                x, e, jac, f, pe, ae = xn, en, jn, fn, pn, an
+                lam = max(lam * 0.1, LAMBDA_MIN)
+            else:
+                lam *= 10.0
+            it += 1
+        window = it > 0 and it % STALL_WINDOW == 0
+        stalled = window and f > STALL_FACTOR * fref and (
+            f > STALL_NEAR or f > NEAR_STALL_FACTOR * fref)
+        if window or fresh:
+            fref = f
+        limit = NEAR_PATIENCE * max_iterations if f < STALL_NEAR else max_iterations
+        score = (-1.0 if pn <= 0.5 * ptol and an <= 0.5 * rtol else -0.5) if loose else fn
+        ended = lam > LAMBDA_MAX or it >= limit or stalled
+        yield accept, score, x, (pe, ae), jac, ended
+        if ended:
+            return
+        fresh = False
+
+
 def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array, seeder: _Seeds,
                   ref0: Array | None, restarts: int,
                   burst: int, max_iterations: int, gain: float, max_step: float | None,
                   ptol: float, rtol: float, deadline: float
                   ) -> tuple[bool, Array, float, tuple[float, float], int, int, bool, Array]:
-    """One target, attempts in turn; see :func:`solve_batch` (same iteration). Returns
+    """One target: :func:`solve_batch`'s loop for one target (its lanes advance in the same
+    order, restart rounds start at the same loops), on Python floats. Returns
     ``(converged, x, score, (position m, orientation rad) errors, iterations, attempts,
     timed out, singular values of J at x)``."""
     tp = target[:3, 3].tolist()
     tr = target[:3, :3].tolist()
-    lo, hi = prob.lo[prob.free], prob.hi[prob.free]
-    n = prob.free.shape[0]
-    eye = np.eye(n)
-    total_it = 0
-    # (score, x, errors, Jacobian at x): the best point so far (see solve_batch's scores)
+    eye = np.eye(prob.free.shape[0])
+
+    def lane(x: Array) -> Iterator[_LaneState]:
+        return _scalar_lane(prob, sk, x, x.copy() if ref0 is None else ref0, tp, tr, eye,
+                            gain, max_step, max_iterations, ptol, rtol)
+
+    # (score, x, errors, Jacobian at x): the best point so far
     best: tuple[float, Array, tuple[float, float], Array | None] = (
-        math.inf, np.full(n, np.nan), (math.inf, math.inf), None)
-    used = 0
-    group = [0]
-    while group:
-        used = group[-1] + 1
-        won: tuple[int, float, Array, tuple[float, float], Array] | None = None
-        if group == [0]:
-            starts = [seeder.first(0)]
-        else:
-            around = None if not math.isfinite(best[0]) else np.tile(best[1], (len(group), 1))
-            starts = list(seeder.starts(np.zeros(len(group), np.intp), np.asarray(group), around))
-        for x in starts:
-            ref = x.copy() if ref0 is None else ref0
-            e, jac, pe, ae = _scalar_residual(prob, sk, x, tp, tr)
-            f = 0.5 * float(e @ e)
-            lam, it, fref = LAMBDA0, 0, f
-            while True:
-                loose = pe <= ptol and ae <= rtol
-                conv = loose and pe <= 0.5 * ptol and ae <= 0.5 * rtol
-                score = -1.0 if conv else (-0.5 if loose else f)
-                if score < best[0]:
-                    best = (score, x, (pe, ae), jac)
-                limit = NEAR_PATIENCE * max_iterations if f < STALL_NEAR else max_iterations
-                if conv or it >= limit or lam > LAMBDA_MAX or (
-                        won is not None and it >= won[0]):
-                    break
-                if time.perf_counter() > deadline:
-                    return (False, best[1], best[0], best[2], total_it, used, True,
-                            _sigma(prob, sk, best[1], best[3]))
-                xn = x + _scalar_step(jac, e, x, lam, lo, hi, eye, gain * (f > 0.5e-12), ref,
-                                      max_step)
-                en, jn, pn, an = _scalar_residual(prob, sk, xn, tp, tr)
-                fn = 0.5 * float(en @ en)
-                it += 1
-                total_it += 1
-                if fn < f or (pn <= ptol and an <= rtol):
-                    x, e, jac, pe, ae, f = xn, en, jn, pn, an, fn
-                    lam = max(lam * 0.1, LAMBDA_MIN)
-                else:
-                    lam *= 10.0
-                if it % STALL_WINDOW == 0:
-                    if f > STALL_FACTOR * fref and f > STALL_NEAR:
-                        break
-                    fref = f
-            if conv and (won is None or it < won[0]):
-                won = (it, f, x, (pe, ae), jac)
-        if won is not None:
-            return (True, won[2], -1.0, won[3], total_it, used, False,
-                    _sigma(prob, sk, won[2], won[4]))
-        if best[0] <= -0.5:
+        math.inf, seeder.first(0), (math.inf, math.inf), None)
+    lanes = [lane(seeder.first(0))]
+    used, round_start, loop, total_it, fresh = 1, 0, 0, 0, 1
+    while lanes:
+        if time.perf_counter() > deadline:
+            return (False, best[1], best[0], best[2], total_it, used, True,
+                    _sigma(prob, sk, best[1], best[3]))
+        alive = []
+        died = False
+        for ln in lanes:
+            accept, score, x, errs, jac, ended = next(ln)
+            if accept and score < best[0]:
+                best = (score, x, errs, jac)
+            if ended:
+                died = True
+            else:
+                alive.append(ln)
+        total_it += len(lanes) - fresh  # a fresh lane's first state is no iteration
+        fresh = 0
+        if best[0] == -1.0 or (died and best[0] <= -0.5):
             return (True, best[1], best[0], best[2], total_it, used, False,
                     _sigma(prob, sk, best[1], best[3]))
-        nxt = min(max(burst, min(used, MAX_BURST)), restarts + 1 - used)
-        group = list(range(used, used + nxt)) if nxt > 0 else []
+        lanes = alive
+        if used < restarts + 1 and (not lanes or loop - round_start >= ROUND_LOOPS):
+            nb = min(max(used, burst), MAX_BURST, restarts + 1 - used)
+            around = None if not math.isfinite(best[0]) else np.tile(best[1], (nb, 1))
+            starts = seeder.starts(np.zeros(nb, np.intp), np.arange(used, used + nb), around)
+            lanes += [lane(x) for x in starts]
+            used += nb
+            fresh = nb
+            round_start = loop
+        loop += 1
     return (False, best[1], best[0], best[2], total_it, used, False,
             _sigma(prob, sk, best[1], best[3]))
 
