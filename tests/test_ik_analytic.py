@@ -283,9 +283,9 @@ def test_ik_all_batch_refuses_what_it_cannot_do() -> None:
         rob.ik_all(targets, strategy="numeric")
     with pytest.raises(ValueError, match="shape"):
         rob.ik_all(targets[:, :3], strategy="analytic")
-    panda = robot("panda")
+    fig2 = robot("brodtmann-fig2")  # 8 axes: single-target enumeration only
     with pytest.raises(ValueError, match="per target"):
-        panda.ik_all(panda.fk(sample_q(panda, 2, seed=1)))
+        fig2.ik_all(fig2.fk(sample_q(fig2, 2, seed=1)))
 
 
 @pytest.mark.parametrize("name", [*sorted(SIX_AXIS), "puma560", "intersect-23"])

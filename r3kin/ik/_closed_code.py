@@ -30,12 +30,19 @@ class _Code:
     def __init__(self) -> None:
         self.lines: list[str] = []
         self.n = 0
+        self.memo: dict[str, Sym] = {}
 
     def var(self, expr: str) -> Sym:
+        """A variable holding ``expr``; an expression formed before is reused (every
+        expression is pure)."""
+        hit = self.memo.get(expr)
+        if hit is not None:
+            return hit
         name = f"v{self.n}"
         self.n += 1
         self.lines.append(f"    {name} = {expr}")
-        return Sym(self, name)
+        sym = self.memo[expr] = Sym(self, name)
+        return sym
 
 
 def _s(x: Val) -> str:
@@ -45,10 +52,11 @@ def _s(x: Val) -> str:
 class Sym:
     """A traced value: a generated variable (constants stay Python floats)."""
 
-    __slots__ = ("code", "name")
+    __slots__ = ("code", "name", "neg")
 
     def __init__(self, code: _Code, name: str) -> None:
         self.code, self.name = code, name
+        self.neg: Sym | None = None  # the variable holding -self, once formed
 
     def __add__(self, o: Val) -> Val:
         if not isinstance(o, Sym) and o == 0.0:
@@ -97,7 +105,10 @@ class Sym:
         return self.code.var(f"{_s(o)} / {self.name}")
 
     def __neg__(self) -> Val:
-        return self.code.var(f"-{self.name}")
+        if self.neg is None:
+            self.neg = self.code.var(f"-{self.name}")
+            self.neg.neg = self  # -(-x) is x
+        return self.neg
 
 
 class _Ops:
@@ -105,6 +116,17 @@ class _Ops:
 
     def __init__(self, code: _Code, array: bool) -> None:
         self.code, self.array = code, array
+        self._trig: dict[str, tuple[Val, Val, Val]] = {}
+
+    def cs(self, a: Val) -> tuple[Val, Val, Val]:
+        """``cos a``, ``sin a`` and ``1 - cos a``, formed once per traced angle."""
+        if not isinstance(a, Sym):
+            return math.cos(a), math.sin(a), 1.0 - math.cos(a)
+        hit = self._trig.get(a.name)
+        if hit is None:
+            c = self.cos(a)
+            hit = self._trig[a.name] = (c, self.sin(a), 1.0 - c)
+        return hit
 
     def _call(self, fn: str, const: Callable[..., float], *args: Val) -> Val:
         if not any(isinstance(a, Sym) for a in args):
@@ -130,18 +152,28 @@ class _Ops:
         """``acos`` of ``x`` clipped to [-1, 1]."""
         return self._call("_acos_clip", lambda v: math.acos(min(1.0, max(-1.0, v))), x)
 
-    def where(self, c: Sym, a: Val, b: Val) -> Val:
+    def where(self, c: Val, a: Val, b: Val) -> Val:
+        if not isinstance(c, Sym):
+            return a if c else b
+        if not isinstance(a, Sym) and not isinstance(b, Sym) and a == b:
+            return a
         if self.array:
             return self.code.var(f"_where({c.name}, {_s(a)}, {_s(b)})")
         return self.code.var(f"{_s(a)} if {c.name} else {_s(b)}")
 
-    def gt(self, a: Val, b: str) -> Sym:
-        return self.code.var(f"{_s(a)} > {b}")
+    def big(self, r: Val) -> Val:
+        """``r > tol`` (tol, the geometric tolerance, at run time); decided here for a
+        constant ``r`` clear of any tolerance (constant geometry: 0 or of order 1)."""
+        if not isinstance(r, Sym) and (r > 1e-6 or r < 1e-12):
+            return r > 1e-6
+        return self.code.var(f"{_s(r)} > tol")
 
-    def exact(self, big: Sym, c: Val) -> Sym:
+    def exact(self, big: Val, c: Val) -> Val:
         """``big and |c| <= 1 + 1e-9``."""
-        op = "&" if self.array else "and"
-        return self.code.var(f"{big.name} {op} (_abs({_s(c)}) <= 1.000000001)")
+        if not isinstance(c, Sym):
+            return self.both(big, abs(c) <= 1.000000001)
+        e = self.code.var(f"_abs({c.name}) <= 1.000000001")
+        return self.both(big, e)
 
     def both(self, a: Val, b: Val) -> Val:
         if not isinstance(a, Sym):
@@ -179,19 +211,6 @@ def _mtv(m: M, v: V) -> V:
             m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
 
 
-def _tr(a: M) -> M:
-    return ((a[0][0], a[1][0], a[2][0]), (a[0][1], a[1][1], a[2][1]),
-            (a[0][2], a[1][2], a[2][2]))
-
-
-def _mm(a: M, b: M) -> M:
-    def row(i: int) -> V:
-        return (a[i][0] * b[0][0] + a[i][1] * b[1][0] + a[i][2] * b[2][0],
-                a[i][0] * b[0][1] + a[i][1] * b[1][1] + a[i][2] * b[2][1],
-                a[i][0] * b[0][2] + a[i][1] * b[1][2] + a[i][2] * b[2][2])
-    return (row(0), row(1), row(2))
-
-
 def _length(v: V) -> float:
     """Length of a constant vector (geometry of the structure)."""
     x = _d(v, v)
@@ -199,20 +218,14 @@ def _length(v: V) -> float:
     return math.sqrt(x)
 
 
-def _rot1(F: _Ops, k: V, a: Val) -> M:
-    c, s = F.cos(a), F.sin(a)
-    v = 1.0 - c
-    x, y, z = k
-    return ((x * x * v + c, x * y * v - z * s, x * z * v + y * s),
-            (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
-            (z * x * v - y * s, z * y * v + x * s, z * z * v + c))
-
-
-def _apply1(F: _Ops, k: V, a: Val, p: V) -> V:
-    c, s = F.cos(a), F.sin(a)
+def _apply1(F: _Ops, k: V, a: Val, p: V, inverse: bool = False) -> V:
+    """``R3(k, a) p`` (``inverse``: ``R3(k, -a) p``, the same sine and cosine)."""
+    c, s, v = F.cs(a)
+    if inverse:
+        s = -s
     kx, ky, kz = k
     px, py, pz = p
-    kp = (px * kx + py * ky + pz * kz) * (1.0 - c)
+    kp = (px * kx + py * ky + pz * kz) * v
     return (px * c + (ky * pz - kz * py) * s + kp * kx,
             py * c + (kz * px - kx * pz) * s + kp * ky,
             pz * c + (kx * py - ky * px) * s + kp * kz)
@@ -238,7 +251,7 @@ def _sp4(F: _Ops, h: V, k: V, p: V, d: Val) -> tuple[tuple[Val, Val], Val]:
     b_ = hx * (ky * pz - kz * py) + hy * (kz * px - kx * pz) + hz * (kx * py - ky * px)
     r = F.hypot(a_, b_)
     phi = F.atan2(b_, a_)
-    big = F.gt(r, "tol")  # (constant geometry: a constant r, still compared at run time)
+    big = F.big(r)
     c = F.where(big, (d - kp * hk) / F.where(big, r, 1.0), 1.0)
     w = F.acos_clip(c)
     return (phi + w, phi - w), F.exact(big, c)
@@ -254,11 +267,19 @@ def _sp2(F: _Ops, k1: V, k2: V, p1: V, p2: V) -> tuple[list[tuple[Val, Val]], Va
 
 
 def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
-    """All 8 ``(angles, exact)`` of the structure ``ss`` in branch order (the tuple code
-    of ``analytic._closed_form_iter``)."""
+    """All 8 ``(angles, exact)`` of the structure ``ss`` in branch order: the subproblems
+    of ``analytic._closed_form_iter``, with every rotation applied to the one vector it
+    acts on instead of multiplying 3x3 matrices (the same angles up to rounding)."""
     h, o, w = ss.h, ss.o, ss.w
-    rt = _mm(rtg, _tr(ss.mr))
-    wt = _add(tp, _mv(rt, _sub(w, ss.mp)))
+    mr = ss.mr
+
+    def rt(v: V) -> V:  # rt v with rt = R* mr^T (the product of the six NVO rotations)
+        return _mv(rtg, _mtv(mr, v))
+
+    def rtt(v: V) -> V:  # rt^T v
+        return _mv(mr, _mtv(rtg, v))
+
+    wt = _add(tp, rt(_sub(w, ss.mp)))
     out: list[tuple[list[Val], Val]] = [([], False)] * 8
     if ss.kind == "three-parallel":
         a0, ok0 = _sp4(F, h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
@@ -266,35 +287,40 @@ def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
         l32 = _length(o32)
         s2, s3 = _d(h[2], h[1]), _d(h[3], h[1])
         for i0, m0 in enumerate(a0):
-            r0t = _rot1(F, h[0], m0)
-            g = _mm(r0t, rt)
-            x = _add(_mv(r0t, _sub(wt, o[0])), o[0])
-            gt_h1 = _mtv(g, h[1])
+            # r0t = R3(h0, m0) = R0^T and g = r0t rt = R1 ... R5, applied to vectors.
+            x = _add(_apply1(F, h[0], m0, _sub(wt, o[0])), o[0])
+            gt_h1 = rtt(_apply1(F, h[0], m0, h[1], inverse=True))  # g^T h1
             a4, ok4 = _sp4(F, h[1], h[4], h[5], _d(gt_h1, h[5]))
             for i4 in (0, 1):
                 t4 = a4[i4]
-                r4 = _rot1(F, h[4], t4)
-                t5 = -_sp1(F, h[5], _mtv(r4, h[1]), gt_h1)
-                r123 = _mm(g, _tr(_mm(r4, _rot1(F, h[5], t5))))
-                t123 = _sp1(F, h[1], ss.perp1, _mv(r123, ss.perp1))
+                t5 = -_sp1(F, h[5], _apply1(F, h[4], t4, h[1], inverse=True), gt_h1)
+                # r123 perp1 = g (R4 R5)^T perp1
+                v = _apply1(F, h[5], t5, _apply1(F, h[4], t4, ss.perp1, inverse=True),
+                            inverse=True)
+                t123 = _sp1(F, h[1], ss.perp1, _apply1(F, h[0], m0, rt(v)))
                 y = _sub(_sub(x, o[1]), _apply1(F, h[1], t123, w3))
                 a1, ok1 = _sp3(F, h[1], o21, y, l32)
                 ok04 = F.both(F.both(ok0, ok4), ok1)
                 for i1 in (0, 1):
                     t1 = a1[i1]
-                    u = _sub(_apply1(F, h[1], -t1, y), o21)
+                    u = _sub(_apply1(F, h[1], t1, y, inverse=True), o21)
                     t2 = _sp1(F, h[1], o32, u)
                     out[i0 * 4 + i1 * 2 + i4] = (
                         [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], ok04)
         return out
+    rt_h5, rt_p5 = rt(h[5]), rt(ss.perp5)
     for ip, (p0, p1, p2), okp in _positions(F, ss, wt):
-        r012 = _mm(_mm(_rot1(F, h[0], p0), _rot1(F, h[1], p1)), _rot1(F, h[2], p2))
-        rw = _mm(_tr(r012), rt)
-        pairs, ok34 = _sp2(F, h[3], h[4], _mv(rw, h[5]), h[5])
+        def rwv(v: V, p0: Val = p0, p1: Val = p1, p2: Val = p2) -> V:
+            # rw v = (R0 R1 R2)^T v
+            return _apply1(F, h[2], p2, _apply1(F, h[1], p1, _apply1(F, h[0], p0, v, True),
+                                                True), True)
+        rw_h5, rw_p5 = rwv(rt_h5), rwv(rt_p5)
+        pairs, ok34 = _sp2(F, h[3], h[4], rw_h5, h[5])
         ok = F.both(okp, ok34)
         for i34, (m3, t4) in enumerate(pairs):
-            r5 = _mm(_tr(_mm(_rot1(F, h[3], -m3), _rot1(F, h[4], t4))), rw)
-            t5 = _sp1(F, h[5], ss.perp5, _mv(r5, ss.perp5))
+            # r5 perp5 = (R3(h3, -m3) R4)^T rw perp5
+            r5p = _apply1(F, h[4], t4, _apply1(F, h[3], m3, rw_p5), inverse=True)
+            t5 = _sp1(F, h[5], ss.perp5, r5p)
             out[ip * 2 + i34] = ([p0, p1, p2, -m3, t4, t5], ok)
     return out
 
@@ -311,7 +337,7 @@ def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val],
             a1, ok1 = _sp3(F, h[1], o21, y, lw2)
             ok = F.both(ok0, ok1)
             for i1, t1 in enumerate(a1):
-                t2 = _sp1(F, h[2], w2, _sub(_apply1(F, h[1], -t1, y), o21))
+                t2 = _sp1(F, h[2], w2, _sub(_apply1(F, h[1], t1, y, inverse=True), o21))
                 res.append((i0 * 2 + i1, (-m0, t1, t2), ok))
     elif ss.case == "intersect-12":
         c = o[0]

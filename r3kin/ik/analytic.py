@@ -391,14 +391,20 @@ def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:
     """Shift rotary joint values by multiples of 2 pi into the limits, nearest ``ref``
     (default 0) among the representatives inside; outside when none is."""
     lo, hi = robot.limits[:, 0], robot.limits[:, 1]
-    r = np.zeros_like(q) if ref is None else np.broadcast_to(ref, q.shape)
     two = 2.0 * np.pi
-    # Nearest representative to ref, then step into [lo, hi] if possible.
-    x = q + two * np.round((r - q) / two)
-    x = np.where(x < lo, x + two * np.ceil((lo - x) / two), x)
-    x = np.where(x > hi, x - two * np.ceil((x - hi) / two), x)
-    x = np.where((x < lo) | (x > hi), q + two * np.round((r - q) / two), x)
-    return np.where(robot.is_rotary, x, q)
+    # Nearest representative to ref, then step into [lo, hi] where it is outside (few
+    # entries: only those are stepped).
+    near = q + two * np.round((-q if ref is None else ref - q) / two)
+    x = near
+    bad = np.nonzero((near < lo) | (near > hi))
+    if bad[0].size:
+        x = near.copy()
+        xb, lb, hb = near[bad], lo[bad[-1]], hi[bad[-1]]
+        xb = np.where(xb < lb, xb + two * np.ceil((lb - xb) / two), xb)
+        xb = np.where(xb > hb, xb - two * np.ceil((xb - hb) / two), xb)
+        x[bad] = np.where((xb < lb) | (xb > hb), near[bad], xb)
+    rotary = robot.is_rotary
+    return x if rotary.all() else np.where(rotary, x, q)
 
 
 def _label(signs: Array) -> str:
@@ -510,16 +516,25 @@ def _first_distinct(q: Array, conv: Array, rotary: Array) -> Array:
     """``(N, 8)``: converged slots not within :data:`DUPLICATE_TOL` (rotary joints modulo
     2 pi) of an earlier kept slot, as the single-target path keeps them."""
     keep = conv.copy()
-    n_i, p_i = np.nonzero(conv[:, _PAIR_I] & conv[:, _PAIR_J])  # candidate pairs
     two = 2.0 * np.pi
-    for j in range(q.shape[2]):  # joint by joint, on the pairs still equal (few after one)
-        d = q[n_i, _PAIR_I[p_i], j] - q[n_i, _PAIR_J[p_i], j]
-        if rotary[j]:
-            d = d - two * np.round(d / two)
-        near = np.abs(d) <= DUPLICATE_TOL
-        n_i, p_i = n_i[near], p_i[near]
+    # Two joints that tell branches apart (the elbow's first joint and the wrist's middle
+    # one) on every pair at once, then every joint on the few pairs still equal.
+    first = [1, 4] if q.shape[2] > 4 else list(range(q.shape[2]))
+    sub = q[:, :, first]
+    d = sub[:, _PAIR_I] - sub[:, _PAIR_J]  # (N, 28, 2)
+    d = np.where(rotary[first], d - two * np.round(d / two), d)
+    near = (np.abs(d) <= DUPLICATE_TOL).all(axis=2) & conv[:, _PAIR_I] & conv[:, _PAIR_J]
+    n_i, p_i = np.nonzero(near)
+    for j in range(q.shape[2]):
         if n_i.size == 0:
             return keep
+        d1 = q[n_i, _PAIR_I[p_i], j] - q[n_i, _PAIR_J[p_i], j]
+        if rotary[j]:
+            d1 = d1 - two * np.round(d1 / two)
+        close = np.abs(d1) <= DUPLICATE_TOL
+        n_i, p_i = n_i[close], p_i[close]
+    if n_i.size == 0:
+        return keep
     # Duplicates (singular targets): slots in order, a duplicate of a dropped slot is kept.
     rows = np.unique(n_i)
     same = np.zeros((rows.size, 28), dtype=bool)
