@@ -194,6 +194,22 @@ def test_ik_figures_measured_by_pinocchio(tmp_path: Path) -> None:
         assert s.seconds > 0 and 0.0 <= s.success_rate <= 1.0
 
 
+def test_ik_solutions_per_target_reported_and_remeasured() -> None:
+    rep = run(["ur5", "panda"], RunConfig(samples=5, ik_samples=6))
+    by = {r.name: {s.strategy: s for s in r.ik} for r in rep.robots}
+    ana = by["ur5"]["analytic"]
+    assert ana.solutions.shape == (6,) and np.all(ana.solutions >= 1)
+    assert np.all(ana.solutions <= 8) and np.all(ana.solutions_in_limits <= ana.solutions)
+    assert ana.contains_generator == 1.0
+    red = by["panda"]["redundant"]
+    assert np.all(red.solutions > 8)  # the self-motion, sampled
+    assert red.contains_generator is None
+    assert by["panda"]["numeric"].solutions.size == 0  # no batched enumeration: not invented
+    md = rp.to_markdown(rep)
+    assert "ik_all solutions per target" in md
+    assert f"{np.mean(ana.solutions):.3g} ({np.mean(ana.solutions_in_limits):.3g})" in md
+
+
 def test_position_threshold_scales_with_reach() -> None:
     th = Thresholds(position=1e-12)
     assert th.position_for(0.5) == 1e-12

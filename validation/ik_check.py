@@ -82,14 +82,44 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
         rot = rotation_distance(reached[:, :3, :3], targets[:, :3, :3])
         inside = np.asarray(robot.within_limits(q, tol=1e-12), dtype=bool)
         solved = (pos <= thresholds.ik_position) & (rot <= thresholds.ik_rotation) & inside
-        out.append(IKSummary(
+        summary = IKSummary(
             strategy=name, available=True, reason="",
             position_errors=pos, rotation_errors=rot, solved=solved,
             r3kin_success=np.asarray(res.success, dtype=bool).reshape(n),
             limit_violations=int(np.sum(~inside)), seconds=seconds,
-            min_success=thresholds.ik_min_success))
+            min_success=thresholds.ik_min_success)
+        strat = registry.get(name)
+        if strat is not None and getattr(strat, "all_batch", None) is not None:
+            _solutions(robot, reference, name, targets, q_true, thresholds, summary)
+        out.append(summary)
     _mark_primary(robot, out)
     return out
+
+
+def _solutions(robot: Robot, reference: TcpReference, name: str, targets: Array,
+               q_true: Array, thresholds: Thresholds, summary: IKSummary) -> None:
+    """Fill ``summary``'s solution counts from the strategy's batched ``ik_all``, every
+    solution re-measured by the reference FK."""
+    try:
+        sols = robot.ik_all(targets, strategy=name, position_tol=thresholds.ik_position,
+                            orientation_tol=thresholds.ik_rotation)
+    except Exception:  # enumeration is reported when it works, never invented
+        return
+    ti, si = np.nonzero(sols.valid)
+    q = sols.q[ti, si]
+    reached = reference.tcp(q) if q.size else np.zeros((0, 4, 4))
+    good = (np.linalg.norm(reached[:, :3, 3] - targets[ti, :3, 3], axis=-1)
+            <= thresholds.ik_position) & (rotation_distance(
+                reached[:, :3, :3], targets[ti, :3, :3]) <= thresholds.ik_rotation)
+    inside = np.asarray(sols.within_limits[ti, si], dtype=bool)
+    n = targets.shape[0]
+    summary.solutions = np.bincount(ti[good], minlength=n).astype(float)
+    summary.solutions_in_limits = np.bincount(ti[good & inside], minlength=n).astype(float)
+    if robot.dof <= 6:
+        d = q - q_true[ti]
+        d = np.where(robot.is_rotary, np.angle(np.exp(1j * d)), d)
+        hit = good & (np.max(np.abs(d), axis=1) < 1e-6)
+        summary.contains_generator = float(np.mean(np.bincount(ti[hit], minlength=n) > 0))
 
 
 def _mark_primary(robot: Robot, summaries: list[IKSummary]) -> None:

@@ -207,6 +207,10 @@ def to_markdown(report: RunReport, *, plots: Mapping[str, list[Path]] | None = N
     return "\n".join(out) + "\n"
 
 
+def _fraction(x: float | None) -> str:
+    return "—" if x is None else f"{x:.1%}"
+
+
 def _md(s: str) -> str:
     return s.replace("|", "\\|").replace("\n", " ")
 
@@ -233,17 +237,19 @@ def _md_robot(r: RobotReport, pngs: list[Path], relative_to: Path | None) -> lis
     if r.ik:
         out += ["| IK strategy | targets | solved | p50 / p95 / max position error (m) | "
                 "max rotation error (rad) | outside limits | r3kin's verdict differs | "
-                "ms per solve |",
-                "|---|---:|---:|---:|---:|---:|---:|---:|"]
+                "ms per solve | ik_all solutions per target (in limits) | ik_all contains "
+                "the generator |",
+                "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
         for s in r.ik:
             if not s.available:
-                out.append(f"| IK: not available | | | {_md(s.reason)} | | | | |")
+                out.append(f"| IK: not available | | | {_md(s.reason)} | | | | | | |")
                 continue
             pos = " / ".join(fmt(s.percentile("position", p)) for p in (50, 95, 100))
             label = f"**{s.strategy}** (default)" if s.primary else s.strategy
             out.append(f"| {label} | {s.n} | {s.success_rate:.1%} | {pos} | "
                        f"{fmt(s.percentile('rotation', 100))} | {s.limit_violations} | "
-                       f"{s.disagreements} | {s.time_per_solve * 1e3:.3g} |")
+                       f"{s.disagreements} | {s.time_per_solve * 1e3:.3g} | "
+                       f"{s.solutions_text} | {_fraction(s.contains_generator)} |")
         out.append("")
     for png in pngs:
         rel = os.path.relpath(png, relative_to) if relative_to else str(png)

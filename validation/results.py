@@ -149,6 +149,12 @@ class IKSummary:
     primary : the strategy ``Robot.ik`` picks by itself for this robot (the first applicable
         one by priority; the best one when no strategy is automatic). ``--ik-required``
         judges this one; the others are reported.
+    solutions, solutions_in_limits : (N,) solutions per target from the strategy's batched
+        ``ik_all`` (each re-measured by Pinocchio FK), and those within the limits; empty
+        when the strategy cannot enumerate solutions in a batch.
+    contains_generator : fraction of targets whose solutions include the configuration
+        that generated the target (modulo 2 pi; None on redundant arms, whose solution
+        set is a continuum that ``ik_all`` samples).
     """
 
     strategy: str
@@ -162,6 +168,16 @@ class IKSummary:
     seconds: float = 0.0
     min_success: float = 0.99
     primary: bool = False
+    solutions: Array = field(default_factory=lambda: np.zeros(0))
+    solutions_in_limits: Array = field(default_factory=lambda: np.zeros(0))
+    contains_generator: float | None = None
+
+    @property
+    def solutions_text(self) -> str:
+        """Mean solutions per target (within limits), or "—"."""
+        if not self.solutions.size:
+            return "—"
+        return f"{np.mean(self.solutions):.3g} ({np.mean(self.solutions_in_limits):.3g})"
 
     @property
     def n(self) -> int:
@@ -214,6 +230,12 @@ class IKSummary:
             "rotation_error_rad": {f"p{p}": _num(self.percentile("rotation", p))
                                    for p in (50, 95, 100)},
             "limit_violations": self.limit_violations,
+            "solutions_per_target": (_num(float(np.mean(self.solutions)))
+                                     if self.solutions.size else None),
+            "solutions_within_limits_per_target": (
+                _num(float(np.mean(self.solutions_in_limits)))
+                if self.solutions.size else None),
+            "contains_generator": self.contains_generator,
             "seconds": self.seconds,
             "seconds_per_solve": self.time_per_solve,
             "min_success": self.min_success,
