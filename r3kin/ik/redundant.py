@@ -681,11 +681,12 @@ def _newton_one(ctx: Any, free: Array, q: list[float], tp: list[float],
 
 def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | None,
                       held: float | None, want: int | None, step: float,
-                      opts: dict[str, Any]) -> tuple[list[float], int] | None:
+                      opts: dict[str, Any]
+                      ) -> tuple[list[float], int, tuple[float, float]] | None:
     """Redundancy ``"hold"`` of one target: (q, branch) of the first try with a usable
     candidate (the one nearest that try's reference), or None."""
     ctx = analytic._context(robot)
-    ss = analytic._scalar_structure(red.st)
+    closed = analytic._generated(red.st, "scalar")  # straight-line code, Python floats
     j, order = red.joint, red.order
     sj, oj = float(robot.chain.sign[j]), float(robot.chain.offset[j])
     tl = target.tolist()
@@ -695,12 +696,12 @@ def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | N
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
     bound = 0.1 * math.sqrt(7.0) + 1e-9  # largest move of an accepted polish
     for group in _tries(robot, red, target, q0, held, step):
-        best: tuple[float, list[float], int] | None = None
+        best: tuple[float, list[float], int, tuple[float, float]] | None = None
         for value, ref, penalty in group:
             t = value * sj + oj
             raw = []
-            for b, six, ok in analytic._closed_form_iter(ss, _subtarget_one(red, target, t)
-                                                          .tolist()):
+            sub = _subtarget_one(red, target, t).tolist()
+            for b, (six, ok) in enumerate(closed(sub, analytic.GEOMETRY_TOL)):
                 if not ok or (want is not None and b != want):
                     continue
                 theta = [0.0] * 7
@@ -732,9 +733,9 @@ def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | N
                     continue
                 d = sum((a - c) * (a - c) for a, c in zip(qp, ref)) + penalty
                 if best is None or d < best[0]:
-                    best = (d, list(qp), b)
+                    best = (d, list(qp), b, (pe, ae))
         if best is not None:
-            return best[1], best[2]
+            return best[1], best[2], best[3]
     return None
 
 
@@ -759,6 +760,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
                                 options.get("step", STEP), options)
         if got is not None:
             return SolverOutput(q=np.array(got[0]), iterations=0, reason="converged",
+                                measured=got[2],  # FK errors of exactly this q
                                 info={"silhouette": red.labels[got[1]],
                                       "held": robot.joint_names[red.joint]})
     out = solve_batch(robot, np.asarray(target, float)[None],
