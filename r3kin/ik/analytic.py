@@ -449,25 +449,27 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
                           & (perr < 1e-6) & (aerr < 1e-6))
     if need.size and iterations > 0:
         e, pe, ae, j = errors(q[need], need)
-        for _ in range(iterations):
+        for it in range(iterations):
             assert j is not None
             jt = np.swapaxes(j, 1, 2)
             h = jt @ j + 1e-14 * np.eye(robot.dof)
             qn = q[need] + np.linalg.solve(h, jt @ e[:, :, None])[..., 0]
-            en, pn, an, jn = errors(qn, need)
+            # The step's FK errors (pose only: most rows are done after one step).
+            pose = robot.fk(qn)
+            pn = np.linalg.norm(tp[need] - pose[:, :3, 3], axis=1)
+            an = _angle_between(tr[need], pose[:, :3, :3])
             better = pn + an < pe + ae
             q[need[better]] = qn[better]
             pe, ae = np.where(better, pn, pe), np.where(better, an, ae)
             perr[need], aerr[need] = pe, ae
             # Rows now within half the tolerances are done (a closed form polished by one
-            # Newton step is at ~1e-16); the others take the next step.
-            more = (pe > 0.5 * position_tol) | (ae > 0.5 * orientation_tol)
-            if not more.any():
+            # Newton step is at ~1e-16); the others take the next step from where they are.
+            # A rejected step is not retried (it would be the same step).
+            more = better & ((pe > 0.5 * position_tol) | (ae > 0.5 * orientation_tol))
+            if not more.any() or it + 1 == iterations:
                 break
-            assert jn is not None
-            e = np.where(better[:, None], en, e)[more]
-            j = np.where(better[:, None, None], jn, j)[more]
             need, pe, ae = need[more], pe[more], ae[more]
+            e, _, _, j = errors(q[need], need)
     return q, perr, aerr
 
 
@@ -948,6 +950,9 @@ class _OneContext:
     offset: list[float]
     sign: list[float]
     joints: list[tuple[float, float, bool, float, float]]  # (offset, sign, rotary, lo, hi)
+    #: [candidates polished, candidates checked] by ik_all so far: whether to form the
+    #: Jacobian with the first FK check (a speed choice only; the results are the same).
+    polish_stats: list[int] = field(default_factory=lambda: [0, 0])
 
 
 @per_chain
@@ -981,30 +986,54 @@ def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
 
 def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[float]],
                iterations: int, ptol: float, rtol: float,
-               errors: tuple[float, float] | None = None
+               errors: tuple[float, float] | None = None,
+               pose: tuple[list[float], list[list[float]], list[list[float]]] | None = None
                ) -> tuple[list[float], float, float]:
     """:func:`polish` of one candidate: FK errors (``errors`` if measured already), then up
     to ``iterations`` Newton steps (each kept only when it lowers the error) while above
-    half the tolerances but within 1e-6. Returns ``q``, position and orientation errors."""
+    half the tolerances but within 1e-6 (``pose``: position, rotation rows and Jacobian
+    columns at ``q`` if formed already). Returns ``q``, position and orientation errors."""
     pe, ae = _pose_errors_one(ctx, q, tp, tr) if errors is None else errors
     if not ((pe > 0.5 * ptol or ae > 0.5 * rtol) and pe < 1e-6 and ae < 1e-6
             and iterations > 0):
         return q, pe, ae
-    x = np.array(q)
-    e, j, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
-    eye = 1e-14 * np.eye(x.shape[0])
+    p, r, cols = ctx.sk.pose_jacobian(q) if pose is None or not pose[2] else pose
     for k in range(iterations):
-        jt = j.T
-        xn = x + np.linalg.solve(jt @ j + eye, jt @ e)
-        qn = xn.tolist()
-        pn, an = _pose_errors_one(ctx, qn, tp, tr)  # the residual's errors, no Jacobian
+        qn = _newton_one(q, p, r, cols, tp, tr)
+        pn, an = _pose_errors_one(ctx, qn, tp, tr)  # the step's errors, no Jacobian
         if not pn + an < pe + ae:
             break  # rejected: the next step would be this one again
-        x, q, pe, ae = xn, qn, pn, an
+        q, pe, ae = qn, pn, an
         if (pe <= 0.5 * ptol and ae <= 0.5 * rtol) or k + 1 == iterations:
             break
-        e, j, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
-    return list(q), pe, ae
+        p, r, cols = ctx.sk.pose_jacobian(q)
+    return q, pe, ae
+
+
+_EYE_14 = 1e-14 * np.eye(6)
+
+
+def _newton_one(q: list[float], p: list[float], r: list[list[float]],
+                cols: list[list[float]], tp: list[float], tr: list[list[float]]
+                ) -> list[float]:
+    """One damped Gauss-Newton step ``(J^T J + 1e-14 I) dq = J^T e`` from ``q`` with the
+    pose error ``e = [p* - p; log(R* R^T)]`` (near-solutions: the rotation vector from the
+    skew part), as :func:`r3kin.ik.numeric._scalar_residual` forms it."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
+    vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
+    vy = (a0 * z0 + a1 * z1 + a2 * z2) - (c0 * x0 + c1 * x1 + c2 * x2)
+    vz = (b0 * x0 + b1 * x1 + b2 * x2) - (a0 * y0 + a1 * y1 + a2 * y2)
+    trace = (a0 * x0 + a1 * x1 + a2 * x2) + (b0 * y0 + b1 * y1 + b2 * y2) \
+        + (c0 * z0 + c1 * z1 + c2 * z2)
+    s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
+    ang = math.atan2(0.5 * s2, 0.5 * (trace - 1.0))
+    fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
+    e = np.array([tp[0] - p[0], tp[1] - p[1], tp[2] - p[2], vx * fac, vy * fac, vz * fac])
+    jt = np.array(cols)  # J^T: a row per joint
+    eye = _EYE_14 if jt.shape[0] == 6 else 1e-14 * np.eye(jt.shape[0])
+    out: list[float] = (np.array(q) + np.linalg.solve(jt @ jt.T + eye, jt @ e)).tolist()
+    return out
 
 
 def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[str, Any],
@@ -1090,6 +1119,9 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
     tx, ty, tz = tp
     keep: list[tuple[int, list[float], float, float]] = []
+    stats = ctx.polish_stats
+    eager = stats[0] * 2 > stats[1] > 16
+    polished = 0
     for b, (theta, _) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)):
         # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0):
         # _wrap_one inlined.
@@ -1105,8 +1137,9 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
                     x = x - two * math.ceil((x - hj) / two)
                 v = near if (x < lj or x > hj) else x
             q.append(v)
-        # FK check (_pose_errors_one inlined).
-        p, r, _ = pose(q, False)
+        # FK check (_pose_errors_one inlined); with the Jacobian when most candidates of
+        # this arm need the polish (Kinova: its closed form misses by ~1e-12 m).
+        p, r, cols = pose(q, eager)
         ex, ey, ez = tx - p[0], ty - p[1], tz - p[2]
         (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
         vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
@@ -1118,7 +1151,9 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
         ae = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (trace - 1.0))
         if pe > half_p or ae > half_r:
             # Polished only when within 1e-6 (farther: no exact root of this branch).
-            qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol, (pe, ae))
+            polished += 1
+            qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol, (pe, ae),
+                                    (p, r, cols))
             if qp is not q:  # polished: a move of more than 0.1 rad left the branch
                 if max(abs(u - w) for u, w in zip(qp, q)) > 0.1:
                     continue
@@ -1137,6 +1172,11 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
                 break
         else:
             keep.append((b, q, pe, ae))
+    stats[0] += polished
+    stats[1] += 8
+    if stats[1] > 1 << 20:
+        stats[0] //= 2
+        stats[1] //= 2
     kind = st.kind
     # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
     return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
