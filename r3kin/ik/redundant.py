@@ -70,6 +70,8 @@ APPROX_TOL = 1e-5
 NEWTON_STEPS = 3
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
+#: Held values times pending targets evaluated together per ring round of "hold".
+RING_BATCH = 512
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
 BLOCK = 64
 REDUNDANCY = ("hold", "nearest", "ratio")
@@ -432,11 +434,17 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
         out.take(pending, q, _only(usable, want), _dist2(q, s))
     lo, hi = window(robot, held0)
     rings = math.ceil(float(np.max(np.maximum(hi - held0, held0 - lo))) / step)
-    for k in range(1, rings + 1, 2):
+    k = 1
+    while k <= rings:
         pending = np.flatnonzero(~out.found)
         if pending.size == 0:
             break
-        off = step * np.array([k, -k, k + 1, -(k + 1)], dtype=float)
+        # As fewer targets are left, more rings per round (about RING_BATCH candidates):
+        # the nearest usable value still wins, as ring by ring.
+        width = max(2, min(rings - k + 1, RING_BATCH // (2 * pending.size)))
+        ks = np.arange(k, k + width, dtype=float)
+        off = step * np.stack([ks, -ks], axis=1).reshape(-1)
+        k += width
         hv = np.clip(held0[pending, None] + off, lo[pending, None], hi[pending, None])
         q, _, usable = candidates(robot, targets[pending], hv, ref[pending], **opts)
         cost = 1e4 * np.abs(off)[None, :, None] + _dist2(q, ref[pending])
