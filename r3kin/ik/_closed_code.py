@@ -18,6 +18,7 @@ subproblem (``analytic.GEOMETRY_TOL``).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable
 from typing import Any, Union
 
@@ -150,7 +151,12 @@ class _Ops:
 
     def acos_clip(self, x: Val) -> Val:
         """``acos`` of ``x`` clipped to [-1, 1]."""
-        return self._call("_acos_clip", lambda v: math.acos(min(1.0, max(-1.0, v))), x)
+        if not isinstance(x, Sym):
+            return math.acos(min(1.0, max(-1.0, x)))
+        if self.array:
+            return self.code.var(f"_acos_clip({x.name})")
+        n = x.name
+        return self.code.var(f"_acos(1.0 if {n} > 1.0 else -1.0 if {n} < -1.0 else {n})")
 
     def where(self, c: Val, a: Val, b: Val) -> Val:
         if not isinstance(c, Sym):
@@ -365,6 +371,51 @@ def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val],
     return res
 
 
+_ASSIGN = re.compile(r"^    (v\d+) = (.*)$")
+_NAME = re.compile(r"\bv\d+\b")
+
+
+def _inline(lines: list[str], ret: str, max_depth: int = 40) -> tuple[list[str], str]:
+    """Substitute every variable used exactly once into its user (parenthesised; fewer
+    loads and stores: the scalar code runs ~1.3x faster) and drop unused ones. The
+    expressions are pure, so the order of evaluation does not matter."""
+    uses: dict[str, int] = {}
+    for line in [*lines, ret]:
+        m = _ASSIGN.match(line)
+        for name in _NAME.findall(m.group(2) if m else line):
+            uses[name] = uses.get(name, 0) + 1
+    expr: dict[str, tuple[str, int]] = {}  # inlined: (text, nesting depth)
+
+    def sub(text: str) -> tuple[str, int]:
+        depth = 0
+
+        def one(m: re.Match[str]) -> str:
+            nonlocal depth
+            hit = expr.pop(m.group(0), None)
+            if hit is None:
+                return m.group(0)
+            depth = max(depth, hit[1])
+            return hit[0]
+        return _NAME.sub(one, text), depth
+
+    out = []
+    for line in lines:
+        m = _ASSIGN.match(line)
+        if m is None:
+            out.append(sub(line)[0])
+            continue
+        name = m.group(1)
+        text, depth = sub(m.group(2))
+        n = uses.get(name, 0)
+        if n == 0:
+            continue
+        if n == 1 and depth < max_depth:
+            expr[name] = (f"({text})", depth + 1)
+        else:
+            out.append(f"    {name} = {text}")
+    return out, sub(ret)[0]
+
+
 def generate(ss: Any, backend: str) -> Callable[..., Any]:
     """Compile the closed form of ``ss`` (an ``analytic._ScalarStructure``) for
     ``backend`` ``"scalar"`` or ``"array"`` (see the module docstring)."""
@@ -392,7 +443,8 @@ def generate(ss: Any, backend: str) -> Callable[..., Any]:
         ret = "[" + ", ".join(
             f"([{', '.join(map(_s, theta))}], {_s(ok) if isinstance(ok, Sym) else bool(ok)})"
             for theta, ok in branches) + "]"
-    src = "def _f(T, tol):\n" + "\n".join(code.lines) + f"\n    return {ret}\n"
+    lines, ret = _inline(code.lines, ret)
+    src = "def _f(T, tol):\n" + "\n".join(lines) + f"\n    return {ret}\n"
     if array:
         scope: dict[str, Any] = {
             "_cos": np.cos, "_sin": np.sin, "_atan2": np.arctan2, "_hypot": np.hypot,
@@ -400,8 +452,7 @@ def generate(ss: Any, backend: str) -> Callable[..., Any]:
             "_acos_clip": lambda x: np.arccos(np.clip(x, -1.0, 1.0))}
     else:
         scope = {"_cos": math.cos, "_sin": math.sin, "_atan2": math.atan2,
-                 "_hypot": math.hypot, "_sqrt": math.sqrt, "_abs": abs,
-                 "_acos_clip": lambda x: math.acos(1.0 if x > 1.0 else -1.0 if x < -1.0 else x)}
+                 "_hypot": math.hypot, "_sqrt": math.sqrt, "_abs": abs, "_acos": math.acos}
     exec(compile(src, f"<r3kin closed form {ss.kind} {ss.case} {backend}>", "exec"), scope)
     fn: Callable[..., Any] = scope["_f"]
     fn.source = src  # type: ignore[attr-defined]
