@@ -207,13 +207,21 @@ def log_rotation(r: Array) -> Array:
 
     Accurate near 0 (series) and near pi (axis from the symmetric part).
     """
-    vee = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0],
-                    r[:, 1, 0] - r[:, 0, 1]], axis=-1)
-    s2 = np.linalg.norm(vee, axis=-1)  # 2 sin(angle)
+    return log_rotation_angle(r)[0]
+
+
+def log_rotation_angle(r: Array) -> tuple[Array, Array]:
+    """:func:`log_rotation` and :func:`rotation_error_angle` of rotations ``(M, 3, 3)`` in
+    one pass: rotation vectors ``(M, 3)`` and angles ``(M,)`` (rad)."""
+    vee = np.empty((r.shape[0], 3))
+    np.subtract(r[:, 2, 1], r[:, 1, 2], out=vee[:, 0])
+    np.subtract(r[:, 0, 2], r[:, 2, 0], out=vee[:, 1])
+    np.subtract(r[:, 1, 0], r[:, 0, 1], out=vee[:, 2])
+    s2 = np.sqrt(np.einsum("ij,ij->i", vee, vee))  # 2 sin(angle)
     c = 0.5 * (r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2] - 1.0)
     ang = np.arctan2(0.5 * s2, c)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        fac = np.where(s2 > 1e-8, ang / np.where(s2 > 0, s2, 1.0), 0.5 + ang * ang / 12.0)
+    # angle / (2 sin angle); its series near 0 (where the quotient loses its digits)
+    fac = np.where(s2 > 1e-8, ang / np.maximum(s2, 1e-300), 0.5 + ang * ang / 12.0)
     out = vee * fac[:, None]
     near_pi = (c < 0.0) & (s2 < 1e-5)
     if np.any(near_pi):
@@ -225,7 +233,7 @@ def log_rotation(r: Array) -> Array:
         flip = np.sum(a * vee[idx], axis=-1) < 0.0
         a[flip] *= -1.0
         out[idx] = a * ang[idx, None]
-    return out
+    return out, ang
 
 
 def rotation_error_angle(r: Array) -> Array:

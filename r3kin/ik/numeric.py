@@ -35,7 +35,7 @@ from numpy.linalg import _umath_linalg
 from numpy.typing import NDArray
 
 from ..chain import Chain, per_chain
-from ._kernel import PoseKernel, log_rotation, pose_kernel, rotation_error_angle
+from ._kernel import PoseKernel, log_rotation, log_rotation_angle, pose_kernel
 from ._scalar import ScalarKernel
 from .solve import (
     DEFAULT_ORIENTATION_TOL,
@@ -69,6 +69,7 @@ LIBRARY_SIZE = 4096
 # start away from the limits reaches a solution near them more often than the reverse
 # (first-attempt success on 1000 targets: Panda 80 -> 91 %, xArm7 82 -> 89 %).
 LIBRARY_INSET = 0.125
+LIBRARY_STARTS = 16  # attempts seeded from the library (nearest first), then random
 LAMBDA0 = 1e-3
 LAMBDA_MIN = 1e-12
 LAMBDA_MAX = 1e6
@@ -120,6 +121,11 @@ class _Problem:
     mode: str
     reach: float
     base: Array
+
+    @property
+    def all_free(self) -> bool:
+        """Every joint free (no ``fixed``): free values are the joint values."""
+        return self.free.shape[0] == self.q_fixed.shape[0]
 
 
 def _sampling_box(robot: Robot) -> tuple[Array, Array]:
@@ -245,13 +251,12 @@ def _residual(prob: _Problem, q: Array, tp: Array, tr: Array,
     """Error ``e`` (L, m), Jacobian (L, m, n_free), position and orientation errors (L,)."""
     p, r, j6 = prob.kernel.pose_jacobian(q, jac)
     ep = tp - p
-    perr = np.linalg.norm(ep, axis=1)
-    jf = None if j6 is None else j6[:, :, prob.free]
+    perr = np.sqrt(np.einsum("ij,ij->i", ep, ep))
+    jf = j6 if j6 is None or prob.all_free else j6[:, :, prob.free]
     if prob.mode == "pose":
         rerr_m = tr @ np.swapaxes(r, 1, 2)  # world-frame rotation error R* R^T
-        e = np.concatenate([ep, log_rotation(rerr_m)], axis=1)
-        aerr = rotation_error_angle(rerr_m)
-        return e, jf, perr, aerr
+        w, aerr = log_rotation_angle(rerr_m)
+        return np.concatenate([ep, w], axis=1), jf, perr, aerr
     if prob.mode == "position":
         return ep, None if jf is None else jf[:, :3], perr, np.zeros_like(perr)
     # position+yaw: angle between the TCP x axes projected on the CCR xy plane.
@@ -298,6 +303,9 @@ class _Lanes:
 
 
 def _full_q(prob: _Problem, x: Array) -> Array:
+    """Joint values ``(L, dof)`` of free values ``x`` (L, n_free)."""
+    if prob.all_free:
+        return x
     q = np.broadcast_to(prob.q_fixed, (x.shape[0], prob.q_fixed.shape[0])).copy()
     q[:, prob.free] = x
     return q
@@ -312,8 +320,10 @@ def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Ar
     jt = np.swapaxes(jac, 1, 2)
     eye = np.eye(n)
     h = jt @ jac
-    h += ln.lam[:, None, None] * eye
-    dx = _solve_stack(h, (jt @ e[:, :, None])[..., 0])
+    diag = np.arange(n)
+    h[:, diag, diag] += ln.lam[:, None]
+    g = (jt @ e[:, :, None])[..., 0]
+    dx = _solve_stack(h, g)
     m = jac.shape[1]
     if gain > 0.0 and n > m:
         # Null-space pull towards ref: (I - J^+ J) k (ref - x), J^+ = J^T (J J^T + mu I)^-1,
@@ -329,15 +339,16 @@ def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Ar
     viol = (xn < lo) | (xn > hi)
     rows = np.flatnonzero(np.any(viol, axis=1))
     if rows.size:
-        # Active set: clamp the violators to their bound, freeze them, re-solve the rest.
+        # Active set: clamp the violators to their bound, freeze them, re-solve the rest:
+        # the rows and columns of the others of the same normal matrix, with the
+        # residual the clamped moves leave (J^T J fix; fix is 0 on the free joints).
         vr = viol[rows]
         xr = x[rows]
         fix = np.where(vr, np.clip(xn[rows], lo, hi) - xr, 0.0)
-        jr = jac[rows] * (~vr)[:, None, :]
-        er = e[rows] - (jac[rows] @ fix[:, :, None])[..., 0]
-        jtr = np.swapaxes(jr, 1, 2)
-        hr = jtr @ jr + ln.lam[rows, None, None] * eye
-        dr = _solve_stack(hr, (jtr @ er[:, :, None])[..., 0])
+        hs = h[rows]
+        hr = np.where((~vr)[:, :, None] & (~vr)[:, None, :], hs, eye)
+        rhs = np.where(vr, 0.0, g[rows] - (hs @ fix[:, :, None])[..., 0])
+        dr = _solve_stack(hr, rhs)
         dx[rows] = np.where(vr, fix, dr)
         xn[rows] = xr + dx[rows]
     return np.clip(xn, lo, hi) - x
@@ -361,7 +372,8 @@ class _Seeds:
         self.slo, self.shi = prob.slo[prob.free], prob.shi[prob.free]
         self.hop = HOP * (self.shi - self.slo)
         self.keys: dict[int, int] = {}
-        self.n_lib = 0 if lib_robot is None else max(1, min(library, restarts + 1, 16))
+        self.n_lib = 0 if lib_robot is None else max(1, min(library, restarts + 1,
+                                                             LIBRARY_STARTS))
         self.lib: _Library | None = None
         self.lib_idx: Array | None = None
         if lib_robot is not None:
@@ -527,7 +539,8 @@ def solve_batch(
         dx = np.zeros_like(lanes.x)
         old = np.flatnonzero(~fresh)
         if old.size:
-            dx[old] = _step(prob, lanes.take(old), nullspace_gain, max_step)
+            dx[old] = _step(prob, lanes if old.size == fresh.size else lanes.take(old),
+                            nullspace_gain, max_step)
         xn = lanes.x + dx
         e, jac, perr, aerr = _residual(prob, _full_q(prob, xn), tp[lanes.tid], tr[lanes.tid])
         assert jac is not None
@@ -839,7 +852,9 @@ def _scalar_step(jac: Array, e: Array, x: Array, lam: float, lo: Array, hi: Arra
     the null-space pull (``gain`` > 0 on a redundant arm), ``max_step`` and the active set,
     with as few numpy calls as the arithmetic allows (their overhead dominates at n <= 7)."""
     jt = jac.T
-    dx = _solve_small(jt @ jac + lam * eye, jt @ e)
+    h = jt @ jac + lam * eye
+    g = jt @ e
+    dx = _solve_small(h, g)
     m = jac.shape[0]
     if gain > 0.0 and x.shape[0] > m:
         v = gain * (ref - x)
@@ -854,9 +869,8 @@ def _scalar_step(jac: Array, e: Array, x: Array, lam: float, lo: Array, hi: Arra
         return dx  # inside the box: the projection would be the identity
     # Active set: clamp the violators to their bound, freeze them, re-solve the rest.
     fix = np.where(viol, np.minimum(np.maximum(xn, lo), hi) - x, 0.0)
-    jr = jac * ~viol
-    jrt = jr.T
-    dr = _solve_small(jrt @ jr + lam * eye, jrt @ (e - jac @ fix))
+    free = ~viol
+    dr = _solve_small(np.where(np.outer(free, free), h, eye), np.where(viol, 0.0, g - h @ fix))
     return np.minimum(np.maximum(x + np.where(viol, fix, dr), lo), hi) - x
 
 
