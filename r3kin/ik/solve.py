@@ -249,8 +249,13 @@ def solve(
 
 def _verdict(strat: Strategy, robot: Robot, out: SolverOutput, t: Array,
              common: dict[str, Any]) -> IKResult:
-    """Measure a strategy's output by FK and the limits: the one place success is decided."""
+    """Measure a strategy's output by FK and the limits: the one place success is decided.
+    A single pose-mode answer whose strategy measured exactly this ``q`` by FK
+    (``out.measured``) keeps those errors (the tolerances and limits are applied here)."""
     q = np.asarray(out.q, dtype=float)
+    if q.ndim == 1 and out.measured is not None and common.get("mode", "pose") == "pose":
+        return _verdict_measured(strat, robot, out, common["position_tol"],
+                                 common["orientation_tol"])
     ok, pos_err, rot_err, inside = evaluate(robot, q, t, **common)
     reason = _reasons(out.reason, ok, pos_err, rot_err, inside, common["position_tol"],
                       common["orientation_tol"])
