@@ -945,18 +945,63 @@ class _OneContext:
     #: [candidates polished, candidates checked] by ik_all so far: whether to form the
     #: Jacobian with the first FK check (a speed choice only; the results are the same).
     polish_stats: list[int] = field(default_factory=lambda: [0, 0])
+    #: (NVO angles, ref or None) -> source values shifted into the limits, as
+    #: :func:`_wrap_one` of ``(theta - offset) * sign`` (generated straight-line code).
+    to_q: Callable[[list[float], list[float] | None], list[float]] = field(
+        default=lambda th, ref: th)
+
+
+def _to_q_code(joints: list[tuple[float, float, bool, float, float]]
+               ) -> Callable[[list[float], list[float] | None], list[float]]:
+    """Generate ``(theta, ref) -> q``: ``(theta - offset) * sign``, rotary values shifted
+    by 2 pi into the limits nearest ``ref`` (None: 0), as :func:`_wrap_one`, unrolled with
+    the constants in (the limit steps only for a value outside)."""
+    lines = ["def _f(th, ref):", "    if ref is None:", "        ref = _ZERO"]
+    out = []
+    for j, (off, sg, rot, lo, hi) in enumerate(joints):
+        v = f"th[{j}]" if off == 0.0 else f"(th[{j}] - {off!r})"
+        v = v if sg == 1.0 else f"-{v}" if sg == -1.0 else f"{v} * {sg!r}"
+        lines.append(f"    v = {v}")
+        if rot:
+            lines.append(f"    v = v + _TWO * _round((ref[{j}] - v) / _TWO)")
+            if math.isfinite(lo) or math.isfinite(hi):  # the limit steps, when outside
+                lo_s, hi_s = _const(lo), _const(hi)
+                lines += [f"    if not ({lo_s} <= v <= {hi_s}):",
+                          f"        v = _wrap1(v, {lo_s}, {hi_s})"]
+        lines.append(f"    q{j} = v")
+        out.append(f"q{j}")
+    lines.append(f"    return [{', '.join(out)}]")
+    scope: dict[str, Any] = {"_TWO": 2.0 * math.pi, "_round": round, "_INF": math.inf,
+                             "_ZERO": [0.0] * len(joints), "_wrap1": _wrap1}
+    exec(compile("\n".join(lines) + "\n", "<r3kin to_q>", "exec"), scope)
+    fn: Callable[[list[float], list[float] | None], list[float]] = scope["_f"]
+    return fn
+
+
+def _const(x: float) -> str:
+    return repr(x) if math.isfinite(x) else ("_INF" if x > 0 else "-_INF")
+
+
+def _wrap1(v: float, lo: float, hi: float) -> float:
+    """The limit steps of :func:`_wrap_one` for one value (``v`` nearest ref already)."""
+    two = 2.0 * math.pi
+    x = v
+    if x < lo:
+        x = x + two * math.ceil((lo - x) / two)
+    if x > hi:
+        x = x - two * math.ceil((x - hi) / two)
+    return v if (x < lo or x > hi) else x
 
 
 @per_chain
 def _context(robot: Robot) -> _OneContext:
     ch = robot.chain
+    joints = list(zip(ch.offset.tolist(), ch.sign.tolist(), [bool(x) for x in robot.is_rotary],
+                      robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist()))
     return _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
                        robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
                        [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
-                       ch.sign.tolist(),
-                       list(zip(ch.offset.tolist(), ch.sign.tolist(),
-                                [bool(x) for x in robot.is_rotary],
-                                robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist())))
+                       ch.sign.tolist(), joints, [0, 0], _to_q_code(joints))
 
 
 def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
@@ -1105,7 +1150,7 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
     half_p, half_r = 0.5 * ptol, 0.5 * rtol
     iterations = options.get("polish_iterations", 2)
     pose = ctx.sk.pose_jacobian
-    joints = ctx.joints
+    to_q = ctx.to_q
     lo, hi, rotary = ctx.lo, ctx.hi, ctx.rotary
     two = 2.0 * math.pi
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
@@ -1115,20 +1160,8 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
     eager = stats[0] * 2 > stats[1] > 16
     polished = 0
     for b, (theta, _) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)):
-        # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0):
-        # _wrap_one inlined.
-        q = []
-        for j, (off, sg, rot, lj, hj) in enumerate(joints):
-            v = (theta[j] - off) * sg
-            if rot:
-                near = v + two * round(((0.0 if ref is None else ref[j]) - v) / two)
-                x = near
-                if x < lj:
-                    x = x + two * math.ceil((lj - x) / two)
-                if x > hj:
-                    x = x - two * math.ceil((x - hj) / two)
-                v = near if (x < lj or x > hj) else x
-            q.append(v)
+        # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0).
+        q = to_q(theta, ref)
         # FK check (_pose_errors_one inlined); with the Jacobian when most candidates of
         # this arm need the polish (Kinova: its closed form misses by ~1e-12 m).
         p, r, cols = pose(q, eager)
@@ -1156,6 +1189,11 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
             if not (pe <= ptol and ae <= rtol):
                 continue
         for _, k, _, _ in keep:  # a duplicate of a kept solution (_same inlined)?
+            d = q[1] - k[1]  # joint 2 tells most branches apart
+            if rotary[1]:
+                d = math.remainder(d, two)
+            if d > DUPLICATE_TOL or d < -DUPLICATE_TOL:
+                continue
             for u, w, rot in zip(q, k, rotary):
                 d = math.remainder(u - w, two) if rot else u - w
                 if d > DUPLICATE_TOL or d < -DUPLICATE_TOL:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import importlib
 import math
 import operator
-import weakref
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -88,6 +88,8 @@ def register(strategy: Strategy) -> Strategy:
 
 
 def _load_strategies() -> None:
+    if all(f"r3kin.ik.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
+        return  # every module imported (and registered) already
     for mod in _STRATEGY_MODULES:
         try:
             importlib.import_module(f"r3kin.ik.{mod}")
@@ -475,15 +477,18 @@ def _verdict_measured(strat: Strategy, robot: Robot, out: SolverOutput, ptol: fl
 
 
 def _limit_lists(robot: Robot) -> tuple[list[float], list[float]]:
-    """``robot.limits`` as two lists of floats (cached per robot)."""
-    hit = _LIMIT_LISTS.get(robot)
-    if hit is None:
-        hit = _LIMIT_LISTS[robot] = (robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist())
-    return hit
+    """``robot.limits`` as two lists of floats (cached by the identity of the limits
+    array, which ``Robot`` caches)."""
+    lim = robot.limits
+    hit = _LIMIT_LISTS.get(id(lim))
+    if hit is None or hit[0] is not lim:
+        if len(_LIMIT_LISTS) > 256:
+            _LIMIT_LISTS.clear()
+        hit = _LIMIT_LISTS[id(lim)] = (lim, lim[:, 0].tolist(), lim[:, 1].tolist())
+    return hit[1], hit[2]
 
 
-_LIMIT_LISTS: weakref.WeakKeyDictionary[Any, tuple[list[float], list[float]]] = \
-    weakref.WeakKeyDictionary()
+_LIMIT_LISTS: dict[int, tuple[Array, list[float], list[float]]] = {}
 
 
 def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
