@@ -354,6 +354,24 @@ def _step(prob: _Problem, ln: _Lanes, gain: float, max_step: float | None) -> Ar
     return np.clip(xn, lo, hi) - x
 
 
+def _splitmix(z: Array) -> Array:
+    """SplitMix64 finaliser of ``uint64`` values (a bijective hash, wraps modulo 2^64)."""
+    z = z + np.uint64(0x9E3779B97F4A7C15)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+def _uniforms(seed: int, key: Array, attempt: Array, n: int) -> Array:
+    """Deterministic uniforms ``(R, n)`` in [0, 1), a function of ``(seed, key, attempt,
+    column)`` only (a counter-based generator: the same values for a target alone or in
+    any batch, no generator object per start). ``key`` (R,) uint64, ``attempt`` (R,)."""
+    z = _splitmix(np.full(key.shape, seed % 2**64, dtype=np.uint64)) ^ key
+    z = _splitmix(_splitmix(z) ^ attempt.astype(np.uint64))
+    bits = _splitmix(z[:, None] + np.arange(n, dtype=np.uint64)[None, :])
+    return (bits >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+
+
 class _Seeds:
     """Start configurations (free joints) per ``(target, attempt)``, the same for a target
     alone or inside any batch: attempt 0 is ``q0`` (clipped into the box) when given; else
@@ -411,15 +429,25 @@ class _Seeds:
                     k = self.lib_idx[tl, al]
                 x[from_lib] = self.lib.q[k][:, self.prob.free]
             rand &= ~from_lib
-        for i in np.flatnonzero(rand).tolist():
-            t, a = int(tids[i]), int(attempt[i])
-            if t not in self.keys:
+        ri = np.flatnonzero(rand)
+        if ri.size:
+            for t in set(tids[ri].tolist()) - self.keys.keys():
                 self.keys[t] = zlib.crc32(self.targets[t].tobytes())
-            gen = np.random.default_rng([self.seed, self.keys[t], a])
-            if a % 2 == 1 and around is not None and np.all(np.isfinite(around[i])):
-                x[i] = np.clip(around[i] + gen.normal(0.0, 1.0, nf) * self.hop, self.lo, self.hi)
+            key = np.array([self.keys[t] for t in tids[ri].tolist()], dtype=np.uint64)
+            a = attempt[ri]
+            u = _uniforms(self.seed, key, a, 2 * nf)  # (R, 2 nf) in [0, 1)
+            hop = a % 2 == 1
+            if around is not None:
+                hop &= np.all(np.isfinite(around[ri]), axis=1)
             else:
-                x[i] = gen.uniform(self.slo, self.shi)
+                hop[:] = False
+            # Box-Muller normals for the hops, uniform in the sampling box otherwise.
+            normal = np.sqrt(-2.0 * np.log1p(-u[:, :nf])) * np.cos(2.0 * np.pi * u[:, nf:])
+            base = around[ri] if around is not None else np.zeros((ri.size, nf))
+            x[ri] = np.where(hop[:, None],
+                             np.clip(np.where(hop[:, None], base, 0.0) + normal * self.hop,
+                                     self.lo, self.hi),
+                             self.slo + u[:, :nf] * (self.shi - self.slo))
         return x
 
 
