@@ -734,7 +734,14 @@ def _scalar_kernel(chain: Chain) -> ScalarKernel:
 def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float],
                      tr: list[list[float]]) -> tuple[Array, Array, float, float]:
     """Error (m,), Jacobian (m, n_free), position (m) and orientation (rad) errors."""
-    if prob.free.shape[0] == sk.dof:  # every joint free: q is x
+    return _scalar_eval(prob, sk, x, tp, tr)[:4]
+
+
+def _scalar_eval(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float],
+                 tr: list[list[float]]) -> tuple[Array, Array, float, float, float]:
+    """:func:`_scalar_residual` and the cost ``0.5 |e|^2``, in Python floats up to the
+    arrays returned."""
+    if prob.all_free:  # q is x
         p, r, cols = sk.pose_jacobian(x.tolist())
         jac = np.array(cols).T
     else:
@@ -743,15 +750,10 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
         p, r, cols = sk.pose_jacobian(q.tolist())
         jac = np.array(cols).T[:, prob.free]
     ex, ey, ez = tp[0] - p[0], tp[1] - p[1], tp[2] - p[2]
-    perr = math.sqrt(ex * ex + ey * ey + ez * ez)
+    pp = ex * ex + ey * ey + ez * ez
+    perr = math.sqrt(pp)
     if prob.mode == "position":
-        return np.array([ex, ey, ez]), jac[:3], perr, 0.0
-    # E = R* R^T (world-frame error rotation)
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
-    r0, r1, r2 = r
-    m = [[a0 * rj[0] + a1 * rj[1] + a2 * rj[2] for rj in (r0, r1, r2)],
-         [b0 * rj[0] + b1 * rj[1] + b2 * rj[2] for rj in (r0, r1, r2)],
-         [c0 * rj[0] + c1 * rj[1] + c2 * rj[2] for rj in (r0, r1, r2)]]
+        return np.array([ex, ey, ez]), jac[:3], perr, 0.0, 0.5 * pp
     if prob.mode == "position+yaw":
         ax, ay, bx, by = r[0][0], r[1][0], tr[0][0], tr[1][0]
         yaw = math.atan2(ax * by - ay * bx, ax * bx + ay * by)
@@ -759,16 +761,26 @@ def _scalar_residual(prob: _Problem, sk: ScalarKernel, x: Array, tp: list[float]
         rho2 = max(xx * xx + xy * xy, 1e-12)
         g = np.array([-xx * xz, -xy * xz, rho2]) / rho2
         return (np.array([ex, ey, ez, yaw]), np.vstack([jac[:3], g @ jac[3:]]), perr,
-                abs(yaw))
-    vx, vy, vz = m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1]
+                abs(yaw), 0.5 * (pp + yaw * yaw))
+    # E = R* R^T (world-frame error rotation): E_ij = (row i of R*) . (row j of R)
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = r
+    vx = (c0 * r10 + c1 * r11 + c2 * r12) - (b0 * r20 + b1 * r21 + b2 * r22)  # E21 - E12
+    vy = (a0 * r20 + a1 * r21 + a2 * r22) - (c0 * r00 + c1 * r01 + c2 * r02)  # E02 - E20
+    vz = (b0 * r00 + b1 * r01 + b2 * r02) - (a0 * r10 + a1 * r11 + a2 * r12)  # E10 - E01
     s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
-    c = 0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)
+    c = 0.5 * ((a0 * r00 + a1 * r01 + a2 * r02) + (b0 * r10 + b1 * r11 + b2 * r12)
+               + (c0 * r20 + c1 * r21 + c2 * r22) - 1.0)
     ang = math.atan2(0.5 * s2, c)
-    if c < 0.0 and s2 < 1e-5:
+    if c < 0.0 and s2 < 1e-5:  # near pi: the axis from the symmetric part
+        m = [[ti[0] * rj[0] + ti[1] * rj[1] + ti[2] * rj[2] for rj in r] for ti in tr]
         w = log_rotation(np.array([m]))[0]
-        return np.array([ex, ey, ez, w[0], w[1], w[2]]), jac, perr, ang
+        e = np.array([ex, ey, ez, w[0], w[1], w[2]])
+        return e, jac, perr, ang, 0.5 * float(e @ e)
     fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
-    return np.array([ex, ey, ez, vx * fac, vy * fac, vz * fac]), jac, perr, ang
+    wx, wy, wz = vx * fac, vy * fac, vz * fac
+    return (np.array([ex, ey, ez, wx, wy, wz]), jac, perr, ang,
+            0.5 * (pp + wx * wx + wy * wy + wz * wz))
 
 
 #: What a scalar lane reports per loop: (accepted, score, x, (position m, orientation rad)
@@ -785,8 +797,9 @@ def _scalar_lane(prob: _Problem, sk: ScalarKernel, x: Array, ref: Array, tp: lis
     evaluation of the start ``x``, each later one an LM step (accepted or rejected) and its
     evaluation; the lane ends (last state ``ended``) on the batch's stall rules."""
     lo, hi = prob.lo[prob.free], prob.hi[prob.free]
-    e, jac, pe, ae = _scalar_residual(prob, sk, x, tp, tr)  # fresh: the start itself
-    f = fn = 0.5 * float(e @ e)
+    lo_l, hi_l = lo.tolist(), hi.tolist()
+    e, jac, pe, ae, f = _scalar_eval(prob, sk, x, tp, tr)  # fresh: the start itself
+    fn = f
     pn, an = pe, ae
     lam, it, fref = LAMBDA0, 0, f
     fresh = accept = True
@@ -794,9 +807,8 @@ def _scalar_lane(prob: _Problem, sk: ScalarKernel, x: Array, ref: Array, tp: lis
     while True:
         if not fresh:
             xn = x + _scalar_step(jac, e, x, lam, lo, hi, eye, gain * (f > 0.5e-12), ref,
-                                  max_step)
-            en, jn, pn, an = _scalar_residual(prob, sk, xn, tp, tr)
-            fn = 0.5 * float(en @ en)
+                                  max_step, lo_l, hi_l)
+            en, jn, pn, an, fn = _scalar_eval(prob, sk, xn, tp, tr)
             loose = pn <= ptol and an <= rtol
             accept = fn < f or loose
             if accept:
@@ -875,7 +887,8 @@ def _solve_scalar(prob: _Problem, sk: ScalarKernel, target: Array, seeder: _Seed
 
 
 def _scalar_step(jac: Array, e: Array, x: Array, lam: float, lo: Array, hi: Array,
-                 eye: Array, gain: float, ref: Array, max_step: float | None) -> Array:
+                 eye: Array, gain: float, ref: Array, max_step: float | None,
+                 lo_l: list[float], hi_l: list[float]) -> Array:
     """:func:`_step` of one lane (``jac`` (m, n), ``e`` (m,), ``x`` (n,)): the damped step,
     the null-space pull (``gain`` > 0 on a redundant arm), ``max_step`` and the active set,
     with as few numpy calls as the arithmetic allows (their overhead dominates at n <= 7)."""
@@ -892,9 +905,12 @@ def _scalar_step(jac: Array, e: Array, x: Array, lam: float, lo: Array, hi: Arra
         if big > max_step:
             dx *= max_step / big
     xn = x + dx
-    viol = (xn < lo) | (xn > hi)
-    if not viol.any():
+    for v, a, b in zip(xn.tolist(), lo_l, hi_l):
+        if v < a or v > b:
+            break
+    else:
         return dx  # inside the box: the projection would be the identity
+    viol = (xn < lo) | (xn > hi)
     # Active set: clamp the violators to their bound, freeze them, re-solve the rest.
     fix = np.where(viol, np.minimum(np.maximum(xn, lo), hi) - x, 0.0)
     free = ~viol
