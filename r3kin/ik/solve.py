@@ -465,8 +465,12 @@ def _verdict_measured(strat: Strategy, robot: Robot, out: SolverOutput, ptol: fl
     ql = q.tolist()
     inside = all(map(operator.le, lo, ql)) and all(map(operator.le, ql, hi))
     ok = p <= ptol and a <= rtol and inside
-    reason = (out.reason or "converged") if ok else _reasons(out.reason, ok, p, a, inside,
-                                                             ptol, rtol)
+    if ok:
+        reason = out.reason or "converged"
+    elif not inside and out.reason == "converged":  # _reasons' text, formed at once
+        reason = "converged; solution outside joint limits"
+    else:
+        reason = _reasons(out.reason, ok, p, a, inside, ptol, rtol)
     # IKResult(...) without the frozen dataclass's per-field object.__setattr__ (~2 us of
     # the ~4 us per solution); the same fields, in declaration order.
     res = object.__new__(IKResult)
