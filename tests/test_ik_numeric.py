@@ -275,3 +275,48 @@ def test_generated_scalar_kernel_equals_loop_and_jacobian(name: str) -> None:
         np.testing.assert_allclose(np.array(cols).T, rob.jacobian(qi), rtol=0, atol=1e-13)
         pp, rr, none = sk.pose_jacobian(qi.tolist(), jac=False)
         assert pp == p and rr == r and none == []
+
+
+def test_single_target_runs_the_batch_loop_restarts_included() -> None:
+    """The scalar path replays the batch's loop for one target: the same attempts (restart
+    rounds start at the same iterations, older starts keep running) and the same winner."""
+    rob = robot("panda")
+    targets = rob.fk(sample_q(rob, 120, seed=13))
+    batch = numeric.solve_batch(rob, targets, **TOL)
+    hard = np.flatnonzero(batch.info["attempts"] > 1)[:6]
+    assert hard.size >= 3  # a few targets need restart rounds
+    for i in hard:
+        one = numeric.solve_one(rob, targets[i], **TOL)
+        assert one.info["attempts"] == batch.info["attempts"][i]
+        assert one.reason == batch.reason[i] == "converged"
+        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-8)
+
+
+def test_random_starts_are_counter_based() -> None:
+    """The restart generator is a function of (seed, target key, attempt, column) only: the
+    same values row by row or together, uniform in [0, 1)."""
+    key = np.array([7, 7, 123456789], dtype=np.uint64)
+    att = np.array([16, 17, 16])
+    u = numeric._uniforms(0, key, att, 14)
+    for r in range(3):
+        np.testing.assert_array_equal(numeric._uniforms(0, key[r:r + 1], att[r:r + 1], 14), u[r:r + 1])
+    assert not np.array_equal(u[0], u[1]) and not np.array_equal(u[0], u[2])
+    assert not np.array_equal(u, numeric._uniforms(1, key, att, 14))
+    big = numeric._uniforms(0, np.arange(5000, dtype=np.uint64), np.full(5000, 3), 8)
+    assert big.min() >= 0.0 and big.max() < 1.0
+    assert abs(big.mean() - 0.5) < 0.01 and abs(big.std() - 12 ** -0.5) < 0.01
+
+
+def test_seed_library_inside_the_limits() -> None:
+    rob = robot("panda")
+    lib = numeric._library(rob, 256)
+    slo, shi = numeric._sampling_box(rob)
+    inset = numeric.LIBRARY_INSET * (shi - slo)
+    assert np.all(lib.q >= slo + inset) and np.all(lib.q <= shi - inset)
+    targets = rob.fk(sample_q(rob, 5, seed=1))
+    idx = numeric._nearest_seeds(lib, targets, 4)
+    # nearest first: the pose-feature distances of the picks ascend
+    ft = numeric._features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
+    d = np.sum((lib.feat[idx] - ft[:, None, :]) ** 2, axis=2)
+    assert np.all(np.diff(d, axis=1) >= -1e-12)
+    assert np.array_equal(idx[:, 0], numeric._nearest_seeds(lib, targets, 1)[:, 0])
