@@ -63,6 +63,8 @@ class Strategy:
         ``(N, S)`` (the slot holds a distinct solution of its branch), ``info["labels"]``
         ``(S,)`` and optionally ``info["branch"]`` and ``measured`` (errors ``(N, S)``);
         used by :func:`solve_all_batch` (:meth:`Robot.ik_all` on ``(N, 4, 4)``).
+    all_priority : the order of ``ik_all`` without a strategy when it differs from
+        ``priority`` (a complete enumeration that is too slow to be the default ``ik``).
     """
 
     name: str
@@ -73,12 +75,13 @@ class Strategy:
     description: str = ""
     all_solutions: Callable[..., list[SolverOutput]] | None = None
     all_batch: Callable[..., SolverOutput] | None = None
+    all_priority: int | None = None
 
 
 STRATEGIES: dict[str, Strategy] = {}
 
 #: Modules that register strategies on import (missing ones are skipped).
-_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant")
+_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant", "search")
 
 
 def register(strategy: Strategy) -> Strategy:
@@ -399,8 +402,13 @@ def _pick_all(robot: Robot, strategy: str | None, attr: str) -> Strategy:
         if getattr(strat, attr) is None:
             raise ValueError(f"IK strategy {strategy!r} cannot {what}")
         return strat
+
+    def order(s: Strategy) -> tuple[bool, int]:
+        p = s.priority if s.all_priority is None else s.all_priority
+        return p is None, p or 0
+
     cands = sorted((s for s in STRATEGIES.values() if getattr(s, attr) is not None
-                    and s.applies(robot)), key=lambda s: (s.priority is None, s.priority or 0))
+                    and s.applies(robot)), key=order)
     if not cands:
         raise ValueError(f"no IK strategy can {what} of robot {robot.name!r}"
                          + ("" if attr == "all_solutions" else

@@ -1,0 +1,130 @@
+"""1-D search IK of 6-axis arms without a closed form (issue 6, r3kin.ik.search): every
+solution, checked by Pinocchio FK of each arm's own URDF export, against the generating
+configuration and against multi-start numeric IK."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pin_reference import PinocchioFK, pose_errors, robot
+
+from r3kin import NvoTable, Robot, Row
+from r3kin.ik import analytic, search
+
+TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
+LIM = dict(limits=(-3.1, 3.1))
+C, S = math.cos(math.radians(12)), math.sin(math.radians(12))
+TILT = (0.0, C, S)  # an axis 12 degrees off y: no three parallel axes, no spherical wrist
+
+
+def _arm(kind: str) -> Robot:
+    """Synthetic 6R arms, one per case of the search (axes 5 and 6 meet, or 1 and 2)."""
+    wrist = [Row.fixed((1, 0, 0), 0.1), Row.rotary((0, 0, 1), 0.1, "j5", **LIM),
+             Row.rotary((0, 1, 0), 0.0, "j6", **LIM), Row.fixed((1, 0, 0), 0.08)]
+    if kind == "parallel-23":
+        rows = [Row.rotary((0, 0, 1), 0.15, "j1", **LIM), Row.rotary((0, 1, 0), 0.0, "j2", **LIM),
+                Row.fixed((0, 0, 1), 0.4), Row.rotary((0, 1, 0), 0.0, "j3", **LIM),
+                Row.fixed((0, 0, 1), 0.35), Row.rotary(TILT, 0.0, "j4", **LIM), *wrist]
+    elif kind == "intersect-12":
+        rows = [Row.rotary((0, 0, 1), 0.2, "j1", **LIM), Row.fixed((1, 0, 0), 0.05),
+                Row.rotary((0, 1, 0), 0.0, "j2", **LIM), Row.rotary((1, 0, 0), 0.0, "j3", **LIM),
+                Row.fixed((0, 0, 1), 0.4), Row.rotary(TILT, 0.0, "j4", **LIM), *wrist]
+    elif kind == "intersect-23":
+        rows = [Row.rotary((0, 0, 1), 0.2, "j1", **LIM), Row.fixed((1, 0, 0), 0.05),
+                Row.rotary((0, 1, 0), 0.0, "j2", **LIM), Row.fixed((0, 0, 1), 0.4),
+                Row.fixed((1, 0, 0), 0.03),
+                Row.rotary((0, 0, 1), 0.0, "j3", **LIM), Row.rotary((0, 1, 0), 0.0, "j4", **LIM),
+                Row.fixed(TILT, 0.3), *wrist]
+    else:  # backwards: axes 1 and 2 meet, 4 and 5 parallel, 5 and 6 do not meet
+        rows = [Row.rotary((0, 0, 1), 0.1, "j1", **LIM), Row.rotary((0, 1, 0), 0.0, "j2", **LIM),
+                Row.fixed((1, 0, 0), 0.08), Row.rotary(TILT, 0.0, "j3", **LIM),
+                Row.fixed((0, 0, 1), 0.35), Row.rotary((0, 1, 0), 0.0, "j4", **LIM),
+                Row.fixed((0, 0, 1), 0.4), Row.rotary((0, 1, 0), 0.0, "j5", **LIM),
+                Row.fixed((0, 0, 1), 0.1), Row.fixed((1, 0, 0), 0.05),
+                Row.rotary((0, 0, 1), 0.1, "j6", **LIM)]
+    return Robot(NvoTable(rows=tuple(rows), name=f"search-{kind}"))
+
+
+KINDS = {"parallel-23": (False, "parallel-23"), "intersect-12": (False, "intersect-12"),
+         "intersect-23": (False, "intersect-23"), "backwards": (True, "parallel-23")}
+
+
+@pytest.fixture(scope="module")
+def arms(tmp_path_factory: pytest.TempPathFactory) -> dict[str, tuple[Robot, PinocchioFK]]:
+    out = {}
+    for kind in KINDS:
+        rob = _arm(kind)
+        out[kind] = (rob, PinocchioFK.of_export(rob, Path(tmp_path_factory.mktemp(kind))))
+    return out
+
+
+def _wrapped(d: np.ndarray) -> np.ndarray:
+    return np.abs(np.angle(np.exp(1j * d)))
+
+
+def test_applies_only_where_no_closed_form_exists() -> None:
+    for kind, (backwards, case) in KINDS.items():
+        rob = _arm(kind)
+        assert analytic.structure(rob) is None
+        s = search.searchable(rob)
+        assert s is not None and (s.backwards, s.case) == (backwards, case)
+    for name in ("ur5", "kinova", "panda", "baxter-left-arm"):
+        assert search.searchable(robot(name)) is None  # closed forms, or 7 axes
+
+
+@pytest.mark.parametrize("kind", list(KINDS))
+def test_ik_all_contains_the_generator_and_every_solution_is_exact(
+        kind: str, arms: dict[str, tuple[Robot, PinocchioFK]]) -> None:
+    rob, pin = arms[kind]
+    qg = np.random.default_rng(4).uniform(-3.1, 3.1, size=(60, 6))
+    targets = pin(qg)
+    sols = rob.ik_all(targets, strategy="search", **TOL)
+    ti, si = np.nonzero(sols.valid)
+    pe, ae = pose_errors(pin(sols.q[ti, si]), targets[ti])
+    assert pe.max() <= 1e-12 and ae.max() <= 1e-12
+    d = np.max(_wrapped(sols.q - qg[:, None, :]), axis=2)
+    hit = np.any(sols.valid & (d < 1e-6), axis=1)
+    # A general 6R arm has up to 16 solutions; the search finds the generator for 99.6 to
+    # 100 % of 1000 targets (roots closer than ~1e-3 rad may merge).
+    assert hit.mean() >= 0.98
+    assert np.all(sols.count <= 16)
+    for i in range(3):  # distinct solutions
+        qs = sols.q[i, sols.valid[i]]
+        dd = np.max(_wrapped(qs[:, None] - qs[None]), axis=2) + np.eye(len(qs))
+        assert np.all(dd > 1e-6)
+
+
+def test_finds_what_multistart_numeric_finds(arms: dict[str, tuple[Robot, PinocchioFK]]
+                                             ) -> None:
+    rob, pin = arms["parallel-23"]
+    qg = np.random.default_rng(8).uniform(-3.1, 3.1, size=(3, 6))
+    for i in range(3):
+        target = pin(qg[i])[0]
+        found = np.array([s.q for s in rob.ik_all(target, strategy="search", **TOL)])
+        multi = [s.q for s in rob.ik_all(target, strategy="numeric", starts=64, **TOL)]
+        assert multi
+        for q in multi:
+            assert np.min(np.max(_wrapped(found - q), axis=1)) < 1e-6
+
+
+def test_ik_nearest_q0_and_silhouette(arms: dict[str, tuple[Robot, PinocchioFK]]) -> None:
+    rob, pin = arms["intersect-12"]
+    qg = np.random.default_rng(9).uniform(-3.1, 3.1, size=(20, 6))
+    targets = pin(qg)
+    res = rob.ik(targets, q0=qg, strategy="search", **TOL)
+    assert np.all(res.success)
+    assert np.max(_wrapped(res.q - qg)) < 1e-9
+    one = rob.ik(targets[0], strategy="search", silhouette=res.info["silhouette"][0], **TOL)
+    assert one.success and one.info["silhouette"] == res.info["silhouette"][0]
+
+
+def test_unreachable_target_is_reported() -> None:
+    rob = _arm("parallel-23")
+    far = np.eye(4)
+    far[:3, 3] = (2.0, 0.0, 0.5)
+    res = rob.ik(far, strategy="search", timeout=0.5)
+    assert not res.success and res.reason and np.all(np.isfinite(res.q))
+    assert rob.ik_all(far, strategy="search") == []
