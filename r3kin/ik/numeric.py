@@ -194,7 +194,7 @@ _LIBRARIES: weakref.WeakKeyDictionary[Chain, dict[tuple[Any, ...], _Library]] = 
     weakref.WeakKeyDictionary())
 
 #: Targets per block of the nearest-seed search: (block, K) distances stay cache-sized.
-_NEAREST_BLOCK = 128
+_NEAREST_BLOCK = 16
 
 
 def _features(p: Array, r: Array, scale: float) -> Array:
