@@ -344,3 +344,39 @@ def test_generated_limit_shift_equals_wrap_one(name: str) -> None:
         src = [(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)]
         assert ctx.to_q(theta, ref) == analytic._wrap_one(src, ctx.lo, ctx.hi, ctx.rotary,
                                                           ref)
+
+
+@pytest.mark.parametrize("name", ["kinova", "talos-left-arm", "ur5"])
+def test_branch_code_and_compensated_target(name: str) -> None:
+    """The generated code of one branch gives that branch of the all-branch code; and one
+    pass of it on the target compensated by the FK error (T* F^-1 T*) brings Kinova's
+    near-solutions (~1e-12 m off: its axis 6 misses the wrist point by 5e-13 m) to
+    ~1e-15, on Python floats and on arrays."""
+    rob = robot(name)
+    st = analytic.structure(rob)
+    assert st is not None
+    targets = rob.fk(sample_q(rob, 60, seed=61))
+    full, ok = analytic._generated(st, "array")(targets, analytic.GEOMETRY_TOL)
+    for b in range(8):
+        one = analytic._generated(st, "array", b)(targets, analytic.GEOMETRY_TOL)
+        d = np.angle(np.exp(1j * (one - full[:, b])))
+        assert np.abs(d[ok[:, b]]).max() < 1e-9
+    q = analytic.wrap_into_limits(analytic.closed_form(rob, targets)[0], rob).reshape(-1, 6)
+    tt = np.repeat(targets, 8, axis=0)
+    pose = rob.fk(q)
+    perr = np.linalg.norm(pose[:, :3, 3] - tt[:, :3, 3], axis=1)
+    rows = np.flatnonzero(ok.reshape(-1) & (perr < 1e-6))
+    qc, pc, ac = analytic._corrected(rob, st, rows, q, tt, pose, None)
+    assert pc.max() < 1e-14 and ac.max() < 1e-14
+    assert np.abs(qc - q[rows]).max() < 1e-6
+    if name == "kinova":
+        assert np.mean(perr[rows] > 0.5e-12) > 0.3  # the correction is needed there
+    ctx = analytic._context(rob)
+    for r in rows[:: max(1, rows.size // 20)]:
+        tl = targets[r // 8].tolist()
+        p, rot, _ = ctx.sk.pose_jacobian(q[r].tolist(), False)
+        theta = analytic._scalar_branch_code(st, int(r % 8))(
+            analytic._compensated(tl, p, rot), analytic.GEOMETRY_TOL)
+        tp, tr = [tl[0][3], tl[1][3], tl[2][3]], [row[:3] for row in tl[:3]]
+        pe, ae = analytic._pose_errors_one(ctx, ctx.to_q(theta, None), tp, tr)
+        assert pe < 1e-14 and ae < 1e-14

@@ -272,10 +272,16 @@ def _sp2(F: _Ops, k1: V, k2: V, p1: V, p2: V) -> tuple[list[tuple[Val, Val]], Va
     return [(a, _sp1(F, k2, p2, _apply1(F, k1, a, p1))) for a in a1], ok
 
 
-def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
+def _trace(F: _Ops, ss: Any, rtg: M, tp: V, only: int | None = None
+           ) -> list[tuple[list[Val], Val]]:
     """All 8 ``(angles, exact)`` of the structure ``ss`` in branch order: the subproblems
     of ``analytic._closed_form_iter``, with every rotation applied to the one vector it
-    acts on instead of multiplying 3x3 matrices (the same angles up to rounding)."""
+    acts on instead of multiplying 3x3 matrices (the same angles up to rounding).
+    ``only``: trace that one branch alone (the others stay empty)."""
+
+    def want(i: int, level: int) -> bool:  # root i of the step at bit `level` of only
+        return only is None or (only >> level) & 1 == i
+
     h, o, w = ss.h, ss.o, ss.w
     mr = ss.mr
 
@@ -293,11 +299,15 @@ def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
         l32 = _length(o32)
         s2, s3 = _d(h[2], h[1]), _d(h[3], h[1])
         for i0, m0 in enumerate(a0):
+            if not want(i0, 2):
+                continue
             # r0t = R3(h0, m0) = R0^T and g = r0t rt = R1 ... R5, applied to vectors.
             x = _add(_apply1(F, h[0], m0, _sub(wt, o[0])), o[0])
             gt_h1 = rtt(_apply1(F, h[0], m0, h[1], inverse=True))  # g^T h1
             a4, ok4 = _sp4(F, h[1], h[4], h[5], _d(gt_h1, h[5]))
             for i4 in (0, 1):
+                if not want(i4, 0):
+                    continue
                 t4 = a4[i4]
                 t5 = -_sp1(F, h[5], _apply1(F, h[4], t4, h[1], inverse=True), gt_h1)
                 # r123 perp1 = g (R4 R5)^T perp1
@@ -308,6 +318,8 @@ def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
                 a1, ok1 = _sp3(F, h[1], o21, y, l32)
                 ok04 = F.both(F.both(ok0, ok4), ok1)
                 for i1 in (0, 1):
+                    if not want(i1, 1):
+                        continue
                     t1 = a1[i1]
                     u = _sub(_apply1(F, h[1], t1, y, inverse=True), o21)
                     t2 = _sp1(F, h[1], o32, u)
@@ -315,7 +327,7 @@ def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
                         [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], ok04)
         return out
     rt_h5, rt_p5 = rt(h[5]), rt(ss.perp5)
-    for ip, (p0, p1, p2), okp in _positions(F, ss, wt):
+    for ip, (p0, p1, p2), okp in _positions(F, ss, wt, None if only is None else only >> 1):
         def rwv(v: V, p0: Val = p0, p1: Val = p1, p2: Val = p2) -> V:
             # rw v = (R0 R1 R2)^T v
             return _apply1(F, h[2], p2, _apply1(F, h[1], p1, _apply1(F, h[0], p0, v, True),
@@ -324,6 +336,8 @@ def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
         pairs, ok34 = _sp2(F, h[3], h[4], rw_h5, h[5])
         ok = F.both(okp, ok34)
         for i34, (m3, t4) in enumerate(pairs):
+            if not want(i34, 0):
+                continue
             # r5 perp5 = (R3(h3, -m3) R4)^T rw perp5
             r5p = _apply1(F, h[4], t4, _apply1(F, h[3], m3, rw_p5), inverse=True)
             t5 = _sp1(F, h[5], ss.perp5, r5p)
@@ -331,7 +345,14 @@ def _trace(F: _Ops, ss: Any, rtg: M, tp: V) -> list[tuple[list[Val], Val]]:
     return out
 
 
-def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val], Val]]:
+def _positions(F: _Ops, ss: Any, wt: V, only: int | None = None
+               ) -> list[tuple[int, tuple[Val, Val, Val], Val]]:
+    """Joints 1-3 placing the wrist centre at ``wt``, (shoulder, elbow) order; ``only``:
+    that position branch alone."""
+
+    def want(i: int, level: int) -> bool:
+        return only is None or (only >> level) & 1 == i
+
     h, o, w = ss.h, ss.o, ss.w
     res: list[tuple[int, tuple[Val, Val, Val], Val]] = []
     if ss.case == "parallel-23":
@@ -339,10 +360,14 @@ def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val],
         o21, w2 = _sub(o[2], o[1]), _sub(w, o[2])
         lw2 = _length(w2)
         for i0, m0 in enumerate(a0):
+            if not want(i0, 1):
+                continue
             y = _sub(_add(_apply1(F, h[0], m0, _sub(wt, o[0])), o[0]), o[1])
             a1, ok1 = _sp3(F, h[1], o21, y, lw2)
             ok = F.both(ok0, ok1)
             for i1, t1 in enumerate(a1):
+                if not want(i1, 0):
+                    continue
                 t2 = _sp1(F, h[2], w2, _sub(_apply1(F, h[1], t1, y, inverse=True), o21))
                 res.append((i0 * 2 + i1, (-m0, t1, t2), ok))
     elif ss.case == "intersect-12":
@@ -350,12 +375,17 @@ def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val],
         w2, c2, wc = _sub(w, o[2]), _sub(c, o[2]), _sub(wt, c)
         lwc = F.sqrt(_d(wc, wc))
         a2, ok2 = _sp4(F, c2, h[2], w2, 0.5 * (_d(w2, w2) + _d(c2, c2) - lwc * lwc))
-        shoulders = []
+        shoulders: list[tuple[list[tuple[Val, Val]], Val]] = []
         for i2 in (0, 1):
+            if not want(i2, 0):
+                shoulders.append(([(0.0, 0.0), (0.0, 0.0)], False))
+                continue
             v = _add(_apply1(F, h[2], a2[i2], w2), _sub(o[2], c))
             shoulders.append(_sp2(F, h[0], h[1], wc, v))
         for i01 in (0, 1):
             for i2 in (0, 1):
+                if not (want(i01, 1) and want(i2, 0)):
+                    continue
                 pairs, ok01 = shoulders[i2]
                 m0, t1 = pairs[i01]
                 res.append((i01 * 2 + i2, (-m0, t1, a2[i2]), F.both(ok2, ok01)))
@@ -364,9 +394,13 @@ def _positions(F: _Ops, ss: Any, wt: V) -> list[tuple[int, tuple[Val, Val, Val],
         wd = _sub(w, dd)
         a0, ok0 = _sp3(F, h[0], _sub(wt, o[0]), _sub(dd, o[0]), _length(wd))
         for i0, m0 in enumerate(a0):
+            if not want(i0, 1):
+                continue
             x = _add(_apply1(F, h[0], m0, _sub(wt, o[0])), o[0])
             pairs, ok12 = _sp2(F, h[1], h[2], _sub(x, dd), wd)
             for i12, (m1, t2) in enumerate(pairs):
+                if not want(i12, 0):
+                    continue
                 res.append((i0 * 2 + i12, (-m0, -m1, t2), F.both(ok0, ok12)))
     return res
 
@@ -416,9 +450,11 @@ def _inline(lines: list[str], ret: str, max_depth: int = 40) -> tuple[list[str],
     return out, sub(ret)[0]
 
 
-def generate(ss: Any, backend: str) -> Callable[..., Any]:
+def generate(ss: Any, backend: str, branch: int | None = None) -> Callable[..., Any]:
     """Compile the closed form of ``ss`` (an ``analytic._ScalarStructure``) for
-    ``backend`` ``"scalar"`` or ``"array"`` (see the module docstring)."""
+    ``backend`` ``"scalar"`` or ``"array"`` (see the module docstring). ``branch``: that
+    branch alone (index of ``analytic.BRANCHES``), returning its angles ``(N, 6)`` (array)
+    or a list of 6 (scalar) without the exactness flag."""
     code = _Code()
     array = backend == "array"
     F = _Ops(code, array)
@@ -430,8 +466,17 @@ def generate(ss: Any, backend: str) -> Callable[..., Any]:
         comp = [code.var(f"T[{i // 4}][{i % 4}]") for i in range(12)]
     rtg: M = tuple(tuple(comp[4 * r + k] for k in range(3)) for r in range(3))  # type: ignore[assignment]
     tp: V = (comp[3], comp[7], comp[11])
-    branches = _trace(F, ss, rtg, tp)
-    if array:
+    branches = _trace(F, ss, rtg, tp, branch)
+    if branch is not None:
+        theta = branches[branch][0]
+        if array:
+            code.lines.append("    out = _empty((6, n))")
+            for j, t in enumerate(theta):
+                code.lines.append(f"    out[{j}] = {_s(t)}")
+            ret = "out.T.copy()"
+        else:
+            ret = f"[{', '.join(map(_s, theta))}]"
+    elif array:
         code.lines.append("    out = _empty((8, 6, n))")
         code.lines.append("    ok = _empty((8, n), dtype=bool)")
         for b, (theta, ok) in enumerate(branches):

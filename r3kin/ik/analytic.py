@@ -350,15 +350,16 @@ def _closed_form_reference(st: Structure, targets: Array) -> tuple[Array, Array]
 _GENERATED: dict[tuple[Any, ...], Callable[..., Any]] = {}
 
 
-def _generated(st: Structure, backend: str) -> Callable[..., Any]:
-    """The generated closed form of ``st`` (cached by its geometry, not its identity)."""
-    key = (backend, st.kind, st.case, st.h.tobytes(), st.o.tobytes(), st.w.tobytes(),
-           st.m.tobytes())
+def _generated(st: Structure, backend: str, branch: int | None = None) -> Callable[..., Any]:
+    """The generated closed form of ``st`` (all branches, or ``branch`` alone), cached by
+    its geometry, not its identity."""
+    key = (backend, branch, st.kind, st.case, st.h.tobytes(), st.o.tobytes(),
+           st.w.tobytes(), st.m.tobytes())
     fn = _GENERATED.get(key)
     if fn is None:
-        if len(_GENERATED) > 64:
+        if len(_GENERATED) > 256:
             _GENERATED.clear()
-        fn = _GENERATED[key] = _closed_code.generate(_scalar_structure(st), backend)
+        fn = _GENERATED[key] = _closed_code.generate(_scalar_structure(st), backend, branch)
     return fn
 
 
@@ -478,8 +479,29 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
     tt = np.broadcast_to(targets[:, None], (n, 8, 4, 4)).reshape(n * 8, 4, 4)
-    qp, perr, aerr = polish(robot, flat, tt, opts.get("polish_iterations", 2),
-                            position_tol=ptol, orientation_tol=rtol)
+    iterations = opts.get("polish_iterations", 2)
+    pose = robot.fk(flat)  # the FK check of every candidate
+    perr = np.linalg.norm(tt[:, :3, 3] - pose[:, :3, 3], axis=1)
+    aerr = _angle_between(tt[:, :3, :3], pose[:, :3, :3])
+    # Near-solutions above half the tolerances (within 1e-6: a root that missed by more is
+    # not a solution of this branch): one closed-form pass on the target compensated by
+    # the FK error, then Newton (polish) for the rows still above.
+    need = np.flatnonzero(((perr > 0.5 * ptol) | (aerr > 0.5 * rtol))
+                          & (perr < 1e-6) & (aerr < 1e-6))
+    qp = flat
+    if need.size and iterations > 0:
+        qp = flat.copy()
+        r8 = None if ref is None else np.repeat(ref[:, 0], 8, axis=0)
+        qc, pc, ac = _corrected(robot, structure(robot), need, flat, tt, pose, r8)  # type: ignore[arg-type]
+        better = (pc + ac < perr[need] + aerr[need]) & \
+            (np.max(np.abs(qc - flat[need]), axis=1) <= 0.1)
+        take = need[better]
+        qp[take], perr[take], aerr[take] = qc[better], pc[better], ac[better]
+        still = need[(perr[need] > 0.5 * ptol) | (aerr[need] > 0.5 * rtol)]
+        if still.size:
+            qs, ps, as_ = polish(robot, qp[still], tt[still], iterations,
+                                 position_tol=ptol, orientation_tol=rtol)
+            qp[still], perr[still], aerr[still] = qs, ps, as_
     ok = np.ones(n * 8, dtype=bool)
     moved = np.flatnonzero(np.any(qp != flat, axis=1))
     if moved.size:
@@ -493,13 +515,42 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
         qp[moved] = wq
         if shifted.size:
             rows = moved[shifted]
-            pose = robot.fk(qp[rows])
-            perr[rows] = np.linalg.norm(tt[rows, :3, 3] - pose[:, :3, 3], axis=1)
-            aerr[rows] = _angle_between(tt[rows, :3, :3], pose[:, :3, :3])
+            fk = robot.fk(qp[rows])
+            perr[rows] = np.linalg.norm(tt[rows, :3, 3] - fk[:, :3, 3], axis=1)
+            aerr[rows] = _angle_between(tt[rows, :3, :3], fk[:, :3, :3])
     conv = (ok & (perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
-    qp = qp.reshape(n, 8, robot.dof)
-    inside = np.all((qp >= robot.limits[:, 0]) & (qp <= robot.limits[:, 1]), axis=2)
-    return qp, conv, inside, perr.reshape(n, 8), aerr.reshape(n, 8)
+    q8 = qp.reshape(n, 8, robot.dof)
+    inside = np.all((q8 >= robot.limits[:, 0]) & (q8 <= robot.limits[:, 1]), axis=2)
+    return q8, conv, inside, perr.reshape(n, 8), aerr.reshape(n, 8)
+
+
+def _corrected(robot: Robot, st: Structure, rows: Array, q: Array, tt: Array, pose: Array,
+               ref: Array | None) -> tuple[Array, Array, Array]:
+    """Candidates ``q[rows]`` (source values, poses ``pose[rows]`` by FK) re-solved by the
+    closed form of their own branch (``rows % 8``) for the compensated targets
+    ``T* F(q)^-1 T*``: where the arm deviates slightly from its structure (Kinova's axis 6
+    passes 5e-13 m from the wrist point), the closed form ``G`` has ``G(q) = T*`` but
+    ``F(q) = G(q) E(q)`` with ``E`` ~ I + 1e-12, slowly varying; solving ``G(q') = T* E^-1``
+    gives ``F(q') = T*`` up to ``|dE/dq| |q' - q|`` (~1e-16). Returns ``q'`` (shifted into
+    the limits like every candidate, nearest ``ref[rows]``) and its FK errors."""
+    tr, tp = tt[rows, :3, :3], tt[rows, :3, 3]
+    rc, pc = pose[rows, :3, :3], pose[rows, :3, 3]
+    a = tr @ np.swapaxes(rc, 1, 2)  # R* Rc^T
+    t1 = np.zeros((rows.size, 4, 4))
+    t1[:, :3, :3] = a @ tr
+    t1[:, :3, 3] = (a @ (tp - pc)[:, :, None])[..., 0] + tp
+    t1[:, 3, 3] = 1.0
+    theta = np.empty((rows.size, q.shape[1]))
+    branch = rows % 8
+    for b in np.unique(branch):
+        sel = np.flatnonzero(branch == b)
+        theta[sel] = _generated(st, "array", int(b))(t1[sel], GEOMETRY_TOL)
+    ch = robot.chain
+    qc = wrap_into_limits((theta - ch.offset) * ch.sign, robot, None if ref is None else
+                          ref[rows])
+    fk = robot.fk(qc)
+    return (qc, np.linalg.norm(tp - fk[:, :3, 3], axis=1),
+            _angle_between(tr, fk[:, :3, :3]))
 
 
 #: The 28 slot pairs (i, j), j < i, compared for duplicates.
@@ -817,6 +868,44 @@ def _scalar_code(st: Structure) -> Callable[..., Any]:
     return fn
 
 
+_SCALAR_BRANCH_CODE: dict[tuple[int, int], tuple[Structure, Callable[..., Any]]] = {}
+
+
+def _scalar_branch_code(st: Structure, b: int) -> Callable[..., Any]:
+    """The generated scalar closed form of branch ``b`` of ``st`` alone (``f(target lists,
+    tol)`` -> 6 angles), cached by identity."""
+    hit = _SCALAR_BRANCH_CODE.get((id(st), b))
+    if hit is not None and hit[0] is st:
+        return hit[1]
+    fn = _generated(st, "scalar", b)
+    if len(_SCALAR_BRANCH_CODE) > 512:
+        _SCALAR_BRANCH_CODE.clear()
+    _SCALAR_BRANCH_CODE[(id(st), b)] = (st, fn)
+    return fn
+
+
+def _compensated(tl: list[list[float]], p: list[float], r: list[list[float]]
+                 ) -> list[list[float]]:
+    """``T* F^-1 T*`` (rows 0-2 of a pose) for the target ``tl`` and the FK pose ``(p, r)``
+    of a candidate: see :func:`_corrected`."""
+    (a0, a1, a2, t0), (b0, b1, b2, t1), (c0, c1, c2, t2) = tl[0], tl[1], tl[2]
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
+    # A = R* R^T (rows of R* dotted with rows of R)
+    m00, m01, m02 = a0 * x0 + a1 * x1 + a2 * x2, a0 * y0 + a1 * y1 + a2 * y2, \
+        a0 * z0 + a1 * z1 + a2 * z2
+    m10, m11, m12 = b0 * x0 + b1 * x1 + b2 * x2, b0 * y0 + b1 * y1 + b2 * y2, \
+        b0 * z0 + b1 * z1 + b2 * z2
+    m20, m21, m22 = c0 * x0 + c1 * x1 + c2 * x2, c0 * y0 + c1 * y1 + c2 * y2, \
+        c0 * z0 + c1 * z1 + c2 * z2
+    d0, d1, d2 = t0 - p[0], t1 - p[1], t2 - p[2]
+    return [[m00 * a0 + m01 * b0 + m02 * c0, m00 * a1 + m01 * b1 + m02 * c1,
+             m00 * a2 + m01 * b2 + m02 * c2, m00 * d0 + m01 * d1 + m02 * d2 + t0],
+            [m10 * a0 + m11 * b0 + m12 * c0, m10 * a1 + m11 * b1 + m12 * c1,
+             m10 * a2 + m11 * b2 + m12 * c2, m10 * d0 + m11 * d1 + m12 * d2 + t1],
+            [m20 * a0 + m21 * b0 + m22 * c0, m20 * a1 + m21 * b1 + m22 * c1,
+             m20 * a2 + m21 * b2 + m22 * c2, m20 * d0 + m21 * d1 + m22 * d2 + t2]]
+
+
 def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
                      ) -> list[tuple[list[float], bool]]:
     """NVO angles and exactness of the 8 candidates of one target (branch order)."""
@@ -942,9 +1031,6 @@ class _OneContext:
     offset: list[float]
     sign: list[float]
     joints: list[tuple[float, float, bool, float, float]]  # (offset, sign, rotary, lo, hi)
-    #: [candidates polished, candidates checked] by ik_all so far: whether to form the
-    #: Jacobian with the first FK check (a speed choice only; the results are the same).
-    polish_stats: list[int] = field(default_factory=lambda: [0, 0])
     #: (NVO angles, ref or None) -> source values shifted into the limits, as
     #: :func:`_wrap_one` of ``(theta - offset) * sign`` (generated straight-line code).
     to_q: Callable[[list[float], list[float] | None], list[float]] = field(
@@ -1001,7 +1087,7 @@ def _context(robot: Robot) -> _OneContext:
     return _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
                        robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
                        [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
-                       ch.sign.tolist(), joints, [0, 0], _to_q_code(joints))
+                       ch.sign.tolist(), joints, _to_q_code(joints))
 
 
 def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
@@ -1156,15 +1242,11 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
     tx, ty, tz = tp
     keep: list[tuple[int, list[float], float, float]] = []
-    stats = ctx.polish_stats
-    eager = stats[0] * 2 > stats[1] > 16
-    polished = 0
     for b, (theta, _) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)):
         # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0).
         q = to_q(theta, ref)
-        # FK check (_pose_errors_one inlined); with the Jacobian when most candidates of
-        # this arm need the polish (Kinova: its closed form misses by ~1e-12 m).
-        p, r, cols = pose(q, eager)
+        # FK check (_pose_errors_one inlined).
+        p, r, cols = pose(q, False)
         ex, ey, ez = tx - p[0], ty - p[1], tz - p[2]
         (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
         vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
@@ -1175,17 +1257,27 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
         pe = math.sqrt(ex * ex + ey * ey + ez * ez)
         ae = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (trace - 1.0))
         if pe > half_p or ae > half_r:
-            # Polished only when within 1e-6 (farther: no exact root of this branch).
-            polished += 1
-            qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol, (pe, ae),
-                                    (p, r, cols))
-            if qp is not q:  # polished: a move of more than 0.1 rad left the branch
-                if max(abs(u - w) for u, w in zip(qp, q)) > 0.1:
-                    continue
-                qw = _wrap_one(qp, lo, hi, rotary, ref)
-                if qw != qp:  # measure the q returned
-                    pe, ae = _pose_errors_one(ctx, qw, tp, tr)
-                q = qw
+            # Near-solutions only (within 1e-6; farther: no exact root of this branch):
+            # first the closed form of this branch for the target compensated by the FK
+            # error (_corrected), then Newton (_check_one) if still above half the
+            # tolerances.
+            q0c = q
+            if pe < 1e-6 and ae < 1e-6 and iterations > 0:
+                qc = to_q(_scalar_branch_code(st, b)(_compensated(tl, p, r), GEOMETRY_TOL),
+                          ref)
+                pc, ac = _pose_errors_one(ctx, qc, tp, tr)
+                if pc + ac < pe + ae and max(abs(u - w) for u, w in zip(qc, q)) <= 0.1:
+                    q, pe, ae, cols = qc, pc, ac, []
+            if pe > half_p or ae > half_r:
+                qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol, (pe, ae),
+                                        (p, r, cols) if q is q0c else None)
+                if qp is not q:  # polished: a move of more than 0.1 rad left the branch
+                    if max(abs(u - w) for u, w in zip(qp, q0c)) > 0.1:
+                        continue
+                    qw = _wrap_one(qp, lo, hi, rotary, ref)
+                    if qw != qp:  # measure the q returned
+                        pe, ae = _pose_errors_one(ctx, qw, tp, tr)
+                    q = qw
             if not (pe <= ptol and ae <= rtol):
                 continue
         for _, k, _, _ in keep:  # a duplicate of a kept solution (_same inlined)?
@@ -1202,11 +1294,6 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
                 break
         else:
             keep.append((b, q, pe, ae))
-    stats[0] += polished
-    stats[1] += 8
-    if stats[1] > 1 << 20:
-        stats[0] //= 2
-        stats[1] //= 2
     kind = st.kind
     # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
     return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
