@@ -13,9 +13,11 @@ The structure is read from the chain at mechanical zero (home axes ``h_j`` and a
   orientation has 2 roots: up to 8 solutions.
 
 The steps are the Paden–Kahan subproblems (rotate a vector onto another; a distance; a
-projection), batched over targets and branches. Each candidate is polished by a few
-Levenberg–Marquardt steps of :mod:`r3kin.ik.numeric` (so the FK-measured error reaches the
-requested tolerance, 1e-12 m / 1e-12 rad if asked) and labelled by its silhouette, e.g.
+projection), batched over targets and branches, run as straight-line code generated per
+arm (:mod:`r3kin.ik._closed_code`). Each candidate is checked by FK; one above half the
+tolerances is re-solved for the target compensated by its FK error and, if still above,
+polished by Newton steps (so the FK-measured error reaches the requested tolerance,
+1e-12 m / 1e-12 rad if asked); each is labelled by its silhouette, e.g.
 ``"shoulder=+ elbow=- wrist=+"`` (the sign of the root taken in each two-root step;
 ``info["branch"]`` holds the three signs). Joint values are mapped into the limits modulo
 2 pi (nearest ``q0``, else nearest 0). See ``docs/ik-general.md``.
