@@ -283,6 +283,8 @@ def test_ik_all_batch_refuses_what_it_cannot_do() -> None:
         rob.ik_all(targets, strategy="numeric")
     with pytest.raises(ValueError, match="shape"):
         rob.ik_all(targets[:, :3], strategy="analytic")
+    empty = rob.ik_all(np.broadcast_to(np.eye(4), (0, 4, 4)), strategy="analytic")
+    assert empty.q.shape == (0, 8, 6) and empty.valid.shape == (0, 8)
     fig2 = robot("brodtmann-fig2")  # 8 axes: single-target enumeration only
     with pytest.raises(ValueError, match="per target"):
         fig2.ik_all(fig2.fk(sample_q(fig2, 2, seed=1)))

@@ -119,17 +119,17 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
         raise ValueError(f"Expected `target` to have shape (4, 4) or (N, 4, 4), got {t.shape}")
     if not np.isfinite(t).all():
         raise ValueError("Expected a finite `target`, got NaN or inf")
-    if np.abs(t[..., 3, :] - _LAST_ROW).max() > 1e-12:
+    if np.abs(t[..., 3, :] - _LAST_ROW).max(initial=0.0) > 1e-12:
         raise ValueError("Expected the last row of `target` to be [0, 0, 0, 1]")
     if mode != "position":
         rot = t[..., :3, :3]
-        ortho = np.abs(np.swapaxes(rot, -1, -2) @ rot - _EYE3).max()
+        ortho = np.abs(np.swapaxes(rot, -1, -2) @ rot - _EYE3).max(initial=0.0)
         # det by cofactors along the first row (np.linalg.det and np.cross cost ~10 us each)
         r = rot
         det = (r[..., 0, 0] * (r[..., 1, 1] * r[..., 2, 2] - r[..., 1, 2] * r[..., 2, 1])
                - r[..., 0, 1] * (r[..., 1, 0] * r[..., 2, 2] - r[..., 1, 2] * r[..., 2, 0])
                + r[..., 0, 2] * (r[..., 1, 0] * r[..., 2, 1] - r[..., 1, 1] * r[..., 2, 0]))
-        if ortho > 1e-6 or np.abs(det - 1.0).max() > 1e-6:
+        if ortho > 1e-6 or np.abs(det - 1.0).max(initial=0.0) > 1e-6:
             raise ValueError("Expected the rotation part of `target` to be a rotation matrix "
                              "(orthonormal, det +1 within 1e-6)")
     return t
