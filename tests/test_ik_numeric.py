@@ -320,3 +320,26 @@ def test_seed_library_inside_the_limits() -> None:
     d = np.sum((lib.feat[idx] - ft[:, None, :]) ** 2, axis=2)
     assert np.all(np.diff(d, axis=1) >= -1e-12)
     assert np.array_equal(idx[:, 0], numeric._nearest_seeds(lib, targets, 1)[:, 0])
+
+
+@pytest.mark.parametrize("name", [*URDF_ARMS, "mixed", "stretched"])
+def test_batch_kernel_in_joint_bases_equals_reference_and_robot(name: str) -> None:
+    """The batched pose + Jacobian kernel (turns in per-joint bases) equals the reference
+    loop with CCR columns and the robot's own FK and Jacobian."""
+    from r3kin.ik._kernel import pose_kernel
+
+    rob = {"mixed": _mixed_chain, "stretched": _stretched_planar}.get(name, lambda: robot(name))()
+    k = pose_kernel(rob.chain)
+    q = sample_q(rob, 30, seed=29)
+    p, r, j = k.pose_jacobian(q)
+    p0, r0, j0 = k.pose_jacobian_reference(q)
+    assert j is not None and j0 is not None
+    np.testing.assert_allclose(p, p0, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(r, r0, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(j, j0, rtol=0, atol=1e-14)
+    pose = rob.fk(q)
+    np.testing.assert_allclose(p, pose[:, :3, 3], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(r, pose[:, :3, :3], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(j, rob.jacobian(q), rtol=0, atol=1e-13)
+    pp, rr, none = k.pose_jacobian(q, jac=False)
+    assert none is None and np.array_equal(pp, p) and np.array_equal(rr, r)

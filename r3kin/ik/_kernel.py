@@ -15,7 +15,7 @@ Everything below works on a flat batch of ``M`` configurations in *source* joint
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -33,6 +33,90 @@ _CHUNK = 2048
 def _skew(u: Array) -> Array:
     x, y, z = u
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+Coeffs = tuple[float, float, float]
+
+
+@dataclass(frozen=True, eq=False)
+class _Stage:
+    """Stage ``s`` of :meth:`PoseKernel.pose_jacobian` in per-joint bases.
+
+    Rotary joint ``j`` gets a constant right-handed orthonormal basis ``B_j`` whose third
+    column is its home axis ``u_j``; then ``R3(u_j, t) = B_j R3(e_z, t) B_j^T``. The kernel
+    carries ``E = C_s B_{s-1}`` (``C_s`` the cumulative rotation of stage ``s``, ``B_{-1} = I``),
+    so a stage's offset is ``C_s w = E (B_{s-1}^T w)``, the joint's basis is
+    ``D = E (B_{s-1}^T B_s)``, its axis in the CCR is ``D``'s third column and the turn mixes
+    ``D``'s first two columns.
+
+    w : nonzero components ``(column, value)`` of ``B_{s-1}^T w_s`` (m).
+    tels : ``(joint, B_{s-1}^T u)`` of the telescope rows of the stage.
+    k : columns of ``B_{s-1}^T B_s`` (None for the last stage).
+    tool : columns of ``B_{s-1}^T R_tool`` (last stage only).
+
+    An axis ``-e_i`` gets the basis of ``+e_i`` and turns by minus its angle, so the changes
+    of basis between axis-aligned joints are permutations (no arithmetic).
+    """
+
+    w: tuple[tuple[int, float], ...]
+    tels: tuple[tuple[int, Coeffs], ...]
+    k: tuple[Coeffs, Coeffs, Coeffs] | None
+    tool: tuple[Coeffs, Coeffs, Coeffs] | None
+    perm: tuple[int, int, int] | None = None  # k as a permutation of E's columns, if it is
+
+
+def _combine(cols: list[Array], k: Coeffs, m: int) -> Array:
+    """``sum_i k[i] cols[i]`` of three ``(3, M)`` arrays, skipping zero coefficients and
+    multiplications by +-1 (a new array unless it is one of ``cols`` unchanged)."""
+    out: Array | None = None
+    for i in range(3):
+        ki = k[i]
+        if ki == 0.0:
+            continue
+        term = cols[i] if ki == 1.0 else (-cols[i] if ki == -1.0 else ki * cols[i])
+        out = term if out is None else out + term
+    return np.zeros((3, m)) if out is None else out
+
+
+def _basis(u: Array) -> Array:
+    """Right-handed orthonormal ``B`` (3, 3) with third column ``u`` (``+e_i`` for an axis
+    ``+-e_i``): a cyclic permutation of the identity for the axis-aligned ones."""
+    nz = np.flatnonzero(u)
+    if nz.size == 1 and abs(u[nz[0]]) == 1.0:
+        ax = int(nz[0])
+        a, b = _MIXED[ax]
+        return np.eye(3)[:, [a, b, ax]]
+    helper = np.eye(3)[int(np.argmin(np.abs(u)))]
+    b1 = helper - np.dot(helper, u) * u
+    b1 /= np.linalg.norm(b1)
+    return np.stack([b1, np.cross(u, b1), u], axis=1)
+
+
+def _plan(ur: Array, w: Array, tel_stage: list[int], tel: list[int], u_tel: list[Array],
+          tool: Array) -> tuple[_Stage, ...]:
+    def coeffs(v: Array) -> Coeffs:
+        return (float(v[0]), float(v[1]), float(v[2]))
+
+    bases = [_basis(u) for u in ur]
+    stages = []
+    for s in range(len(bases) + 1):
+        prev = np.eye(3) if s == 0 else bases[s - 1]
+        ws = prev.T @ w[s]
+        tels = tuple((tel[i], coeffs(prev.T @ u_tel[i]))
+                     for i in range(len(tel)) if tel_stage[i] == s)
+        last = s == len(bases)
+        k = None if last else prev.T @ bases[s]
+        t = prev.T @ tool if last else None
+        perm = None
+        if k is not None and np.all((k == 0.0) | (k == 1.0)) and np.all(k.sum(axis=0) == 1.0):
+            p = np.argmax(k, axis=0)
+            perm = (int(p[0]), int(p[1]), int(p[2]))
+        stages.append(_Stage(
+            w=tuple((c, float(ws[c])) for c in range(3) if ws[c] != 0.0), tels=tels,
+            k=None if k is None else (coeffs(k[:, 0]), coeffs(k[:, 1]), coeffs(k[:, 2])),
+            tool=None if t is None else (coeffs(t[:, 0]), coeffs(t[:, 1]), coeffs(t[:, 2])),
+            perm=perm))
+    return tuple(stages)
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +148,8 @@ class PoseKernel:
     tool: Array
     axis: IntArray  # (n_rot,) 0/1/2 for a home axis +-e_x/e_y/e_z, -1 for a general one
     flip: Array  # (n_rot,) +1 or -1: the sign of that home axis
+    plan: tuple[_Stage, ...] = ()  # (n_rot + 1) stages in per-joint bases (see _Stage)
+    jac_sign: Array = field(default_factory=lambda: np.ones(0))  # (dof,) see _build
 
     @property
     def n_rot(self) -> int:
@@ -74,10 +160,79 @@ class PoseKernel:
 
         The Jacobian is w.r.t. the source values ``q`` (rows: linear m; angular rad), in the
         CCR, for the TCP point — the same as :meth:`r3kin.Robot.jacobian`.
+
+        Every turn is a turn about the third column of a per-joint basis (see
+        :class:`_Stage`): two columns mixed, then one constant 3x3 change of basis, for
+        axis-aligned and general axes alike (a general axis cost a full 3x3 rotation).
         """
         m = q.shape[0]
         if m > 2 * _CHUNK:  # cache-sized blocks (the (3, M) temporaries stay in cache)
             parts = [self.pose_jacobian(q[i:i + _CHUNK], jac) for i in range(0, m, _CHUNK)]
+            return (np.concatenate([x[0] for x in parts]), np.concatenate([x[1] for x in parts]),
+                    np.concatenate([x[2] for x in parts]) if jac else None)
+        theta = (q * self.sign + self.offset).T  # (dof, M)
+        nr = self.n_rot
+        if nr:
+            ang = theta[self.rot]
+            cos = np.cos(ang)
+            sin = np.sin(ang) * self.flip[:, None]  # turns about +e_i for -e_i axes
+        e: list[Array] = [np.zeros((3, m)) for _ in range(3)]
+        for i in range(3):
+            e[i][i] = 1.0
+        pos = np.empty((3, m))
+        pos[:] = self.base[:, None]
+        pts = np.empty((nr if jac else 0, 3, m))
+        dirs = np.empty((nr if jac else 0, 3, m))
+        dtel = np.empty((self.tel.shape[0], 3, m))
+        ti = 0
+        for s, st in enumerate(self.plan):
+            for c, wc in st.w:
+                pos += wc * e[c]
+            for joint, u in st.tels:
+                d = _combine(e, u, m)
+                dtel[ti] = d
+                pos += theta[joint] * d
+                ti += 1
+            if st.k is None:
+                break
+            if st.perm is not None:  # between axis-aligned joints: a permutation
+                d0, d1, d2 = e[st.perm[0]], e[st.perm[1]], e[st.perm[2]]
+            else:
+                d0, d1, d2 = (_combine(e, col, m) for col in st.k)
+            if jac:
+                pts[s] = pos
+                dirs[s] = d2
+            c_, s_ = cos[s], sin[s]
+            e = [d0 * c_ + d1 * s_, d1 * c_ - d0 * s_, d2]
+        tool = self.plan[-1].tool
+        assert tool is not None
+        rot = np.empty((m, 3, 3))
+        for j in range(3):
+            rot[:, :, j] = _combine(e, tool[j], m).T
+        tip = pos.T.copy()
+        if not jac:
+            return tip, rot, None
+        j6 = np.zeros((6, self.dof, m))
+        if nr:
+            r = pos[None] - pts
+            d = dirs
+            j6[0, self.rot] = d[:, 1] * r[:, 2] - d[:, 2] * r[:, 1]
+            j6[1, self.rot] = d[:, 2] * r[:, 0] - d[:, 0] * r[:, 2]
+            j6[2, self.rot] = d[:, 0] * r[:, 1] - d[:, 1] * r[:, 0]
+            j6[3:, self.rot] = np.swapaxes(d, 0, 1)
+        if self.tel.shape[0]:
+            j6[:3, self.tel] = np.swapaxes(dtel, 0, 1)
+        j6 *= self.jac_sign[None, :, None]  # the source sign, and -1 for -e_i axes
+        return tip, rot, np.ascontiguousarray(j6.transpose(2, 0, 1))
+
+    def pose_jacobian_reference(self, q: Array, jac: bool = True
+                                ) -> tuple[Array, Array, Array | None]:
+        """:meth:`pose_jacobian` computed with the cumulative rotation's columns in the CCR
+        and a full 3x3 rotation per general axis (the tested reference)."""
+        m = q.shape[0]
+        if m > 2 * _CHUNK:
+            parts = [self.pose_jacobian_reference(q[i:i + _CHUNK], jac)
+                     for i in range(0, m, _CHUNK)]
             return (np.concatenate([x[0] for x in parts]), np.concatenate([x[1] for x in parts]),
                     np.concatenate([x[2] for x in parts]) if jac else None)
         # Structure-of-arrays: the rotation is three column arrays (3, M); a turn about a
@@ -199,7 +354,18 @@ def _build(chain: Chain) -> PoseKernel:
         tool=chain.tool.copy(),
         axis=np.array(axis, dtype=np.intp),
         flip=np.array(flip, dtype=float),
+        plan=_plan(ur, np.array(w, dtype=float), tel_stage, tel, u_tel, chain.tool),
+        # Jacobian column signs of pose_jacobian: the source sign, times -1 for a rotary
+        # joint about -e_i (its basis turns about +e_i by minus the angle).
+        jac_sign=chain.sign * np.where(np.isin(np.arange(chain.dof), rot),
+                                       _flip_of(chain.dof, rot, flip), 1.0),
     )
+
+
+def _flip_of(dof: int, rot: list[int], flip: list[float]) -> Array:
+    out = np.ones(dof)
+    out[np.array(rot, dtype=np.intp)] = flip
+    return out
 
 
 def log_rotation(r: Array) -> Array:
