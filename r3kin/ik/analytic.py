@@ -469,10 +469,9 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
-                ) -> tuple[Array, Array, Array, Array, Array]:
-    """Polished candidates ``(N, 8, dof)``, converged flags ``(N, 8)``, within limits
-    ``(N, 8)`` and the FK position / orientation errors ``(N, 8)`` of exactly the ``q``
-    returned."""
+                ) -> tuple[Array, Array, Array, Array]:
+    """Polished candidates ``(N, 8, dof)``, converged flags ``(N, 8)`` and the FK position /
+    orientation errors ``(N, 8)`` of exactly the ``q`` returned."""
     n = targets.shape[0]
     q, _ = closed_form(robot, targets)
     ref = None if q0 is None else np.broadcast_to(q0, (n, robot.dof))[:, None, :]
@@ -505,7 +504,8 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
                                  position_tol=ptol, orientation_tol=rtol)
             qp[still], perr[still], aerr[still] = qs, ps, as_
     ok = np.ones(n * 8, dtype=bool)
-    moved = np.flatnonzero(np.any(qp != flat, axis=1))
+    # Only rows corrected or polished can have moved.
+    moved = need[np.any(qp[need] != flat[need], axis=1)] if qp is not flat else need[:0]
     if moved.size:
         # A polish that moved more than 0.1 rad left its branch: not this candidate.
         ok[moved] = np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
@@ -521,9 +521,7 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
             perr[rows] = np.linalg.norm(tt[rows, :3, 3] - fk[:, :3, 3], axis=1)
             aerr[rows] = _angle_between(tt[rows, :3, :3], fk[:, :3, :3])
     conv = (ok & (perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
-    q8 = qp.reshape(n, 8, robot.dof)
-    inside = np.all((q8 >= robot.limits[:, 0]) & (q8 <= robot.limits[:, 1]), axis=2)
-    return q8, conv, inside, perr.reshape(n, 8), aerr.reshape(n, 8)
+    return qp.reshape(n, 8, robot.dof), conv, perr.reshape(n, 8), aerr.reshape(n, 8)
 
 
 def _corrected(robot: Robot, st: Structure, rows: Array, q: Array, tt: Array, pose: Array,
@@ -603,7 +601,7 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
     targets. The verdict is :func:`r3kin.ik.solve.solve_all_batch`'s."""
     st = structure(robot)
     assert st is not None
-    qp, conv, _, perr, aerr = _candidates(robot, np.asarray(targets, float), q0, options)
+    qp, conv, perr, aerr = _candidates(robot, np.asarray(targets, float), q0, options)
     keep = _first_distinct(qp, conv, robot.is_rotary)
     return SolverOutput(q=qp, iterations=0, reason="converged",
                         info={"candidate": keep, "labels": tuple(_LABELS),
@@ -617,7 +615,7 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
     (``scalar``: in Python floats; False: the numpy batch path with N = 1)."""
     if scalar:
         return _all_solutions_one(robot, np.asarray(target, float), q0, options)
-    qp, conv, _, perr, aerr = _candidates(robot, target[None], q0, options)
+    qp, conv, perr, aerr = _candidates(robot, target[None], q0, options)
     good = np.flatnonzero(conv[0])
     if good.size == 0:
         return []
@@ -635,7 +633,8 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
 def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | None,
             opts: dict[str, Any]) -> SolverOutput:
     n = targets.shape[0]
-    qp, conv, inside, _, _ = _candidates(robot, targets, q0, opts)
+    qp, conv, _, _ = _candidates(robot, targets, q0, opts)
+    inside = np.all((qp >= robot.limits[:, 0]) & (qp <= robot.limits[:, 1]), axis=2)
     usable = conv & inside
     if silhouette is not None:
         labels = [_label(b) for b in BRANCHES]
@@ -1051,16 +1050,27 @@ def _to_q_code(joints: list[tuple[float, float, bool, float, float]]
         v = v if sg == 1.0 else f"-{v}" if sg == -1.0 else f"{v} * {sg!r}"
         lines.append(f"    v = {v}")
         if rot:
-            lines.append(f"    v = v + _TWO * _round((ref[{j}] - v) / _TWO)")
+            # round((ref - v) / 2 pi) is 0 for |ref - v| <= 3.14: skip the call there
+            lines += [f"    d = ref[{j}] - v",
+                      "    if d > 3.14 or d < -3.14:",
+                      "        v = v + _TWO * _round(d / _TWO)"]
             if math.isfinite(lo) or math.isfinite(hi):  # the limit steps, when outside
                 lo_s, hi_s = _const(lo), _const(hi)
-                lines += [f"    if not ({lo_s} <= v <= {hi_s}):",
-                          f"        v = _wrap1(v, {lo_s}, {hi_s})"]
+                lines += [f"    if not ({lo_s} <= v <= {hi_s}):",  # _wrap_one's steps
+                          "        x = v"]
+                if math.isfinite(lo):
+                    lines += [f"        if x < {lo_s}:",
+                              f"            x = x + _TWO * _ceil(({lo_s} - x) / _TWO)"]
+                if math.isfinite(hi):
+                    lines += [f"        if x > {hi_s}:",
+                              f"            x = x - _TWO * _ceil((x - {hi_s}) / _TWO)"]
+                lines += [f"        if {lo_s} <= x <= {hi_s}:",
+                          "            v = x"]
         lines.append(f"    q{j} = v")
         out.append(f"q{j}")
     lines.append(f"    return [{', '.join(out)}]")
-    scope: dict[str, Any] = {"_TWO": 2.0 * math.pi, "_round": round, "_INF": math.inf,
-                             "_ZERO": [0.0] * len(joints), "_wrap1": _wrap1}
+    scope: dict[str, Any] = {"_TWO": 2.0 * math.pi, "_round": round, "_ceil": math.ceil,
+                             "_INF": math.inf, "_ZERO": [0.0] * len(joints)}
     exec(compile("\n".join(lines) + "\n", "<r3kin to_q>", "exec"), scope)
     fn: Callable[[list[float], list[float] | None], list[float]] = scope["_f"]
     return fn
@@ -1068,17 +1078,6 @@ def _to_q_code(joints: list[tuple[float, float, bool, float, float]]
 
 def _const(x: float) -> str:
     return repr(x) if math.isfinite(x) else ("_INF" if x > 0 else "-_INF")
-
-
-def _wrap1(v: float, lo: float, hi: float) -> float:
-    """The limit steps of :func:`_wrap_one` for one value (``v`` nearest ref already)."""
-    two = 2.0 * math.pi
-    x = v
-    if x < lo:
-        x = x + two * math.ceil((lo - x) / two)
-    if x > hi:
-        x = x - two * math.ceil((x - hi) / two)
-    return v if (x < lo or x > hi) else x
 
 
 @per_chain
