@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from ._kernel import PoseKernel
+from ._kernel import PoseKernel, _Stage
 
 Vec = list[float]
 
@@ -32,6 +32,8 @@ class ScalarKernel:
     offset: list[float]
     base: tuple[float, float, float]
     tool: list[list[float]]
+    plan: tuple[_Stage, ...] = ()  # the PoseKernel's stages in per-joint bases
+    jac_sign: list[float] = field(default_factory=list)  # (dof,) as PoseKernel.jac_sign
     _pj: Callable[[Vec], Any] = field(init=False, repr=False)
     _pose: Callable[[Vec], Any] = field(init=False, repr=False)
 
@@ -64,6 +66,8 @@ class ScalarKernel:
             offset=[float(x) for x in k.offset],
             base=(float(k.base[0]), float(k.base[1]), float(k.base[2])),
             tool=[[float(x) for x in row] for row in k.tool],
+            plan=k.plan,
+            jac_sign=[float(x) for x in k.jac_sign],
         )
 
     def pose_jacobian_reference(self, q: Vec, jac: bool = True
@@ -194,64 +198,62 @@ def _src(x: Entry) -> str:
 
 
 def generate(sk: ScalarKernel, jac: bool) -> Callable[[Vec], Any]:
-    """Compile ``q -> (p, rot rows[, Jacobian columns])`` for ``sk`` (see the section note)."""
+    """Compile ``q -> (p, rot rows[, Jacobian columns])`` for ``sk`` (see the section note).
+
+    Follows :class:`r3kin.ik._kernel._Stage`: the rotation is carried in the basis of the
+    last joint, each turn mixes two columns after a constant change of basis (folded to a
+    renaming between axis-aligned joints), the joint axis is the basis' third column."""
     em = _Emitter()
-    c: list[list[Entry]] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    e: list[list[Entry]] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]  # columns
     p: list[Entry] = list(sk.base)
     pts: list[list[Entry]] = []
     dirs: list[list[Entry]] = []
     tel_dirs: list[tuple[int, list[Entry]]] = []
-    nr = len(sk.rots)
 
     def theta(j: int) -> str:
         sg, off = sk.sign[j], sk.offset[j]
         expr = f"q[{j}]" if sg == 1.0 else f"-q[{j}]" if sg == -1.0 else f"q[{j}]*{sg!r}"
         return em.var(expr if off == 0.0 else f"{expr} + {off!r}")
 
-    for s in range(nr + 1):
-        w = sk.stages[s]
-        if any(x != 0.0 for x in w):
-            p = [em.lin([(1.0, [p[r]])] + [(w[k], [c[k][r]]) for k in range(3)])
+    def combine(k: tuple[float, float, float]) -> list[Entry]:
+        return [em.lin([(k[0], [e[0][r]]), (k[1], [e[1][r]]), (k[2], [e[2][r]])])
+                for r in range(3)]
+
+    for s, st in enumerate(sk.plan):
+        if st.w:
+            p = [em.lin([(1.0, [p[r]])] + [(wc, [e[c][r]]) for c, wc in st.w])
                  for r in range(3)]
-        for j, ux, uy, uz in sk.tels[s]:
-            d = [em.lin([(ux, [c[0][r]]), (uy, [c[1][r]]), (uz, [c[2][r]])]) for r in range(3)]
+        for j, u in st.tels:
+            d = combine(u)
             tel_dirs.append((j, d))
             t = theta(j)
             p = [em.lin([(1.0, [p[r]]), (1.0, [t, d[r]])]) for r in range(3)]
-        if s == nr:
+        if st.k is None:
             break
+        if st.perm is not None:
+            d0, d1, d2 = e[st.perm[0]], e[st.perm[1]], e[st.perm[2]]
+        else:
+            d0, d1, d2 = (combine(col) for col in st.k)
         pts.append(list(p))
-        j, ax, fl, ux, uy, uz = sk.rots[s]
+        dirs.append(d2)
+        j, _, fl = sk.rots[s][:3]
         a = theta(j)
         ca = em.var(f"_cos({a})")
-        sa = em.var(f"_sin({a})" if fl > 0 or ax < 0 else f"-_sin({a})")
-        if ax >= 0:
-            dirs.append([em.lin([(fl, [c[ax][r]])]) for r in range(3)])
-            i1, i2 = ((1, 2), (2, 0), (0, 1))[ax]
-            e1, e2 = c[i1], c[i2]
-            c[i1] = [em.lin([(1.0, [ca, e1[r]]), (1.0, [sa, e2[r]])]) for r in range(3)]
-            c[i2] = [em.lin([(1.0, [ca, e2[r]]), (-1.0, [sa, e1[r]])]) for r in range(3)]
-        else:
-            dirs.append([em.lin([(ux, [c[0][r]]), (uy, [c[1][r]]), (uz, [c[2][r]])])
-                         for r in range(3)])
-            v = em.var(f"1.0 - {ca}")
-            u = (ux, uy, uz)
-            # R3(u, a) = (1 - cos) u u^T + cos I + sin [u]x
-            skew = ((0.0, -uz, uy), (uz, 0.0, -ux), (-uy, ux, 0.0))
-            m = [[em.lin([(u[i] * u[k], [v]), (1.0 if i == k else 0.0, [ca]),
-                          (skew[i][k], [sa])]) for k in range(3)] for i in range(3)]
-            c = [[em.lin([(1.0, [c[0][r], m[0][k]]), (1.0, [c[1][r], m[1][k]]),
-                          (1.0, [c[2][r], m[2][k]])]) for r in range(3)] for k in range(3)]
-    tl = sk.tool
-    rot = [[em.lin([(tl[i][k], [c[i][r]]) for i in range(3)]) for k in range(3)]
+        sa = em.var(f"_sin({a})" if fl > 0 else f"-_sin({a})")
+        e = [[em.lin([(1.0, [ca, d0[r]]), (1.0, [sa, d1[r]])]) for r in range(3)],
+             [em.lin([(1.0, [ca, d1[r]]), (-1.0, [sa, d0[r]])]) for r in range(3)],
+             d2]
+    tool = sk.plan[-1].tool
+    assert tool is not None
+    rot = [[em.lin([(tool[k][i], [e[i][r]]) for i in range(3)]) for k in range(3)]
            for r in range(3)]
     ret = (f"[{', '.join(map(_src, p))}], "
            f"[{', '.join('[' + ', '.join(map(_src, row)) + ']' for row in rot)}]")
     if jac:
         cols: list[list[Entry]] = [[0.0] * 6 for _ in range(sk.dof)]
-        for s in range(nr):
+        for s in range(len(pts)):
             j = sk.rots[s][0]
-            sg = sk.sign[j]
+            sg = sk.jac_sign[j]
             d = dirs[s]
             r_ = [em.lin([(1.0, [p[i]]), (-1.0, [pts[s][i]])]) for i in range(3)]
             cols[j] = [em.lin([(sg, [d[1], r_[2]]), (-sg, [d[2], r_[1]])]),
