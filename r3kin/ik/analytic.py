@@ -1243,6 +1243,7 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
     tx, ty, tz = tp
     keep: list[tuple[int, list[float], float, float]] = []
+    screen = 2.0 * DUPLICATE_TOL
     for b, (theta, _) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)):
         # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0).
         q = to_q(theta, ref)
@@ -1282,10 +1283,14 @@ def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
             if not (pe <= ptol and ae <= rtol):
                 continue
         for _, k, _, _ in keep:  # a duplicate of a kept solution (_same inlined)?
-            d = q[1] - k[1]  # joint 2 tells most branches apart
+            # Joint 2 tells most branches apart: a conservative screen (modulo 2 pi for a
+            # rotary joint) before the exact comparison.
+            d = abs(q[1] - k[1])
             if rotary[1]:
-                d = math.remainder(d, two)
-            if d > DUPLICATE_TOL or d < -DUPLICATE_TOL:
+                d = d % two
+                if screen < d < two - screen:
+                    continue
+            elif d > screen:
                 continue
             for u, w, rot in zip(q, k, rotary):
                 d = math.remainder(u - w, two) if rot else u - w
