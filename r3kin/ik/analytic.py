@@ -153,21 +153,22 @@ def _cross_norm(a: Array, b: Array) -> float:
     return float(np.linalg.norm(np.cross(a, b)))
 
 
-def _line_meet(o1: Array, h1: Array, o2: Array, h2: Array) -> Array | None:
+def _line_meet(o1: Array, h1: Array, o2: Array, h2: Array, tol: float = GEOMETRY_TOL
+               ) -> Array | None:
     """Intersection point of two non-parallel lines, or None when they do not meet."""
     n = np.cross(h1, h2)
     nn = float(n @ n)
-    if nn < GEOMETRY_TOL**2:
+    if nn < tol**2:
         return None
     d = o2 - o1
-    if abs(float(d @ n)) / np.sqrt(nn) > GEOMETRY_TOL:
+    if abs(float(d @ n)) / np.sqrt(nn) > tol:
         return None
     t = float(np.cross(d, h2) @ n) / nn
     return np.asarray(o1 + t * h1, dtype=float)
 
 
-def _on_line(p: Array, o: Array, h: Array) -> bool:
-    return float(np.linalg.norm(np.cross(p - o, h))) <= GEOMETRY_TOL
+def _on_line(p: Array, o: Array, h: Array, tol: float = GEOMETRY_TOL) -> bool:
+    return float(np.linalg.norm(np.cross(p - o, h))) <= tol
 
 
 def structure(robot: Robot) -> Structure | None:
@@ -180,11 +181,7 @@ def _structure_cached(chain: Any) -> Structure | None:
     if chain.dof != 6 or not np.all(chain.is_rotary):
         return None
     h, o = home_axes(chain)
-    fwd = forward(chain, np.zeros((1, 6)))
-    m = np.eye(4)
-    m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
-    m[:3, 3] = fwd.points[0, -1]
-    return detect(h, o, m)
+    return detect(h, o, home_pose(chain))
 
 
 def home_axes(chain: Any) -> tuple[Array, Array]:
@@ -195,25 +192,34 @@ def home_axes(chain: Any) -> tuple[Array, Array]:
     return fwd.directions[0, rows], fwd.points[0, rows]  # a joint's row starts on its axis
 
 
-def detect(h: Array, o: Array, m: Array) -> Structure | None:
+def home_pose(chain: Any) -> Array:
+    """The TCP pose (4, 4) at mechanical zero in the CCR (m)."""
+    fwd = forward(chain, np.zeros((1, chain.dof)))
+    m = np.eye(4)
+    m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
+    m[:3, 3] = fwd.points[0, -1]
+    return m
+
+
+def detect(h: Array, o: Array, m: Array, tol: float = GEOMETRY_TOL) -> Structure | None:
     """The closed-form structure of six rotary axes (home directions ``h`` (6, 3), points
     ``o`` (6, 3) on them, home tool pose ``m`` (4, 4)) as products of exponentials, or
-    None."""
-    par = [_cross_norm(h[i], h[i + 1]) < GEOMETRY_TOL for i in range(5)]
+    None; ``tol`` (m, and sine of an angle) for "parallel" and "meet"."""
+    par = [_cross_norm(h[i], h[i + 1]) < tol for i in range(5)]
     if par[1] and par[2] and not par[0] and not par[3]:
-        w = _line_meet(o[4], h[4], o[5], h[5])
+        w = _line_meet(o[4], h[4], o[5], h[5], tol)
         if w is not None:
             return Structure("three-parallel", h, o, w, m)
-    w = _line_meet(o[3], h[3], o[4], h[4])
-    if w is not None and _on_line(w, o[5], h[5]) and not par[4]:
+    w = _line_meet(o[3], h[3], o[4], h[4], tol)
+    if w is not None and _on_line(w, o[5], h[5], tol) and not par[4]:
         if par[1] and not par[0]:
             return Structure("spherical-wrist", h, o, w, m, "parallel-23")
-        c = _line_meet(o[0], h[0], o[1], h[1])
+        c = _line_meet(o[0], h[0], o[1], h[1], tol)
         if c is not None:
             o = o.copy()
             o[0] = o[1] = c
             return Structure("spherical-wrist", h, o, w, m, "intersect-12")
-        d = _line_meet(o[1], h[1], o[2], h[2])
+        d = _line_meet(o[1], h[1], o[2], h[2], tol)
         if d is not None:
             o = o.copy()
             o[1] = o[2] = d

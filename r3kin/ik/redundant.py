@@ -49,7 +49,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from ..kinematics import forward
 from ..rotation import r3
 from . import _kernel, analytic, numeric
 from .analytic import BRANCHES, Structure
@@ -132,32 +131,19 @@ def _reduction(chain: Any) -> Reduction | None:
     if chain.dof != 7 or not np.all(chain.is_rotary):
         return None
     h, o = analytic.home_axes(chain)
-    fwd = forward(chain, np.zeros((1, 7)))
-    m = np.eye(4)
-    m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
-    m[:3, 3] = fwd.points[0, -1]
+    m = analytic.home_pose(chain)
     for tol in (analytic.GEOMETRY_TOL, APPROX_TOL):
         for joint in (6, 0):
             rest = [j for j in range(7) if j != joint]
             for backwards in (False, True):
                 order = rest[::-1] if backwards else rest
                 home = m if (joint == 0 and not backwards) else np.eye(4)
-                st = _detect(-h[order] if backwards else h[order], o[order], home, tol)
+                st = analytic.detect(-h[order] if backwards else h[order], o[order], home, tol)
                 if st is not None:
                     br = BRANCHES[:, ::-1] if backwards else BRANCHES
                     return Reduction(joint, 6 - joint, backwards, tuple(order), st, h[joint],
                                      o[joint], m, br.copy(), tol > analytic.GEOMETRY_TOL)
     return None
-
-
-def _detect(h: Array, o: Array, m: Array, tol: float) -> Structure | None:
-    """:func:`analytic.detect` at the geometric tolerance ``tol``."""
-    saved = analytic.GEOMETRY_TOL
-    analytic.GEOMETRY_TOL = tol
-    try:
-        return analytic.detect(h, o, m)
-    finally:
-        analytic.GEOMETRY_TOL = saved
 
 
 # ---------------------------------------------------------------------------------------
@@ -175,7 +161,8 @@ def _held_pose(red: Reduction, t: Array) -> Array:
     return e
 
 
-def _inverse(t: Array) -> Array:
+def inverse_poses(t: Array) -> Array:
+    """Inverses (K, 4, 4) of rigid poses ``t`` (K, 4, 4)."""
     out = np.zeros_like(t)
     rt = np.swapaxes(t[:, :3, :3], 1, 2)
     out[:, :3, :3] = rt
@@ -190,10 +177,10 @@ def subtargets(red: Reduction, targets: Array, t: Array) -> Array:
     if red.joint == 6:
         if not red.backwards:
             return targets @ red.minv @ _held_pose(red, -t)
-        return _held_pose(red, t) @ red.m @ _inverse(targets)
+        return _held_pose(red, t) @ red.m @ inverse_poses(targets)
     if not red.backwards:
         return _held_pose(red, -t) @ targets
-    return red.m @ _inverse(targets) @ _held_pose(red, t)
+    return red.m @ inverse_poses(targets) @ _held_pose(red, t)
 
 
 def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array]:
@@ -646,10 +633,10 @@ def _subtarget_one(red: Reduction, target: Array, t: float) -> Array:
     if red.joint == 6:
         if not red.backwards:
             return target @ red.minv @ _held_pose_one(red, -t)
-        return _held_pose_one(red, t) @ red.m @ _inverse(target[None])[0]
+        return _held_pose_one(red, t) @ red.m @ inverse_poses(target[None])[0]
     if not red.backwards:
         return _held_pose_one(red, -t) @ target
-    return red.m @ _inverse(target[None])[0] @ _held_pose_one(red, t)
+    return red.m @ inverse_poses(target[None])[0] @ _held_pose_one(red, t)
 
 
 def _tries(robot: Robot, red: Reduction, target: Array, q0: Array | None,

@@ -31,9 +31,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from ..kinematics import forward
 from . import _kernel, analytic, numeric
 from .analytic import _apply, _dot, _line_meet, _rot, _skew, _split, sp1, sp2, sp3, sp4
+from .redundant import inverse_poses
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -98,10 +98,7 @@ def _searchable(chain: Any) -> Searchable | None:
     if analytic._structure_cached(chain) is not None:
         return None  # closed form: the analytic strategy
     h, o = analytic.home_axes(chain)
-    fwd = forward(chain, np.zeros((1, 6)))
-    m = np.eye(4)
-    m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
-    m[:3, 3] = fwd.points[0, -1]
+    m = analytic.home_pose(chain)
     for backwards in (False, True):
         hh, oo = (-h[::-1], o[::-1]) if backwards else (h, o)
         home = np.eye(4) if backwards else m
@@ -232,12 +229,7 @@ def _wrist(s: Searchable, x: Array, a14: Array) -> Array:
 def _sub_targets(s: Searchable, targets: Array) -> Array:
     if not s.backwards:
         return targets
-    inv = np.zeros_like(targets)
-    rt = np.swapaxes(targets[:, :3, :3], 1, 2)
-    inv[:, :3, :3] = rt
-    inv[:, :3, 3] = -(rt @ targets[:, :3, 3, None])[..., 0]
-    inv[:, 3, 3] = 1.0
-    return s.home @ inv
+    return s.home @ inverse_poses(targets)
 
 
 # ---------------------------------------------------------------------------------------
