@@ -194,6 +194,17 @@ def test_render_ik_all_overlays_silhouettes(tmp_path: Path) -> None:
     assert out.stat().st_size > 0
 
 
+def test_ik_all_legend_names_the_held_joint_of_a_redundant_arm() -> None:
+    from r3kin.commands.render import _ik_silhouettes
+
+    panda = r3kin.load("panda")
+    sil = _ik_silhouettes(panda, np.array([0.2, -0.4, 0.1, -2.0, 0.1, 1.8, 0.6]))
+    assert len(sil) > 8  # the self-motion, sampled
+    labels = [s.label for s in sil]
+    assert all(", panda_joint7 = " in lab for lab in labels)
+    assert len(set(labels)) == len(labels)
+
+
 def _write_protocol(robot: r3kin.Robot, path: Path, n: int) -> np.ndarray:
     """A motion protocol of ``n`` steps in the CSV layout of ``r3kin path`` (declared units)."""
     lo = np.array(_mid_q(robot))

@@ -127,9 +127,16 @@ def _ik_silhouettes(robot: Robot, q: np.ndarray) -> list[Silhouette]:
     good = [s for s in sols if bool(s.success)]
     if not good:
         raise ValueError(f"--ik-all: no IK solution found for robot {robot.name!r}")
-    return [Silhouette(np.asarray(s.q, dtype=float),
-                       str(s.info.get("silhouette", f"solution {i + 1}")))
-            for i, s in enumerate(good)]
+    return [Silhouette(np.asarray(s.q, dtype=float), _label(s.info, i)) for i, s in enumerate(good)]
+
+
+def _label(info: dict[str, object], i: int) -> str:
+    """A solution's legend: its silhouette, and on a redundant arm the held joint's value."""
+    text = str(info.get("silhouette", f"solution {i + 1}"))
+    held = info.get("held")
+    if isinstance(held, tuple) and len(held) == 2:
+        text += f", {held[0]} = {float(held[1]):.2f}"
+    return text
 
 
 def run(args: argparse.Namespace) -> int:
