@@ -202,56 +202,6 @@ def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array
     return q, ok
 
 
-def _checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | None,
-             opts: dict[str, Any], inside_only: bool = True) -> tuple[Array, Array, Array]:
-    """Wrap the exact-root rows of ``q`` (K, 8, dof) into the limits (nearest ``ref``
-    (K, dof)), make them exact and FK-check them against ``targets`` (K, 4, 4): ``q``,
-    converged (K, 8), usable = converged and within limits (K, 8). Rows without an exact
-    root are not converged; with ``inside_only`` neither are rows outside the limits (by
-    more than Newton could move them) — they are not worked on."""
-    k, dof = q.shape[0], robot.dof
-    j = reduction(robot).joint  # type: ignore[union-attr]
-    q = q.reshape(k * 8, dof).copy()
-    rows = np.flatnonzero(ok.reshape(-1))
-    conv = np.zeros(k * 8, dtype=bool)
-    if rows.size:
-        rk = None if ref is None else ref[rows // 8]
-        flat = analytic.wrap_into_limits(q[rows], robot, rk)
-        flat[:, j] = q[rows, j]  # the held value as given, not shifted by 2 pi
-        q[rows] = flat
-        if inside_only:
-            near = np.all((flat >= robot.limits[:, 0] - 1e-3)
-                          & (flat <= robot.limits[:, 1] + 1e-3), axis=1)
-            rows, flat = rows[near], flat[near]
-            rk = None if rk is None else rk[near]
-    if rows.size:
-        tk = targets[rows // 8]
-        ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-        rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-        # Newton on the six free joints where the error is above a quarter of the
-        # tolerances (always the case for an approximate geometry's first guesses).
-        _, perr, aerr = analytic.polish(robot, flat, tk, 0)  # FK errors only
-        qp = flat.copy()
-        need = np.flatnonzero(((perr > 0.25 * ptol) | (aerr > 0.25 * rtol))
-                              & (perr < 1e-3) & (aerr < 1e-3))
-        if need.size:
-            qp[need] = _newton(robot, flat[need], tk[need], 0.25 * min(ptol, rtol))
-            _, perr[need], aerr[need] = analytic.polish(robot, qp[need], tk[need], 0)
-        good = (perr <= ptol) & (aerr <= rtol)
-        moved = np.flatnonzero(np.any(qp != flat, axis=1))
-        if moved.size:  # a Newton that moved more than 0.1 rad left its branch
-            good[moved] &= np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
-            keep = qp[moved, j]
-            qp[moved] = analytic.wrap_into_limits(qp[moved], robot,
-                                                  None if rk is None else rk[moved])
-            qp[moved, j] = keep
-        q[rows], conv[rows] = qp, good
-    q = q.reshape(k, 8, dof)
-    inside = np.all((q >= robot.limits[:, 0]) & (q <= robot.limits[:, 1]), axis=2)
-    conv = conv.reshape(k, 8)
-    return q, conv, inside & conv
-
-
 def _newton(robot: Robot, q: Array, targets: Array, above: float = 1e-15) -> Array:
     """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints of the rows of
     ``q`` (M, dof) whose error (largest component, m or rad) is within 1e-3 of their
@@ -391,6 +341,119 @@ class _Picked:
         self.q[sel], self.branch[sel], self.found[sel] = qs[fs], ix[fs] % 8, True
 
 
+def _checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | None,
+             opts: dict[str, Any], inside_only: bool = True) -> tuple[Array, Array, Array]:
+    """Wrap the exact-root rows of ``q`` (K, 8, dof) into the limits (nearest ``ref``
+    (K, dof)), make them exact and FK-check them against ``targets`` (K, 4, 4): ``q``,
+    converged (K, 8), usable = converged and within limits (K, 8). Rows without an exact
+    root are not converged; with ``inside_only`` neither are rows outside the limits (by
+    more than Newton could move them) — they are not worked on."""
+    k, dof = q.shape[0], robot.dof
+    rows = np.flatnonzero(ok.reshape(-1))
+    rk = None if ref is None else ref[rows // 8]
+    q = q.reshape(k * 8, dof).copy()
+    q[rows] = _wrapped(robot, q[rows], rk)
+    if inside_only:
+        near = _near_limits(robot, q[rows])
+        rows = rows[near]
+        rk = None if rk is None else rk[near]
+    conv = np.zeros(k * 8, dtype=bool)
+    if rows.size:
+        q[rows], conv[rows] = _verify(robot, q[rows], targets[rows // 8], rk, opts)
+    q = q.reshape(k, 8, dof)
+    inside = np.all((q >= robot.limits[:, 0]) & (q <= robot.limits[:, 1]), axis=2)
+    conv = conv.reshape(k, 8)
+    return q, conv, inside & conv
+
+
+def _wrapped(robot: Robot, q: Array, ref: Array | None) -> Array:
+    """:func:`analytic.wrap_into_limits` of ``q`` (M, dof), the held value kept as given."""
+    j = reduction(robot).joint  # type: ignore[union-attr]
+    out = analytic.wrap_into_limits(q, robot, ref)
+    out[:, j] = q[:, j]  # not shifted by 2 pi
+    return out
+
+
+def _near_limits(robot: Robot, q: Array) -> Array:
+    """(M,) rows within the limits up to 1e-3 (what Newton could still move them by)."""
+    return np.all((q >= robot.limits[:, 0] - 1e-3) & (q <= robot.limits[:, 1] + 1e-3),
+                  axis=1)
+
+
+def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
+            opts: dict[str, Any]) -> tuple[Array, Array]:
+    """Make wrapped candidates ``q`` (M, dof) exact — Newton on the six free joints where
+    the FK error is above a quarter of the tolerances (always, for an approximate
+    geometry's first guesses) — and FK-check them against ``targets`` (M, 4, 4): ``q``
+    and converged (M,) (within the tolerances, and not moved off the branch)."""
+    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
+    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
+    _, perr, aerr = analytic.polish(robot, q, targets, 0)  # FK errors only
+    qp = q.copy()
+    need = np.flatnonzero(((perr > 0.25 * ptol) | (aerr > 0.25 * rtol))
+                          & (perr < 1e-3) & (aerr < 1e-3))
+    if need.size:
+        qp[need] = _newton(robot, q[need], targets[need], 0.25 * min(ptol, rtol))
+        _, perr[need], aerr[need] = analytic.polish(robot, qp[need], targets[need], 0)
+    good = (perr <= ptol) & (aerr <= rtol)
+    if need.size:  # a Newton that moved more than 0.1 rad left its branch
+        good[need] &= np.max(np.abs(qp[need] - q[need]), axis=1) <= 0.1
+        qp[need] = _wrapped(robot, qp[need], None if ref is None else ref[need])
+    return qp, good
+
+
+def _take_best(robot: Robot, out: _Picked, rows: Array, targets: Array, held: Array,
+               ref: Array, want: int | None, penalty: Array | None, opts: dict[str, Any]
+               ) -> None:
+    """Fill ``out`` for the targets ``rows`` (M,) with their least-cost candidate that
+    passes the FK check, among the held values ``held`` (M, G) x 8 branches; cost = the
+    ``penalty`` (G,) of the held value + the squared distance to ``ref`` (M, dof) or
+    (M, G, dof). Candidates are checked best first, in rounds of 1, 2, 4 ... per target
+    (one check per target when the best one passes), not all of them."""
+    m, g = held.shape
+    dof = robot.dof
+    tk = np.repeat(targets, g, axis=0)
+    rk = ref.reshape(m * g, dof) if ref.ndim == 3 else np.repeat(ref, g, axis=0)
+    raw, ok = closed_form(robot, tk, held.reshape(-1))
+    if want is not None:
+        ok = ok & (np.arange(8) == want)
+    flat = raw.reshape(m * g * 8, dof)
+    cand = np.flatnonzero(ok.reshape(-1))
+    rc = rk[cand // 8]
+    flat[cand] = _wrapped(robot, flat[cand], rc)
+    cand = cand[_near_limits(robot, flat[cand])]
+    d = flat[cand] - rk[cand // 8]
+    cost = np.full(m * g * 8, np.inf)
+    cost[cand] = np.einsum("ij,ij->i", d, d) + (
+        0.0 if penalty is None else np.repeat(np.tile(penalty, m), 8)[cand])
+    cost = cost.reshape(m, g * 8)
+    order = np.argsort(cost, axis=1)
+    pending = np.arange(m)
+    lo, width = 0, 1
+    while pending.size and lo < g * 8:
+        idx = order[pending, lo:lo + width]  # (P, w) the next candidates of each target
+        c = np.take_along_axis(cost[pending], idx, axis=1)
+        live = np.isfinite(c)
+        pi, ki = np.nonzero(live)
+        if pi.size == 0:
+            break
+        slots = pending[pi] * g * 8 + idx[pi, ki]
+        qv, good = _verify(robot, flat[slots], tk[slots // 8], rk[slots // 8], opts)
+        good &= np.all((qv >= robot.limits[:, 0]) & (qv <= robot.limits[:, 1]), axis=1)
+        best = np.full(live.shape, np.inf)
+        best[pi[good], ki[good]] = c[pi[good], ki[good]]
+        win = np.argmin(best, axis=1)
+        done = np.isfinite(best[np.arange(pending.size), win])
+        where = np.full(live.shape, -1)
+        where[pi, ki] = np.arange(pi.size)
+        for_t = where[np.flatnonzero(done), win[done]]
+        t = rows[pending[done]]
+        out.q[t], out.found[t] = qv[for_t], True
+        out.branch[t] = idx[np.flatnonzero(done), win[done]] % 8
+        pending = pending[~done & live.all(axis=1)]  # an inf cost: no candidates left
+        lo, width = lo + width, width * 2
+
+
 def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
           held: float | None, want: int | None, step: float, opts: dict[str, Any]
           ) -> _Picked:
@@ -403,11 +466,9 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
         np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
     ref = seeds[:, 0]
     held0 = np.full(n, held) if held is not None else ref[:, j]
-    q, _, usable = candidates(robot, targets, held0[:, None], ref, **opts)
-    out.take(np.arange(n), q, _only(usable, want), _dist2(q, ref))
+    _take_best(robot, out, np.arange(n), targets, held0[:, None], ref, want, None, opts)
     if held is not None:
         return out
-    pending = np.flatnonzero(~out.found)
     pending = np.flatnonzero(~out.found)
     more = _seeds(robot, targets[pending], 4) if q0 is None and pending.size else \
         np.zeros((pending.size, 1, robot.dof))
@@ -417,8 +478,7 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
         if pending.size == 0:
             break
         s = more[:, i]
-        q, _, usable = candidates(robot, targets[pending], s[:, j, None], s, **opts)
-        out.take(pending, q, _only(usable, want), _dist2(q, s))
+        _take_best(robot, out, pending, targets[pending], s[:, j, None], s, want, None, opts)
     lo, hi = window(robot, held0)
     rings = math.ceil(float(np.max(np.maximum(hi - held0, held0 - lo))) / step)
     k = 1
@@ -433,9 +493,8 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
         off = step * np.stack([ks, -ks], axis=1).reshape(-1)
         k += width
         hv = np.clip(held0[pending, None] + off, lo[pending, None], hi[pending, None])
-        q, _, usable = candidates(robot, targets[pending], hv, ref[pending], **opts)
-        cost = 1e4 * np.abs(off)[None, :, None] + _dist2(q, ref[pending])
-        out.take(pending, q, _only(usable, want), cost)
+        _take_best(robot, out, pending, targets[pending], hv, ref[pending], want,
+                   1e4 * np.abs(off), opts)
     return out
 
 
