@@ -8,8 +8,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 from pin_reference import PinocchioFK, pose_errors, robot, sample_q
+from strategies import unit_vectors
 
+from r3kin import NvoTable, Robot, Row
 from r3kin.ik import redundant
 from r3kin.ik.path import line
 
@@ -220,3 +224,37 @@ def test_batched_ik_all_equals_single_and_is_exact() -> None:
         pe, ae = pose_errors(pin(qs), np.broadcast_to(targets[i], (len(qs), 4, 4)))
         assert pe.max() <= 1e-12 and ae.max() <= 1e-12
     assert np.array_equal(sols.success, sols.valid & sols.within_limits)
+
+
+@st.composite
+def _panda_like(draw: st.DrawFn) -> Robot:
+    """Random 7-axis tables with Panda's layout and nothing else of it: axes 1-3 through one
+    point, axes 5 and 6 meeting, random directions, lengths and offsets."""
+    u = [np.array(draw(unit_vectors(axis_aligned_bias=False))) for _ in range(7)]
+    for a, b in ((0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (5, 6)):
+        assume(np.linalg.norm(np.cross(u[a], u[b])) > 0.3)  # no (near-)parallel neighbours
+    d = [tuple(draw(unit_vectors(axis_aligned_bias=False))) for _ in range(3)]
+    lengths = [draw(st.floats(0.1, 0.5)) for _ in range(5)]
+    lim = dict(limits=(-2.9, 2.9))
+    rows = (Row.rotary(tuple(u[0]), 0.0, "j1", **lim), Row.rotary(tuple(u[1]), 0.0, "j2", **lim),
+            Row.rotary(tuple(u[2]), lengths[0], "j3", **lim), Row.fixed(d[0], lengths[1]),
+            Row.rotary(tuple(u[3]), 0.0, "j4", **lim), Row.fixed(d[1], lengths[2]),
+            Row.rotary(tuple(u[4]), lengths[3], "j5", **lim),
+            Row.rotary(tuple(u[5]), 0.0, "j6", **lim), Row.fixed(d[2], lengths[4]),
+            Row.rotary(tuple(u[6]), 0.05, "j7", **lim))
+    return Robot(NvoTable(rows=rows, name="panda-like"))
+
+
+@settings(max_examples=25, deadline=None)
+@given(_panda_like(), st.integers(0, 2**31))
+def test_reduction_and_ik_on_random_panda_like_tables(rob: Robot, seed: int) -> None:
+    # Detected from the geometry alone, and the generator is the solution nearest itself.
+    red = redundant.reduction(rob)
+    assert red is not None and not red.approximate
+    qg = np.random.default_rng(seed).uniform(-2.9, 2.9, size=(4, 7))
+    targets = rob.fk(qg)
+    res = rob.ik(targets, q0=qg, strategy="redundant", **TOL)
+    assert np.all(res.success)
+    assert np.max(np.abs(res.q - qg)) < 1e-8
+    free = rob.ik(targets, strategy="redundant", **TOL)  # no q0: seeds, rings, fallback
+    assert np.all(free.success), free.reason

@@ -99,13 +99,17 @@ def _searchable(chain: Any) -> Searchable | None:
         return None  # closed form: the analytic strategy
     h, o = analytic.home_axes(chain)
     m = analytic.home_pose(chain)
+    tol = analytic.GEOMETRY_TOL
+    for i in range(6):
+        for j in range(i + 1, 6):
+            if analytic._cross_norm(h[i], h[j]) < tol and analytic._on_line(o[j], o[i], h[i], tol):
+                return None  # two joints on one axis line: fewer than 6 degrees of freedom
     for backwards in (False, True):
         hh, oo = (-h[::-1], o[::-1]) if backwards else (h, o)
         home = np.eye(4) if backwards else m
         p = _line_meet(oo[4], hh[4], oo[5], hh[5])
         if p is None:
             continue
-        tol = analytic.GEOMETRY_TOL
         if analytic._cross_norm(hh[1], hh[2]) < tol and analytic._cross_norm(hh[2], hh[3]) > tol:
             return Searchable(backwards, hh, oo, home, m, p, "parallel-23", np.zeros(3))
         for case, (i, j) in (("intersect-12", (1, 2)), ("intersect-23", (2, 3))):
