@@ -21,21 +21,25 @@ Redundancy (option ``redundancy``):
 
 * ``"hold"`` (default): the held joint keeps its value in ``q0`` (without ``q0``: its value
   in the seed-library configuration whose pose is nearest the target, which also picks
-  the branch). When no branch at that value is within the limits and FK-exact, the values
-  of a grid over the joint's range at ``step`` (rad, default 5 deg) are tried, nearest
-  first. ``fixed={held joint: value}`` holds it at exactly that value (no search).
+  the branch), then the next three nearest seeds'. When no branch at that value is within
+  the limits and FK-exact, values ``step`` (rad, default 5 deg) apart ever farther from it
+  are tried over the joint's range (one turn about it where the limits span more), the
+  nearest usable one wins. ``fixed={held joint: value}`` holds it at exactly that value
+  (no search).
 * ``"nearest"``: the self-motion value minimising ``|q - q0|`` (grid at ``step``, then two
   local grids refine it to ``step / 64``).
 * ``"ratio"``: the paper's catch with a ratio of angular velocities: the held joint and the
   joint at the other end of the chain move away from ``q0`` at the ratio ``ratio``
-  (held : other), ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by a sign-change
-  search on the grid and bisection, the root nearest ``q0`` within limits is taken.
+  (held : other), ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by brackets on a
+  grid (within two steps of ``t_h0`` first, then the whole range) and Illinois false
+  position, the root nearest ``q0`` within limits is taken.
 
 ``ik_all`` samples the self-motion at ``step``: every held value of the grid (and the
 value in ``q0`` when given), up to 8 solutions each, labelled by the silhouette of the six
 (shoulder / elbow / wrist, in the arm's own order) and ``info["held"]`` (joint, value).
-Every candidate is FK-checked and polished as in :mod:`r3kin.ik.analytic`; targets no branch
-solves within the limits go to :mod:`r3kin.ik.numeric`. See ``docs/ik-general.md``.
+Every answer is FK-checked (Newton steps on the six free joints first where its error is
+above a quarter of the tolerances); targets no branch solves within the limits go to
+:mod:`r3kin.ik.numeric`. See ``docs/ik-redundant.md``.
 """
 
 from __future__ import annotations
@@ -459,7 +463,8 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
           ) -> _Picked:
     """Redundancy ``"hold"`` (module docstring): the held value of ``q0`` (or ``held``);
     without ``q0`` the nearest seed's, then the next three seeds'; then values at
-    ``step`` ever farther from the first, two each side per round, over the range."""
+    ``step`` ever farther from the first, over the range: two rings per round, more as
+    fewer targets are left (about :data:`RING_BATCH` candidates per round)."""
     n, j = targets.shape[0], red.joint
     out = _Picked.empty(n, robot.dof)
     seeds = _seeds(robot, targets, 1) if q0 is None else \
