@@ -408,3 +408,31 @@ def rotation_error_angle(r: Array) -> Array:
                     r[:, 1, 0] - r[:, 0, 1]], axis=-1)
     return np.arctan2(0.5 * np.linalg.norm(vee, axis=-1),
                       0.5 * (r[:, 0, 0] + r[:, 1, 1] + r[:, 2, 2] - 1.0))
+
+
+def gauss_newton(chain: Chain, q: Array, targets: Array, steps: int, *, window: float,
+                 above: float, free: Array | None = None) -> Array:
+    """Up to ``steps`` undamped Gauss-Newton steps on the pose error of the rows of ``q``
+    (M, dof) against ``targets`` (M, 4, 4), each step on the rows whose error (largest
+    component, m or rad) is below ``window`` and above ``above``; only the joints ``free``
+    (indices; default all) move. For making near-exact closed-form candidates exact."""
+    ker = pose_kernel(chain)
+    cols = np.arange(q.shape[1]) if free is None else free
+    q = q.copy()
+    rows = np.arange(q.shape[0])
+    for _ in range(steps):
+        if rows.size == 0:
+            break
+        p, r, j = ker.pose_jacobian(q[rows], jac=True)
+        assert j is not None
+        e = np.concatenate([targets[rows, :3, 3] - p,
+                            log_rotation(targets[rows, :3, :3] @ np.swapaxes(r, 1, 2))], axis=1)
+        size = np.max(np.abs(e), axis=1)
+        near = (size < window) & (size > above)
+        rows, e, j = rows[near], e[near], j[near][:, :, cols]
+        if rows.size == 0:
+            break
+        jt = np.swapaxes(j, 1, 2)
+        step = np.linalg.solve(jt @ j + 1e-14 * np.eye(cols.size), jt @ e[:, :, None])
+        q[rows[:, None], cols] += step[..., 0]
+    return q

@@ -210,24 +210,8 @@ def _newton(robot: Robot, q: Array, targets: Array, above: float = 1e-15) -> Arr
     """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints of the rows of
     ``q`` (M, dof) whose error (largest component, m or rad) is within 1e-3 of their
     targets (M, 4, 4) and above ``above``; the held joint keeps its value."""
-    ker = _kernel.pose_kernel(robot.chain)
-    free = _free(robot)
-    q = q.copy()
-    rows = np.arange(q.shape[0])
-    for _ in range(NEWTON_STEPS):
-        p, r, j = ker.pose_jacobian(q[rows], jac=True)
-        assert j is not None
-        e = np.concatenate([targets[rows, :3, 3] - p, _kernel.log_rotation(
-            targets[rows, :3, :3] @ np.swapaxes(r, 1, 2))], axis=1)
-        size = np.max(np.abs(e), axis=1)
-        near = (size < 1e-3) & (size > above)
-        rows, e, j = rows[near], e[near], j[near][:, :, free]
-        if rows.size == 0:
-            break
-        jt = np.swapaxes(j, 1, 2)
-        step = np.linalg.solve(jt @ j + 1e-14 * np.eye(6), jt @ e[:, :, None])
-        q[rows[:, None], free] += step[..., 0]
-    return q
+    return _kernel.gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-3,
+                                above=above, free=_free(robot))
 
 
 @per_chain

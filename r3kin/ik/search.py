@@ -458,24 +458,8 @@ def solutions(robot: Robot, targets: Array, q0: Array | None = None, *, step: fl
 
 def _newton(robot: Robot, q: Array, targets: Array) -> Array:
     """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on rows within 1e-4 of their targets."""
-    ker = _kernel.pose_kernel(robot.chain)
-    q = q.copy()
-    rows = np.arange(q.shape[0])
-    for _ in range(NEWTON_STEPS):
-        if rows.size == 0:
-            break
-        p, r, j = ker.pose_jacobian(q[rows], jac=True)
-        assert j is not None
-        e = np.concatenate([targets[rows, :3, 3] - p, _kernel.log_rotation(
-            targets[rows, :3, :3] @ np.swapaxes(r, 1, 2))], axis=1)
-        size = np.max(np.abs(e), axis=1)
-        near = (size < 1e-4) & (size > 1e-16)
-        rows, e, j = rows[near], e[near], j[near]
-        if rows.size == 0:
-            break
-        jt = np.swapaxes(j, 1, 2)
-        q[rows] += np.linalg.solve(jt @ j + 1e-14 * np.eye(6), jt @ e[:, :, None])[..., 0]
-    return q
+    return _kernel.gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-4,
+                                above=1e-16)
 
 
 def _distinct(q: Array, conv: Array, rotary: Array) -> Array:
