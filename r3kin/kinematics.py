@@ -4,7 +4,7 @@ Every kernel here takes *NVO joint values* ``theta`` (rad for rotary, m for tele
 of shape ``(M, dof)`` — a flat batch; :class:`r3kin.robot.Robot` handles source values,
 signs, offsets, shapes and checks. Loops run over the rows of the chain, never over samples.
 
-Two forms of the same kinematics (NVO-SPEC section 3):
+Two forms of the same kinematics (docs/conventions.md, "Kinematics"):
 
 * :func:`cascade_reference` — the paper's building blocks, literally: rotate every later
   vector about the current one. O(n^2) per configuration; kept as the reference.

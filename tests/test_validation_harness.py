@@ -15,9 +15,9 @@ import pytest
 import r3kin
 from r3kin import Frame, NvoTable, Robot, Row
 from r3kin.cli import main
-from validation import report as rp
-from validation.results import Thresholds
-from validation.runner import RunConfig, run
+from r3kin_validation import report as rp
+from r3kin_validation.results import Thresholds
+from r3kin_validation.runner import RunConfig, run
 
 # A 3-joint arm written twice by hand: as URDF (revolute, continuous, prismatic joints and a
 # rotated tool frame) and as the NVO table a converter should make of it.
@@ -162,7 +162,7 @@ def test_usage_errors_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_ik_not_available_when_no_strategy(tmp_path: Path,
                                            monkeypatch: pytest.MonkeyPatch) -> None:
-    import validation.ik_check as ik
+    import r3kin_validation.ik_check as ik
 
     monkeypatch.setattr(ik, "load_strategies", lambda: {})
     rep = run([str(write_tiny(tmp_path))], FAST)
@@ -179,7 +179,7 @@ def test_ik_not_available_when_no_strategy(tmp_path: Path,
 
 
 def test_ik_figures_measured_by_pinocchio(tmp_path: Path) -> None:
-    from validation.ik_check import applicable
+    from r3kin_validation.ik_check import applicable
 
     robot = r3kin.load(str(write_tiny(tmp_path)))
     if not applicable(robot):

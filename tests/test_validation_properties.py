@@ -23,12 +23,12 @@ from strategies import nvo_tables
 import r3kin
 from r3kin import Robot
 from r3kin.convert.dh import from_dh
-from validation import dh_reference as dh
-from validation.cases import Case, build_case, export_case
-from validation.checks import compare
-from validation.pinocchio_model import PinocchioReference
-from validation.results import CheckResult, Thresholds
-from validation.sampling import sampling_box
+from r3kin_validation import dh_reference as dh
+from r3kin_validation.cases import Case, build_case, export_case
+from r3kin_validation.checks import compare
+from r3kin_validation.pinocchio_model import PinocchioReference
+from r3kin_validation.results import CheckResult, Thresholds
+from r3kin_validation.sampling import sampling_box
 
 TH = Thresholds()
 _WORK = tempfile.TemporaryDirectory(prefix="r3kin-test-validate-")

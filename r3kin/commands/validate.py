@@ -30,7 +30,7 @@ cannot be loaded fails), 2 on usage errors.
 
 
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
-    from validation.results import (
+    from r3kin_validation.results import (
         DEFAULT_IK_SAMPLES,
         DEFAULT_POSITION_TOL,
         DEFAULT_ROTATION_TOL,
@@ -94,10 +94,10 @@ def run(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from validation import report as rp
-    from validation.results import Thresholds
-    from validation.runner import STEPS_PER_ROBOT, RunConfig, bundled_robots
-    from validation.runner import run as run_all
+    from r3kin_validation import report as rp
+    from r3kin_validation.results import Thresholds
+    from r3kin_validation.runner import STEPS_PER_ROBOT, RunConfig, bundled_robots
+    from r3kin_validation.runner import run as run_all
 
     specs = list(args.robots)
     if args.all:
@@ -127,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
     rp.print_terminal(report, details=args.details, console=console)
     plots = None
     if args.plots:
-        from validation.plots import write_plots
+        from r3kin_validation.plots import write_plots
 
         plots = write_plots(report, args.plots)
     if args.md:

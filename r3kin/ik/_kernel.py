@@ -3,7 +3,7 @@
 The chain is collapsed once into *stages*: a stage is the stretch of rows between two rotary
 joints, during which the cumulative rotation ``R_s`` is constant. With ``w_s`` the home-frame
 offset of the fixed lengths in stage ``s`` (and telescope strokes along their home
-directions), the product form of NVO-SPEC section 3 becomes
+directions), the product form of docs/conventions.md, "Kinematics" becomes
 
     R_0 = I,  R_{j+1} = R_j R3(u_j, theta_j)     (one per rotary joint j)
     P_end(s) = A + sum_{s' <= s} R_{s'} w_{s'}    (a point on the axis of rotary joint s)

@@ -1,4 +1,6 @@
-"""Inverse parallel-plane kinematics: the paper's snapping strategies (NVO-SPEC section 6).
+"""Inverse parallel-plane kinematics: the paper's snapping strategies.
+
+See docs/conventions.md, "Inverse kinematics".
 
 Applies to chains of the form (read from the NVO table, never from a robot's name)::
 

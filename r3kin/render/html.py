@@ -3,7 +3,7 @@ joint, forward kinematics recomputed in the page (no network, no libraries).
 
 The page embeds the NVO chain as JSON — home directions, lengths (m), which joint turns or
 extends each row, signs, offsets (SI), limits (declared units) — and evaluates the product
-form of NVO-SPEC section 3 in JavaScript::
+form of docs/conventions.md, "Kinematics" in JavaScript::
 
     theta = sign * q_si + offset
     d_k   = R_{k-1} u_k
@@ -128,7 +128,7 @@ _TEMPLATE = r"""<!DOCTYPE html>
 const ROBOT = @@DATA@@;
 const N = ROBOT.rows.length, DOF = ROBOT.joints.length;
 
-// ---- kinematics: the product form of NVO-SPEC section 3 ----
+// ---- kinematics: the product form of docs/conventions.md, "Kinematics" ----
 function matmul(a, b) {
   const r = [[0,0,0],[0,0,0],[0,0,0]];
   for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++)

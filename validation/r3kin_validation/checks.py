@@ -1,7 +1,7 @@
 """Comparisons of r3kin against a reference, one :class:`CheckResult` per quantity.
 
 No Pinocchio here: a reference is anything that fills a
-:class:`~validation.pinocchio_model.ReferenceResult` (Pinocchio, the DH product).
+:class:`~r3kin_validation.pinocchio_model.ReferenceResult` (Pinocchio, the DH product).
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ robot plus the independent references it is compared against.
 * a table whose ``source.kind`` is ``"urdf"``: Pinocchio's model of the same URDF file;
 * a URDF file given by the user: converted on the fly with ``r3kin.from_urdf``, then as above;
 * a table whose ``source.kind`` is ``"dh"``: the textbook DH product and a Pinocchio model
-  built programmatically from the same DH rows (:mod:`validation.dh_reference`);
+  built programmatically from the same DH rows (:mod:`r3kin_validation.dh_reference`);
 * any other table (the paper's robots): its own URDF export (``Robot.to_urdf``), loaded by
   Pinocchio, with every kink point and named frame mapped.
 """

@@ -1,4 +1,4 @@
-"""Writers for a :class:`~validation.runner.RunReport`: terminal (rich), Markdown, JSON, JUnit.
+"""Writers for a :class:`~r3kin_validation.runner.RunReport`: terminal, Markdown, JSON, JUnit.
 
 None of them computes anything; they format the figures the runner measured.
 """
