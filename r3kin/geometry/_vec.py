@@ -1,0 +1,116 @@
+"""3-vectors and 3x3 matrices as tuples of floats inside compiled kernels.
+
+Tuples live in registers (no allocation), so a kernel that composes many small steps per
+target costs only its arithmetic. ``V3`` is ``(x, y, z)``; ``M3`` is three row tuples.
+Rotations are right-handed: ``rot(k, a)`` turns by ``a`` (rad) about the unit axis ``k``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def dot(a, b):  # type: ignore[no-untyped-def]
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+@njit(cache=True)
+def cross(a, b):  # type: ignore[no-untyped-def]
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+@njit(cache=True)
+def add(a, b):  # type: ignore[no-untyped-def]
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@njit(cache=True)
+def sub(a, b):  # type: ignore[no-untyped-def]
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@njit(cache=True)
+def scale(s, a):  # type: ignore[no-untyped-def]
+    return (s * a[0], s * a[1], s * a[2])
+
+
+@njit(cache=True)
+def norm(a):  # type: ignore[no-untyped-def]
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+@njit(cache=True)
+def rotv(k, a, p):  # type: ignore[no-untyped-def]
+    """``R(k, a) p`` by Rodrigues' formula."""
+    c = math.cos(a)
+    s = math.sin(a)
+    kp = dot(k, p) * (1.0 - c)
+    x = cross(k, p)
+    return (p[0] * c + x[0] * s + k[0] * kp, p[1] * c + x[1] * s + k[1] * kp,
+            p[2] * c + x[2] * s + k[2] * kp)
+
+
+@njit(cache=True)
+def rot(k, a):  # type: ignore[no-untyped-def]
+    """The rotation matrix ``R(k, a)`` (rows)."""
+    c = math.cos(a)
+    s = math.sin(a)
+    v = 1.0 - c
+    x, y, z = k
+    return ((c + x * x * v, x * y * v - z * s, x * z * v + y * s),
+            (y * x * v + z * s, c + y * y * v, y * z * v - x * s),
+            (z * x * v - y * s, z * y * v + x * s, c + z * z * v))
+
+
+@njit(cache=True)
+def mv(m, v):  # type: ignore[no-untyped-def]
+    """``m v``."""
+    return (dot(m[0], v), dot(m[1], v), dot(m[2], v))
+
+
+@njit(cache=True)
+def mtv(m, v):  # type: ignore[no-untyped-def]
+    """``m^T v``."""
+    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+            m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
+
+
+@njit(cache=True)
+def col(m, j):  # type: ignore[no-untyped-def]
+    return (m[0][j], m[1][j], m[2][j])
+
+
+@njit(cache=True)
+def mm(a, b):  # type: ignore[no-untyped-def]
+    """``a b``."""
+    c0, c1, c2 = col(b, 0), col(b, 1), col(b, 2)
+    return ((dot(a[0], c0), dot(a[0], c1), dot(a[0], c2)),
+            (dot(a[1], c0), dot(a[1], c1), dot(a[1], c2)),
+            (dot(a[2], c0), dot(a[2], c1), dot(a[2], c2)))
+
+
+@njit(cache=True)
+def mtm(a, b):  # type: ignore[no-untyped-def]
+    """``a^T b``."""
+    a0, a1, a2 = col(a, 0), col(a, 1), col(a, 2)
+    c0, c1, c2 = col(b, 0), col(b, 1), col(b, 2)
+    return ((dot(a0, c0), dot(a0, c1), dot(a0, c2)),
+            (dot(a1, c0), dot(a1, c1), dot(a1, c2)),
+            (dot(a2, c0), dot(a2, c1), dot(a2, c2)))
+
+
+@njit(cache=True)
+def v3(a, i):  # type: ignore[no-untyped-def]
+    """Row ``i`` of a (n, 3) array as a V3."""
+    return (a[i, 0], a[i, 1], a[i, 2])
+
+
+@njit(cache=True)
+def m3(a, i):  # type: ignore[no-untyped-def]
+    """The 3x3 block of the (n, >=3, >=3) array ``a[i]`` as an M3."""
+    return ((a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]), (a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
+            (a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))
