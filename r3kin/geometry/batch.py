@@ -89,7 +89,7 @@ def _normal(o1, h1, o2, h2, tol, c1, c2, dist, par):  # type: ignore[no-untyped-
 @njit(cache=True)
 def _daven(k1, k2, k3, r, a, ok):  # type: ignore[no-untyped-def]
     for i in range(k1.shape[0]):
-        if a.shape[2] == 3:
+        if a.shape[1] == 2:
             (a[i, 0, 0], a[i, 0, 1], a[i, 0, 2], a[i, 1, 0], a[i, 1, 1], a[i, 1, 2],
              ok[i]) = davenport3_one(v3(k1, i), v3(k2, i), v3(k3, i), m3(r, i))
         else:

@@ -141,6 +141,8 @@ def sp6_one(h1, k1, p1, h2, k2, p2, h3, k3, p3, h4, k4, p4, d1, d2,  # type: ign
     e04, n10, n11 = _terms(h4, k4, p4)
     e0 = d1 - e01 - e02
     e1 = d2 - e03 - e04
+    f00, f01, f10, f11 = m00, m01, m10, m11  # a1's terms, equation 1 then 2
+    g00, g01, g10, g11 = n00, n01, n10, n11  # a2's
     dm = m00 * m11 - m01 * m10
     dn = n00 * n11 - n01 * n10
     swap = abs(dm) > abs(dn)
@@ -165,7 +167,27 @@ def sp6_one(h1, k1, p1, h2, k2, p2, h3, k3, p3, h4, k4, p4, d1, d2,  # type: ign
     for i in range(n):
         c, s = math.cos(free[i]), math.sin(free[i])
         other[i] = math.atan2(g1 - q10 * c - q11 * s, g0 - q00 * c - q01 * s)
+        out1[i], out2[i] = _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1,
+                                    out1[i], out2[i])
     return n
+
+
+@njit(cache=True)
+def _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1, a, b):  # type: ignore[no-untyped-def]
+    """Newton steps on both equations ``F u(a) + G u(b) = e`` at once (the root of the
+    eliminated form leaves the other angle's ``|u| = 1`` only approximately)."""
+    for _ in range(3):
+        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+        r0 = f00 * ca + f01 * sa + g00 * cb + g01 * sb - e0
+        r1 = f10 * ca + f11 * sa + g10 * cb + g11 * sb - e1
+        j00, j01 = -f00 * sa + f01 * ca, -g00 * sb + g01 * cb
+        j10, j11 = -f10 * sa + f11 * ca, -g10 * sb + g11 * cb
+        det = j00 * j11 - j01 * j10
+        if abs(det) <= 1e-300:
+            break
+        a -= (j11 * r0 - j01 * r1) / det
+        b -= (j00 * r1 - j10 * r0) / det
+    return math.atan2(math.sin(a), math.cos(a)), math.atan2(math.sin(b), math.cos(b))
 
 
 @njit(cache=True)

@@ -1,0 +1,38 @@
+"""The pieces every family shares: reading a target, writing a branch (compiled)."""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ...geometry._vec import m3, mm, mtm, mv, rot, sub, v3
+from ...geometry.angles import davenport3_one
+
+
+@njit(cache=True)
+def target(t, i, p6, p0):  # type: ignore[no-untyped-def]
+    """Target ``i`` of ``t`` (N, 4, 4) as ``(R06, p16)``: the product of the six joint
+    rotations and ``p0T - R06 p6 - p0`` (m), the point the first joints must place."""
+    r = m3(t, i)
+    p = (t[i, 0, 3], t[i, 1, 3], t[i, 2, 3])
+    return r, sub(sub(p, mv(r, p6)), p0)
+
+
+@njit(cache=True)
+def spherical_wrist(h, r06, t1, t2, t3, q, ok, i, slot, exact):  # type: ignore[no-untyped-def]
+    """Joints 4-6 of a spherical wrist for the first three ``t1..t3``: slots ``slot`` and
+    ``slot + 1`` of row ``i`` (wrist root ``+`` then ``-``)."""
+    r03 = mm(mm(rot(v3(h, 0), t1), rot(v3(h, 1), t2)), rot(v3(h, 2), t3))
+    a4, a5, a6, b4, b5, b6, ew = davenport3_one(v3(h, 3), v3(h, 4), v3(h, 5), mtm(r03, r06))
+    put(q, ok, i, slot, t1, t2, t3, a4, a5, a6, exact and ew)
+    put(q, ok, i, slot + 1, t1, t2, t3, b4, b5, b6, exact and ew)
+
+
+@njit(cache=True)
+def put(q, ok, i, s, a, b, c, d, e, f, exact):  # type: ignore[no-untyped-def]
+    q[i, s, 0] = a
+    q[i, s, 1] = b
+    q[i, s, 2] = c
+    q[i, s, 3] = d
+    q[i, s, 4] = e
+    q[i, s, 5] = f
+    ok[i, s] = exact

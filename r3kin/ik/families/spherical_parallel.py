@@ -1,0 +1,38 @@
+"""Spherical wrist, axes 2 and 3 parallel (PUMA, KUKA KR, ABB IRB type): up to 8 solutions.
+
+Geometry (canonical ``P``: ``p45 = p56 = 0``, the wrist centre ``W`` on axes 4-6):
+``p16 = R1 (p12 + R2 (p23 + R3 p34))``. Rotations about ``h2 = +-h3`` keep the component
+along ``h2``, so ``h2 . R1^T p16 = h2 . (p12 + p23 + p34)``: SP4 for ``q1`` (shoulder,
+2 roots). Then ``y = R1^T p16 - p12 = R2 (p23 + R3 p34)`` and ``|p23 + R3 p34| = |y|``:
+SP3 for ``q3`` (elbow, 2 roots); ``q2`` by SP1; the wrist ``R4 R5 R6 = (R1 R2 R3)^T R06``
+by Davenport angles (wrist, 2 roots).
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ...geometry._vec import add, dot, mtv, norm, rot, rotv, scale, sub, v3
+from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ._wrist import spherical_wrist, target
+
+
+@njit(cache=True)
+def solve_kernel(h, p, t, q, ok):  # type: ignore[no-untyped-def]
+    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
+    h1, h2, h3 = v3(h, 0), v3(h, 1), v3(h, 2)
+    p0, p1, p2, p3, p6 = v3(p, 0), v3(p, 1), v3(p, 2), v3(p, 3), v3(p, 6)
+    d1 = dot(h2, add(add(p1, p2), p3))
+    m2 = scale(-1.0, p2)
+    for i in range(t.shape[0]):
+        r06, p16 = target(t, i, p6, p0)
+        s1a, s1b, e1 = sp4_one(p16, h1, h2, d1)
+        for si in range(2):
+            t1 = s1a if si == 0 else s1b
+            y = sub(mtv(rot(h1, t1), p16), p1)
+            s3a, s3b, e3 = sp3_one(h3, p3, m2, norm(y))
+            for ei in range(2):
+                t3 = s3a if ei == 0 else s3b
+                t2, e2 = sp1_one(h2, add(p2, rotv(h3, t3, p3)), y)
+                spherical_wrist(h, r06, t1, t2, t3, q, ok, i, 4 * si + 2 * ei,
+                                e1 and e3 and e2)
