@@ -1,0 +1,55 @@
+"""Random 6R arms of each closed-form family as (H, P) and as r3kin Robots (for the
+family tests): axes and offsets drawn at random, constrained only by the family's
+condition (never axis-aligned)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from r3kin import NvoTable, Robot, Row
+
+KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting",
+         "spherical-shoulder")
+
+
+def _unit(rng: np.random.Generator) -> np.ndarray:
+    v = rng.normal(size=3)
+    return v / np.linalg.norm(v)
+
+
+def random_arm(kind: str, rng: np.random.Generator, antiparallel: bool = True
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """``(H (6, 3), P (7, 3))`` of a random arm of ``kind`` (parallel axes in either
+    sense, or all in the same sense unless ``antiparallel``)."""
+    h = np.array([_unit(rng) for _ in range(6)])
+    o = rng.normal(scale=0.3, size=(7, 3))  # points on the axes, then the TCP
+    sgn = rng.choice([-1.0, 1.0], size=6) if antiparallel else np.ones(6)
+    if kind == "three-parallel":
+        h[2], h[3] = sgn[2] * h[1], sgn[3] * h[1]
+        w = o[4] + rng.normal(scale=0.2) * h[4]  # axes 5 and 6 meet in w
+        o[5] = w + rng.normal(scale=0.2) * h[5]
+    else:
+        w = rng.normal(scale=0.5, size=3)  # the wrist centre, offsets along axes 4-6
+        for j in (3, 4, 5):
+            o[j] = w + rng.normal(scale=0.2) * h[j]
+        if kind == "spherical-parallel":
+            h[2] = sgn[2] * h[1]
+        elif kind == "spherical-intersecting":
+            d = rng.normal(scale=0.3, size=3)
+            o[1], o[2] = d + rng.normal(scale=0.2) * h[1], d + rng.normal(scale=0.2) * h[2]
+        else:
+            c = rng.normal(scale=0.3, size=3)
+            o[0], o[1] = c + rng.normal(scale=0.2) * h[0], c + rng.normal(scale=0.2) * h[1]
+    return h, np.diff(o, axis=0, prepend=np.zeros((1, 3)))
+
+
+def robot_of(h: np.ndarray, p: np.ndarray, name: str = "random-family-arm") -> Robot:
+    """The arm as an NVO table: a zero-length rotary row per joint, fixed rows between."""
+    rows = []
+    for j in range(7):
+        n = float(np.linalg.norm(p[j]))
+        if n > 0.0:
+            rows.append(Row.fixed(p[j] / n, n))
+        if j < 6:
+            rows.append(Row.rotary(h[j], 0.0, f"j{j + 1}"))
+    return Robot(NvoTable(rows=tuple(rows), name=name))

@@ -1,0 +1,146 @@
+"""Closed-form families on random arms: detected from the NVO table, every returned
+solution checked by r3kin's FK of that table (an independent cascade of R3 rotations), the
+generating q among them; and against EAIK (optional) on the same arms and on robots."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from families_arms import KINDS, random_arm, robot_of
+from hypothesis import given
+from hypothesis import strategies as st
+from pin_reference import robot, sample_q
+
+from r3kin.ik import families as F
+
+seeds = st.integers(0, 2**32 - 1)
+N = 20  # targets per arm
+
+
+def _family_targets(rob, q):  # type: ignore[no-untyped-def]
+    h, p, rh = F.arrays_of_chain(rob.chain)
+    t = rob.fk(q)
+    tt = t.copy()
+    tt[:, :3, :3] = t[:, :3, :3] @ rh.T
+    return h, p, t, tt
+
+
+def _check(rob, kind, q) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[no-untyped-def]
+    h, p, t, tt = _family_targets(rob, q)
+    fam = F.detect_family(h, p)
+    assert fam is not None and fam.kind == kind
+    theta, ok = F.solve(fam, tt)
+    ch = rob.chain
+    qs = (theta - ch.offset) * ch.sign
+    n = q.shape[0]
+    fk = rob.fk(qs.reshape(-1, 6)).reshape(n, 8, 4, 4)
+    err = np.abs(fk - t[:, None]).max(axis=(2, 3))
+    assert np.where(ok, err, 0.0).max() < 1e-10
+    d = np.abs(np.angle(np.exp(1j * (qs - q[:, None])))).max(axis=2)
+    assert np.where(ok, d, np.inf).min(axis=1).max() < 1e-7  # the generator is found
+    return qs, ok
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@given(seed=seeds)
+def test_random_family_arms_solved_in_closed_form(kind: str, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    h, p = random_arm(kind, rng)
+    rob = robot_of(h, p)
+    _check(rob, kind, rng.uniform(-np.pi, np.pi, (N, 6)))
+
+
+def test_robots_detected() -> None:
+    assert F.detect_family(*F.arrays_of_chain(robot("ur5").chain)[:2]).kind == "three-parallel"
+    fam = F.detect_family(*F.arrays_of_chain(robot("puma560").chain)[:2])
+    assert fam is not None and fam.kind == "spherical-parallel"
+    assert F.detect_family(*F.arrays_of_chain(robot("panda").chain)[:2]) is None \
+        if robot("panda").dof == 6 else True
+
+
+def test_bad_input_is_a_value_error() -> None:
+    with pytest.raises(ValueError, match="H must be"):
+        F.detect_family(np.zeros((5, 3)), np.zeros((7, 3)))
+    h, p = random_arm("three-parallel", np.random.default_rng(0))
+    fam = F.detect_family(h, p)
+    assert fam is not None
+    with pytest.raises(ValueError, match="targets"):
+        F.solve(fam, np.zeros((3, 3)))
+    # Unreachable: no valid slot, finite least-squares angles.
+    far = np.eye(4)
+    far[:3, 3] = 100.0
+    q, ok = F.solve(fam, far)
+    assert not ok.any() and np.isfinite(q).all()
+
+
+# ---------------------------------------------------------------------------------------
+# Against EAIK (optional)
+# ---------------------------------------------------------------------------------------
+
+
+def _eaik_set(bot, pose):  # type: ignore[no-untyped-def]
+    sol = bot.IK(pose)
+    return np.array([q for q, ls in zip(sol.Q, sol.is_LS) if not ls]).reshape(-1, 6)
+
+
+def _same_sets(mine: np.ndarray, theirs: np.ndarray) -> bool:
+    """Equal sets modulo 2 pi (duplicates of a singular target merged)."""
+    def uniq(a: np.ndarray) -> list[np.ndarray]:
+        out: list[np.ndarray] = []
+        for x in a:
+            if all(np.abs(np.angle(np.exp(1j * (x - y)))).max() > 1e-6 for y in out):
+                out.append(x)
+        return out
+    a, b = uniq(mine), uniq(theirs)
+    return len(a) == len(b) and all(
+        min(np.abs(np.angle(np.exp(1j * (x - y)))).max() for y in b) < 1e-6 for x in a)
+
+
+def _compare(h: np.ndarray, p: np.ndarray, theta: np.ndarray, ok: np.ndarray,
+             poses: np.ndarray) -> int:
+    eaik = pytest.importorskip("eaik.IK_HP")
+    # EAIK's own detection takes 1e-11 of float noise in an axis for a general axis.
+    hh = np.where(np.abs(h) < 1e-9, 0.0, h)
+    hh /= np.linalg.norm(hh, axis=1, keepdims=True)
+    # EAIK 1.2.2 returns wrong solutions (FK off by ~1 m) when a parallel axis points the
+    # other way (UR5's table has h3 = -h2): give it same-sense axes, R(-h, -t) = R(h, t).
+    s = np.ones(6)
+    for j in range(1, 6):
+        for i in range(j):
+            if np.linalg.norm(np.cross(hh[i], hh[j])) < 1e-9:
+                s[j] = s[i] * np.sign(hh[i] @ hh[j])
+    bot = eaik.HPRobot(hh * s[:, None], p)
+    bad = 0
+    for i in range(poses.shape[0]):
+        bad += not _same_sets(theta[i][ok[i]], _eaik_set(bot, poses[i]) * s)
+    return bad
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@given(seed=seeds)
+def test_random_family_arms_equal_eaik(kind: str, seed: int) -> None:
+    pytest.importorskip("eaik")
+    rng = np.random.default_rng(seed)
+    h, p = random_arm(kind, rng)
+    theta = rng.uniform(-np.pi, np.pi, (N, 6))
+    fam = F.detect_family(h, p)
+    assert fam is not None
+    eaik = pytest.importorskip("eaik.IK_HP")
+    bot = eaik.HPRobot(h, p)  # its FK is right for any axes
+    poses = np.array([bot.fwdKin(t) for t in theta])
+    got, ok = F.solve(fam, poses)
+    assert _compare(h, p, got, ok, poses) == 0
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560", "kinova"])
+def test_robots_equal_eaik(name: str) -> None:
+    pytest.importorskip("eaik")
+    rob = robot(name)
+    q = sample_q(rob, 100, seed=3)
+    h, p, _, tt = _family_targets(rob, q)
+    fam = F.detect_family(h, p)
+    assert fam is not None
+    theta, ok = F.solve(fam, tt)
+    # EAIK on the canonical (H, P) — its own detection on the raw one may differ by the
+    # 5e-13 m by which Kinova's axis 6 misses the wrist point.
+    assert _compare(fam.H, fam.P, theta, ok, tt) == 0
