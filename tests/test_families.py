@@ -17,7 +17,7 @@ seeds = st.integers(0, 2**32 - 1)
 N = 20  # targets per arm
 
 
-def _family_targets(rob, q):  # type: ignore[no-untyped-def]
+def _family_targets(rob, q):
     h, p, rh = F.arrays_of_chain(rob.chain)
     t = rob.fk(q)
     tt = t.copy()
@@ -25,7 +25,7 @@ def _family_targets(rob, q):  # type: ignore[no-untyped-def]
     return h, p, t, tt
 
 
-def _check(rob, kind, q) -> tuple[np.ndarray, np.ndarray]:  # type: ignore[no-untyped-def]
+def _check(rob, kind, q) -> tuple[np.ndarray, np.ndarray]:
     h, p, t, tt = _family_targets(rob, q)
     fam = F.detect_family(h, p)
     assert fam is not None and fam.kind == kind
@@ -78,7 +78,7 @@ def test_bad_input_is_a_value_error() -> None:
 # ---------------------------------------------------------------------------------------
 
 
-def _eaik_set(bot, pose):  # type: ignore[no-untyped-def]
+def _eaik_set(bot, pose):
     sol = bot.IK(pose)
     return np.array([q for q, ls in zip(sol.Q, sol.is_LS) if not ls]).reshape(-1, 6)
 

@@ -108,9 +108,11 @@ def test_sp5(seed: int) -> None:
         assert n[i] >= 1
         err = _wrap(s - a[i]).max(axis=1)
         assert err.min() < 1e-7
-        one = lambda x: np.ones((len(s), 1)) * x  # noqa: E731
-        lhs = one(p0[i]) + _ap(one(k1[i]), s[:, 0], one(p1[i]))
-        rhs = _ap(one(k2[i]), s[:, 1], one(p2[i]) + _ap(one(k3[i]), s[:, 2], one(p3[i])))
+        m = len(s)
+        r0, r1, r2, r3 = (np.repeat(x[i:i + 1], m, 0) for x in (p0, p1, p2, p3))
+        j1, j2, j3 = (np.repeat(x[i:i + 1], m, 0) for x in (k1, k2, k3))
+        lhs = r0 + _ap(j1, s[:, 0], r1)
+        rhs = _ap(j2, s[:, 1], r2 + _ap(j3, s[:, 2], r3))
         assert np.abs(lhs - rhs).max() < 1e-10
 
 

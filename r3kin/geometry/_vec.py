@@ -13,37 +13,37 @@ from numba import njit
 
 
 @njit(cache=True)
-def dot(a, b):  # type: ignore[no-untyped-def]
+def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 @njit(cache=True)
-def cross(a, b):  # type: ignore[no-untyped-def]
+def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 @njit(cache=True)
-def add(a, b):  # type: ignore[no-untyped-def]
+def add(a, b):
     return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
 
 
 @njit(cache=True)
-def sub(a, b):  # type: ignore[no-untyped-def]
+def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 
 
 @njit(cache=True)
-def scale(s, a):  # type: ignore[no-untyped-def]
+def scale(s, a):
     return (s * a[0], s * a[1], s * a[2])
 
 
 @njit(cache=True)
-def norm(a):  # type: ignore[no-untyped-def]
+def norm(a):
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
 
 @njit(cache=True)
-def rotv(k, a, p):  # type: ignore[no-untyped-def]
+def rotv(k, a, p):
     """``R(k, a) p`` by Rodrigues' formula."""
     c = math.cos(a)
     s = math.sin(a)
@@ -54,7 +54,7 @@ def rotv(k, a, p):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def rot(k, a):  # type: ignore[no-untyped-def]
+def rot(k, a):
     """The rotation matrix ``R(k, a)`` (rows)."""
     c = math.cos(a)
     s = math.sin(a)
@@ -66,13 +66,13 @@ def rot(k, a):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def mv(m, v):  # type: ignore[no-untyped-def]
+def mv(m, v):
     """``m v``."""
     return (dot(m[0], v), dot(m[1], v), dot(m[2], v))
 
 
 @njit(cache=True)
-def mtv(m, v):  # type: ignore[no-untyped-def]
+def mtv(m, v):
     """``m^T v``."""
     return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
             m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
@@ -80,12 +80,12 @@ def mtv(m, v):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def col(m, j):  # type: ignore[no-untyped-def]
+def col(m, j):
     return (m[0][j], m[1][j], m[2][j])
 
 
 @njit(cache=True)
-def mm(a, b):  # type: ignore[no-untyped-def]
+def mm(a, b):
     """``a b``."""
     c0, c1, c2 = col(b, 0), col(b, 1), col(b, 2)
     return ((dot(a[0], c0), dot(a[0], c1), dot(a[0], c2)),
@@ -94,7 +94,7 @@ def mm(a, b):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def mtm(a, b):  # type: ignore[no-untyped-def]
+def mtm(a, b):
     """``a^T b``."""
     a0, a1, a2 = col(a, 0), col(a, 1), col(a, 2)
     c0, c1, c2 = col(b, 0), col(b, 1), col(b, 2)
@@ -104,13 +104,13 @@ def mtm(a, b):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def v3(a, i):  # type: ignore[no-untyped-def]
+def v3(a, i):
     """Row ``i`` of a (n, 3) array as a V3."""
     return (a[i, 0], a[i, 1], a[i, 2])
 
 
 @njit(cache=True)
-def m3(a, i):  # type: ignore[no-untyped-def]
+def m3(a, i):
     """The 3x3 block of the (n, >=3, >=3) array ``a[i]`` as an M3."""
     return ((a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]), (a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
             (a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))

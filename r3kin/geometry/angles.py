@@ -21,7 +21,7 @@ from .subproblems import EXACT_TOL, sp1_one, sp2_one
 
 
 @njit(cache=True)
-def normal_to(k):  # type: ignore[no-untyped-def]
+def normal_to(k):
     """A unit vector normal to the unit vector ``k``."""
     a = (1.0, 0.0, 0.0) if abs(k[0]) < 0.6 else (0.0, 1.0, 0.0)
     v = cross(k, a)
@@ -29,7 +29,7 @@ def normal_to(k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _last(k1, k2, k3, r, a1, a2):  # type: ignore[no-untyped-def]
+def _last(k1, k2, k3, r, a1, a2):
     """``a3`` and the residual of ``R(k3, a3) = (R1 R2)^T R`` on ``k3``."""
     u = normal_to(k3)
     # (R1 R2)^T R u = R2^T R1^T R u
@@ -40,7 +40,7 @@ def _last(k1, k2, k3, r, a1, a2):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def davenport3_one(k1, k2, k3, r):  # type: ignore[no-untyped-def]
+def davenport3_one(k1, k2, k3, r):
     """``(a1, a2, a3, b1, b2, b3, exact)`` (rad): the two splits
     ``r = R(k1, a1) R(k2, a2) R(k3, a3)`` (r an M3)."""
     m1, a2, n1, b2, exact = sp2_one(k1, k2, mv(r, k3), k3)
@@ -51,7 +51,7 @@ def davenport3_one(k1, k2, k3, r):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def davenport2_one(k1, k2, r):  # type: ignore[no-untyped-def]
+def davenport2_one(k1, k2, r):
     """``(a1, a2, exact)`` (rad) with ``r = R(k1, a1) R(k2, a2)`` (r an M3)."""
     a1, e1 = sp1_one(k1, k2, mv(r, k2))
     u = normal_to(k2)

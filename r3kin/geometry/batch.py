@@ -40,20 +40,20 @@ def _scalars(x: Any, n: int) -> Array:
 
 
 @njit(cache=True)
-def _sp1(k, p, q, a, ok):  # type: ignore[no-untyped-def]
+def _sp1(k, p, q, a, ok):
     for i in range(k.shape[0]):
         a[i], ok[i] = sp1_one(v3(k, i), v3(p, i), v3(q, i))
 
 
 @njit(cache=True)
-def _sp2(k1, k2, p1, p2, a1, a2, ok):  # type: ignore[no-untyped-def]
+def _sp2(k1, k2, p1, p2, a1, a2, ok):
     for i in range(k1.shape[0]):
         a1[i, 0], a2[i, 0], a1[i, 1], a2[i, 1], ok[i] = sp2_one(
             v3(k1, i), v3(k2, i), v3(p1, i), v3(p2, i))
 
 
 @njit(cache=True)
-def _sp34(three, h, k, p, d, a, ok):  # type: ignore[no-untyped-def]
+def _sp34(three, h, k, p, d, a, ok):
     for i in range(k.shape[0]):
         if three:
             a[i, 0], a[i, 1], ok[i] = sp3_one(v3(k, i), v3(p, i), v3(h, i), d[i])
@@ -62,14 +62,14 @@ def _sp34(three, h, k, p, d, a, ok):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _sp5(p0, p1, p2, p3, k1, k2, k3, a, n):  # type: ignore[no-untyped-def]
+def _sp5(p0, p1, p2, p3, k1, k2, k3, a, n):
     for i in range(p0.shape[0]):
         n[i] = sp5_one(v3(p0, i), v3(p1, i), v3(p2, i), v3(p3, i), v3(k1, i), v3(k2, i),
                        v3(k3, i), a[i, :, 0], a[i, :, 1], a[i, :, 2])
 
 
 @njit(cache=True)
-def _sp6(h, k, p, d, a, n):  # type: ignore[no-untyped-def]
+def _sp6(h, k, p, d, a, n):
     for i in range(h.shape[0]):
         hh, kk, pp = h[i], k[i], p[i]
         n[i] = sp6_one(v3(hh, 0), v3(kk, 0), v3(pp, 0), v3(hh, 1), v3(kk, 1), v3(pp, 1),
@@ -78,7 +78,7 @@ def _sp6(h, k, p, d, a, n):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def _normal(o1, h1, o2, h2, tol, c1, c2, dist, par):  # type: ignore[no-untyped-def]
+def _normal(o1, h1, o2, h2, tol, c1, c2, dist, par):
     for i in range(o1.shape[0]):
         x, y, dist[i], par[i] = common_normal_one(v3(o1, i), v3(h1, i), v3(o2, i),
                                                   v3(h2, i), tol)
@@ -87,7 +87,7 @@ def _normal(o1, h1, o2, h2, tol, c1, c2, dist, par):  # type: ignore[no-untyped-
 
 
 @njit(cache=True)
-def _daven(k1, k2, k3, r, a, ok):  # type: ignore[no-untyped-def]
+def _daven(k1, k2, k3, r, a, ok):
     for i in range(k1.shape[0]):
         if a.shape[1] == 2:
             (a[i, 0, 0], a[i, 0, 1], a[i, 0, 2], a[i, 1, 0], a[i, 1, 1], a[i, 1, 2],
@@ -139,7 +139,7 @@ def sp5(p0: Any, p1: Any, p2: Any, p3: Any, k1: Any, k2: Any, k3: Any
     rows = _rows(p0, p1, p2, p3, k1, k2, k3)
     n = rows[0].shape[0]
     a, cnt = np.zeros((n, 4, 3)), np.zeros(n, dtype=np.int64)
-    _sp5(*rows, a, cnt)
+    _sp5(*rows, a, cnt)  # type: ignore[call-arg]
     return a, cnt
 
 

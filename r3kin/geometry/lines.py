@@ -15,7 +15,7 @@ from ._vec import add, cross, dot, norm, scale, sub
 
 
 @njit(cache=True)
-def common_normal_one(o1, h1, o2, h2, tol):  # type: ignore[no-untyped-def]
+def common_normal_one(o1, h1, o2, h2, tol):
     """``(c1, c2, distance, parallel)``: the feet (m) of the common normal of the lines
     ``(o1, h1)`` and ``(o2, h2)``, their distance (m) and whether ``|h1 x h2| <= tol``."""
     n = cross(h1, h2)

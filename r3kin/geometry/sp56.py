@@ -33,26 +33,26 @@ from .subproblems import sp1_one
 
 
 @njit(cache=True)
-def _terms(h, k, p):  # type: ignore[no-untyped-def]
+def _terms(h, k, p):
     """``h . R(k, a) p = c0 + cc cos a + cs sin a``: ``(c0, cc, cs)``."""
     c0 = dot(h, k) * dot(k, p)
     return c0, dot(h, p) - c0, dot(h, cross(k, p))
 
 
 @njit(cache=True)
-def _trig(a0, a1, b1, a2, b2, t):  # type: ignore[no-untyped-def]
+def _trig(a0, a1, b1, a2, b2, t):
     return (a0 + a1 * math.cos(t) + b1 * math.sin(t) + a2 * math.cos(2.0 * t)
             + b2 * math.sin(2.0 * t))
 
 
 @njit(cache=True)
-def _dtrig(a1, b1, a2, b2, t):  # type: ignore[no-untyped-def]
+def _dtrig(a1, b1, a2, b2, t):
     return (-a1 * math.sin(t) + b1 * math.cos(t) - 2.0 * a2 * math.sin(2.0 * t)
             + 2.0 * b2 * math.cos(2.0 * t))
 
 
 @njit(cache=True)
-def trig_quadratic_roots(a0, a1, b1, a2, b2, out):  # type: ignore[no-untyped-def]
+def trig_quadratic_roots(a0, a1, b1, a2, b2, out):
     """Real roots ``a`` (rad, in (-pi, pi]) of
     ``a0 + a1 cos a + b1 sin a + a2 cos 2a + b2 sin 2a = 0`` written to ``out`` (>= 4);
     returns their number (0 when the form is constant)."""
@@ -104,7 +104,7 @@ def trig_quadratic_roots(a0, a1, b1, a2, b2, out):  # type: ignore[no-untyped-de
 
 
 @njit(cache=True)
-def _quartic(c4, c3, c2, c1, c0):  # type: ignore[no-untyped-def]
+def _quartic(c4, c3, c2, c1, c0):
     """The 4 complex roots of ``c4 t^4 + ... + c0`` (``c4 != 0``), Aberth-Ehrlich."""
     b3, b2, b1, b0 = c3 / c4, c2 / c4, c1 / c4, c0 / c4
     rad = 1.0 + max(max(abs(b3), abs(b2)), max(abs(b1), abs(b0)))
@@ -132,7 +132,7 @@ def _quartic(c4, c3, c2, c1, c0):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def sp6_one(h1, k1, p1, h2, k2, p2, h3, k3, p3, h4, k4, p4, d1, d2,  # type: ignore[no-untyped-def]
+def sp6_one(h1, k1, p1, h2, k2, p2, h3, k3, p3, h4, k4, p4, d1, d2,
             out1, out2):
     """SP6: solutions ``(out1[i], out2[i])`` (rad) for ``i < n``; returns ``n`` (0-4)."""
     e01, m00, m01 = _terms(h1, k1, p1)
@@ -173,7 +173,7 @@ def sp6_one(h1, k1, p1, h2, k2, p2, h3, k3, p3, h4, k4, p4, d1, d2,  # type: ign
 
 
 @njit(cache=True)
-def _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1, a, b):  # type: ignore[no-untyped-def]
+def _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1, a, b):
     """Newton steps on both equations ``F u(a) + G u(b) = e`` at once (the root of the
     eliminated form leaves the other angle's ``|u| = 1`` only approximately)."""
     for _ in range(3):
@@ -191,7 +191,7 @@ def _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1, a, b):  # type: ign
 
 
 @njit(cache=True)
-def sp5_one(p0, p1, p2, p3, k1, k2, k3, out1, out2, out3):  # type: ignore[no-untyped-def]
+def sp5_one(p0, p1, p2, p3, k1, k2, k3, out1, out2, out3):
     """SP5: solutions ``(out1[i], out2[i], out3[i])`` (rad) for ``i < n``; returns ``n``."""
     nk2 = (-k2[0], -k2[1], -k2[2])
     np2 = (-p2[0], -p2[1], -p2[2])

@@ -36,7 +36,7 @@ EXACT_TOL = 1e-9
 
 
 @njit(cache=True)
-def sp1_one(k, p, q):  # type: ignore[no-untyped-def]
+def sp1_one(k, p, q):
     """SP1: ``(a, exact)`` with ``R(k, a) p`` closest to ``q`` (rad)."""
     kp = dot(k, p)
     kq = dot(k, q)
@@ -46,7 +46,7 @@ def sp1_one(k, p, q):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def sp4_one(h, k, p, d):  # type: ignore[no-untyped-def]
+def sp4_one(h, k, p, d):
     """SP4: ``(a_plus, a_minus, exact)``, the roots of ``h . R(k, a) p = d`` (rad).
 
     When ``h . R(k, a) p`` does not depend on ``a`` (``r = 0``) both angles are 0 and
@@ -71,7 +71,7 @@ def sp4_one(h, k, p, d):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def sp3_one(k, p, q, d):  # type: ignore[no-untyped-def]
+def sp3_one(k, p, q, d):
     """SP3: ``(a_plus, a_minus, exact)``, the roots of ``|R(k, a) p - q| = d`` (rad)."""
     e = 0.5 * (dot(p, p) + dot(q, q) - d * d)
     a1, a2, exact = sp4_one(q, k, p, e)
@@ -81,7 +81,7 @@ def sp3_one(k, p, q, d):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def sp2_one(k1, k2, p1, p2):  # type: ignore[no-untyped-def]
+def sp2_one(k1, k2, p1, p2):
     """SP2: ``(a1_plus, a2_plus, a1_minus, a2_minus, exact)`` with
     ``R(k1, a1) p1 = R(k2, a2) p2`` (rad), pairs in SP4's root order of ``a1``."""
     n1 = norm(p1)

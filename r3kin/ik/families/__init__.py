@@ -81,7 +81,7 @@ def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL) -> Family | None:
         raise ValueError("H and P must be finite")
     h = h / np.linalg.norm(h, axis=1, keepdims=True)
     o = _points(p)
-    c1, c2, dist, par = common_normal(o[:5], h[:5], o[1:6], h[1:6], tol)
+    c1, _, dist, par = common_normal(o[:5], h[:5], o[1:6], h[1:6], tol)
     meets = (dist <= tol) & ~par  # meets[j]: axes j and j + 1 (0-based) meet
     if par[1] and par[2] and not par[0] and not par[3] and meets[4]:
         o = o.copy()

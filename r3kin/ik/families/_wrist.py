@@ -9,7 +9,7 @@ from ...geometry.angles import davenport3_one
 
 
 @njit(cache=True)
-def target(t, i, p6, p0):  # type: ignore[no-untyped-def]
+def target(t, i, p6, p0):
     """Target ``i`` of ``t`` (N, 4, 4) as ``(R06, p16)``: the product of the six joint
     rotations and ``p0T - R06 p6 - p0`` (m), the point the first joints must place."""
     r = m3(t, i)
@@ -18,7 +18,7 @@ def target(t, i, p6, p0):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
-def spherical_wrist(h, r06, t1, t2, t3, q, ok, i, slot, exact):  # type: ignore[no-untyped-def]
+def spherical_wrist(h, r06, t1, t2, t3, q, ok, i, slot, exact):
     """Joints 4-6 of a spherical wrist for the first three ``t1..t3``: slots ``slot`` and
     ``slot + 1`` of row ``i`` (wrist root ``+`` then ``-``)."""
     r03 = mm(mm(rot(v3(h, 0), t1), rot(v3(h, 1), t2)), rot(v3(h, 2), t3))
@@ -28,7 +28,7 @@ def spherical_wrist(h, r06, t1, t2, t3, q, ok, i, slot, exact):  # type: ignore[
 
 
 @njit(cache=True)
-def put(q, ok, i, s, a, b, c, d, e, f, exact):  # type: ignore[no-untyped-def]
+def put(q, ok, i, s, a, b, c, d, e, f, exact):
     q[i, s, 0] = a
     q[i, s, 1] = b
     q[i, s, 2] = c

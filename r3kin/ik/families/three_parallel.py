@@ -20,7 +20,7 @@ from ._wrist import put, target
 
 
 @njit(cache=True)
-def solve_kernel(h, p, t, q, ok):  # type: ignore[no-untyped-def]
+def solve_kernel(h, p, t, q, ok):
     """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
     h1, h2, h3, h4, h5, h6 = v3(h, 0), v3(h, 1), v3(h, 2), v3(h, 3), v3(h, 4), v3(h, 5)
     p0, p1, p2, p3, p4, p6 = v3(p, 0), v3(p, 1), v3(p, 2), v3(p, 3), v3(p, 4), v3(p, 6)
