@@ -91,25 +91,6 @@ def test_batch_solve_within_limits_and_equal_to_single(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", sorted(SIX_AXIS))
-def test_scalar_closed_form_equals_batched(name: str) -> None:
-    """The single-target closed form on Python floats gives the batched candidates: the
-    same exactness flags and angles (modulo 2 pi) up to rounding."""
-    rob = robot(name)
-    targets = rob.fk(sample_q(rob, 80, seed=29))
-    qb, okb = analytic.closed_form(rob, targets)
-    st = analytic.structure(rob)
-    assert st is not None
-    ss = analytic._scalar_structure(st)
-    ch = rob.chain
-    for t, qi, oki in zip(targets, qb, okb):
-        cands = analytic._closed_form_one(ss, t.tolist())
-        ok = np.array([c[1] for c in cands])
-        qs = (np.array([c[0] for c in cands]) - ch.offset) * ch.sign
-        np.testing.assert_array_equal(ok, oki)
-        assert _wrapped_distance(qs[ok], qi[ok], rob.is_rotary).max(initial=0.0) < 1e-9
-
-
-@pytest.mark.parametrize("name", sorted(SIX_AXIS))
 def test_scalar_paths_equal_numpy_paths(name: str) -> None:
     """``ik_all`` and ``ik`` (with and without q0, with a silhouette) on Python floats return
     what the numpy path with N = 1 returns, label for label."""
@@ -288,28 +269,6 @@ def test_ik_all_batch_refuses_what_it_cannot_do() -> None:
     fig2 = robot("brodtmann-fig2")  # 8 axes: single-target enumeration only
     with pytest.raises(ValueError, match="per target"):
         fig2.ik_all(fig2.fk(sample_q(fig2, 2, seed=1)))
-
-
-@pytest.mark.parametrize("name", [*sorted(SIX_AXIS), "puma560", "intersect-23"])
-def test_generated_closed_forms_equal_the_reference(name: str) -> None:
-    """The generated straight-line closed forms (numpy arrays; Python floats) give the
-    numpy reference's exactness flags and angles (modulo 2 pi), branch for branch."""
-    rob = _intersect23() if name == "intersect-23" else robot(name)
-    st = analytic.structure(rob)
-    assert st is not None
-    targets = rob.fk(sample_q(rob, 200, seed=47))
-    ref, ok_ref = analytic._closed_form_reference(st, targets)
-    arr, ok_arr = analytic._generated(st, "array")(targets, analytic.GEOMETRY_TOL)
-    np.testing.assert_array_equal(ok_arr, ok_ref)
-    assert ok_ref.mean() > 0.4  # mostly exact roots: the comparison is not vacuous
-    d = np.angle(np.exp(1j * (arr - ref)))
-    assert np.abs(d[ok_ref]).max() < 1e-9
-    fn = analytic._scalar_code(st)
-    for t, r, okr in zip(targets[:40], ref, ok_ref):
-        one = fn(t.tolist(), analytic.GEOMETRY_TOL)
-        assert [bool(c[1]) for c in one] == okr.tolist()
-        d = np.angle(np.exp(1j * (np.array([c[0] for c in one]) - r)))
-        assert np.abs(d[okr]).max(initial=0.0) < 1e-9
 
 
 @pytest.mark.parametrize("name", ["ur5", "kinova"])

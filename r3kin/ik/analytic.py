@@ -12,9 +12,9 @@ The structure is read from the chain at mechanical zero (home axes ``h_j`` and a
   parallel, or axes 1 and 2 intersect, or axes 2 and 3 intersect (4 roots); the wrist
   orientation has 2 roots: up to 8 solutions.
 
-The steps are the Paden–Kahan subproblems (rotate a vector onto another; a distance; a
-projection), batched over targets and branches, run as straight-line code generated per
-arm (:mod:`r3kin.ik._closed_code`). Each candidate is checked by FK; one above half the
+The steps are the subproblem chains of :mod:`r3kin.ik.families` (Paden–Kahan / IK-Geo
+subproblems of :mod:`r3kin.geometry`, one compiled kernel per family looping over the
+targets; N = 1 for a single target). Each candidate is checked by FK; one above half the
 tolerances is re-solved for the target compensated by its FK error and, if still above,
 polished by Newton steps (so the FK-measured error reaches the requested tolerance,
 1e-12 m / 1e-12 rad if asked); each is labelled by its silhouette, e.g.
@@ -26,7 +26,7 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 
 from ..chain import per_chain
 from ..kinematics import forward
-from . import _closed_code, _kernel, numeric
+from . import _kernel, families, numeric
 from ._scalar import ScalarKernel
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
@@ -228,53 +228,18 @@ def detect(h: Array, o: Array, m: Array, tol: float = GEOMETRY_TOL) -> Structure
 
 
 # ---------------------------------------------------------------------------------------
-# The closed forms: NVO angles (B, 8, 6), validity (B, 8). Branches are flattened into the
-# batch axis root by root (index = ((b * 2 + i) * 2 + j) * 2 + k) and reordered at the end.
+# The closed forms: the subproblem chains of r3kin.ik.families (compiled), NVO angles
+# (N, 8, 6) and validity (N, 8) in the branch order of BRANCHES.
 # ---------------------------------------------------------------------------------------
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 candidates: +1 the first root, -1 the other.
-BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1)])
+BRANCHES = families.BRANCHES
 
-
-def _wrist_point(st: Structure, tgt: Array) -> tuple[Array, Array]:
-    rt = tgt[:, :3, :3] @ st.m[:3, :3].T  # product of the six NVO rotations
-    return rt, tgt[:, :3, 3] + rt @ (st.w - st.m[:3, 3])
-
-
-def _three_parallel(st: Structure, tgt: Array) -> tuple[Array, Array]:
-    h, o, kx = st.h, st.o, st.kx
-    b = tgt.shape[0]
-    rt, wt = _wrist_point(st, tgt)
-    # Shoulder: h1 . R0^T (wt - o0) = h1 . (w - o0)  (rotations about the parallel axes
-    # keep the component along h1); solved for R0^T = R3(h0, -t0).
-    a0, ok = sp4(h[1], h[0], kx[0], wt - o[0], np.full(b, h[1] @ (st.w - o[0])))
-    m0, ok, rt, wt = _split(a0, ok, rt, wt)
-    r0t = _rot(kx[0], m0)
-    g = r0t @ rt  # R1 R2 R3 R4 R5
-    x = (r0t @ (wt - o[0])[:, :, None])[..., 0] + o[0]
-    # Wrist: h1 . R4 h5 = h1 . g h5.
-    gt_h1 = h[1] @ g  # g^T h1, (2B, 3)
-    a4, ok4 = sp4(h[1], h[4], kx[4], np.broadcast_to(h[5], (2 * b, 3)), gt_h1 @ h[5])
-    t4, ok, g, x, gt_h1, m0 = _split(a4, ok & ok4, g, x, gt_h1, m0)
-    r4 = _rot(kx[4], t4)
-    # Joint 6: R5^T R4^T h1 = g^T h1.
-    t5 = -sp1(h[5], kx[5], h[1] @ r4, gt_h1)
-    r45 = r4 @ _rot(kx[5], t5)
-    r123 = g @ np.swapaxes(r45, 1, 2)
-    ref = _perp(h[1])
-    t123 = sp1(h[1], kx[1], np.broadcast_to(ref, (4 * b, 3)), r123 @ ref)
-    y = x - o[1] - _rot(kx[1], t123) @ (st.w - o[3])
-    # Elbow: |R3(h1, t1) (o2 - o1) - y| = |o3 - o2|.
-    a1, ok1 = sp3(h[1], kx[1], o[2] - o[1], y, np.full(4 * b, np.linalg.norm(o[3] - o[2])))
-    t1, ok, y, t123, m0, t4, t5 = _split(a1, ok & ok1, y, t123, m0, t4, t5)
-    u = _apply(h[1], kx[1], -t1, y) - (o[2] - o[1])
-    t2 = sp1(h[1], kx[1], np.broadcast_to(o[3] - o[2], (8 * b, 3)), u)
-    # Axes 3, 4 may be antiparallel to axis 2: angles about h1 carry their sign.
-    s2, s3 = float(h[2] @ h[1]), float(h[3] @ h[1])
-    out = np.stack([-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), t4, t5], axis=1)
-    # Flattened order (shoulder, wrist, elbow) -> (shoulder, elbow, wrist).
-    out = out.reshape(b, 2, 2, 2, 6).transpose(0, 1, 3, 2, 4).reshape(b, 8, 6)
-    return out, ok.reshape(b, 2, 2, 2).transpose(0, 1, 3, 2).reshape(b, 8)
+#: The family of each structure (kind, spherical-wrist case).
+_FAMILY_KIND = {("three-parallel", ""): "three-parallel",
+                ("spherical-wrist", "parallel-23"): "spherical-parallel",
+                ("spherical-wrist", "intersect-12"): "spherical-shoulder",
+                ("spherical-wrist", "intersect-23"): "spherical-intersecting"}
 
 
 def _perp(h: Array) -> Array:
@@ -283,92 +248,35 @@ def _perp(h: Array) -> Array:
     return np.asarray(v / np.linalg.norm(v), dtype=float)
 
 
-def _spherical(st: Structure, tgt: Array) -> tuple[Array, Array]:
-    h, o, w, kx = st.h, st.o, st.w, st.kx
-    b = tgt.shape[0]
-    rt, wt = _wrist_point(st, tgt)
-    if st.case == "parallel-23":
-        a0, ok = sp4(h[1], h[0], kx[0], wt - o[0], np.full(b, h[1] @ (w - o[0])))
-        m0, ok, rt, wt = _split(a0, ok, rt, wt)
-        y = _apply(h[0], kx[0], m0, wt - o[0]) + o[0] - o[1]
-        a1, ok1 = sp3(h[1], kx[1], o[2] - o[1], y, np.full(2 * b, np.linalg.norm(w - o[2])))
-        t1, ok, y, m0, rt = _split(a1, ok & ok1, y, m0, rt)
-        t2 = sp1(h[2], kx[2], np.broadcast_to(w - o[2], (4 * b, 3)),
-                 _apply(h[1], kx[1], -t1, y) - (o[2] - o[1]))
-        pos = np.stack([-m0, t1, t2], axis=1)
-    elif st.case == "intersect-12":
-        c = o[0]
-        a2, ok = sp3(h[2], kx[2], w - o[2], np.broadcast_to(c - o[2], (b, 3)),
-                     np.linalg.norm(wt - c, axis=1))
-        t2, ok, rt, wt = _split(a2, ok, rt, wt)
-        v = _apply(h[2], kx[2], t2, np.broadcast_to(w - o[2], (2 * b, 3))) + o[2] - c
-        # R0 R1 v = wt - c  <=>  R3(h0, -t0) (wt - c) = R3(h1, t1) v
-        m0, t1, ok01 = sp2(h[0], kx[0], h[1], kx[1], wt - c, v)
-        ok = np.repeat(ok & ok01, 2)
-        t2 = np.repeat(t2, 2)
-        rt = np.repeat(rt, 2, axis=0)
-        pos = np.stack([-m0.reshape(-1), t1.reshape(-1), t2], axis=1)
-        # flattened order (elbow, shoulder) -> (shoulder, elbow)
-        perm = np.arange(4 * b).reshape(b, 2, 2).transpose(0, 2, 1).reshape(-1)
-        pos, ok, rt = pos[perm], ok[perm], rt[perm]
-    else:  # intersect-23
-        d = o[1]
-        a0, ok = sp3(h[0], kx[0], wt - o[0], np.broadcast_to(d - o[0], (b, 3)),
-                     np.full(b, np.linalg.norm(w - d)))
-        m0, ok, rt, wt = _split(a0, ok, rt, wt)
-        x = _apply(h[0], kx[0], m0, wt - o[0]) + o[0]
-        # R1 R2 (w - d) = x - d  <=>  R3(h1, -t1) (x - d) = R3(h2, t2) (w - d)
-        m1, t2, ok12 = sp2(h[1], kx[1], h[2], kx[2], x - d, np.broadcast_to(w - d, (2 * b, 3)))
-        ok = np.repeat(ok & ok12, 2)
-        pos = np.stack([-np.repeat(m0, 2), -m1.reshape(-1), t2.reshape(-1)], axis=1)
-        rt = np.repeat(rt, 2, axis=0)
-    # Wrist: R3 R4 R5 = (R0 R1 R2)^T rt; R3(h3, -t3) (rw h5) = R3(h4, t4) h5.
-    r012 = _rot(kx[0], pos[:, 0]) @ _rot(kx[1], pos[:, 1]) @ _rot(kx[2], pos[:, 2])
-    rw = np.swapaxes(r012, 1, 2) @ rt
-    m3, t4, ok34 = sp2(h[3], kx[3], h[4], kx[4], rw @ h[5], np.broadcast_to(h[5], (4 * b, 3)))
-    ok = np.repeat(ok & ok34, 2)
-    m3, t4 = m3.reshape(-1), t4.reshape(-1)
-    rw = np.repeat(rw, 2, axis=0)
-    pos = np.repeat(pos, 2, axis=0)
-    r5 = np.swapaxes(_rot(kx[3], -m3) @ _rot(kx[4], t4), 1, 2) @ rw
-    ref = _perp(h[5])
-    t5 = sp1(h[5], kx[5], np.broadcast_to(ref, (8 * b, 3)), r5 @ ref)
-    out = np.concatenate([pos, np.stack([-m3, t4, t5], axis=1)], axis=1)
-    return out.reshape(b, 8, 6), ok.reshape(b, 8)
+_FAMILIES: dict[int, tuple[Structure, families.Family]] = {}
+
+
+def _family(st: Structure) -> families.Family:
+    """The :class:`r3kin.ik.families.Family` of ``st`` (cached by identity): its axes and
+    the offsets between the structure's axis points, moved to the wrist point."""
+    hit = _FAMILIES.get(id(st))
+    if hit is not None and hit[0] is st:
+        return hit[1]
+    o = st.o.copy()
+    o[4] = o[5] = st.w
+    if st.kind == "spherical-wrist":
+        o[3] = st.w
+    pts = np.vstack([o, st.m[:3, 3][None]])
+    p = np.ascontiguousarray(np.diff(pts, axis=0, prepend=np.zeros((1, 3))))
+    fam = families.Family(_FAMILY_KIND[(st.kind, st.case)], np.ascontiguousarray(st.h), p)
+    if len(_FAMILIES) > 64:
+        _FAMILIES.clear()
+    _FAMILIES[id(st)] = (st, fam)
+    return fam
 
 
 def closed_form_angles(st: Structure, targets: Array) -> tuple[Array, Array]:
     """NVO angles ``(N, 8, 6)`` (rad, branch order of :data:`BRANCHES`) of the six axes of
-    ``st`` for ``targets`` (N, 4, 4), and whether every subproblem had an exact root.
-
-    Runs the straight-line code generated for ``st`` (:mod:`r3kin.ik._closed_code`: the
-    subproblems with the constant geometry folded in, every branch in its own arrays of
-    ``N``), 2.5-4x faster than :func:`_three_parallel` / :func:`_spherical`, the numpy
-    reference it is tested against (UR5 1.6 vs 4.9 us per target, Kinova 3.1 vs 7.3)."""
-    return _generated(st, "array")(np.asarray(targets, dtype=float), GEOMETRY_TOL)
-
-
-def _closed_form_reference(st: Structure, targets: Array) -> tuple[Array, Array]:
-    """:func:`closed_form_angles` by the numpy subproblems (branches flattened into the
-    batch axis)."""
-    fn = _three_parallel if st.kind == "three-parallel" else _spherical
-    return fn(st, targets)
-
-
-_GENERATED: dict[tuple[Any, ...], Callable[..., Any]] = {}
-
-
-def _generated(st: Structure, backend: str, branch: int | None = None) -> Callable[..., Any]:
-    """The generated closed form of ``st`` (all branches, or ``branch`` alone), cached by
-    its geometry, not its identity."""
-    key = (backend, branch, st.kind, st.case, st.h.tobytes(), st.o.tobytes(),
-           st.w.tobytes(), st.m.tobytes())
-    fn = _GENERATED.get(key)
-    if fn is None:
-        if len(_GENERATED) > 256:
-            _GENERATED.clear()
-        fn = _GENERATED[key] = _closed_code.generate(_scalar_structure(st), backend, branch)
-    return fn
+    ``st`` for TCP ``targets`` (N, 4, 4), and whether every subproblem had an exact root
+    (the compiled family kernel of :mod:`r3kin.ik.families`)."""
+    t = np.array(targets, dtype=float)
+    t[:, :3, :3] = t[:, :3, :3] @ st.m[:3, :3].T  # the product of the six NVO rotations
+    return families.solve(_family(st), t)
 
 
 def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
@@ -546,11 +454,7 @@ def _corrected(robot: Robot, st: Structure, rows: Array, q: Array, tt: Array, po
     t1[:, :3, :3] = a @ tr
     t1[:, :3, 3] = (a @ (tp - pc)[:, :, None])[..., 0] + tp
     t1[:, 3, 3] = 1.0
-    theta = np.empty((rows.size, q.shape[1]))
-    branch = rows % 8
-    for b in np.unique(branch):
-        sel = np.flatnonzero(branch == b)
-        theta[sel] = _generated(st, "array", int(b))(t1[sel], GEOMETRY_TOL)
+    theta = closed_form_angles(st, t1)[0][np.arange(rows.size), rows % 8]
     ch = robot.chain
     qc = wrap_into_limits((theta - ch.offset) * ch.sign, robot, None if ref is None else
                           ref[rows])
@@ -708,187 +612,44 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
 # ---------------------------------------------------------------------------------------
 
 V3 = tuple[float, float, float]
-M3 = tuple[V3, V3, V3]
-
-
-def _d(a: V3, b: V3) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _sub(a: V3, b: V3) -> V3:
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
-
-
-def _add(a: V3, b: V3) -> V3:
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
-
-
-def _cr(a: V3, b: V3) -> V3:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _mv(m: M3, v: V3) -> V3:
-    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = m
-    x, y, z = v
-    return (m00 * x + m01 * y + m02 * z, m10 * x + m11 * y + m12 * z,
-            m20 * x + m21 * y + m22 * z)
-
-
-def _mtv(m: M3, v: V3) -> V3:
-    """``m^T v``."""
-    return (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
-            m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
-            m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
-
-
-def _mm(a: M3, b: M3) -> M3:
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
-    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b
-    return ((a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21,
-             a00 * b02 + a01 * b12 + a02 * b22),
-            (a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21,
-             a10 * b02 + a11 * b12 + a12 * b22),
-            (a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21,
-             a20 * b02 + a21 * b12 + a22 * b22))
-
-
-def _mtm(a: M3, b: M3) -> M3:
-    """``a^T b``."""
-    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a
-    return _mm(((a00, a10, a20), (a01, a11, a21), (a02, a12, a22)), b)
-
-
-def _mmt(a: M3, b: M3) -> M3:
-    """``a b^T``."""
-    (b00, b01, b02), (b10, b11, b12), (b20, b21, b22) = b
-    return _mm(a, ((b00, b10, b20), (b01, b11, b21), (b02, b12, b22)))
-
-
-def _rot1(k: V3, a: float) -> M3:
-    """``R3(k, a)`` for a unit axis ``k``."""
-    c, s = math.cos(a), math.sin(a)
-    v = 1.0 - c
-    x, y, z = k
-    return ((x * x * v + c, x * y * v - z * s, x * z * v + y * s),
-            (y * x * v + z * s, y * y * v + c, y * z * v - x * s),
-            (z * x * v - y * s, z * y * v + x * s, z * z * v + c))
-
-
-def _apply1(k: V3, a: float, p: V3) -> V3:
-    """``R3(k, a) p``."""
-    c, s = math.cos(a), math.sin(a)
-    kx, ky, kz = k
-    px, py, pz = p
-    kp = (px * kx + py * ky + pz * kz) * (1.0 - c)
-    return (px * c + (ky * pz - kz * py) * s + kp * kx,
-            py * c + (kz * px - kx * pz) * s + kp * ky,
-            pz * c + (kx * py - ky * px) * s + kp * kz)
-
-
-def _sp1(k: V3, p: V3, q: V3) -> float:
-    kx, ky, kz = k
-    px, py, pz = p
-    qx, qy, qz = q
-    # -p . (k x q),  p . q - (p . k)(q . k)
-    return math.atan2(-(px * (ky * qz - kz * qy) + py * (kz * qx - kx * qz)
-                        + pz * (kx * qy - ky * qx)),
-                      px * qx + py * qy + pz * qz
-                      - (px * kx + py * ky + pz * kz) * (qx * kx + qy * ky + qz * kz))
-
-
-def _sp4(h: V3, k: V3, p: V3, d: float) -> tuple[tuple[float, float], bool]:
-    hx, hy, hz = h
-    kx, ky, kz = k
-    px, py, pz = p
-    kp = px * kx + py * ky + pz * kz
-    hk = hx * kx + hy * ky + hz * kz
-    a_ = px * hx + py * hy + pz * hz - kp * hk
-    b_ = hx * (ky * pz - kz * py) + hy * (kz * px - kx * pz) + hz * (kx * py - ky * px)
-    r = math.hypot(a_, b_)
-    phi = math.atan2(b_, a_)
-    if r <= GEOMETRY_TOL:
-        return (phi, phi), False
-    c = (d - kp * hk) / r
-    w = math.acos(min(1.0, max(-1.0, c)))
-    return (phi + w, phi - w), abs(c) <= 1.0 + 1e-9
-
-
-def _sp3(k: V3, p: V3, q: V3, d: float) -> tuple[tuple[float, float], bool]:
-    return _sp4(q, k, p, 0.5 * (_d(p, p) + _d(q, q) - d * d))
-
-
-def _sp2(k1: V3, k2: V3, p1: V3, p2: V3) -> tuple[list[tuple[float, float]], bool]:
-    a1, ok = _sp4(k2, k1, p1, _d(p2, k2))
-    return [(a, _sp1(k2, p2, _apply1(k1, a, p1))) for a in a1], ok
-
-
-@dataclass(frozen=True, eq=False)
-class _ScalarStructure:
-    """A :class:`Structure` as tuples, with the constants of the closed forms."""
-
-    kind: str
-    case: str
-    h: tuple[V3, ...]
-    o: tuple[V3, ...]
-    w: V3
-    mr: M3  # home tool rotation
-    mp: V3  # home tool position
-    perp1: V3
-    perp5: V3
-
-
-def _tup(v: Array) -> V3:
-    return (float(v[0]), float(v[1]), float(v[2]))
-
-
-_SCALAR_STRUCTURES: dict[int, tuple[Structure, _ScalarStructure]] = {}
-
-
-def _scalar_structure(st: Structure) -> _ScalarStructure:
-    """The (cached) tuple form of ``st`` (structures live in :func:`_structure_cached`)."""
-    hit = _SCALAR_STRUCTURES.get(id(st))
-    if hit is not None and hit[0] is st:
-        return hit[1]
-    ss = _ScalarStructure(st.kind, st.case, tuple(_tup(x) for x in st.h),
-                          tuple(_tup(x) for x in st.o), _tup(st.w),
-                          tuple(_tup(r) for r in st.m[:3, :3]),  # type: ignore[arg-type]
-                          _tup(st.m[:3, 3]), _tup(_perp(st.h[1])), _tup(_perp(st.h[5])))
-    if len(_SCALAR_STRUCTURES) > 64:
-        _SCALAR_STRUCTURES.clear()
-    _SCALAR_STRUCTURES[id(st)] = (st, ss)
-    return ss
-
-
-_SCALAR_CODE: dict[int, tuple[Structure, Callable[..., Any]]] = {}
 
 
 def _scalar_code(st: Structure) -> Callable[..., Any]:
-    """The generated scalar closed form of ``st`` (``f(target lists, tol)`` -> 8
-    ``(angles, exact)``), cached by identity in front of :func:`_generated`."""
-    hit = _SCALAR_CODE.get(id(st))
-    if hit is not None and hit[0] is st:
-        return hit[1]
-    fn = _generated(st, "scalar")
-    if len(_SCALAR_CODE) > 64:
-        _SCALAR_CODE.clear()
-    _SCALAR_CODE[id(st)] = (st, fn)
-    return fn
+    """``f(target rows, tol)`` -> the 8 ``(NVO angles, exact)`` of one target (lists), by
+    the compiled family kernel with N = 1."""
+    fam = _family(st)
+    mr = st.m[:3, :3]
 
-
-_SCALAR_BRANCH_CODE: dict[tuple[int, int], tuple[Structure, Callable[..., Any]]] = {}
+    def one(tl: list[list[float]], tol: float = GEOMETRY_TOL) -> list[tuple[list[float], bool]]:
+        t = np.eye(4)
+        t[:3] = tl[:3]
+        t[:3, :3] = t[:3, :3] @ mr.T
+        theta, ok = families.solve(fam, t)
+        return list(zip(theta[0].tolist(), ok[0].tolist()))
+    return one
 
 
 def _scalar_branch_code(st: Structure, b: int) -> Callable[..., Any]:
-    """The generated scalar closed form of branch ``b`` of ``st`` alone (``f(target lists,
-    tol)`` -> 6 angles), cached by identity."""
-    hit = _SCALAR_BRANCH_CODE.get((id(st), b))
-    if hit is not None and hit[0] is st:
-        return hit[1]
-    fn = _generated(st, "scalar", b)
-    if len(_SCALAR_BRANCH_CODE) > 512:
-        _SCALAR_BRANCH_CODE.clear()
-    _SCALAR_BRANCH_CODE[(id(st), b)] = (st, fn)
-    return fn
+    """``f(target rows, tol)`` -> the NVO angles (list) of branch ``b`` alone."""
+    fn = _scalar_code(st)
+
+    def one(tl: list[list[float]], tol: float = GEOMETRY_TOL) -> list[float]:
+        out: list[float] = fn(tl, tol)[b][0]
+        return out
+    return one
+
+
+def _generated(st: Structure, backend: str, branch: int | None = None) -> Callable[..., Any]:
+    """The closed form of ``st`` as a function of targets: ``"array"`` ``f(targets (N, 4, 4),
+    tol)`` -> ``(angles (N, 8, 6), exact (N, 8))`` (``branch``: angles ``(N, 6)`` of that
+    branch), ``"scalar"`` as :func:`_scalar_code` (``branch``: :func:`_scalar_branch_code`)."""
+    if backend == "scalar":
+        return _scalar_code(st) if branch is None else _scalar_branch_code(st, branch)
+
+    def arr(targets: Array, tol: float = GEOMETRY_TOL) -> Any:
+        theta, ok = closed_form_angles(st, targets)
+        return (theta, ok) if branch is None else theta[:, branch]
+    return arr
 
 
 def _compensated(tl: list[list[float]], p: list[float], r: list[list[float]]
@@ -911,100 +672,6 @@ def _compensated(tl: list[list[float]], p: list[float], r: list[list[float]]
              m10 * a2 + m11 * b2 + m12 * c2, m10 * d0 + m11 * d1 + m12 * d2 + t1],
             [m20 * a0 + m21 * b0 + m22 * c0, m20 * a1 + m21 * b1 + m22 * c1,
              m20 * a2 + m21 * b2 + m22 * c2, m20 * d0 + m21 * d1 + m22 * d2 + t2]]
-
-
-def _closed_form_one(ss: _ScalarStructure, tgt: list[list[float]]
-                     ) -> list[tuple[list[float], bool]]:
-    """NVO angles and exactness of the 8 candidates of one target (branch order)."""
-    return [(theta, ok) for _, theta, ok in _closed_form_iter(ss, tgt)]
-
-
-def _closed_form_iter(ss: _ScalarStructure, tgt: list[list[float]]
-                      ) -> Iterator[tuple[int, list[float], bool]]:
-    """``(branch, NVO angles, exact)`` of one target's candidates in branch order, each
-    computed when asked for (shared steps once): the first usable one costs ~1/4 of all."""
-    h, o, w = ss.h, ss.o, ss.w
-    rtg: M3 = tuple(tuple(r[:3]) for r in tgt[:3])  # type: ignore[assignment]
-    rt = _mmt(rtg, ss.mr)
-    wt = _add((tgt[0][3], tgt[1][3], tgt[2][3]), _mv(rt, _sub(w, ss.mp)))
-    if ss.kind == "three-parallel":
-        a0, ok0 = _sp4(h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
-        o21, o32, w3 = _sub(o[2], o[1]), _sub(o[3], o[2]), _sub(w, o[3])
-        l32 = math.sqrt(_d(o32, o32))
-        s2, s3 = _d(h[2], h[1]), _d(h[3], h[1])
-        for i0, m0 in enumerate(a0):
-            r0t = _rot1(h[0], m0)
-            g = _mm(r0t, rt)
-            x = _add(_mv(r0t, _sub(wt, o[0])), o[0])
-            gt_h1 = _mtv(g, h[1])
-            a4, ok4 = _sp4(h[1], h[4], h[5], _d(gt_h1, h[5]))
-            wrists: dict[int, tuple[float, float, V3, tuple[float, float], bool]] = {}
-            for i1 in (0, 1):
-                for i4 in (0, 1):  # branch index i0 * 4 + i1 * 2 + i4
-                    if i4 not in wrists:
-                        t4 = a4[i4]
-                        r4 = _rot1(h[4], t4)
-                        t5 = -_sp1(h[5], _mtv(r4, h[1]), gt_h1)
-                        r123 = _mmt(g, _mm(r4, _rot1(h[5], t5)))
-                        t123 = _sp1(h[1], ss.perp1, _mv(r123, ss.perp1))
-                        y = _sub(_sub(x, o[1]), _apply1(h[1], t123, w3))
-                        a1, ok1 = _sp3(h[1], o21, y, l32)
-                        wrists[i4] = (t5, t123, y, a1, ok1)
-                    t5, t123, y, a1, ok1 = wrists[i4]
-                    t1 = a1[i1]
-                    u = _sub(_apply1(h[1], -t1, y), o21)
-                    t2 = _sp1(h[1], o32, u)
-                    yield (i0 * 4 + i1 * 2 + i4,
-                           [-m0, t1, s2 * t2, s3 * (t123 - t1 - t2), a4[i4], t5],
-                           ok0 and ok4 and ok1)
-        return
-    for ip, (p0, p1, p2), okp in _positions_iter(ss, wt):
-        r012 = _mm(_mm(_rot1(h[0], p0), _rot1(h[1], p1)), _rot1(h[2], p2))
-        rw = _mtm(r012, rt)
-        pairs, ok34 = _sp2(h[3], h[4], _mv(rw, h[5]), h[5])
-        for i34, (m3, t4) in enumerate(pairs):
-            r5 = _mtm(_mm(_rot1(h[3], -m3), _rot1(h[4], t4)), rw)
-            t5 = _sp1(h[5], ss.perp5, _mv(r5, ss.perp5))
-            yield ip * 2 + i34, [p0, p1, p2, -m3, t4, t5], okp and ok34
-
-
-def _positions_iter(ss: _ScalarStructure, wt: V3
-                    ) -> Iterator[tuple[int, tuple[float, float, float], bool]]:
-    """Spherical wrist: joints 1-3 placing the wrist centre at ``wt``, in (shoulder,
-    elbow) order, each when asked for."""
-    h, o, w = ss.h, ss.o, ss.w
-    if ss.case == "parallel-23":
-        a0, ok0 = _sp4(h[1], h[0], _sub(wt, o[0]), _d(h[1], _sub(w, o[0])))
-        o21, w2 = _sub(o[2], o[1]), _sub(w, o[2])
-        lw2 = math.sqrt(_d(w2, w2))
-        for i0, m0 in enumerate(a0):
-            y = _sub(_add(_apply1(h[0], m0, _sub(wt, o[0])), o[0]), o[1])
-            a1, ok1 = _sp3(h[1], o21, y, lw2)
-            for i1, t1 in enumerate(a1):
-                t2 = _sp1(h[2], w2, _sub(_apply1(h[1], -t1, y), o21))
-                yield i0 * 2 + i1, (-m0, t1, t2), ok0 and ok1
-    elif ss.case == "intersect-12":
-        c = o[0]
-        w2, c2, wc = _sub(w, o[2]), _sub(c, o[2]), _sub(wt, c)
-        a2, ok2 = _sp3(h[2], w2, c2, math.sqrt(_d(wc, wc)))
-        shoulders: dict[int, tuple[list[tuple[float, float]], bool]] = {}
-        for i01 in (0, 1):
-            for i2 in (0, 1):  # index i01 * 2 + i2
-                if i2 not in shoulders:
-                    v = _add(_apply1(h[2], a2[i2], w2), _sub(o[2], c))
-                    shoulders[i2] = _sp2(h[0], h[1], wc, v)
-                pairs, ok01 = shoulders[i2]
-                m0, t1 = pairs[i01]
-                yield i01 * 2 + i2, (-m0, t1, a2[i2]), ok2 and ok01
-    else:  # intersect-23
-        dd = o[1]
-        wd = _sub(w, dd)
-        a0, ok0 = _sp3(h[0], _sub(wt, o[0]), _sub(dd, o[0]), math.sqrt(_d(wd, wd)))
-        for i0, m0 in enumerate(a0):
-            x = _add(_apply1(h[0], m0, _sub(wt, o[0])), o[0])
-            pairs, ok12 = _sp2(h[1], h[2], _sub(x, dd), wd)
-            for i12, (m1, t2) in enumerate(pairs):
-                yield i0 * 2 + i12, (-m0, -m1, t2), ok0 and ok12
 
 
 def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[bool],
@@ -1189,8 +856,7 @@ def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[st
     # ik_all (no `usable`) takes all eight: the generated straight-line code forms them at
     # once (~2x faster than the lazy tuple code).
     thetas: Iterable[tuple[int, list[float], Any]] = (
-        _closed_form_iter(_scalar_structure(st), tl) if usable is not None else
-        ((b, th, ok) for b, (th, ok) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL))))
+        (b, th, ok) for b, (th, ok) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)))
     raw: Iterable[tuple[int, list[float]]] = (
         (b, _wrap_one([(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)],
                       ctx.lo, ctx.hi, ctx.rotary, ref))

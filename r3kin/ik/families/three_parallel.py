@@ -4,9 +4,10 @@ Geometry (canonical ``P``: ``p56 = 0`` at the meet ``W`` of axes 5 and 6):
 ``p16 = R1 (p12 + R2 (p23 + R3 (p34 + R4 p45)))``. Rotations about ``h2 = +-h3 = +-h4``
 keep the component along ``h2``: ``h2 . R1^T p16 = h2 . (p12 + p23 + p34 + p45)``, SP4 for
 ``q1`` (shoulder, 2 roots), and ``h2 . R1^T R06 h6 = h2 . R5 h6``, SP4 for ``q5`` (wrist,
-2 roots). ``R6 (R06^T R1 h2) = R5^T h2`` gives ``q6`` (SP1) and ``R2 R3 R4 =
-R1^T R06 (R5 R6)^T`` their sum ``q234`` (SP1). Then ``y = R1^T p16 - p12 - R234 p45 =
-R2 (p23 + R3 p34)``: SP3 for ``q3`` (elbow, 2 roots), ``q2`` by SP1 and
+2 roots). With ``g = R1^T R06 = R234 R5 R6``, ``g h6 = R234 R5 h6`` gives the sum
+``q234`` (SP1), then ``R6 = R5^T R234^T g`` gives ``q6`` (SP1). Then
+``y = R1^T p16 - p12 - R234 p45 = R2 (p23 + R3 p34)``: SP3 for ``q3`` (elbow, 2 roots),
+``q2`` by SP1 and
 ``q4 = s4 (q234 - q2 - s3 q3)`` with ``s = h . h2`` (antiparallel axes turn backwards).
 """
 
@@ -15,6 +16,7 @@ from __future__ import annotations
 from numba import njit
 
 from ...geometry._vec import add, dot, mm, mtm, mtv, mv, norm, rot, rotv, scale, sub, v3
+from ...geometry.angles import normal_to
 from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
 from ._wrist import put, target
 
@@ -27,6 +29,7 @@ def solve_kernel(h, p, t, q, ok):
     d1 = dot(h2, add(add(p1, p2), add(p3, p4)))
     s3, s4 = dot(h3, h2), dot(h4, h2)
     m2 = scale(-1.0, p2)
+    u6 = normal_to(h6)
     for i in range(t.shape[0]):
         r06, p16 = target(t, i, p6, p0)
         s1a, s1b, e1 = sp4_one(p16, h1, h2, d1)
@@ -39,12 +42,14 @@ def solve_kernel(h, p, t, q, ok):
             w5a, w5b, e5 = sp4_one(h2, h5, h6, dot(gh2, h6))
             for wi in range(2):
                 t5 = w5a if wi == 0 else w5b
-                t6, e6 = sp1_one(h6, gh2, rotv(h5, -t5, h2))
-                r56 = mm(rot(h5, t5), rot(h6, t6))
-                r234 = mm(g, ((r56[0][0], r56[1][0], r56[2][0]),
-                              (r56[0][1], r56[1][1], r56[2][1]),
-                              (r56[0][2], r56[1][2], r56[2][2])))
-                t234, _ = sp1_one(h2, h5, mv(r234, h5))
+                # q2+q3+q4 from g h6 = R234 R5 h6, then q6 from the whole matrix
+                # R6 = R5^T R234^T g: an error in the first is absorbed by the second, so
+                # the orientation stays exact near the wrist singularity (h6 || h2).
+                t234, _ = sp1_one(h2, rotv(h5, t5, h6), mv(g, h6))
+                r234 = rot(h2, t234)
+                r6 = mtm(mm(r234, rot(h5, t5)), g)
+                t6, e6 = sp1_one(h6, u6, mv(r6, u6))
+                e6 = e6 and abs(dot(mv(r6, h6), h6) - 1.0) <= 1e-9
                 y = sub(x, mv(r234, p4))
                 s3a, s3b, e3 = sp3_one(h3, p3, m2, norm(y))
                 for ei in range(2):
