@@ -14,7 +14,9 @@ Conventions (docs/converters.md):
 from __future__ import annotations
 
 import difflib
+import io
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,6 +27,8 @@ from ..errors import MissingDependency
 from ..robot import Robot
 from ..table import TableError
 from .compact import Axis, FrameSpec, Waypoint, build_table
+from .urdf_limits import joint_limits
+from .xacro import description_stem, expand_xacro, is_xacro, xacro_source
 
 _KINDS = {"revolute": "rotary", "continuous": "rotary", "prismatic": "telescope"}
 
@@ -41,15 +45,16 @@ class _Joint:
     mimic: str | None
 
 
-def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
-    """Robot name, link names and joints of the URDF at ``path`` (yourdfpy, no meshes)."""
+def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Joint]]:
+    """Robot name, link names and joints of the URDF at ``path`` (yourdfpy, no meshes), or
+    of the URDF ``text`` expanded from the xacro file ``path``."""
     try:
         import yourdfpy
     except ImportError as exc:  # pragma: no cover - exercised only without yourdfpy
         raise MissingDependency("yourdfpy", "urdf", "Reading URDF files") from exc
     try:
         urdf = yourdfpy.URDF.load(
-            str(path),
+            str(path) if text is None else io.BytesIO(text.encode("utf-8")),
             build_scene_graph=False,
             build_collision_scene_graph=False,
             load_meshes=False,
@@ -63,10 +68,7 @@ def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
         raise TableError("not a URDF file: no <robot> with links", file=str(path))
     joints = []
     for j in robot.joints:
-        lim = None
-        if j.type in ("revolute", "prismatic") and j.limit is not None:
-            if j.limit.lower is not None and j.limit.upper is not None:
-                lim = (float(j.limit.lower), float(j.limit.upper))
+        lim = joint_limits(j.name, j.type, j.limit, str(path))
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
         joints.append(
@@ -118,12 +120,17 @@ def from_urdf(
     name: str | None = None,
     title: str | None = None,
     notes: str | None = None,
+    packages: Mapping[str, str | os.PathLike[str]] | None = None,
+    xacro_args: Mapping[str, Any] | None = None,
 ) -> Robot:
     """The NVO table of the chain ``base_link`` -> ``tip_link`` of a URDF file, as a Robot.
 
     Parameters
     ----------
-    path : the URDF file.
+    path : the URDF file, or a xacro file (``*.xacro``, expanded by
+        :func:`r3kin.convert.xacro.expand_xacro`; needs ``r3kin[xacro]``).
+    packages : xacro only: package name -> folder for ``$(find NAME)`` / ``package://``.
+    xacro_args : xacro only: ``$(arg NAME)`` values.
     base_link : link whose origin is point A; default the URDF's root link.
     tip_link : link whose frame is the TCP; default the only leaf below ``base_link``
         (an error listing the candidates when the tree branches).
@@ -139,7 +146,10 @@ def from_urdf(
     if not p.is_file():
         raise FileNotFoundError(f"{p}: no such URDF file")
     file = str(p)
-    robot_name, links, joints = _load(p)
+    text = None
+    if is_xacro(p):
+        text = expand_xacro(p, packages, xacro_args)
+    robot_name, links, joints = _load(p, text)
     link_set = set(links)
     children: dict[str, list[_Joint]] = {}
     parent_joint: dict[str, _Joint] = {}
@@ -230,6 +240,8 @@ def from_urdf(
     source: dict[str, Any] = {"kind": "urdf", "file": rel}
     if package:
         source["package"] = package
+    if text is not None:
+        source |= xacro_source(packages, xacro_args)
     source |= {"robot": robot_name, "base_link": base, "tip_link": tip}
     if notes:
         source["notes"] = notes
@@ -238,7 +250,7 @@ def from_urdf(
         steps,
         pose[:3, :3],
         base_frame=FrameSpec(base, base_pose[:3, :3]),
-        name=name if name is not None else p.stem,
+        name=name if name is not None else description_stem(p),
         title=title if title is not None else f"{robot_name}: {base} -> {tip} (from {p.name})",
         source=source,
     )
