@@ -1,4 +1,5 @@
-"""``r3kin convert``: a URDF chain -> an NVO table file (printed as ``r3kin show`` does)."""
+"""``r3kin convert``: a URDF, xacro or MJCF chain -> an NVO table file (printed as
+``r3kin show`` does); several ``--tip`` write one table per tip into a folder."""
 
 from __future__ import annotations
 
@@ -13,24 +14,33 @@ ORDER = 40
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "convert",
-        help="convert a URDF chain to an NVO table",
-        description="Convert the chain BASE -> TIP of a URDF to the most compact NVO table "
-        "(CCR = the URDF's root frame, joint values = the URDF's own; see docs/converters.md). "
-        "Meshes are never loaded. Nothing is written when the conversion fails.",
+        help="convert a URDF, xacro or MJCF chain to an NVO table",
+        description="Convert the chain BASE -> TIP of a URDF, xacro (*.xacro) or MJCF file to "
+        "the most compact NVO table (CCR = the URDF's root frame or MuJoCo's world, joint "
+        "values = the file's own; see docs/converters.md and docs/formats/). Meshes are never "
+        "loaded. Nothing is written when the conversion fails.",
         epilog="examples:\n"
         "  r3kin convert arm.urdf --tip tool0 -o robots/arm.toml\n"
+        "  r3kin convert arm.urdf.xacro --package arm_support=../support --xacro-arg "
+        "prefix:=left_ -o arm.toml\n"
+        "  r3kin convert robot.xml --tip-site attachment_site -o arm.toml     (MJCF)\n"
+        "  r3kin convert tree.urdf --tip left_tool --tip right_tool -o tables/\n"
         "  r3kin convert --erd ur5 -o robots/ur5.toml     (example-robot-data catalog)\n"
         "  r3kin convert --erd-list",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("urdf", nargs="?", help="URDF file")
-    p.add_argument("--base", metavar="LINK", help="base link (point A); default the root link")
-    p.add_argument("--tip", metavar="LINK",
-                   help="tip link (the TCP); default the only leaf below the base")
+    p.add_argument("urdf", nargs="?", metavar="FILE", help="URDF, xacro or MJCF file")
+    p.add_argument("--base", metavar="LINK",
+                   help="base link or MJCF body (point A); default the root link / world")
+    p.add_argument("--tip", metavar="LINK", action="append",
+                   help="tip link or MJCF body (the TCP); default the only leaf below the "
+                   "base; repeat for one table per tip (-o then names a folder)")
+    add_description_options(p)
     p.add_argument("--erd", metavar="NAME",
                    help="convert a catalogued example-robot-data arm instead of a file")
     p.add_argument("--erd-list", action="store_true", help="list the example-robot-data catalog")
-    p.add_argument("-o", "--output", metavar="FILE", help="table file to write (.toml)")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="table file to write (.toml); a folder with several --tip")
     p.add_argument("--name", help="table name (default: the output file's stem)")
     p.add_argument("--title", help="one-line title")
     p.add_argument("--toml", action="store_true", help="print the table file text")
@@ -55,10 +65,15 @@ def run(args: argparse.Namespace) -> int:
             robot = _renamed(robot, name, args.title)
     else:
         if not args.urdf:
-            raise ValueError("give a URDF file (or --erd NAME)")
-        from ..convert import from_urdf
+            raise ValueError("give a URDF, xacro or MJCF file (or --erd NAME)")
+        from ..convert.formats import load_description
 
-        robot = from_urdf(args.urdf, args.base, args.tip, name=name, title=args.title)
+        tips = args.tip or []
+        if len(tips) > 1:
+            return _convert_tips(args, tips)
+        robot = load_description(args.urdf, args.base, tips[0] if tips else None,
+                                 tip_site=args.tip_site, name=name, title=args.title,
+                                 **description_kwargs(args))
     if args.output:
         out = Path(args.output)
         if out.suffix != ".toml":
@@ -66,6 +81,43 @@ def run(args: argparse.Namespace) -> int:
         robot.save(out)
     print(format_table(robot.table) if args.toml else table_text(robot.table),
           end="" if args.toml else "\n")
+    return 0
+
+
+def add_description_options(p: argparse.ArgumentParser) -> None:
+    """``--package``, ``--xacro-arg`` (xacro) and ``--tip-site`` (MJCF), shared with
+    ``r3kin validate``."""
+    p.add_argument("--package", metavar="NAME=DIR", action="append", default=[],
+                   help="xacro: folder of package NAME for $(find NAME) and package://NAME/ "
+                   "(repeatable)")
+    p.add_argument("--xacro-arg", metavar="NAME:=VALUE", action="append", default=[],
+                   help="xacro: value of $(arg NAME) (repeatable)")
+    p.add_argument("--tip-site", metavar="SITE",
+                   help="MJCF: the site whose frame is the TCP")
+
+
+def description_kwargs(args: argparse.Namespace) -> dict[str, dict[str, str]]:
+    """``packages`` and ``xacro_args`` from the parsed ``--package`` / ``--xacro-arg``."""
+    from ..convert.xacro import parse_package_map, parse_xacro_args
+
+    return {"packages": parse_package_map(args.package),
+            "xacro_args": parse_xacro_args(args.xacro_arg)}
+
+
+def _convert_tips(args: argparse.Namespace, tips: list[str]) -> int:
+    from ..convert.formats import description_format
+    from ..convert.tree import convert_tips
+
+    if not args.output:
+        raise ValueError("several --tip need -o FOLDER (one table per tip is written there)")
+    if args.name or args.title or args.toml or args.tip_site:
+        raise ValueError("--name, --title, --toml and --tip-site take one tip only")
+    if description_format(args.urdf) == "mjcf":
+        raise ValueError(f"{args.urdf}: several --tip are read from URDF/xacro trees only")
+    for path, robot in convert_tips(args.urdf, tips, args.output, args.base,
+                                    **description_kwargs(args)):
+        print(f"wrote {path}  ({robot.dof} joints, {robot.table.source.get('base_link')} -> "
+              f"{robot.table.source.get('tip_link')})")
     return 0
 
 
