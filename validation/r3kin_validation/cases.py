@@ -47,6 +47,7 @@ class Case:
     references: dict[str, Reference] = field(default_factory=dict)
     ik_reference: PinocchioReference | None = None
     mapping_errors: dict[str, str] = field(default_factory=dict)
+    notes: dict[str, str] = field(default_factory=dict)  # label -> how it was compared
 
 
 def example_robot_data_dir() -> Path:
@@ -237,19 +238,27 @@ def export_case(robot: Robot, name: str, workdir: Path) -> Case:
 
 
 def build_case(spec: str, workdir: Path, *, base_link: str | None = None,
-               tip_link: str | None = None) -> Case:
-    """The case for ``spec``: a bundled robot name, a table file (.toml) or a URDF file."""
-    if spec.lower().endswith(".urdf") or spec.lower().endswith(".xml"):
-        from r3kin.convert import from_urdf
-        urdf = Path(spec).resolve()
-        if not urdf.is_file():
-            raise FileNotFoundError(f"{spec}: no such URDF file")
-        kwargs = {k: v for k, v in (("base_link", base_link), ("tip_link", tip_link)) if v}
-        robot = from_urdf(urdf, **kwargs)
-        return urdf_case(robot, urdf, Path(spec).stem, "urdf-file")
+               tip_link: str | None = None, references: tuple[str, ...] | None = None,
+               **description: Any) -> Case:
+    """The case for ``spec``: a bundled robot name, a table file (.toml) or a URDF, xacro or
+    MJCF file (``description``: ``tip_site``, ``packages``, ``xacro_args``, ``name``, see
+    :func:`~r3kin_validation.description_cases.description_case`). ``references``: the
+    engines to compare with (default Pinocchio, MuJoCo for MJCF)."""
+    from . import description_cases as dc
+
+    if spec.lower().endswith((".urdf", ".xml", ".xacro")):
+        return dc.description_case(spec, base_link=base_link, tip_link=tip_link,
+                                   references=references, **description)
     robot = r3kin.load(spec)
     name = robot.name or Path(spec).stem
     kind = str(robot.table.source.get("kind", ""))
+    if kind == "mjcf":
+        return dc.mjcf_case(robot, source_file(robot.table.source, robot.path), name, kind,
+                            references or ("mujoco",))
+    if kind == "urdf" and (references or str(robot.table.source.get("file", "")).endswith(
+            ".xacro")):
+        return dc.urdf_file_case(robot, source_file(robot.table.source, robot.path), name,
+                                 kind, references or ("pinocchio",))
     if kind == "urdf":
         return urdf_case(robot, source_file(robot.table.source, robot.path), name, "urdf")
     if kind == "dh":

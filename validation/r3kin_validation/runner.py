@@ -20,6 +20,7 @@ import r3kin
 
 from .cases import Case, build_case, make_workdir
 from .checks import batch_consistency, compare, failed_check
+from .description_cases import disagreement_checks, note_check
 from .ik_check import ik_cross_check
 from .results import (
     DEFAULT_IK_SAMPLES,
@@ -111,11 +112,16 @@ def validate_case(case: Case, config: RunConfig, progress: Progress | None = Non
     q = sample_q(robot, config.samples, config.seed)
     for label, message in case.mapping_errors.items():
         rep.checks.append(failed_check("model", label, message))
+    results = {}
     for label, ref in case.references.items():
         try:
-            rep.checks += compare(robot, q, ref.evaluate(q), label, th)
+            results[label] = ref.evaluate(q)
+            rep.checks += compare(robot, q, results[label], label, th)
         except Exception as exc:
             rep.checks.append(failed_check("compare", label, _err(exc)))
+    if len(results) > 1:
+        rep.checks += disagreement_checks(case, q, results, th)
+    rep.checks += [note_check(label, msg) for label, msg in case.notes.items()]
     if not case.references and not case.mapping_errors:
         rep.checks.append(failed_check("model", "none", "no reference model for this robot"))
     tick(f"{case.name}: batch")
