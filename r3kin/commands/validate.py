@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from ..errors import MissingDependency
+from .convert import add_description_options, description_kwargs
 
 ORDER = 30
 
@@ -21,6 +22,10 @@ examples:
   r3kin validate --all --md report.md --json report.json --junit report.xml --plots plots
   r3kin validate brodtmann-fig2 --samples 2000 --seed 7
   r3kin validate my_robot.urdf --base base_link --tip tool0 --junit my_robot.xml
+  r3kin validate arm.urdf.xacro --package arm_support=../support --xacro-arg prefix:=l_
+  r3kin validate robot.xml --tip-site attachment_site            (MJCF, against MuJoCo)
+  r3kin validate arm.urdf --reference pinocchio,mujoco           (two engines)
+  r3kin validate baxter.urdf --all-chains --skip-leaf '*_finger_tip'
 
 Position thresholds scale with the robot's reach: the limit is
 --pos-tol * max(1, reach / 1 m). IK figures are reported but count toward PASS/FAIL only
@@ -50,7 +55,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robots", nargs="*", metavar="ROBOT",
-                   help="bundled robot name, .toml table or .urdf file")
+                   help="bundled robot name, .toml table, or URDF, xacro or MJCF file")
     p.add_argument("--all", action="store_true", help="every bundled robot (r3kin show --list)")
     p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, metavar="K",
                    help=f"random configurations per robot (default {DEFAULT_SAMPLES})")
@@ -65,6 +70,14 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                    help="URDF base link for .urdf arguments (default: the root link)")
     p.add_argument("--tip", dest="tip_link", metavar="LINK",
                    help="URDF tip link for .urdf arguments (default: the converter's choice)")
+    p.add_argument("--reference", metavar="ENGINES",
+                   help="engines to compare with, comma-separated: pinocchio, mujoco "
+                   "(default pinocchio; mujoco for MJCF files)")
+    p.add_argument("--all-chains", action="store_true",
+                   help="URDF/xacro trees: validate every chain from the base to a leaf")
+    p.add_argument("--skip-leaf", metavar="PATTERN", action="append", default=[],
+                   help="with --all-chains: leaves to skip (fnmatch pattern; repeatable)")
+    add_description_options(p)
     p.add_argument("--ik-samples", type=int, default=DEFAULT_IK_SAMPLES, metavar="N",
                    help=f"IK targets per robot (default {DEFAULT_IK_SAMPLES})")
     p.add_argument("--no-ik", action="store_true", help="skip the IK cross-check")
@@ -106,13 +119,23 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("name at least one ROBOT, or use --all")
     if args.samples < 1 or args.ik_samples < 1:
         raise ValueError("--samples and --ik-samples must be >= 1")
+    from r3kin_validation.description_cases import parse_references
+    from r3kin_validation.trees import chain_jobs, print_groups
+
+    if args.all_chains and args.tip_link:
+        raise ValueError("--all-chains takes every leaf as a tip; drop --tip")
+    if args.skip_leaf and not args.all_chains:
+        raise ValueError("--skip-leaf applies with --all-chains only")
     config = RunConfig(
         samples=args.samples, seed=args.seed, ik_samples=args.ik_samples, ik=not args.no_ik,
         base_link=args.base_link, tip_link=args.tip_link,
+        references=parse_references(args.reference) if args.reference else None,
+        tip_site=args.tip_site, **description_kwargs(args),
         thresholds=Thresholds(position=args.pos_tol, rotation=args.rot_tol,
                               ik_required=args.ik_required,
                               ik_min_success=args.ik_min_success,
                               ik_position=args.ik_pos_tol, ik_rotation=args.ik_rot_tol))
+    found = chain_jobs(specs, config, args.skip_leaf) if args.all_chains else None
     console = Console()
     if not console.is_terminal and "COLUMNS" not in os.environ:
         console = Console(width=120)  # CI logs: no terminal width to follow
@@ -121,10 +144,13 @@ def run(args: argparse.Namespace) -> int:
                   TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
                   console=err_console, transient=True,
                   disable=args.no_progress or not err_console.is_terminal) as bar:
-        task = bar.add_task("validating", total=len(specs) * STEPS_PER_ROBOT)
+        jobs = found.jobs if found else [(s, config) for s in specs]
+        task = bar.add_task("validating", total=len(jobs) * STEPS_PER_ROBOT)
         report = run_all(specs, config, lambda msg: bar.update(task, advance=1,
-                                                                description=msg))
+                                                                description=msg), jobs=jobs)
     rp.print_terminal(report, details=args.details, console=console)
+    if found:
+        print_groups(report, found, console)
     plots = None
     if args.plots:
         from r3kin_validation.plots import write_plots

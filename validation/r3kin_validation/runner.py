@@ -49,6 +49,13 @@ class RunConfig:
     ik: bool = True
     base_link: str | None = None
     tip_link: str | None = None
+    #: Engines to compare with ("pinocchio", "mujoco"); None: Pinocchio (MuJoCo for MJCF).
+    references: tuple[str, ...] | None = None
+    #: For description files: MJCF tip site, xacro package map and arguments, report name.
+    tip_site: str | None = None
+    packages: dict[str, str] = field(default_factory=dict)
+    xacro_args: dict[str, str] = field(default_factory=dict)
+    name: str | None = None
 
 
 @dataclass
@@ -87,9 +94,12 @@ def versions() -> dict[str, str]:
     """Versions of r3kin, Pinocchio, numpy and Python."""
     import pinocchio as pin
 
+    from .mujoco_model import versions as mujoco_versions
+
     return {
         "r3kin": str(r3kin.__version__),
         "pinocchio": str(pin.__version__),
+        **mujoco_versions(),
         "numpy": str(np.__version__),
         "python": platform.python_version(),
     }
@@ -145,10 +155,14 @@ def validate_one(spec: str, config: RunConfig, workdir: Path,
     """Load ``spec`` and check it; a failure to load becomes a failing report."""
     tick = progress or (lambda _msg: None)
     t0 = time.perf_counter()
-    name = Path(spec).stem if ("/" in spec or spec.endswith((".toml", ".urdf"))) else spec
+    name = config.name or (Path(spec).stem if ("/" in spec or spec.endswith(
+        (".toml", ".urdf", ".xml", ".xacro"))) else spec)
     tick(f"{name}: load")
     try:
-        case = build_case(spec, workdir, base_link=config.base_link, tip_link=config.tip_link)
+        case = build_case(spec, workdir, base_link=config.base_link, tip_link=config.tip_link,
+                          references=config.references, tip_site=config.tip_site,
+                          packages=config.packages, xacro_args=config.xacro_args,
+                          name=config.name)
     except Exception as exc:
         for _ in range(STEPS_PER_ROBOT - 1):
             tick(f"{name}: failed")
@@ -169,12 +183,15 @@ def validate_one(spec: str, config: RunConfig, workdir: Path,
 
 
 def run(specs: Sequence[str], config: RunConfig | None = None,
-        progress: Progress | None = None) -> RunReport:
-    """Validate every robot in ``specs`` (names, table files or URDF files)."""
+        progress: Progress | None = None, *,
+        jobs: Sequence[tuple[str, RunConfig]] | None = None) -> RunReport:
+    """Validate every robot in ``specs`` (names, table files, URDF/xacro/MJCF files), or
+    every ``(spec, config)`` of ``jobs`` (one chain each, e.g. ``--all-chains``)."""
     config = config or RunConfig()
+    todo = list(jobs) if jobs is not None else [(s, config) for s in specs]
     t0 = time.perf_counter()
     with make_workdir() as tmp:
-        reports = [validate_one(s, config, Path(tmp), progress) for s in specs]
+        reports = [validate_one(s, c, Path(tmp), progress) for s, c in todo]
     return RunReport(reports, config, versions(), time.perf_counter() - t0)
 
 
