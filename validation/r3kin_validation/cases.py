@@ -261,9 +261,10 @@ def build_case(spec: str, workdir: Path, *, base_link: str | None = None,
                                  kind, references or ("pinocchio",))
     if kind == "urdf":
         return urdf_case(robot, source_file(robot.table.source, robot.path), name, "urdf")
-    if kind == "dh":
-        return dh_case(robot, name)
-    return export_case(robot, name, workdir)
+    case = dh_case(robot, name) if kind == "dh" else export_case(robot, name, workdir)
+    if references and "mujoco" in references:
+        dc.add_mujoco_to_table_case(case, workdir / f"{name or 'robot'}.urdf")
+    return case
 
 
 def make_workdir() -> tempfile.TemporaryDirectory[str]:

@@ -184,3 +184,22 @@ def description_case(spec: str, *, base_link: str | None = None, tip_link: str |
     if fmt == "mjcf":
         return mjcf_case(robot, path, label, "mjcf-file", references or ("mujoco",))
     return urdf_file_case(robot, path, label, f"{fmt}-file", references or ("pinocchio",))
+
+
+def add_mujoco_to_table_case(case: Case, export: Path) -> None:
+    """``--reference mujoco`` for a table without a source model: MuJoCo compiling the
+    table's URDF export (written by :func:`~r3kin_validation.cases.export_case` to
+    ``export``); DH tables keep their DH references only. Either way the report says so."""
+    from .cases import EXPORT_TIP
+    from .mujoco_model import MujocoReference, model_from_urdf
+
+    label = "mujoco-export"
+    if case.kind != "export" or not export.is_file():
+        case.notes[label] = (f"MuJoCo is not a reference for {case.kind} tables (compared "
+                             "with the DH product and Pinocchio's model of the DH rows)")
+        return
+    _add(case, label, lambda: MujocoReference(model_from_urdf(export), case.robot.joint_names,
+                                              EXPORT_TIP, label=label))
+    if label in case.references:
+        case.notes[label] = ("MuJoCo compiled the table's URDF export; TCP, joints and "
+                             "Jacobian compared (named frames only against Pinocchio)")

@@ -7,9 +7,11 @@ other hinge/slide joint is at 0 and ball/free joints at ``qpos0`` — the conver
 mechanical zero (docs/formats/mjcf.md).
 
 For a URDF, MuJoCo compiles a copy without ``<visual>``/``<collision>`` (meshes are not
-needed for kinematics and ``package://`` paths would not resolve) and with
-``<compiler fusestatic="false">`` so that links behind fixed joints stay bodies; masses are
-bounded (``boundmass``) so that massless links compile. Any chain link or frame that
+needed for kinematics and ``package://`` paths would not resolve) and without
+``<inertial>`` (MuJoCo rejects inertias that violate the triangle inequality, which some
+URDFs carry, and inertia plays no part in kinematics), with
+``<compiler fusestatic="false">`` so that links behind fixed joints stay bodies and
+``boundmass``/``boundinertia`` so that the massless links compile. Any chain link or frame that
 MuJoCo's model still lacks is reported by :func:`missing_bodies`, never skipped silently.
 """
 
@@ -53,7 +55,7 @@ def urdf_for_mujoco(text: str) -> str:
     """The URDF ``text`` with geometry removed and the MuJoCo compiler options above."""
     root = ET.fromstring(text)
     for link in root.iter("link"):
-        for tag in ("visual", "collision"):
+        for tag in ("visual", "collision", "inertial"):
             for el in link.findall(tag):
                 link.remove(el)
     for old in root.findall("mujoco"):
