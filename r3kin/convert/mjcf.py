@@ -21,8 +21,11 @@ Conventions:
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import os
+import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -62,10 +65,27 @@ def compile_mjcf(path: str | os.PathLike[str]) -> Any:
     if not p.is_file():
         raise FileNotFoundError(f"{p}: no such MJCF file")
     try:
-        return mujoco.MjModel.from_xml_path(str(p))
+        with mujoco_warnings(str(p)):
+            return mujoco.MjModel.from_xml_path(str(p))
     except Exception as exc:  # MuJoCo raises ValueError for every compile error
         text = " ".join(str(exc).split()) or type(exc).__name__
         raise TableError(f"MuJoCo cannot compile it: {text}", file=str(p)) from exc
+
+
+@contextlib.contextmanager
+def mujoco_warnings(file: str) -> Iterator[None]:
+    """MuJoCo's compiler warnings as Python warnings naming ``file`` (instead of MuJoCo's
+    default, a ``MUJOCO_LOG.TXT`` in the working folder)."""
+    mujoco = import_mujoco()
+    caught: list[str] = []
+    saved = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda msg: caught.append(" ".join(str(msg).split())))
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(saved)
+        for msg in dict.fromkeys(caught):
+            warnings.warn(f"{file}: MuJoCo: {msg}", stacklevel=3)
 
 
 def body_name(model: Any, body: int) -> str:

@@ -27,7 +27,7 @@ from ..errors import MissingDependency
 from ..robot import Robot
 from ..table import TableError
 from .compact import Axis, FrameSpec, Waypoint, build_table
-from .urdf_limits import joint_limits
+from .urdf_rules import check_joint_geometry, joint_limits
 from .xacro import description_stem, expand_xacro, is_xacro, xacro_source
 
 _KINDS = {"revolute": "rotary", "continuous": "rotary", "prismatic": "telescope"}
@@ -71,6 +71,7 @@ def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Jo
         lim = joint_limits(j.name, j.type, j.limit, str(path))
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+        check_joint_geometry(j.name, origin, axis, str(path))
         joints.append(
             _Joint(j.name, j.type, j.parent, j.child, origin, axis, lim,
                    None if j.mimic is None else j.mimic.joint)

@@ -115,6 +115,13 @@ def _hooks(xacro: Any, dirs: Mapping[str, Path]) -> Iterator[None]:
     from xacro import substitution_args as sa
 
     def current_file() -> str | None:
+        """The file whose text is being evaluated: inside a macro, the file that defines
+        the macro (xacro records it), else the file being read."""
+        macros = getattr(xacro, "macrostack", None) or []
+        for m in reversed(macros):
+            history = getattr(m, "history", None)
+            if history and history[-1] and history[-1][-1]:
+                return str(history[-1][-1])
         stack = getattr(xacro, "filestack", None) or [None]
         return None if stack[-1] is None else str(stack[-1])
 
@@ -196,10 +203,9 @@ def expand_xacro(
             if inner is not None:
                 raise inner from None
             where = _failing_file(xacro) or file
-            kind = type(exc).__name__
-            detail = (f"undefined xacro argument {_message(exc)!r} (give it with "
-                      f"xacro_args= / --xacro-arg NAME:=VALUE)" if kind == "ArgException"
-                      else _message(exc))
+            arg = _undefined_arg(exc)
+            detail = (f"undefined xacro argument {arg!r} (give it with xacro_args= / "
+                      f"--xacro-arg {arg}:=VALUE)" if arg is not None else _message(exc))
             msg = f"xacro cannot expand it: {detail}"
             if where != file:
                 msg += f" (while expanding {file})"
@@ -220,6 +226,18 @@ def _inner_xacro_error(exc: BaseException) -> XacroError | None:
         if isinstance(cur, XacroError):
             return cur
         seen += 1
+        cur = getattr(cur, "exc", None) or cur.__cause__ or cur.__context__
+    return None
+
+
+def _undefined_arg(exc: BaseException) -> str | None:
+    """The argument name when xacro failed on an undefined ``$(arg NAME)``."""
+    cur: Any = exc
+    for _ in range(20):
+        if cur is None:
+            return None
+        if type(cur).__name__ == "ArgException":
+            return _message(cur)
         cur = getattr(cur, "exc", None) or cur.__cause__ or cur.__context__
     return None
 

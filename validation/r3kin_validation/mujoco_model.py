@@ -67,9 +67,12 @@ def urdf_for_mujoco(text: str) -> str:
 
 def model_from_urdf_text(text: str) -> Any:
     """MuJoCo's compiled model of a URDF (given as text; see :func:`urdf_for_mujoco`)."""
+    from r3kin.convert.mjcf import mujoco_warnings
+
     mujoco = _mujoco()
     try:
-        return mujoco.MjModel.from_xml_string(urdf_for_mujoco(text))
+        with mujoco_warnings("the URDF compiled by MuJoCo"):
+            return mujoco.MjModel.from_xml_string(urdf_for_mujoco(text))
     except Exception as exc:
         raise MappingError(f"MuJoCo cannot compile the URDF: {' '.join(str(exc).split())}"
                            ) from exc

@@ -1,10 +1,13 @@
-"""How a URDF ``<limit>`` reads (the conventions Pinocchio and pybullet follow).
+"""How a URDF joint's ``<limit>``, ``<origin>`` and ``<axis>`` read (the conventions
+Pinocchio and pybullet follow).
 
 * ``lower > upper`` means "no limit" (pybullet writes ``lower="1" upper="-1"``; Pinocchio
   loads it): the joint is unlimited and a warning names the file and the joint;
 * a ``revolute`` or ``prismatic`` joint without ``<limit>`` is refused: the URDF spec
   requires the element and Pinocchio (urdfdom) rejects the file, so ``r3kin validate`` could
   only fail; an unlimited revolute joint is ``type="continuous"``.
+* a non-finite number in ``<origin>`` or ``<axis>`` (``nan``, ``inf``, often an unset
+  xacro argument) is refused naming the joint.
 
 See docs/formats/urdf.md.
 """
@@ -14,6 +17,8 @@ from __future__ import annotations
 import math
 import warnings
 from typing import Any
+
+import numpy as np
 
 from ..table import TableError
 
@@ -47,3 +52,10 @@ def joint_limits(name: str, kind: str, limit: Any, file: str) -> tuple[float, fl
                       stacklevel=3)
         return None
     return lo, hi
+
+
+def check_joint_geometry(name: str, origin: np.ndarray, axis: np.ndarray, file: str) -> None:
+    """Refuse a joint whose ``<origin>`` (4, 4) or ``<axis>`` (3,) holds NaN or inf."""
+    for what, value in (("<origin>", origin), ("<axis>", axis)):
+        if not np.all(np.isfinite(value)):
+            raise TableError(f"joint {name!r}: {what} holds a non-finite number", file=file)

@@ -1,0 +1,46 @@
+"""MuJoCo as the independent reference of the MJCF tests: ``mj_kinematics`` poses and
+``mj_jacSite`` / ``mj_jacBody`` Jacobians, called directly (not through r3kin's harness)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+
+def mj_worst(robot, model, q, *, site: str | None = None, body: str | None = None,
+             jacobian: bool = True) -> float:
+    """Largest deviation of r3kin's TCP pose and Jacobian from MuJoCo's at each ``q``
+    (K, dof); joints not in the table at qpos 0 (hinge/slide) or qpos0 (ball/free)."""
+    data = mujoco.MjData(model)
+    names = [model.joint(j).name for j in range(model.njnt)]
+    jids = [names.index(n) for n in robot.joint_names]
+    qadr = [int(model.jnt_qposadr[j]) for j in jids]
+    vadr = [int(model.jnt_dofadr[j]) for j in jids]
+    zero = np.array(model.qpos0)
+    for j in range(model.njnt):
+        if model.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
+            zero[model.jnt_qposadr[j]] = 0.0
+    tcp = robot.fk(q)
+    jac = robot.jacobian(q) if jacobian else None
+    worst = 0.0
+    for k, qk in enumerate(q):
+        data.qpos[:] = zero
+        data.qpos[qadr] = qk
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        jp, jr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+        if site is not None:
+            i = model.site(site).id
+            pos, rot = data.site_xpos[i], data.site_xmat[i].reshape(3, 3)
+            mujoco.mj_jacSite(model, data, jp, jr, i)
+        else:
+            i = model.body(body).id
+            pos, rot = data.xpos[i], data.xmat[i].reshape(3, 3)
+            mujoco.mj_jacBody(model, data, jp, jr, i)
+        worst = max(worst, np.abs(tcp[k, :3, 3] - pos).max(), np.abs(tcp[k, :3, :3] - rot).max())
+        if jac is not None:
+            ref = np.vstack([jp[:, vadr], jr[:, vadr]])
+            worst = max(worst, np.abs(jac[k] - ref).max())
+    return worst
