@@ -198,7 +198,7 @@ def test_fuzz_mjcf_chain(tmp_path_factory, bodies, head):
                  '<geom size=".05"/>')
         close += "</body>"
         n = i
-    path = write(tmp_path_factory.mktemp("mjcf"), text + f'<site name="s" pos="0 0 0.1"/>'
+    path = write(tmp_path_factory.mktemp("mjcf"), text + '<site name="s" pos="0 0 0.1"/>'
                  + close, head)
     try:
         model = mujoco.MjModel.from_xml_path(str(path))

@@ -126,11 +126,13 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("--all-chains takes every leaf as a tip; drop --tip")
     if args.skip_leaf and not args.all_chains:
         raise ValueError("--skip-leaf applies with --all-chains only")
+    description = description_kwargs(args)
     config = RunConfig(
         samples=args.samples, seed=args.seed, ik_samples=args.ik_samples, ik=not args.no_ik,
         base_link=args.base_link, tip_link=args.tip_link,
         references=parse_references(args.reference) if args.reference else None,
-        tip_site=args.tip_site, **description_kwargs(args),
+        tip_site=args.tip_site, packages=description["packages"],
+        xacro_args=description["xacro_args"],
         thresholds=Thresholds(position=args.pos_tol, rotation=args.rot_tol,
                               ik_required=args.ik_required,
                               ik_min_success=args.ik_min_success,

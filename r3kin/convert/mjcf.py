@@ -250,8 +250,8 @@ def from_mjcf(
             if j not in joint_set:
                 continue
             kind = "rotary" if int(model.jnt_type[j]) == _HINGE else "telescope"
-            limits = (tuple(float(x) for x in model.jnt_range[j])
-                      if bool(model.jnt_limited[j]) else None)
+            lo, hi = (float(x) for x in model.jnt_range[j])
+            limits = (lo, hi) if bool(model.jnt_limited[j]) else None
             steps.append(Axis(joint_name(model, j), kind,  # type: ignore[arg-type]
                               np.array(data.xaxis[j], dtype=float),
                               np.array(data.xanchor[j], dtype=float), limits))

@@ -65,13 +65,14 @@ def urdf_for_mujoco(text: str) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
-def model_from_urdf_text(text: str) -> Any:
-    """MuJoCo's compiled model of a URDF (given as text; see :func:`urdf_for_mujoco`)."""
+def model_from_urdf_text(text: str, file: str = "URDF") -> Any:
+    """MuJoCo's compiled model of a URDF (given as text; see :func:`urdf_for_mujoco`);
+    ``file`` names it in warnings."""
     from r3kin.convert.mjcf import mujoco_warnings
 
     mujoco = _mujoco()
     try:
-        with mujoco_warnings("the URDF compiled by MuJoCo"):
+        with mujoco_warnings(file):
             return mujoco.MjModel.from_xml_string(urdf_for_mujoco(text))
     except Exception as exc:
         raise MappingError(f"MuJoCo cannot compile the URDF: {' '.join(str(exc).split())}"
@@ -80,7 +81,7 @@ def model_from_urdf_text(text: str) -> Any:
 
 def model_from_urdf(path: str | os.PathLike[str]) -> Any:
     """MuJoCo's compiled model of a URDF file."""
-    return model_from_urdf_text(Path(path).read_text(encoding="utf-8"))
+    return model_from_urdf_text(Path(path).read_text(encoding="utf-8"), str(path))
 
 
 def body_names(model: Any) -> list[str]:
