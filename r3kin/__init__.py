@@ -7,7 +7,7 @@ Everything is expressed in one right-handed world frame (the paper's CCR), in SI
 from __future__ import annotations
 
 from .catalog import robots
-from .convert import from_dh, from_urdf
+from .convert import from_dh, from_mjcf, from_urdf
 from .robot import Robot, load
 from .rotation import r3
 from .table import Frame, JointSpec, NvoTable, Row, TableError, Units
@@ -24,6 +24,7 @@ __all__ = [
     "Units",
     "__version__",
     "from_dh",
+    "from_mjcf",
     "from_urdf",
     "load",
     "r3",

@@ -117,7 +117,8 @@ def test_reports_formats_and_exit_codes(tmp_path: Path) -> None:
                    "--plots", str(plots), "--seed", "3"])
     assert status == 0
     data = json.loads(js.read_text())
-    assert set(data["versions"]) == {"r3kin", "pinocchio", "numpy", "python"}
+    # MuJoCo's version is recorded when it is installed (the second reference).
+    assert set(data["versions"]) - {"mujoco"} == {"r3kin", "pinocchio", "numpy", "python"}
     assert data["versions"]["r3kin"] == r3kin.__version__
     assert data["seed"] == 3 and data["samples"] == 20
     assert data["thresholds"]["position_m"] == 1e-12
