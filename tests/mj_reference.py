@@ -42,5 +42,5 @@ def mj_worst(robot, model, q, *, site: str | None = None, body: str | None = Non
         worst = max(worst, np.abs(tcp[k, :3, 3] - pos).max(), np.abs(tcp[k, :3, :3] - rot).max())
         if jac is not None:
             ref = np.vstack([jp[:, vadr], jr[:, vadr]])
-            worst = max(worst, np.abs(jac[k] - ref).max())
+            worst = max(worst, np.abs(jac[k] - ref).max(initial=0.0))
     return worst

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 from mj_reference import mj_worst, mujoco
 
@@ -150,6 +150,9 @@ def test_refusals_name_file_and_element(tmp_path):
     with pytest.raises(TableError, match=r"robot\.xml.*tip body 'b1' is not below base body "
                        "'b3'"):
         from_mjcf(path, base_body="b3", tip_body="b1")
+    with pytest.raises(TableError, match=r"robot\.xml.*tip site 'tool' is on body 'b3', not on "
+                       "tip body 'b2'"):
+        from_mjcf(path, tip_body="b2", tip_site="tool")
     bad = write(tmp_path, '<body name="x"><joint name="j" type="spiral"/></body>',
                 name="bad.xml")
     with pytest.raises(TableError, match=r"bad\.xml.*MuJoCo cannot compile.*joint"):
@@ -203,6 +206,7 @@ def test_fuzz_mjcf_chain(tmp_path_factory, bodies, head):
     try:
         model = mujoco.MjModel.from_xml_path(str(path))
     except ValueError:
+        event("MuJoCo refuses the file")
         with pytest.raises(TableError, match=r"robot\.xml.*MuJoCo cannot compile"):
             from_mjcf(path, tip_site="s")
         return
@@ -210,7 +214,8 @@ def test_fuzz_mjcf_chain(tmp_path_factory, bodies, head):
         robot = from_mjcf(path, tip_site="s")
     except TableError as exc:
         assert "robot.xml" in str(exc) and "ball joint" in str(exc) and "body 'b" in str(exc)
+        event("ball joint refused")
         return
     assert robot.table.source["tip_body"] == f"b{n}"
-    if robot.dof:
-        assert mj_worst(robot, model, qs(robot, 5), site="s") <= TOL
+    event(f"converted, {robot.dof} joints")
+    assert mj_worst(robot, model, qs(robot, 5), site="s") <= TOL

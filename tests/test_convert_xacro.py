@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import event, given, settings
 from hypothesis import strategies as st
 
 from r3kin.cli import main
@@ -150,8 +150,15 @@ def test_unresolved_package_names_itself_and_the_asking_file(packages):
 
 def test_xacro_errors_name_the_file(packages, tmp_path):
     path, pkgs = packages
-    with pytest.raises(XacroError, match=r"support-src/arm_support|not a folder"):
+    with pytest.raises(XacroError, match=r"arm\.urdf\.xacro: package 'arm_support' maps to "
+                       r"'.*nowhere', which is not a folder"):
         from_urdf(path, packages={**pkgs, "arm_support": tmp_path / "nowhere"})
+    (pkgs["arm_support"] / "urdf" / "macros.xacro").write_text(
+        MACROS.replace("<xacro:property", '<xacro:include filename="missing.xacro"/>'
+                       "<xacro:property", 1))
+    with pytest.raises(XacroError, match=r"macros\.xacro: xacro cannot expand it.*missing\.xacro"
+                       r".*\(while expanding .*arm\.urdf\.xacro\)"):
+        from_urdf(path, packages=pkgs)
     bad = tmp_path / "bad.xacro"
     bad.write_text('<robot name="x" xmlns:xacro="http://www.ros.org/wiki/xacro">'
                    '<link name="${undefined_thing}"/></robot>')
@@ -183,7 +190,9 @@ def test_cli_convert_and_validate_xacro(packages, tmp_path, capsys):
     assert main(["validate", str(out), "--samples", "20", "--ik-samples", "2",
                  "--no-progress"]) == 0
     assert main(["convert", str(path), "--package", "arm_support"]) == 2
-    assert "expected NAME=DIR" in capsys.readouterr().err
+    assert "--package 'arm_support': expected NAME=DIR" in capsys.readouterr().err
+    assert main(["convert", str(path), "--xacro-arg", "reach=1"]) == 2
+    assert "--xacro-arg 'reach=1': expected NAME:=VALUE" in capsys.readouterr().err
     assert main(["convert", str(path)]) == 2
     assert "package 'arm_support' is not resolved" in capsys.readouterr().err
 
@@ -198,7 +207,9 @@ def test_fuzz_xacro_arg(shared_packages, value):
         robot = from_urdf(path, tip_link="tool0", packages=pkgs, xacro_args={"reach": value})
     except TableError as exc:
         assert "arm.urdf.xacro" in str(exc) or "macros.xacro" in str(exc)
+        event("refused")
         return
+    event("converted")
     # It expanded: the reach it used is a number and the robot is the one of that number.
     reach = float(expand_xacro(path, pkgs, {"reach": value}).split('xyz="0 0.01 ')[2]
                   .split('"')[0])
