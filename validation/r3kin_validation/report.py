@@ -108,7 +108,12 @@ def print_terminal(report: RunReport, *, details: bool = False, console: Any = N
             con.print(_robot_table(r, Table))
     from rich import box
 
-    table = Table(title=f"r3kin vs Pinocchio ({report.config.samples} samples per robot; "
+    engines = sorted({c.reference.split("-")[0] for r in report.robots for c in r.checks
+                      if c.reference.startswith(("pinocchio", "mujoco")) and "~" not in
+                      c.reference}) or ["Pinocchio"]
+    names = {"pinocchio": "Pinocchio", "mujoco": "MuJoCo"}
+    table = Table(title=f"r3kin vs {' and '.join(names.get(e, e) for e in engines)} "
+                  f"({report.config.samples} samples per robot; "
                   "pos in m, rot in rad)",
                   title_justify="left", box=box.SIMPLE_HEAD, pad_edge=False,
                   padding=(0, 1), collapse_padding=True)
