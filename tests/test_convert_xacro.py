@@ -215,3 +215,18 @@ def test_fuzz_xacro_arg(shared_packages, value):
                   .split('"')[0])
     assert math.isfinite(reach)
     assert worst_vs_pinocchio(robot, plain_urdf(reach), n=4) <= TOL
+
+
+def test_validate_xacro_tree_against_both_engines(packages, tmp_path, capsys):
+    path, pkgs = packages
+    report = tmp_path / "r.json"
+    assert main(["validate", str(path), "--all-chains", "--reference", "pinocchio,mujoco",
+                 f"--package=arm_support={pkgs['arm_support']}",
+                 f"--package=arm_tools={pkgs['arm_tools']}", "--samples", "10", "--no-ik",
+                 "--no-progress", "--json", str(report)]) == 0
+    assert "arm.urdf.xacro: 1 of 1 chains from 'base' pass" in capsys.readouterr().out
+    import json
+
+    (robot,) = json.loads(report.read_text())["robots"]
+    refs = {c["reference"] for c in robot["checks"]}
+    assert {"pinocchio-xacro", "mujoco-urdf", "pinocchio-xacro~mujoco-urdf"} <= refs

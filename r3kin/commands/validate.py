@@ -45,12 +45,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
     p = sub.add_parser(
         "validate",
-        help="cross-check FK, frames, Jacobian and IK against Pinocchio; CI reports",
+        help="cross-check FK, frames, Jacobian and IK against Pinocchio/MuJoCo; CI reports",
         description="Compare r3kin with Pinocchio on random configurations: bundled tables "
         "from URDF against Pinocchio's model of the same URDF, DH tables against the DH "
         "product and a Pinocchio model of the same rows, other tables against Pinocchio's "
-        "model of their own URDF export. ROBOT is a bundled robot's name, a table file or a "
-        "URDF file (converted with r3kin.from_urdf).",
+        "model of their own URDF export; MJCF files against MuJoCo's own kinematics. ROBOT "
+        "is a bundled robot's name, a table file, or a URDF, xacro or MJCF file (converted "
+        "with r3kin.from_urdf / r3kin.from_mjcf).",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

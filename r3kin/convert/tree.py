@@ -107,7 +107,7 @@ def convert_tips(
     file behind; ``out_dir`` is created when missing.
     """
     if len(set(tips)) != len(tips):
-        raise ValueError(f"a tip is given twice: {', '.join(tips)}")
+        raise ValueError(f"{path}: a tip is given twice: {', '.join(tips)}")
     stem = description_stem(path)
     robots = []
     for tip in tips:

@@ -6,7 +6,9 @@ robot plus the independent references it is compared against.
 * a table whose ``source.kind`` is ``"dh"``: the textbook DH product and a Pinocchio model
   built programmatically from the same DH rows (:mod:`r3kin_validation.dh_reference`);
 * any other table (the paper's robots): its own URDF export (``Robot.to_urdf``), loaded by
-  Pinocchio, with every kink point and named frame mapped.
+  Pinocchio, with every kink point and named frame mapped;
+* xacro and MJCF files, tables converted from them, and ``--reference mujoco``: see
+  :mod:`r3kin_validation.description_cases`.
 """
 
 from __future__ import annotations
