@@ -83,6 +83,7 @@ class RunReport:
             "samples": self.config.samples,
             "ik_samples": self.config.ik_samples if self.config.ik else 0,
             "thresholds": th.as_dict(),
+            "references": list(self.config.references or ()),
             "versions": self.versions,
             "seconds": self.seconds,
             "failures": self.failures,
