@@ -67,15 +67,15 @@ def add_urdf_references(case: Case, robot: Robot, path: Path, references: Sequen
 
         _add(case, label, pin_ref)
     if "mujoco" in references:
-        _add_mujoco_urdf(case, robot, text, tip)
+        _add_mujoco_urdf(case, robot, text, tip, str(path))
 
 
-def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str) -> None:
+def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str, file: str) -> None:
     from .mujoco_model import MujocoReference, missing_bodies, model_from_urdf_text
 
     label = "mujoco-urdf"
     try:
-        model = model_from_urdf_text(text)
+        model = model_from_urdf_text(text, file)
         chain_links = [tip, *robot.frame_names]
         lost = missing_bodies(model, chain_links)
         if tip in lost:
