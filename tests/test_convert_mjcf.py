@@ -109,10 +109,7 @@ def test_free_joint_above_the_base_is_allowed(tmp_path):
 
 
 # -- MJCF that MuJoCo writes from the bundled URDFs ----------------------------------------
-SAVED = ["ur5", "panda", "kinova", "z1", "tiago-arm"]
-
-
-@pytest.mark.parametrize("name", SAVED)
+@pytest.mark.parametrize("name", list(CATALOG))
 def test_mjcf_saved_by_mujoco_from_bundled_urdfs(tmp_path, name):
     from r3kin_validation.mujoco_model import model_from_urdf
 

@@ -114,3 +114,26 @@ def test_references_that_disagree_are_reported():
     assert "tcp_position" in bad
     assert all(c.reference == "pinocchio-urdf~mujoco-urdf" for c in checks)
     assert mujoco.__version__
+
+
+def test_second_reference_exposes_a_reference_quirk(tmp_path):
+    """An axis 2e-13 off z: MuJoCo keeps it as written, as r3kin does (Pinocchio 4 rounds
+    near-aligned axes to an exact z, ~5e-13 m at this reach). The report's cross-reference
+    check carries the difference between the engines, whatever Pinocchio does."""
+    from r3kin_validation.cases import build_case
+    from r3kin_validation.runner import RunConfig, validate_case
+
+    lim = '<limit lower="-3" upper="3" effort="1" velocity="1"/>'
+    path = tmp_path / "tilted.urdf"
+    path.write_text(f"""<robot name="t"><link name="base"/><link name="a"/><link name="b"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/>
+    <origin xyz="0 0 0.3"/><axis xyz="2e-13 0 1"/>{lim}</joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0 0 1.3"/><axis xyz="0 1 0"/>{lim}</joint></robot>""")
+    case = build_case(str(path), tmp_path, references=("pinocchio", "mujoco"))
+    rep = validate_case(case, RunConfig(samples=50, ik=False))
+    got = {c.key: c.max for c in rep.checks}
+    assert got["mujoco-urdf:tcp_position"] <= 1e-15
+    assert got["mujoco-urdf:jacobian_angular"] <= 1e-15
+    cross = got["pinocchio-urdf~mujoco-urdf:tcp_position"]
+    assert abs(cross - got["pinocchio-urdf:tcp_position"]) <= 1e-15
