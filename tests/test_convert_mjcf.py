@@ -216,3 +216,14 @@ def test_fuzz_mjcf_chain(tmp_path_factory, bodies, head):
     assert robot.table.source["tip_body"] == f"b{n}"
     event(f"converted, {robot.dof} joints")
     assert mj_worst(robot, model, qs(robot, 5), site="s") <= TOL
+
+
+def test_missing_mujoco_is_reported_with_the_install_command(tmp_path, monkeypatch, capsys):
+    from r3kin.errors import MissingDependency
+
+    path = write(tmp_path, '<body name="b"><joint name="j"/><geom size=".1"/></body>')
+    monkeypatch.setitem(__import__("sys").modules, "mujoco", None)
+    with pytest.raises(MissingDependency, match=r"pip install 'r3kin\[mujoco\]'"):
+        from_mjcf(path)
+    assert main(["convert", str(path)]) == 2
+    assert "pip install 'r3kin[mujoco]'" in capsys.readouterr().err

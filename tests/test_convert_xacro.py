@@ -230,3 +230,12 @@ def test_validate_xacro_tree_against_both_engines(packages, tmp_path, capsys):
     (robot,) = json.loads(report.read_text())["robots"]
     refs = {c["reference"] for c in robot["checks"]}
     assert {"pinocchio-xacro", "mujoco-urdf", "pinocchio-xacro~mujoco-urdf"} <= refs
+
+
+def test_missing_xacro_is_reported_with_the_install_command(packages, monkeypatch):
+    from r3kin.errors import MissingDependency
+
+    path, pkgs = packages
+    monkeypatch.setitem(__import__("sys").modules, "xacro", None)
+    with pytest.raises(MissingDependency, match=r"pip install 'r3kin\[xacro\]'"):
+        from_urdf(path, packages=pkgs)

@@ -49,7 +49,7 @@ def import_mujoco(purpose: str = "Reading MJCF files") -> Any:
     """The ``mujoco`` module, or :class:`~r3kin.errors.MissingDependency`."""
     try:
         import mujoco
-    except ImportError as exc:  # pragma: no cover - exercised only without mujoco
+    except ImportError as exc:
         raise MissingDependency("mujoco", "mujoco", purpose) from exc
     return mujoco
 

@@ -184,7 +184,7 @@ def expand_xacro(
     """
     try:
         import xacro
-    except ImportError as exc:  # pragma: no cover - exercised only without xacro
+    except ImportError as exc:
         raise MissingDependency("xacro", "xacro", "Reading xacro files") from exc
     p = Path(path)
     file = str(p)
