@@ -137,3 +137,22 @@ def test_second_reference_exposes_a_reference_quirk(tmp_path):
     assert got["mujoco-urdf:jacobian_angular"] <= 1e-15
     cross = got["pinocchio-urdf~mujoco-urdf:tcp_position"]
     assert abs(cross - got["pinocchio-urdf:tcp_position"]) <= 1e-15
+
+
+def test_frames_mujoco_lacks_are_listed_not_skipped():
+    from r3kin_validation.mujoco_model import MujocoReference, missing_bodies, model_from_urdf
+    from r3kin_validation.pinocchio_model import MappingError
+
+    src = CATALOG["ur5"]
+    robot = r3kin.load("ur5")
+    model = model_from_urdf(erd_share_dir() / src.file)
+    assert missing_bodies(model, [*robot.frame_names, "ghost"]) == ["ghost"]
+    ref = MujocoReference(model, robot.joint_names, src.tip_link,
+                          frame_names=[*robot.frame_names, "ghost"])
+    assert ref.unmapped_frames == ["ghost"]
+    assert "ghost" not in ref.evaluate(np.zeros((1, 6))).frames
+    with pytest.raises(MappingError, match=r"tip body 'ghost' is not in the MuJoCo model"):
+        MujocoReference(model, robot.joint_names, "ghost")
+    with pytest.raises(MappingError, match=r"joint 'nope' of the r3kin table is not in the "
+                       "MuJoCo model"):
+        MujocoReference(model, ("nope",), src.tip_link)

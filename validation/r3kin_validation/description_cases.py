@@ -87,8 +87,11 @@ def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str, file: str) -
         case.mapping_errors[label] = f"{type(exc).__name__}: {exc}"
         return
     case.references[label] = ref
-    fused = model.nbody - 1
-    msg = f"MuJoCo compiled the URDF to {fused} bodies (fusestatic off)"
+    import xml.etree.ElementTree as ET
+
+    links = len(ET.fromstring(text).findall("link"))
+    msg = (f"MuJoCo compiled the URDF's {links} links to {model.nbody} bodies, world "
+           "included (static bodies kept: fusestatic off)")
     if ref.unmapped_frames:
         msg += ("; frames MuJoCo does not have, not compared: "
                 + ", ".join(ref.unmapped_frames))
