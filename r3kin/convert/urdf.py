@@ -130,18 +130,20 @@ def from_urdf(
     ----------
     path : the URDF file, or a xacro file (``*.xacro``, expanded by
         :func:`r3kin.convert.xacro.expand_xacro`; needs ``r3kin[xacro]``).
-    packages : xacro only: package name -> folder for ``$(find NAME)`` / ``package://``.
-    xacro_args : xacro only: ``$(arg NAME)`` values.
     base_link : link whose origin is point A; default the URDF's root link.
     tip_link : link whose frame is the TCP; default the only leaf below ``base_link``
         (an error listing the candidates when the tree branches).
     name, title, notes : written to the table (defaults: file stem, a generated title).
+    packages : xacro only: package name -> folder for ``$(find NAME)`` / ``package://``.
+    xacro_args : xacro only: ``$(arg NAME)`` values.
 
     Raises
     ------
     TableError : naming the file and the link or joint, for an unparsable file, a missing
         link, a tip not below the base, a branching tree without a tip, or a floating,
-        planar or mimic joint on the chain.
+        planar or mimic joint on the chain, a revolute/prismatic joint without ``<limit>``
+        or a non-finite origin/axis anywhere (docs/formats/urdf.md); for xacro input an
+        :class:`~r3kin.convert.xacro.XacroError` naming the file (and the package).
     """
     p = Path(path)
     if not p.is_file():

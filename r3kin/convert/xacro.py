@@ -47,12 +47,12 @@ def is_xacro(path: str | os.PathLike[str]) -> bool:
 
 
 def description_stem(path: str | os.PathLike[str]) -> str:
-    """File name without ``.xacro`` and ``.urdf``: ``arm.urdf.xacro`` -> ``arm``."""
+    """The file's stem, ``.xacro`` removed first: ``arm.urdf.xacro`` -> ``arm``,
+    ``arm.urdf`` -> ``arm``, ``arm.xml`` -> ``arm``."""
     name = Path(path).name
-    for suffix in (XACRO_SUFFIX, ".urdf"):
-        if name.lower().endswith(suffix) and len(name) > len(suffix):
-            name = name[: -len(suffix)]
-    return name
+    if is_xacro(name) and len(name) > len(XACRO_SUFFIX):
+        name = name[: -len(XACRO_SUFFIX)]
+    return Path(name).stem
 
 
 def parse_package_map(items: list[str] | None) -> dict[str, str]:
