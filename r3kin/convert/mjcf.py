@@ -88,6 +88,12 @@ def mujoco_warnings(file: str) -> Iterator[None]:
             warnings.warn(f"{file}: MuJoCo: {msg}", stacklevel=3)
 
 
+def model_name(model: Any, path: Path) -> str:
+    """``<mujoco model="...">`` (MuJoCo stores it first in ``names``), else the file stem."""
+    name = bytes(model.names).split(b"\0", 1)[0].decode("utf-8", "replace")
+    return name if name and name != "MuJoCo Model" else path.stem
+
+
 def body_name(model: Any, body: int) -> str:
     """Name of body ``body``; ``"world"`` for 0, ``"body<ID>"`` when it has none."""
     name = str(model.body(body).name)
@@ -268,8 +274,7 @@ def from_mjcf(
         steps.append(Waypoint(np.array(data.site_xpos[chain.site], dtype=float),
                               None if tip_label in taken else FrameSpec(tip_label, tool)))
     base_name = body_name(model, chain.base)
-    source: dict[str, Any] = {"kind": "mjcf", "file": file, "model": str(model.names[:]
-                              .split(b"\0")[0].decode() or p.stem),
+    source: dict[str, Any] = {"kind": "mjcf", "file": file, "model": model_name(model, p),
                               "base_body": base_name, "tip_body": body_name(model, chain.tip)}
     if chain.site is not None:
         source["tip_site"] = tip_label
