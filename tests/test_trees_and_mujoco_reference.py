@@ -36,9 +36,11 @@ def test_bundled_tables_agree_with_mujoco_compiling_their_urdf(name):
 
 def test_all_chains_of_baxter_validate(tmp_path, capsys):
     path = str(erd_share_dir() / BAXTER)
-    report = tmp_path / "r.json"
+    report, md = tmp_path / "r.json", tmp_path / "r.md"
     assert main(["validate", path, "--all-chains", "--skip-leaf", "*_r_finger_tip",
-                 "--samples", "8", "--no-ik", "--no-progress", "--json", str(report)]) == 0
+                 "--samples", "8", "--no-ik", "--no-progress", "--json", str(report),
+                 "--md", str(md)]) == 0
+    assert "- baxter.urdf: 21 of 21 chains from 'base' pass" in md.read_text()
     out = capsys.readouterr().out
     tree = urdf_chains(path, skip_leaf=["*_r_finger_tip"])
     doc = json.loads(report.read_text())

@@ -121,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
     if args.samples < 1 or args.ik_samples < 1:
         raise ValueError("--samples and --ik-samples must be >= 1")
     from r3kin_validation.description_cases import parse_references
-    from r3kin_validation.trees import chain_jobs, print_groups
+    from r3kin_validation.trees import chain_jobs, markdown_groups, print_groups
 
     if args.all_chains and args.tip_link:
         raise ValueError("--all-chains takes every leaf as a tip; drop --tip")
@@ -161,7 +161,10 @@ def run(args: argparse.Namespace) -> int:
         plots = write_plots(report, args.plots)
     if args.md:
         md_dir = Path(args.md).resolve().parent
-        rp.write(args.md, rp.to_markdown(report, plots=plots, relative_to=md_dir))
+        md = rp.to_markdown(report, plots=plots, relative_to=md_dir)
+        if found:
+            md += "\n### Chains by file\n\n" + markdown_groups(report, found)
+        rp.write(args.md, md)
     if args.json:
         rp.write(args.json, rp.to_json(report))
     if args.junit:

@@ -66,3 +66,9 @@ def group_lines(report: RunReport, found: ChainJobs) -> list[str]:
 def print_groups(report: RunReport, found: ChainJobs, console: Any) -> None:
     for line in group_lines(report, found):
         console.print(line, highlight=False, markup=False)
+
+
+def markdown_groups(report: RunReport, found: ChainJobs) -> str:
+    """:func:`group_lines` as a Markdown list (for the ``--md`` job summary)."""
+    return "".join(f"{'  ' if line.startswith('  ') else ''}- {line.strip()}\n"
+                   for line in group_lines(report, found))
