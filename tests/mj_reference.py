@@ -3,10 +3,15 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
 mujoco = pytest.importorskip("mujoco")
+# The tests compile models directly too: MuJoCo's warnings become Python warnings rather
+# than a MUJOCO_LOG.TXT in the working folder.
+mujoco.set_mju_user_warning(lambda msg: warnings.warn(f"MuJoCo: {msg}", stacklevel=1))
 
 
 def mj_worst(robot, model, q, *, site: str | None = None, body: str | None = None,
