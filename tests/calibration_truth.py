@@ -1,0 +1,63 @@
+"""Synthetic truth for the calibration tests: a bundled arm, perturbed by known amounts.
+
+The truth's poses come from ``Robot.fk`` of a perturbed copy of the table (built here with
+``dataclasses.replace``, not with the calibration code), times base and tool transforms.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+import r3kin
+from r3kin.rotation import r3
+
+
+def _rot(rng: np.random.Generator, angle: float) -> np.ndarray:
+    axis = rng.normal(size=3)
+    return r3(axis / np.linalg.norm(axis), angle)
+
+
+@dataclass
+class Truth:
+    nominal: r3kin.Robot
+    robot: r3kin.Robot  # perturbed table
+    base: np.ndarray
+    tool: np.ndarray
+
+    def poses(self, q: np.ndarray) -> np.ndarray:
+        return self.base @ self.robot.fk(q) @ self.tool
+
+    def configurations(self, n: int, seed: int) -> np.ndarray:
+        lim = np.array(self.nominal.limits)
+        lim = np.clip(lim, -np.pi, np.pi)
+        return np.random.default_rng(seed).uniform(lim[:, 0], lim[:, 1], size=(n, lim.shape[0]))
+
+
+def perturbed(name: str, seed: int = 1, *, length: float = 2e-3, direction: float = 0.2,
+              offset: float = 0.3, base: bool = True, tool: bool = True) -> Truth:
+    """Lengths +-``length`` m (non-zero rows), directions +-``direction`` deg, offsets
+    +-``offset`` deg, base and tool transforms of a few mm / tenths of a degree."""
+    nominal = r3kin.load(name)
+    t = nominal.table
+    assert t.units.length == "m" and t.units.angle == "rad"
+    rng = np.random.default_rng(seed)
+    rows = []
+    for row in t.rows:
+        u = np.asarray(row.nvo) / np.linalg.norm(row.nvo)
+        u = _rot(rng, np.deg2rad(direction) * rng.uniform(0.5, 1.0)) @ u
+        dl = rng.uniform(-length, length) if row.length > 1e-9 else 0.0
+        joints = tuple(replace(j, offset=j.offset + np.deg2rad(offset) * rng.uniform(-1, 1))
+                       for j in row.joints)
+        rows.append(replace(row, nvo=tuple(u), length=row.length + dl, joints=joints))
+    robot = r3kin.Robot(replace(t, rows=tuple(rows)))
+    b = np.eye(4)
+    tl = np.eye(4)
+    if base:
+        b[:3, :3] = _rot(rng, np.deg2rad(0.5))
+        b[:3, 3] = rng.uniform(-5e-3, 5e-3, 3)
+    if tool:
+        tl[:3, :3] = _rot(rng, np.deg2rad(0.5))
+        tl[:3, 3] = rng.uniform(-5e-3, 5e-3, 3)
+    return Truth(nominal, robot, b, tl)
