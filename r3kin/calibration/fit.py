@@ -267,14 +267,14 @@ def changes(nominal: Model, final: Model) -> list[Change]:
             out.append(Change(f"{name}.r{a}", float(v) / ans, au))
     for j0, j1 in zip(t0.joints, t1.joints):
         o1 = j1.offset if j1.sign == j0.sign else -j1.offset  # a flipped row negates both
-        out.append(Change(f"offset {j0.name}", o1 - j0.offset,
+        out.append(Change(f"offset {j0.name}", float(o1 - j0.offset),
                           au if j0.kind == "rotary" else lu))
     for k, (r0, r1) in enumerate(zip(t0.rows, t1.rows)):
         u0, u1 = np.asarray(r0.nvo), np.asarray(r1.nvo)
         u0, u1 = u0 / np.linalg.norm(u0), u1 / np.linalg.norm(u1)
         flip = float(u0 @ u1) < 0
         l1 = -r1.length if flip else r1.length
-        out.append(Change(f"length {segment_label(k)}", l1 - r0.length, lu))
+        out.append(Change(f"length {segment_label(k)}", float(l1 - r0.length), lu))
         ang = rotation_angle_between(u0, -u1 if flip else u1)
         out.append(Change(f"direction {segment_label(k)}", ang / ans, au))
     return out

@@ -91,8 +91,13 @@ def plan_configurations(robot: Robot, n: int, *, params: str | Sequence[str] | N
         info = info + x[best].T @ x[best]
     picked = q[np.array(chosen)]
 
+    kept_jac = jac_all[:, list(ident.kept)].reshape(k, rows, -1)
+
     def o1(idx: NDArray[np.intp]) -> float:
-        sv = np.linalg.svd(x[idx].reshape(-1, p), compute_uv=False)
+        """O1 of the configurations ``idx``, scaled as :func:`analyse` scales a fit set."""
+        sub = kept_jac[idx].reshape(len(idx) * rows, -1)
+        sub = sub / np.where(np.linalg.norm(sub, axis=0) > 0, np.linalg.norm(sub, axis=0), 1)
+        sv = np.sqrt(np.maximum(np.linalg.eigvalsh(sub.T @ sub), 0.0))
         return observability(np.asarray(sv, dtype=float), len(idx))
 
     rand = np.random.default_rng(seed + 1).choice(k, size=min(n, k), replace=False)
