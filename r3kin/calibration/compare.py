@@ -12,8 +12,6 @@ from __future__ import annotations
 import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
-
 import numpy as np
 
 from ..robot import Robot
@@ -23,7 +21,7 @@ from .fit import CalibrationResult, Change, calibrate
 from .identify import Held
 from .model import Model
 from .plan import random_configurations
-from .rigid import log_so3
+from .rigid import log_so3, pose
 from .solver import Measurements
 
 FIT_CHOICES = ("base", "tool", "offsets", "signs")
@@ -259,13 +257,13 @@ def _fit_signs(a: Robot, b: Robot, pairs: list[JointPair], q: Array,
 
     best = list(pairs)
     best_cost = cost(best)
-    for _ in range(2):
+    for _ in range(len(best)):
         improved = False
         for i in range(len(best)):
             trial = list(best)
             trial[i] = JointPair(trial[i].a, trial[i].b, -trial[i].sign)
             c = cost(trial)
-            if c < 0.5 * best_cost:
+            if c < (1.0 - 1e-9) * best_cost:
                 best, best_cost, improved = trial, c, True
         if not improved:
             break
@@ -278,9 +276,8 @@ def _against_measurements(a: Robot, meas: Measurements, groups: tuple[str, ...],
     model = Model(a.table)
     cal = None
     if groups:
-        target: Any = meas.positions if meas.rotations is None else \
-            np.concatenate([np.concatenate([meas.rotations, meas.positions[:, :, None]], 2),
-                            np.broadcast_to([[[0.0, 0, 0, 1]]], (len(meas), 1, 4))], 1)
+        target = (meas.positions if meas.rotations is None
+                  else pose(meas.rotations, meas.positions))
         cal = calibrate(a, meas.q, target, params=groups, robust=False, sigma=(1.0, 1.0))
         model = cal.model
     pred = model.poses(meas.q)

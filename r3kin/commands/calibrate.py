@@ -128,6 +128,7 @@ def run(args: argparse.Namespace) -> int:
 def _poses(meas: Measurements) -> Array:
     from ..calibration.rigid import pose
 
+    assert meas.rotations is not None
     return pose(meas.rotations, meas.positions)
 
 
