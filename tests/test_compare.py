@@ -106,7 +106,7 @@ def test_joint_map_and_sign_fit():
     assert compare(a, b, joint_map=explicit, samples=100).passed
     with pytest.raises(ValueError, match="no joint"):
         map_joints(a, b, parse_map("nope=b_elbow_joint"))
-    with pytest.raises(ValueError, match="A=B|A_JOINT"):
+    with pytest.raises(ValueError, match="A_JOINT=B_JOINT"):
         parse_map("elbow_joint")
 
 

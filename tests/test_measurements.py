@@ -94,7 +94,7 @@ def test_json_errors_name_sample_and_key():
          "column 'position': expected a number"),
     ]
     for text, where in cases:
-        with pytest.raises(MeasurementError, match="m.json") as exc:
+        with pytest.raises(MeasurementError, match=r"m\.json") as exc:
             parse_measurements(text, FIG2, file="m.json", kind="json")
         assert where in str(exc.value), str(exc.value)
 
