@@ -6,6 +6,8 @@ Everything is expressed in one right-handed world frame (the paper's CCR), in SI
 
 from __future__ import annotations
 
+from .calibration import CalibrationResult, calibrate
+from .calibration.compare import Comparison, compare
 from .catalog import robots
 from .convert import from_dh, from_urdf
 from .robot import Robot, load
@@ -15,6 +17,8 @@ from .table import Frame, JointSpec, NvoTable, Row, TableError, Units
 __version__ = "0.1.0"
 
 __all__ = [
+    "CalibrationResult",
+    "Comparison",
     "Frame",
     "JointSpec",
     "NvoTable",
@@ -23,6 +27,8 @@ __all__ = [
     "TableError",
     "Units",
     "__version__",
+    "calibrate",
+    "compare",
     "from_dh",
     "from_urdf",
     "load",

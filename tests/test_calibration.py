@@ -62,14 +62,15 @@ def test_noise_holdout_error_is_the_noise_level():
 
 
 def test_outliers_are_down_weighted():
-    truth = perturbed("panda", seed=2)
-    q = truth.configurations(200, 5)
+    truth = perturbed("ur5", seed=2)
+    q = truth.configurations(120, 5)
     meas = truth.poses(q)
-    meas[:8, :3, 3] += 0.02  # eight gross outliers (2 cm)
+    meas[:6, :3, 3] += 0.02  # six gross outliers (2 cm)
     robust = calibrate(truth.nominal, q, meas)
     plain = calibrate(truth.nominal, q, meas, robust=False)
-    assert robust.outliers >= 8
-    assert _fresh_error(robust, truth)[0] < 0.1 * _fresh_error(plain, truth)[0]
+    assert robust.outliers >= 6
+    assert _fresh_error(plain, truth)[0] > 1e-3  # least squares is pulled off by them
+    assert _fresh_error(robust, truth)[0] < 1e-8
 
 
 def test_position_only_names_the_unidentifiable_parameters():

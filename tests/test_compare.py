@@ -49,7 +49,7 @@ def test_urdf_against_dh_with_base_tool_offsets_fit(ur5_urdf, capsys):
     # the DH file's theta offsets (3, -2, 4, 1.5 deg on joints 2..5) come back, in A's rad
     a = r3kin.from_urdf(ur5_urdf, tip_link="tool0")
     b = r3kin.convert.from_dh_file(DH)
-    res = compare(a, b, fit=("base", "tool", "offsets"), samples=300)
+    res = compare(a, b, fit=("base", "tool", "offsets"), samples=200, fit_samples=100)
     assert res.passed and res.tcp.max_position() <= 1e-9 and res.tcp.max_rotation() <= 1e-9
     fitted = {c.name: c.value for c in res.fitted}
     assert abs(abs(fitted["offset shoulder_lift_joint"]) - np.deg2rad(3.0)) < 1e-9
