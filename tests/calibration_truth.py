@@ -31,25 +31,27 @@ class Truth:
 
     def configurations(self, n: int, seed: int) -> np.ndarray:
         lim = np.array(self.nominal.limits)
-        lim = np.clip(lim, -np.pi, np.pi)
+        rot = np.asarray(self.nominal.is_rotary)
+        lim[rot] = np.clip(lim[rot], -np.pi, np.pi)
         return np.random.default_rng(seed).uniform(lim[:, 0], lim[:, 1], size=(n, lim.shape[0]))
 
 
 def perturbed(name: str, seed: int = 1, *, length: float = 2e-3, direction: float = 0.2,
               offset: float = 0.3, base: bool = True, tool: bool = True) -> Truth:
     """Lengths +-``length`` m (non-zero rows), directions +-``direction`` deg, offsets
-    +-``offset`` deg, base and tool transforms of a few mm / tenths of a degree."""
+    +-``offset`` deg (telescope joints +-0.3 mm), base and tool transforms of a few mm /
+    tenths of a degree; in the table's own units."""
     nominal = r3kin.load(name)
     t = nominal.table
-    assert t.units.length == "m" and t.units.angle == "rad"
+    ls, an = t.units.length_scale, t.units.angle_scale
     rng = np.random.default_rng(seed)
     rows = []
     for row in t.rows:
         u = np.asarray(row.nvo) / np.linalg.norm(row.nvo)
         u = _rot(rng, np.deg2rad(direction) * rng.uniform(0.5, 1.0)) @ u
-        dl = rng.uniform(-length, length) if row.length > 1e-9 else 0.0
-        joints = tuple(replace(j, offset=j.offset + np.deg2rad(offset) * rng.uniform(-1, 1))
-                       for j in row.joints)
+        dl = rng.uniform(-length, length) / ls if row.length * ls > 1e-9 else 0.0
+        joints = tuple(replace(j, offset=j.offset + rng.uniform(-1, 1) * (
+            np.deg2rad(offset) / an if j.kind == "rotary" else 3e-4 / ls)) for j in row.joints)
         rows.append(replace(row, nvo=tuple(u), length=row.length + dl, joints=joints))
     robot = r3kin.Robot(replace(t, rows=tuple(rows)))
     b = np.eye(4)

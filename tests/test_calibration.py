@@ -24,7 +24,7 @@ def _fresh_error(res, truth, n=1000):
     return pos, rot
 
 
-@pytest.mark.parametrize("name", ["ur5", "panda", "puma560"])
+@pytest.mark.parametrize("name", ["ur5", "panda", "puma560", "brodtmann-fig2-gantry"])
 def test_noise_free_calibration_recovers_the_truth(name):
     truth = perturbed(name)
     q = truth.configurations(200, 2)

@@ -64,7 +64,7 @@ def analyse(jac: Array, params: list[Param], n_configs: int, *, tol: float = COU
     rows = jac.shape[0]
     norms = np.linalg.norm(jac, axis=0)
     scaled = jac / np.where(norms > 0, norms, 1.0)
-    gram = scaled.T @ scaled  # (P, P): the pass below works on it alone
+    gram = np.dot(scaled.T, scaled)  # (P, P): the pass below works on it alone
     kept: list[int] = []
     held: list[Held] = []
     for c, p in enumerate(params):

@@ -97,7 +97,7 @@ def plan_configurations(robot: Robot, n: int, *, params: str | Sequence[str] | N
         """O1 of the configurations ``idx``, scaled as :func:`analyse` scales a fit set."""
         sub = kept_jac[idx].reshape(len(idx) * rows, -1)
         sub = sub / np.where(np.linalg.norm(sub, axis=0) > 0, np.linalg.norm(sub, axis=0), 1)
-        sv = np.sqrt(np.maximum(np.linalg.eigvalsh(sub.T @ sub), 0.0))
+        sv = np.sqrt(np.maximum(np.linalg.eigvalsh(np.dot(sub.T, sub)), 0.0))
         return observability(np.asarray(sv, dtype=float), len(idx))
 
     rand = np.random.default_rng(seed + 1).choice(k, size=min(n, k), replace=False)

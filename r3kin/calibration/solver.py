@@ -109,14 +109,18 @@ def fit(model: Model, meas: Measurements, params: list[Param], *,
         scale = np.linalg.norm(a, axis=0)
         scale = np.where(scale > 0, scale, 1.0)
         a_s = a / scale
-        # Normal equations of the column-scaled problem, diagonalised once per iteration:
-        # every damping value then costs one small product (tall LAPACK solves are slow).
-        evals, evecs = np.linalg.eigh(a_s.T @ a_s)
-        evals = np.maximum(evals, 0.0)
-        g = evecs.T @ (a_s.T @ b)
+        # Normal equations of the column-scaled problem (unit diagonal): one small solve per
+        # damping value (tall LAPACK factorisations are slow where BLAS threads compete).
+        gram = np.dot(a_s.T, a_s)  # np.dot: matmul of a transposed view is slow here
+        g = np.dot(a_s.T, b)
+        eye = np.eye(len(params))
         accepted = False
         for _ in range(12):
-            step_s = evecs @ (g / (evals + lam * max(1.0, float(evals[-1]))))
+            try:
+                step_s = np.linalg.solve(gram + lam * eye, g)
+            except np.linalg.LinAlgError:
+                lam *= 10.0
+                continue
             step = step_s / scale
             trial = model.step(params, step)
             rt = residuals(trial, meas) * wrow
