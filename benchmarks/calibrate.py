@@ -22,11 +22,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from calibration_truth import perturbed  # noqa: E402
+from calibration_truth import perturbed
 
-from r3kin.calibration import Model, calibrate, parameters  # noqa: E402
-from r3kin.calibration.rigid import exp_so3  # noqa: E402
-from r3kin.calibration.solver import Measurements, residuals  # noqa: E402
+from r3kin.calibration import Model, calibrate, parameters
+from r3kin.calibration.rigid import exp_so3
+from r3kin.calibration.solver import Measurements, residuals
 
 
 def scipy_peer(robot, q, poses, kept_names):  # type: ignore[no-untyped-def]
