@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import r3kin
 from r3kin import compare_report as rp
@@ -127,3 +129,13 @@ def test_usage_errors_exit_2(tmp_path, capsys):
     assert main(["compare", "ur5", str(tmp_path / "missing.toml")]) == 2
     err = capsys.readouterr().err
     assert "7 joints" in err or "6 joints" in err
+
+
+@given(st.text(max_size=60))
+def test_fuzz_map_option_raises_only_value_errors(text):
+    a = r3kin.load("ur5")
+    try:
+        mapping = parse_map(text)
+        map_joints(a, a, mapping)
+    except ValueError as exc:
+        assert "--map" in str(exc) or "joint" in str(exc)

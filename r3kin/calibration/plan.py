@@ -53,11 +53,13 @@ class Plan:
 
 def plan_configurations(robot: Robot, n: int, *, params: str | Sequence[str] | None = None,
                         points: bool = False, sigma: tuple[float, float] = (1e-4, 1e-4),
-                        candidates: int | None = None, seed: int = 0) -> Plan:
+                        candidates: int | None = None, exchanges: int = 2,
+                        seed: int = 0) -> Plan:
     """Propose ``n`` measurement configurations for ``robot`` (see the module docstring).
 
     ``points``: plan for position-only measurements. ``candidates`` defaults to
-    ``max(500, 5 n)`` (capped at 3000).
+    ``max(500, 5 n)`` (capped at 3000); ``exchanges`` passes then swap chosen
+    configurations for better candidates.
     """
     if n < 1:
         raise ValueError(f"Expected at least 1 configuration, got {n}")
@@ -76,19 +78,42 @@ def plan_configurations(robot: Robot, n: int, *, params: str | Sequence[str] | N
     jac *= np.sqrt(k)  # columns of RMS 1 per configuration
     x = jac.reshape(k, rows, -1)
     p = x.shape[2]
-    info = 1e-6 * np.eye(p)
-    chosen: list[int] = []
-    free = np.ones(k, dtype=bool)
-    for _ in range(min(n, k)):
+    sq = np.sum(x**2, axis=1)  # (k, p): each candidate's share of the diagonal
+
+    def gains(info: Array) -> Array:
+        """Increase of log det of the column-normalised information for each candidate."""
         chol = np.linalg.cholesky(info)
         y = np.linalg.solve(chol, x.reshape(-1, p).T).T.reshape(k, rows, p)
-        gram = y @ np.swapaxes(y, -1, -2) + np.eye(rows)
-        gain = np.linalg.slogdet(gram)[1]
+        logdet = np.linalg.slogdet(y @ np.swapaxes(y, -1, -2) + np.eye(rows))[1]
+        return np.asarray(logdet - np.sum(np.log1p(sq / np.diag(info)), axis=1), dtype=float)
+
+    ridge = 1e-6 * np.eye(p)
+    info = ridge.copy()
+    chosen: list[int] = []
+    free = np.ones(k, dtype=bool)
+    for _ in range(min(n, k)):  # greedy additions
+        gain = gains(info)
         gain[~free] = -np.inf
         best = int(np.argmax(gain))
         chosen.append(best)
         free[best] = False
         info = info + x[best].T @ x[best]
+    for _ in range(exchanges):  # then exchange passes: swap a chosen one for a better one
+        swapped = False
+        for slot in range(len(chosen)):
+            old = chosen[slot]
+            reduced = info - x[old].T @ x[old]
+            gain = gains(reduced)
+            keep = gain[old]
+            gain[~free] = -np.inf
+            best = int(np.argmax(gain))
+            if gain[best] > keep + 1e-9:
+                free[old], free[best] = True, False
+                chosen[slot] = best
+                info = reduced + x[best].T @ x[best]
+                swapped = True
+        if not swapped:
+            break
     picked = q[np.array(chosen)]
 
     kept_jac = jac_all[:, list(ident.kept)].reshape(k, rows, -1)

@@ -172,7 +172,8 @@ def _plan(args: argparse.Namespace, robot: Robot, sigma: tuple[float, float]) ->
                                sigma=sigma, seed=args.seed)
     note = (f"{len(plan.q)} configurations for {robot.name or 'robot'} (r3kin calibrate "
             f"--plan): observability index O1 {plan.observability:.3g} (random "
-            f"configurations: {plan.random_observability:.3g}); {plan.identifiable} of "
+            f"configurations: {plan.random_observability:.3g}; at most "
+            f"{1 / len(plan.q) ** 0.5:.3g} = 1/sqrt(N)); {plan.identifiable} of "
             f"{plan.parameters} parameters identifiable.\nMeasure the TCP at each row and add "
             "columns x, y, z (and qw, qx, qy, qz for poses) in the table's units.")
     text = format_csv(robot, plan.q, comment=note)
