@@ -150,7 +150,8 @@ def test_calibrate_cli_writes_a_table_that_keeps_names_and_comments(tmp_path, ca
     out = tmp_path / "cal.toml"
     code = main(["calibrate", str(nominal), str(tmp_path / "m.csv"), "-o", str(out),
                  "--holdout", "0.25", "--json", str(tmp_path / "c.json"),
-                 "--urdf", str(tmp_path / "c.urdf"), "--no-progress"])
+                 "--urdf", str(tmp_path / "c.urdf"), "--plots", str(tmp_path / "plots"),
+                 "--no-progress"])
     report = capsys.readouterr().out
     assert code == 0, report
     assert "held parameters" in report and "condition number" in report
@@ -164,6 +165,8 @@ def test_calibrate_cli_writes_a_table_that_keeps_names_and_comments(tmp_path, ca
     doc = json.loads((tmp_path / "c.json").read_text())
     assert doc["holdout_measurements"] == 30
     assert (tmp_path / "c.urdf").read_text().lstrip().startswith("<?xml")
+    png = tmp_path / "plots" / "ur5-calibration.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_calibrate_cli_plan_and_errors(tmp_path, capsys):
