@@ -189,6 +189,9 @@ def compare(a: Robot, b: Robot | Measurements, *, fit: Sequence[str] = (),
         raise ValueError("samples must be >= 1")
     groups = tuple(g for g in ("base", "tool", "offsets") if g in fit)
     if isinstance(b, Measurements):
+        if "signs" in fit:
+            raise ValueError("joint signs cannot be fitted against measurements (the file "
+                             "gives A's own joint values)")
         return _against_measurements(a, b, groups, pos_tol, rot_tol, a_name, b_name, t0)
     pairs = map_joints(a, b, joint_map)
     q = random_configurations(a, samples, seed)

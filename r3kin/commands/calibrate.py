@@ -152,7 +152,11 @@ def _save(res: CalibrationResult, robot: Robot, args: argparse.Namespace) -> Non
 
 
 def _leading_comments(path: str | None) -> str:
-    if not path or not Path(path).is_file() or Path(path).suffix != ".toml":
+    """The comment lines heading the nominal NVO table file (none for DH or URDF)."""
+    from ..robot_source import is_dh_file
+
+    if not path or not Path(path).is_file() or Path(path).suffix != ".toml" \
+            or is_dh_file(Path(path)):
         return ""
     out = []
     for ln in Path(path).read_text(encoding="utf-8").splitlines():
