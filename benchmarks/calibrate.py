@@ -25,7 +25,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from calibration_truth import perturbed
 
 from r3kin.calibration import Model, calibrate, parameters
-from r3kin.calibration.rigid import exp_so3
 from r3kin.calibration.solver import Measurements, residuals
 
 
@@ -79,12 +78,8 @@ def main() -> int:
         tr = perturbed("ur5", seed=4)
         n = 250
         qn = tr.configurations(n, 3)
-        pn = tr.poses(qn)
-        rng = np.random.default_rng(8)
         sp, sr = 0.05e-3, np.deg2rad(0.01)
-        noisy = pn.copy()
-        noisy[:, :3, 3] += rng.normal(0, sp, (n, 3))
-        noisy[:, :3, :3] = exp_so3(rng.normal(0, sr, (n, 3))) @ pn[:, :3, :3]
+        noisy, _ = tr.noisy_poses(qn, sp, sr, seed=8)
         r = calibrate(tr.nominal, qn, noisy, holdout=0.2, sigma=(sp, sr), seed=1)
         write_histograms(r, args.figure, title="UR5, 200 poses fitted + 50 held out, noise "
                          "0.05 mm / 0.01° per axis: residuals before and after calibration")

@@ -29,6 +29,20 @@ class Truth:
     def poses(self, q: np.ndarray) -> np.ndarray:
         return self.base @ self.robot.fk(q) @ self.tool
 
+    def noisy_poses(self, q: np.ndarray, sigma_pos: float, sigma_rot: float,
+                    seed: int) -> tuple[np.ndarray, np.ndarray]:
+        """Poses with Gaussian noise per axis: position (m) and a world-frame rotation
+        vector (rad); returns the poses and the position noise added (M, 3)."""
+        from r3kin.calibration.rigid import exp_so3
+
+        poses = self.poses(q)
+        rng = np.random.default_rng(seed)
+        dp = rng.normal(0, sigma_pos, (len(q), 3))
+        dr = rng.normal(0, sigma_rot, (len(q), 3))
+        poses[:, :3, 3] += dp
+        poses[:, :3, :3] = exp_so3(dr) @ poses[:, :3, :3]
+        return poses, dp
+
     def configurations(self, n: int, seed: int) -> np.ndarray:
         lim = np.array(self.nominal.limits)
         rot = np.asarray(self.nominal.is_rotary)

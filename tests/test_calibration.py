@@ -46,13 +46,8 @@ def test_noise_holdout_error_is_the_noise_level():
     truth = perturbed("ur5", seed=4)
     n = 250
     q = truth.configurations(n, 3)
-    poses = truth.poses(q)
-    rng = np.random.default_rng(8)
     sp, sr = 0.05e-3, np.deg2rad(0.01)
-    dp, dr = rng.normal(0, sp, (n, 3)), rng.normal(0, sr, (n, 3))
-    meas = poses.copy()
-    meas[:, :3, 3] += dp
-    meas[:, :3, :3] = exp_so3(dr) @ poses[:, :3, :3]
+    meas, dp = truth.noisy_poses(q, sp, sr, seed=8)
     res = calibrate(truth.nominal, q, meas, holdout=0.2, sigma=(sp, sr), seed=1)
     assert res.n_holdout == 50
     hold = np.setdiff1d(np.arange(n), np.sort(np.random.default_rng(1).permutation(n)[50:]))

@@ -52,20 +52,10 @@ def quat_from_matrix(rot: ArrayLike) -> Array:
 def matrix_from_quat(quat: ArrayLike) -> Array:
     """Rotation matrices ``(..., 3, 3)`` of quaternions (w, x, y, z) ``(..., 4)`` (normalised
     here; the caller checks that they were close to unit)."""
+    from ..ik.path import rotation_from_quaternion
+
     q = np.asarray(quat, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    out = np.empty((*q.shape[:-1], 3, 3))
-    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
-    out[..., 0, 1] = 2 * (x * y - w * z)
-    out[..., 0, 2] = 2 * (x * z + w * y)
-    out[..., 1, 0] = 2 * (x * y + w * z)
-    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
-    out[..., 1, 2] = 2 * (y * z - w * x)
-    out[..., 2, 0] = 2 * (x * z - w * y)
-    out[..., 2, 1] = 2 * (y * z + w * x)
-    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
-    return out
+    return rotation_from_quaternion(q / np.linalg.norm(q, axis=-1, keepdims=True))
 
 
 def log_so3(rot: ArrayLike) -> Array:
