@@ -82,6 +82,13 @@ def test_one_length_off_fails_at_the_point_after_it(tmp_path, capsys):
     assert "❌ FAIL" in (tmp_path / "c.md").read_text()
 
 
+def test_regression_mode_golden_table_against_its_urdf(ur5_urdf, tmp_path):
+    golden = tmp_path / "golden.toml"
+    r3kin.from_urdf(ur5_urdf, "base_link", "tool0").save(golden)
+    assert main(["compare", str(golden), str(ur5_urdf), "--tip", "tool0",
+                 "--samples", "100"]) == 0
+
+
 def test_one_length_off_fails_with_the_fit_too(ur5_urdf):
     a = r3kin.from_urdf(ur5_urdf, tip_link="tool0")
     b = _longer("ur5", 4, 1e-3)  # the forearm E/F

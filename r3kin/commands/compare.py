@@ -15,12 +15,13 @@ ORDER = 35
 _EPILOG = """\
 examples:
   r3kin compare ur5.urdf --tip-a tool0 ur5_dh.toml --fit base,tool,offsets
-  r3kin compare robots/golden.toml my_robot.urdf --tip-b tool0 --junit compare.xml
+  r3kin compare robots/golden.toml my_robot.urdf --tip tool0 --junit compare.xml
   r3kin compare ur5 tracker.csv --fit base,tool           (B: measured poses)
   r3kin compare arm.toml vendor_dh.toml --map j1=joint_1,j2=-joint_2 --fit base,tool,signs
 
 A and B are bundled robot names, NVO tables (.toml), DH tables (.toml with a convention) or
-URDF files (.urdf, with --base-a/--tip-a, --base-b/--tip-b); B may be a measurement file
+URDF files (.urdf, with --base-a/--tip-a, --base-b/--tip-b, or --base/--tip for whichever
+side is a URDF); B may be a measurement file
 (.csv/.json, joint values in A's units). Joints map by name, then by order; --map A=B pairs
 override (B=-name flips a sign). Without --fit this is the regression check: every kink
 point (when both tables have the same rows), every named frame both carry and the TCP
@@ -44,8 +45,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     for side in ("a", "b"):
         p.add_argument(f"--base-{side}", metavar="LINK", help=f"URDF base link of {side.upper()}")
         p.add_argument(f"--tip-{side}", metavar="LINK", help=f"URDF tip link of {side.upper()}")
-    p.add_argument("--base", dest="base_both", metavar="LINK", help="URDF base link, both sides")
-    p.add_argument("--tip", dest="tip_both", metavar="LINK", help="URDF tip link, both sides")
+    p.add_argument("--base", dest="base_both", metavar="LINK",
+                   help="URDF base link of whichever side is a URDF")
+    p.add_argument("--tip", dest="tip_both", metavar="LINK",
+                   help="URDF tip link of whichever side is a URDF")
     p.add_argument("--fit", default="", metavar="WHAT",
                    help="comma-separated subset of base,tool,offsets,signs (default none)")
     p.add_argument("--map", default=None, metavar="A=B,...", help="joint mapping overrides")
@@ -72,7 +75,9 @@ def run(args: argparse.Namespace) -> int:
     from ..robot_source import is_measurement_file, load_robot
 
     def side(spec: str, base: str | None, tip: str | None) -> Robot:
-        return load_robot(spec, base_link=base or args.base_both, tip_link=tip or args.tip_both)
+        if spec.lower().endswith(".urdf"):  # --base/--tip apply to the URDF sides
+            base, tip = base or args.base_both, tip or args.tip_both
+        return load_robot(spec, base_link=base, tip_link=tip)
 
     if is_measurement_file(args.a):
         raise ValueError(f"{args.a}: A must be a robot; measurements go in B")
