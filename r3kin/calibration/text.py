@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -65,7 +66,7 @@ def result_dict(res: CalibrationResult) -> dict[str, Any]:
         "converged": res.converged,
         "outliers": res.outliers,
         "seconds": res.seconds,
-        "condition_number": idn.condition,
+        "condition_number": idn.condition if math.isfinite(idn.condition) else None,
         "observability_index": idn.observability,
         "singular_values": [float(s) for s in idn.singular_values],
         "fitted": [p.name for p in res.fitted],
