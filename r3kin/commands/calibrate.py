@@ -83,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError("give a MEASUREMENTS file (or --plan N)")
     if args.output and Path(args.output).suffix != ".toml":
         raise ValueError(f"{args.output}: the calibrated table must be a .toml file")
+    for out in (args.output, args.urdf, args.json):
+        if out and not Path(out).resolve().parent.is_dir():
+            raise ValueError(f"{out}: the folder {Path(out).resolve().parent} does not exist")
     from ..calibration import calibrate
     from ..measurements import load_measurements
 
