@@ -84,6 +84,7 @@ def test_csv_errors_name_line_and_column(edit, where):
 def test_json_errors_name_sample_and_key():
     good = {"samples": [{"q": [0.0] * FIG2.dof, "position": [1, 2, 3]}]}
     cases = [
+        (json.dumps({**good, "units": {"length": "m", "angle": "rad"}}), "column 'units'"),
         ("{", "line 1"),
         (json.dumps({"samples": [{"q": [0.0], "position": [1, 2, 3]}]}), "sample 1: column 'q'"),
         (json.dumps({**good, "extra": 1}), "column 'extra'"),
@@ -164,7 +165,8 @@ def test_calibrate_cli_writes_a_table_that_keeps_names_and_comments(tmp_path, ca
     assert np.abs(cal.fk(qf)[:, :3, 3] - truth.poses(qf)[:, :3, 3]).max() < 1e-8
     doc = json.loads((tmp_path / "c.json").read_text())
     assert doc["holdout_measurements"] == 30
-    assert (tmp_path / "c.urdf").read_text().lstrip().startswith("<?xml")
+    exported = r3kin.from_urdf(tmp_path / "c.urdf", tip_link="tcp")  # it moves the same way
+    assert np.abs(exported.fk(qf) - cal.fk(qf)).max() < 1e-9
     png = tmp_path / "plots" / "ur5-calibration.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
