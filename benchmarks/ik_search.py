@@ -25,7 +25,7 @@ from search_arms import KINDS, arm
 
 import r3kin
 from r3kin.ik import analytic
-from r3kin.kinematics import forward
+from r3kin.kinematics import forward, mechanical_zero
 from r3kin.rotation import rotation_distance
 
 
@@ -62,7 +62,7 @@ def eaik_rows(rob: r3kin.Robot, targets: np.ndarray) -> tuple[list[list[np.ndarr
         return None
     ch = rob.chain
     h, o = analytic.home_axes(ch)
-    fwd = forward(ch, np.zeros((1, 6)))
+    fwd = forward(ch, mechanical_zero(ch))
     m_rot = fwd.rotations[0, -1] @ ch.tool
     pts = np.vstack([ch.base, o, fwd.points[0, -1]])
     bot: Any = HPRobot(np.where(np.abs(h) < 1e-12, 0.0, h), np.diff(pts, axis=0))

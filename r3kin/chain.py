@@ -5,10 +5,9 @@ Pure numpy, no I/O. Built once per robot; read-only afterwards.
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import wraps
+from functools import cached_property, wraps
 from typing import Any, TypeVar
 
 import numpy as np
@@ -17,6 +16,7 @@ from numpy.typing import NDArray
 from .table import NvoTable
 
 Array = NDArray[np.float64]
+T = TypeVar("T")
 IntArray = NDArray[np.intp]
 
 
@@ -38,6 +38,10 @@ class Chain:
     tool : (3, 3) TCP rotation at mechanical zero (columns: TCP axes in the CCR).
     frame_point, frame_row : (n_frames,) kink point and last row each named frame follows.
     frame_rot : (n_frames, 3, 3) home rotation of each named frame.
+    rows, drv, ext : the kernels' view (see :mod:`r3kin.kernels.fk`): ``rows`` (n, 8) home
+        direction, length, and the row-driven joint map (``rot_mul, rot_off, tel_mul,
+        tel_off``); ``drv`` (n, 2) driving joint of the rotation / stroke (-1 none);
+        ``ext`` (4, 3) point A and the tool rotation.
     """
 
     u: Array
@@ -53,6 +57,15 @@ class Chain:
     frame_point: IntArray
     frame_row: IntArray
     frame_rot: Array
+    rows: Array
+    drv: IntArray
+    ext: Array
+
+    @cached_property
+    def workspace(self) -> Workspace:
+        """What is built once per chain (seed libraries, solver setups, structure
+        detections): see :class:`Workspace`."""
+        return Workspace()
 
     @property
     def n_rows(self) -> int:
@@ -65,6 +78,29 @@ class Chain:
     def joint_values(self, q: Array) -> Array:
         """NVO joint values ``sign * q + offset`` for source values ``q`` (..., dof)."""
         return q * self.sign + self.offset
+
+
+class Workspace:
+    """Per-chain data built once and reused (Pinocchio's Model/Data split: the
+    :class:`Chain` is the model, this is its data). Lives and dies with its chain.
+
+    ``get(key, factory)`` returns the entry ``key``, building it with ``factory()`` on first
+    use. Keys are tuples starting with the owner's name (``("numeric.library", 4096)``).
+    """
+
+    def __init__(self) -> None:
+        self._entries: dict[Any, Any] = {}
+
+    def get(self, key: Any, factory: Callable[[], T]) -> T:
+        try:
+            value: T = self._entries[key]
+        except KeyError:
+            value = self._entries[key] = factory()
+        return value
+
+    def keys(self) -> list[Any]:
+        """The entries built so far."""
+        return list(self._entries)
 
 
 def orthonormalize(m: Array) -> Array:
@@ -114,13 +150,27 @@ def compile_chain(table: NvoTable) -> Chain:
     frame_rot = np.array(
         [orthonormalize(np.array(f.axes, dtype=float).T) for f in frames]
     ).reshape(len(frames), 3, 3)
+    drv = np.stack([rot_joint, tel_joint], axis=1).astype(np.int64)
+    sign_a = np.array(sign, dtype=float)
+    offset_a = np.array(offset, dtype=float)
+    rows = np.zeros((n, 8))
+    rows[:, :3] = u
+    rows[:, 3] = length
+    for k in range(n):
+        for col, jj in ((4, rot_joint[k]), (6, tel_joint[k])):
+            if jj >= 0:
+                rows[k, col] = sign_a[jj]
+                rows[k, col + 1] = offset_a[jj]
+    ext = np.empty((4, 3))
+    ext[0] = np.array(table.base, dtype=float) * units.length_scale
+    ext[1:] = tool
     return Chain(
         u=u,
         length=length,
         rot_joint=rot_joint,
         tel_joint=tel_joint,
-        sign=np.array(sign, dtype=float),
-        offset=np.array(offset, dtype=float),
+        sign=sign_a,
+        offset=offset_a,
         is_rotary=np.array(is_rotary, dtype=bool),
         joint_row=np.array(joint_row, dtype=np.intp),
         base=np.array(table.base, dtype=float) * units.length_scale,
@@ -128,25 +178,22 @@ def compile_chain(table: NvoTable) -> Chain:
         frame_point=np.array([f.point for f in frames], dtype=np.intp),
         frame_row=np.array([f.after_row for f in frames], dtype=np.intp),
         frame_rot=frame_rot,
+        rows=rows,
+        drv=drv,
+        ext=ext,
     )
 
 
-T = TypeVar("T")
-
 
 def per_chain(fn: Callable[[Any], T]) -> Callable[[Any], T]:
-    """Memoise ``fn(x)`` per :class:`Chain`, for ``x`` a chain or anything with ``.chain``
-    (a Robot). Entries are weak: they go with the chain. For derived data that solvers
-    build once per robot (structure detection, compiled kernels)."""
-    cache: weakref.WeakKeyDictionary[Chain, T] = weakref.WeakKeyDictionary()
+    """Memoise ``fn(x)`` in the chain's :class:`Workspace`, for ``x`` a chain or anything
+    with ``.chain`` (a Robot). For derived data that solvers build once per robot
+    (structure detection, solver setups)."""
+    key = (fn.__module__, fn.__qualname__)
 
     @wraps(fn)
     def cached(x: Any) -> T:
         chain = x if isinstance(x, Chain) else x.chain
-        try:
-            return cache[chain]
-        except KeyError:
-            value = cache[chain] = fn(x)
-            return value
+        return chain.workspace.get(key, lambda: fn(x))
 
     return cached

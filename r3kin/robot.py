@@ -1,7 +1,8 @@
 """``Robot``: the public face of an NVO table — SI units, argument checks, batches.
 
-The kernels live in :mod:`r3kin.kinematics`; this class validates arguments once, maps
-source joint values to NVO values (sign, offset), and reshapes batches. Everything is in the
+The kernels live in :mod:`r3kin.kernels` (called through :mod:`r3kin.kinematics`); this
+class validates arguments once and reshapes batches (the kernels map source joint values
+to NVO values: sign, offset). Everything is in the
 one frame, the CCR: there is no ``frame=`` argument anywhere.
 """
 
@@ -102,7 +103,7 @@ class Robot:
                 f"Expected `q` to have shape (..., {self.dof}) for {self.dof} joints "
                 f"{list(self.joint_names)}, got {arr.shape}"
             )
-        if not np.isfinite(arr).all():
+        if not np.isfinite(arr).all():  # (the kernels need finite, contiguous float64)
             bad = np.argwhere(~np.isfinite(arr))[0]
             raise ValueError(
                 f"Expected finite `q`, got {float(arr[tuple(bad)])!r} at index "
@@ -114,7 +115,7 @@ class Robot:
         m = 1
         for d in lead:
             m *= d
-        return arr.reshape(m, self.dof), lead
+        return np.ascontiguousarray(arr.reshape(m, self.dof)), lead
 
     def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> Array:
         """Boolean ``(...)``: every joint of ``q`` inside its limits (widened by ``tol``)."""
@@ -137,32 +138,25 @@ class Robot:
             )
 
     # -- kinematics --------------------------------------------------------------------
-    @cached_property
-    def _tcp_kernel(self) -> kinematics.TcpKernel:
-        return kinematics.TcpKernel(self.chain)
-
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
         flat, lead = self._q(q, check_limits)
-        if not lead:  # one configuration: the generated plain-float path
-            return self._tcp_kernel.single(flat[0])
-        return self._tcp_kernel(flat).reshape(*lead, 4, 4)
+        return kinematics.tcp(self.chain, flat).reshape(*lead, 4, 4)
 
     def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
         """Every kink point, cumulative rotation and row direction, flat batch ``(M, ...)``."""
         flat, _ = self._q(q, check_limits)
-        return kinematics.forward(self.chain, self.chain.joint_values(flat))
+        return kinematics.forward(self.chain, flat)
 
     def points(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """Kink points A, B, ... ``(n_points, 3)`` (m) or ``(..., n_points, 3)``."""
         flat, lead = self._q(q, check_limits)
-        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
-        return fwd.points.reshape(*lead, self.table.n_rows + 1, 3)
+        return kinematics.points(self.chain, flat).reshape(*lead, self.table.n_rows + 1, 3)
 
     def frames(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """Poses of the named frames ``(n_frames, 4, 4)`` or ``(..., n_frames, 4, 4)``."""
         flat, lead = self._q(q, check_limits)
-        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
+        fwd = kinematics.forward(self.chain, flat)
         return kinematics.frame_poses(self.chain, fwd).reshape(*lead, len(self.frame_names), 4, 4)
 
     def jacobian(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
@@ -172,9 +166,7 @@ class Robot:
         last kink point) per unit rate of each source joint value.
         """
         flat, lead = self._q(q, check_limits)
-        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
-        jac = kinematics.jacobian(self.chain, fwd) * self.chain.sign  # d(theta)/dq = sign
-        return jac.reshape(*lead, 6, self.dof)
+        return kinematics.jacobian(self.chain, flat).reshape(*lead, 6, self.dof)
 
     # -- conveniences ------------------------------------------------------------------
     def zero(self) -> Array:

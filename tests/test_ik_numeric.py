@@ -36,15 +36,11 @@ def test_batch_equals_single() -> None:
     targets = rob.fk(sample_q(rob, 8, seed=3))
     batch = rob.ik(targets, strategy="numeric", **TOL)
     for i in range(len(targets)):
-        # The numpy path on one target is the batch, bit for bit (per-target seeds).
-        one = rob.ik(targets[i], strategy="numeric", scalar=False, **TOL)
-        assert one.success == batch.success[i]
-        np.testing.assert_array_equal(one.q, batch.q[i])
-        # The scalar single-target path runs the same iteration on Python floats: the same
-        # solution up to rounding (a redundant arm's null space amplifies it a little).
+        # One target runs the batch's compiled code: the same answer bit for bit
+        # (per-target seeds; the threaded batch changes nothing).
         one = rob.ik(targets[i], strategy="numeric", **TOL)
         assert one.success == batch.success[i]
-        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-8)
+        np.testing.assert_array_equal(one.q, batch.q[i])
 
 
 def test_q0_shapes_and_warm_start_stays_near_q0() -> None:
@@ -257,26 +253,6 @@ def test_follow_into_the_stretched_singularity_reports() -> None:
     assert ok_steps.max() < 0.5  # slows down near the singularity, never flips the elbow
 
 
-@pytest.mark.parametrize("name", [*URDF_ARMS, "mixed"])
-def test_generated_scalar_kernel_equals_loop_and_jacobian(name: str) -> None:
-    """The straight-line generated pose + Jacobian of one configuration equals the loop over
-    the stages (rounding aside) and the robot's own FK and Jacobian, telescopes included."""
-    rob = _mixed_chain() if name == "mixed" else robot(name)
-    sk = numeric._scalar_kernel(rob.chain)
-    for qi in sample_q(rob, 20, seed=23):
-        p, r, cols = sk.pose_jacobian(qi.tolist())
-        p0, r0, cols0 = sk.pose_jacobian_reference(qi.tolist())
-        np.testing.assert_allclose(p, p0, rtol=0, atol=1e-14)
-        np.testing.assert_allclose(r, r0, rtol=0, atol=1e-14)
-        np.testing.assert_allclose(cols, cols0, rtol=0, atol=1e-14)
-        pose = rob.fk(qi)
-        np.testing.assert_allclose(p, pose[:3, 3], rtol=0, atol=1e-14)
-        np.testing.assert_allclose(r, pose[:3, :3], rtol=0, atol=1e-14)
-        np.testing.assert_allclose(np.array(cols).T, rob.jacobian(qi), rtol=0, atol=1e-13)
-        pp, rr, none = sk.pose_jacobian(qi.tolist(), jac=False)
-        assert pp == p and rr == r and none == []
-
-
 def test_single_target_runs_the_batch_loop_restarts_included() -> None:
     """The scalar path replays the batch's loop for one target: the same attempts (restart
     rounds start at the same iterations, older starts keep running) and the same winner."""
@@ -320,26 +296,3 @@ def test_seed_library_inside_the_limits() -> None:
     d = np.sum((lib.feat[idx] - ft[:, None, :]) ** 2, axis=2)
     assert np.all(np.diff(d, axis=1) >= -1e-12)
     assert np.array_equal(idx[:, 0], numeric._nearest_seeds(lib, targets, 1)[:, 0])
-
-
-@pytest.mark.parametrize("name", [*URDF_ARMS, "mixed", "stretched"])
-def test_batch_kernel_in_joint_bases_equals_reference_and_robot(name: str) -> None:
-    """The batched pose + Jacobian kernel (turns in per-joint bases) equals the reference
-    loop with CCR columns and the robot's own FK and Jacobian."""
-    from r3kin.ik._kernel import pose_kernel
-
-    rob = {"mixed": _mixed_chain, "stretched": _stretched_planar}.get(name, lambda: robot(name))()
-    k = pose_kernel(rob.chain)
-    q = sample_q(rob, 30, seed=29)
-    p, r, j = k.pose_jacobian(q)
-    p0, r0, j0 = k.pose_jacobian_reference(q)
-    assert j is not None and j0 is not None
-    np.testing.assert_allclose(p, p0, rtol=0, atol=1e-14)
-    np.testing.assert_allclose(r, r0, rtol=0, atol=1e-14)
-    np.testing.assert_allclose(j, j0, rtol=0, atol=1e-14)
-    pose = rob.fk(q)
-    np.testing.assert_allclose(p, pose[:, :3, 3], rtol=0, atol=1e-14)
-    np.testing.assert_allclose(r, pose[:, :3, :3], rtol=0, atol=1e-14)
-    np.testing.assert_allclose(j, rob.jacobian(q), rtol=0, atol=1e-13)
-    pp, rr, none = k.pose_jacobian(q, jac=False)
-    assert none is None and np.array_equal(pp, p) and np.array_equal(rr, r)

@@ -34,10 +34,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import kinematics
 from ..chain import per_chain
 from ..kinematics import forward
 from . import _closed_code, _kernel, numeric
-from ._scalar import ScalarKernel
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -187,14 +187,14 @@ def _structure_cached(chain: Any) -> Structure | None:
 def home_axes(chain: Any) -> tuple[Array, Array]:
     """Home axis directions ``h`` (dof, 3) and a point ``o`` (dof, 3) (m) on each joint's
     axis line, at mechanical zero in the CCR."""
-    fwd = forward(chain, np.zeros((1, chain.dof)))
+    fwd = forward(chain, kinematics.mechanical_zero(chain))
     rows = chain.joint_row
     return fwd.directions[0, rows], fwd.points[0, rows]  # a joint's row starts on its axis
 
 
 def home_pose(chain: Any) -> Array:
     """The TCP pose (4, 4) at mechanical zero in the CCR (m)."""
-    fwd = forward(chain, np.zeros((1, chain.dof)))
+    fwd = forward(chain, kinematics.mechanical_zero(chain))
     m = np.eye(4)
     m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
     m[:3, 3] = fwd.points[0, -1]
@@ -431,12 +431,11 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
     above half the tolerances, each row until it is within them (limits ignored: a
     candidate keeps its branch; a step is kept only when it lowers the error). Returns
     ``q``, position (m) and orientation (rad) errors."""
-    ker = _kernel.pose_kernel(robot.chain)
     tp, tr = targets[:, :3, 3], targets[:, :3, :3]
     q = q.copy()
 
     def errors(qq: Array, idx: Array) -> tuple[Array, Array, Array, Array | None]:
-        p, r, j = ker.pose_jacobian(qq, jac=True)
+        p, r, j = kinematics.pose_jacobian(robot.chain, np.ascontiguousarray(qq), jac=True)
         rerr = tr[idx] @ np.swapaxes(r, 1, 2)
         e = np.concatenate([tp[idx] - p, _kernel.log_rotation(rerr)], axis=1)
         return e, np.linalg.norm(e[:, :3], axis=1), _kernel.rotation_error_angle(rerr), j
@@ -1030,7 +1029,7 @@ def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[boo
 class _OneContext:
     """What checking one target's candidates needs, in Python floats."""
 
-    sk: ScalarKernel
+    sk: _kernel.ListPose
     prob: Any  # numeric._Problem (pose mode, every joint free)
     lo: list[float]
     hi: list[float]
@@ -1091,7 +1090,7 @@ def _context(robot: Robot) -> _OneContext:
     ch = robot.chain
     joints = list(zip(ch.offset.tolist(), ch.sign.tolist(), [bool(x) for x in robot.is_rotary],
                       robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist()))
-    return _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
+    return _OneContext(_kernel.ListPose(ch), numeric._problem(robot, "pose", None),
                        robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
                        [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
                        ch.sign.tolist(), joints, _to_q_code(joints))

@@ -52,6 +52,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import kinematics
 from ..chain import per_chain
 from ..rotation import r3
 from . import _kernel, analytic, numeric
@@ -711,13 +712,20 @@ def _tries(robot: Robot, red: Reduction, target: Array, q0: Array | None,
 
 def _newton_one(ctx: Any, free: Array, q: list[float], tp: list[float],
                 tr: list[list[float]]) -> list[float]:
-    """:func:`_newton` of one configuration in Python floats (NumPy for the 7x7 solve)."""
-    x = np.array(q)
+    """:func:`_newton` of one configuration (the compiled pose + Jacobian, NumPy for the
+    7x7 solve)."""
+    x = np.array(q, dtype=float)
+    tpa, tra = np.array(tp), np.array(tr)
     for _ in range(NEWTON_STEPS):
-        e, jac, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
+        p, r, jac = kinematics.pose_jacobian(ctx.sk.chain, x[None])
+        assert jac is not None
+        ep = tpa - p[0]
+        w, ang = _kernel.log_rotation_angle(tra @ r[0].T)
+        pe, ae = float(np.linalg.norm(ep)), float(ang[0])
         if not (max(pe, ae) > 1e-16 and pe < 1e-3 and ae < 1e-3):
             break
-        jf = jac[:, free]
+        e = np.concatenate([ep, w[0]])
+        jf = jac[0][:, free]
         x[free] += np.linalg.solve(jf.T @ jf + 1e-14 * np.eye(6), jf.T @ e)
     return [float(v) for v in x]
 

@@ -1,0 +1,36 @@
+"""r3kin's compiled kernels (numba): every algorithm once, over arrays only.
+
+* :mod:`.rotation` — R3 (Rodrigues) and the rotation log;
+* :mod:`.fk` — TCP pose, kink points, cumulative rotations and the world-frame Jacobian in
+  one pass over the rows (row-driven joint map: coupled rows come free);
+* :mod:`.limits` — wrap into the limits (modulo 2 pi), joint-space distance;
+* :mod:`.lm` — pose error, the damped box-constrained Levenberg-Marquardt step, and the
+  whole multi-start solve of one target or a batch.
+
+Kernels never see a ``Robot``; the chain's arrays (:class:`r3kin.chain.Chain` ``rows``,
+``drv``, ``ext``) are their inputs. Compiled on first use and cached on disk
+(docs/kernels.md). The names below are the entry points Python calls.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from . import fk, limits, lm, rotation
+from ._jit import KernelCompileError, guard
+
+fk_batch = fk.batch
+fk_batch_parallel = fk.batch_parallel
+r3_batch = rotation._r3_batch
+log_batch = rotation._log_batch
+wrap_batch = limits.wrap_batch
+uniforms = lm.uniforms_batch
+solve_batch = lm.solve_batch
+solve_batch_parallel = lm.solve_batch_parallel
+sigma_batch = lm.sigma_batch
+
+guard(sys.modules[__name__], ("fk_batch", "fk_batch_parallel", "r3_batch", "log_batch",
+                              "wrap_batch", "uniforms", "solve_batch",
+                              "solve_batch_parallel", "sigma_batch"))
+
+__all__ = ["KernelCompileError"]

@@ -1,0 +1,62 @@
+"""The one place r3kin meets numba: ``kernel`` (``@njit(cache=True)``) and the first-call
+guard that reports a cold compile and turns a compile failure into one line."""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable
+from typing import Any
+
+import numba
+from numba.core.errors import NumbaError
+
+
+class KernelCompileError(RuntimeError):
+    """numba could not compile a kernel (unsupported platform or numba version)."""
+
+
+def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False) -> Any:
+    """``numba.njit(cache=True)``: compiled on the first call, cached on disk after."""
+    def wrap(f: Callable[..., Any]) -> Any:
+        return numba.njit(cache=True, parallel=parallel, error_model="numpy")(f)
+
+    return wrap if fn is None else wrap(fn)
+
+
+_announced = False
+
+
+def _cached_on_disk(disp: Any) -> bool:
+    try:
+        return bool(os.path.exists(disp._cache._cache_file._index_path))
+    except AttributeError:  # numba internals moved: assume cached (say nothing)
+        return True
+
+
+def guard(module: Any, names: tuple[str, ...]) -> None:
+    """Wrap the dispatchers ``names`` of ``module``: the first call of each prints
+    "compiling kernels (once)…" to stderr when numba has no disk cache for it, and raises
+    :class:`KernelCompileError` (one line, naming numba) when compilation fails. After a
+    successful first call the module attribute is the bare dispatcher again (no cost)."""
+    for name in names:
+        disp = getattr(module, name)
+
+        def first(*args: Any, _d: Any = disp, _n: str = name) -> Any:
+            global _announced
+            if not _announced and not _cached_on_disk(_d):
+                _announced = True
+                print("r3kin: compiling kernels (once)…", file=sys.stderr, flush=True)
+            try:
+                out = _d(*args)
+            except NumbaError as exc:
+                line = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+                raise KernelCompileError(
+                    f"numba {numba.__version__} could not compile r3kin kernel {_n!r}: {line}"
+                ) from None
+            setattr(module, _n, _d)
+            return out
+
+        first.__name__ = name
+        first.__doc__ = disp.__doc__
+        setattr(module, name, first)

@@ -1,0 +1,50 @@
+"""Joint limits modulo 2 pi and joint-space distance."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import kernel
+
+TWO_PI = 2.0 * math.pi
+
+
+@kernel
+def wrap(v: float, ref: float, lo: float, hi: float) -> float:
+    """A rotary value ``v`` shifted by a multiple of 2 pi: the representative nearest
+    ``ref``, stepped into ``[lo, hi]`` when that one is outside and another is inside
+    (else the nearest one, outside)."""
+    near = v + TWO_PI * np.rint((ref - v) / TWO_PI)
+    if lo <= near <= hi:
+        return near
+    x = near
+    if x < lo:
+        x = x + TWO_PI * math.ceil((lo - x) / TWO_PI)
+    if x > hi:
+        x = x - TWO_PI * math.ceil((x - hi) / TWO_PI)
+    return x if lo <= x <= hi else near
+
+
+@kernel
+def distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
+    """Largest joint difference ``|a - b|`` (rad / m), rotary joints modulo 2 pi."""
+    worst = 0.0
+    for j in range(a.shape[0]):
+        d = a[j] - b[j]
+        if rotary[j]:
+            d = d - TWO_PI * np.rint(d / TWO_PI)
+        worst = max(worst, abs(d))
+    return worst
+
+
+@kernel
+def wrap_batch(q: np.ndarray, ref: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+               rotary: np.ndarray, out: np.ndarray) -> None:
+    """:func:`wrap` of every rotary entry of ``q`` (M, dof) towards ``ref`` (M, dof) or
+    (1, dof) (a shared reference); other joints are copied."""
+    for i in range(q.shape[0]):
+        r = ref[min(i, ref.shape[0] - 1)]
+        for j in range(q.shape[1]):
+            out[i, j] = wrap(q[i, j], r[j], lo[j], hi[j]) if rotary[j] else q[i, j]
