@@ -38,10 +38,9 @@ class Chain:
     tool : (3, 3) TCP rotation at mechanical zero (columns: TCP axes in the CCR).
     frame_point, frame_row : (n_frames,) kink point and last row each named frame follows.
     frame_rot : (n_frames, 3, 3) home rotation of each named frame.
-    rows, drv, ext : the kernels' view (see :mod:`r3kin.kernels.fk`): ``rows`` (n, 8) home
-        direction, length, and the row-driven joint map (``rot_mul, rot_off, tel_mul,
-        tel_off``); ``drv`` (n, 2) driving joint of the rotation / stroke (-1 none);
-        ``ext`` (4, 3) point A and the tool rotation.
+    model : (n + 4, 10) the kernels' view (see :mod:`r3kin.kernels.fk`): per row the home
+        direction, length and the row-driven joint map (``rot_mul, rot_off, tel_mul,
+        tel_off, rot_drv, tel_drv``); then point A and the tool rotation.
     """
 
     u: Array
@@ -57,9 +56,7 @@ class Chain:
     frame_point: IntArray
     frame_row: IntArray
     frame_rot: Array
-    rows: Array
-    drv: IntArray
-    ext: Array
+    model: Array
 
     @cached_property
     def workspace(self) -> Workspace:
@@ -150,20 +147,20 @@ def compile_chain(table: NvoTable) -> Chain:
     frame_rot = np.array(
         [orthonormalize(np.array(f.axes, dtype=float).T) for f in frames]
     ).reshape(len(frames), 3, 3)
-    drv = np.stack([rot_joint, tel_joint], axis=1).astype(np.int64)
     sign_a = np.array(sign, dtype=float)
     offset_a = np.array(offset, dtype=float)
-    rows = np.zeros((n, 8))
-    rows[:, :3] = u
-    rows[:, 3] = length
+    model = np.zeros((n + 4, 10))
+    model[:n, :3] = u
+    model[:n, 3] = length
+    model[:n, 8] = rot_joint
+    model[:n, 9] = tel_joint
     for k in range(n):
         for col, jj in ((4, rot_joint[k]), (6, tel_joint[k])):
             if jj >= 0:
-                rows[k, col] = sign_a[jj]
-                rows[k, col + 1] = offset_a[jj]
-    ext = np.empty((4, 3))
-    ext[0] = np.array(table.base, dtype=float) * units.length_scale
-    ext[1:] = tool
+                model[k, col] = sign_a[jj]
+                model[k, col + 1] = offset_a[jj]
+    model[n, :3] = np.array(table.base, dtype=float) * units.length_scale
+    model[n + 1:, :3] = tool
     return Chain(
         u=u,
         length=length,
@@ -178,9 +175,7 @@ def compile_chain(table: NvoTable) -> Chain:
         frame_point=np.array([f.point for f in frames], dtype=np.intp),
         frame_row=np.array([f.after_row for f in frames], dtype=np.intp),
         frame_rot=frame_rot,
-        rows=rows,
-        drv=drv,
-        ext=ext,
+        model=model,
     )
 
 

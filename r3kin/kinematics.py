@@ -44,15 +44,30 @@ class ForwardResult:
 
 def run(chain: Chain, q: Array, pose: Array = _NO_POSE, jac: Array = _NO_JAC,
         pts: Array = _NO_PTS, rots: Array = _NO_ROTS, dirs: Array = _NO_PTS) -> None:
-    """Fill the wanted outputs for ``q`` (M, dof) (see :func:`r3kin.kernels.fk.chain_pass`)."""
+    """Fill the wanted outputs for ``q`` (M, dof) (see :func:`r3kin.kernels.fk.chain_pass`).
+
+    Raises ``ValueError`` naming the first non-finite entry of ``q`` (the kernel counts
+    them as it goes: no separate pass over ``q``)."""
     fn = kernels.fk_batch_parallel if q.shape[0] >= PARALLEL_FROM else kernels.fk_batch
-    fn(q, chain.rows, chain.drv, chain.ext, pose, jac, pts, rots, dirs)
+    if fn(q, chain.model, pose, jac, pts, rots, dirs):
+        raise_not_finite(q)
+
+
+def raise_not_finite(q: Array) -> None:
+    """Raise ``ValueError`` naming the first NaN/inf of ``q`` (..., dof), if any."""
+    bad = np.argwhere(~np.isfinite(q))
+    if bad.size:
+        idx = tuple(int(i) for i in bad[0])
+        raise ValueError(f"Expected finite `q`, got {float(q[idx])!r} at index {idx}")
 
 
 def tcp(chain: Chain, q: Array) -> Array:
     """TCP poses ``(M, 4, 4)``."""
     out = np.empty((q.shape[0], 4, 4))
-    run(chain, q, pose=out)
+    if q.shape[0] >= PARALLEL_FROM:
+        run(chain, q, pose=out)
+    elif kernels.fk_tcp(q, chain.model, out):  # few arguments: the N = 1 path
+        raise_not_finite(q)
     return out
 
 

@@ -25,6 +25,9 @@ if TYPE_CHECKING:
     from .ik.result import IKResult
 
 
+_F64 = np.dtype(np.float64)
+
+
 class Robot:
     """A serial chain described by an :class:`~r3kin.table.NvoTable`.
 
@@ -38,6 +41,7 @@ class Robot:
         self.table = table
         self.path = None if path is None else os.fspath(path)
         self.chain: Chain = compile_chain(table)
+        self._dof = self.chain.dof
 
     # -- description -------------------------------------------------------------------
     @property
@@ -97,25 +101,31 @@ class Robot:
 
     # -- argument handling -------------------------------------------------------------
     def _q(self, q: ArrayLike, check_limits: bool = False) -> tuple[Array, tuple[int, ...]]:
-        arr = np.asarray(q, dtype=float)
-        if arr.ndim == 0 or arr.shape[-1] != self.dof:
+        """``q`` as a flat C-contiguous float64 batch ``(M, dof)`` and its leading shape.
+        Finiteness is checked by the kernels as they run (one pass), or here first when
+        the limits are to be checked."""
+        arr = q if type(q) is np.ndarray and q.dtype is _F64 else np.asarray(q, dtype=float)
+        shape = arr.shape
+        dof = self._dof
+        if not shape or shape[-1] != dof:
             raise ValueError(
                 f"Expected `q` to have shape (..., {self.dof}) for {self.dof} joints "
-                f"{list(self.joint_names)}, got {arr.shape}"
-            )
-        if not np.isfinite(arr).all():  # (the kernels need finite, contiguous float64)
-            bad = np.argwhere(~np.isfinite(arr))[0]
-            raise ValueError(
-                f"Expected finite `q`, got {float(arr[tuple(bad)])!r} at index "
-                f"{tuple(int(i) for i in bad)}"
+                f"{list(self.joint_names)}, got {shape}"
             )
         if check_limits:
+            kinematics.raise_not_finite(arr)
             self.check_limits(arr)
-        lead = arr.shape[:-1]
-        m = 1
-        for d in lead:
-            m *= d
-        return np.ascontiguousarray(arr.reshape(m, self.dof)), lead
+        if len(shape) == 1:
+            flat, lead = arr.reshape(1, dof), ()
+        else:
+            lead = shape[:-1]
+            m = 1
+            for d in lead:
+                m *= d
+            flat = arr.reshape(m, dof)
+        if not flat.flags.c_contiguous:
+            flat = np.ascontiguousarray(flat)
+        return flat, lead
 
     def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> Array:
         """Boolean ``(...)``: every joint of ``q`` inside its limits (widened by ``tol``)."""
@@ -141,7 +151,8 @@ class Robot:
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
         flat, lead = self._q(q, check_limits)
-        return kinematics.tcp(self.chain, flat).reshape(*lead, 4, 4)
+        out = kinematics.tcp(self.chain, flat)
+        return out[0] if not lead else out.reshape(*lead, 4, 4)
 
     def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
         """Every kink point, cumulative rotation and row direction, flat batch ``(M, ...)``."""

@@ -331,7 +331,7 @@ def solve_batch(
             qo = np.empty((idx.size, dof))
             fo = np.empty((idx.size, 4))
             io = np.empty((idx.size, 3), dtype=np.int64)
-            fn(sub_t, keys[lo:lo + CHUNK], sub_q0, ch.rows, ch.drv, ch.ext, prob.box,
+            fn(sub_t, keys[lo:lo + CHUNK], sub_q0, ch.model, prob.box,
                prob.free, prob.q_fixed, lib_q, lib_aug, fpar, ipar,
                np.uint64(seed % 2**64), qo, fo, io)
             q_out[idx], f_out[idx], i_out[idx] = qo, fo, io
@@ -370,8 +370,7 @@ def solve_batch(
     redo = np.flatnonzero(~tried | (max_jump is not None and q0a is not None))
     if redo.size:  # q changed after the kernel (or never ran): measure it again
         s2 = np.empty(redo.size)
-        kernels.sigma_batch(np.ascontiguousarray(q_out[redo]), robot.chain.rows,
-                            robot.chain.drv, robot.chain.ext, s2)
+        kernels.sigma_batch(np.ascontiguousarray(q_out[redo]), robot.chain.model, s2)
         sig[redo] = s2
     info["sigma_min"] = sig
     info["near_singular"] = sig < SINGULAR_SIGMA

@@ -7,8 +7,8 @@
 * :mod:`.lm` — pose error, the damped box-constrained Levenberg-Marquardt step, and the
   whole multi-start solve of one target or a batch.
 
-Kernels never see a ``Robot``; the chain's arrays (:class:`r3kin.chain.Chain` ``rows``,
-``drv``, ``ext``) are their inputs. Compiled on first use and cached on disk
+Kernels never see a ``Robot``; the chain's array (:class:`r3kin.chain.Chain` ``model``)
+is their input. Compiled on first use and cached on disk
 (docs/kernels.md). The names below are the entry points Python calls.
 """
 
@@ -20,6 +20,7 @@ from . import fk, limits, lm, rotation
 from ._jit import KernelCompileError, guard
 
 fk_batch = fk.batch
+fk_tcp = fk.tcp
 fk_batch_parallel = fk.batch_parallel
 r3_batch = rotation._r3_batch
 log_batch = rotation._log_batch
@@ -29,7 +30,7 @@ solve_batch = lm.solve_batch
 solve_batch_parallel = lm.solve_batch_parallel
 sigma_batch = lm.sigma_batch
 
-guard(sys.modules[__name__], ("fk_batch", "fk_batch_parallel", "r3_batch", "log_batch",
+guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_batch_parallel", "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "solve_batch",
                               "solve_batch_parallel", "sigma_batch"))
 

@@ -1,13 +1,14 @@
 """Forward kinematics and the world-frame Jacobian of a chain: one pass over the rows.
 
-The chain is three arrays (built by :func:`r3kin.chain.compile_chain`):
+The chain is one array ``model`` (n + 4, 10) (built by :func:`r3kin.chain.compile_chain`;
+one array because every array argument costs ~0.2 us of dispatch):
 
-* ``rows`` (n, 8): home direction ``u`` (3), home length (m), and the row-driven joint map
-  ``rot_mul, rot_off, tel_mul, tel_off``: the row's angle is ``rot_mul * q[drv[k, 0]] +
-  rot_off`` (rad), its stroke ``tel_mul * q[drv[k, 1]] + tel_off`` (m). A sign or offset of
-  a converted joint and a coupled (mimic) row are the same three numbers.
-* ``drv`` (n, 2) int: the joint driving the row's rotation / stroke, -1 for none.
-* ``ext`` (4, 3): point A (row 0) and the TCP's home rotation (rows 1-3).
+* rows ``k < n``: home direction ``u`` (3), home length (m), the row-driven joint map
+  ``rot_mul, rot_off, tel_mul, tel_off``, and the driving joints ``rot_drv, tel_drv``
+  (-1: none): the row's angle is ``rot_mul * q[rot_drv] + rot_off`` (rad), its stroke
+  ``tel_mul * q[tel_drv] + tel_off`` (m). A sign or offset of a converted joint and a
+  coupled (mimic) row are the same three numbers.
+* row ``n``: point A (columns 0-2); rows ``n + 1 .. n + 3``: the TCP's home rotation.
 
 Product form (docs/conventions.md, "Kinematics"): ``d_k = R_{k-1} u_k``,
 ``P_k = P_{k-1} + L_k(q) d_k``, ``R_k = R_{k-1} R3(u_k, theta_k)``. The Jacobian column of
@@ -26,106 +27,127 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import turn
+from .rotation import mul, r3
 
 
 @kernel
-def chain_pass(q: np.ndarray, rows: np.ndarray, drv: np.ndarray, ext: np.ndarray,
-               pose: np.ndarray, jac: np.ndarray, pts: np.ndarray, rots: np.ndarray,
-               dirs: np.ndarray) -> None:
-    """One configuration ``q`` (dof,): the outputs with a nonzero first axis are written.
+def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
+               jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> None:
+    """Configuration ``q[i]`` of ``q`` (M, dof) into entry ``o`` of each wanted output.
 
-    pose (4, 4) TCP pose | jac (6, dof) Jacobian in source values | pts (n + 1, 3) kink
-    points | rots (n + 1, 3, 3) cumulative rotations (index 0: I) | dirs (n, 3) ``d_k``.
+    pose (M, 4, 4) TCP pose | jac (M, 6, dof) Jacobian in source values | pts (M, n + 1, 3)
+    kink points | rots (M, n + 1, 3, 3) cumulative rotations (index 0: I) | dirs (M, n, 3)
+    the row directions ``d_k``. An output not wanted is passed with shape (1, 0, ...).
+    Entries are addressed by index, never by views (a view costs a reference count).
     """
-    n = rows.shape[0]
-    want_jac = jac.shape[0] > 0
-    want_pts = pts.shape[0] > 0
-    want_rots = rots.shape[0] > 0
-    want_dirs = dirs.shape[0] > 0
+    n = model.shape[0] - 4
+    want_pose = pose.shape[1] > 0
+    want_jac = jac.shape[1] > 0
+    want_pts = pts.shape[1] > 0
+    want_rots = rots.shape[1] > 0
+    want_dirs = dirs.shape[1] > 0
     r = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-    px, py, pz = ext[0, 0], ext[0, 1], ext[0, 2]
+    px, py, pz = model[n, 0], model[n, 1], model[n, 2]
     if want_jac:
-        jac[:, :] = 0.0
+        for a in range(6):
+            for j in range(jac.shape[2]):
+                jac[o, a, j] = 0.0
     if want_pts:
-        pts[0, 0], pts[0, 1], pts[0, 2] = px, py, pz
+        pts[o, 0, 0], pts[o, 0, 1], pts[o, 0, 2] = px, py, pz
     if want_rots:
         for a in range(9):
-            rots[0, a // 3, a % 3] = r[a]
+            rots[o, 0, a // 3, a % 3] = r[a]
     for k in range(n):
-        ux, uy, uz = rows[k, 0], rows[k, 1], rows[k, 2]
+        ux, uy, uz = model[k, 0], model[k, 1], model[k, 2]
         dx = r[0] * ux + r[1] * uy + r[2] * uz
         dy = r[3] * ux + r[4] * uy + r[5] * uz
         dz = r[6] * ux + r[7] * uy + r[8] * uz
         if want_dirs:
-            dirs[k, 0], dirs[k, 1], dirs[k, 2] = dx, dy, dz
-        length = rows[k, 3]
-        tj = drv[k, 1]
+            dirs[o, k, 0], dirs[o, k, 1], dirs[o, k, 2] = dx, dy, dz
+        length = model[k, 3]
+        tj = int(model[k, 9])
         if tj >= 0:
-            tm = rows[k, 6]
-            length += tm * q[tj] + rows[k, 7]
+            tm = model[k, 6]
+            length += tm * q[i, tj] + model[k, 7]
             if want_jac:
-                jac[0, tj] += tm * dx
-                jac[1, tj] += tm * dy
-                jac[2, tj] += tm * dz
-        rj = drv[k, 0]
+                jac[o, 0, tj] += tm * dx
+                jac[o, 1, tj] += tm * dy
+                jac[o, 2, tj] += tm * dz
+        rj = int(model[k, 8])
         if rj >= 0 and want_jac:
-            rm = rows[k, 4]
-            jac[0, rj] += rm * (py * dz - pz * dy)  # P_{k-1} x d; d x P_n added below
-            jac[1, rj] += rm * (pz * dx - px * dz)
-            jac[2, rj] += rm * (px * dy - py * dx)
-            jac[3, rj] += rm * dx
-            jac[4, rj] += rm * dy
-            jac[5, rj] += rm * dz
-        if length != 0.0:
-            px += length * dx
-            py += length * dy
-            pz += length * dz
+            rm = model[k, 4]
+            jac[o, 0, rj] += rm * (py * dz - pz * dy)  # P_{k-1} x d; d x P_n added below
+            jac[o, 1, rj] += rm * (pz * dx - px * dz)
+            jac[o, 2, rj] += rm * (px * dy - py * dx)
+            jac[o, 3, rj] += rm * dx
+            jac[o, 4, rj] += rm * dy
+            jac[o, 5, rj] += rm * dz
+        px += length * dx
+        py += length * dy
+        pz += length * dz
         if rj >= 0:
-            th = rows[k, 4] * q[rj] + rows[k, 5]
-            r = turn(r, ux, uy, uz, math.cos(th), math.sin(th))
+            th = model[k, 4] * q[i, rj] + model[k, 5]
+            r = mul(r, r3(ux, uy, uz, math.cos(th), math.sin(th)))
         if want_pts:
-            pts[k + 1, 0], pts[k + 1, 1], pts[k + 1, 2] = px, py, pz
+            pts[o, k + 1, 0], pts[o, k + 1, 1], pts[o, k + 1, 2] = px, py, pz
         if want_rots:
             for a in range(9):
-                rots[k + 1, a // 3, a % 3] = r[a]
+                rots[o, k + 1, a // 3, a % 3] = r[a]
     if want_jac:
-        for j in range(jac.shape[1]):
-            wx, wy, wz = jac[3, j], jac[4, j], jac[5, j]
-            jac[0, j] += wy * pz - wz * py
-            jac[1, j] += wz * px - wx * pz
-            jac[2, j] += wx * py - wy * px
-    if pose.shape[0] > 0:
-        for i in range(3):
-            for j in range(3):
-                pose[i, j] = (r[3 * i] * ext[1, j] + r[3 * i + 1] * ext[2, j]
-                              + r[3 * i + 2] * ext[3, j])
-        pose[0, 3], pose[1, 3], pose[2, 3] = px, py, pz
-        pose[3, 0] = 0.0
-        pose[3, 1] = 0.0
-        pose[3, 2] = 0.0
-        pose[3, 3] = 1.0
+        for j in range(jac.shape[2]):
+            wx, wy, wz = jac[o, 3, j], jac[o, 4, j], jac[o, 5, j]
+            jac[o, 0, j] += wy * pz - wz * py
+            jac[o, 1, j] += wz * px - wx * pz
+            jac[o, 2, j] += wx * py - wy * px
+    if want_pose:
+        for a in range(3):
+            for b in range(3):
+                pose[o, a, b] = (r[3 * a] * model[n + 1, b] + r[3 * a + 1] * model[n + 2, b]
+                                 + r[3 * a + 2] * model[n + 3, b])
+        pose[o, 0, 3], pose[o, 1, 3], pose[o, 2, 3] = px, py, pz
+        pose[o, 3, 0] = 0.0
+        pose[o, 3, 1] = 0.0
+        pose[o, 3, 2] = 0.0
+        pose[o, 3, 3] = 1.0
 
 
 @kernel
-def batch(q: np.ndarray, rows: np.ndarray, drv: np.ndarray, ext: np.ndarray,
-          pose: np.ndarray, jac: np.ndarray, pts: np.ndarray, rots: np.ndarray,
-          dirs: np.ndarray) -> None:
+def not_finite(q: np.ndarray, i: int) -> int:
+    """1 if ``q[i]`` holds a NaN or an infinity, else 0."""
+    for j in range(q.shape[1]):
+        if not np.isfinite(q[i, j]):
+            return 1
+    return 0
+
+
+@kernel
+def batch(q: np.ndarray, model: np.ndarray, pose: np.ndarray, jac: np.ndarray,
+          pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> int:
     """:func:`chain_pass` over the rows of ``q`` (M, dof), one thread; outputs (M, ...), or
-    (1, 0, ...) for those not wanted (every row sees the empty one)."""
+    (1, 0, ...) for those not wanted. Returns the number of
+    configurations with a NaN or infinite value (their outputs are meaningless)."""
+    bad = 0
     for i in range(q.shape[0]):
-        chain_pass(q[i], rows, drv, ext, pose[min(i, pose.shape[0] - 1)],
-                   jac[min(i, jac.shape[0] - 1)], pts[min(i, pts.shape[0] - 1)],
-                   rots[min(i, rots.shape[0] - 1)], dirs[min(i, dirs.shape[0] - 1)])
+        bad += not_finite(q, i)
+        chain_pass(q, i, model, i, pose, jac, pts, rots, dirs)
+    return bad
 
 
 @kernel(parallel=True)
-def batch_parallel(q: np.ndarray, rows: np.ndarray, drv: np.ndarray, ext: np.ndarray,
-                   pose: np.ndarray, jac: np.ndarray, pts: np.ndarray, rots: np.ndarray,
-                   dirs: np.ndarray) -> None:
+def batch_parallel(q: np.ndarray, model: np.ndarray, pose: np.ndarray, jac: np.ndarray,
+                   pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> int:
     """:func:`batch` with the configurations spread over numba's threads."""
+    bad = 0
     for p in numba.prange(q.shape[0]):
-        i = np.int64(p)  # (prange's index is unsigned: keep min() in integers)
-        chain_pass(q[i], rows, drv, ext, pose[min(i, pose.shape[0] - 1)],
-                   jac[min(i, jac.shape[0] - 1)], pts[min(i, pts.shape[0] - 1)],
-                   rots[min(i, rots.shape[0] - 1)], dirs[min(i, dirs.shape[0] - 1)])
+        i = np.int64(p)  # (prange's index is unsigned; chain_pass takes one signature)
+        bad += not_finite(q, i)
+        chain_pass(q, i, model, i, pose, jac, pts, rots, dirs)
+    return bad
+
+
+@kernel
+def tcp(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
+    """:func:`batch` for the TCP pose only, with three arguments (the N = 1 path of
+    ``Robot.fk``: dispatch costs per argument)."""
+    pts = np.empty((1, 0, 3))
+    return batch(q, model, pose, np.empty((1, 0, 0)), pts, np.empty((1, 0, 3, 3)), pts)

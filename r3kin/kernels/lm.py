@@ -150,36 +150,37 @@ def sigma_min(j6: np.ndarray) -> float:
 
 
 @kernel
-def sigma_batch(q: np.ndarray, rows: np.ndarray, drv: np.ndarray, ext: np.ndarray,
-                out: np.ndarray) -> None:
+def sigma_batch(q: np.ndarray, model: np.ndarray, out: np.ndarray) -> None:
     """:func:`sigma_min` of the TCP Jacobian at each row of ``q`` (M, dof) into ``out``."""
     dof = q.shape[1]
-    j6 = np.empty((6, dof))
-    pose = np.empty((0, 4))
-    pts = np.empty((0, 3))
-    rots = np.empty((0, 3, 3))
+    j6 = np.empty((1, 6, dof))
+    pose = np.empty((1, 0, 4))
+    pts = np.empty((1, 0, 3))
+    rots = np.empty((1, 0, 3, 3))
     for i in range(q.shape[0]):
-        chain_pass(q[i], rows, drv, ext, pose, j6, pts, rots, pts)
-        out[i] = sigma_min(j6)
+        chain_pass(q, i, model, 0, pose, j6, pts, rots, pts)
+        out[i] = sigma_min(j6[0])
 
 
 # -- the residual and the step ------------------------------------------------------------
 
 
 @kernel
-def residual(x: np.ndarray, target: np.ndarray, mode: int, rows: np.ndarray,
-             drv: np.ndarray, ext: np.ndarray, free: np.ndarray, qfull: np.ndarray,
-             pose: np.ndarray, j6: np.ndarray, e: np.ndarray, jac: np.ndarray
+def residual(x: np.ndarray, target: np.ndarray, mode: int, model: np.ndarray,
+             free: np.ndarray, qfull: np.ndarray,
+             pose3: np.ndarray, j63: np.ndarray, e: np.ndarray, jac: np.ndarray
              ) -> tuple[float, float, float]:
     """Error ``e`` (m,), Jacobian ``jac`` (m, n_free) at the free values ``x``; returns the
-    position (m) and orientation (rad) errors and the cost ``0.5 |e|^2``. ``qfull`` holds
-    the fixed joints' values; ``pose``, ``j6`` are scratch."""
+    position (m) and orientation (rad) errors and the cost ``0.5 |e|^2``. ``qfull`` (1, dof)
+    holds the fixed joints' values; ``pose`` (1, 4, 4), ``j6`` (1, 6, dof) are scratch."""
     nf = free.shape[0]
     for i in range(nf):
-        qfull[free[i]] = x[i]
-    pts = np.empty((0, 3))
-    rots = np.empty((0, 3, 3))
-    chain_pass(qfull, rows, drv, ext, pose, j6, pts, rots, pts)
+        qfull[0, free[i]] = x[i]
+    pts = np.empty((1, 0, 3))
+    rots = np.empty((1, 0, 3, 3))
+    chain_pass(qfull, 0, model, 0, pose3, j63, pts, rots, pts)
+    pose = pose3[0]
+    j6 = j63[0]
     ex = target[0, 3] - pose[0, 3]
     ey = target[1, 3] - pose[1, 3]
     ez = target[2, 3] - pose[2, 3]
@@ -386,7 +387,7 @@ def start(a: int, target: np.ndarray, key: np.uint64, seed: np.uint64, q0: np.nd
 
 @kernel
 def solve_target(target: np.ndarray, key: np.uint64, q0: np.ndarray, has_q0: bool,
-                 rows: np.ndarray, drv: np.ndarray, ext: np.ndarray, box: np.ndarray,
+                 model: np.ndarray, box: np.ndarray,
                  free: np.ndarray, q_fixed: np.ndarray, lib_q: np.ndarray,
                  lib_aug: np.ndarray, fpar: np.ndarray, ipar: np.ndarray, seed: np.uint64,
                  q_out: np.ndarray, f_out: np.ndarray, i_out: np.ndarray) -> None:
@@ -423,9 +424,10 @@ def solve_target(target: np.ndarray, key: np.uint64, q0: np.ndarray, has_q0: boo
     # scratch
     lo = box[0]
     hi = box[1]
-    qfull = q_fixed.copy()
-    pose = np.empty((4, 4))
-    j6 = np.empty((6, dof))
+    qfull = np.empty((1, dof))
+    qfull[0] = q_fixed
+    pose = np.empty((1, 4, 4))
+    j6 = np.empty((1, 6, dof))
     en = np.empty(m)
     jn = np.empty((m, nf))
     xn = np.empty(nf)
@@ -473,7 +475,7 @@ def solve_target(target: np.ndarray, key: np.uint64, q0: np.ndarray, has_q0: boo
                 continue
             if pending[s]:
                 pending[s] = False
-                pe, ae, f = residual(X[s], target, mode, rows, drv, ext, free, qfull, pose,
+                pe, ae, f = residual(X[s], target, mode, model, free, qfull, pose,
                                      j6, E[s], J[s])
                 F[s], PE[s], AE[s] = f, pe, ae
                 LAM[s] = LAMBDA0
@@ -489,7 +491,7 @@ def solve_target(target: np.ndarray, key: np.uint64, q0: np.ndarray, has_q0: boo
                         a_, w, dx)
                 for i in range(nf):
                     xn[i] = X[s, i] + dx[i]
-                pn, an, fn = residual(xn, target, mode, rows, drv, ext, free, qfull, pose,
+                pn, an, fn = residual(xn, target, mode, model, free, qfull, pose,
                                       j6, en, jn)
                 loose = pn <= ptol and an <= rtol
                 accept = fn < F[s] or loose
@@ -544,18 +546,18 @@ def solve_target(target: np.ndarray, key: np.uint64, q0: np.ndarray, has_q0: boo
             break
         loop += 1
     for i in range(nf):
-        qfull[free[i]] = best_x[i]
-    q_out[:] = qfull
-    pts = np.empty((0, 3))
-    rots = np.empty((0, 3, 3))
-    chain_pass(qfull, rows, drv, ext, pose[0:0], j6, pts, rots, pts)
-    f_out[0], f_out[1], f_out[2], f_out[3] = best_score, best_pe, best_ae, sigma_min(j6)
+        qfull[0, free[i]] = best_x[i]
+    q_out[:] = qfull[0]
+    pts = np.empty((1, 0, 3))
+    rots = np.empty((1, 0, 3, 3))
+    chain_pass(qfull, 0, model, 0, pose, j6, pts, rots, pts)
+    f_out[0], f_out[1], f_out[2], f_out[3] = best_score, best_pe, best_ae, sigma_min(j6[0])
     i_out[0], i_out[1], i_out[2] = 1 if converged else 0, total_it, used
 
 
 @kernel
-def solve_batch(targets: np.ndarray, keys: np.ndarray, q0: np.ndarray, rows: np.ndarray,
-                drv: np.ndarray, ext: np.ndarray, box: np.ndarray, free: np.ndarray,
+def solve_batch(targets: np.ndarray, keys: np.ndarray, q0: np.ndarray, model: np.ndarray,
+                box: np.ndarray, free: np.ndarray,
                 q_fixed: np.ndarray, lib_q: np.ndarray, lib_aug: np.ndarray,
                 fpar: np.ndarray, ipar: np.ndarray, seed: np.uint64, q_out: np.ndarray,
                 f_out: np.ndarray, i_out: np.ndarray) -> None:
@@ -563,14 +565,14 @@ def solve_batch(targets: np.ndarray, keys: np.ndarray, q0: np.ndarray, rows: np.
     for none; outputs (N, ...)."""
     has_q0 = q0.shape[1] > 0
     for t in range(targets.shape[0]):
-        solve_target(targets[t], keys[t], q0[min(t, q0.shape[0] - 1)], has_q0, rows, drv,
-                     ext, box, free, q_fixed, lib_q, lib_aug, fpar, ipar, seed, q_out[t],
+        solve_target(targets[t], keys[t], q0[min(t, q0.shape[0] - 1)], has_q0, model,
+                     box, free, q_fixed, lib_q, lib_aug, fpar, ipar, seed, q_out[t],
                      f_out[t], i_out[t])
 
 
 @kernel(parallel=True)
 def solve_batch_parallel(targets: np.ndarray, keys: np.ndarray, q0: np.ndarray,
-                         rows: np.ndarray, drv: np.ndarray, ext: np.ndarray, box: np.ndarray,
+                         model: np.ndarray, box: np.ndarray,
                          free: np.ndarray, q_fixed: np.ndarray, lib_q: np.ndarray,
                          lib_aug: np.ndarray, fpar: np.ndarray, ipar: np.ndarray,
                          seed: np.uint64, q_out: np.ndarray, f_out: np.ndarray,
@@ -579,6 +581,6 @@ def solve_batch_parallel(targets: np.ndarray, keys: np.ndarray, q0: np.ndarray,
     has_q0 = q0.shape[1] > 0
     for p in numba.prange(targets.shape[0]):
         t = np.int64(p)  # (prange's index is unsigned: keep min() in integers)
-        solve_target(targets[t], keys[t], q0[min(t, q0.shape[0] - 1)], has_q0, rows, drv,
-                     ext, box, free, q_fixed, lib_q, lib_aug, fpar, ipar, seed, q_out[t],
+        solve_target(targets[t], keys[t], q0[min(t, q0.shape[0] - 1)], has_q0, model,
+                     box, free, q_fixed, lib_q, lib_aug, fpar, ipar, seed, q_out[t],
                      f_out[t], i_out[t])

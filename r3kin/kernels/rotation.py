@@ -41,29 +41,6 @@ def mul(a: Mat, b: Mat) -> Mat:
 
 
 @kernel
-def turn(r: Mat, x: float, y: float, z: float, c: float, s: float) -> Mat:
-    """``r R3(u, a)`` for the unit axis ``u = (x, y, z)``. For an axis ``+-e_i`` (most NVO
-    rows) the product only mixes two columns of ``r`` — fewer operations, and exact zeros
-    and ones stay exact."""
-    if y == 0.0 and z == 0.0:  # +-e_x: columns 1, 2
-        s = s if x > 0.0 else -s
-        return (r[0], c * r[1] + s * r[2], c * r[2] - s * r[1],
-                r[3], c * r[4] + s * r[5], c * r[5] - s * r[4],
-                r[6], c * r[7] + s * r[8], c * r[8] - s * r[7])
-    if x == 0.0 and z == 0.0:  # +-e_y: columns 2, 0
-        s = s if y > 0.0 else -s
-        return (c * r[0] - s * r[2], r[1], c * r[2] + s * r[0],
-                c * r[3] - s * r[5], r[4], c * r[5] + s * r[3],
-                c * r[6] - s * r[8], r[7], c * r[8] + s * r[6])
-    if x == 0.0 and y == 0.0:  # +-e_z: columns 0, 1
-        s = s if z > 0.0 else -s
-        return (c * r[0] + s * r[1], c * r[1] - s * r[0], r[2],
-                c * r[3] + s * r[4], c * r[4] - s * r[3], r[5],
-                c * r[6] + s * r[7], c * r[7] - s * r[6], r[8])
-    return mul(r, r3(x, y, z, c, s))
-
-
-@kernel
 def log(m: Mat) -> tuple[float, float, float, float]:
     """Rotation vector (axis * angle, rad) and angle in [0, pi] of the rotation ``m``.
 
