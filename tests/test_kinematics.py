@@ -3,9 +3,11 @@ poses of the paper's robots, finite differences, batches."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from strategies import nvo_tables
 
@@ -267,7 +269,7 @@ def test_limit_check_on_request():
 
 
 def test_fast_kernel_is_exact_at_special_angles():
-    # The TCP kernel takes cos/sin from tan(a/2); forward() uses np.cos/np.sin directly.
+    # Robot.fk (TCP only) and forward() (every point) at angles where cos/sin are special.
     robot = r3kin.load("brodtmann-fig2")
     special = np.array([0.0, np.pi, -np.pi, np.pi - 1e-9, np.pi + 1e-9, 1e-12, -1e-7,
                         2 * np.pi, np.pi / 2, 1e4, -3 * np.pi])
@@ -280,9 +282,107 @@ def test_fast_kernel_is_exact_at_special_angles():
 
 @given(nvo_tables(), st.integers(0, 2**32 - 1))
 def test_single_configuration_path_equals_batched(table, seed):
-    # Robot.fk of one q takes the plain-float path; a batch of 2 takes the numpy blocks.
+    # One q and a batch run the same compiled code: equal to the last bit.
     robot = Robot(table)
     q = np.random.default_rng(seed).uniform(-4, 4, size=(2, robot.dof))
     both = robot.fk(q)
-    np.testing.assert_allclose(robot.fk(q[0]), both[0], atol=1e-14)
-    np.testing.assert_allclose(robot.fk(q[1:]), both[1:], atol=1e-14)
+    np.testing.assert_array_equal(robot.fk(q[0]), both[0])
+    np.testing.assert_array_equal(robot.fk(q[1:]), both[1:])
+
+
+# -- the compiled kernels: N = 1 against N = 10^4, Pinocchio, coupled rows, failures ---------
+@pytest.mark.parametrize("name", ["ur5", "brodtmann-fig3-scara", "brodtmann-fig1b-footpoint",
+                                  "brodtmann-fig2-gantry"])
+def test_one_configuration_equals_a_batch_of_ten_thousand(name):
+    """The threaded batch and a single call are the same code: equal to the last bit."""
+    robot = r3kin.load(name)
+    q = random_q(robot, np.random.default_rng(5), 10_000)
+    fk, pts, jac = robot.fk(q), robot.points(q), robot.jacobian(q)
+    fwd = robot.forward(q)
+    for i in range(0, 10_000, 97):
+        np.testing.assert_array_equal(robot.fk(q[i]), fk[i])
+        np.testing.assert_array_equal(robot.points(q[i]), pts[i])
+        np.testing.assert_array_equal(robot.jacobian(q[i]), jac[i])
+        np.testing.assert_array_equal(robot.forward(q[i]).rotations[0], fwd.rotations[i])
+    np.testing.assert_array_equal(fwd.points, pts)
+
+
+@settings(max_examples=25, deadline=None)
+@given(nvo_tables(), st.integers(0, 2**32 - 1))
+def test_jacobian_matches_pinocchio_over_random_tables(tmp_path_factory, table, seed):
+    """The world-frame TCP Jacobian against Pinocchio's (LOCAL_WORLD_ALIGNED, the TCP
+    frame) of the table's own URDF export: telescopes, ball joints, signs and offsets."""
+    pin = pytest.importorskip("pinocchio")
+    from pin_reference import pin_config
+
+    robot = Robot(table)
+    assume(robot.dof > 0)  # (Pinocchio's frame Jacobian crashes on a model without joints)
+    path = tmp_path_factory.mktemp("jac") / "t.urdf"
+    robot.to_urdf(path)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    tcp = model.getFrameId("tcp", pin.FrameType.BODY)
+    cols = [model.joints[model.getJointId(n)].idx_v for n in robot.joint_names]
+    q = np.random.default_rng(seed).uniform(-3, 3, size=(3, robot.dof))
+    jac = robot.jacobian(q)
+    for i in range(3):
+        x = pin_config(model, robot.joint_names, q[i])
+        pin.computeJointJacobians(model, data, x)
+        pin.updateFramePlacements(model, data)
+        ref = np.asarray(pin.getFrameJacobian(model, data, tcp,
+                                              pin.ReferenceFrame.LOCAL_WORLD_ALIGNED))
+        ref = ref.reshape(6, model.nv)
+        np.testing.assert_allclose(jac[i], ref[:, cols], atol=1e-12)
+        np.testing.assert_allclose(robot.fk(q[i]), data.oMf[tcp].homogeneous, atol=1e-12)
+
+
+def _coupled(multiplier: float, offset: float) -> tuple[Robot, Robot]:
+    """Two rotary rows and a telescope; in the second robot row C/D's rotation is driven
+    by joint 0 (``multiplier * q0 + offset``), the row-driven map of a mimic joint."""
+    rows = (Row.rotary((0, 0, 1), 0.3, "a"), Row.fixed((1, 0, 0), 0.4),
+            Row.rotary((0.6, 0.0, 0.8), 0.2, "b"), Row.telescope((0, 1, 0), 0.1, "c"),
+            Row.fixed((0, 0, 1), 0.25))
+    free = Robot(NvoTable(rows=rows, name="free"))
+    coupled = Robot(NvoTable(rows=rows, name="coupled"))
+    model = coupled.chain.model.copy()
+    model[2, 4], model[2, 5], model[2, 8] = multiplier, offset, 0  # row C/D follows q0
+    object.__setattr__(coupled, "chain", dataclasses.replace(coupled.chain, model=model))
+    return free, coupled
+
+
+@pytest.mark.parametrize(("mult", "off"), [(1.0, 0.0), (-2.0, 0.3)])
+def test_coupled_row_follows_its_driver(mult, off):
+    free, coupled = _coupled(mult, off)
+    rng = np.random.default_rng(13)
+    for q in rng.uniform(-2, 2, size=(5, 3)):
+        # FK: the free chain with joint b set to the coupled value
+        qb = q.copy()
+        qb[1] = mult * q[0] + off
+        np.testing.assert_allclose(coupled.fk(q), free.fk(qb), atol=1e-15)
+        # Jacobian: the driver's column sums both rows (chain rule), joint b's is zero
+        jf = free.jacobian(qb)
+        jc = coupled.jacobian(q)
+        np.testing.assert_allclose(jc[:, 0], jf[:, 0] + mult * jf[:, 1], atol=1e-14)
+        np.testing.assert_allclose(jc[:, 1], 0.0, atol=0)
+        np.testing.assert_allclose(jc, numeric_jacobian(coupled, q), atol=1e-7)
+
+
+def test_kernel_compile_failure_is_one_line_naming_numba():
+    import types
+
+    from numba.core.errors import TypingError
+
+    from r3kin.kernels._jit import KernelCompileError, guard
+
+    class Broken:
+        _cache = None
+
+        def __call__(self, *args):
+            raise TypingError("Failed in nopython mode pipeline (step: typing)\nmore\nlines")
+
+    mod = types.SimpleNamespace(k=Broken())
+    guard(mod, ("k",))
+    with pytest.raises(KernelCompileError) as err:
+        mod.k(1)
+    msg = str(err.value)
+    assert "numba" in msg and "'k'" in msg and "\n" not in msg
