@@ -112,12 +112,33 @@ def verdict(ref: Reference, rob: r3kin.Robot, q: np.ndarray, targets: np.ndarray
 
 
 def median_time(fn: Callable[[int], Any], idx: range) -> float:
+    return call_times(fn, idx)[0]
+
+
+def call_times(fn: Callable[[int], Any], idx: range) -> tuple[float, float]:
+    """(median, 95th percentile) of the wall time of ``fn(i)`` over ``idx``."""
     ts = []
     for i in idx:
         t0 = time.perf_counter()
         fn(i)
         ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+    return statistics.median(ts), float(np.percentile(ts, 95))
+
+
+def pin_fk_call(ref: Reference, calls: int = 5000) -> float:
+    """Median-free best estimate (s) of one Pinocchio ``forwardKinematics`` +
+    ``updateFramePlacements`` call from Python on the arm's model: the unit of the
+    single-target IK ratios (issue 14)."""
+    pin, model, data = ref.pin, ref.model, ref.data
+    x = pin.neutral(model)
+    best = float("inf")
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            pin.forwardKinematics(model, data, x)
+            pin.updateFramePlacements(model, data)
+        best = min(best, (time.perf_counter() - t0) / calls)
+    return best
 
 
 # ---------------------------------------------------------------------------------------
@@ -146,7 +167,9 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         def one(i: int, s: str = strat) -> Any:
             return rob.ik(targets[i], strategy=s, **opts)
 
-        row.single_ms = 1e3 * median_time(one, range(n_single))
+        med, p95 = call_times(one, range(n_single))
+        row.single_ms = 1e3 * med
+        row.extra["p95_ms"] = 1e3 * p95
         own = float(np.mean(res.success)) * 100.0
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
@@ -407,8 +430,13 @@ def main(argv: list[str] | None = None) -> int:
         targets = ref.fk(q)  # the reference's FK defines the targets
         print(f"{name}: {rob.dof} joints, {args.n} targets (seed {args.seed})", flush=True)
         rows = r3kin_rows(rob, ref, targets, q, min(args.single, args.n))
+        unit = pin_fk_call(ref)
         for r in rows:
             print(fmt(r), flush=True)
+            if "p95_ms" in r.extra:
+                print(f"    single median {1e-3 * r.single_ms / unit:.1f}x, p95 "
+                      f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x one Pinocchio FK call "
+                      f"({unit * 1e6:.2f} us, same run)", flush=True)
         if args.no_peers:
             continue
         m = min(args.peer_n, args.n)

@@ -159,7 +159,7 @@ class _Library:
     feat: Array  # (K, 12) pose features
     sq: Array  # (K,) squared feature norms
     scale: float
-    aug: Array  # (K, 13): feat and -sq/2, so argmax(aug . [f_t, 1]) is the nearest pose
+    aug_t: Array  # (13, K): rows feat^T and -sq/2, so argmax([f_t, 1] . aug_t) is nearest
 
 
 #: Targets per block of the nearest-seed search: (block, K) distances stay cache-sized.
@@ -184,8 +184,8 @@ def _make_library(robot: Robot, size: int) -> _Library:
     scale = max(0.25 * robot.reach, 1e-3) / np.sqrt(2.0)
     feat = _features(p, r, scale)
     sq = np.sum(feat * feat, axis=1)
-    aug = np.ascontiguousarray(np.concatenate([feat, -0.5 * sq[:, None]], axis=1))
-    return _Library(q, feat, sq, scale, aug)
+    aug_t = np.ascontiguousarray(np.concatenate([feat, -0.5 * sq[:, None]], axis=1).T)
+    return _Library(q, feat, sq, scale, aug_t)
 
 
 def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
@@ -197,9 +197,8 @@ def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
     size = lib.q.shape[0]
     k = min(k, size)
     out = np.empty((ft.shape[0], k), dtype=np.intp)
-    aug_t = lib.aug.T
     for lo in range(0, ft.shape[0], _NEAREST_BLOCK):
-        s = fa[lo:lo + _NEAREST_BLOCK] @ aug_t  # (block, K): larger is nearer
+        s = fa[lo:lo + _NEAREST_BLOCK] @ lib.aug_t  # (block, K): larger is nearer
         if k == 1:
             out[lo:lo + _NEAREST_BLOCK, 0] = np.argmax(s, axis=1)
             continue
@@ -226,7 +225,7 @@ def _uniforms(seed: int, key: Array, attempt: Array, n: int) -> Array:
 
 _NO_Q0 = np.empty((1, 0))
 _NO_LIB_Q = np.empty((0, 1))
-_NO_LIB_AUG = np.empty((0, 13))
+_NO_LIB_AUG = np.empty((13, 0))
 
 
 def singular_values(robot: Robot, q: Array) -> Array:
@@ -309,32 +308,37 @@ def solve_batch(
     i_out = np.zeros((n_t, 3), dtype=np.int64)
     tried = np.zeros(n_t, dtype=bool)
     # Unreachable by the reach bound: fail now.
-    dist = np.linalg.norm(targets[:, :3, 3] - prob.base, axis=1)
+    d = targets[:, :3, 3] - prob.base
+    dist = np.sqrt(np.einsum("ij,ij->i", d, d))
     far = dist > prob.reach + max(position_tol, 1e-9)
     near = np.flatnonzero(~far)
     if near.size:
         # The restart generator's key: a hash of the target (its answer does not depend on
         # the batch it is in).
-        keys = np.array([zlib.crc32(targets[t].tobytes()) for t in near.tolist()],
-                        dtype=np.uint64)
-        ch = robot.chain
+        keys = np.fromiter((zlib.crc32(targets[t].tobytes()) for t in near.tolist()),
+                           dtype=np.uint64, count=near.size)
         fn = (kernels.solve_batch_parallel if near.size >= PARALLEL_FROM
               else kernels.solve_batch)
         lib_q = _NO_LIB_Q if lib is None else lib.q
-        lib_aug = _NO_LIB_AUG if lib is None else lib.aug
+        lib_aug = _NO_LIB_AUG if lib is None else lib.aug_t
+        model, seed_u = robot.chain.model, np.uint64(seed % 2**64)
         for lo in range(0, near.size, CHUNK):
             if time.perf_counter() > deadline:
                 break
             idx = near[lo:lo + CHUNK]
-            sub_t = targets if idx.size == n_t else targets[idx]
-            sub_q0 = _NO_Q0 if q0a is None else (q0a if idx.size == n_t else q0a[idx])
-            qo = np.empty((idx.size, dof))
-            fo = np.empty((idx.size, 4))
-            io = np.empty((idx.size, 3), dtype=np.int64)
-            fn(sub_t, keys[lo:lo + CHUNK], sub_q0, ch.model, prob.box,
-               prob.free, prob.q_fixed, lib_q, lib_aug, fpar, ipar,
-               np.uint64(seed % 2**64), qo, fo, io)
-            q_out[idx], f_out[idx], i_out[idx] = qo, fo, io
+            whole = idx.size == n_t  # every target in this one call: no copies
+            sub_q0 = _NO_Q0 if q0a is None else (q0a if whole else q0a[idx])
+            if whole:
+                qo, fo, io = q_out, f_out, i_out
+            else:
+                qo = np.empty((idx.size, dof))
+                fo = np.empty((idx.size, 4))
+                io = np.empty((idx.size, 3), dtype=np.int64)
+            fn(targets if whole else targets[idx], keys[lo:lo + CHUNK], sub_q0, model,
+               prob.box, prob.free, prob.q_fixed, lib_q, lib_aug, fpar, ipar, seed_u, qo,
+               fo, io)
+            if not whole:
+                q_out[idx], f_out[idx], i_out[idx] = qo, fo, io
             tried[idx] = True
     done = i_out[:, 0] == 1
     reasons: list[str] = ["converged" if d else "" for d in done.tolist()]
@@ -367,7 +371,8 @@ def solve_batch(
             q_out[tj] = q0a[tj]
         info["jump"] = jump
     sig = f_out[:, 3].copy()
-    redo = np.flatnonzero(~tried | (max_jump is not None and q0a is not None))
+    redo = np.arange(n_t) if max_jump is not None and q0a is not None else \
+        np.flatnonzero(~tried)
     if redo.size:  # q changed after the kernel (or never ran): measure it again
         s2 = np.empty(redo.size)
         kernels.sigma_batch(np.ascontiguousarray(q_out[redo]), robot.chain.model, s2)

@@ -315,17 +315,21 @@ def lm_step(jac: np.ndarray, e: np.ndarray, x: np.ndarray, lam: float, lo: np.nd
 def library_scores(target: np.ndarray, lib_aug: np.ndarray, scale: float,
                    out: np.ndarray) -> None:
     """``f_t . f - |f|^2 / 2`` per library pose (larger is nearer: ``|f - f_t|^2 =
-    |f_t|^2 - 2 score``), features ``f = [p, scale * R]`` (12,)."""
+    |f_t|^2 - 2 score``), features ``f = [p, scale * R]`` (12,). ``lib_aug`` (13, K): the
+    features and ``-|f|^2 / 2`` as rows, so the inner loop runs along K (vectorized)."""
     ft = np.empty(12)
     for i in range(3):
         ft[i] = target[i, 3]
         for j in range(3):
             ft[3 + 3 * i + j] = scale * target[i, j]
-    for k in range(lib_aug.shape[0]):
-        s = lib_aug[k, 12]
-        for c in range(12):
-            s += ft[c] * lib_aug[k, c]
-        out[k] = s
+    k_n = lib_aug.shape[1]
+    for k in range(k_n):
+        out[k] = lib_aug[12, k]
+    for c in range(12):
+        f = ft[c]
+        row = lib_aug[c]
+        for k in range(k_n):
+            out[k] += f * row[k]
 
 
 @kernel
@@ -437,7 +441,7 @@ def solve_target(target: np.ndarray, key: np.uint64, q0: np.ndarray, has_q0: boo
     g = np.empty(nf)
     w = np.empty(nf)
     u = np.empty(2 * nf)
-    scores = np.empty(lib_q.shape[0])
+    scores = np.empty(lib_aug.shape[1])
     lib_idx = np.full(max(n_lib, 1), -1, dtype=np.int64)
     ref0 = np.empty(nf)
     if has_q0:
