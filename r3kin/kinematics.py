@@ -43,12 +43,16 @@ class ForwardResult:
 
 
 def run(chain: Chain, q: Array, pose: Array = _NO_POSE, jac: Array = _NO_JAC,
-        pts: Array = _NO_PTS, rots: Array = _NO_ROTS, dirs: Array = _NO_PTS) -> None:
+        pts: Array = _NO_PTS, rots: Array = _NO_ROTS, dirs: Array = _NO_PTS,
+        threaded: bool | None = None) -> None:
     """Fill the wanted outputs for ``q`` (M, dof) (see :func:`r3kin.kernels.fk.chain_pass`).
 
     Raises ``ValueError`` naming the first non-finite entry of ``q`` (the kernel counts
-    them as it goes: no separate pass over ``q``)."""
-    fn = kernels.fk_batch_parallel if q.shape[0] >= PARALLEL_FROM else kernels.fk_batch
+    them as it goes: no separate pass over ``q``). ``threaded``: the threaded driver (None:
+    from :data:`PARALLEL_FROM` configurations)."""
+    if threaded is None:
+        threaded = q.shape[0] >= PARALLEL_FROM
+    fn = kernels.fk_batch_parallel if threaded else kernels.fk_batch
     if fn(q, chain.model, pose, jac, pts, rots, dirs):
         raise_not_finite(q)
 
@@ -96,13 +100,13 @@ def jacobian(chain: Chain, q: Array) -> Array:
     return out
 
 
-def pose_jacobian(chain: Chain, q: Array, jac: bool = True
+def pose_jacobian(chain: Chain, q: Array, jac: bool = True, threaded: bool | None = None
                   ) -> tuple[Array, Array, Array | None]:
     """TCP position ``(M, 3)``, rotation ``(M, 3, 3)`` and (``jac``) Jacobian ``(M, 6, dof)``
     from one pass."""
     pose = np.empty((q.shape[0], 4, 4))
     j = np.empty((q.shape[0], 6, chain.dof)) if jac else None
-    run(chain, q, pose=pose, jac=_NO_JAC if j is None else j)
+    run(chain, q, pose=pose, jac=_NO_JAC if j is None else j, threaded=threaded)
     return pose[:, :3, 3], pose[:, :3, :3], j
 
 

@@ -56,24 +56,18 @@ def r3(axis: ArrayLike, angle: ArrayLike) -> Array:
 
 
 def r3_unchecked(u: Array, a: Array) -> Array:
-    """:func:`r3` without argument checks, for kernels that validated once up front."""
-    c = np.cos(a)
-    s = np.sin(a)
-    v = 1.0 - c
-    x, y, z = u[..., 0], u[..., 1], u[..., 2]
-    shape = np.broadcast_shapes(x.shape, c.shape)
-    out = np.empty((*shape, 3, 3))
-    # Element by element as in the paper; the `v` factor is (1 - cos a).
-    out[..., 0, 0] = x * x * v + c
-    out[..., 0, 1] = x * y * v - z * s
-    out[..., 0, 2] = x * z * v + y * s
-    out[..., 1, 0] = y * x * v + z * s
-    out[..., 1, 1] = y * y * v + c
-    out[..., 1, 2] = y * z * v - x * s
-    out[..., 2, 0] = z * x * v - y * s
-    out[..., 2, 1] = z * y * v + x * s
-    out[..., 2, 2] = z * z * v + c
-    return out
+    """:func:`r3` without argument checks, for callers that validated once up front (the
+    arithmetic is :func:`r3kin.kernels.rotation.r3`, the package's one Rodrigues)."""
+    from . import kernels
+
+    u = np.asarray(u, dtype=float)
+    a = np.asarray(a, dtype=float)
+    shape = np.broadcast_shapes(u.shape[:-1], a.shape)
+    ub = np.ascontiguousarray(np.broadcast_to(u, (*shape, 3)).reshape(-1, 3))
+    ab = np.ascontiguousarray(np.broadcast_to(a, shape).reshape(-1))
+    out = np.empty((ab.shape[0], 3, 3))
+    kernels.r3_batch(ub, ab, out)
+    return out.reshape(*shape, 3, 3)
 
 
 def rotation_angle(rot: ArrayLike) -> Array:

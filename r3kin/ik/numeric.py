@@ -180,7 +180,8 @@ def _make_library(robot: Robot, size: int) -> _Library:
     inset = LIBRARY_INSET * (shi - slo)
     rng = np.random.default_rng(20251214)
     q = rng.uniform(slo + inset, shi - inset, size=(size, robot.dof))
-    p, r, _ = kinematics.pose_jacobian(robot.chain, q, jac=False)
+    # (one thread: an IK-only process need not compile the threaded FK driver)
+    p, r, _ = kinematics.pose_jacobian(robot.chain, q, jac=False, threaded=False)
     scale = max(0.25 * robot.reach, 1e-3) / np.sqrt(2.0)
     feat = _features(p, r, scale)
     sq = np.sum(feat * feat, axis=1)
@@ -224,6 +225,8 @@ def _uniforms(seed: int, key: Array, attempt: Array, n: int) -> Array:
 # ---------------------------------------------------------------------------------------
 
 _NO_Q0 = np.empty((1, 0))
+#: Solver kernels called once in this process (compiled or loaded from the disk cache).
+_READY: set[Any] = set()
 _NO_LIB_Q = np.empty((0, 1))
 _NO_LIB_AUG = np.empty((13, 0))
 
@@ -279,6 +282,7 @@ def solve_batch(
     del scalar
     t0 = time.perf_counter()
     targets = np.ascontiguousarray(targets, dtype=float)
+    setup_start = t0
     n_t = targets.shape[0]
     dof = robot.dof
     prob = _problem(robot, mode, fixed)
@@ -288,9 +292,6 @@ def solve_batch(
         restarts = 0
         max_step = 0.2 if max_step is None else max_step
         max_jump = 0.5 if max_jump is None else max_jump
-    if timeout is None:
-        timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
-    deadline = t0 + timeout
     q0a = None if q0 is None else np.ascontiguousarray(
         np.broadcast_to(np.asarray(q0, float), (n_t, dof)))
     first = 1 if seeds is None else seeds
@@ -302,6 +303,19 @@ def solve_batch(
                      0.0 if lib is None else lib.scale, HOP])
     ipar = np.array([_MODES[mode], max_iterations, restarts, burst, first, LIBRARY_STARTS],
                     dtype=np.int64)
+    fn = kernels.solve_batch_parallel if n_t >= PARALLEL_FROM else kernels.solve_batch
+    if fn not in _READY:  # compile / load the kernel outside the time budget
+        fn(np.empty((0, 4, 4)), np.empty(0, dtype=np.uint64),
+           _NO_Q0 if q0a is None else np.empty((0, dof)), robot.chain.model, prob.box,
+           prob.free, prob.q_fixed, _NO_LIB_Q if lib is None else lib.q,
+           _NO_LIB_AUG if lib is None else lib.aug_t, fpar, ipar, np.uint64(0),
+           np.empty((0, dof)), np.empty((0, 4)), np.empty((0, 3), dtype=np.int64))
+        _READY.add(fn)
+    # The budget covers the solve, not the one-time setup (seed library, compilation).
+    t0 = time.perf_counter()
+    if timeout is None:
+        timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
+    deadline = t0 + timeout
 
     q_out = np.empty((n_t, dof))
     f_out = np.full((n_t, 4), np.inf)
@@ -317,8 +331,6 @@ def solve_batch(
         # the batch it is in).
         keys = np.fromiter((zlib.crc32(targets[t].tobytes()) for t in near.tolist()),
                            dtype=np.uint64, count=near.size)
-        fn = (kernels.solve_batch_parallel if near.size >= PARALLEL_FROM
-              else kernels.solve_batch)
         lib_q = _NO_LIB_Q if lib is None else lib.q
         lib_aug = _NO_LIB_AUG if lib is None else lib.aug_t
         model, seed_u = robot.chain.model, np.uint64(seed % 2**64)
@@ -362,7 +374,8 @@ def solve_batch(
             if not prob.all_free:
                 q_out[t, np.setdiff1d(np.arange(dof), prob.free)] = \
                     prob.q_fixed[np.setdiff1d(np.arange(dof), prob.free)]
-    info: dict[str, Any] = {"attempts": i_out[:, 2].copy(), "time": time.perf_counter() - t0}
+    info: dict[str, Any] = {"attempts": i_out[:, 2].copy(),
+                            "time": time.perf_counter() - setup_start}
     if max_jump is not None and q0a is not None:
         jump = np.max(np.abs(q_out - q0a), axis=1)
         for tj in np.flatnonzero(done & (jump > max_jump)).tolist():
