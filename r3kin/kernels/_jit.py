@@ -16,10 +16,12 @@ class KernelCompileError(RuntimeError):
     """numba could not compile a kernel (unsupported platform or numba version)."""
 
 
-def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False) -> Any:
+def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
+           inline: bool = False) -> Any:
     """``numba.njit(cache=True)``: compiled on the first call, cached on disk after."""
     def wrap(f: Callable[..., Any]) -> Any:
-        return numba.njit(cache=True, parallel=parallel, error_model="numpy")(f)
+        return numba.njit(cache=True, parallel=parallel, error_model="numpy",
+                          inline="always" if inline else "never")(f)
 
     return wrap if fn is None else wrap(fn)
 

@@ -30,7 +30,7 @@ from ._jit import kernel
 from .rotation import mul, r3
 
 
-@kernel
+@kernel(inline=True)
 def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
                jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> None:
     """Configuration ``q[i]`` of ``q`` (M, dof) into entry ``o`` of each wanted output.
@@ -111,7 +111,7 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
         pose[o, 3, 3] = 1.0
 
 
-@kernel
+@kernel(inline=True)
 def not_finite(q: np.ndarray, i: int) -> int:
     """1 if ``q[i]`` holds a NaN or an infinity, else 0."""
     for j in range(q.shape[1]):

@@ -15,7 +15,7 @@ from ._jit import kernel
 Mat = tuple[float, float, float, float, float, float, float, float, float]
 
 
-@kernel
+@kernel(inline=True)
 def r3(x: float, y: float, z: float, c: float, s: float) -> Mat:
     """``R3(u, a) = cos a I + sin a [u]x + (1 - cos a) u u^T`` for the unit axis
     ``(x, y, z)``, given ``c = cos a``, ``s = sin a`` (the paper's matrix, element by
@@ -26,7 +26,7 @@ def r3(x: float, y: float, z: float, c: float, s: float) -> Mat:
             z * x * v - y * s, z * y * v + x * s, z * z * v + c)
 
 
-@kernel
+@kernel(inline=True)
 def mul(a: Mat, b: Mat) -> Mat:
     """The product ``a b`` of two 3x3 matrices (9-tuples, row-major)."""
     return (a[0] * b[0] + a[1] * b[3] + a[2] * b[6],
