@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kinematics
+from .. import kernels, kinematics
 from ..chain import per_chain
 from ..kinematics import forward
 from . import _closed_code, _kernel, numeric
@@ -390,22 +390,17 @@ def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
 
 def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:
     """Shift rotary joint values by multiples of 2 pi into the limits, nearest ``ref``
-    (default 0) among the representatives inside; outside when none is."""
-    lo, hi = robot.limits[:, 0], robot.limits[:, 1]
-    two = 2.0 * np.pi
-    # Nearest representative to ref, then step into [lo, hi] where it is outside (few
-    # entries: only those are stepped).
-    near = q + two * np.round((-q if ref is None else ref - q) / two)
-    x = near
-    bad = np.nonzero((near < lo) | (near > hi))
-    if bad[0].size:
-        x = near.copy()
-        xb, lb, hb = near[bad], lo[bad[-1]], hi[bad[-1]]
-        xb = np.where(xb < lb, xb + two * np.ceil((lb - xb) / two), xb)
-        xb = np.where(xb > hb, xb - two * np.ceil((xb - hb) / two), xb)
-        x[bad] = np.where((xb < lb) | (xb > hb), near[bad], xb)
-    rotary = robot.is_rotary
-    return x if rotary.all() else np.where(rotary, x, q)
+    (default 0) among the representatives inside; outside when none is
+    (:func:`r3kin.kernels.limits.wrap`)."""
+    q = np.asarray(q, dtype=float)
+    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+    r = (np.zeros((1, q.shape[-1])) if ref is None else
+         np.ascontiguousarray(np.broadcast_to(ref, q.shape).reshape(flat.shape)))
+    out = np.empty_like(flat)
+    kernels.wrap_batch(flat, r, np.ascontiguousarray(robot.limits[:, 0]),
+                       np.ascontiguousarray(robot.limits[:, 1]),
+                       np.ascontiguousarray(robot.is_rotary), out)
+    return out.reshape(q.shape)
 
 
 def _label(signs: Array) -> str:
