@@ -23,6 +23,7 @@ library first, then uniform random within limits) until ``restarts`` run out.
 
 from __future__ import annotations
 
+import math
 import time
 import zlib
 from collections.abc import Mapping
@@ -121,7 +122,7 @@ def _problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | None) -
     if mode not in _MODES:
         raise ValueError(f"unknown mode {mode!r}; expected one of {list(_MODES)}")
     key = ("numeric.problem", mode,
-           tuple(sorted((str(k), float(v)) for k, v in (fixed or {}).items())))
+           () if not fixed else tuple(sorted((str(k), float(v)) for k, v in fixed.items())))
     return robot.chain.workspace.get(key, lambda: _make_problem(robot, mode, fixed))
 
 
@@ -322,8 +323,11 @@ def solve_batch(
     i_out = np.zeros((n_t, 3), dtype=np.int64)
     tried = np.zeros(n_t, dtype=bool)
     # Unreachable by the reach bound: fail now.
-    d = targets[:, :3, 3] - prob.base
-    dist = np.sqrt(np.einsum("ij,ij->i", d, d))
+    if n_t == 1:  # (a few numpy calls less for one target)
+        dist = np.array([math.dist(targets[0, :3, 3].tolist(), prob.base.tolist())])
+    else:
+        d = targets[:, :3, 3] - prob.base
+        dist = np.sqrt(np.einsum("ij,ij->i", d, d))
     far = dist > prob.reach + max(position_tol, 1e-9)
     near = np.flatnonzero(~far)
     if near.size:
@@ -353,8 +357,9 @@ def solve_batch(
                 q_out[idx], f_out[idx], i_out[idx] = qo, fo, io
             tried[idx] = True
     done = i_out[:, 0] == 1
+    all_done = bool(done.all())
     reasons: list[str] = ["converged" if d else "" for d in done.tolist()]
-    if not done.all():
+    if not all_done:
         lo_c = np.where(np.isfinite(prob.lo), prob.lo, -1e300)
         hi_c = np.where(np.isfinite(prob.hi), prob.hi, 1e300)
         for t in np.flatnonzero(~done).tolist():
@@ -385,14 +390,15 @@ def solve_batch(
         info["jump"] = jump
     sig = f_out[:, 3].copy()
     redo = np.arange(n_t) if max_jump is not None and q0a is not None else \
-        np.flatnonzero(~tried)
+        np.flatnonzero(~tried) if len(near) < n_t or not tried.all() else near[:0]
     if redo.size:  # q changed after the kernel (or never ran): measure it again
         s2 = np.empty(redo.size)
         kernels.sigma_batch(np.ascontiguousarray(q_out[redo]), robot.chain.model, s2)
         sig[redo] = s2
     info["sigma_min"] = sig
     info["near_singular"] = sig < SINGULAR_SIGMA
-    for ti in np.flatnonzero(info["near_singular"] & ~done & ~far).tolist():
+    for ti in ([] if all_done else
+               np.flatnonzero(info["near_singular"] & ~done & ~far).tolist()):
         reasons[ti] += (f"; near a singular pose (smallest singular value of J "
                         f"{sig[ti]:.2g})")
     return SolverOutput(q=q_out, iterations=i_out[:, 1].copy(), reason=reasons, info=info)
@@ -403,8 +409,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0)[None], **options)
-    info = {k: (v[0] if isinstance(v, np.ndarray) and v.ndim else v)
-            for k, v in out.info.items()}
+    info = {k: (v[0] if type(v) is np.ndarray and v.ndim else v) for k, v in out.info.items()}
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
                         info=info)
 
