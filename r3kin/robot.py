@@ -42,6 +42,7 @@ class Robot:
         self.path = None if path is None else os.fspath(path)
         self.chain: Chain = compile_chain(table)
         self._dof = self.chain.dof
+        self._one = (self._dof,)
 
     # -- description -------------------------------------------------------------------
     @property
@@ -150,6 +151,10 @@ class Robot:
     # -- kinematics --------------------------------------------------------------------
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
+        if (type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._one
+                and not check_limits and q.flags.c_contiguous):
+            # one configuration as the kernel wants it: no further conversion
+            return kinematics.tcp(self.chain, q.reshape(1, self._dof))[0]
         flat, lead = self._q(q, check_limits)
         out = kinematics.tcp(self.chain, flat)
         return out[0] if not lead else out.reshape(*lead, 4, 4)
