@@ -5,10 +5,9 @@ Pure numpy, no I/O. Built once per robot; read-only afterwards.
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import wraps
+from functools import cached_property, wraps
 from typing import Any, TypeVar
 
 import numpy as np
@@ -17,6 +16,7 @@ from numpy.typing import NDArray
 from .table import NvoTable
 
 Array = NDArray[np.float64]
+T = TypeVar("T")
 IntArray = NDArray[np.intp]
 
 
@@ -38,6 +38,9 @@ class Chain:
     tool : (3, 3) TCP rotation at mechanical zero (columns: TCP axes in the CCR).
     frame_point, frame_row : (n_frames,) kink point and last row each named frame follows.
     frame_rot : (n_frames, 3, 3) home rotation of each named frame.
+    model : (n + 4, 10) the kernels' view (see :mod:`r3kin.kernels.fk`): per row the home
+        direction, length and the row-driven joint map (``rot_mul, rot_off, tel_mul,
+        tel_off, rot_drv, tel_drv``); then point A and the tool rotation.
     """
 
     u: Array
@@ -53,6 +56,13 @@ class Chain:
     frame_point: IntArray
     frame_row: IntArray
     frame_rot: Array
+    model: Array
+
+    @cached_property
+    def workspace(self) -> Workspace:
+        """What is built once per chain (seed libraries, solver setups, structure
+        detections): see :class:`Workspace`."""
+        return Workspace()
 
     @property
     def n_rows(self) -> int:
@@ -65,6 +75,29 @@ class Chain:
     def joint_values(self, q: Array) -> Array:
         """NVO joint values ``sign * q + offset`` for source values ``q`` (..., dof)."""
         return q * self.sign + self.offset
+
+
+class Workspace:
+    """Per-chain data built once and reused (Pinocchio's Model/Data split: the
+    :class:`Chain` is the model, this is its data). Lives and dies with its chain.
+
+    ``get(key, factory)`` returns the entry ``key``, building it with ``factory()`` on first
+    use. Keys are tuples starting with the owner's name (``("numeric.library", 4096)``).
+    """
+
+    def __init__(self) -> None:
+        self._entries: dict[Any, Any] = {}
+
+    def get(self, key: Any, factory: Callable[[], T]) -> T:
+        try:
+            value: T = self._entries[key]
+        except KeyError:
+            value = self._entries[key] = factory()
+        return value
+
+    def keys(self) -> list[Any]:
+        """The entries built so far."""
+        return list(self._entries)
 
 
 def orthonormalize(m: Array) -> Array:
@@ -114,13 +147,27 @@ def compile_chain(table: NvoTable) -> Chain:
     frame_rot = np.array(
         [orthonormalize(np.array(f.axes, dtype=float).T) for f in frames]
     ).reshape(len(frames), 3, 3)
+    sign_a = np.array(sign, dtype=float)
+    offset_a = np.array(offset, dtype=float)
+    model = np.zeros((n + 4, 10))
+    model[:n, :3] = u
+    model[:n, 3] = length
+    model[:n, 8] = rot_joint
+    model[:n, 9] = tel_joint
+    for k in range(n):
+        for col, jj in ((4, rot_joint[k]), (6, tel_joint[k])):
+            if jj >= 0:
+                model[k, col] = sign_a[jj]
+                model[k, col + 1] = offset_a[jj]
+    model[n, :3] = np.array(table.base, dtype=float) * units.length_scale
+    model[n + 1:, :3] = tool
     return Chain(
         u=u,
         length=length,
         rot_joint=rot_joint,
         tel_joint=tel_joint,
-        sign=np.array(sign, dtype=float),
-        offset=np.array(offset, dtype=float),
+        sign=sign_a,
+        offset=offset_a,
         is_rotary=np.array(is_rotary, dtype=bool),
         joint_row=np.array(joint_row, dtype=np.intp),
         base=np.array(table.base, dtype=float) * units.length_scale,
@@ -128,25 +175,20 @@ def compile_chain(table: NvoTable) -> Chain:
         frame_point=np.array([f.point for f in frames], dtype=np.intp),
         frame_row=np.array([f.after_row for f in frames], dtype=np.intp),
         frame_rot=frame_rot,
+        model=model,
     )
 
 
-T = TypeVar("T")
-
 
 def per_chain(fn: Callable[[Any], T]) -> Callable[[Any], T]:
-    """Memoise ``fn(x)`` per :class:`Chain`, for ``x`` a chain or anything with ``.chain``
-    (a Robot). Entries are weak: they go with the chain. For derived data that solvers
-    build once per robot (structure detection, compiled kernels)."""
-    cache: weakref.WeakKeyDictionary[Chain, T] = weakref.WeakKeyDictionary()
+    """Memoise ``fn(x)`` in the chain's :class:`Workspace`, for ``x`` a chain or anything
+    with ``.chain`` (a Robot). For derived data that solvers build once per robot
+    (structure detection, solver setups)."""
+    key = (fn.__module__, fn.__qualname__)
 
     @wraps(fn)
     def cached(x: Any) -> T:
         chain = x if isinstance(x, Chain) else x.chain
-        try:
-            return cache[chain]
-        except KeyError:
-            value = cache[chain] = fn(x)
-            return value
+        return chain.workspace.get(key, lambda: fn(x))
 
     return cached

@@ -1,7 +1,8 @@
 """``Robot``: the public face of an NVO table — SI units, argument checks, batches.
 
-The kernels live in :mod:`r3kin.kinematics`; this class validates arguments once, maps
-source joint values to NVO values (sign, offset), and reshapes batches. Everything is in the
+The kernels live in :mod:`r3kin.kernels` (called through :mod:`r3kin.kinematics`); this
+class validates arguments once and reshapes batches (the kernels map source joint values
+to NVO values: sign, offset). Everything is in the
 one frame, the CCR: there is no ``frame=`` argument anywhere.
 """
 
@@ -24,6 +25,9 @@ if TYPE_CHECKING:
     from .ik.result import IKResult
 
 
+_F64 = np.dtype(np.float64)
+
+
 class Robot:
     """A serial chain described by an :class:`~r3kin.table.NvoTable`.
 
@@ -37,6 +41,8 @@ class Robot:
         self.table = table
         self.path = None if path is None else os.fspath(path)
         self.chain: Chain = compile_chain(table)
+        self._dof = self.chain.dof
+        self._one = (self._dof,)
 
     # -- description -------------------------------------------------------------------
     @property
@@ -96,25 +102,31 @@ class Robot:
 
     # -- argument handling -------------------------------------------------------------
     def _q(self, q: ArrayLike, check_limits: bool = False) -> tuple[Array, tuple[int, ...]]:
-        arr = np.asarray(q, dtype=float)
-        if arr.ndim == 0 or arr.shape[-1] != self.dof:
+        """``q`` as a flat C-contiguous float64 batch ``(M, dof)`` and its leading shape.
+        Finiteness is checked by the kernels as they run (one pass), or here first when
+        the limits are to be checked."""
+        arr = q if type(q) is np.ndarray and q.dtype is _F64 else np.asarray(q, dtype=float)
+        shape = arr.shape
+        dof = self._dof
+        if not shape or shape[-1] != dof:
             raise ValueError(
                 f"Expected `q` to have shape (..., {self.dof}) for {self.dof} joints "
-                f"{list(self.joint_names)}, got {arr.shape}"
-            )
-        if not np.isfinite(arr).all():
-            bad = np.argwhere(~np.isfinite(arr))[0]
-            raise ValueError(
-                f"Expected finite `q`, got {float(arr[tuple(bad)])!r} at index "
-                f"{tuple(int(i) for i in bad)}"
+                f"{list(self.joint_names)}, got {shape}"
             )
         if check_limits:
+            kinematics.raise_not_finite(arr)
             self.check_limits(arr)
-        lead = arr.shape[:-1]
-        m = 1
-        for d in lead:
-            m *= d
-        return arr.reshape(m, self.dof), lead
+        if len(shape) == 1:
+            flat, lead = arr.reshape(1, dof), ()
+        else:
+            lead = shape[:-1]
+            m = 1
+            for d in lead:
+                m *= d
+            flat = arr.reshape(m, dof)
+        if not flat.flags.c_contiguous:
+            flat = np.ascontiguousarray(flat)
+        return flat, lead
 
     def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> Array:
         """Boolean ``(...)``: every joint of ``q`` inside its limits (widened by ``tol``)."""
@@ -137,32 +149,30 @@ class Robot:
             )
 
     # -- kinematics --------------------------------------------------------------------
-    @cached_property
-    def _tcp_kernel(self) -> kinematics.TcpKernel:
-        return kinematics.TcpKernel(self.chain)
-
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
+        if (type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._one
+                and not check_limits and q.flags.c_contiguous):
+            # one configuration as the kernel wants it: no further conversion
+            return kinematics.tcp(self.chain, q.reshape(1, self._dof))[0]
         flat, lead = self._q(q, check_limits)
-        if not lead:  # one configuration: the generated plain-float path
-            return self._tcp_kernel.single(flat[0])
-        return self._tcp_kernel(flat).reshape(*lead, 4, 4)
+        out = kinematics.tcp(self.chain, flat)
+        return out[0] if not lead else out.reshape(*lead, 4, 4)
 
     def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
         """Every kink point, cumulative rotation and row direction, flat batch ``(M, ...)``."""
         flat, _ = self._q(q, check_limits)
-        return kinematics.forward(self.chain, self.chain.joint_values(flat))
+        return kinematics.forward(self.chain, flat)
 
     def points(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """Kink points A, B, ... ``(n_points, 3)`` (m) or ``(..., n_points, 3)``."""
         flat, lead = self._q(q, check_limits)
-        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
-        return fwd.points.reshape(*lead, self.table.n_rows + 1, 3)
+        return kinematics.points(self.chain, flat).reshape(*lead, self.table.n_rows + 1, 3)
 
     def frames(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """Poses of the named frames ``(n_frames, 4, 4)`` or ``(..., n_frames, 4, 4)``."""
         flat, lead = self._q(q, check_limits)
-        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
+        fwd = kinematics.forward(self.chain, flat)
         return kinematics.frame_poses(self.chain, fwd).reshape(*lead, len(self.frame_names), 4, 4)
 
     def jacobian(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
@@ -172,9 +182,7 @@ class Robot:
         last kink point) per unit rate of each source joint value.
         """
         flat, lead = self._q(q, check_limits)
-        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
-        jac = kinematics.jacobian(self.chain, fwd) * self.chain.sign  # d(theta)/dq = sign
-        return jac.reshape(*lead, 6, self.dof)
+        return kinematics.jacobian(self.chain, flat).reshape(*lead, 6, self.dof)
 
     # -- conveniences ------------------------------------------------------------------
     def zero(self) -> Array:
