@@ -13,6 +13,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from .coupling import resolve as resolve_couplings
 from .table import NvoTable
 
 Array = NDArray[np.float64]
@@ -28,8 +29,9 @@ class Chain:
     ----------
     u : (n, 3) home unit directions (normalised from the declared NVO entries).
     length : (n,) home lengths in metres.
-    rot_joint : (n,) index of the joint turning each row, -1 for none.
-    tel_joint : (n,) index of the joint extending each row, -1 for none.
+    rot_joint : (n,) index of the joint turning each row, -1 for none (a coupled row: its
+        free driver's index; see :func:`r3kin.coupling.coupled_rows`).
+    tel_joint : (n,) index of the joint extending each row, -1 for none (likewise).
     sign : (dof,) +1 or -1: NVO value = sign * q + offset.
     offset : (dof,) offsets in rad (rotary) or m (telescope).
     is_rotary : (dof,) True for rotary joints, False for telescope joints.
@@ -119,29 +121,41 @@ def _unit(v: tuple[float, ...]) -> Array:
 
 
 def compile_chain(table: NvoTable) -> Chain:
-    """Convert a validated table to SI arrays (lengths in m, angles in rad)."""
+    """Convert a validated table to SI arrays (lengths in m, angles in rad).
+
+    A coupled (mimic) row is mapped onto its free driver's index: ``rot_joint`` /
+    ``tel_joint`` name the driver, and the model's multiplier and offset are the row's
+    ``sign * (multiplier * q_driver + offset) + row offset`` (SI, see :mod:`r3kin.coupling`).
+    """
     units = table.units
     n = table.n_rows
     u = np.array([_unit(r.nvo) for r in table.rows]).reshape(n, 3)
     length = np.array([r.length for r in table.rows], dtype=float) * units.length_scale
     rot_joint = np.full(n, -1, dtype=np.intp)
     tel_joint = np.full(n, -1, dtype=np.intp)
+    row_map = np.zeros((n, 4))  # rot_mul, rot_off, tel_mul, tel_off
     sign: list[float] = []
     offset: list[float] = []
     is_rotary: list[bool] = []
     joint_row: list[int] = []
+    couplings = resolve_couplings(table)
     j = 0
     for k, row in enumerate(table.rows):
         for spec in sorted(row.joints, key=lambda s: 0 if s.kind == "rotary" else 1):
-            if spec.kind == "rotary":
-                rot_joint[k] = j
+            col = 0 if spec.kind == "rotary" else 2
+            off = spec.offset * units.joint_scale(spec.kind)
+            if spec.mimic is None:
+                idx, mul = j, float(spec.sign)
+                sign.append(float(spec.sign))
+                offset.append(off)
+                is_rotary.append(spec.kind == "rotary")
+                joint_row.append(k)
+                j += 1
             else:
-                tel_joint[k] = j
-            sign.append(float(spec.sign))
-            offset.append(spec.offset * units.joint_scale(spec.kind))
-            is_rotary.append(spec.kind == "rotary")
-            joint_row.append(k)
-            j += 1
+                c = couplings[spec.name]
+                idx, mul, off = c.driver, spec.sign * c.multiplier, spec.sign * c.offset + off
+            (rot_joint if spec.kind == "rotary" else tel_joint)[k] = idx
+            row_map[k, col:col + 2] = mul, off
     tool = orthonormalize(np.array(table.tool_axes, dtype=float).T)
     frames = table.frames
     frame_rot = np.array(
@@ -152,13 +166,9 @@ def compile_chain(table: NvoTable) -> Chain:
     model = np.zeros((n + 4, 10))
     model[:n, :3] = u
     model[:n, 3] = length
+    model[:n, 4:8] = row_map
     model[:n, 8] = rot_joint
     model[:n, 9] = tel_joint
-    for k in range(n):
-        for col, jj in ((4, rot_joint[k]), (6, tel_joint[k])):
-            if jj >= 0:
-                model[k, col] = sign_a[jj]
-                model[k, col + 1] = offset_a[jj]
     model[n, :3] = np.array(table.base, dtype=float) * units.length_scale
     model[n + 1:, :3] = tool
     return Chain(

@@ -50,12 +50,26 @@ class Robot:
 
     @property
     def dof(self) -> int:
-        """Number of joints."""
+        """Number of free joints (coupled ones are not counted)."""
         return self.chain.dof
 
     @property
     def joint_names(self) -> tuple[str, ...]:
+        """The free joints, the order of ``q`` (coupled joints: :attr:`coupled_joints`)."""
         return self.table.joint_names
+
+    @property
+    def coupled_joints(self) -> tuple[str, ...]:
+        """Names of the coupled (mimic) joints: not in ``q``, they follow their drivers."""
+        return tuple(j.name for j in self.table.coupled_joints)
+
+    def coupled_values(self, q: ArrayLike) -> Array:
+        """Source values ``(..., n_coupled)`` (SI) of :attr:`coupled_joints` for ``q``
+        ``(..., dof)``: ``multiplier * q_driver + offset``."""
+        from .coupling import resolve, values
+
+        return values(self.chain.workspace.get(("coupling",), lambda: resolve(self.table)),
+                      np.asarray(q, dtype=float))
 
     @property
     def point_names(self) -> tuple[str, ...]:

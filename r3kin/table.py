@@ -120,12 +120,29 @@ class Units:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """The coupling of a joint to its driver (a URDF ``<mimic>``, a gear or belt coupling).
+
+    The coupled joint's source value is ``multiplier * q_driver + offset`` in the table's
+    declared units: ``offset`` in the coupled joint's unit (deg/rad, mm/m, ...),
+    ``multiplier`` in the coupled joint's unit per the driver's unit (so a rotary joint
+    coupled to a telescope one, in a deg/mm table, has ``multiplier`` in deg/mm).
+    """
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
 class JointSpec:
     """A joint driving a row: its name, limits, and the map from source value to NVO value.
 
     The NVO joint value (angle about the row's direction, or stroke along it) is
     ``sign * q + offset`` for the source joint value ``q``. ``limits`` bound ``q`` itself
-    (declared units); ``None`` means unlimited (a continuous joint).
+    (declared units); ``None`` means unlimited (a continuous joint). With ``mimic`` the
+    joint is *coupled*: not a free variable, its ``q`` follows its driver (see
+    :class:`Mimic`); its limits are kept for export but not checked.
     """
 
     name: str
@@ -133,6 +150,12 @@ class JointSpec:
     limits: tuple[float, float] | None = None
     sign: int = 1
     offset: float = 0.0
+    mimic: Mimic | None = None
+
+    @property
+    def coupled(self) -> bool:
+        """True when the joint follows another one (``mimic`` is set)."""
+        return self.mimic is not None
 
 
 @dataclass(frozen=True)
@@ -155,7 +178,7 @@ class Row:
         """A segment that turns about its own direction, driven by ``joint``.
 
         Keyword arguments: ``limits`` (declared units, ``None``: unlimited), ``sign``,
-        ``offset`` (see :class:`JointSpec`) and ``note``.
+        ``offset``, ``mimic`` (see :class:`JointSpec`) and ``note``.
         """
         return Row._moving("rotary", nvo, length, joint, **spec)
 
@@ -174,9 +197,10 @@ class Row:
         limits: tuple[float, float] | None = None,
         sign: int = 1,
         offset: float = 0.0,
+        mimic: Mimic | None = None,
         note: str = "",
     ) -> Row:
-        spec = JointSpec(joint, kind, _limits(limits), sign, float(offset))
+        spec = JointSpec(joint, kind, _limits(limits), sign, float(offset), mimic)
         return Row(_vec3(nvo), float(length), kind, (spec,), note)
 
     @property
@@ -249,9 +273,21 @@ class NvoTable:
         return len(self.rows)
 
     @property
-    def joints(self) -> tuple[JointSpec, ...]:
-        """Every joint in input order: order of appearance, rotary before telescope."""
+    def all_joints(self) -> tuple[JointSpec, ...]:
+        """Every joint, free and coupled, in order of appearance (rotary before telescope
+        within a row)."""
         return tuple(j for row in self.rows for j in _ordered(row.joints))
+
+    @property
+    def joints(self) -> tuple[JointSpec, ...]:
+        """The free joints (the robot's variables) in input order: order of appearance,
+        rotary before telescope; coupled joints are in :attr:`coupled_joints`."""
+        return tuple(j for j in self.all_joints if j.mimic is None)
+
+    @property
+    def coupled_joints(self) -> tuple[JointSpec, ...]:
+        """The coupled (mimic) joints in order of appearance."""
+        return tuple(j for j in self.all_joints if j.mimic is not None)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -358,6 +394,7 @@ def validate_table(table: NvoTable) -> None:
                         field="limits",
                         **where,
                     )
+    _check_mimics(table, seen)
     if not _finite(table.base):
         raise TableError(f"base position must be finite, got {table.base!r}", field="base")
     _check_axes(table.tool_axes, "tool")
@@ -383,6 +420,40 @@ def validate_table(table: NvoTable) -> None:
                     field=fld,
                 )
         _check_axes(f.axes, fld)
+
+
+def _check_mimics(table: NvoTable, rows: dict[str, int]) -> None:
+    """Coupled joints: a finite multiplier and offset, a driver that is a joint of this
+    table and not the joint itself, and no cycle (a chain of couplings is resolved)."""
+    specs = {j.name: j for j in table.all_joints}
+    for j in table.coupled_joints:
+        assert j.mimic is not None
+        k = rows[j.name]
+        where: Where = {"row": k, "label": segment_label(k)}
+        m = j.mimic
+        if not isinstance(m.joint, str) or not m.joint.strip():
+            raise TableError("mimic needs the driver's joint name", field="mimic.joint", **where)
+        for key, val in (("multiplier", m.multiplier), ("offset", m.offset)):
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+                raise TableError(f"mimic {key} of joint {j.name!r} must be a finite number, "
+                                 f"got {val!r}", field=f"mimic.{key}", **where)
+        if m.joint == j.name:
+            raise TableError(f"joint {j.name!r} mimics itself", field="mimic.joint", **where)
+        if m.joint not in specs:
+            close = [n for n in specs if n != j.name]
+            raise TableError(f"joint {j.name!r} mimics {m.joint!r}, which is not a joint of "
+                             f"this table (joints: {', '.join(close) or 'none'})",
+                             field="mimic.joint", **where)
+        path = [j.name]
+        cur = specs[m.joint]
+        while cur.mimic is not None:
+            if cur.name in path:
+                cycle = path[path.index(cur.name):] + [cur.name]
+                raise TableError("coupled joints form a cycle with no free driver: "
+                                 + " -> ".join(repr(x) for x in cycle),
+                                 field="mimic.joint", **where)
+            path.append(cur.name)
+            cur = specs[cur.mimic.joint]
 
 
 def _check_unit_vector(

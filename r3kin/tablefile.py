@@ -46,6 +46,7 @@ from .fileio import write_atomic
 from .table import (
     Frame,
     JointSpec,
+    Mimic,
     NvoTable,
     Row,
     TableError,
@@ -63,7 +64,9 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 FORMAT = "r3kin-nvo/1"
 
 _TOP_KEYS = ("format", "name", "title", "units", "source", "base", "tool", "table", "frame")
-_ROW_KEYS = ("segment", "nvo", "length", "motion", "joint", "limits", "sign", "offset", "note")
+_ROW_KEYS = ("segment", "nvo", "length", "motion", "joint", "limits", "sign", "offset", "mimic",
+             "note")
+_MIMIC_KEYS = ("joint", "multiplier", "offset")
 _FRAME_KEYS = ("name", "point", "row", "x", "y", "z")
 
 
@@ -170,7 +173,7 @@ def _row(k: int, raw: Any, units: Units) -> Row:
             **where,
         )
     if not kinds:
-        extra = [key for key in ("joint", "limits", "sign", "offset") if key in raw]
+        extra = [key for key in ("joint", "limits", "sign", "offset", "mimic") if key in raw]
         if extra:
             raise TableError(
                 f"a fixed row takes no '{extra[0]}'; give a moving motion or remove it",
@@ -205,9 +208,11 @@ def _row(k: int, raw: Any, units: Units) -> Row:
             if isinstance(sign, bool) or sign not in (1, -1):
                 raise TableError(f"sign must be 1 or -1, got {sign!r}", field="sign")
             offset = _number(pick("offset", 0.0), "offset")
+            mimic = _mimic_value(pick("mimic", {}))
         except TableError as exc:
             raise TableError(exc.detail, field=exc.field, **where) from None
-        joints.append(JointSpec(name, kind, limits, int(sign), offset))  # type: ignore[arg-type]
+        joints.append(JointSpec(name, kind, limits, int(sign), offset,  # type: ignore[arg-type]
+                                mimic))
     return Row(nvo, length, motion, tuple(joints), _string(raw.get("note", ""), "note"))
 
 
@@ -220,6 +225,26 @@ def _limits_value(lim: Any) -> tuple[float, float] | None:
     if lo > hi:
         raise TableError(f"limits are inverted: lower {lo!r} > upper {hi!r}", field="limits")
     return (lo, hi)
+
+
+def _mimic_value(raw: Any) -> Mimic | None:
+    """``{ joint = "driver", multiplier = 1.0, offset = 0.0 }``; ``{}``: a free joint (the
+    free half of a rotary+telescope pair)."""
+    if not isinstance(raw, Mapping):
+        raise TableError(f"mimic must be an inline table {{ joint = ..., multiplier = ..., "
+                         f"offset = ... }}, got {raw!r}", field="mimic")
+    if not raw:
+        return None
+    for key in raw:
+        if key not in _MIMIC_KEYS:
+            raise TableError(_unknown_message(key, _MIMIC_KEYS), field=f"mimic.{key}")
+    if "joint" not in raw:
+        raise TableError("mimic needs the driver's joint name", field="mimic.joint")
+    driver = raw["joint"]
+    if not isinstance(driver, str):
+        raise TableError(f"expected a joint name, got {driver!r}", field="mimic.joint")
+    return Mimic(driver, _number(raw.get("multiplier", 1.0), "mimic.multiplier"),
+                 _number(raw.get("offset", 0.0), "mimic.offset"))
 
 
 def _frame(raw: Mapping[str, Any], n_rows: int) -> Frame:
@@ -330,6 +355,8 @@ def _row_fields(k: int, row: Row) -> list[tuple[str, str]]:
             fields.append(("sign", str(j.sign)))
         if j.offset != 0.0:
             fields.append(("offset", _num(j.offset)))
+        if j.mimic is not None:
+            fields.append(("mimic", _mimic_text(j.mimic)))
     elif len(js) == 2:
         fields.append(("joint", "[" + ", ".join(_str(j.name) for j in js) + "]"))
         if any(j.limits is not None for j in js):
@@ -339,9 +366,18 @@ def _row_fields(k: int, row: Row) -> list[tuple[str, str]]:
             fields.append(("sign", "[" + ", ".join(str(j.sign) for j in js) + "]"))
         if any(j.offset != 0.0 for j in js):
             fields.append(("offset", "[" + ", ".join(_num(j.offset) for j in js) + "]"))
+        if any(j.mimic is not None for j in js):
+            fields.append(("mimic", "[" + ", ".join(_mimic_text(j.mimic) for j in js) + "]"))
     if row.note:
         fields.append(("note", _str(row.note)))
     return fields
+
+
+def _mimic_text(m: Mimic | None) -> str:
+    if m is None:
+        return "{}"
+    return (f"{{ joint = {_str(m.joint)}, multiplier = {_num(m.multiplier)}, "
+            f"offset = {_num(m.offset)} }}")
 
 
 def format_table(table: NvoTable) -> str:
