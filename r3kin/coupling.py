@@ -91,4 +91,4 @@ def values(couplings: dict[str, Coupling], q: Array) -> Array:
     ``(..., dof)``, in the order of ``couplings``."""
     q = np.asarray(q, dtype=float)
     cols = [c.multiplier * q[..., c.driver] + c.offset for c in couplings.values()]
-    return np.stack(cols, axis=-1) if cols else np.zeros(q.shape[:-1] + (0,))
+    return np.stack(cols, axis=-1) if cols else np.zeros((*q.shape[:-1], 0))

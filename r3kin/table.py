@@ -448,7 +448,7 @@ def _check_mimics(table: NvoTable, rows: dict[str, int]) -> None:
         cur = specs[m.joint]
         while cur.mimic is not None:
             if cur.name in path:
-                cycle = path[path.index(cur.name):] + [cur.name]
+                cycle = [*path[path.index(cur.name):], cur.name]
                 raise TableError("coupled joints form a cycle with no free driver: "
                                  + " -> ".join(repr(x) for x in cycle),
                                  field="mimic.joint", **where)

@@ -40,7 +40,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..table import Frame, JointSpec, NvoTable, Row, Units
+from ..table import Frame, JointSpec, Mimic, NvoTable, Row, Units
 
 Array = NDArray[np.float64]
 
@@ -78,6 +78,7 @@ class Axis:
     offset: float = 0.0
     frame: FrameSpec | None = None
     note: str = ""
+    mimic: Mimic | None = None  # a coupled joint: q = multiplier * q_driver + offset (SI)
 
 
 @dataclass(frozen=True)
@@ -185,7 +186,8 @@ def build_rows(
         u = snap_vector(flip * a)
         limits = None if step.limits is None else (float(step.limits[0]), float(step.limits[1]))
         # + 0.0 turns -0.0 into 0.0
-        spec = JointSpec(step.name, step.kind, limits, flip * step.sign, flip * step.offset + 0.0)
+        spec = JointSpec(step.name, step.kind, limits, flip * step.sign, flip * step.offset + 0.0,
+                         step.mimic)
         rows.append(Row(u, length, step.kind, (spec,), step.note))
         pos = pos + length * np.asarray(u) / float(np.linalg.norm(u))
         last_moving = len(rows) - 1

@@ -25,8 +25,9 @@ import numpy as np
 
 from ..errors import MissingDependency
 from ..robot import Robot
-from ..table import TableError
+from ..table import Mimic, TableError
 from .compact import Axis, FrameSpec, Waypoint, build_table
+from .urdf_mimic import check_mimics
 from .urdf_rules import check_joint_geometry, joint_limits
 from .xacro import description_stem, expand_xacro, is_xacro, xacro_source
 
@@ -42,7 +43,7 @@ class _Joint:
     origin: np.ndarray  # (4, 4)
     axis: np.ndarray  # (3,)
     limits: tuple[float, float] | None
-    mimic: str | None
+    mimic: Mimic | None
 
 
 def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Joint]]:
@@ -74,9 +75,25 @@ def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Jo
         check_joint_geometry(j.name, origin, axis, str(path))
         joints.append(
             _Joint(j.name, j.type, j.parent, j.child, origin, axis, lim,
-                   None if j.mimic is None else j.mimic.joint)
+                   _mimic(j, str(path)))
         )
     return robot.name or path.stem, [link.name for link in robot.links], joints
+
+
+def _mimic(j: Any, file: str) -> Mimic | None:
+    """The ``<mimic joint= multiplier= offset=>`` of yourdfpy joint ``j`` (defaults 1, 0)."""
+    if j.mimic is None:
+        return None
+    m = j.mimic
+    try:
+        mult = 1.0 if m.multiplier is None else float(m.multiplier)
+        off = 0.0 if m.offset is None else float(m.offset)
+    except (TypeError, ValueError):
+        mult = off = float("nan")
+    if not (np.isfinite(mult) and np.isfinite(off)):
+        raise TableError(f"joint {j.name!r}: <mimic> multiplier and offset must be finite "
+                         f"numbers, got {m.multiplier!r}, {m.offset!r}", file=file)
+    return Mimic(str(m.joint), mult, off)
 
 
 def _missing_link(name: str, links: list[str], role: str, file: str) -> TableError:
@@ -214,12 +231,7 @@ def from_urdf(
             )
         if j.type not in ("fixed", *_KINDS):
             raise TableError(f"joint {j.name!r} has unknown type {j.type!r}", file=file)
-        if j.mimic is not None and j.type != "fixed":
-            raise TableError(
-                f"joint {j.name!r} on the chain mimics {j.mimic!r}; mimic joints are not "
-                "supported on the chain (choose a tip before it)",
-                file=file,
-            )
+    check_mimics(chain, {j.name: j for j in joints}, base, tip, file)
 
     pose = np.eye(4)
     for j in to_base:
@@ -238,7 +250,8 @@ def from_urdf(
             raise TableError(f"joint {j.name!r} has a zero axis", file=file)
         axis = pose[:3, :3] @ (j.axis / n)
         steps.append(Axis(j.name, _KINDS[j.type], axis, target,  # type: ignore[arg-type]
-                          j.limits if j.type != "continuous" else None, frame=frame))
+                          j.limits if j.type != "continuous" else None, frame=frame,
+                          mimic=j.mimic))
     rel, package = erd_relative(p)
     source: dict[str, Any] = {"kind": "urdf", "file": rel}
     if package:

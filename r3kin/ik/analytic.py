@@ -36,6 +36,7 @@ from numpy.typing import NDArray
 
 from .. import kinematics
 from ..chain import per_chain
+from ..coupling import has_coupling
 from ..kinematics import forward
 from . import _kernel, families, numeric
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
@@ -178,7 +179,7 @@ def structure(robot: Robot) -> Structure | None:
 
 @lru_cache(maxsize=64)
 def _structure_cached(chain: Any) -> Structure | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary):
+    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     h, o = home_axes(chain)
     return detect(h, o, home_pose(chain))

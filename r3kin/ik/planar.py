@@ -58,6 +58,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import Array, per_chain
+from ..coupling import has_coupling
 from ..rotation import r3_unchecked
 from .solve import SolverOutput, Strategy, register
 
@@ -132,6 +133,8 @@ def _parallel(a: Array, b: Array) -> float:
 
 def _detect(robot: Robot) -> PlanarStructure | None:
     ch = robot.chain
+    if has_coupling(ch):  # closed forms read one free joint per moving row
+        return None
     n = ch.n_rows
     rot_rows = [k for k in range(n) if ch.rot_joint[k] >= 0]
     if len(rot_rows) < 6:

@@ -54,6 +54,7 @@ from numpy.typing import NDArray
 
 from .. import kinematics
 from ..chain import per_chain
+from ..coupling import has_coupling
 from ..rotation import r3
 from . import _kernel, analytic, numeric
 from .analytic import BRANCHES, Structure
@@ -133,7 +134,7 @@ def reduction(robot: Robot) -> Reduction | None:
 
 @per_chain
 def _reduction(chain: Any) -> Reduction | None:
-    if chain.dof != 7 or not np.all(chain.is_rotary):
+    if chain.dof != 7 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     h, o = analytic.home_axes(chain)
     m = analytic.home_pose(chain)

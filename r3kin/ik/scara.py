@@ -35,6 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import Array, per_chain
+from ..coupling import has_coupling
 from ..rotation import r3_unchecked
 from .planar import _wrapdist, davenport, davenport1, to_source
 from .solve import SolverOutput, Strategy, register
@@ -83,6 +84,8 @@ def _vertical(u: Array) -> float:
 
 def _detect(robot: Robot) -> ScaraStructure | None:
     ch = robot.chain
+    if has_coupling(ch):  # closed forms read one free joint per moving row
+        return None
     n = ch.n_rows
     kb = n  # first row of the tail
     for k in range(n):

@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
+from ..coupling import has_coupling
 from . import _kernel, analytic, numeric
 from .analytic import _apply, _dot, _line_meet, _rot, _skew, _split, sp1, sp2, sp3, sp4
 from .redundant import inverse_poses
@@ -93,7 +94,7 @@ def searchable(robot: Robot) -> Searchable | None:
 
 @per_chain
 def _searchable(chain: Any) -> Searchable | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary):
+    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     if analytic._structure_cached(chain) is not None:
         return None  # closed form: the analytic strategy

@@ -30,6 +30,7 @@ from r3kin.catalog import robots_dir
 from . import dh_reference as dh
 from .pinocchio_model import PinocchioReference, ReferenceResult, model_from_urdf
 from .results import Array
+from .urdf_mimic import add_pinocchio_mimic, urdf_mimics
 
 
 class Reference(Protocol):
@@ -110,7 +111,7 @@ def _pinocchio_urdf(robot: Robot, urdf: Path, tip: str, label: str,
                     point_frames: Mapping[int, str] | None = None) -> PinocchioReference:
     return PinocchioReference(model_from_urdf(urdf), robot.joint_names, tip,
                               frame_names=robot.frame_names, point_frames=point_frames,
-                              label=label)
+                              label=label, mimics=urdf_mimics(urdf.read_text("utf-8")))
 
 
 def _add(case: Case, label: str, build: Any) -> None:
@@ -131,6 +132,7 @@ def urdf_case(robot: Robot, urdf: Path, name: str, kind: str) -> Case:
     tip = str(src.get("tip_link", ""))
     case = Case(name, kind, f"{urdf.name} ({src.get('base_link', '?')} -> {tip})", robot)
     _add(case, "pinocchio-urdf", lambda: _pinocchio_urdf(robot, urdf, tip, "pinocchio-urdf"))
+    add_pinocchio_mimic(case, robot, urdf.read_text("utf-8"), tip)
     return case
 
 

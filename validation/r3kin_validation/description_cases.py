@@ -21,6 +21,7 @@ from r3kin.rotation import rotation_distance
 from .cases import Case, _add
 from .pinocchio_model import MappingError, PinocchioReference
 from .results import Array, CheckResult, Thresholds
+from .urdf_mimic import add_pinocchio_mimic, urdf_mimics
 
 ENGINES = ("pinocchio", "mujoco")
 
@@ -63,9 +64,11 @@ def add_urdf_references(case: Case, robot: Robot, path: Path, references: Sequen
             import pinocchio as pin
 
             return PinocchioReference(pin.buildModelFromXML(text), robot.joint_names, tip,
-                                      frame_names=robot.frame_names, label=label)
+                                      frame_names=robot.frame_names, label=label,
+                                      mimics=urdf_mimics(text))
 
         _add(case, label, pin_ref)
+        add_pinocchio_mimic(case, robot, text, tip)
     if "mujoco" in references:
         _add_mujoco_urdf(case, robot, text, tip, str(path))
 

@@ -18,6 +18,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .urdf_mimic import Mimics, joint_map
+
 Array = NDArray[np.float64]
 
 #: Pinocchio joint kinds whose configuration is (cos, sin) of the angle (nq = 2, nv = 1).
@@ -80,17 +82,23 @@ class PinocchioReference:
         frame_names: Sequence[str] | Mapping[str, str] = (),
         point_frames: Mapping[int, str] | None = None,
         label: str = "pinocchio",
+        mimics: Mimics | None = None,
     ) -> None:
         self.model = model
         self.data = model.createData()
         self.label = label
         self.joint_names = tuple(joint_names)
+        # Mimic followers that are ordinary joints of ``model``, set by the URDF's relation.
+        present = [n for n in list(model.names)[1:]
+                   if model.joints[model.getJointId(n)].shortname() != "JointModelMimic"]
+        self.map = joint_map(self.joint_names, mimics or {}, present)
+        self.driven = self.map.names  # free joints, then the followers
         self.joint_ids: list[int] = []
         self.idx_q: list[int] = []
         self.idx_v: list[int] = []
         self.unbounded: list[bool] = []
         self.revolute: list[bool] = []
-        for name in self.joint_names:
+        for name in self.driven:
             if not model.existJointName(name):
                 raise MappingError(
                     f"joint {name!r} of the r3kin table is not in the Pinocchio model "
@@ -139,14 +147,16 @@ class PinocchioReference:
         return len(self.joint_names)
 
     def configuration(self, q: Array) -> Array:
-        """Pinocchio configuration ``(nq,)`` for r3kin joint values ``q`` (dof,) (rad, m)."""
+        """Pinocchio configuration ``(nq,)`` for r3kin joint values ``q`` (dof,) (rad, m);
+        mimic followers of the model set by the URDF's relation."""
         out = self.q_neutral.copy()
-        for j in range(self.dof):
+        values = self.map.a @ q + self.map.b
+        for j in range(len(self.driven)):
             i = self.idx_q[j]
             if self.unbounded[j]:
-                out[i], out[i + 1] = np.cos(q[j]), np.sin(q[j])
+                out[i], out[i + 1] = np.cos(values[j]), np.sin(values[j])
             else:
-                out[i] = q[j]
+                out[i] = values[j]
         return out
 
     def tcp(self, q: Array) -> Array:
@@ -168,7 +178,7 @@ class PinocchioReference:
         origins = {n: np.empty((k, 3)) for n in self.joint_names}
         axes = {n: np.empty((k, 3)) for n in self.joint_names}
         jac = np.empty((k, 6, self.dof)) if jacobian else None
-        cols = np.asarray(self.idx_v, dtype=np.intp)
+        cols = np.asarray(self.idx_v, dtype=np.intp)  # free joints, then the followers
         lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         for s in range(k):
             qp = self.configuration(q[s])
@@ -190,7 +200,7 @@ class PinocchioReference:
                 axes[name][s] = col[3:] if self.revolute[j] else col[:3]
             if jac is not None:
                 full = pin.computeFrameJacobian(model, data, qp, self.tip_id, lwa)
-                jac[s] = np.reshape(full, (6, -1))[:, cols]
+                jac[s] = np.reshape(full, (6, -1))[:, cols] @ self.map.a  # chain rule
         return ReferenceResult(tcp, frames, points, point_rot, origins, axes, jac)
 
 
