@@ -11,7 +11,9 @@ Layout of the exported URDF (documented in docs/converters.md):
   joint (fixed rows: ``segment_P_Q``), with origin ``length * u`` and axis ``sign * u``:
   ``revolute`` (limited) or ``continuous`` (unlimited) for rotary rows, ``prismatic`` for
   telescope rows. A ``rotary+telescope`` row is two joints through the extra link
-  ``segment_P_Q_rotor`` (revolute first). The offset goes into the joint origin (a turn
+  ``segment_P_Q_rotor`` (revolute first). A coupled row's joint carries
+  ``<mimic joint= multiplier= offset=>`` naming its free driver (a chain of couplings
+  resolved to one relation, in SI). The offset goes into the joint origin (a turn
   about ``u``, or extra length), so the URDF joint value equals r3kin's ``q``;
 * link ``tcp`` (fixed joint ``tcp_joint``) is the TCP with the table's tool axes;
 * each :class:`~r3kin.table.Frame` of the table is a link of the same name (``frame_``
@@ -73,7 +75,8 @@ def urdf_element(robot: Robot, *, name: str | None = None) -> ET.Element:
 
     def joint(jname: str, kind: str, parent: str, child: str, xyz: np.ndarray,
               rot: np.ndarray | None = None, axis: np.ndarray | None = None,
-              limits: tuple[float, float] | None = None) -> None:
+              limits: tuple[float, float] | None = None,
+              mimic: tuple[str, float, float] | None = None) -> None:
         j = ET.SubElement(root, "joint", name=jname, type=kind)
         ET.SubElement(j, "parent", link=parent)
         ET.SubElement(j, "child", link=child)
@@ -86,6 +89,9 @@ def urdf_element(robot: Robot, *, name: str | None = None) -> ET.Element:
             if limits is not None:
                 attrs = {"lower": _f(limits[0]), "upper": _f(limits[1]), **attrs}
             ET.SubElement(j, "limit", attrs)
+        if mimic is not None:
+            ET.SubElement(j, "mimic", joint=mimic[0], multiplier=_f(mimic[1]),
+                          offset=_f(mimic[2]))
         taken.add(jname)
 
     point_links = [f"point_{point_label(i)}" for i in range(table.n_rows + 1)]
@@ -93,42 +99,41 @@ def urdf_element(robot: Robot, *, name: str | None = None) -> ET.Element:
     link(point_links[0])
     joint("ccr_to_point_A", "fixed", "ccr", point_links[0], chain.base)
     rotor: dict[int, str] = {}
-    names = table.joint_names
-    for k in range(table.n_rows):
+    specs = _joint_specs(robot)
+    for k, row in enumerate(table.rows):
         u = chain.u[k]
         parent, child = point_links[k], point_links[k + 1]
         seg = f"segment_{point_label(k)}_{point_label(k + 1)}"
-        jr, jt = int(chain.rot_joint[k]), int(chain.tel_joint[k])
+        rs, ts = row.rotary_joint, row.telescope_joint
         length = chain.length[k]
-        if jr < 0 and jt < 0:
+        if rs is None and ts is None:
             link(child)
             joint(seg, "fixed", parent, child, length * u)
             continue
-        if jr >= 0:
-            lim = tuple(robot.limits[jr])
-            bounded = bool(np.all(np.isfinite(lim)))
-            kind = "revolute" if bounded else "continuous"
-            turn = r3_unchecked(u, np.asarray(chain.offset[jr]))
-            if jt >= 0:
+        if rs is not None:
+            sign, off, lim, mim = specs[rs.name]
+            kind = "revolute" if lim is not None else "continuous"
+            turn = r3_unchecked(u, np.asarray(off))
+            if ts is not None:
                 rotor[k] = link(f"{seg}_rotor")
-                joint(names[jr], kind, parent, rotor[k], np.zeros(3), turn,
-                      chain.sign[jr] * u, lim if bounded else None)
+                joint(rs.name, kind, parent, rotor[k], np.zeros(3), turn, sign * u, lim, mim)
                 parent = rotor[k]
             else:
                 link(child)
-                joint(names[jr], kind, parent, child, length * u, turn,
-                      chain.sign[jr] * u, lim if bounded else None)
+                joint(rs.name, kind, parent, child, length * u, turn, sign * u, lim, mim)
                 continue
-        lim = tuple(robot.limits[jt])
-        bounded = bool(np.all(np.isfinite(lim)))
+        assert ts is not None
+        sign, off, lim, mim = specs[ts.name]
         link(child)
-        joint(names[jt], "prismatic", parent, child, (length + chain.offset[jt]) * u,
-              None, chain.sign[jt] * u, lim if bounded else None)
+        joint(ts.name, "prismatic", parent, child, (length + off) * u, None, sign * u, lim, mim)
     link("tcp")
     joint("tcp_joint", "fixed", point_links[-1], "tcp", np.zeros(3), chain.tool)
 
-    # Named frames, rigid with the link after row `after_row`, placed at mechanical zero.
-    home = robot.forward(robot.zero()).points[0]
+    # Named frames, rigid with the link after row `after_row`, placed at mechanical zero
+    # (every NVO value 0: the points are the home vectors' sums; a coupled row need not be
+    # at zero for any q).
+    home = np.vstack([chain.base, chain.base + np.cumsum(chain.length[:, None] * chain.u,
+                                                         axis=0)])
     for i, f in enumerate(table.frames):
         k = f.after_row
         if k < f.point:
@@ -146,6 +151,32 @@ def urdf_element(robot: Robot, *, name: str | None = None) -> ET.Element:
         link(fname)
         joint(f"{fname}_frame_joint", "fixed", parent, fname, origin, chain.frame_rot[i])
     return root
+
+
+def _joint_specs(robot: Robot) -> dict[str, tuple[float, float, tuple[float, float] | None,
+                                                 tuple[str, float, float] | None]]:
+    """Per joint name (free and coupled): sign, offset (SI), finite limits (SI) or None,
+    and for a coupled joint its ``<mimic>`` (the free driver, multiplier, offset; a chain of
+    couplings resolved, as Pinocchio's mimic model takes one level only)."""
+    from .coupling import resolve
+
+    chain, table = robot.chain, robot.table
+    out: dict[str, tuple[float, float, tuple[float, float] | None,
+                         tuple[str, float, float] | None]] = {}
+    for i, name in enumerate(robot.joint_names):
+        lim = (float(robot.limits[i, 0]), float(robot.limits[i, 1]))
+        out[name] = (float(chain.sign[i]), float(chain.offset[i]),
+                     lim if np.all(np.isfinite(lim)) else None, None)
+    couplings = resolve(table)
+    for spec in table.coupled_joints:
+        scale = table.units.joint_scale(spec.kind)
+        c = couplings[spec.name]
+        clim = None if spec.limits is None else (spec.limits[0] * scale, spec.limits[1] * scale)
+        if clim is not None and not np.all(np.isfinite(clim)):
+            clim = None
+        out[spec.name] = (float(spec.sign), spec.offset * scale, clim,
+                          (robot.joint_names[c.driver], c.multiplier, c.offset))
+    return out
 
 
 def urdf_text(robot: Robot, *, name: str | None = None) -> str:

@@ -235,7 +235,8 @@ def export_case(robot: Robot, name: str, workdir: Path) -> Case:
         for f in robot.frame_names:
             frames[f] = f if model.existFrame(f, pin.FrameType.BODY) else f"frame_{f}"
         return PinocchioReference(model, robot.joint_names, EXPORT_TIP, frame_names=frames,
-                                  point_frames=points, label="pinocchio-export")
+                                  point_frames=points, label="pinocchio-export",
+                                  mimics=urdf_mimics(urdf.read_text("utf-8")))
 
     _add(case, "pinocchio-export", build)
     return case
