@@ -5,7 +5,7 @@ The page embeds the NVO chain as JSON — home directions, lengths (m), which jo
 extends each row, signs, offsets (SI), limits (declared units) — and evaluates the product
 form of docs/conventions.md, "Kinematics" in JavaScript::
 
-    theta = sign * q_si + offset
+    theta_k = mul_k * q_si[driver_k] + off_k   (sign and offset, or a coupling)
     d_k   = R_{k-1} u_k
     P_k   = P_{k-1} + L_k(q) d_k
     R_k   = R_{k-1} R3(u_k, theta_k)        (rotary rows; identity otherwise)
@@ -52,8 +52,12 @@ def chain_json(robot: Robot) -> dict[str, Any]:
             "limits": [float(lim[0]), float(lim[1])],
             "unit": units.angle if spec.kind == "rotary" else units.length,
         })
+    # Per row the joint map of the kernels: angle = rot_mul * q[rot] + rot_off (SI), likewise
+    # the stroke; a coupled (mimic) row names its driver with the coupling's numbers.
     rows = [{"u": ch.u[k].tolist(), "length": float(ch.length[k]),
              "rot": int(ch.rot_joint[k]), "tel": int(ch.tel_joint[k]),
+             "rot_map": [float(ch.model[k, 4]), float(ch.model[k, 5])],
+             "tel_map": [float(ch.model[k, 6]), float(ch.model[k, 7])],
              "motion": robot.table.rows[k].motion} for k in range(ch.n_rows)]
     return {
         "name": robot.name,
@@ -149,16 +153,16 @@ function r3(u, a) {
 }
 // q in declared units -> {points (m), dirs, tool rotation}
 function fk(q) {
-  const theta = ROBOT.joints.map((j, i) => j.sign * q[i] * j.scale + j.offset);
+  const qs = ROBOT.joints.map((j, i) => q[i] * j.scale);  // SI
   let R = [[1,0,0],[0,1,0],[0,0,1]];
   let P = ROBOT.base.slice();
   const points = [P.slice()], dirs = [];
   for (const row of ROBOT.rows) {
     const d = matvec(R, row.u);
     dirs.push(d);
-    const L = row.length + (row.tel >= 0 ? theta[row.tel] : 0);
+    const L = row.length + (row.tel >= 0 ? row.tel_map[0] * qs[row.tel] + row.tel_map[1] : 0);
     if (L !== 0) P = [P[0] + L*d[0], P[1] + L*d[1], P[2] + L*d[2]];
-    if (row.rot >= 0) R = matmul(R, r3(row.u, theta[row.rot]));
+    if (row.rot >= 0) R = matmul(R, r3(row.u, row.rot_map[0] * qs[row.rot] + row.rot_map[1]));
     points.push(P.slice());
   }
   return {points, dirs, tool: matmul(R, ROBOT.tool)};
