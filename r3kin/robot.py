@@ -106,6 +106,12 @@ class Robot:
                 lo, hi = self.limits[i]
                 stroke = max(abs(lo), abs(hi)) if np.isfinite([lo, hi]).all() else 0.0
                 total += stroke
+        from .coupling import resolve
+
+        for c in resolve(self.table).values():  # coupled strokes over the driver's range
+            lo, hi = self.limits[c.driver]
+            if c.kind == "telescope" and np.isfinite([lo, hi]).all():
+                total += max(abs(c.multiplier * lo + c.offset), abs(c.multiplier * hi + c.offset))
         return total
 
     def __repr__(self) -> str:

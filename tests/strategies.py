@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 from r3kin import NvoTable, Row, Units
-from r3kin.table import JointSpec
+from r3kin.table import JointSpec, Mimic
 
 finite = st.floats(-10.0, 10.0, allow_nan=False, allow_infinity=False)
 #: Angles in [-2 pi, 2 pi], with the near-identity and near-pi cases drawn often.
@@ -77,3 +77,35 @@ def nvo_tables(draw: st.DrawFn, max_rows: int = 9) -> NvoTable:
     base = tuple(draw(st.floats(-1.0, 1.0)) for _ in range(3))
     return NvoTable(rows=tuple(rows), units=Units("m", "rad"), base=base,
                     tool_axes=tuple(tuple(float(c) for c in tool[:, i]) for i in range(3)))
+
+
+@st.composite
+def coupled_tables(draw: st.DrawFn) -> NvoTable:
+    """Random tables in which some joints follow an earlier joint (free or itself coupled:
+    chains of couplings, rotary and telescope mixed), in m/rad or mm/deg."""
+    import dataclasses
+
+    base = draw(nvo_tables())
+    units = draw(st.sampled_from([Units("m", "rad"), Units("mm", "deg")]))
+    earlier: list[str] = []
+    rows = []
+    for row in base.rows:
+        specs = []
+        for j in row.joints:
+            if earlier and draw(st.integers(0, 2)) > 0:
+                mimic = Mimic(draw(st.sampled_from(earlier)), draw(st.floats(-3.0, 3.0)),
+                              draw(st.floats(-1.0, 1.0)))
+                j = dataclasses.replace(j, mimic=mimic)
+            specs.append(j)
+        earlier += [j.name for j in specs]
+        rows.append(dataclasses.replace(row, joints=tuple(specs)))
+    return dataclasses.replace(base, rows=tuple(rows), units=units)
+
+
+def free_twin(table: NvoTable) -> NvoTable:
+    """``table`` with every coupling removed: each joint free."""
+    import dataclasses
+
+    rows = tuple(dataclasses.replace(r, joints=tuple(dataclasses.replace(j, mimic=None)
+                                                     for j in r.joints)) for r in table.rows)
+    return dataclasses.replace(table, rows=rows)
