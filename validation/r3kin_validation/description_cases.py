@@ -77,6 +77,11 @@ def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str, file: str) -
     from .mujoco_model import MujocoReference, missing_bodies, model_from_urdf_text
 
     label = "mujoco-urdf"
+    if robot.coupled_joints:  # <mimic> becomes an equality constraint, not kinematics
+        case.notes[label] = ("not compared: MuJoCo turns <mimic> into equality constraints, "
+                             "which its kinematics (mj_kinematics) does not apply, and the "
+                             f"chain has coupled joints ({', '.join(robot.coupled_joints)})")
+        return
     try:
         model = model_from_urdf_text(text, file)
         chain_links = [tip, *robot.frame_names]
