@@ -332,3 +332,47 @@ def test_validate_cli_passes_on_the_mimic_urdf(capsys):
     out = capsys.readouterr().out
     assert status == 0, out
     assert "PASS" in out
+
+
+def test_pr2_finger_tip_behind_a_mimic_joint_agrees_with_pinocchio_and_ik_solves_it():
+    """example-robot-data's PR2: l_gripper_l_finger_tip_joint mimics l_gripper_l_finger_joint
+    on the chain to the finger tip (torso lift, 7 arm joints, the finger: 9 free joints)."""
+    from r3kin.convert.sources import erd_share_dir
+
+    pr2 = erd_share_dir() / "robots" / "pr2_description" / "urdf" / "pr2.urdf"
+    if not pr2.is_file():
+        pytest.skip("example-robot-data has no pr2.urdf")
+    tip = "l_gripper_l_finger_tip_link"
+    robot = r3kin.from_urdf(pr2, tip_link=tip)
+    assert robot.coupled_joints == ("l_gripper_l_finger_tip_joint",)
+    model = pin.buildModelFromUrdf(str(pr2), mimic=True)
+    data = model.createData()
+    fid = model.getFrameId(tip, pin.FrameType.BODY)
+    lo = np.where(np.isfinite(robot.limits[:, 0]), robot.limits[:, 0], -np.pi)
+    hi = np.where(np.isfinite(robot.limits[:, 1]), robot.limits[:, 1], np.pi)
+    q = np.random.default_rng(4).uniform(lo, hi, size=(30, robot.dof))
+
+    def pin_pose_jac(qi):
+        x = pin.neutral(model)
+        for name, v in zip(robot.joint_names, qi):
+            jm = model.joints[model.getJointId(name)]
+            if jm.nq == 2:
+                x[jm.idx_q:jm.idx_q + 2] = math.cos(v), math.sin(v)
+            else:
+                x[jm.idx_q] = v
+        pin.framesForwardKinematics(model, data, x)
+        jac = pin.computeFrameJacobian(model, data, x, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        cols = [model.joints[model.getJointId(n)].idx_v for n in robot.joint_names]
+        return data.oMf[fid].homogeneous, np.asarray(jac)[:, cols]
+
+    for qi in q:
+        pose, jac = pin_pose_jac(qi)
+        np.testing.assert_allclose(robot.fk(qi), pose, atol=1e-12)
+        np.testing.assert_allclose(robot.jacobian(qi), jac, atol=1e-12)
+    targets = np.array([pin_pose_jac(qi)[0] for qi in q[:4]])
+    res = robot.ik(targets, strategy="numeric")
+    assert np.all(res.success), res.reason
+    for qi, target in zip(res.q, targets):
+        pose = pin_pose_jac(qi)[0]
+        assert np.linalg.norm(pose[:3, 3] - target[:3, 3]) < 1e-9
+        assert np.abs(pose[:3, :3] - target[:3, :3]).max() < 1e-8
