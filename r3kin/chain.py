@@ -35,7 +35,8 @@ class Chain:
     sign : (dof,) +1 or -1: NVO value = sign * q + offset.
     offset : (dof,) offsets in rad (rotary) or m (telescope).
     is_rotary : (dof,) True for rotary joints, False for telescope joints.
-    joint_row : (dof,) row each joint drives.
+    joint_row : (dof,) row each joint drives (-1: a table driver, which drives coupled rows
+        only).
     base : (3,) position of point A in metres.
     tool : (3, 3) TCP rotation at mechanical zero (columns: TCP axes in the CCR).
     frame_point, frame_row : (n_frames,) kink point and last row each named frame follows.
@@ -156,6 +157,11 @@ def compile_chain(table: NvoTable) -> Chain:
                 idx, mul, off = c.driver, spec.sign * c.multiplier, spec.sign * c.offset + off
             (rot_joint if spec.kind == "rotary" else tel_joint)[k] = idx
             row_map[k, col:col + 2] = mul, off
+    for spec in table.drivers:  # free joints driving coupled rows only (no row: -1)
+        sign.append(1.0)
+        offset.append(0.0)
+        is_rotary.append(spec.kind == "rotary")
+        joint_row.append(-1)
     tool = orthonormalize(np.array(table.tool_axes, dtype=float).T)
     frames = table.frames
     frame_rot = np.array(

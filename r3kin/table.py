@@ -249,6 +249,9 @@ class NvoTable:
     frames : named frames on the chain (optional, written by converters).
     name, title : short name (file stem) and a one-line description.
     source : free-text provenance, e.g. ``{"kind": "urdf", "file": ..., "tip_link": ...}``.
+    drivers : free joints that turn or extend no row of their own and only drive coupled
+        joints (a URDF mimic driver off the chain: the sibling finger of a gripper); they
+        come after the rows' joints in the joint order.
     """
 
     rows: tuple[Row, ...]
@@ -259,10 +262,12 @@ class NvoTable:
     name: str = ""
     title: str = ""
     source: dict[str, Any] = field(default_factory=dict)
+    drivers: tuple[JointSpec, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rows", tuple(self.rows))
         object.__setattr__(self, "frames", tuple(self.frames))
+        object.__setattr__(self, "drivers", tuple(self.drivers))
         object.__setattr__(self, "tool_axes", tuple(_vec3(a) for a in self.tool_axes))
         object.__setattr__(self, "base", _vec3(self.base))
         validate_table(self)
@@ -275,8 +280,8 @@ class NvoTable:
     @property
     def all_joints(self) -> tuple[JointSpec, ...]:
         """Every joint, free and coupled, in order of appearance (rotary before telescope
-        within a row)."""
-        return tuple(j for row in self.rows for j in _ordered(row.joints))
+        within a row), then the :attr:`drivers`."""
+        return tuple(j for row in self.rows for j in _ordered(row.joints)) + self.drivers
 
     @property
     def joints(self) -> tuple[JointSpec, ...]:
@@ -394,6 +399,7 @@ def validate_table(table: NvoTable) -> None:
                         field="limits",
                         **where,
                     )
+    _check_drivers(table, seen)
     _check_mimics(table, seen)
     if not _finite(table.base):
         raise TableError(f"base position must be finite, got {table.base!r}", field="base")
@@ -420,6 +426,33 @@ def validate_table(table: NvoTable) -> None:
                     field=fld,
                 )
         _check_axes(f.axes, fld)
+
+
+def _check_drivers(table: NvoTable, rows: dict[str, int]) -> None:
+    """Drivers: named uniquely, rotary or telescope, free, valid limits, and driving at
+    least one coupled joint."""
+    names: set[str] = set()
+    used = {j.mimic.joint for j in table.all_joints if j.mimic is not None}
+    for d in table.drivers:
+        fld = f"driver {d.name!r}"
+        if not isinstance(d.name, str) or not d.name.strip():
+            raise TableError("driver name must be a non-empty string", field="driver")
+        if d.name in rows or d.name in names:
+            where = (f"row {rows[d.name] + 1}, {segment_label(rows[d.name])}" if d.name in rows
+                     else "another driver")
+            raise TableError(f"duplicate joint name (also on {where})", field=fld)
+        names.add(d.name)
+        if d.kind not in ("rotary", "telescope"):
+            raise TableError(f"motion must be rotary or telescope, got {d.kind!r}", field=fld)
+        if d.mimic is not None or d.sign != 1 or d.offset != 0.0:
+            raise TableError("a driver is a free joint: no mimic, sign or offset", field=fld)
+        if d.limits is not None:
+            lo, hi = d.limits
+            if math.isnan(lo) or math.isnan(hi) or lo > hi:
+                raise TableError(f"limits must be [lower <= upper], got {d.limits!r}", field=fld)
+        if d.name not in used:
+            raise TableError("the driver drives no coupled joint (no row's mimic names it)",
+                             field=fld)
 
 
 def _check_mimics(table: NvoTable, rows: dict[str, int]) -> None:

@@ -63,7 +63,9 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 
 FORMAT = "r3kin-nvo/1"
 
-_TOP_KEYS = ("format", "name", "title", "units", "source", "base", "tool", "table", "frame")
+_TOP_KEYS = ("format", "name", "title", "units", "source", "base", "tool", "table", "frame",
+             "driver")
+_DRIVER_KEYS = ("name", "motion", "limits")
 _ROW_KEYS = ("segment", "nvo", "length", "motion", "joint", "limits", "sign", "offset", "mimic",
              "note")
 _MIMIC_KEYS = ("joint", "multiplier", "offset")
@@ -123,7 +125,9 @@ def _from_document(doc: Mapping[str, Any], default_name: str) -> NvoTable:
         raise TableError("[table] needs a non-empty list 'rows'", field="table.rows")
     rows = tuple(_row(k, r, units) for k, r in enumerate(raw_rows))
     frames = tuple(_frame(f, len(rows)) for f in _list_of_tables(doc.get("frame", []), "frame"))
+    drivers = tuple(_driver(d) for d in _list_of_tables(doc.get("driver", []), "driver"))
     return NvoTable(
+        drivers=drivers,
         rows=rows,
         units=units,
         base=base,
@@ -245,6 +249,22 @@ def _mimic_value(raw: Any) -> Mimic | None:
         raise TableError(f"expected a joint name, got {driver!r}", field="mimic.joint")
     return Mimic(driver, _number(raw.get("multiplier", 1.0), "mimic.multiplier"),
                  _number(raw.get("offset", 0.0), "mimic.offset"))
+
+
+def _driver(raw: Mapping[str, Any]) -> JointSpec:
+    """``[[driver]]``: a free joint that drives coupled rows only."""
+    _check_keys(raw, _DRIVER_KEYS, "[[driver]]")
+    name = _string(raw.get("name"), "driver.name")
+    fld = f"driver {name!r}"
+    motion = raw.get("motion")
+    if motion not in ("rotary", "telescope"):
+        raise TableError(f"motion must be \"rotary\" or \"telescope\", got {motion!r}",
+                         field=fld)
+    try:
+        limits = _limits_value(raw.get("limits"))
+    except TableError as exc:
+        raise TableError(exc.detail, field=fld) from None
+    return JointSpec(name, motion, limits)
 
 
 def _frame(raw: Mapping[str, Any], n_rows: int) -> Frame:
@@ -412,6 +432,10 @@ def format_table(table: NvoTable) -> str:
                 parts.append(cell + ("," if i < len(fields) - 1 else ""))
         out.append("  { " + " ".join(parts) + " },")
     out.append("]")
+    for d in table.drivers:
+        out += ["", "[[driver]]", f"name = {_str(d.name)}", f"motion = {_str(d.kind)}"]
+        if d.limits is not None:
+            out.append(f"limits = {_vec(d.limits)}")
     for f in table.frames:
         out += ["", "[[frame]]", f"name = {_str(f.name)}", f"point = {_str(point_label(f.point))}",
                 f"row = {_str(segment_label(f.after_row) if f.after_row >= 0 else 'base')}"]

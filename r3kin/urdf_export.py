@@ -13,8 +13,10 @@ Layout of the exported URDF (documented in docs/converters.md):
   telescope rows. A ``rotary+telescope`` row is two joints through the extra link
   ``segment_P_Q_rotor`` (revolute first). A coupled row's joint carries
   ``<mimic joint= multiplier= offset=>`` naming its free driver (a chain of couplings
-  resolved to one relation, in SI). The offset goes into the joint origin (a turn
-  about ``u``, or extra length), so the URDF joint value equals r3kin's ``q``;
+  resolved to one relation, in SI); a table driver (a free joint that turns no row) is a
+  joint from link ``drivers`` (fixed to ``ccr``) to a link ``driver_<name>`` of its own.
+  The offset goes into the joint origin (a turn about ``u``, or extra length), so the URDF
+  joint value equals r3kin's ``q``;
 * link ``tcp`` (fixed joint ``tcp_joint``) is the TCP with the table's tool axes;
 * each :class:`~r3kin.table.Frame` of the table is a link of the same name (``frame_``
   prefixed if the name is taken) on a fixed joint ``<name>_frame_joint``.
@@ -96,10 +98,21 @@ def urdf_element(robot: Robot, *, name: str | None = None) -> ET.Element:
 
     point_links = [f"point_{point_label(i)}" for i in range(table.n_rows + 1)]
     link("ccr")
+    specs = _joint_specs(robot)
+    # A driver turns no row: a joint on a link of its own, in a subtree that comes before
+    # the chain's (Pinocchio's mimic model wants a mimicked joint before its mimic joints;
+    # urdfdom orders a link's children by joint name: "ccr_drivers" < "ccr_to_point_A").
+    if table.drivers:
+        link("drivers")
+        joint("ccr_drivers", "fixed", "ccr", "drivers", np.zeros(3))
+    for d in table.drivers:
+        _, _, lim, _ = specs[d.name]
+        kind = "prismatic" if d.kind == "telescope" else "revolute" if lim else "continuous"
+        dlink = link(f"driver_{d.name}")
+        joint(d.name, kind, "drivers", dlink, np.zeros(3), None, np.array([0.0, 0.0, 1.0]), lim)
     link(point_links[0])
     joint("ccr_to_point_A", "fixed", "ccr", point_links[0], chain.base)
     rotor: dict[int, str] = {}
-    specs = _joint_specs(robot)
     for k, row in enumerate(table.rows):
         u = chain.u[k]
         parent, child = point_links[k], point_links[k + 1]

@@ -277,11 +277,14 @@ def test_branching_tree_without_tip_lists_candidates():
         from_urdf(urdf)
 
 
-def test_mimic_joint_on_the_chain_is_refused():
+def test_mimic_joint_on_the_chain_is_a_coupled_row():
+    """panda_finger_joint2 mimics panda_finger_joint1, which is off the chain to the right
+    finger: the driver becomes a free joint of the robot (a table driver), the mimic joint a
+    coupled row (tests/test_coupled.py checks the kinematics against Pinocchio)."""
     urdf = erd_share_dir() / CATALOG["panda"].file
-    with pytest.raises(TableError, match=r"panda\.urdf: joint 'panda_finger_joint2' on the "
-                       r"chain mimics 'panda_finger_joint1'"):
-        from_urdf(urdf, tip_link="panda_rightfinger")
+    robot = from_urdf(urdf, tip_link="panda_rightfinger")
+    assert robot.joint_names[-1] == "panda_finger_joint1"
+    assert robot.coupled_joints == ("panda_finger_joint2",)
 
 
 def test_missing_yourdfpy_is_reported_with_the_install_command(tmp_path, monkeypatch):

@@ -225,10 +225,12 @@ def build_table(
     name: str = "",
     title: str = "",
     source: dict[str, Any] | None = None,
+    drivers: Sequence[JointSpec] = (),
 ) -> NvoTable:
     """An :class:`NvoTable` in metres and radians for ``steps`` (see :func:`build_rows`).
 
     ``tool_rot`` (3, 3): the TCP's home rotation in the CCR; the TCP is the last point.
+    ``drivers``: free joints that drive coupled rows only (:attr:`NvoTable.drivers`).
     """
     rows, frames = build_rows(base, steps, base_frame=base_frame)
     if not rows:
@@ -244,6 +246,7 @@ def build_table(
         name=name,
         title=title,
         source=dict(source or {}),
+        drivers=tuple(drivers),
     )
 
 

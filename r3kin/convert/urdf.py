@@ -25,9 +25,9 @@ import numpy as np
 
 from ..errors import MissingDependency
 from ..robot import Robot
-from ..table import Mimic, TableError
+from ..table import JointSpec, Mimic, TableError
 from .compact import Axis, FrameSpec, Waypoint, build_table
-from .urdf_mimic import check_mimics
+from .urdf_mimic import chain_mimics
 from .urdf_rules import check_joint_geometry, joint_limits
 from .xacro import description_stem, expand_xacro, is_xacro, xacro_source
 
@@ -157,9 +157,10 @@ def from_urdf(
     Raises
     ------
     TableError : naming the file and the link or joint, for an unparsable file, a missing
-        link, a tip not below the base, a branching tree without a tip, or a floating,
-        planar or mimic joint on the chain, a revolute/prismatic joint without ``<limit>``
-        or a non-finite origin/axis anywhere (docs/formats/urdf.md); for xacro input an
+        link, a tip not below the base, a branching tree without a tip, a floating or
+        planar joint on the chain, a mimic of an unknown or fixed joint or a mimic cycle,
+        a revolute/prismatic joint without ``<limit>`` or a non-finite origin/axis anywhere
+        (docs/formats/urdf.md); for xacro input an
         :class:`~r3kin.convert.xacro.XacroError` naming the file (and the package).
     """
     p = Path(path)
@@ -231,7 +232,7 @@ def from_urdf(
             )
         if j.type not in ("fixed", *_KINDS):
             raise TableError(f"joint {j.name!r} has unknown type {j.type!r}", file=file)
-    check_mimics(chain, {j.name: j for j in joints}, base, tip, file)
+    mimics, drivers = chain_mimics(chain, {j.name: j for j in joints}, file)
 
     pose = np.eye(4)
     for j in to_base:
@@ -251,7 +252,7 @@ def from_urdf(
         axis = pose[:3, :3] @ (j.axis / n)
         steps.append(Axis(j.name, _KINDS[j.type], axis, target,  # type: ignore[arg-type]
                           j.limits if j.type != "continuous" else None, frame=frame,
-                          mimic=j.mimic))
+                          mimic=mimics.get(j.name)))
     rel, package = erd_relative(p)
     source: dict[str, Any] = {"kind": "urdf", "file": rel}
     if package:
@@ -269,5 +270,7 @@ def from_urdf(
         name=name if name is not None else description_stem(p),
         title=title if title is not None else f"{robot_name}: {base} -> {tip} (from {p.name})",
         source=source,
+        # mimic drivers off the chain: free joints that turn no row
+        drivers=[JointSpec(d.name, _KINDS[d.type], d.limits) for d in drivers],  # type: ignore[arg-type]
     )
     return Robot(table)
