@@ -87,7 +87,11 @@ def coupled_tables(draw: st.DrawFn) -> NvoTable:
 
     base = draw(nvo_tables())
     units = draw(st.sampled_from([Units("m", "rad"), Units("mm", "deg")]))
-    earlier: list[str] = []
+    # a driver that turns no row of its own (a URDF mimic driver off the chain), sometimes
+    driver = JointSpec("drv", draw(st.sampled_from(["rotary", "telescope"])),
+                       draw(st.sampled_from([None, (-1.0, 2.0)])))
+    with_driver = draw(st.booleans())
+    earlier: list[str] = ["drv"] if with_driver else []
     rows = []
     for row in base.rows:
         specs = []
@@ -99,13 +103,15 @@ def coupled_tables(draw: st.DrawFn) -> NvoTable:
             specs.append(j)
         earlier += [j.name for j in specs]
         rows.append(dataclasses.replace(row, joints=tuple(specs)))
-    return dataclasses.replace(base, rows=tuple(rows), units=units)
+    used = any(j.mimic is not None and j.mimic.joint == "drv" for r in rows for j in r.joints)
+    return dataclasses.replace(base, rows=tuple(rows), units=units,
+                               drivers=(driver,) if used else ())
 
 
 def free_twin(table: NvoTable) -> NvoTable:
-    """``table`` with every coupling removed: each joint free."""
+    """``table`` with every coupling removed: each row's joint free (drivers dropped)."""
     import dataclasses
 
     rows = tuple(dataclasses.replace(r, joints=tuple(dataclasses.replace(j, mimic=None)
                                                      for j in r.joints)) for r in table.rows)
-    return dataclasses.replace(table, rows=rows)
+    return dataclasses.replace(table, rows=rows, drivers=())

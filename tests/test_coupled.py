@@ -31,9 +31,9 @@ TIP = "fingertip"
 
 
 # -- the reference relation, in declared units, independent of r3kin.coupling ----------------
-def expanded_q(table: NvoTable, q_free: np.ndarray) -> np.ndarray:
-    """Source values (SI) of *every* joint (table.all_joints order) for free values q_free
-    (SI): each coupled joint set from its driver in declared units, then scaled."""
+def expanded_q(table: NvoTable, q_free: np.ndarray) -> dict[str, float]:
+    """Source values (SI) of *every* joint for free values q_free (SI): each coupled joint
+    set from its driver in declared units, then scaled."""
     units = table.units
     specs = {j.name: j for j in table.all_joints}
     decl = {j.name: v / units.joint_scale(j.kind) for j, v in zip(table.joints, q_free)}
@@ -41,31 +41,38 @@ def expanded_q(table: NvoTable, q_free: np.ndarray) -> np.ndarray:
         for j in table.coupled_joints:
             if j.name not in decl and j.mimic.joint in decl:
                 decl[j.name] = j.mimic.multiplier * decl[j.mimic.joint] + j.mimic.offset
-    return np.array([decl[j.name] * units.joint_scale(j.kind) for j in table.all_joints])
+    return {n: decl[n] * units.joint_scale(specs[n].kind) for n in specs}
 
 
-def chain_rule(table: NvoTable, q_free: np.ndarray) -> np.ndarray:
-    """d q_all / d q_free (len(all_joints), dof), from the relation (linear in q)."""
-    base = expanded_q(table, q_free)
-    cols = [expanded_q(table, q_free + e) - base for e in np.eye(len(q_free))]
+def twin_q(table: NvoTable, twin: Robot, q_free: np.ndarray) -> np.ndarray:
+    """``q`` of the free twin (every row joint free) for the coupled table's ``q_free``."""
+    values = expanded_q(table, q_free)
+    return np.array([values[n] for n in twin.joint_names])
+
+
+def chain_rule(table: NvoTable, twin: Robot, q_free: np.ndarray) -> np.ndarray:
+    """d q_twin / d q_free (twin.dof, dof), from the relation (linear in q)."""
+    base = twin_q(table, twin, q_free)
+    cols = [twin_q(table, twin, q_free + e) - base for e in np.eye(len(q_free))]
     return np.stack(cols, axis=1) if cols else np.zeros((len(base), 0))
 
 
 @given(coupled_tables(), st.integers(0, 2**16))
 def test_coupled_rows_follow_their_drivers(table, seed):
     coupled, free = Robot(table), Robot(free_twin(table))
-    assert coupled.dof == len(table.joints) and free.dof == len(table.all_joints)
-    assert free.joint_names == tuple(j.name for j in table.all_joints)
+    assert coupled.dof == len(table.joints)
+    assert free.dof == len(table.all_joints) - len(table.drivers)
+    assert coupled.joint_names[coupled.dof - len(table.drivers):] == tuple(
+        d.name for d in table.drivers)  # drivers come last
     q = np.random.default_rng(seed).uniform(-1.5, 1.5, size=(3, coupled.dof))
     for qi in q:
-        qa = expanded_q(table, qi)
+        qa = twin_q(table, free, qi)
         np.testing.assert_allclose(coupled.fk(qi), free.fk(qa), atol=1e-12)
-        np.testing.assert_allclose(coupled.jacobian(qi), free.jacobian(qa) @ chain_rule(table, qi),
-                                   atol=1e-9)
+        np.testing.assert_allclose(coupled.jacobian(qi),
+                                   free.jacobian(qa) @ chain_rule(table, free, qi), atol=1e-9)
     np.testing.assert_allclose(coupled.jacobian(q[0]), numeric_jacobian(coupled, q[0]), atol=1e-6)
     got = coupled.coupled_values(q)
-    names = [j.name for j in table.all_joints]
-    want = np.array([[expanded_q(table, qi)[names.index(n)] for n in coupled.coupled_joints]
+    want = np.array([[expanded_q(table, qi)[n] for n in coupled.coupled_joints]
                      for qi in q]).reshape(got.shape)
     np.testing.assert_allclose(got, want, atol=1e-12)
 
@@ -278,17 +285,95 @@ def test_closed_form_strategies_refuse_coupled_rows_and_numeric_solves():
     assert res.success and np.allclose(robot.fk(res.q), target, atol=1e-9)
 
 
-def test_urdf_mimic_driver_off_the_chain_is_refused_naming_both_joints():
+def _erd(rel: str) -> Path:
     from r3kin.convert.sources import erd_share_dir
 
-    panda = erd_share_dir() / "robots" / "panda_description" / "urdf" / "panda.urdf"
-    if not panda.is_file():
-        pytest.skip("example-robot-data has no panda.urdf")
-    with pytest.raises(TableError, match=re.escape(str(panda)) + r": joint 'panda_finger_joint2'"
-                       r" on the chain .* mimics 'panda_finger_joint1', which is not on this chain"):
-        r3kin.from_urdf(panda, tip_link="panda_rightfinger")
-    left = r3kin.from_urdf(panda, tip_link="panda_leftfinger")  # the driver's own finger
-    assert left.joint_names[-1] == "panda_finger_joint1" and not left.coupled_joints
+    path = erd_share_dir() / rel
+    if not path.is_file():
+        pytest.skip(f"example-robot-data has no {rel}")
+    return path
+
+
+def _pin_pose_jac(model, robot: Robot, frame: str, qi: np.ndarray):
+    """Pinocchio's pose and Jacobian columns of ``robot``'s free joints (by name)."""
+    data = model.createData()
+    fid = model.getFrameId(frame, pin.FrameType.BODY)
+    x = pin.neutral(model)
+    for name, v in zip(robot.joint_names, qi):
+        jm = model.joints[model.getJointId(name)]
+        if jm.nq == 2:
+            x[jm.idx_q:jm.idx_q + 2] = math.cos(v), math.sin(v)
+        else:
+            x[jm.idx_q] = v
+    pin.framesForwardKinematics(model, data, x)
+    jac = pin.computeFrameJacobian(model, data, x, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    cols = [model.joints[model.getJointId(n)].idx_v for n in robot.joint_names]
+    return data.oMf[fid].homogeneous, np.asarray(jac)[:, cols]
+
+
+@pytest.mark.parametrize(("rel", "tip", "driver", "follower"), [
+    ("robots/panda_description/urdf/panda.urdf", "panda_rightfinger", "panda_finger_joint1",
+     "panda_finger_joint2"),
+    ("robots/baxter_description/urdf/baxter.urdf", "l_gripper_r_finger",
+     "l_gripper_l_finger_joint", "l_gripper_r_finger_joint"),
+])
+def test_a_finger_whose_mimic_driver_is_off_the_chain_is_a_valid_tip(rel, tip, driver, follower):
+    """The sibling finger of a parallel gripper: the driver (the other finger's joint) is a
+    table driver, a free joint that turns no row; against Pinocchio's mimic model."""
+    path = _erd(rel)
+    robot = r3kin.from_urdf(path, tip_link=tip)
+    assert robot.joint_names[-1] == driver and robot.coupled_joints == (follower,)
+    assert [d.name for d in robot.table.drivers] == [driver]
+    model = pin.buildModelFromUrdf(str(path), mimic=True)
+    lo = np.where(np.isfinite(robot.limits[:, 0]), robot.limits[:, 0], -np.pi)
+    hi = np.where(np.isfinite(robot.limits[:, 1]), robot.limits[:, 1], np.pi)
+    q = np.random.default_rng(8).uniform(lo, hi, size=(30, robot.dof))
+    for qi in q:
+        pose, jac = _pin_pose_jac(model, robot, tip, qi)
+        np.testing.assert_allclose(robot.fk(qi), pose, atol=1e-12)
+        np.testing.assert_allclose(robot.jacobian(qi), jac, atol=1e-12)
+    targets = np.array([_pin_pose_jac(model, robot, tip, qi)[0] for qi in q[:3]])
+    res = robot.ik(targets)
+    assert np.all(res.success), res.reason
+    for qi, target in zip(res.q, targets):
+        pose = _pin_pose_jac(model, robot, tip, qi)[0]
+        assert np.linalg.norm(pose[:3, 3] - target[:3, 3]) < 1e-9
+    # the table file keeps the driver; the export loads in Pinocchio's mimic model
+    assert parse_table(format_table(robot.table)) == robot.table
+
+
+def test_export_of_a_table_driver_loads_in_pinocchios_mimic_model(tmp_path):
+    robot = r3kin.from_urdf(_erd("robots/panda_description/urdf/panda.urdf"),
+                            tip_link="panda_rightfinger")
+    path = tmp_path / "panda_right.urdf"
+    robot.to_urdf(path)
+    model = pin.buildModelFromUrdf(str(path), mimic=True)
+    q = np.random.default_rng(3).uniform(0.0, 0.04, size=(10, robot.dof))
+    for qi in q:
+        pose, jac = _pin_pose_jac(model, robot, "tcp", qi)
+        np.testing.assert_allclose(robot.fk(qi), pose, atol=1e-12)
+        np.testing.assert_allclose(robot.jacobian(qi), jac, atol=1e-12)
+    again = r3kin.from_urdf(path, tip_link="tcp")
+    assert again.joint_names == robot.joint_names
+    assert [d.name for d in again.table.drivers] == ["panda_finger_joint1"]
+
+
+def test_table_drivers_are_checked():
+    rows = (Row.rotary((0, 0, 1), 0.3, "a"), Row.rotary((0, 1, 0), 0.1, "b", mimic=Mimic("d")))
+    from r3kin.table import JointSpec
+
+    NvoTable(rows=rows, drivers=(JointSpec("d", "telescope", (0.0, 0.1)),))  # fine
+    with pytest.raises(TableError, match="field 'driver 'e'': the driver drives no coupled"):
+        NvoTable(rows=rows, drivers=(JointSpec("d", "rotary"), JointSpec("e", "rotary")))
+    with pytest.raises(TableError, match="field 'driver 'a'': duplicate joint name"):
+        NvoTable(rows=rows, drivers=(JointSpec("d", "rotary"), JointSpec("a", "rotary")))
+    with pytest.raises(TableError, match="a driver is a free joint"):
+        NvoTable(rows=rows, drivers=(JointSpec("d", "rotary", sign=-1),))
+    text = (HEAD + ROW_A + '{ segment = "B/C", nvo = [1.0, 0.0, 0.0], length = 0.5, motion = '
+            '"rotary", joint = "b", mimic = { joint = "d" } },\n]\n[[driver]]\nname = "d"\n'
+            'motion = "fixed"\n')
+    with pytest.raises(TableError, match=r"t\.toml: field 'driver 'd'': motion must be"):
+        parse_table(text, file="t.toml")
 
 
 @pytest.mark.parametrize(("edit", "message"), [
