@@ -461,3 +461,32 @@ def test_pr2_finger_tip_behind_a_mimic_joint_agrees_with_pinocchio_and_ik_solves
         pose = pin_pose_jac(qi)[0]
         assert np.linalg.norm(pose[:3, 3] - target[:3, 3]) < 1e-9
         assert np.abs(pose[:3, :3] - target[:3, :3]).max() < 1e-8
+
+
+def test_a_cycle_of_urdf_mimics_off_the_chain_is_refused(tmp_path):
+    path = tmp_path / "cycle.urdf"
+    text = GRIPPER.read_text().replace('joint="inner_finger_joint" multiplier="0.01"',
+                                       'joint="other_knuckle_joint" multiplier="0.01"')
+    path.write_text(text.replace('<mimic joint="finger_joint" multiplier="-1" offset="0"/>',
+                                 '<mimic joint="other_knuckle_joint" multiplier="-1"/>'))
+    with pytest.raises(TableError, match=re.escape(f"{path}: mimic joints form a cycle: "
+                                                   "'pad_joint' -> 'other_knuckle_joint'")):
+        r3kin.from_urdf(path, tip_link=TIP)
+
+
+@given(st.sampled_from(['"rotary"', '"telescope"', '"fixed"', "1", '""']),
+       st.sampled_from(["", "limits = [0.0, 1.0]", "limits = [1.0, 0.0]", "limits = []",
+                        'limits = "x"', "sign = -1"]),
+       st.sampled_from(['"d"', '"a"', '"b"', "3"]), st.booleans())
+def test_fuzz_driver_section_loads_or_is_located(motion, extra, name, used):
+    mimic = 'mimic = { joint = "d" }' if used else 'mimic = { joint = "a" }'
+    text = (HEAD + ROW_A + '{ segment = "B/C", nvo = [1.0, 0.0, 0.0], length = 0.5, motion = '
+            f'"rotary", joint = "b", {mimic} }},\n]\n[[driver]]\nname = {name}\n'
+            f"motion = {motion}\n{extra}\n")
+    try:
+        table = parse_table(text, file="fuzz.toml")
+    except TableError as exc:
+        assert str(exc).startswith("fuzz.toml: ")
+        return
+    assert parse_table(format_table(table)) == table
+    assert Robot(table).joint_names[-1] == table.drivers[0].name
