@@ -490,3 +490,11 @@ def test_fuzz_driver_section_loads_or_is_located(motion, extra, name, used):
         return
     assert parse_table(format_table(table)) == table
     assert Robot(table).joint_names[-1] == table.drivers[0].name
+
+
+def test_validate_cli_passes_on_pandas_right_finger(capsys):
+    """The driver (panda_finger_joint1) turns no row: its axis is not a chain check."""
+    path = _erd("robots/panda_description/urdf/panda.urdf")
+    status = main(["validate", str(path), "--tip", "panda_rightfinger", "--samples", "30",
+                   "--ik-samples", "4", "--no-progress"])
+    assert status == 0, capsys.readouterr().out

@@ -102,8 +102,10 @@ def _joint_checks(robot: Robot, q: Array, ref: ReferenceResult, reference: str, 
     point along its current direction)."""
     fwd = robot.forward(q)
     chain = robot.chain
-    names = [n for n in robot.joint_names if n in ref.joint_axes]
     j_index = {n: i for i, n in enumerate(robot.joint_names)}
+    # A table driver (a mimic driver off the chain) turns no row: no axis on the chain.
+    names = [n for n in robot.joint_names if n in ref.joint_axes
+             and chain.joint_row[j_index[n]] >= 0]
     axis_err = np.empty((q.shape[0], len(names)))
     line_err = np.empty((q.shape[0], len(names)))
     for c, name in enumerate(names):
