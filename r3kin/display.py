@@ -69,6 +69,13 @@ def table_text(table: NvoTable) -> str:
     lines.append(line(header))
     lines.append("  ".join("-" * w for w in widths))
     lines += [line(r) for r in body]
+    for j in table.coupled_joints:  # declared units: follower unit per driver unit
+        assert j.mimic is not None
+        m = j.mimic
+        lines.append(f"coupled: {j.name} = {m.multiplier:g} · {m.joint} {'+-'[m.offset < 0]} "
+                     f"{abs(m.offset):g}")
+    for d in table.drivers:
+        lines.append(f"driver (turns no row): {d.name}, {d.kind}")
     tool = table.tool_axes
     lines.append("TCP axes at mechanical zero: " + "; ".join(
         f"{a} = {' | '.join(_component(c) for c in v)}" for a, v in zip("xyz", tool)))

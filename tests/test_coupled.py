@@ -498,3 +498,14 @@ def test_validate_cli_passes_on_pandas_right_finger(capsys):
     status = main(["validate", str(path), "--tip", "panda_rightfinger", "--samples", "30",
                    "--ik-samples", "4", "--no-progress"])
     assert status == 0, capsys.readouterr().out
+
+
+def test_show_lists_couplings_and_drivers():
+    from r3kin.display import table_text
+
+    text = table_text(r3kin.from_urdf(GRIPPER, tip_link=TIP).table)
+    assert "coupled: inner_finger_joint = -1.2 · finger_joint + 0.05" in text
+    assert "coupled: pad_joint = 0.01 · inner_finger_joint + 0.002" in text
+    panda = r3kin.from_urdf(_erd("robots/panda_description/urdf/panda.urdf"),
+                            tip_link="panda_rightfinger")
+    assert "driver (turns no row): panda_finger_joint1, telescope" in table_text(panda.table)
