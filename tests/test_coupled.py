@@ -509,3 +509,15 @@ def test_show_lists_couplings_and_drivers():
     panda = r3kin.from_urdf(_erd("robots/panda_description/urdf/panda.urdf"),
                             tip_link="panda_rightfinger")
     assert "driver (turns no row): panda_finger_joint1, telescope" in table_text(panda.table)
+
+
+def test_mujoco_reference_applies_the_urdf_relations():
+    pytest.importorskip("mujoco")
+    from r3kin_validation.description_cases import description_case
+
+    case = description_case(str(GRIPPER), tip_link=TIP, references=("pinocchio", "mujoco"))
+    robot = case.robot
+    q = np.random.default_rng(6).uniform(-0.8, 0.8, size=(20, robot.dof))
+    res = case.references["mujoco-urdf"].evaluate(q)
+    assert np.abs(res.tcp - robot.fk(q)).max() <= 1e-12
+    assert np.abs(res.jacobian - robot.jacobian(q)).max() <= 1e-12

@@ -77,11 +77,6 @@ def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str, file: str) -
     from .mujoco_model import MujocoReference, missing_bodies, model_from_urdf_text
 
     label = "mujoco-urdf"
-    if robot.coupled_joints:  # <mimic> becomes an equality constraint, not kinematics
-        case.notes[label] = ("not compared: MuJoCo turns <mimic> into equality constraints, "
-                             "which its kinematics (mj_kinematics) does not apply, and the "
-                             f"chain has coupled joints ({', '.join(robot.coupled_joints)})")
-        return
     try:
         model = model_from_urdf_text(text, file)
         chain_links = [tip, *robot.frame_names]
@@ -89,8 +84,10 @@ def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str, file: str) -
         if tip in lost:
             raise MappingError(f"MuJoCo's model of the URDF has no body {tip!r} (the tip); "
                                "it fused or discarded it")
+        # MuJoCo keeps a <mimic> as an equality constraint, which kinematics does not
+        # apply: the URDF's relations are applied to its joints (as for Pinocchio's model)
         ref = MujocoReference(model, robot.joint_names, tip, frame_names=robot.frame_names,
-                              label=label)
+                              label=label, mimics=urdf_mimics(text))
     except Exception as exc:
         case.mapping_errors[label] = f"{type(exc).__name__}: {exc}"
         return

@@ -29,6 +29,7 @@ from r3kin.convert.mjcf import joint_name, zero_configuration
 
 from .pinocchio_model import MappingError, ReferenceResult
 from .results import Array
+from .urdf_mimic import Mimics, joint_map
 
 #: MuJoCo joint types (mjtJoint) r3kin maps.
 _SLIDE, _HINGE = 2, 3
@@ -110,7 +111,7 @@ class MujocoReference:
 
     def __init__(self, model: Any, joint_names: Sequence[str], tip: str, *,
                  tip_is_site: bool = False, frame_names: Sequence[str] = (),
-                 label: str = "mujoco") -> None:
+                 label: str = "mujoco", mimics: Mimics | None = None) -> None:
         mujoco = _mujoco()
         self.mujoco = mujoco
         self.model = model
@@ -118,8 +119,11 @@ class MujocoReference:
         self.label = label
         self.joint_names = tuple(joint_names)
         names = {joint_name(model, j): j for j in range(model.njnt)}
+        # URDF mimic followers (MuJoCo keeps them as joints with an equality constraint,
+        # which kinematics ignores): set by the URDF's relation, Jacobian by the chain rule.
+        self.map = joint_map(self.joint_names, mimics or {}, list(names))
         self.joint_ids: list[int] = []
-        for n in self.joint_names:
+        for n in self.map.names:
             if n not in names:
                 raise MappingError(f"joint {n!r} of the r3kin table is not in the MuJoCo model "
                                    f"(its joints: {', '.join(names) or 'none'})")
@@ -172,7 +176,7 @@ class MujocoReference:
         jp, jr = np.zeros((3, m.nv)), np.zeros((3, m.nv))
         for s in range(k):
             d.qpos[:] = self.q_zero
-            d.qpos[self.qadr] = q[s]
+            d.qpos[self.qadr] = self.map.a @ q[s] + self.map.b
             mj.mj_kinematics(m, d)
             if self.tip_is_site:
                 tcp[s] = self._pose(d.site_xpos[self.tip_id], d.site_xmat[self.tip_id])
@@ -182,7 +186,7 @@ class MujocoReference:
                 frames[n][s] = self._pose(d.xpos[b], d.xmat[b])
             for n, i in self.frame_sites.items():
                 frames[n][s] = self._pose(d.site_xpos[i], d.site_xmat[i])
-            for c, n in enumerate(self.joint_names):
+            for c, n in enumerate(self.joint_names):  # the free joints come first
                 origins[n][s] = d.xanchor[self.joint_ids[c]]
                 axes[n][s] = d.xaxis[self.joint_ids[c]]
             if jac is not None:
@@ -191,8 +195,8 @@ class MujocoReference:
                     mj.mj_jacSite(m, d, jp, jr, self.tip_id)
                 else:
                     mj.mj_jacBody(m, d, jp, jr, self.tip_id)
-                jac[s, :3] = jp[:, self.vadr]
-                jac[s, 3:] = jr[:, self.vadr]
+                jac[s, :3] = jp[:, self.vadr] @ self.map.a
+                jac[s, 3:] = jr[:, self.vadr] @ self.map.a
         return ReferenceResult(tcp, frames, {}, {}, origins, axes, jac)
 
 
