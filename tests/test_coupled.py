@@ -521,3 +521,18 @@ def test_mujoco_reference_applies_the_urdf_relations():
     res = case.references["mujoco-urdf"].evaluate(q)
     assert np.abs(res.tcp - robot.fk(q)).max() <= 1e-12
     assert np.abs(res.jacobian - robot.jacobian(q)).max() <= 1e-12
+
+
+@pytest.mark.skipif(not Path("/usr/bin/chromium").exists(),
+                    reason="headless chromium (/usr/bin/chromium) is not installed")
+def test_html_view_moves_coupled_rows_with_their_driver(tmp_path):
+    from test_render import _tcp_in_page
+
+    robot = r3kin.from_urdf(GRIPPER, tip_link=TIP)
+    table = tmp_path / "gripper.toml"
+    robot.save(table)
+    page = tmp_path / "view.html"
+    assert main(["render", str(table), "--html", str(page)]) == 0
+    q = [0.3, -0.5, 0.7, 0.2, -0.4, 0.6]  # the finger at 0.6 rad drives two coupled rows
+    moved = _tcp_in_page(page, "?q=" + ",".join(map(str, q)), tmp_path / "p1")
+    np.testing.assert_allclose(moved, robot.fk(q), atol=1e-9, rtol=0)
