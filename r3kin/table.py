@@ -120,12 +120,29 @@ class Units:
 
 
 @dataclass(frozen=True)
+class Mimic:
+    """The coupling of a joint to its driver (a URDF ``<mimic>``, a gear or belt coupling).
+
+    The coupled joint's source value is ``multiplier * q_driver + offset`` in the table's
+    declared units: ``offset`` in the coupled joint's unit (deg/rad, mm/m, ...),
+    ``multiplier`` in the coupled joint's unit per the driver's unit (so a rotary joint
+    coupled to a telescope one, in a deg/mm table, has ``multiplier`` in deg/mm).
+    """
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
 class JointSpec:
     """A joint driving a row: its name, limits, and the map from source value to NVO value.
 
     The NVO joint value (angle about the row's direction, or stroke along it) is
     ``sign * q + offset`` for the source joint value ``q``. ``limits`` bound ``q`` itself
-    (declared units); ``None`` means unlimited (a continuous joint).
+    (declared units); ``None`` means unlimited (a continuous joint). With ``mimic`` the
+    joint is *coupled*: not a free variable, its ``q`` follows its driver (see
+    :class:`Mimic`); its limits are kept for export but not checked.
     """
 
     name: str
@@ -133,6 +150,12 @@ class JointSpec:
     limits: tuple[float, float] | None = None
     sign: int = 1
     offset: float = 0.0
+    mimic: Mimic | None = None
+
+    @property
+    def coupled(self) -> bool:
+        """True when the joint follows another one (``mimic`` is set)."""
+        return self.mimic is not None
 
 
 @dataclass(frozen=True)
@@ -155,7 +178,7 @@ class Row:
         """A segment that turns about its own direction, driven by ``joint``.
 
         Keyword arguments: ``limits`` (declared units, ``None``: unlimited), ``sign``,
-        ``offset`` (see :class:`JointSpec`) and ``note``.
+        ``offset``, ``mimic`` (see :class:`JointSpec`) and ``note``.
         """
         return Row._moving("rotary", nvo, length, joint, **spec)
 
@@ -174,9 +197,10 @@ class Row:
         limits: tuple[float, float] | None = None,
         sign: int = 1,
         offset: float = 0.0,
+        mimic: Mimic | None = None,
         note: str = "",
     ) -> Row:
-        spec = JointSpec(joint, kind, _limits(limits), sign, float(offset))
+        spec = JointSpec(joint, kind, _limits(limits), sign, float(offset), mimic)
         return Row(_vec3(nvo), float(length), kind, (spec,), note)
 
     @property
@@ -225,6 +249,9 @@ class NvoTable:
     frames : named frames on the chain (optional, written by converters).
     name, title : short name (file stem) and a one-line description.
     source : free-text provenance, e.g. ``{"kind": "urdf", "file": ..., "tip_link": ...}``.
+    drivers : free joints that turn or extend no row of their own and only drive coupled
+        joints (a URDF mimic driver off the chain: the sibling finger of a gripper); they
+        come after the rows' joints in the joint order.
     """
 
     rows: tuple[Row, ...]
@@ -235,10 +262,12 @@ class NvoTable:
     name: str = ""
     title: str = ""
     source: dict[str, Any] = field(default_factory=dict)
+    drivers: tuple[JointSpec, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rows", tuple(self.rows))
         object.__setattr__(self, "frames", tuple(self.frames))
+        object.__setattr__(self, "drivers", tuple(self.drivers))
         object.__setattr__(self, "tool_axes", tuple(_vec3(a) for a in self.tool_axes))
         object.__setattr__(self, "base", _vec3(self.base))
         validate_table(self)
@@ -249,9 +278,21 @@ class NvoTable:
         return len(self.rows)
 
     @property
+    def all_joints(self) -> tuple[JointSpec, ...]:
+        """Every joint, free and coupled, in order of appearance (rotary before telescope
+        within a row), then the :attr:`drivers`."""
+        return tuple(j for row in self.rows for j in _ordered(row.joints)) + self.drivers
+
+    @property
     def joints(self) -> tuple[JointSpec, ...]:
-        """Every joint in input order: order of appearance, rotary before telescope."""
-        return tuple(j for row in self.rows for j in _ordered(row.joints))
+        """The free joints (the robot's variables) in input order: order of appearance,
+        rotary before telescope; coupled joints are in :attr:`coupled_joints`."""
+        return tuple(j for j in self.all_joints if j.mimic is None)
+
+    @property
+    def coupled_joints(self) -> tuple[JointSpec, ...]:
+        """The coupled (mimic) joints in order of appearance."""
+        return tuple(j for j in self.all_joints if j.mimic is not None)
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -358,6 +399,8 @@ def validate_table(table: NvoTable) -> None:
                         field="limits",
                         **where,
                     )
+    _check_drivers(table, seen)
+    _check_mimics(table, seen)
     if not _finite(table.base):
         raise TableError(f"base position must be finite, got {table.base!r}", field="base")
     _check_axes(table.tool_axes, "tool")
@@ -383,6 +426,67 @@ def validate_table(table: NvoTable) -> None:
                     field=fld,
                 )
         _check_axes(f.axes, fld)
+
+
+def _check_drivers(table: NvoTable, rows: dict[str, int]) -> None:
+    """Drivers: named uniquely, rotary or telescope, free, valid limits, and driving at
+    least one coupled joint."""
+    names: set[str] = set()
+    used = {j.mimic.joint for j in table.all_joints if j.mimic is not None}
+    for d in table.drivers:
+        fld = f"driver {d.name!r}"
+        if not isinstance(d.name, str) or not d.name.strip():
+            raise TableError("driver name must be a non-empty string", field="driver")
+        if d.name in rows or d.name in names:
+            where = (f"row {rows[d.name] + 1}, {segment_label(rows[d.name])}" if d.name in rows
+                     else "another driver")
+            raise TableError(f"duplicate joint name (also on {where})", field=fld)
+        names.add(d.name)
+        if d.kind not in ("rotary", "telescope"):
+            raise TableError(f"motion must be rotary or telescope, got {d.kind!r}", field=fld)
+        if d.mimic is not None or d.sign != 1 or d.offset != 0.0:
+            raise TableError("a driver is a free joint: no mimic, sign or offset", field=fld)
+        if d.limits is not None:
+            lo, hi = d.limits
+            if math.isnan(lo) or math.isnan(hi) or lo > hi:
+                raise TableError(f"limits must be [lower <= upper], got {d.limits!r}", field=fld)
+        if d.name not in used:
+            raise TableError("the driver drives no coupled joint (no row's mimic names it)",
+                             field=fld)
+
+
+def _check_mimics(table: NvoTable, rows: dict[str, int]) -> None:
+    """Coupled joints: a finite multiplier and offset, a driver that is a joint of this
+    table and not the joint itself, and no cycle (a chain of couplings is resolved)."""
+    specs = {j.name: j for j in table.all_joints}
+    for j in table.coupled_joints:
+        assert j.mimic is not None
+        k = rows[j.name]
+        where: Where = {"row": k, "label": segment_label(k)}
+        m = j.mimic
+        if not isinstance(m.joint, str) or not m.joint.strip():
+            raise TableError("mimic needs the driver's joint name", field="mimic.joint", **where)
+        for key, val in (("multiplier", m.multiplier), ("offset", m.offset)):
+            if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
+                raise TableError(f"mimic {key} of joint {j.name!r} must be a finite number, "
+                                 f"got {val!r}", field=f"mimic.{key}", **where)
+        if m.joint == j.name:
+            raise TableError(f"joint {j.name!r} mimics itself", field="mimic.joint", **where)
+        if m.joint not in specs:
+            close = [n for n in specs if n != j.name]
+            raise TableError(f"joint {j.name!r} mimics {m.joint!r}, which is not a joint of "
+                             f"this table (joints: {', '.join(close) or 'none'})",
+                             field="mimic.joint", **where)
+        path = [j.name]
+        cur = specs[m.joint]
+        while cur.mimic is not None:
+            if cur.name in path:
+                cycle = [*path[path.index(cur.name):], cur.name]
+                raise TableError("coupled joints form a cycle with no free driver: "
+                                 + " -> ".join(repr(x) for x in cycle),
+                                 field="mimic.joint", **where)
+            path.append(cur.name)
+            cur = specs[cur.mimic.joint]
 
 
 def _check_unit_vector(
