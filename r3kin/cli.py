@@ -11,11 +11,20 @@ import importlib
 import os
 import pkgutil
 import sys
+import traceback
 from collections.abc import Sequence
 
 from . import __version__
-from .errors import MissingDependency
+from .errors import CommandError, MissingDependency, OutputError
 from .table import TableError
+
+#: Exit status of a usage error (bad argument, bad input file, unwritable output).
+EXIT_USAGE = 2
+#: Exit status of an internal error (a bug in r3kin: the traceback is printed, please report).
+EXIT_INTERNAL = 70
+
+__all__ = ["EXIT_INTERNAL", "EXIT_USAGE", "CommandError", "build_parser", "command_modules",
+           "main"]
 
 
 def command_modules() -> list[str]:
@@ -25,10 +34,6 @@ def command_modules() -> list[str]:
     mods = [importlib.import_module(f"r3kin.commands.{m.name}")
             for m in pkgutil.iter_modules(commands.__path__) if not m.name.startswith("_")]
     return [m.__name__.rsplit(".", 1)[1] for m in sorted(mods, key=lambda m: m.ORDER)]
-
-
-class CommandError(Exception):
-    """A user-facing error: printed as one line, exit status 2."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -47,14 +52,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def user_errors() -> tuple[type[BaseException], ...]:
+    """The exception types that mean "the user's input or arguments are wrong" (exit 2).
+
+    Anything else escaping a command is a bug in r3kin and is reported as an internal error.
+    """
+    from .render.protocol import ProtocolError
+
+    return (TableError, CommandError, OutputError, MissingDependency, FileNotFoundError,
+            ProtocolError)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 a check or solve failed,
+    2 usage error, 70 internal error, 130 interrupted)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.run(args) or 0)
-    except (TableError, CommandError, FileNotFoundError, MissingDependency, ValueError) as exc:
+    except user_errors() as exc:
         print(f"r3kin {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_USAGE
     except BrokenPipeError:  # output piped into `head` and friends: not an error
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
@@ -62,6 +80,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("r3kin: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # a bug: never disguise it as the user's mistake
+        traceback.print_exc()
+        print(f"r3kin {args.command}: internal error ({type(exc).__name__}: {exc}); this is a "
+              "bug in r3kin, please report it with the command line and the traceback above",
+              file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover

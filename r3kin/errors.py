@@ -1,4 +1,7 @@
-"""Errors shared by the optional parts of r3kin."""
+"""Errors shared by the optional parts of r3kin and its command line.
+
+Every error here is a *user* error: the CLI prints its message as one line and exits 2.
+"""
 
 from __future__ import annotations
 
@@ -11,3 +14,11 @@ class MissingDependency(ImportError):
             f"{purpose} needs the optional package {package!r}; install it with "
             f"pip install 'r3kin[{extra}]'"
         )
+
+
+class CommandError(Exception):
+    """A bad command-line argument or combination; the message names the option."""
+
+
+class OutputError(Exception):
+    """An output file that cannot be written; the message names the file and the reason."""

@@ -10,6 +10,7 @@ from hypothesis import given
 from strategies import nvo_tables
 
 import r3kin
+from r3kin.errors import OutputError
 from r3kin import NvoTable, Robot, Row, TableError, Units
 from r3kin.tablefile import format_table, load_table, parse_table
 
@@ -41,10 +42,11 @@ def test_units_are_converted_on_load_only():
 
 def test_save_leaves_no_partial_file_on_failure(tmp_path):
     robot = r3kin.load("brodtmann-fig2")
-    target = tmp_path / "missing-dir" / "x.toml"
-    with pytest.raises(OSError):
+    (tmp_path / "a-file").write_text("x")
+    target = tmp_path / "a-file" / "x.toml"
+    with pytest.raises(OutputError, match="a-file is a file"):
         robot.save(target)
-    assert not target.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
 
 
 GOOD_ROW = '{ segment = "A/B", nvo = [0.0, 0.0, 1.0], length = 1.0, motion = "rotary", joint = "j1" }'

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errors import CommandError
 from ..robot import Robot
 
 ORDER = 40
@@ -49,20 +50,20 @@ def run(args: argparse.Namespace) -> int:
     name = args.name or (Path(args.output).stem if args.output else None)
     if args.erd:
         if args.urdf or args.base or args.tip:
-            raise ValueError("--erd takes no URDF file, --base or --tip (the catalog fixes them)")
+            raise CommandError("--erd takes no URDF file, --base or --tip (the catalog fixes them)")
         robot = sources.convert(args.erd)
         if name:
             robot = _renamed(robot, name, args.title)
     else:
         if not args.urdf:
-            raise ValueError("give a URDF file (or --erd NAME)")
+            raise CommandError("give a URDF file (or --erd NAME)")
         from ..convert import from_urdf
 
         robot = from_urdf(args.urdf, args.base, args.tip, name=name, title=args.title)
     if args.output:
         out = Path(args.output)
         if out.suffix != ".toml":
-            raise ValueError(f"{out}: the output must be a .toml table file")
+            raise CommandError(f"{out}: the output must be a .toml table file")
         robot.save(out)
     print(format_table(robot.table) if args.toml else table_text(robot.table),
           end="" if args.toml else "\n")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errors import CommandError
+
 ORDER = 41
 
 
@@ -37,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     if args.output:
         out = Path(args.output)
         if out.suffix != ".toml":
-            raise ValueError(f"{out}: the output must be a .toml table file")
+            raise CommandError(f"{out}: the output must be a .toml table file")
         robot.save(out)
     print(format_table(robot.table) if args.toml else table_text(robot.table),
           end="" if args.toml else "\n")

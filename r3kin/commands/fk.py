@@ -8,7 +8,9 @@ import json
 import numpy as np
 
 from ..display import fk_text
+from ..errors import CommandError
 from ..robot import load
+from ._args import finite_float
 
 ORDER = 20
 
@@ -25,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="table file or bundled robot name")
-    p.add_argument("--q", nargs="*", type=float, default=None, metavar="V",
+    p.add_argument("--q", nargs="*", type=finite_float, default=None, metavar="V",
                    help="joint values in table order")
     p.add_argument("--si", action="store_true", help="--q is in rad / m")
     p.add_argument("--check-limits", action="store_true", help="refuse values outside limits")
@@ -37,12 +39,17 @@ def run(args: argparse.Namespace) -> int:
     robot = load(args.robot)
     values = [] if args.q is None else list(args.q)
     if len(values) not in (0, robot.dof):
-        raise ValueError(
+        raise CommandError(
             f"expected {robot.dof} joint values for {list(robot.joint_names)}, got {len(values)}"
         )
     q = robot.zero() if not values else (
         np.asarray(values) if args.si else robot.to_si(values))
-    pts = robot.points(q, check_limits=args.check_limits)
+    if args.check_limits:
+        try:
+            robot.check_limits(q)
+        except ValueError as exc:  # the message names the joint and its limits
+            raise CommandError(f"--check-limits: {exc}") from None
+    pts = robot.points(q)
     pose = robot.fk(q)
     if args.json:
         print(json.dumps({

@@ -25,10 +25,14 @@ import sys
 import numpy as np
 
 from ..chain import Array
-from ..fileio import write_atomic
+from ..errors import CommandError
+from ..fileio import check_output, write_atomic
 from ..robot import Robot, load
+from ._args import check_strategy, int_in, positive_float
 
 ORDER = 50
+#: Most poses one ``r3kin path`` solves (about a minute on one core); split longer motions.
+MAX_STEPS = 100_000
 
 POSE_HELP = (
     "a pose: 'x,y,z' (table length unit; orientation kept: that of --q0 for --from, that "
@@ -57,14 +61,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("robot", help="table file or bundled robot name")
     p.add_argument("--from", dest="start", required=True, metavar="POSE", help="start pose")
     p.add_argument("--to", dest="end", required=True, metavar="POSE", help="end pose")
-    p.add_argument("--steps", type=int, default=100, help="poses including both ends (>= 2)")
+    p.add_argument("--steps", type=int_in(2, MAX_STEPS), default=100,
+                   help=f"poses including both ends, 2..{MAX_STEPS:,} (default 100)")
     p.add_argument("--strategy", default=None, help="IK strategy (default: auto)")
     p.add_argument("--q0", default=None, metavar="q:V,...",
                    help="start configuration choosing the branches and held joints "
                         "(default: --from if it is q:..., else mechanical zero)")
     p.add_argument("--mode", default="pose", choices=("pose", "position", "position+yaw"))
-    p.add_argument("--dt", type=float, default=0.01, help="seconds per step (default 0.01)")
-    p.add_argument("-o", "--output", required=True, help="protocol file, .csv or .json")
+    p.add_argument("--dt", type=positive_float("s"), default=0.01,
+                   help="seconds per step (default 0.01)")
+    p.add_argument("-o", "--output", required=True,
+                   help="protocol file, .csv or .json; written only when every step is solved")
     p.set_defaults(run=run)
 
 
@@ -72,9 +79,9 @@ def _numbers(text: str, what: str) -> list[float]:
     try:
         vals = [float(v) for v in text.replace(" ", "").split(",") if v != ""]
     except ValueError:
-        raise ValueError(f"{what}: expected comma-separated numbers, got {text!r}") from None
+        raise CommandError(f"{what}: expected comma-separated numbers, got {text!r}") from None
     if not all(math.isfinite(v) for v in vals):
-        raise ValueError(f"{what}: values must be finite, got {text!r}")
+        raise CommandError(f"{what}: values must be finite, got {text!r}")
     return vals
 
 
@@ -83,7 +90,7 @@ def parse_joints(robot: Robot, text: str, what: str) -> Array:
     body = text[2:] if text.startswith("q:") else text
     vals = _numbers(body, what)
     if len(vals) != robot.dof:
-        raise ValueError(f"{what}: expected {robot.dof} joint values for "
+        raise CommandError(f"{what}: expected {robot.dof} joint values for "
                          f"{list(robot.joint_names)}, got {len(vals)}")
     return robot.to_si(vals)
 
@@ -106,7 +113,8 @@ def parse_pose(robot: Robot, text: str, what: str, orientation: Array) -> Array:
         rzm = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
         pose[:3, :3] = rzm @ rym @ rxm
     else:
-        raise ValueError(f"{what}: expected 3 or 6 numbers or q:..., got {len(vals)} ({POSE_HELP})")
+        raise CommandError(f"{what}: expected 3 or 6 numbers or q:..., got {len(vals)} "
+                           f"({POSE_HELP})")
     pose[:3, 3] = np.array(vals[:3]) * units.length_scale
     return pose
 
@@ -130,9 +138,9 @@ def run(args: argparse.Namespace) -> int:
     out = str(args.output)
     ext = os.path.splitext(out)[1].lower()
     if ext not in (".csv", ".json"):
-        raise ValueError(f"output {out!r}: expected a .csv or .json file name")
-    if args.dt <= 0 or not math.isfinite(args.dt):
-        raise ValueError(f"--dt must be a positive number of seconds, got {args.dt!r}")
+        raise CommandError(f"output {out!r}: expected a .csv or .json file name")
+    check_output(out)
+    check_strategy(robot, args.strategy)
     if args.q0 is not None:
         q0 = parse_joints(robot, args.q0, "--q0")
     elif args.start.startswith("q:"):
@@ -163,15 +171,17 @@ def run(args: argparse.Namespace) -> int:
                       for r in rows],
         }
         text = json.dumps(doc, indent=1) + "\n"
-    write_atomic(out, text)
     lunit = robot.table.units.length
-    print(f"{out}: {len(rows)} steps, strategy {motion.strategy}, max deviation "
-          f"{motion.max_deviation / robot.table.units.length_scale:.3g} {lunit}, largest joint "
-          f"step {float(np.max(motion.joint_steps, initial=0.0)):.3g} (rad/m)")
+    summary = (f"{len(rows)} steps, strategy {motion.strategy}, max deviation "
+               f"{motion.max_deviation / robot.table.units.length_scale:.3g} {lunit}, largest "
+               f"joint step {float(np.max(motion.joint_steps, initial=0.0)):.3g} (rad/m)")
     if not motion.ok:
         bad = int(np.sum(~motion.success))
         first = int(np.flatnonzero(~motion.success)[0])
-        print(f"r3kin path: warning: {bad} of {len(rows)} steps failed (first: step {first}: "
-              f"{motion.reasons[first]}); they hold the previous joint values", file=sys.stderr)
+        print(f"r3kin path: error: {bad} of {len(rows)} steps failed (first: step {first}: "
+              f"{motion.reasons[first]}); nothing written to {out} ({summary})",
+              file=sys.stderr)
         return 1
+    write_atomic(out, text)
+    print(f"{out}: {summary}")
     return 0

@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..errors import CommandError
+from ..fileio import check_output, write_with
 from ..robot import load
+from ._args import finite_float, float_in, int_in, positive_float
 
 if TYPE_CHECKING:
     from ..render.draw import Silhouette, ViewKind
@@ -38,7 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("robot", help="table file or bundled robot name")
-    p.add_argument("--q", nargs="+", type=float, action="append", default=None, metavar="V",
+    p.add_argument("--q", nargs="+", type=finite_float, action="append", default=None, metavar="V",
                    help="joint values in table order; repeat for several silhouettes")
     p.add_argument("--si", action="store_true",
                    help="--q, the --view distance and --target are in rad / m")
@@ -56,14 +61,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--target", metavar="X,Y,Z",
                    help="point the perspective camera looks at, in the table's length unit "
                    "(default: the centre of the drawn points)")
-    p.add_argument("--fov", type=float, default=30.0, metavar="DEG",
-                   help="vertical field of view of the perspective camera (default 30)")
+    p.add_argument("--fov", type=float_in(0.0, 180.0, "the field of view (deg)",
+                                         open_interval=True),
+                   default=30.0, metavar="DEG",
+                   help="vertical field of view of the perspective camera, in degrees, "
+                   "0 < DEG < 180 (default 30)")
     p.add_argument("--path", metavar="FILE", help="motion protocol (.csv or .json) to draw")
     p.add_argument("--deviation", action="store_true",
                    help="colour the path by the protocol's deviation")
-    p.add_argument("--every", type=int, default=1, metavar="N",
+    p.add_argument("--every", type=int_in(1), default=1, metavar="N",
                    help="GIF: one frame every N protocol steps (default 1: every step)")
-    p.add_argument("--fps", type=float, default=None,
+    p.add_argument("--fps", type=positive_float("frames per second"), default=None,
                    help="GIF: frames per second (default: the protocol's time column)")
     p.add_argument("--labels", action="store_true", help="label the kink points A, B, ...")
     p.add_argument("--size", default="800x600", metavar="WxH",
@@ -79,9 +87,10 @@ def parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
     except ValueError:
-        raise ValueError(f"--size: expected WxH in pixels such as 800x600, got {text!r}") from None
+        raise CommandError(
+            f"--size: expected WxH in pixels such as 800x600, got {text!r}") from None
     if not (16 <= w <= 8000 and 16 <= h <= 8000):
-        raise ValueError(f"--size: expected 16..8000 pixels per side, got {text!r}")
+        raise CommandError(f"--size: expected 16..8000 pixels per side, got {text!r}")
     return w, h
 
 
@@ -92,9 +101,9 @@ def parse_view(text: str) -> tuple[float, float, float | None]:
     except ValueError:
         parts = []
     if len(parts) not in (2, 3) or not np.all(np.isfinite(parts)):
-        raise ValueError(f"--view: expected AZIMUTH,ELEVATION[,DISTANCE], got {text!r}")
+        raise CommandError(f"--view: expected AZIMUTH,ELEVATION[,DISTANCE], got {text!r}")
     if len(parts) == 3 and parts[2] <= 0:
-        raise ValueError(f"--view: the distance must be > 0, got {parts[2]!r}")
+        raise CommandError(f"--view: the distance must be > 0, got {parts[2]!r}")
     return parts[0], parts[1], parts[2] if len(parts) == 3 else None
 
 
@@ -104,7 +113,7 @@ def _parse_target(text: str) -> np.ndarray:
     except ValueError:
         t = np.array([])
     if t.shape != (3,) or not np.all(np.isfinite(t)):
-        raise ValueError(f"--target: expected X,Y,Z, got {text!r}")
+        raise CommandError(f"--target: expected X,Y,Z, got {text!r}")
     return t
 
 
@@ -112,7 +121,7 @@ def _joint_sets(robot: Robot, args: argparse.Namespace) -> list[np.ndarray]:
     sets = []
     for values in args.q or []:
         if len(values) != robot.dof:
-            raise ValueError(f"--q: expected {robot.dof} joint values for "
+            raise CommandError(f"--q: expected {robot.dof} joint values for "
                              f"{list(robot.joint_names)}, got {len(values)}")
         sets.append(np.asarray(values, dtype=float) if args.si else robot.to_si(values))
     return sets
@@ -122,11 +131,14 @@ def _ik_silhouettes(robot: Robot, q: np.ndarray) -> list[Silhouette]:
     from ..render.draw import Silhouette
 
     if not hasattr(robot, "ik_all"):
-        raise ValueError("--ik-all: this r3kin has no Robot.ik_all")
-    sols = robot.ik_all(robot.fk(q))
+        raise CommandError("--ik-all: this r3kin has no Robot.ik_all")
+    try:
+        sols = robot.ik_all(robot.fk(q))
+    except ValueError as exc:  # no strategy enumerates this robot's solutions
+        raise CommandError(f"--ik-all: {exc}") from None
     good = [s for s in sols if bool(s.success)]
     if not good:
-        raise ValueError(f"--ik-all: no IK solution found for robot {robot.name!r}")
+        raise CommandError(f"--ik-all: no IK solution found for robot {robot.name!r}")
     return [Silhouette(np.asarray(s.q, dtype=float), _label(s.info, i)) for i, s in enumerate(good)]
 
 
@@ -139,19 +151,35 @@ def _label(info: dict[str, object], i: int) -> str:
     return text
 
 
+def frame_progress(out: Path) -> Callable[[int, int], None]:
+    """Progress of a GIF on stderr: one updating line on a terminal, else a line per 10 %."""
+    tty = sys.stderr.isatty()
+
+    def report(done: int, total: int) -> None:
+        if tty:
+            print(f"\r{out}: frame {done}/{total}", end="\n" if done == total else "",
+                  file=sys.stderr, flush=True)
+        elif done == total or done * 10 // total != (done - 1) * 10 // total:
+            print(f"{out}: frame {done}/{total}", file=sys.stderr, flush=True)
+    return report
+
+
 def run(args: argparse.Namespace) -> int:
     if not args.output and not args.html:
-        raise ValueError("nothing to write: give -o FILE (.png/.svg/.gif) and/or --html FILE")
+        raise CommandError("nothing to write: give -o FILE (.png/.svg/.gif) and/or --html FILE")
     robot = load(args.robot)
     width, height = parse_size(args.size)
     qs = _joint_sets(robot, args)
     out = Path(args.output) if args.output else None
     if out is not None and out.suffix.lower() not in (".png", ".svg", ".gif"):
-        raise ValueError(f"-o: expected a file ending in .png, .svg or .gif, got {out}")
+        raise CommandError(f"-o: expected a file ending in .png, .svg or .gif, got {out}")
     if out is not None and out.suffix.lower() == ".gif" and not args.path:
-        raise ValueError("-o .gif animates a motion protocol: give --path FILE")
+        raise CommandError("-o .gif animates a motion protocol: give --path FILE")
     if args.deviation and not args.path:
-        raise ValueError("--deviation colours a motion protocol's path: give --path FILE")
+        raise CommandError("--deviation colours a motion protocol's path: give --path FILE")
+    for f in (out, args.html):  # refuse an unwritable output before drawing anything
+        if f is not None:
+            check_output(f)
 
     if args.html:
         from ..render.html import write_html
@@ -180,7 +208,7 @@ def run(args: argparse.Namespace) -> int:
     if args.target:
         target = _parse_target(args.target)
         if args.plan or args.side:
-            raise ValueError("--target applies to the perspective view, not --plan/--side")
+            raise CommandError("--target applies to the perspective view, not --plan/--side")
         if not args.si:
             target = target * robot.table.units.length_scale
     caption = robot.table.title or robot.name if args.title is None else args.title
@@ -192,11 +220,13 @@ def run(args: argparse.Namespace) -> int:
         protocol = read_protocol(args.path, robot)
     if out.suffix.lower() == ".gif":
         assert protocol is not None
-        n = render_gif(robot, protocol, out, width=width, height=height, every=args.every,
-                       fps=args.fps, labels=args.labels, deviation=args.deviation,
-                       caption=caption, kind=kind, azimuth=az, elevation=el, distance=dist,
-                       fov=args.fov, target=target)
-        print(f"wrote {out} ({n} frames)")
+        frames: list[int] = []
+        write_with(out, lambda tmp: frames.append(render_gif(
+            robot, protocol, tmp, width=width, height=height, every=args.every,
+            fps=args.fps, labels=args.labels, deviation=args.deviation, caption=caption,
+            kind=kind, azimuth=az, elevation=el, distance=dist, fov=args.fov, target=target,
+            progress=frame_progress(out))))
+        print(f"wrote {out} ({frames[0]} frames)")
         return 0
 
     sils: list[Silhouette] = [Silhouette(q) for q in qs]
@@ -207,7 +237,7 @@ def run(args: argparse.Namespace) -> int:
         path = protocol.tcp if protocol.tcp is not None else robot.fk(protocol.q)[:, :3, 3]
         dev = protocol.deviation
         if args.deviation and dev is None:
-            raise ValueError(f"--deviation: {args.path} has no deviation values")
+            raise CommandError(f"--deviation: {args.path} has no deviation values")
         if not sils:
             last = len(protocol) - 1
             sils = [Silhouette(protocol.q[0], f"step {int(protocol.step[0])}"),
@@ -219,6 +249,7 @@ def run(args: argparse.Namespace) -> int:
                      target=target)
     scene = Scene(robot, sils, labels=args.labels, path=path,
                   deviation=dev if args.deviation else None, caption=caption)
-    save_figure(draw_scene(scene, view), out)
+    fig = draw_scene(scene, view)
+    write_with(out, lambda tmp: save_figure(fig, tmp))
     print(f"wrote {out}")
     return 0

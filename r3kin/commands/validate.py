@@ -11,7 +11,9 @@ import os
 import sys
 from pathlib import Path
 
-from ..errors import MissingDependency
+from ..errors import CommandError, MissingDependency
+from ..fileio import check_folder, check_output
+from ._args import float_in, int_in, positive_float
 
 ORDER = 30
 
@@ -52,29 +54,31 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("robots", nargs="*", metavar="ROBOT",
                    help="bundled robot name, .toml table or .urdf file")
     p.add_argument("--all", action="store_true", help="every bundled robot (r3kin show --list)")
-    p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES, metavar="K",
+    p.add_argument("--samples", type=int_in(1), default=DEFAULT_SAMPLES, metavar="K",
                    help=f"random configurations per robot (default {DEFAULT_SAMPLES})")
-    p.add_argument("--seed", type=int, default=DEFAULT_SEED, metavar="S",
-                   help=f"random seed (default {DEFAULT_SEED})")
-    p.add_argument("--pos-tol", type=float, default=DEFAULT_POSITION_TOL, metavar="M",
+    p.add_argument("--seed", type=int_in(0, 2**63 - 1), default=DEFAULT_SEED, metavar="S",
+                   help=f"random seed, an integer >= 0 (default {DEFAULT_SEED})")
+    p.add_argument("--pos-tol", type=positive_float("m"), default=DEFAULT_POSITION_TOL, metavar="M",
                    help=f"position threshold in m per m of reach above 1 m "
                    f"(default {DEFAULT_POSITION_TOL:g})")
-    p.add_argument("--rot-tol", type=float, default=DEFAULT_ROTATION_TOL, metavar="RAD",
+    p.add_argument("--rot-tol", type=positive_float("rad"), default=DEFAULT_ROTATION_TOL,
+                   metavar="RAD",
                    help=f"rotation threshold in rad (default {DEFAULT_ROTATION_TOL:g})")
     p.add_argument("--base", dest="base_link", metavar="LINK",
                    help="URDF base link for .urdf arguments (default: the root link)")
     p.add_argument("--tip", dest="tip_link", metavar="LINK",
                    help="URDF tip link for .urdf arguments (default: the converter's choice)")
-    p.add_argument("--ik-samples", type=int, default=DEFAULT_IK_SAMPLES, metavar="N",
+    p.add_argument("--ik-samples", type=int_in(1), default=DEFAULT_IK_SAMPLES, metavar="N",
                    help=f"IK targets per robot (default {DEFAULT_IK_SAMPLES})")
     p.add_argument("--no-ik", action="store_true", help="skip the IK cross-check")
     p.add_argument("--ik-required", action="store_true",
                    help="IK counts toward PASS/FAIL (success rate >= --ik-min-success)")
-    p.add_argument("--ik-min-success", type=float, default=0.99, metavar="F",
+    p.add_argument("--ik-min-success", type=float_in(0.0, 1.0, "--ik-min-success"),
+                   default=0.99, metavar="F",
                    help="fraction of IK targets to solve with --ik-required (default 0.99)")
-    p.add_argument("--ik-pos-tol", type=float, default=1e-9, metavar="M",
+    p.add_argument("--ik-pos-tol", type=positive_float("m"), default=1e-9, metavar="M",
                    help="IK position tolerance, measured by Pinocchio FK (default 1e-9)")
-    p.add_argument("--ik-rot-tol", type=float, default=1e-9, metavar="RAD",
+    p.add_argument("--ik-rot-tol", type=positive_float("rad"), default=1e-9, metavar="RAD",
                    help="IK orientation tolerance, measured by Pinocchio FK (default 1e-9)")
     p.add_argument("--md", metavar="FILE", help="write a Markdown report (CI job summary)")
     p.add_argument("--json", metavar="FILE", help="write every figure as JSON")
@@ -95,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from r3kin_validation import report as rp
-    from r3kin_validation.results import Thresholds
+    from r3kin_validation.results import RobotReport, Thresholds
     from r3kin_validation.runner import STEPS_PER_ROBOT, RunConfig, bundled_robots
     from r3kin_validation.runner import run as run_all
 
@@ -103,9 +107,13 @@ def run(args: argparse.Namespace) -> int:
     if args.all:
         specs = bundled_robots() + [s for s in specs if s not in bundled_robots()]
     if not specs:
-        raise ValueError("name at least one ROBOT, or use --all")
-    if args.samples < 1 or args.ik_samples < 1:
-        raise ValueError("--samples and --ik-samples must be >= 1")
+        raise CommandError("name at least one ROBOT, or use --all")
+    # Refuse unwritable outputs before the run, not after it.
+    for f in (args.md, args.json, args.junit):
+        if f:
+            check_output(f)
+    if args.plots:
+        check_folder(args.plots)
     config = RunConfig(
         samples=args.samples, seed=args.seed, ik_samples=args.ik_samples, ik=not args.no_ik,
         base_link=args.base_link, tip_link=args.tip_link,
@@ -117,18 +125,28 @@ def run(args: argparse.Namespace) -> int:
     if not console.is_terminal and "COLUMNS" not in os.environ:
         console = Console(width=120)  # CI logs: no terminal width to follow
     err_console = Console(stderr=True)
+    lines = not args.no_progress and not err_console.is_terminal
+
+    def finished(rep: RobotReport) -> None:
+        if lines:  # CI logs: one line per robot as it finishes
+            verdict = "PASS" if rep.passed else "FAIL"
+            print(f"{rep.name}: {verdict} ({rep.seconds:.1f} s)", file=sys.stderr, flush=True)
+
     with Progress(TextColumn("[progress.description]{task.description:<40}"), BarColumn(),
                   TextColumn("{task.completed}/{task.total}"), TimeElapsedColumn(),
                   console=err_console, transient=True,
                   disable=args.no_progress or not err_console.is_terminal) as bar:
         task = bar.add_task("validating", total=len(specs) * STEPS_PER_ROBOT)
         report = run_all(specs, config, lambda msg: bar.update(task, advance=1,
-                                                                description=msg))
+                                                                description=msg), finished)
     rp.print_terminal(report, details=args.details, console=console)
     plots = None
     if args.plots:
         from r3kin_validation.plots import write_plots
 
+        n = len(report.robots)
+        print(f"writing the error plots of {n} robot{'s' * (n != 1)} to {args.plots}/ ...",
+              file=sys.stderr, flush=True)
         plots = write_plots(report, args.plots)
     if args.md:
         md_dir = Path(args.md).resolve().parent

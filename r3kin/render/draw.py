@@ -18,7 +18,7 @@ from __future__ import annotations
 import io
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
@@ -582,11 +582,13 @@ def render_gif(
     labels: bool = True,
     deviation: bool = False,
     caption: str = "",
+    progress: Callable[[int, int], None] | None = None,
 ) -> int:
     """Animated GIF of ``protocol``: one frame per ``every``-th step (the last step always
     included), one fixed camera framing the whole motion. Returns the number of frames.
 
-    Frame durations follow the protocol's ``time`` column unless ``fps`` is given."""
+    Frame durations follow the protocol's ``time`` column unless ``fps`` is given;
+    ``progress(done, total)`` is called after each frame."""
     if every < 1:
         raise ValueError(f"Expected `every` >= 1, got {every}")
     image = _pillow()
@@ -611,6 +613,8 @@ def render_gif(
                       caption=caption, corner_text=text)
         frames.append(figure_image(draw_scene(scene, view)).convert(
             "P", palette=image.Palette.ADAPTIVE, colors=255))
+        if progress is not None:
+            progress(len(frames), len(steps))
     durations = _durations(protocol, steps, fps)
     frames[0].save(os.fspath(file), format="GIF", save_all=True, append_images=frames[1:],
                    duration=durations, loop=0, disposal=1, optimize=False)

@@ -22,7 +22,6 @@ from __future__ import annotations
 import html
 import json
 import os
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -83,8 +82,10 @@ def html_page(robot: Robot, *, q: ArrayLike | None = None, title: str | None = N
 
 def write_html(robot: Robot, file: str | os.PathLike[str], *, q: ArrayLike | None = None,
                title: str | None = None) -> None:
-    """Write :func:`html_page` to ``file`` (UTF-8)."""
-    Path(file).write_text(html_page(robot, q=q, title=title), encoding="utf-8")
+    """Write :func:`html_page` to ``file`` (UTF-8, atomically: see :mod:`r3kin.fileio`)."""
+    from ..fileio import write_atomic
+
+    write_atomic(file, html_page(robot, q=q, title=title))
 
 
 _TEMPLATE = r"""<!DOCTYPE html>

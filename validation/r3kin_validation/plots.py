@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from r3kin.errors import MissingDependency
+from r3kin.fileio import prepare_folder, write_with
 
 from .results import Array, RobotReport
 from .runner import RunReport
@@ -33,10 +34,16 @@ def _pyplot() -> Any:
     return plt
 
 
+def _stairs(ax: Any, err: Array, bins: int, label: str) -> None:
+    """A histogram of log10 ``err`` drawn as one outline (far cheaper than bar patches)."""
+    counts, edges = np.histogram(np.log10(np.maximum(err, FLOOR)), bins=bins)
+    ax.stairs(counts, edges, fill=True, alpha=0.5, label=label)
+
+
 def _log_hist(ax: Any, series: dict[str, Array], threshold: float, unit: str) -> None:
     for label, err in series.items():
         if err.size:
-            ax.hist(np.log10(np.maximum(err, FLOOR)), bins=40, alpha=0.6, label=label)
+            _stairs(ax, err, 40, label)
     ax.axvline(np.log10(threshold), color="red", linestyle="--", label="threshold")
     ax.set_xlabel(f"log10 error ({unit}); exact zeros at {np.log10(FLOOR):.0f}")
     ax.set_ylabel("samples")
@@ -46,7 +53,7 @@ def _log_hist(ax: Any, series: dict[str, Array], threshold: float, unit: str) ->
 def robot_plots(rep: RobotReport, folder: Path) -> list[Path]:
     """Write the plots of one robot to ``folder``; returns the files written."""
     plt = _pyplot()
-    folder.mkdir(parents=True, exist_ok=True)
+    prepare_folder(folder)
     written: list[Path] = []
     safe = "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in rep.name)
     pos = {c.key: c.errors for c in rep.checks if c.unit == "m" and c.errors.size}
@@ -57,17 +64,16 @@ def robot_plots(rep: RobotReport, folder: Path) -> list[Path]:
         axes[0].set_title(f"{rep.name}: position / linear errors")
         _log_hist(axes[1], rot, rep.rotation_tol, "rad")
         axes[1].set_title(f"{rep.name}: rotation / angular errors")
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.14, top=0.91, wspace=0.18)
         path = folder / f"{safe}-fk.png"
-        fig.savefig(path, dpi=80)
+        write_with(path, lambda tmp: fig.savefig(tmp, dpi=80, format="png"))
         plt.close(fig)
         written.append(path)
     done = [s for s in rep.ik if s.available and s.n]
     if done:
         fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
         for s in done:
-            axes[0].hist(np.log10(np.maximum(s.position_errors, FLOOR)), bins=30, alpha=0.6,
-                         label=s.strategy)
+            _stairs(axes[0], s.position_errors, 30, s.strategy)
             axes[1].bar(s.strategy, s.time_per_solve * 1e3)
         axes[0].set_xlabel("log10 IK position error (m), Pinocchio FK")
         axes[0].set_ylabel("targets")
@@ -76,9 +82,9 @@ def robot_plots(rep: RobotReport, folder: Path) -> list[Path]:
         axes[1].set_ylabel("ms per solve (batched call / targets)")
         axes[1].tick_params(axis="x", labelrotation=30)
         axes[1].set_title(f"{rep.name}: IK time")
-        fig.tight_layout()
+        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.24, top=0.91, wspace=0.18)
         path = folder / f"{safe}-ik.png"
-        fig.savefig(path, dpi=80)
+        write_with(path, lambda tmp: fig.savefig(tmp, dpi=80, format="png"))
         plt.close(fig)
         written.append(path)
     return written

@@ -342,8 +342,8 @@ def _check_text(r: RobotReport, c: CheckResult) -> str:
 
 
 def write(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` (UTF-8), creating the folder."""
-    p = Path(path)
-    if p.parent and not p.parent.exists():
-        p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(text, encoding="utf-8")
+    """Write ``text`` to ``path`` (UTF-8) atomically, creating the folder
+    (:func:`r3kin.fileio.write_atomic`: an unwritable path raises ``OutputError``)."""
+    from r3kin.fileio import write_atomic
+
+    write_atomic(path, text)

@@ -163,12 +163,18 @@ def validate_one(spec: str, config: RunConfig, workdir: Path,
 
 
 def run(specs: Sequence[str], config: RunConfig | None = None,
-        progress: Progress | None = None) -> RunReport:
-    """Validate every robot in ``specs`` (names, table files or URDF files)."""
+        progress: Progress | None = None,
+        finished: Callable[[RobotReport], None] | None = None) -> RunReport:
+    """Validate every robot in ``specs`` (names, table files or URDF files);
+    ``finished(report)`` is called as each robot's report is complete."""
     config = config or RunConfig()
     t0 = time.perf_counter()
+    reports = []
     with make_workdir() as tmp:
-        reports = [validate_one(s, config, Path(tmp), progress) for s in specs]
+        for s in specs:
+            reports.append(validate_one(s, config, Path(tmp), progress))
+            if finished is not None:
+                finished(reports[-1])
     return RunReport(reports, config, versions(), time.perf_counter() - t0)
 
 
