@@ -75,6 +75,8 @@ def load_table(path: str | os.PathLike[str]) -> NvoTable:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise TableError(f"cannot read file: {exc.strerror or exc}", file=str(p)) from exc
+    except UnicodeDecodeError as exc:
+        raise TableError(not_text(exc), file=str(p)) from None
     return parse_table(text, file=str(p), default_name=p.stem)
 
 
@@ -97,7 +99,8 @@ def _from_document(doc: Mapping[str, Any], default_name: str) -> NvoTable:
         raise TableError(f"unsupported format {fmt!r}; this r3kin reads {FORMAT!r}", field="format")
     units_doc = _table(doc.get("units", {}), "units")
     _check_keys(units_doc, ("length", "angle"), "[units]")
-    units = Units(length=units_doc.get("length", "m"), angle=units_doc.get("angle", "rad"))
+    units = Units(length=_string(units_doc.get("length", "m"), "units.length"),
+                  angle=_string(units_doc.get("angle", "rad"), "units.angle"))
     source = _table(doc.get("source", {}), "source")
     for key, value in source.items():
         if isinstance(value, Mapping) or (
@@ -245,6 +248,12 @@ def _check_keys(doc: Mapping[str, Any], allowed: Sequence[str], where: str) -> N
             raise TableError(f"in {where}: " + _unknown_message(key, allowed), field=key)
 
 
+def not_text(exc: UnicodeDecodeError) -> str:
+    """The message for a file that is not UTF-8 text (a binary file, another encoding)."""
+    return (f"not a UTF-8 text file (byte 0x{exc.object[exc.start]:02x} at offset "
+            f"{exc.start}); a table file is TOML text")
+
+
 def _unknown_message(key: str, allowed: Sequence[str]) -> str:
     close = difflib.get_close_matches(key, allowed, n=1)
     hint = f"; did you mean {close[0]!r}?" if close else f"; expected one of {', '.join(allowed)}"
@@ -268,7 +277,10 @@ def _list_of_tables(value: Any, name: str) -> list[Mapping[str, Any]]:
 def _number(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise TableError(f"expected a number, got {value!r}", field=name)
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond the float range
+        x = math.inf
     if not math.isfinite(x):
         raise TableError(f"expected a finite number, got {value!r}", field=name)
     return x

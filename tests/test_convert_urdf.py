@@ -79,9 +79,47 @@ def test_committed_table_matches_pinocchio(name):
     assert_matches_pinocchio(robot, model, src["tip_link"], sample_q(robot, 200))
 
 
+#: Rounding noise allowed between a fresh conversion and the committed table (m, or unit
+#: vector components). The converter sums products of 4x4 poses, whose last one or two
+#: digits depend on the floating-point evaluation order of the installed numpy; 1e-15 is
+#: ~5 ulp of 1 and a thousandth of the 1e-12 accuracy target, so a real change still fails.
+NOISE = 1e-15
+
+
+def assert_same_table(got, want):
+    """Equal structure (motions, joints, limits, signs, frames, units) exactly; geometry
+    to :data:`NOISE`: every segment vector ``nvo * length`` (a sub-picometre rounding row's
+    direction is noise), every moving row's axis, the base and every frame's axes."""
+    assert (got.units, got.name, got.title, got.source) == (want.units, want.name, want.title,
+                                                             want.source)
+    assert len(got.rows) == len(want.rows)
+    for k, (a, b) in enumerate(zip(got.rows, want.rows)):
+        assert (a.motion, a.joints, a.note) == (b.motion, b.joints, b.note), f"row {k + 1}"
+        va, vb = np.asarray(a.nvo), np.asarray(b.nvo)
+        np.testing.assert_allclose(va * a.length, vb * b.length, rtol=0, atol=NOISE,
+                                   err_msg=f"row {k + 1}")
+        if a.motion != "fixed":
+            np.testing.assert_allclose(va, vb, rtol=0, atol=NOISE, err_msg=f"row {k + 1}")
+    np.testing.assert_allclose(got.base, want.base, rtol=0, atol=NOISE)
+    np.testing.assert_allclose(got.tool_axes, want.tool_axes, rtol=0, atol=NOISE)
+    assert [(f.name, f.point, f.after_row) for f in got.frames] == \
+        [(f.name, f.point, f.after_row) for f in want.frames]
+    for fa, fb in zip(got.frames, want.frames):
+        np.testing.assert_allclose(fa.axes, fb.axes, rtol=0, atol=NOISE, err_msg=fa.name)
+
+
 @pytest.mark.parametrize("name", list(CATALOG))
 def test_committed_table_is_up_to_date(name):
-    assert convert(name).table == r3kin.load(ROBOTS / f"{name}.toml").table
+    assert_same_table(convert(name).table, r3kin.load(ROBOTS / f"{name}.toml").table)
+
+
+def test_committed_table_check_sees_a_real_change():
+    want = r3kin.load(ROBOTS / "ur5.toml").table
+    rows = list(want.rows)
+    rows[2] = type(rows[2])(rows[2].nvo, rows[2].length + 1e-13, rows[2].motion,
+                            rows[2].joints, rows[2].note)
+    with pytest.raises(AssertionError):
+        assert_same_table(type(want)(**{**want.__dict__, "rows": tuple(rows)}), want)
 
 
 def test_joint_origin_is_the_child_link_frame_and_joints_keep_their_names():

@@ -51,6 +51,13 @@ def run(args: argparse.Namespace) -> int:
     if args.erd:
         if args.urdf or args.base or args.tip:
             raise CommandError("--erd takes no URDF file, --base or --tip (the catalog fixes them)")
+        if args.erd not in sources.CATALOG:
+            import difflib
+
+            close = difflib.get_close_matches(args.erd, list(sources.CATALOG), n=3)
+            hint = f"did you mean {', '.join(close)}? " if close else ""
+            raise CommandError(f"--erd: {args.erd!r} is not in the catalog; {hint}"
+                               "(r3kin convert --erd-list)")
         robot = sources.convert(args.erd)
         if name:
             robot = _renamed(robot, name, args.title)

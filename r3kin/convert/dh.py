@@ -17,6 +17,7 @@ value is ``+-(sign_flip * q + offset)`` (the table records sign and offset). DH 
 
 from __future__ import annotations
 
+import difflib
 import math
 import os
 import sys
@@ -29,6 +30,7 @@ from numpy.typing import ArrayLike
 
 from ..robot import Robot
 from ..table import ANGLE_UNITS, LENGTH_UNITS, TableError
+from ..tablefile import not_text
 from .compact import Array, Axis, FrameSpec, Waypoint, build_table
 
 if sys.version_info >= (3, 11):
@@ -39,6 +41,7 @@ else:  # pragma: no cover - Python 3.10 only
 CONVENTIONS = ("standard", "modified")
 DH_FORMAT = "r3kin-dh/1"
 _ROW_KEYS = ("a", "alpha", "d", "theta", "type", "offset", "flip", "qlim", "name")
+_TOP_KEYS = ("format", "name", "title", "convention", "units", "base", "tool", "rows", "notes")
 
 
 def _rz(t: float) -> Array:
@@ -73,10 +76,23 @@ def _number(row: Mapping[str, Any], key: str, i: int, default: float | None = No
             raise TableError(f"DH row {i + 1}: missing {key!r}", field=key)
         return default
     v = row[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(float(v)):
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite(v):
         raise TableError(f"DH row {i + 1}: {key!r} must be a finite number, got {v!r}",
                          field=key)
     return float(v)
+
+
+def _finite(v: float) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:  # an integer beyond the float range
+        return False
+
+
+def _unknown(key: str, allowed: Sequence[str]) -> str:
+    close = difflib.get_close_matches(key, allowed, n=1)
+    return (f"unknown key {key!r}; did you mean {close[0]!r}?" if close
+            else f"unknown key {key!r}; expected {', '.join(allowed)}")
 
 
 def _pose(m: ArrayLike | None, what: str) -> Array:
@@ -129,8 +145,8 @@ def from_dh(
             raise TableError(f"DH row {i + 1} must be a mapping, got {type(row).__name__}")
         unknown = [k for k in row if k not in _ROW_KEYS]
         if unknown:
-            raise TableError(f"DH row {i + 1}: unknown key {unknown[0]!r}; expected "
-                             f"{', '.join(_ROW_KEYS)}", field=unknown[0])
+            raise TableError(f"DH row {i + 1}: {_unknown(str(unknown[0]), _ROW_KEYS)}",
+                             field=str(unknown[0]))
         a, alpha = _number(row, "a", i), _number(row, "alpha", i)
         d, theta = _number(row, "d", i), _number(row, "theta", i)
         offset = _number(row, "offset", i, 0.0)
@@ -191,14 +207,22 @@ def _file_pose(raw: Any, what: str, length_scale: float) -> Array | None:
         raise TableError(f"[{what}] must be a table with position and x, y, z axes", field=what)
     for key in raw:
         if key not in ("position", "x", "y", "z"):
-            raise TableError(f"unknown key {key!r} in [{what}]; expected position, x, y, z",
+            raise TableError(f"in [{what}]: {_unknown(key, ('position', 'x', 'y', 'z'))}",
                              field=f"{what}.{key}")
     m = np.eye(4)
     for i, key in enumerate("xyz"):
         if key in raw:
-            m[:3, i] = np.asarray(raw[key], dtype=float)
-    m[:3, 3] = np.asarray(raw.get("position", [0.0, 0.0, 0.0]), dtype=float) * length_scale
+            m[:3, i] = _triple(raw[key], f"{what}.{key}")
+    m[:3, 3] = _triple(raw.get("position", [0.0, 0.0, 0.0]), f"{what}.position") * length_scale
     return m
+
+
+def _triple(v: Any, field: str) -> Array:
+    if (not isinstance(v, list) or len(v) != 3
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and _finite(x)
+                       for x in v)):
+        raise TableError(f"expected [x, y, z] (three finite numbers), got {v!r}", field=field)
+    return np.array([float(x) for x in v])
 
 
 def load_dh_file(path: str | os.PathLike[str]) -> dict[str, Any]:
@@ -209,19 +233,23 @@ def load_dh_file(path: str | os.PathLike[str]) -> dict[str, Any]:
         doc = tomllib.loads(p.read_text(encoding="utf-8"))
     except OSError as exc:
         raise TableError(f"cannot read file: {exc.strerror or exc}", file=str(p)) from exc
+    except UnicodeDecodeError as exc:
+        raise TableError(not_text(exc), file=str(p)) from None
     except tomllib.TOMLDecodeError as exc:
         raise TableError(f"not valid TOML: {exc}", file=str(p)) from exc
     try:
         for key in doc:
-            if key not in ("format", "name", "title", "convention", "units", "base", "tool",
-                           "rows", "notes"):
-                raise TableError(f"unknown key {key!r}", field=key)
+            if key not in _TOP_KEYS:
+                raise TableError(_unknown(key, _TOP_KEYS), field=key)
         if doc.get("format", DH_FORMAT) != DH_FORMAT:
             raise TableError(f"unsupported format {doc.get('format')!r}; expected "
                              f"{DH_FORMAT!r}", field="format")
         units = doc.get("units", {})
+        if not isinstance(units, Mapping):
+            raise TableError("[units] must be a table with length and angle", field="units")
         length, angle = units.get("length", "m"), units.get("angle", "rad")
-        if length not in LENGTH_UNITS or angle not in ANGLE_UNITS:
+        if not isinstance(length, str) or not isinstance(angle, str) \
+                or length not in LENGTH_UNITS or angle not in ANGLE_UNITS:
             raise TableError(f"unsupported units {length!r}/{angle!r}", field="units")
         ls, an = LENGTH_UNITS[length], ANGLE_UNITS[angle]
         convention = doc.get("convention")

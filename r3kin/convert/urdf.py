@@ -18,6 +18,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -41,12 +42,30 @@ class _Joint:
     mimic: str | None
 
 
+def _check_xml(path: Path) -> None:
+    """Raise :class:`TableError` naming ``path`` unless it is well-formed XML with a
+    ``<robot>`` root (yourdfpy would otherwise "recover" a broken file silently)."""
+    try:
+        root = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as exc:
+        line, col = exc.position
+        raise TableError(f"not a URDF file or it does not parse: not well-formed XML at "
+                         f"line {line}, column {col + 1} (a binary, "
+                         "truncated or non-UTF-8 file?)", file=str(path)) from None
+    except OSError as exc:
+        raise TableError(f"cannot read file: {exc.strerror or exc}", file=str(path)) from None
+    if root.tag != "robot":
+        raise TableError(f"not a URDF file: the root element is <{root.tag}>, not <robot>",
+                         file=str(path))
+
+
 def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
     """Robot name, link names and joints of the URDF at ``path`` (yourdfpy, no meshes)."""
     try:
         import yourdfpy
     except ImportError as exc:  # pragma: no cover - exercised only without yourdfpy
         raise MissingDependency("yourdfpy", "urdf", "Reading URDF files") from exc
+    _check_xml(path)
     try:
         urdf = yourdfpy.URDF.load(
             str(path),
@@ -140,6 +159,7 @@ def from_urdf(
         raise FileNotFoundError(f"{p}: no such URDF file")
     file = str(p)
     robot_name, links, joints = _load(p)
+    _check_names(links, joints, file)
     link_set = set(links)
     children: dict[str, list[_Joint]] = {}
     parent_joint: dict[str, _Joint] = {}
@@ -153,6 +173,7 @@ def from_urdf(
                              f"({parent_joint[j.child].name!r}, {j.name!r})", file=file)
         children.setdefault(j.parent, []).append(j)
         parent_joint[j.child] = j
+    _check_cycles(parent_joint, file)
     roots = [link for link in links if link not in parent_joint]
     if len(roots) != 1:
         raise TableError(f"expected one root link, found {len(roots)}: {', '.join(roots)}",
@@ -215,14 +236,20 @@ def from_urdf(
     steps: list[Axis | Waypoint] = []
     for j in chain:
         pose = pose @ j.origin
+        if not np.all(np.isfinite(pose)):
+            raise TableError(f"joint {j.name!r}: its <origin> puts link {j.child!r} at "
+                             f"non-finite coordinates {_text(pose[:3, 3])} (m)", file=file)
         frame = FrameSpec(j.child, pose[:3, :3].copy())
         target = pose[:3, 3].copy()
         if j.type == "fixed":
             steps.append(Waypoint(target, frame))
             continue
         n = float(np.linalg.norm(j.axis))
-        if not np.isfinite(n) or n == 0.0:
-            raise TableError(f"joint {j.name!r} has a zero axis", file=file)
+        if not np.all(np.isfinite(j.axis)):
+            raise TableError(f"joint {j.name!r}: <axis xyz> must be finite, got "
+                             f"{_text(j.axis)}", file=file)
+        if n == 0.0:
+            raise TableError(f"joint {j.name!r}: <axis xyz> is zero", file=file)
         axis = pose[:3, :3] @ (j.axis / n)
         steps.append(Axis(j.name, _KINDS[j.type], axis, target,  # type: ignore[arg-type]
                           j.limits if j.type != "continuous" else None, frame=frame))
@@ -233,7 +260,20 @@ def from_urdf(
     source |= {"robot": robot_name, "base_link": base, "tip_link": tip}
     if notes:
         source["notes"] = notes
-    table = build_table(
+    try:
+        table = _table(base_pose, steps, pose, base, robot_name, p, name, title, source)
+    except TableError as exc:  # name the URDF joint, not only the table row
+        joint = _row_joint(exc, steps)
+        raise TableError(f"{joint}the chain {base!r} -> {tip!r} gives no valid table: "
+                         f"{exc}", file=file) from None
+    return Robot(table)
+
+
+def _table(base_pose: np.ndarray, steps: list[Axis | Waypoint], pose: np.ndarray, base: str,
+           robot_name: str, p: Path, name: str | None, title: str | None,
+           source: dict[str, Any]) -> Any:
+    tip = source["tip_link"]
+    return build_table(
         base_pose[:3, 3],
         steps,
         pose[:3, :3],
@@ -242,4 +282,52 @@ def from_urdf(
         title=title if title is not None else f"{robot_name}: {base} -> {tip} (from {p.name})",
         source=source,
     )
-    return Robot(table)
+
+
+def _row_joint(exc: TableError, steps: list[Axis | Waypoint]) -> str:
+    """``"joint 'x': "`` when the URDF joint of the failing row is known, else ``""``."""
+    names = [s.name for s in steps if isinstance(s, Axis)]
+    for n in names:
+        if n in exc.detail:
+            return f"joint {n!r}: "
+    return ""
+
+
+def _text(v: np.ndarray) -> str:
+    return "[" + ", ".join(repr(float(x)) for x in np.ravel(v)) + "]"
+
+
+def _check_names(links: list[str], joints: list[_Joint], file: str) -> None:
+    """Duplicate link or joint names are refused (Pinocchio refuses them too)."""
+    for what, names in (("link", links), ("joint", [j.name for j in joints])):
+        seen: set[str] = set()
+        for n in names:
+            if n in seen:
+                raise TableError(f"two <{what}> elements are named {n!r}; URDF {what} names "
+                                 "must be unique", file=file)
+            seen.add(n)
+    for j in joints:
+        if not np.all(np.isfinite(j.origin)):
+            raise TableError(f"joint {j.name!r}: <origin xyz/rpy> must be finite numbers "
+                             "(NaN or inf found)", file=file)
+
+
+def _check_cycles(parent_joint: dict[str, _Joint], file: str) -> None:
+    """Refuse joints that form a loop (each link has one parent, so walking up from any link
+    either reaches a root or comes back to a link already on the walk)."""
+    done: set[str] = set()
+    for start in parent_joint:
+        walk: list[str] = []
+        on_walk: set[str] = set()
+        link = start
+        while link in parent_joint and link not in done:
+            if link in on_walk:
+                loop = [*walk[walk.index(link):], link]
+                joints = [parent_joint[k].name for k in loop[:-1]]
+                raise TableError(
+                    f"joints {', '.join(repr(j) for j in joints)} form a cycle "
+                    f"({' <- '.join(loop)}); a URDF must be a tree", file=file)
+            walk.append(link)
+            on_walk.add(link)
+            link = parent_joint[link].parent
+        done.update(walk)
