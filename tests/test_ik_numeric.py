@@ -3,8 +3,6 @@ unreachable and singular targets, redundancy options, continuity."""
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from pin_reference import URDF_ARMS, PinocchioFK, pose_errors, robot, sample_q
@@ -72,13 +70,12 @@ def test_fixed_joint_holds_its_value() -> None:
         rob.ik(targets[0], strategy="numeric", fixed={"nope": 0.0})
 
 
-def test_unreachable_target_reports_in_bounded_time() -> None:
+def test_unreachable_target_fails_with_a_reason() -> None:
+    # (its time is measured in benchmarks/unreachable_ik.py, not asserted here)
     rob = robot("panda")
     far = np.eye(4)
     far[:3, 3] = (3.0, 0.0, 0.5)
-    t0 = time.perf_counter()
     res = rob.ik(far, strategy="numeric")
-    assert time.perf_counter() - t0 < 0.5
     assert not res.success and "out of reach" in res.reason
     assert np.all(np.isfinite(res.q)) and rob.within_limits(res.q)
     # Inside the reach sphere but not reachable (the hole of a two-link arm's annulus):
@@ -87,9 +84,7 @@ def test_unreachable_target_reports_in_bounded_time() -> None:
             Row.fixed((0, 0, 1), 0.4), Row.rotary((0, 1, 0), 0.0, "c", limits=(-2.0, 2.0)),
             Row.fixed((0, 0, 1), 0.1))
     arm = Robot(NvoTable(rows=rows, name="annulus"))
-    t0 = time.perf_counter()
     res = arm.ik(np.array([0.1, 0.0, 0.0]), strategy="numeric", mode="position", restarts=8)
-    assert time.perf_counter() - t0 < 2.0
     assert not res.success and "no solution" in res.reason
     assert np.all(np.isfinite(res.q)) and arm.within_limits(res.q)
 

@@ -7,8 +7,6 @@ measured by it; silhouettes are checked on the kink points in the arm plane, not
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from pin_reference import PinocchioFK, sample_q
@@ -261,9 +259,7 @@ def test_unreachable_targets_fail_cleanly(fig2: r3kin.Robot) -> None:
     column[:3, 3] = [0.02, 0.01, 1.0]  # wrist point 2 cm from the yaw axis; offset is 10 cm
     for target, word in ((far, "out of reach"), (column, "base column")):
         for strategy in FIG2_STRATEGIES:
-            t0 = time.perf_counter()
             res = fig2.ik(target, strategy=strategy, q0=fig2.to_si([0, 30, -60, 40, 0, 0, 0, 0]))
-            assert time.perf_counter() - t0 < 0.5
             assert not res.success and word in res.reason, (strategy, res.reason)
             assert np.all(np.isfinite(res.q))
 

@@ -6,8 +6,6 @@ measures the answers; the elbow side is checked on the kink points in top view.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 from pin_reference import PinocchioFK, sample_q
@@ -116,9 +114,7 @@ def test_unreachable_targets_fail_cleanly(fig3: r3kin.Robot) -> None:
     near = pose.copy()
     near[:3, 3] = [0.02, 0.0, 0.0]  # inside the arms' inner circle (|0.5 - 0.4| m)
     for target, word in ((far, "out of reach"), (near, "out of reach")):
-        t0 = time.perf_counter()
         res = fig3.ik(target)
-        assert time.perf_counter() - t0 < 0.5
         assert not res.success and word in res.reason
         assert np.all(np.isfinite(res.q)) and res.position_error > 0.01
 

@@ -10,8 +10,8 @@ from hypothesis import given
 from strategies import nvo_tables
 
 import r3kin
-from r3kin.errors import OutputError
 from r3kin import NvoTable, Robot, Row, TableError, Units
+from r3kin.errors import OutputError
 from r3kin.tablefile import format_table, load_table, parse_table
 
 BUNDLED = r3kin.robots()

@@ -15,6 +15,9 @@ import pytest
 import r3kin
 from r3kin import Frame, NvoTable, Robot, Row
 from r3kin.cli import main
+
+pytest.importorskip("pinocchio")  # the harness imports it; skip, not error, without it
+
 from r3kin_validation import report as rp
 from r3kin_validation.results import Thresholds
 from r3kin_validation.runner import RunConfig, run
