@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import difflib
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -67,13 +68,15 @@ def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
         raise MissingDependency("yourdfpy", "urdf", "Reading URDF files") from exc
     _check_xml(path)
     try:
-        urdf = yourdfpy.URDF.load(
-            str(path),
-            build_scene_graph=False,
-            build_collision_scene_graph=False,
-            load_meshes=False,
-            load_collision_meshes=False,
-        )
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # NaN origins: refused below
+            urdf = yourdfpy.URDF.load(
+                str(path),
+                build_scene_graph=False,
+                build_collision_scene_graph=False,
+                load_meshes=False,
+                load_collision_meshes=False,
+            )
     except Exception as exc:  # yourdfpy/lxml raise many kinds; all mean "not a usable URDF"
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise TableError(f"not a URDF file or it does not parse: {msg}", file=str(path)) from exc
@@ -231,11 +234,16 @@ def from_urdf(
 
     pose = np.eye(4)
     for j in to_base:
-        pose = pose @ j.origin  # joints above the base at zero
+        with np.errstate(all="ignore"):  # overflow is refused below
+            pose = pose @ j.origin  # joints above the base at zero
+    if not np.all(np.isfinite(pose)):
+        raise TableError(f"the joints above base link {base!r} put it at non-finite "
+                         "coordinates (overflowing <origin> values)", file=file)
     base_pose = pose.copy()
     steps: list[Axis | Waypoint] = []
     for j in chain:
-        pose = pose @ j.origin
+        with np.errstate(all="ignore"):
+            pose = pose @ j.origin
         if not np.all(np.isfinite(pose)):
             raise TableError(f"joint {j.name!r}: its <origin> puts link {j.child!r} at "
                              f"non-finite coordinates {_text(pose[:3, 3])} (m)", file=file)
