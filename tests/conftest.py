@@ -2,7 +2,10 @@
 
 The default profile (CI) is modest and derandomized, so a run is reproducible and a
 landing never depends on luck; ``HYPOTHESIS_PROFILE=thorough`` explores with fresh random
-examples (and 1000 per test where a test does not set its own count).
+examples (1000 per test where a test does not set its own count, 10,000 per fuzzer in
+``tests/test_fuzz.py``: see ``tests/fuzzing.py``)::
+
+    HYPOTHESIS_PROFILE=thorough python -m pytest tests/test_fuzz.py
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ from r3kin.table import TableError
 from r3kin.tablefile import parse_table
 
 pytest.importorskip("yourdfpy")
-from r3kin.convert import from_urdf  # noqa: E402
+from r3kin.convert import from_urdf
 
 LIM = '<limit lower="-1" upper="1" effort="1" velocity="1"/>'
 
@@ -74,6 +74,18 @@ def test_a_nan_axis_is_called_nan(tmp_path):
     p = urdf(tmp_path, joint("j1", "base", "l1", axis="0 0 0"), links=("base", "l1"))
     with pytest.raises(TableError, match=r"joint 'j1': <axis xyz> is zero"):
         from_urdf(p)
+
+
+def test_an_axis_of_two_numbers_names_the_joint(tmp_path):  # found by the URDF fuzzer
+    p = urdf(tmp_path, joint("j1", "base", "l1", axis="1 2"), links=("base", "l1"))
+    with pytest.raises(TableError, match=r"bad\.urdf: joint 'j1': <axis xyz> needs 3 numbers"):
+        from_urdf(p)
+
+
+def test_a_huge_axis_is_normalized_without_overflow(tmp_path):
+    p = urdf(tmp_path, joint("j1", "base", "l1", axis="1e308 0 1e308"), links=("base", "l1"))
+    robot = from_urdf(p)
+    assert robot.table.rows[-1].nvo == pytest.approx((2**-0.5, 0.0, 2**-0.5), abs=1e-15)
 
 
 @pytest.mark.parametrize("xyz", ["nan 0 0", "0 inf 0", "0 0 -inf"])

@@ -91,6 +91,12 @@ def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
                 lim = (float(j.limit.lower), float(j.limit.upper))
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+        if axis.shape != (3,):
+            raise TableError(f"joint {j.name!r}: <axis xyz> needs 3 numbers, got {axis.size}",
+                             file=str(path))
+        if origin.shape != (4, 4):
+            raise TableError(f"joint {j.name!r}: <origin xyz/rpy> need 3 numbers each",
+                             file=str(path))
         joints.append(
             _Joint(j.name, j.type, j.parent, j.child, origin, axis, lim,
                    None if j.mimic is None else j.mimic.joint)
@@ -252,13 +258,14 @@ def from_urdf(
         if j.type == "fixed":
             steps.append(Waypoint(target, frame))
             continue
-        n = float(np.linalg.norm(j.axis))
+        big = float(np.max(np.abs(j.axis)))
+        n = float(np.linalg.norm(j.axis / big)) * big if big > 0 else 0.0  # no overflow
         if not np.all(np.isfinite(j.axis)):
             raise TableError(f"joint {j.name!r}: <axis xyz> must be finite, got "
                              f"{_text(j.axis)}", file=file)
         if n == 0.0:
             raise TableError(f"joint {j.name!r}: <axis xyz> is zero", file=file)
-        axis = pose[:3, :3] @ (j.axis / n)
+        axis = pose[:3, :3] @ ((j.axis / big) / (n / big))
         steps.append(Axis(j.name, _KINDS[j.type], axis, target,  # type: ignore[arg-type]
                           j.limits if j.type != "continuous" else None, frame=frame))
     rel, package = erd_relative(p)
