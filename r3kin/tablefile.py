@@ -232,10 +232,10 @@ def _frame(raw: Mapping[str, Any], n_rows: int) -> Frame:
     labels = {point_label(i): i for i in range(n_rows + 1)}
     rows = {segment_label(i): i for i in range(n_rows)} | {"base": -1}
     point = raw.get("point")
-    if point not in labels:
+    if not isinstance(point, str) or point not in labels:
         raise TableError(f"point {point!r} is not a point of this table", field=fld)
     row = raw.get("row", "base")
-    if row not in rows:
+    if not isinstance(row, str) or row not in rows:
         raise TableError(f"row {row!r} is not a segment of this table", field=fld)
     axes = tuple(_vector(raw.get(a, [1.0 * (a == b) for b in "xyz"]), f"{fld}.{a}") for a in "xyz")
     return Frame(name, labels[point], rows[row], axes)

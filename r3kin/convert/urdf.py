@@ -276,7 +276,8 @@ def from_urdf(
     if notes:
         source["notes"] = notes
     try:
-        table = _table(base_pose, steps, pose, base, robot_name, p, name, title, source)
+        with np.errstate(all="ignore"):  # huge offsets overflow: the table check refuses them
+            table = _table(base_pose, steps, pose, base, robot_name, p, name, title, source)
     except TableError as exc:  # name the URDF joint, not only the table row
         joint = _row_joint(exc, steps)
         raise TableError(f"{joint}the chain {base!r} -> {tip!r} gives no valid table: "
