@@ -160,3 +160,12 @@ def test_a_binary_dh_file_is_named(tmp_path):
     p.write_bytes(b"\xff\xfe\x00")
     with pytest.raises(TableError, match=r"dh\.toml: not a UTF-8 text file"):
         from_dh_file(p)
+
+
+@pytest.mark.parametrize("key", ["point", "row"])
+def test_a_list_as_frame_point_or_row_is_located(key):  # found by the table fuzzer
+    text = TABLE.format(angle='"rad"') + '[[frame]]\nname = "tool"\npoint = "B"\n'
+    text = text.replace(f'{key} = "B"', f'{key} = ["deg"]') if key == "point" else \
+        text + 'row = ["deg"]\n'
+    with pytest.raises(TableError, match=r"t\.toml: field 'frame 'tool''"):
+        parse_table(text, file="t.toml")

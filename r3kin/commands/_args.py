@@ -79,8 +79,10 @@ def check_strategy(robot: Robot, name: str | None) -> None:
     if name is None or name == "auto":
         return
     if name not in STRATEGIES:
+        usable = [n for n, s in sorted(STRATEGIES.items()) if s.applies(robot)]
         raise CommandError(f"--strategy: unknown IK strategy {name!r}; for robot "
-                           f"{robot.name!r} choose among {', '.join(auto)}")
+                           f"{robot.name!r} choose among {', '.join(usable)}")
     if not STRATEGIES[name].applies(robot):
         raise CommandError(f"--strategy: {name!r} does not apply to robot {robot.name!r} "
-                           f"({STRATEGIES[name].description}); choose among {', '.join(auto)}")
+                           f"({STRATEGIES[name].description}); the automatic chain here is "
+                           f"{', '.join(auto)}")
