@@ -280,3 +280,10 @@ def test_ik_pose_file_errors_name_the_line(capsys, tmp_path):
 ])
 def test_ik_usage_errors(capsys, argv, word):
     assert word in usage_error(capsys, *argv)
+
+
+def test_render_writes_no_html_when_the_picture_fails(capsys, tmp_path):
+    # found by the thorough command-line fuzzer: --html was written before --view failed
+    usage_error(capsys, "render", "brodtmann-fig3-scara", "--html", str(tmp_path / "v.html"),
+                "-o", str(tmp_path / "x.png"), "--view=0")
+    assert list(tmp_path.iterdir()) == []

@@ -181,13 +181,15 @@ def run(args: argparse.Namespace) -> int:
         if f is not None:
             check_output(f)
 
-    if args.html:
-        from ..render.html import write_html
+    def page() -> None:  # written last, once everything else has worked
+        if args.html:
+            from ..render.html import write_html
 
-        q0 = qs[0] if qs else robot.zero()
-        write_html(robot, args.html, q=q0, title=args.title)
-        print(f"wrote {args.html}")
+            write_html(robot, args.html, q=qs[0] if qs else robot.zero(), title=args.title)
+            print(f"wrote {args.html}")
+
     if out is None:
+        page()
         return 0
 
     from ..render.draw import (
@@ -227,6 +229,7 @@ def run(args: argparse.Namespace) -> int:
             kind=kind, azimuth=az, elevation=el, distance=dist, fov=args.fov, target=target,
             progress=frame_progress(out))))
         print(f"wrote {out} ({frames[0]} frames)")
+        page()
         return 0
 
     sils: list[Silhouette] = [Silhouette(q) for q in qs]
@@ -252,4 +255,5 @@ def run(args: argparse.Namespace) -> int:
     fig = draw_scene(scene, view)
     write_with(out, lambda tmp: save_figure(fig, tmp))
     print(f"wrote {out}")
+    page()
     return 0
