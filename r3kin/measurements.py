@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike
 
 from .calibration.rigid import matrix_from_quat, quat_from_matrix
 from .calibration.solver import Measurements
+from .errors import InputError
 from .fileio import write_atomic
 from .robot import Robot
 
@@ -84,7 +85,7 @@ def parse_measurements(text: str, robot: Robot, *, file: str = "<string>",
     elif kind == "csv":
         raw = _parse_csv(text, robot, file)
     else:
-        raise ValueError(f"Expected kind 'csv' or 'json', got {kind!r}")
+        raise InputError(f"Expected kind 'csv' or 'json', got {kind!r}")
     q, pos, quat = raw
     if len(q) == 0:
         raise MeasurementError("no measurements in the file", file=file)

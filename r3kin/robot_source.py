@@ -6,6 +6,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .errors import InputError
 from .robot import Robot, load
 
 if sys.version_info >= (3, 11):
@@ -40,7 +41,7 @@ def load_robot(spec: str, *, base_link: str | None = None,
 
         return from_urdf(p, base_link, tip_link)
     if base_link or tip_link:
-        raise ValueError(f"{spec}: --base/--tip apply to URDF files only")
+        raise InputError(f"{spec}: --base/--tip apply to URDF files only")
     if p.suffix.lower() == ".toml" and p.is_file() and is_dh_file(p):
         from .convert.dh import from_dh_file
 

@@ -22,6 +22,8 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from ..errors import InputError
+
 ERD = "example-robot-data"
 
 
@@ -198,7 +200,7 @@ def source_path(source: Mapping[str, Any]) -> Path:
     ``package = "example-robot-data"``, else the path as written."""
     file = source.get("file")
     if not isinstance(file, str):
-        raise ValueError(f"the table's source names no file: {dict(source)!r}")
+        raise InputError(f"the table's source names no file: {dict(source)!r}")
     if source.get("package") == ERD:
         return erd_share_dir() / file
     return Path(file)
@@ -209,7 +211,7 @@ def convert(name: str) -> Any:
     from .urdf import from_urdf
 
     if name not in CATALOG:
-        raise ValueError(f"{name!r} is not in the catalog; known: {', '.join(CATALOG)}")
+        raise InputError(f"{name!r} is not in the catalog; known: {', '.join(CATALOG)}")
     s = CATALOG[name]
     return from_urdf(erd_share_dir() / s.file, s.base_link, s.tip_link, name=name,
                      title=s.title, notes=s.notes)

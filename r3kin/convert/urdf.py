@@ -16,10 +16,12 @@ from __future__ import annotations
 import difflib
 import io
 import os
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from xml.etree import ElementTree
 
 import numpy as np
 
@@ -46,6 +48,27 @@ class _Joint:
     mimic: Mimic | None
 
 
+def _check_xml(path: Path, text: str | None = None) -> None:
+    """Raise :class:`TableError` naming ``path`` unless it (or the URDF ``text`` expanded
+    from it) is well-formed XML with a ``<robot>`` root (yourdfpy would otherwise "recover"
+    a broken file silently)."""
+    try:
+        if text is None:
+            root = ElementTree.parse(path).getroot()
+        else:
+            root = ElementTree.fromstring(text)
+    except ElementTree.ParseError as exc:
+        line, col = exc.position
+        raise TableError(f"not a URDF file or it does not parse: not well-formed XML at "
+                         f"line {line}, column {col + 1} (a binary, "
+                         "truncated or non-UTF-8 file?)", file=str(path)) from None
+    except OSError as exc:
+        raise TableError(f"cannot read file: {exc.strerror or exc}", file=str(path)) from None
+    if root.tag != "robot":
+        raise TableError(f"not a URDF file: the root element is <{root.tag}>, not <robot>",
+                         file=str(path))
+
+
 def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Joint]]:
     """Robot name, link names and joints of the URDF at ``path`` (yourdfpy, no meshes), or
     of the URDF ``text`` expanded from the xacro file ``path``."""
@@ -53,14 +76,17 @@ def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Jo
         import yourdfpy
     except ImportError as exc:  # pragma: no cover - exercised only without yourdfpy
         raise MissingDependency("yourdfpy", "urdf", "Reading URDF files") from exc
+    _check_xml(path, text)
     try:
-        urdf = yourdfpy.URDF.load(
-            str(path) if text is None else io.BytesIO(text.encode("utf-8")),
-            build_scene_graph=False,
-            build_collision_scene_graph=False,
-            load_meshes=False,
-            load_collision_meshes=False,
-        )
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # NaN origins: refused below
+            urdf = yourdfpy.URDF.load(
+                str(path) if text is None else io.BytesIO(text.encode("utf-8")),
+                build_scene_graph=False,
+                build_collision_scene_graph=False,
+                load_meshes=False,
+                load_collision_meshes=False,
+            )
     except Exception as exc:  # yourdfpy/lxml raise many kinds; all mean "not a usable URDF"
         msg = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise TableError(f"not a URDF file or it does not parse: {msg}", file=str(path)) from exc
@@ -72,6 +98,12 @@ def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Jo
         lim = joint_limits(j.name, j.type, j.limit, str(path))
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+        if axis.shape != (3,):
+            raise TableError(f"joint {j.name!r}: <axis xyz> needs 3 numbers, got {axis.size}",
+                             file=str(path))
+        if origin.shape != (4, 4):
+            raise TableError(f"joint {j.name!r}: <origin xyz/rpy> need 3 numbers each",
+                             file=str(path))
         check_joint_geometry(j.name, origin, axis, str(path))
         joints.append(
             _Joint(j.name, j.type, j.parent, j.child, origin, axis, lim,
@@ -171,6 +203,7 @@ def from_urdf(
     if is_xacro(p):
         text = expand_xacro(p, packages, xacro_args)
     robot_name, links, joints = _load(p, text)
+    _check_names(links, joints, file)
     link_set = set(links)
     children: dict[str, list[_Joint]] = {}
     parent_joint: dict[str, _Joint] = {}
@@ -184,6 +217,7 @@ def from_urdf(
                              f"({parent_joint[j.child].name!r}, {j.name!r})", file=file)
         children.setdefault(j.parent, []).append(j)
         parent_joint[j.child] = j
+    _check_cycles(parent_joint, file)
     roots = [link for link in links if link not in parent_joint]
     if len(roots) != 1:
         raise TableError(f"expected one root link, found {len(roots)}: {', '.join(roots)}",
@@ -236,20 +270,32 @@ def from_urdf(
 
     pose = np.eye(4)
     for j in to_base:
-        pose = pose @ j.origin  # joints above the base at zero
+        with np.errstate(all="ignore"):  # overflow is refused below
+            pose = pose @ j.origin  # joints above the base at zero
+    if not np.all(np.isfinite(pose)):
+        raise TableError(f"the joints above base link {base!r} put it at non-finite "
+                         "coordinates (overflowing <origin> values)", file=file)
     base_pose = pose.copy()
     steps: list[Axis | Waypoint] = []
     for j in chain:
-        pose = pose @ j.origin
+        with np.errstate(all="ignore"):
+            pose = pose @ j.origin
+        if not np.all(np.isfinite(pose)):
+            raise TableError(f"joint {j.name!r}: its <origin> puts link {j.child!r} at "
+                             f"non-finite coordinates {_text(pose[:3, 3])} (m)", file=file)
         frame = FrameSpec(j.child, pose[:3, :3].copy())
         target = pose[:3, 3].copy()
         if j.type == "fixed":
             steps.append(Waypoint(target, frame))
             continue
-        n = float(np.linalg.norm(j.axis))
-        if not np.isfinite(n) or n == 0.0:
-            raise TableError(f"joint {j.name!r} has a zero axis", file=file)
-        axis = pose[:3, :3] @ (j.axis / n)
+        big = float(np.max(np.abs(j.axis)))
+        n = float(np.linalg.norm(j.axis / big)) * big if big > 0 else 0.0  # no overflow
+        if not np.all(np.isfinite(j.axis)):
+            raise TableError(f"joint {j.name!r}: <axis xyz> must be finite, got "
+                             f"{_text(j.axis)}", file=file)
+        if n == 0.0:
+            raise TableError(f"joint {j.name!r}: <axis xyz> is zero", file=file)
+        axis = pose[:3, :3] @ ((j.axis / big) / (n / big))
         steps.append(Axis(j.name, _KINDS[j.type], axis, target,  # type: ignore[arg-type]
                           j.limits if j.type != "continuous" else None, frame=frame,
                           mimic=mimics.get(j.name)))
@@ -262,7 +308,22 @@ def from_urdf(
     source |= {"robot": robot_name, "base_link": base, "tip_link": tip}
     if notes:
         source["notes"] = notes
-    table = build_table(
+    try:
+        with np.errstate(all="ignore"):  # huge offsets overflow: the table check refuses them
+            table = _table(base_pose, steps, pose, base, robot_name, p, name, title, source,
+                           drivers)
+    except TableError as exc:  # name the URDF joint, not only the table row
+        joint = _row_joint(exc, steps)
+        raise TableError(f"{joint}the chain {base!r} -> {tip!r} gives no valid table: "
+                         f"{exc}", file=file) from None
+    return Robot(table)
+
+
+def _table(base_pose: np.ndarray, steps: list[Axis | Waypoint], pose: np.ndarray, base: str,
+           robot_name: str, p: Path, name: str | None, title: str | None,
+           source: dict[str, Any], drivers: list[Any]) -> Any:
+    tip = source["tip_link"]
+    return build_table(
         base_pose[:3, 3],
         steps,
         pose[:3, :3],
@@ -273,4 +334,52 @@ def from_urdf(
         # mimic drivers off the chain: free joints that turn no row
         drivers=[JointSpec(d.name, _KINDS[d.type], d.limits) for d in drivers],  # type: ignore[arg-type]
     )
-    return Robot(table)
+
+
+def _row_joint(exc: TableError, steps: list[Axis | Waypoint]) -> str:
+    """``"joint 'x': "`` when the URDF joint of the failing row is known, else ``""``."""
+    names = [s.name for s in steps if isinstance(s, Axis)]
+    for n in names:
+        if n in exc.detail:
+            return f"joint {n!r}: "
+    return ""
+
+
+def _text(v: np.ndarray) -> str:
+    return "[" + ", ".join(repr(float(x)) for x in np.ravel(v)) + "]"
+
+
+def _check_names(links: list[str], joints: list[_Joint], file: str) -> None:
+    """Duplicate link or joint names are refused (Pinocchio refuses them too)."""
+    for what, names in (("link", links), ("joint", [j.name for j in joints])):
+        seen: set[str] = set()
+        for n in names:
+            if n in seen:
+                raise TableError(f"two <{what}> elements are named {n!r}; URDF {what} names "
+                                 "must be unique", file=file)
+            seen.add(n)
+    for j in joints:
+        if not np.all(np.isfinite(j.origin)):
+            raise TableError(f"joint {j.name!r}: <origin xyz/rpy> must be finite numbers "
+                             "(NaN or inf found)", file=file)
+
+
+def _check_cycles(parent_joint: dict[str, _Joint], file: str) -> None:
+    """Refuse joints that form a loop (each link has one parent, so walking up from any link
+    either reaches a root or comes back to a link already on the walk)."""
+    done: set[str] = set()
+    for start in parent_joint:
+        walk: list[str] = []
+        on_walk: set[str] = set()
+        link = start
+        while link in parent_joint and link not in done:
+            if link in on_walk:
+                loop = [*walk[walk.index(link):], link]
+                joints = [parent_joint[k].name for k in loop[:-1]]
+                raise TableError(
+                    f"joints {', '.join(repr(j) for j in joints)} form a cycle "
+                    f"({' <- '.join(loop)}); a URDF must be a tree", file=file)
+            walk.append(link)
+            on_walk.add(link)
+            link = parent_joint[link].parent
+        done.update(walk)
