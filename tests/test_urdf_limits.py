@@ -54,7 +54,7 @@ def test_joint_without_limit_is_refused_like_pinocchio(tmp_path, kind):
 
 def test_non_finite_origin_is_refused(tmp_path):
     path = urdf(tmp_path, LIMIT, origin="0.3 nan 0.1")
-    with pytest.raises(TableError, match=r"pb\.urdf: joint 'j2': <origin> holds a non-finite"):
+    with pytest.raises(TableError, match=r"pb\.urdf: joint 'j2': <origin xyz/rpy> must be finite"):
         from_urdf(path)
 
 

@@ -290,9 +290,6 @@ def from_urdf(
             continue
         big = float(np.max(np.abs(j.axis)))
         n = float(np.linalg.norm(j.axis / big)) * big if big > 0 else 0.0  # no overflow
-        if not np.all(np.isfinite(j.axis)):
-            raise TableError(f"joint {j.name!r}: <axis xyz> must be finite, got "
-                             f"{_text(j.axis)}", file=file)
         if n == 0.0:
             raise TableError(f"joint {j.name!r}: <axis xyz> is zero", file=file)
         axis = pose[:3, :3] @ ((j.axis / big) / (n / big))

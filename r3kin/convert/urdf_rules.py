@@ -56,6 +56,7 @@ def joint_limits(name: str, kind: str, limit: Any, file: str) -> tuple[float, fl
 
 def check_joint_geometry(name: str, origin: np.ndarray, axis: np.ndarray, file: str) -> None:
     """Refuse a joint whose ``<origin>`` (4, 4) or ``<axis>`` (3,) holds NaN or inf."""
-    for what, value in (("<origin>", origin), ("<axis>", axis)):
+    for what, value in (("<origin xyz/rpy>", origin), ("<axis xyz>", axis)):
         if not np.all(np.isfinite(value)):
-            raise TableError(f"joint {name!r}: {what} holds a non-finite number", file=file)
+            raise TableError(f"joint {name!r}: {what} must be finite, got a NaN or inf",
+                             file=file)
