@@ -34,11 +34,11 @@ FINE = 65
 #: A branch whose slack comes within this of 0 between two samples is looked at closely.
 NEAR_SLACK = 0.25
 #: |f| below this with no sign change (two close roots?) is looked at closely.
-NEAR_F = 0.05
+NEAR_F = 0.1
 #: False-position steps of the root refinement (the bracket shrinks superlinearly).
 REFINE = 60
-#: Bisection steps locating the end of a position branch (2 deg / 2^32 ~ 1e-11 rad).
-BISECT = 32
+#: Largest number of steps locating the end of a position branch (to ~1e-12 rad).
+BISECT = 60
 #: Brackets kept per branch of one target.
 CAPACITY = 128
 #: Two roots of one branch closer than this (rad) are one.
@@ -152,34 +152,71 @@ def _push(br, n, a, b, fa, fb):
 
 
 @njit(cache=True)
-def _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, m, br, n):
-    """Append to ``br`` (rows ``a, b, f(a), f(b)``, ``n`` used) the sign-change brackets of
-    the ``m`` samples ``ts, fs, oks``: between exact samples, and where the branch ends
-    between two samples, on :data:`END_SAMPLES` samples from its end (bisection) to the last
-    exact one (even in ``sqrt(end - t)``: near its end a branch moves like a square root)."""
+def _changes(case, h, o, c, p, g, ps, b, ts, fs, oks, m, near, br, n):
+    """Append to ``br`` (rows ``a, b, f(a), f(b)``, ``n`` used) the brackets among the ``m``
+    samples ``ts, fs, oks`` that need no new branch end: sign changes between exact
+    samples, and near-double roots — an exact sample with ``|f| < near`` at a local minimum
+    of ``|f|`` between two exact samples of its sign, where the extremum of ``f`` between
+    them (golden section) crosses zero: two brackets, one each side of it."""
     for j in range(m - 1):
-        if oks[j] and oks[j + 1]:
-            if _sgn(fs[j]) != _sgn(fs[j + 1]):
-                n = _push(br, n, ts[j], ts[j + 1], fs[j], fs[j + 1])
-        elif oks[j] != oks[j + 1]:
-            inner, outer = (ts[j], ts[j + 1]) if oks[j] else (ts[j + 1], ts[j])
-            for _ in range(BISECT):
-                mid = 0.5 * (inner + outer)
-                if _eval(case, h, o, c, p, g, ps, mid, b)[1]:
-                    inner = mid
-                else:
-                    outer = mid
-            end = inner
-            side = ts[j] if oks[j] else ts[j + 1]
-            tp = end
-            fp = _eval(case, h, o, c, p, g, ps, end, b)[0]
-            for k in range(1, END_SAMPLES + 1):
-                u = k / END_SAMPLES
-                tk = end + (side - end) * u * u
-                fk = _eval(case, h, o, c, p, g, ps, tk, b)[0]
-                if _sgn(fp) != _sgn(fk):
-                    n = _push(br, n, tp, tk, fp, fk)
-                tp, fp = tk, fk
+        if oks[j] and oks[j + 1] and _sgn(fs[j]) != _sgn(fs[j + 1]):
+            n = _push(br, n, ts[j], ts[j + 1], fs[j], fs[j + 1])
+    for j in range(1, m - 1):
+        if not (oks[j - 1] and oks[j] and oks[j + 1]):
+            continue
+        af = abs(fs[j])
+        sj = _sgn(fs[j])
+        if (af < near and af <= abs(fs[j - 1]) and af <= abs(fs[j + 1])
+                and _sgn(fs[j - 1]) == sj and _sgn(fs[j + 1]) == sj and sj != 0.0):
+            te = _golden(case, h, o, c, p, g, ps, b, ts[j - 1], ts[j + 1], -sj)
+            fe, oke, _ = _eval(case, h, o, c, p, g, ps, te, b)
+            if oke and _sgn(fe) != sj:
+                n = _push(br, n, ts[j - 1], te, fs[j - 1], fe)
+                n = _push(br, n, te, ts[j + 1], fe, fs[j + 1])
+    return n
+
+
+@njit(cache=True)
+def _branch_end(case, h, o, c, p, g, ps, b, inner, outer):
+    """Where the branch ends between ``inner`` (exact) and ``outer`` (not), to ~1e-12 rad:
+    the zero of its slack (linear in the angle there; Illinois false position, ~6 steps)
+    on the side where the slack is not negative (the subproblem's root is then tangent,
+    its two roots one)."""
+    a, bb = inner, outer
+    fa = _eval(case, h, o, c, p, g, ps, a, b)[2]
+    fb = _eval(case, h, o, c, p, g, ps, bb, b)[2]
+    for _ in range(BISECT):
+        if abs(bb - a) <= 1e-12 or fb == 0.0:
+            break
+        mid = bb - fb * (bb - a) / (fb - fa) if fb != fa else 0.5 * (a + bb)
+        fm = _eval(case, h, o, c, p, g, ps, mid, b)[2]
+        if _sgn(fm) == _sgn(fb):
+            fa *= 0.5
+        else:
+            a, fa = bb, fb
+        bb, fb = mid, fm
+    return bb if fb >= 0.0 else a
+
+
+@njit(cache=True)
+def _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, m, near, br, n, te, fe, oke):
+    """:func:`_changes` of the ``m`` samples ``ts, fs, oks``, and where the branch ends
+    between two samples, of :data:`END_SAMPLES` samples from its end (:func:`_branch_end`)
+    to the exact one (even in ``sqrt(end - t)``: near its end a branch moves like a square root);
+    ``te, fe, oke`` (>= END_SAMPLES + 1) scratch."""
+    n = _changes(case, h, o, c, p, g, ps, b, ts, fs, oks, m, near, br, n)
+    for j in range(m - 1):
+        if oks[j] == oks[j + 1]:
+            continue
+        inner, outer = (ts[j], ts[j + 1]) if oks[j] else (ts[j + 1], ts[j])
+        side = inner
+        inner = _branch_end(case, h, o, c, p, g, ps, b, inner, outer)
+        for k in range(END_SAMPLES + 1):
+            u = k / END_SAMPLES
+            te[k] = inner + (side - inner) * u * u
+            fe[k], oke[k], _ = _eval(case, h, o, c, p, g, ps, te[k], b)
+            oke[k] = True  # on the branch (from its end to an exact sample)
+        n = _changes(case, h, o, c, p, g, ps, b, te, fe, oke, END_SAMPLES + 1, np.inf, br, n)
     return n
 
 
@@ -203,53 +240,64 @@ def _refine(case, h, o, c, p, g, ps, b, a, bb, fa, fb):
 
 
 @njit(cache=True)
-def _golden(case, h, o, c, p, g, ps, b, lo, hi):
-    """The angle in ``[lo, hi]`` where branch ``b``'s slack peaks (golden section)."""
+def _objective(case, h, o, c, p, g, ps, t, b, sign):
+    """Branch ``b``'s slack at ``t`` (``sign == 0``), else ``sign * f`` (-inf off the
+    branch)."""
+    f, ok, sl = _eval(case, h, o, c, p, g, ps, t, b)
+    if sign == 0.0:
+        return sl
+    return sign * f if ok else -np.inf
+
+
+@njit(cache=True)
+def _golden(case, h, o, c, p, g, ps, b, lo, hi, sign):
+    """The angle in ``[lo, hi]`` where :func:`_objective` peaks (golden section)."""
     inv = (math.sqrt(5.0) - 1.0) / 2.0
     a, bb = lo, hi
     c1, c2 = bb - inv * (bb - a), a + inv * (bb - a)
-    s1 = _eval(case, h, o, c, p, g, ps, c1, b)[2]
-    s2 = _eval(case, h, o, c, p, g, ps, c2, b)[2]
+    s1 = _objective(case, h, o, c, p, g, ps, c1, b, sign)
+    s2 = _objective(case, h, o, c, p, g, ps, c2, b, sign)
     for _ in range(GOLDEN):
         if s1 >= s2:  # the maximum is in [a, c2]
             bb = c2
             c2, s2 = c1, s1
             c1 = bb - inv * (bb - a)
-            s1 = _eval(case, h, o, c, p, g, ps, c1, b)[2]
+            s1 = _objective(case, h, o, c, p, g, ps, c1, b, sign)
         else:
             a = c1
             c1, s1 = c2, s2
             c2 = a + inv * (bb - a)
-            s2 = _eval(case, h, o, c, p, g, ps, c2, b)[2]
+            s2 = _objective(case, h, o, c, p, g, ps, c2, b, sign)
     return 0.5 * (a + bb)
 
 
 @njit(cache=True)
-def _suspicious(case, h, o, c, p, g, ps, b, grid, f, ok, sl, br, n, ts, fs, oks):
+def _suspicious(case, h, o, c, p, g, ps, b, grid, f, ok, sl, br, n, ts, fs, oks, te, fe, oke):
     """Brackets near interior samples where the coarse grid may hide roots: a branch
     coming close to existing between two samples (a local maximum of the slack above
     ``-NEAR_SLACK``: its peak by golden section, then :func:`_brackets` on
-    ``lo, peak, hi``), and ``|f|`` dipping below :data:`NEAR_F` without a sign change on
-    exact samples (a fine grid of :data:`FINE` over the two intervals around it)."""
+    ``lo, peak, hi``), and ``|f|`` at a local minimum below :data:`NEAR_F` on an exact
+    sample, sign change beside it or not (:func:`_brackets` on a fine grid of :data:`FINE`
+    over the two intervals around it)."""
     for k in range(1, grid.shape[0] - 1):
         lo, hi = grid[k - 1], grid[k + 1]
         if (not ok[k]) and sl[k] >= sl[k - 1] and sl[k] >= sl[k + 1] and sl[k] > -NEAR_SLACK:
-            ts[0], ts[1], ts[2] = lo, _golden(case, h, o, c, p, g, ps, b, lo, hi), hi
+            ts[0], ts[1], ts[2] = lo, _golden(case, h, o, c, p, g, ps, b, lo, hi, 0.0), hi
             for j in range(3):
                 fs[j], oks[j], _ = _eval(case, h, o, c, p, g, ps, ts[j], b)
-            n = _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, 3, br, n)
+            n = _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, 3, np.inf, br, n, te, fe,
+                          oke)
         if not ok[k]:
             continue
         af = abs(f[k])
         left = abs(f[k - 1]) if ok[k - 1] else np.inf
         right = abs(f[k + 1]) if ok[k + 1] else np.inf
-        same_l = (not ok[k - 1]) or _sgn(f[k - 1]) == _sgn(f[k])
-        same_r = (not ok[k + 1]) or _sgn(f[k]) == _sgn(f[k + 1])
-        if af <= left and af <= right and af < NEAR_F and same_l and same_r:
+        if af <= left and af <= right and af < NEAR_F:
             for j in range(FINE):
                 ts[j] = lo + (hi - lo) * (j / (FINE - 1))
                 fs[j], oks[j], _ = _eval(case, h, o, c, p, g, ps, ts[j], b)
-            n = _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, FINE, br, n)
+            n = _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, FINE, np.inf, br, n, te,
+                          fe, oke)
     return n
 
 
@@ -266,6 +314,9 @@ def solve_kernel(case, h, o, c, p, m, x, grid, out, have):
     ts = np.empty(FINE)
     fs = np.empty(FINE)
     oks = np.empty(FINE, dtype=np.bool_)
+    te = np.empty(END_SAMPLES + 1)
+    fe = np.empty(END_SAMPLES + 1)
+    oke = np.empty(END_SAMPLES + 1, dtype=np.bool_)
     br = np.empty((CAPACITY, 4))
     roots = np.empty(CAPACITY)
     mr = m3(m, 0)
@@ -284,8 +335,10 @@ def solve_kernel(case, h, o, c, p, m, x, grid, out, have):
         for b in range(4):
             for k in range(ng):
                 f[k], ok[k], sl[k] = _eval(case, h, o, c, p, g, ps, grid[k], b)
-            n = _brackets(case, h, o, c, p, g, ps, b, grid, f, ok, ng, br, 0)
-            n = _suspicious(case, h, o, c, p, g, ps, b, grid, f, ok, sl, br, n, ts, fs, oks)
+            n = _brackets(case, h, o, c, p, g, ps, b, grid, f, ok, ng, 0.0, br, 0, te, fe,
+                          oke)
+            n = _suspicious(case, h, o, c, p, g, ps, b, grid, f, ok, sl, br, n, ts, fs, oks,
+                            te, fe, oke)
             for j in range(n):
                 roots[j] = _refine(case, h, o, c, p, g, ps, b, br[j, 0], br[j, 1], br[j, 2],
                                    br[j, 3])
