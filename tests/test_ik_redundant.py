@@ -5,6 +5,7 @@ paths, each answer checked by Pinocchio FK of the source URDF."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -42,8 +43,8 @@ def test_reduction_detected_from_the_geometry() -> None:
     panda = redundant.reduction(robot("panda"))
     assert panda is not None
     # Panda: joint 7 held, the six read backwards; their wrist is Panda's shoulder.
-    assert (panda.joint, panda.backwards, panda.st.kind, panda.st.case) == \
-        (6, True, "spherical-wrist", "intersect-12")
+    assert (panda.joint, panda.backwards, panda.kind) == \
+        (6, True, "spherical-shoulder")
     assert not panda.approximate
     xarm = redundant.reduction(robot("xarm7"))
     assert xarm is not None and xarm.approximate  # pi/2 written as 1.5708 in its URDF
@@ -76,17 +77,6 @@ def test_hold_solves_every_target_within_limits(name: str) -> None:
     assert np.all(rob.within_limits(res.q))
     _check_by_pinocchio(pin, res.q, targets, res.success)
     assert all(s for s in res.info["silhouette"])
-
-
-@pytest.mark.parametrize("name", ARMS)
-def test_single_scalar_path_equals_the_batch(name: str) -> None:
-    rob = robot(name)
-    _, targets, _ = _targets(name, 25, seed=5)
-    batch = redundant.solve_batch(rob, targets, **TOL)
-    for i in range(25):
-        one = redundant.solve_one(rob, targets[i], **TOL)
-        assert one.info["silhouette"] == batch.info["silhouette"][i]
-        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9)
 
 
 def test_q0_at_the_generator_is_returned_by_hold_and_nearest() -> None:
@@ -258,3 +248,120 @@ def test_reduction_and_ik_on_random_panda_like_tables(rob: Robot, seed: int) -> 
     assert np.max(np.abs(res.q - qg)) < 1e-8
     free = rob.ik(targets, strategy="redundant", **TOL)  # no q0: seeds, rings, fallback
     assert np.all(free.success), free.reason
+
+
+# ---------------------------------------------------------------------------------------
+# Middle-joint hold (iiwa-type: axes 1, 2 meet, axes 5, 6, 7 meet; joint 3 held)
+# ---------------------------------------------------------------------------------------
+
+
+def iiwa14() -> Robot:
+    """KUKA LBR iiwa 14 geometry as an NVO table: 0.36 / 0.42 / 0.4 / 0.126 m along z, axes
+    z, y, z, -y, z, y, z, the catalogue's limits."""
+    axes = [(0, 0, 1), (0, 1, 0), (0, 0, 1), (0, -1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1)]
+    lengths = [0.36, 0.0, 0.42, 0.0, 0.4, 0.0, 0.126]
+    limits = [170, 120, 170, 120, 170, 120, 175]
+    rows = tuple(Row.rotary(a, ln, f"a{i + 1}", limits=(-math.radians(x), math.radians(x)))
+                 for i, (a, ln, x) in enumerate(zip(axes, lengths, limits)))
+    return Robot(NvoTable(rows=rows, name="iiwa14"))
+
+
+@pytest.fixture(scope="module")
+def iiwa(tmp_path_factory: pytest.TempPathFactory) -> tuple[Robot, PinocchioFK]:
+    rob = iiwa14()
+    return rob, PinocchioFK.of_export(rob, Path(tmp_path_factory.mktemp("iiwa")))
+
+
+def test_middle_hold_detected_and_contains_the_generator(iiwa: tuple[Robot, PinocchioFK]
+                                                         ) -> None:
+    rob, pin = iiwa
+    red = redundant.reduction(rob)
+    assert red is not None and red.middle and not red.approximate
+    assert (red.joint, red.kind, red.order) == (2, "spherical-shoulder", (0, 1, 3, 4, 5, 6))
+    qg = sample_q(rob, 80, seed=23)
+    targets = pin(qg)
+    q, conv, _ = redundant.candidates(rob, targets, qg[:, 2, None], qg, **TOL)
+    d = np.max(_wrapped(q - qg[:, None, None, :]), axis=-1)[:, 0]  # (N, 8)
+    hit = np.argmin(np.where(conv[:, 0], d, np.inf), axis=1)
+    assert np.all(d[np.arange(80), hit] < 1e-9)
+    sols = q[np.arange(80), 0, hit]
+    assert np.all(sols[:, 2] == qg[:, 2])  # held exactly
+    _check_by_pinocchio(pin, sols, targets, np.ones(80, dtype=bool))
+    _check_by_pinocchio(pin, q[:, 0].reshape(-1, 7), np.repeat(targets, 8, axis=0),
+                        conv[:, 0].reshape(-1))  # every converged branch, not only the hit
+
+
+def test_middle_hold_solves_every_target_and_numeric_agrees(iiwa: tuple[Robot, PinocchioFK]
+                                                           ) -> None:
+    rob, pin = iiwa
+    qg = sample_q(rob, 60, seed=29)
+    targets = pin(qg)
+    res = rob.ik(targets, strategy="redundant", **TOL)
+    assert np.all(res.success) and np.all(rob.within_limits(res.q))
+    assert not any("fallback" in r for r in res.reason)  # the closed form, not numeric
+    _check_by_pinocchio(pin, res.q, targets, res.success)
+    num = rob.ik(targets, strategy="numeric", **TOL)  # the independent solver
+    assert num.success.mean() >= 0.9
+    _check_by_pinocchio(pin, num.q, targets, num.success)
+    # numeric's answers are on the self-motion: holding joint 3 at numeric's value, the
+    # closed form contains numeric's solution.
+    ok = num.success
+    q, conv, _ = redundant.candidates(rob, targets[ok], num.q[ok, 2, None], num.q[ok], **TOL)
+    d = np.max(_wrapped(q[:, 0] - num.q[ok][:, None, :]), axis=-1)
+    assert np.all(np.min(np.where(conv[:, 0], d, np.inf), axis=1) < 1e-6)
+    near = rob.ik(targets, q0=qg, strategy="redundant", **TOL)
+    assert np.max(_wrapped(near.q - qg)) < 1e-9
+
+
+def test_middle_hold_ik_all_samples_the_self_motion(iiwa: tuple[Robot, PinocchioFK]) -> None:
+    rob, pin = iiwa
+    qg = sample_q(rob, 4, seed=31)
+    targets = pin(qg)
+    batch = rob.ik_all(targets, strategy="redundant", **TOL)
+    for i in range(4):
+        sols = rob.ik_all(targets[i], q0=qg[i], strategy="redundant", **TOL)
+        qs = np.array([s.q for s in sols])
+        assert np.min(np.max(_wrapped(qs - qg[i]), axis=1)) < 1e-9  # q0's value included
+        assert len({s.info["held"][1] for s in sols}) >= 20
+        inside = rob.within_limits(qs)
+        assert inside.sum() >= 20  # many within the limits
+        pe, ae = pose_errors(pin(qs), np.broadcast_to(targets[i], (len(qs), 4, 4)))
+        assert pe.max() <= 1e-12 and ae.max() <= 1e-12
+        qb = batch.q[i, batch.success[i]]
+        assert np.all(rob.within_limits(qb)) and len(qb) >= 20
+        pe, ae = pose_errors(pin(qb), np.broadcast_to(targets[i], (len(qb), 4, 4)))
+        assert pe.max() <= 1e-12 and ae.max() <= 1e-12
+
+
+@st.composite
+def _iiwa_like(draw: st.DrawFn) -> Robot:
+    """Random 7-axis tables with axes 1, 2 meeting and axes 5, 6, 7 meeting (random
+    directions and lengths otherwise; axis 3 and 4 anywhere)."""
+    u = [np.array(draw(unit_vectors(axis_aligned_bias=False))) for _ in range(7)]
+    for a, b in ((0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (5, 6)):
+        assume(np.linalg.norm(np.cross(u[a], u[b])) > 0.3)
+    d = [tuple(draw(unit_vectors(axis_aligned_bias=False))) for _ in range(2)]
+    ln = [draw(st.floats(0.1, 0.5)) for _ in range(5)]
+    lim = dict(limits=(-2.9, 2.9))
+    rows = (Row.rotary(tuple(u[0]), ln[0], "j1", **lim), Row.rotary(tuple(u[1]), 0.0, "j2", **lim),
+            Row.fixed(d[0], ln[1]), Row.rotary(tuple(u[2]), ln[2], "j3", **lim),
+            Row.fixed(d[1], ln[3]), Row.rotary(tuple(u[3]), 0.0, "j4", **lim),
+            Row.fixed(tuple(u[4]), 0.2), Row.rotary(tuple(u[4]), ln[4], "j5", **lim),
+            Row.rotary(tuple(u[5]), 0.0, "j6", **lim), Row.rotary(tuple(u[6]), 0.1, "j7", **lim))
+    return Robot(NvoTable(rows=rows, name="iiwa-like"))
+
+
+@settings(max_examples=15, deadline=None)
+@given(_iiwa_like(), st.integers(0, 2**31))
+def test_middle_hold_on_random_iiwa_like_tables(rob: Robot, seed: int) -> None:
+    red = redundant.reduction(rob)
+    assert red is not None and red.middle and not red.approximate
+    qg = np.random.default_rng(seed).uniform(-2.9, 2.9, size=(4, 7))
+    targets = rob.fk(qg)
+    res = rob.ik(targets, q0=qg, strategy="redundant", **TOL)
+    assert np.all(res.success)
+    assert np.max(np.abs(res.q - qg)) < 1e-8
+    free = rob.ik(targets, strategy="redundant", **TOL)
+    assert np.all(free.success), free.reason
+    pe, ae = pose_errors(rob.fk(free.q), targets)
+    assert pe.max() <= 1e-12 and ae.max() <= 1e-12

@@ -53,78 +53,6 @@ DUPLICATE_TOL = 1e-6
 
 
 # ---------------------------------------------------------------------------------------
-# Paden–Kahan subproblems, batched over a leading axis. The rotation axis ``k`` is always a
-# constant home axis (3,), with its cross-product matrix ``kx`` precomputed.
-# ---------------------------------------------------------------------------------------
-
-
-def _skew(k: Array) -> Array:
-    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-
-
-def _dot(a: Array, b: Array) -> Array:
-    return np.sum(a * b, axis=-1)
-
-
-def _rot(kx: Array, a: Array) -> Array:
-    """``R3(k, a)`` (..., 3, 3) from ``[k]x`` (3, 3) and angles (...)."""
-    s = np.sin(a)[..., None, None]
-    c = (1.0 - np.cos(a))[..., None, None]
-    out = s * kx + c * (kx @ kx)
-    out += np.eye(3)
-    return out
-
-
-def _apply(k: Array, kx: Array, a: Array, p: Array) -> Array:
-    """``R3(k, a) p`` for angles (...,) and vectors (..., 3)."""
-    c = np.cos(a)
-    s = np.sin(a)
-    return p * c[..., None] + (p @ kx.T) * s[..., None] + np.multiply.outer((p @ k) * (1.0 - c), k)
-
-
-def sp1(k: Array, kx: Array, p: Array, q: Array) -> Array:
-    """Angle ``a`` (rad) with ``R3(k, a) p`` closest to ``q`` (least squares)."""
-    return np.arctan2(-_dot(p, q @ kx.T), _dot(p, q) - (p @ k) * (q @ k))
-
-
-def sp4(h: Array, k: Array, kx: Array, p: Array, d: Array) -> tuple[Array, Array]:
-    """Both angles ``a`` (..., 2) with ``h . R3(k, a) p = d``, and whether they are exact
-    (...,); when not, the least-squares angle is returned twice."""
-    kp = p @ k
-    hk = h @ k if h.ndim == 1 else _dot(h, k)
-    a_ = (p @ h if h.ndim == 1 else _dot(h, p)) - kp * hk
-    b_ = _dot(h, p @ kx.T)
-    r = np.hypot(a_, b_)
-    phi = np.arctan2(b_, a_)
-    big = r > GEOMETRY_TOL
-    c = (d - kp * hk) / np.where(big, r, 1.0)
-    ok = big & (np.abs(c) <= 1.0 + 1e-9)
-    w = np.arccos(np.where(big, np.clip(c, -1.0, 1.0), 1.0))
-    return np.stack([phi + w, phi - w], axis=-1), ok
-
-
-def sp3(k: Array, kx: Array, p: Array, q: Array, d: Array) -> tuple[Array, Array]:
-    """Both angles ``a`` with ``|R3(k, a) p - q| = d``."""
-    pp = _dot(p, p) if p.ndim > 1 else float(p @ p)
-    return sp4(q, k, kx, p, 0.5 * (pp + _dot(q, q) - d * d))
-
-
-def sp2(k1: Array, kx1: Array, k2: Array, kx2: Array, p1: Array, p2: Array
-        ) -> tuple[Array, Array, Array]:
-    """Both pairs ``(a1, a2)`` (B, 2) with ``R3(k1, a1) p1 = R3(k2, a2) p2``; p1, p2 (B, 3)."""
-    a1, ok = sp4(k2, k1, kx1, p1, p2 @ k2)
-    v = _apply(k1, kx1, a1, p1[:, None, :])
-    a2 = sp1(k2, kx2, np.broadcast_to(p2[:, None, :], v.shape), v)
-    return a1, a2, ok
-
-
-def _split(a: Array, ok: Array, *rest: Array) -> tuple[Array, ...]:
-    """Flatten a two-root axis: angles (B, 2) -> (2B,), ``ok`` and ``rest`` repeated."""
-    return (a.reshape(-1), np.repeat(ok, 2, axis=0),
-            *(np.repeat(x, 2, axis=0) for x in rest))
-
-
-# ---------------------------------------------------------------------------------------
 # Structure detection
 # ---------------------------------------------------------------------------------------
 
@@ -142,11 +70,6 @@ class Structure:
     w: Array
     m: Array
     case: str = ""
-
-    kx: Array = field(default_factory=lambda: np.zeros((6, 3, 3)))  # [h_j]x (6, 3, 3)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kx", np.array([_skew(k) for k in self.h]))
 
 
 def _cross_norm(a: Array, b: Array) -> float:
@@ -240,12 +163,6 @@ _FAMILY_KIND = {("three-parallel", ""): "three-parallel",
                 ("spherical-wrist", "parallel-23"): "spherical-parallel",
                 ("spherical-wrist", "intersect-12"): "spherical-shoulder",
                 ("spherical-wrist", "intersect-23"): "spherical-intersecting"}
-
-
-def _perp(h: Array) -> Array:
-    a = np.eye(3)[int(np.argmin(np.abs(h)))]
-    v = np.cross(h, a)
-    return np.asarray(v / np.linalg.norm(v), dtype=float)
 
 
 _FAMILIES: dict[int, tuple[Structure, families.Family]] = {}

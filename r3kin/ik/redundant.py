@@ -1,15 +1,22 @@
-"""Closed-form IK of 7-axis arms: one end joint held, the other six in closed form.
+"""Closed-form IK of 7-axis arms: one joint held, the other six in closed form.
 
 The 3-D catch of a redundant arm has one free parameter (the self-motion). Where the
 geometry allows it — read from the NVO table at mechanical zero, never from a robot's name —
-r3kin reduces the catch to the closed-form steps of :mod:`r3kin.ik.analytic` and a 1-D
-search over that parameter: with the last joint (or the first) held at a value, the other
-six axes, read from the base or backwards from the tool, form a 6-axis chain with a closed
-form (three parallel axes, or three axes through one point). Panda- and xArm7-type arms
-(shoulder axes 1-3 through one point, axes 5 and 6 meeting) qualify with joint 7 held and
-the six read backwards: their shoulder is then the "spherical wrist" of the reversed chain.
+r3kin reduces the catch to a closed-form 6R family of :mod:`r3kin.ik.families` and a 1-D
+search over that parameter:
 
-With the held joint at NVO angle ``t`` (``E(t)``: the rotation about its home axis line,
+* **end-joint hold**: with the last joint (or the first) held at a value, the other six,
+  read from the base or backwards from the tool, form a 6R family (three parallel axes, or
+  a spherical wrist with a solvable shoulder). Panda- and xArm7-type arms (shoulder axes
+  1-3 through one point, axes 5 and 6 meeting) qualify with joint 7 held and the six read
+  backwards: their shoulder is then the "spherical wrist" of the reversed chain.
+* **middle-joint hold** (iiwa-type): axes 1 and 2 meet and axes 5, 6, 7 meet; with joint 3
+  held at ``t`` the six others are a spherical-shoulder arm whose axes 4-7 are turned by
+  ``E3(t)`` (the rotation about joint 3's home axis line): ``E3(t) E4(q4) = E4'(q4) E3(t)``,
+  so ``T* = E1 E2 E4' ... E7' (E3(t) M)``. The elbow (joint 4) by SP3, the shoulder by SP2,
+  the wrist by Davenport angles; an arm per held value (:func:`r3kin.ik.families.solve_rows`).
+
+With an end joint held at NVO angle ``t`` (``E(t)``: the rotation about its home axis line,
 ``M``: the home tool pose) the six-axis target ``X`` is, for ``T* = E1 ... E7 M``::
 
     last held, forwards:   X = T* M^-1 E7(-t)        (X = E1 ... E6)
@@ -29,10 +36,11 @@ Redundancy (option ``redundancy``):
 * ``"nearest"``: the self-motion value minimising ``|q - q0|`` (grid at ``step``, then two
   local grids refine it to ``step / 64``).
 * ``"ratio"``: the paper's catch with a ratio of angular velocities: the held joint and the
-  joint at the other end of the chain move away from ``q0`` at the ratio ``ratio``
-  (held : other), ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by brackets on a
-  grid (within two steps of ``t_h0`` first, then the whole range) and Illinois false
-  position, the root nearest ``q0`` within limits is taken.
+  ``other`` joint (the one at the other end of the chain; joint 1 for a middle hold) move
+  away from ``q0`` at the ratio ``ratio`` (held : other),
+  ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by brackets on a grid (within
+  two steps of ``t_h0`` first, then the whole range) and Illinois false position, the
+  root nearest ``q0`` within limits is taken.
 
 ``ik_all`` samples the self-motion at ``step``: every held value of the grid (and the
 value in ``q0`` when given), up to 8 solutions each, labelled by the silhouette of the six
@@ -45,7 +53,6 @@ above a quarter of the tolerances); targets no branch solves within the limits g
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -53,9 +60,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
+from ..geometry import common_normal
 from ..rotation import r3
-from . import _kernel, analytic, numeric
-from .analytic import BRANCHES, Structure
+from . import _kernel, analytic, families, numeric
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -66,6 +73,8 @@ Array = NDArray[Any]
 
 #: Default resolution (rad) of the self-motion grid.
 STEP = math.radians(5.0)
+#: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
+GEOMETRY_TOL = families.GEOMETRY_TOL
 #: Looser geometric tolerance (m, and sine of an angle) for axes that meet or are parallel
 #: only up to the rounding of the source (xArm's URDF writes pi/2 as 1.5708): the closed
 #: form is then a first guess that :data:`NEWTON_STEPS` Gauss-Newton steps make exact.
@@ -78,6 +87,8 @@ RING_BATCH = 512
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
 BLOCK = 64
 REDUNDANCY = ("hold", "nearest", "ratio")
+#: Branch signs (shoulder, elbow, wrist) of the 8 candidates of a family.
+BRANCHES = families.BRANCHES
 
 
 # ---------------------------------------------------------------------------------------
@@ -85,18 +96,25 @@ REDUNDANCY = ("hold", "nearest", "ratio")
 # ---------------------------------------------------------------------------------------
 
 
+def _label(signs: Array) -> str:
+    names = ("shoulder", "elbow", "wrist")
+    return " ".join(f"{n}={'+' if v > 0 else '-'}" for n, v in zip(names, signs))
+
+
 @dataclass(frozen=True, eq=False)
 class Reduction:
     """How a 7-axis chain reduces to a closed form.
 
-    joint : index of the held joint (0 or 6); other : the joint at the other end.
+    joint : index of the held joint (0 or 6; 2 for a middle hold); other : the joint the
+        ratio mode pairs it with (the other end; 0 for a middle hold).
     backwards : the six are read from the tool (their order reversed, axes negated).
-    order : (6,) indices of the six joints in the order of ``st``'s axes.
-    st : the closed-form structure of the six.
+    order : (6,) indices of the six joints in the order of ``family``'s axes.
+    family : the closed-form family of the six (for a middle hold: with the held joint at
+        NVO angle 0; its axes 3-6 and points 3-7 turn with the held joint).
     h, o : (3,) the held joint's home axis direction and a point on it (m).
-    m : (4, 4) the home tool pose of the seven.
-    branches : (8, 3) silhouette signs (shoulder, elbow, wrist) of ``st``'s 8 branches
-        in the arm's own order (reversed when ``backwards``).
+    m : (4, 4) the home tool pose of the seven; ``home`` (4, 4) that of the six.
+    branches : (8, 3) silhouette signs (shoulder, elbow, wrist) of the family's 8
+        branches in the arm's own order (reversed when ``backwards``).
     approximate : the geometry holds only to :data:`APPROX_TOL` (first guess + Newton).
     """
 
@@ -104,30 +122,62 @@ class Reduction:
     other: int
     backwards: bool
     order: tuple[int, ...]
-    st: Structure
+    family: families.Family
     h: Array
     o: Array
     m: Array
+    home: Array
     branches: Array
     approximate: bool = False
 
     minv: Array = field(default_factory=lambda: np.eye(4))  # (4, 4) inverse of m
-
-    hx: Array = field(default_factory=lambda: np.zeros((3, 3)))  # [h]x
-    hh: Array = field(default_factory=lambda: np.zeros((3, 3)))  # h h^T
+    labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "minv", np.linalg.inv(self.m))
-        object.__setattr__(self, "hx", analytic._skew(self.h))
-        object.__setattr__(self, "hh", np.outer(self.h, self.h))
-        object.__setattr__(self, "labels", tuple(analytic._label(b) for b in self.branches))
+        object.__setattr__(self, "labels", tuple(_label(b) for b in self.branches))
 
-    labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
+    @property
+    def middle(self) -> bool:
+        """Whether the held joint is a middle one (the arm turns with it)."""
+        return 0 < self.joint < 6
+
+    @property
+    def kind(self) -> str:
+        """The family's name."""
+        return self.family.kind
 
 
 def reduction(robot: Robot) -> Reduction | None:
     """The reduction of ``robot``'s chain, or None (see the module docstring)."""
     return _reduction(robot.chain)
+
+
+def _offsets(points: Array) -> Array:
+    """IK-Geo offsets (7, 3) from points on the six axes and the TCP (7, 3)."""
+    return np.ascontiguousarray(np.diff(points, axis=0, prepend=np.zeros((1, 3))))
+
+
+def _meet(o1: Array, h1: Array, o2: Array, h2: Array, tol: float) -> Array | None:
+    """Where two lines meet (their common normal's foot on the first), or None."""
+    c1, _, dist, par = common_normal(o1, h1, o2, h2, tol)
+    return None if par[0] or dist[0] > tol else np.asarray(c1[0])
+
+
+def _middle(h: Array, o: Array, m: Array, tol: float) -> Reduction | None:
+    """The middle-joint hold (joint 3) when axes 1, 2 meet and axes 5, 6, 7 meet."""
+    c = _meet(o[0], h[0], o[1], h[1], tol)
+    w = _meet(o[4], h[4], o[5], h[5], tol)
+    if c is None or w is None or float(np.linalg.norm(np.cross(w - o[6], h[6]))) > tol:
+        return None  # no spherical shoulder, or axis 7 misses the meet of axes 5 and 6
+    if float(np.linalg.norm(np.cross(h[5], h[6]))) <= tol:
+        return None
+    order = (0, 1, 3, 4, 5, 6)
+    pts = np.array([c, c, o[3], w, w, w, m[:3, 3]])
+    fam = families.Family("spherical-shoulder", np.ascontiguousarray(h[list(order)]),
+                          _offsets(pts))
+    return Reduction(2, 0, False, order, fam, h[2], o[2], m, m, BRANCHES.copy(),
+                     tol > GEOMETRY_TOL)
 
 
 @per_chain
@@ -136,17 +186,23 @@ def _reduction(chain: Any) -> Reduction | None:
         return None
     h, o = analytic.home_axes(chain)
     m = analytic.home_pose(chain)
-    for tol in (analytic.GEOMETRY_TOL, APPROX_TOL):
+    for tol in (GEOMETRY_TOL, APPROX_TOL):
+        mid = _middle(h, o, m, tol)
+        if mid is not None:
+            return mid
         for joint in (6, 0):
             rest = [j for j in range(7) if j != joint]
             for backwards in (False, True):
                 order = rest[::-1] if backwards else rest
                 home = m if (joint == 0 and not backwards) else np.eye(4)
-                st = analytic.detect(-h[order] if backwards else h[order], o[order], home, tol)
-                if st is not None:
+                hh = -h[order] if backwards else h[order]
+                fam = families.detect_family(hh, _offsets(np.vstack([o[order], home[:3, 3]])),
+                                             tol)
+                if fam is not None:
                     br = BRANCHES[:, ::-1] if backwards else BRANCHES
-                    return Reduction(joint, 6 - joint, backwards, tuple(order), st, h[joint],
-                                     o[joint], m, br.copy(), tol > analytic.GEOMETRY_TOL)
+                    return Reduction(joint, 6 - joint, backwards, tuple(order), fam,
+                                     h[joint], o[joint], m, home, br.copy(),
+                                     tol > GEOMETRY_TOL)
     return None
 
 
@@ -155,9 +211,14 @@ def _reduction(chain: Any) -> Reduction | None:
 # ---------------------------------------------------------------------------------------
 
 
+def _held_rotation(red: Reduction, t: Array) -> Array:
+    """Rotations (K, 3, 3) about the held joint's home axis by NVO angles ``t`` (K,)."""
+    return r3(np.broadcast_to(red.h, (t.shape[0], 3)), t)
+
+
 def _held_pose(red: Reduction, t: Array) -> Array:
     """Rotations about the held joint's home axis line by NVO angles ``t`` (K,): (K, 4, 4)."""
-    r = r3(np.broadcast_to(red.h, (t.shape[0], 3)), t)
+    r = _held_rotation(red, t)
     e = np.zeros((t.shape[0], 4, 4))
     e[:, :3, :3] = r
     e[:, :3, 3] = red.o - r @ red.o
@@ -176,8 +237,8 @@ def inverse_poses(t: Array) -> Array:
 
 
 def subtargets(red: Reduction, targets: Array, t: Array) -> Array:
-    """The six-axis targets ``X`` (K, 4, 4) of ``targets`` (K, 4, 4) with the held joint at
-    NVO angles ``t`` (K,) (the table in the module docstring)."""
+    """The six-axis targets ``X`` (K, 4, 4) of ``targets`` (K, 4, 4) with an end joint held
+    at NVO angles ``t`` (K,) (the table in the module docstring)."""
     if red.joint == 6:
         if not red.backwards:
             return targets @ red.minv @ _held_pose(red, -t)
@@ -187,17 +248,41 @@ def subtargets(red: Reduction, targets: Array, t: Array) -> Array:
     return red.m @ inverse_poses(targets) @ _held_pose(red, t)
 
 
+def middle_arms(red: Reduction, t: Array) -> tuple[Array, Array, Array]:
+    """A middle hold's six-axis arm per NVO angle ``t`` (K,) of the held joint: axes
+    ``H`` (K, 6, 3) and offsets ``P`` (K, 7, 3) (m), axes 3-6 and points 3-7 turned by
+    ``E(t)``, and the home tool rotation ``E(t) M`` (K, 3, 3)."""
+    r = _held_rotation(red, t)
+    k = t.shape[0]
+    h = np.array(np.broadcast_to(red.family.H, (k, 6, 3)))
+    h[:, 2:] = np.einsum("kij,nj->kni", r, red.family.H[2:])
+    pts = np.cumsum(red.family.P, axis=0)
+    turned = np.array(np.broadcast_to(pts, (k, 7, 3)))
+    turned[:, 2:] = np.einsum("kij,nj->kni", r, pts[2:] - red.o) + red.o
+    p = np.diff(turned, axis=1, prepend=np.zeros((k, 1, 3)))
+    return h, p, r @ red.m[:3, :3]
+
+
 def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array]:
     """Raw candidates ``(K, 8, 7)`` in source joint values (before wrapping and polishing)
     of ``targets`` (K, 4, 4) with the held joint at source values ``held`` (K,), and
-    whether every subproblem had an exact root ``(K, 8)``."""
+    whether every subproblem had an exact root ``(K, 8)`` (the compiled family kernels of
+    :mod:`r3kin.ik.families`)."""
     red = reduction(robot)
     if red is None:
         raise ValueError(f"robot {robot.name!r} has no closed-form reduction")
     ch = robot.chain
     j = red.joint
     t = held * ch.sign[j] + ch.offset[j]
-    six, ok = analytic.closed_form_angles(red.st, subtargets(red, targets, t))
+    if red.middle:
+        hk, pk, home_r = middle_arms(red, t)
+        x = np.array(targets, dtype=float)
+        x[:, :3, :3] = x[:, :3, :3] @ np.swapaxes(home_r, 1, 2)
+        six, ok = families.solve_rows(red.kind, hk, pk, x)
+    else:
+        x = subtargets(red, targets, t)
+        x[:, :3, :3] = x[:, :3, :3] @ red.home[:3, :3].T  # the product of the six rotations
+        six, ok = families.solve(red.family, x)
     theta = np.empty((*six.shape[:2], 7))
     theta[..., list(red.order)] = six
     theta[..., j] = t[:, None]
@@ -599,7 +684,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
                 fixed: dict[str | int, float] | None = None, **options: Any) -> SolverOutput:
     """``N`` targets ``(N, 4, 4)``; ``q0`` ``(N, dof)``, ``(dof,)`` or None. Options:
     ``redundancy`` (module docstring), ``step`` (rad), ``ratio``, ``silhouette`` (a label
-    of :data:`analytic.BRANCHES` in the arm's order), ``fixed`` (the held joint only).
+    of :data:`BRANCHES` in the arm's order), ``fixed`` (the held joint only).
     Targets no branch solves within limits go to :mod:`numeric` (not with a
     ``silhouette``)."""
     targets = np.asarray(targets, dtype=float)
@@ -662,150 +747,10 @@ def _held_fixed(robot: Robot, red: Reduction, fixed: dict[str | int, float] | No
     return float(value) if idx == red.joint else None
 
 
-# ---------------------------------------------------------------------------------------
-# One target in Python floats (numpy calls on (1, ...) arrays cost more than the arithmetic)
-# ---------------------------------------------------------------------------------------
-
-
-def _held_pose_one(red: Reduction, t: float) -> Array:
-    c, s = math.cos(t), math.sin(t)
-    r = c * np.eye(3) + s * red.hx + (1.0 - c) * red.hh
-    e = np.eye(4)
-    e[:3, :3] = r
-    e[:3, 3] = red.o - r @ red.o
-    return e
-
-
-def _subtarget_one(red: Reduction, target: Array, t: float) -> Array:
-    """:func:`subtargets` of one target (4, 4) at one NVO angle ``t``."""
-    if red.joint == 6:
-        if not red.backwards:
-            return target @ red.minv @ _held_pose_one(red, -t)
-        return _held_pose_one(red, t) @ red.m @ inverse_poses(target[None])[0]
-    if not red.backwards:
-        return _held_pose_one(red, -t) @ target
-    return red.m @ inverse_poses(target[None])[0] @ _held_pose_one(red, t)
-
-
-def _tries(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-           held: float | None, step: float
-           ) -> Iterator[list[tuple[float, list[float], float]]]:
-    """The rounds of :func:`_hold` for one target: lists of (held value, reference, cost
-    added to the squared distance to the reference)."""
-    if q0 is not None:
-        seeds = [[float(v) for v in q0]]
-    else:
-        seeds = _seeds(robot, target[None], 4)[0].tolist()
-    if held is not None:
-        yield [(held, seeds[0], 0.0)]
-        return
-    for s in seeds:
-        yield [(s[red.joint], s, 0.0)]
-    h0 = seeds[0][red.joint]
-    lo, hi = (float(x[0]) for x in window(robot, np.array([h0])))
-    rings = math.ceil(max(hi - h0, h0 - lo) / step)
-    for k in range(1, rings + 1, 2):
-        offs = [k * step, -k * step, (k + 1) * step, -(k + 1) * step]
-        yield [(min(max(h0 + o, lo), hi), seeds[0], 1e4 * abs(o)) for o in offs]
-
-
-def _newton_one(ctx: Any, free: Array, q: list[float], tp: list[float],
-                tr: list[list[float]]) -> list[float]:
-    """:func:`_newton` of one configuration in Python floats (NumPy for the 7x7 solve)."""
-    x = np.array(q)
-    for _ in range(NEWTON_STEPS):
-        e, jac, pe, ae = numeric._scalar_residual(ctx.prob, ctx.sk, x, tp, tr)
-        if not (max(pe, ae) > 1e-16 and pe < 1e-3 and ae < 1e-3):
-            break
-        jf = jac[:, free]
-        x[free] += np.linalg.solve(jf.T @ jf + 1e-14 * np.eye(6), jf.T @ e)
-    return [float(v) for v in x]
-
-
-def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-                      held: float | None, want: int | None, step: float,
-                      opts: dict[str, Any]
-                      ) -> tuple[list[float], int, tuple[float, float]] | None:
-    """Redundancy ``"hold"`` of one target: (q, branch) of the first try with a usable
-    candidate (the one nearest that try's reference), or None."""
-    ctx = analytic._context(robot)
-    closed = analytic._generated(red.st, "scalar")  # straight-line code, Python floats
-    j, order = red.joint, red.order
-    sj, oj = float(robot.chain.sign[j]), float(robot.chain.offset[j])
-    tl = target.tolist()
-    tp = [tl[0][3], tl[1][3], tl[2][3]]
-    tr = [row[:3] for row in tl[:3]]
-    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    bound = 0.1 * math.sqrt(7.0) + 1e-9  # largest move of an accepted polish
-    for group in _tries(robot, red, target, q0, held, step):
-        best: tuple[float, list[float], int, tuple[float, float]] | None = None
-        for value, ref, penalty in group:
-            t = value * sj + oj
-            raw = []
-            sub = _subtarget_one(red, target, t).tolist()
-            for b, (six, ok) in enumerate(closed(sub, analytic.GEOMETRY_TOL)):
-                if not ok or (want is not None and b != want):
-                    continue
-                theta = [0.0] * 7
-                for i, a in zip(order, six):
-                    theta[i] = a
-                theta[j] = t
-                q = [(a - o) * s for a, o, s in zip(theta, ctx.offset, ctx.sign)]
-                q[j] = value
-                q = analytic._wrap_one(q, ctx.lo, ctx.hi, ctx.rotary, ref)
-                q[j] = value  # the held value as given, not shifted by 2 pi
-                if all(lo - 1e-3 <= v <= hi + 1e-3 for v, lo, hi in zip(q, ctx.lo, ctx.hi)):
-                    raw.append((sum((a - c) * (a - c) for a, c in zip(q, ref)), b, q))
-            raw.sort(key=lambda c: c[0])
-            for d0, b, q in raw:
-                if best is not None and math.sqrt(d0 + penalty) > \
-                        math.sqrt(best[0]) + bound:
-                    break
-                qp, pe, ae = analytic._check_one(ctx, q, tp, tr, 0, ptol, rtol)
-                if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:
-                    qp = _newton_one(ctx, _free(robot), q, tp, tr)  # held joint kept
-                    if max(abs(a - c) for a, c in zip(qp, q)) > 0.1:
-                        continue  # Newton left the branch
-                    qp = analytic._wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
-                    qp[j] = q[j]
-                    qp, pe, ae = analytic._check_one(ctx, qp, tp, tr, 0, ptol, rtol)
-                if not (pe <= ptol and ae <= rtol):
-                    continue
-                if not all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi)):
-                    continue
-                d = sum((a - c) * (a - c) for a, c in zip(qp, ref)) + penalty
-                if best is None or d < best[0]:
-                    best = (d, list(qp), b, (pe, ae))
-        if best is not None:
-            return best[1], best[2], best[3]
-    return None
-
-
-def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
-              scalar: bool = True, **options: Any) -> SolverOutput:
-    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``; redundancy ``"hold"`` in
-    Python floats unless ``scalar`` is False (same schedule, same answer)."""
-    red = reduction(robot)
-    assert red is not None
-    target = np.asarray(target, float)
-    fixed = options.get("fixed")
-    held = _held_fixed(robot, red, fixed)
-    if (scalar and options.get("mode", "pose") == "pose"
-            and options.get("redundancy", "hold") == "hold"
-            and (not fixed or held is not None)):
-        sil = options.get("silhouette")
-        if sil is not None and sil not in red.labels:
-            raise ValueError(f"unknown silhouette {sil!r}; expected one of {red.labels}")
-        want = None if sil is None else red.labels.index(sil)
-        got = _solve_one_scalar(robot, red, target, None if q0 is None else
-                                np.asarray(q0, float), held, want,
-                                options.get("step", STEP), options)
-        if got is not None:
-            return SolverOutput(q=np.array(got[0]), iterations=0, reason="converged",
-                                measured=got[2],  # FK errors of exactly this q
-                                info={"silhouette": red.labels[got[1]],
-                                      "held": robot.joint_names[red.joint]})
+def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
+              ) -> SolverOutput:
+    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
+    options.pop("scalar", None)  # one path: the compiled family kernels with N = 1
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0, float)[None], **options)
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
@@ -832,7 +777,7 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
                                 info={"silhouette": red.labels[b],
                                       "branch": tuple(int(s) for s in red.branches[b]),
                                       "held": (name, float(values[g])),
-                                      "structure": f"{red.st.kind} ({name} held)"}))
+                                      "structure": f"{red.kind} ({name} held)"}))
     return out
 
 
@@ -858,16 +803,30 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None, *
                                  None if ref is None else ref[sub], inside_only=False,
                                  **options)
         q[sub] = qs
-        keep[sub] = analytic._first_distinct(qs.reshape(m * g, 8, dof),
-                                             conv.reshape(m * g, 8),
-                                             robot.is_rotary).reshape(m, g, 8)
+        keep[sub] = distinct_slots(qs.reshape(m * g, 8, dof), conv.reshape(m * g, 8),
+                                   robot.is_rotary).reshape(m, g, 8)
     name = robot.joint_names[red.joint]
     labels = tuple(f"{lab} {name}={v:+.4f}" for v in values for lab in red.labels)
     return SolverOutput(q=q.reshape(n, g * 8, dof), iterations=0, reason="converged",
                         info={"candidate": keep.reshape(n, g * 8), "labels": labels,
                               "branch": np.tile(red.branches, (g, 1)),
                               "held": (name, values),
-                              "structure": f"{red.st.kind} ({name} held)"})
+                              "structure": f"{red.kind} ({name} held)"})
+
+
+def distinct_slots(q: Array, conv: Array, rotary: Array) -> Array:
+    """(N, S): converged slots of ``q`` (N, S, dof) not within
+    :data:`r3kin.ik.analytic.DUPLICATE_TOL` (rotary joints modulo 2 pi) of an earlier kept
+    slot."""
+    keep = conv.copy()
+    two = 2.0 * np.pi
+    for i in range(1, q.shape[1]):
+        d = q[:, :i] - q[:, i:i + 1]
+        d = np.where(rotary, d - two * np.round(d / two), d)
+        dup = np.any(keep[:, :i] & (np.max(np.abs(d), axis=2) <= analytic.DUPLICATE_TOL),
+                     axis=1)
+        keep[:, i] &= ~dup
+    return keep
 
 
 def _applies(robot: Robot) -> bool:

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from ..chain import per_chain
 from ..geometry import common_normal
 from . import _kernel, analytic, numeric, search_kernel
-from .redundant import inverse_poses
+from .redundant import distinct_slots, inverse_poses
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -172,7 +172,7 @@ def solutions(robot: Robot, targets: Array, q0: Array | None = None, *, step: fl
     pe[rows], ae[rows] = perr, aerr
     q = flat.reshape(n, s, 6)
     conv = conv.reshape(n, s)
-    conv &= _distinct(q, conv, robot.is_rotary)
+    conv &= distinct_slots(q, conv, robot.is_rotary)
     inside = np.all((q >= robot.limits[:, 0]) & (q <= robot.limits[:, 1]), axis=2)
     return q, conv, inside, pe.reshape(n, s), ae.reshape(n, s)
 
@@ -181,18 +181,6 @@ def _newton(robot: Robot, q: Array, targets: Array) -> Array:
     """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on rows within 1e-4 of their targets."""
     return _kernel.gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-4,
                                 above=1e-16)
-
-
-def _distinct(q: Array, conv: Array, rotary: Array) -> Array:
-    """(N, S): slots that are not within 1e-6 (modulo 2 pi) of an earlier converged slot."""
-    keep = conv.copy()
-    for i in range(1, q.shape[1]):
-        d = q[:, :i] - q[:, i:i + 1]
-        d = np.where(rotary, d - 2.0 * np.pi * np.round(d / (2.0 * np.pi)), d)
-        dup = np.any(keep[:, :i] & (np.max(np.abs(d), axis=2) <= analytic.DUPLICATE_TOL),
-                     axis=1)
-        keep[:, i] &= ~dup
-    return keep
 
 
 # ---------------------------------------------------------------------------------------

@@ -16,17 +16,23 @@ from ._wrist import spherical_wrist, target
 
 
 @njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
+def solve_one(h, p, t, i, q, ok):
+    """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8) for the target ``t[i]``."""
     h1, h2, h3 = v3(h, 0), v3(h, 1), v3(h, 2)
     p0, p1, p3, p6 = v3(p, 0), v3(p, 1), v3(p, 3), v3(p, 6)
     d = norm(p3)
+    r06, p16 = target(t, i, p6, p0)
+    m1a, m1b, e1 = sp3_one(h1, p16, p1, d)
+    for si in range(2):
+        t1 = -(m1a if si == 0 else m1b)
+        y = sub(mtv(rot(h1, t1), p16), p1)
+        m2a, t3a, m2b, t3b, e2 = sp2_one(h2, h3, y, p3)
+        spherical_wrist(h, r06, t1, -m2a, t3a, q, ok, i, 4 * si, e1 and e2)
+        spherical_wrist(h, r06, t1, -m2b, t3b, q, ok, i, 4 * si + 2, e1 and e2)
+
+
+@njit(cache=True)
+def solve_kernel(h, p, t, q, ok):
+    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
     for i in range(t.shape[0]):
-        r06, p16 = target(t, i, p6, p0)
-        m1a, m1b, e1 = sp3_one(h1, p16, p1, d)
-        for si in range(2):
-            t1 = -(m1a if si == 0 else m1b)
-            y = sub(mtv(rot(h1, t1), p16), p1)
-            m2a, t3a, m2b, t3b, e2 = sp2_one(h2, h3, y, p3)
-            spherical_wrist(h, r06, t1, -m2a, t3a, q, ok, i, 4 * si, e1 and e2)
-            spherical_wrist(h, r06, t1, -m2b, t3b, q, ok, i, 4 * si + 2, e1 and e2)
+        solve_one(h, p, t, i, q, ok)

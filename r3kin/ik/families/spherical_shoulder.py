@@ -16,17 +16,23 @@ from ._wrist import spherical_wrist, target
 
 
 @njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
+def solve_one(h, p, t, i, q, ok):
+    """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8) for the target ``t[i]``."""
     h1, h2, h3 = v3(h, 0), v3(h, 1), v3(h, 2)
     p0, p2, p3, p6 = v3(p, 0), v3(p, 2), v3(p, 3), v3(p, 6)
     m2 = scale(-1.0, p2)
+    r06, p16 = target(t, i, p6, p0)
+    t3a, t3b, e3 = sp3_one(h3, p3, m2, norm(p16))
+    for ei in range(2):
+        t3 = t3a if ei == 0 else t3b
+        v = add(p2, rotv(h3, t3, p3))
+        m1a, t2a, m1b, t2b, e1 = sp2_one(h1, h2, p16, v)
+        spherical_wrist(h, r06, -m1a, t2a, t3, q, ok, i, 2 * ei, e1 and e3)
+        spherical_wrist(h, r06, -m1b, t2b, t3, q, ok, i, 4 + 2 * ei, e1 and e3)
+
+
+@njit(cache=True)
+def solve_kernel(h, p, t, q, ok):
+    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
     for i in range(t.shape[0]):
-        r06, p16 = target(t, i, p6, p0)
-        t3a, t3b, e3 = sp3_one(h3, p3, m2, norm(p16))
-        for ei in range(2):
-            t3 = t3a if ei == 0 else t3b
-            v = add(p2, rotv(h3, t3, p3))
-            m1a, t2a, m1b, t2b, e1 = sp2_one(h1, h2, p16, v)
-            spherical_wrist(h, r06, -m1a, t2a, t3, q, ok, i, 2 * ei, e1 and e3)
-            spherical_wrist(h, r06, -m1b, t2b, t3, q, ok, i, 4 + 2 * ei, e1 and e3)
+        solve_one(h, p, t, i, q, ok)
