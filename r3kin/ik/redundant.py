@@ -14,7 +14,7 @@ search over that parameter:
   held at ``t`` the six others are a spherical-shoulder arm whose axes 4-7 are turned by
   ``E3(t)`` (the rotation about joint 3's home axis line): ``E3(t) E4(q4) = E4'(q4) E3(t)``,
   so ``T* = E1 E2 E4' ... E7' (E3(t) M)``. The elbow (joint 4) by SP3, the shoulder by SP2,
-  the wrist by Davenport angles; an arm per held value (:func:`r3kin.ik.families.solve_rows`).
+  the wrist by Davenport angles; an arm per held value (:mod:`r3kin.ik.families.held`).
 
 With an end joint held at NVO angle ``t`` (``E(t)``: the rotation about its home axis line,
 ``M``: the home tool pose) the six-axis target ``X`` is, for ``T* = E1 ... E7 M``::
@@ -61,8 +61,8 @@ from numpy.typing import NDArray
 
 from ..chain import per_chain
 from ..geometry import common_normal
-from ..rotation import r3
 from . import _kernel, analytic, families, numeric
+from .families.held import held_kernel
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -211,21 +211,6 @@ def _reduction(chain: Any) -> Reduction | None:
 # ---------------------------------------------------------------------------------------
 
 
-def _held_rotation(red: Reduction, t: Array) -> Array:
-    """Rotations (K, 3, 3) about the held joint's home axis by NVO angles ``t`` (K,)."""
-    return r3(np.broadcast_to(red.h, (t.shape[0], 3)), t)
-
-
-def _held_pose(red: Reduction, t: Array) -> Array:
-    """Rotations about the held joint's home axis line by NVO angles ``t`` (K,): (K, 4, 4)."""
-    r = _held_rotation(red, t)
-    e = np.zeros((t.shape[0], 4, 4))
-    e[:, :3, :3] = r
-    e[:, :3, 3] = red.o - r @ red.o
-    e[:, 3, 3] = 1.0
-    return e
-
-
 def inverse_poses(t: Array) -> Array:
     """Inverses (K, 4, 4) of rigid poses ``t`` (K, 4, 4)."""
     out = np.zeros_like(t)
@@ -236,58 +221,32 @@ def inverse_poses(t: Array) -> Array:
     return out
 
 
-def subtargets(red: Reduction, targets: Array, t: Array) -> Array:
-    """The six-axis targets ``X`` (K, 4, 4) of ``targets`` (K, 4, 4) with an end joint held
-    at NVO angles ``t`` (K,) (the table in the module docstring)."""
-    if red.joint == 6:
-        if not red.backwards:
-            return targets @ red.minv @ _held_pose(red, -t)
-        return _held_pose(red, t) @ red.m @ inverse_poses(targets)
-    if not red.backwards:
-        return _held_pose(red, -t) @ targets
-    return red.m @ inverse_poses(targets) @ _held_pose(red, t)
-
-
-def middle_arms(red: Reduction, t: Array) -> tuple[Array, Array, Array]:
-    """A middle hold's six-axis arm per NVO angle ``t`` (K,) of the held joint: axes
-    ``H`` (K, 6, 3) and offsets ``P`` (K, 7, 3) (m), axes 3-6 and points 3-7 turned by
-    ``E(t)``, and the home tool rotation ``E(t) M`` (K, 3, 3)."""
-    r = _held_rotation(red, t)
-    k = t.shape[0]
-    h = np.array(np.broadcast_to(red.family.H, (k, 6, 3)))
-    h[:, 2:] = np.einsum("kij,nj->kni", r, red.family.H[2:])
-    pts = np.cumsum(red.family.P, axis=0)
-    turned = np.array(np.broadcast_to(pts, (k, 7, 3)))
-    turned[:, 2:] = np.einsum("kij,nj->kni", r, pts[2:] - red.o) + red.o
-    p = np.diff(turned, axis=1, prepend=np.zeros((k, 1, 3)))
-    return h, p, r @ red.m[:3, :3]
+def _mode(red: Reduction) -> int:
+    """The reduction's ``mode`` of :func:`r3kin.ik.families.held.held_kernel`."""
+    if red.middle:
+        return 4
+    return (0 if red.joint == 6 else 2) + (1 if red.backwards else 0)
 
 
 def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array]:
     """Raw candidates ``(K, 8, 7)`` in source joint values (before wrapping and polishing)
     of ``targets`` (K, 4, 4) with the held joint at source values ``held`` (K,), and
-    whether every subproblem had an exact root ``(K, 8)`` (the compiled family kernels of
-    :mod:`r3kin.ik.families`)."""
+    whether every subproblem had an exact root ``(K, 8)`` (one compiled kernel,
+    :mod:`r3kin.ik.families.held`)."""
     red = reduction(robot)
     if red is None:
         raise ValueError(f"robot {robot.name!r} has no closed-form reduction")
     ch = robot.chain
-    j = red.joint
-    t = held * ch.sign[j] + ch.offset[j]
-    if red.middle:
-        hk, pk, home_r = middle_arms(red, t)
-        x = np.array(targets, dtype=float)
-        x[:, :3, :3] = x[:, :3, :3] @ np.swapaxes(home_r, 1, 2)
-        six, ok = families.solve_rows(red.kind, hk, pk, x)
-    else:
-        x = subtargets(red, targets, t)
-        x[:, :3, :3] = x[:, :3, :3] @ red.home[:3, :3].T  # the product of the six rotations
-        six, ok = families.solve(red.family, x)
-    theta = np.empty((*six.shape[:2], 7))
-    theta[..., list(red.order)] = six
-    theta[..., j] = t[:, None]
-    q = (theta - ch.offset) * ch.sign
-    q[..., j] = held[:, None]  # exactly the held value
+    t = np.ascontiguousarray(targets, dtype=float)
+    k = t.shape[0]
+    q = np.empty((k, 8, 7))
+    ok = np.empty((k, 8), dtype=np.bool_)
+    f64 = np.ascontiguousarray
+    held_kernel(_mode(red), families.KINDS.index(red.kind), red.family.H, red.family.P,
+                f64(red.h[None]), f64(red.o[None]), f64(red.m), f64(red.home[:3, :3]),
+                np.asarray(red.order, dtype=np.int64), red.joint, f64(ch.offset, dtype=float),
+                f64(ch.sign, dtype=float), t,
+                f64(np.broadcast_to(held, (k,)), dtype=float), q, ok)
     return q, ok
 
 

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
@@ -124,40 +123,8 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     return q, ok
 
 
-#: Kind names in the order of :func:`_rows_kernel`'s ``kind`` index.
+#: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder")
-
-
-@njit(cache=True)
-def _rows_kernel(kind, h, p, t, q, ok):
-    for i in range(t.shape[0]):
-        if kind == 0:
-            three_parallel.solve_one(h[i], p[i], t, i, q, ok)
-        elif kind == 1:
-            spherical_parallel.solve_one(h[i], p[i], t, i, q, ok)
-        elif kind == 2:
-            spherical_intersecting.solve_one(h[i], p[i], t, i, q, ok)
-        else:
-            spherical_shoulder.solve_one(h[i], p[i], t, i, q, ok)
-
-
-def solve_rows(kind: str, H: Any, P: Any, targets: Any) -> tuple[Array, Array]:
-    """:func:`solve` with an arm per target: ``H`` (N, 6, 3) and canonical ``P`` (N, 7, 3)
-    of family ``kind`` (each row already in that family's canonical form, e.g. a 7-axis
-    arm with a middle joint held at a different value per target), ``targets``
-    (N, 4, 4): angles ``(N, 8, 6)`` (rad) and validity ``(N, 8)``."""
-    h = np.ascontiguousarray(H, dtype=float)
-    p = np.ascontiguousarray(P, dtype=float)
-    t = np.ascontiguousarray(targets, dtype=float)
-    n = t.shape[0]
-    if h.shape != (n, 6, 3) or p.shape != (n, 7, 3) or t.shape != (n, 4, 4):
-        raise ValueError(f"expected H (N, 6, 3), P (N, 7, 3), targets (N, 4, 4); got "
-                         f"{h.shape}, {p.shape}, {t.shape}")
-    q = np.empty((n, 8, 6))
-    ok = np.empty((n, 8), dtype=np.bool_)
-    _rows_kernel(KINDS.index(kind), h, p, t, q, ok)
-    ok &= np.isfinite(q).all(axis=2)
-    return q, ok
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:
@@ -175,4 +142,4 @@ def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:
 
 
 __all__ = ["BRANCHES", "GEOMETRY_TOL", "KERNELS", "KINDS", "Family", "arrays_of_chain",
-           "detect_family", "solve", "solve_rows"]
+           "detect_family", "solve"]

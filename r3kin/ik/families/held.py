@@ -1,0 +1,127 @@
+"""7-axis arms with one joint held: the six others as a closed-form family, compiled.
+
+One kernel loops over candidates ``(target, held value)``: it forms the six-axis target
+(end-joint hold, ``mode`` 0-3: last/first joint held, six read forwards/backwards, see
+:mod:`r3kin.ik.redundant`) or turns axes 4-7 of a spherical-shoulder arm about the held
+axis (middle hold, ``mode`` 4), solves the family (:data:`r3kin.ik.families.KINDS` index
+``kind``) and writes source joint values ``q = (theta - offset) * sign`` of all seven
+joints, the held one exactly as given.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
+from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+
+
+@njit(cache=True)
+def _solve(kind, h, p, x, i, q, ok):
+    if kind == 0:
+        three_parallel.solve_one(h, p, x, i, q, ok)
+    elif kind == 1:
+        spherical_parallel.solve_one(h, p, x, i, q, ok)
+    elif kind == 2:
+        spherical_intersecting.solve_one(h, p, x, i, q, ok)
+    else:
+        spherical_shoulder.solve_one(h, p, x, i, q, ok)
+
+
+@njit(cache=True)
+def _m4(a):
+    """The rotation rows and translation of a (4, 4) array."""
+    return (((a[0, 0], a[0, 1], a[0, 2]), (a[1, 0], a[1, 1], a[1, 2]),
+             (a[2, 0], a[2, 1], a[2, 2])), (a[0, 3], a[1, 3], a[2, 3]))
+
+
+@njit(cache=True)
+def _compose(ra, pa, rb, pb):
+    """``(ra, pa) (rb, pb)``."""
+    return mm(ra, rb), add(mv(ra, pb), pa)
+
+
+@njit(cache=True)
+def _t(r):
+    return ((r[0][0], r[1][0], r[2][0]), (r[0][1], r[1][1], r[2][1]),
+            (r[0][2], r[1][2], r[2][2]))
+
+
+@njit(cache=True)
+def _inverse(r, p):
+    return _t(r), mtv(r, (-p[0], -p[1], -p[2]))
+
+
+@njit(cache=True)
+def held_kernel(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, targets,
+                held, q, ok):
+    """Candidates ``q`` (K, 8, 7) (source values) and exactness ``ok`` (K, 8) of
+    ``targets`` (K, 4, 4) with joint ``j`` held at source values ``held`` (K,); ``H``,
+    ``P`` the six's canonical family arrays (held value 0 for ``mode`` 4), ``hj``, ``oj``
+    the held axis and a point on it, ``m`` the home tool pose, ``home_r`` the six's home
+    tool rotation, ``order`` (6,) the arm's joint of each family axis."""
+    k = targets.shape[0]
+    x = np.empty((1, 4, 4))
+    x[0, 3, 0], x[0, 3, 1], x[0, 3, 2], x[0, 3, 3] = 0.0, 0.0, 0.0, 1.0
+    six = np.empty((1, 8, 6))
+    good = np.empty((1, 8), dtype=np.bool_)
+    hh = H.copy()
+    pp = P.copy()
+    mr, mp = _m4(m)
+    hr = _m4(home_r)[0]
+    pts = np.empty((7, 3))
+    acc = (0.0, 0.0, 0.0)
+    for r in range(7):
+        acc = add(acc, v3(P, r))
+        pts[r, 0], pts[r, 1], pts[r, 2] = acc
+    o = v3(oj, 0)
+    h = v3(hj, 0)
+    for i in range(k):
+        t = held[i] * sign[j] + offset[j]
+        tr, tp = _m4(targets[i])
+        if mode == 4:
+            e = rot(h, t)
+            for r in range(2, 6):
+                hh[r, 0], hh[r, 1], hh[r, 2] = mv(e, v3(H, r))
+            prev = (0.0, 0.0, 0.0)
+            for r in range(7):
+                pt = v3(pts, r)
+                if r >= 2:
+                    pt = add(mv(e, sub(pt, o)), o)
+                pp[r, 0], pp[r, 1], pp[r, 2] = sub(pt, prev)
+                prev = pt
+            xr, xp = mm(tr, _t(mm(e, mr))), tp  # T*_R (E M_R)^T
+        else:
+            sgn = -1.0 if mode == 0 or mode == 2 else 1.0
+            er = rot(h, sgn * t)
+            ep = sub(o, mv(er, o))
+            if mode == 0:  # X = T* M^-1 E(-t)
+                ir, ip = _inverse(mr, mp)
+                ar, ap = _compose(tr, tp, ir, ip)
+                xr, xp = _compose(ar, ap, er, ep)
+            elif mode == 1:  # X = E(t) M T*^-1
+                ir, ip = _inverse(tr, tp)
+                ar, ap = _compose(er, ep, mr, mp)
+                xr, xp = _compose(ar, ap, ir, ip)
+            elif mode == 2:  # X = E(-t) T*
+                xr, xp = _compose(er, ep, tr, tp)
+            else:  # X = M T*^-1 E(t)
+                ir, ip = _inverse(tr, tp)
+                ar, ap = _compose(mr, mp, ir, ip)
+                xr, xp = _compose(ar, ap, er, ep)
+            xr = mm(xr, _t(hr))  # the product of the six rotations
+        for a in range(3):
+            for b in range(3):
+                x[0, a, b] = xr[a][b]
+            x[0, a, 3] = xp[a]
+        _solve(kind, hh, pp, x, 0, six, good)
+        for s in range(8):
+            fin = True
+            for c in range(6):
+                jj = order[c]
+                v = six[0, s, c]
+                fin = fin and np.isfinite(v)
+                q[i, s, jj] = (v - offset[jj]) * sign[jj]
+            q[i, s, j] = held[i]
+            ok[i, s] = good[0, s] and fin
