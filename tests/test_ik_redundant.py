@@ -12,6 +12,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from pin_reference import PinocchioFK, pose_errors, robot, sample_q
+from redundant_arms import iiwa14
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
@@ -77,6 +78,17 @@ def test_hold_solves_every_target_within_limits(name: str) -> None:
     assert np.all(rob.within_limits(res.q))
     _check_by_pinocchio(pin, res.q, targets, res.success)
     assert all(s for s in res.info["silhouette"])
+
+
+@pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
+def test_single_compiled_path_equals_the_batch(name: str) -> None:
+    rob = iiwa14() if name == "iiwa14" else robot(name)
+    targets = rob.fk(sample_q(rob, 25, seed=5))
+    batch = redundant.solve_batch(rob, targets, **TOL)
+    for i in range(25):
+        one = redundant.solve_one(rob, targets[i], **TOL)
+        assert one.info["silhouette"] == batch.info["silhouette"][i]
+        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9)
 
 
 def test_q0_at_the_generator_is_returned_by_hold_and_nearest() -> None:
@@ -253,17 +265,6 @@ def test_reduction_and_ik_on_random_panda_like_tables(rob: Robot, seed: int) -> 
 # ---------------------------------------------------------------------------------------
 # Middle-joint hold (iiwa-type: axes 1, 2 meet, axes 5, 6, 7 meet; joint 3 held)
 # ---------------------------------------------------------------------------------------
-
-
-def iiwa14() -> Robot:
-    """KUKA LBR iiwa 14 geometry as an NVO table: 0.36 / 0.42 / 0.4 / 0.126 m along z, axes
-    z, y, z, -y, z, y, z, the catalogue's limits."""
-    axes = [(0, 0, 1), (0, 1, 0), (0, 0, 1), (0, -1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1)]
-    lengths = [0.36, 0.0, 0.42, 0.0, 0.4, 0.0, 0.126]
-    limits = [170, 120, 170, 120, 170, 120, 175]
-    rows = tuple(Row.rotary(a, ln, f"a{i + 1}", limits=(-math.radians(x), math.radians(x)))
-                 for i, (a, ln, x) in enumerate(zip(axes, lengths, limits)))
-    return Robot(NvoTable(rows=rows, name="iiwa14"))
 
 
 @pytest.fixture(scope="module")

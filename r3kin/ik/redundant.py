@@ -53,6 +53,7 @@ above a quarter of the tolerances); targets no branch solves within the limits g
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -63,6 +64,7 @@ from ..chain import per_chain
 from ..geometry import common_normal
 from . import _kernel, analytic, families, numeric
 from .families.held import held_kernel
+from .redundant_one import hold_round
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -706,12 +708,87 @@ def _held_fixed(robot: Robot, red: Reduction, fixed: dict[str | int, float] | No
     return float(value) if idx == red.joint else None
 
 
+@per_chain
+def _one_args(robot: Robot) -> tuple[Any, ...]:
+    """The constant arguments of :func:`r3kin.ik.redundant_one.hold_round`."""
+    red = reduction(robot)
+    assert red is not None
+    ch = robot.chain
+    h, o = analytic.home_axes(ch)
+    f64 = np.ascontiguousarray
+    return (_mode(red), families.KINDS.index(red.kind), red.family.H, red.family.P,
+            f64(red.h[None]), f64(red.o[None]), f64(red.m), f64(red.home[:3, :3]),
+            np.asarray(red.order, dtype=np.int64), red.joint, f64(ch.offset, dtype=float),
+            f64(ch.sign, dtype=float), f64(h), f64(o), f64(robot.limits[:, 0]),
+            f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_))
+
+
+def _rounds(robot: Robot, red: Reduction, target: Array, q0: Array | None,
+            held: float | None, step: float) -> Iterator[tuple[Array, Array, Array]]:
+    """The rounds of :func:`_hold` for one target: held values (G,), references (G, 7)
+    and the cost added to the squared distance to the reference (G,)."""
+    seeds = np.asarray(q0, float)[None] if q0 is not None else \
+        _seeds(robot, target[None], 4)[0]
+    if held is not None:
+        yield np.array([held]), seeds[:1], np.zeros(1)
+        return
+    j = red.joint
+    for s in seeds:
+        yield s[j:j + 1].copy(), s[None], np.zeros(1)
+    h0 = float(seeds[0, j])
+    lo, hi = (float(x[0]) for x in window(robot, np.array([h0])))
+    rings = math.ceil(max(hi - h0, h0 - lo) / step)
+    for k in range(1, rings + 1, 2):
+        off = step * np.array([k, -k, k + 1, -(k + 1)], dtype=float)
+        yield np.clip(h0 + off, lo, hi), np.repeat(seeds[:1], 4, axis=0), 1e4 * np.abs(off)
+
+
+def _solve_one_hold(robot: Robot, red: Reduction, target: Array, q0: Array | None,
+                    held: float | None, want: int | None, step: float, opts: dict[str, Any]
+                    ) -> tuple[Array, int] | None:
+    """Redundancy ``"hold"`` of one target, a compiled round per try
+    (:mod:`r3kin.ik.redundant_one`): ``(q, branch)`` of the first round with a usable
+    candidate, or None."""
+    args = _one_args(robot)
+    t = np.ascontiguousarray(target, dtype=float)[None]
+    ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
+    rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
+    q = np.empty(7)
+    err = np.empty(2)
+    for values, refs, penalty in _rounds(robot, red, target, q0, held, step):
+        b = hold_round(*args, t, np.ascontiguousarray(values, dtype=float),
+                       np.ascontiguousarray(refs, dtype=float), penalty,
+                       -1 if want is None else want, ptol, rtol, q, err)
+        if b >= 0:
+            return q.copy(), int(b)
+    return None
+
+
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
               ) -> SolverOutput:
-    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
-    options.pop("scalar", None)  # one path: the compiled family kernels with N = 1
-    out = solve_batch(robot, np.asarray(target, float)[None],
-                      None if q0 is None else np.asarray(q0, float)[None], **options)
+    """One target ``(4, 4)``: redundancy ``"hold"`` by :func:`_solve_one_hold` (the same
+    schedule and answer as :func:`solve_batch`), else :func:`solve_batch` with ``N = 1``."""
+    options.pop("scalar", None)
+    red = reduction(robot)
+    assert red is not None
+    target = np.asarray(target, float)
+    fixed = options.get("fixed")
+    held = _held_fixed(robot, red, fixed)
+    if (options.get("mode", "pose") == "pose" and options.get("redundancy", "hold") == "hold"
+            and (not fixed or held is not None)):
+        sil = options.get("silhouette")
+        if sil is not None and sil not in red.labels:
+            raise ValueError(f"unknown silhouette {sil!r}; expected one of {red.labels}")
+        want = None if sil is None else red.labels.index(sil)
+        got = _solve_one_hold(robot, red, target, None if q0 is None else
+                              np.asarray(q0, float), held, want, options.get("step", STEP),
+                              options)
+        if got is not None:
+            return SolverOutput(q=got[0], iterations=0, reason="converged",
+                                info={"silhouette": red.labels[got[1]],
+                                      "held": robot.joint_names[red.joint]})
+    out = solve_batch(robot, target[None], None if q0 is None else
+                      np.asarray(q0, float)[None], **options)
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
                         info={"silhouette": out.info["silhouette"][0],
                               "held": out.info["held"]})
