@@ -53,7 +53,6 @@ above a quarter of the tolerances); targets no branch solves within the limits g
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -64,7 +63,7 @@ from ..chain import per_chain
 from ..geometry import common_normal
 from . import _kernel, analytic, families, numeric
 from .families.held import held_kernel
-from .redundant_one import hold_round
+from .redundant_one import hold_targets
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -84,8 +83,6 @@ APPROX_TOL = 1e-5
 NEWTON_STEPS = 3
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
-#: Held values times pending targets evaluated together per ring round of "hold".
-RING_BATCH = 512
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
 BLOCK = 64
 REDUNDANCY = ("hold", "nearest", "ratio")
@@ -436,100 +433,33 @@ def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
     return qp, good
 
 
-def _take_best(robot: Robot, out: _Picked, rows: Array, targets: Array, held: Array,
-               ref: Array, want: int | None, penalty: Array | None, opts: dict[str, Any]
-               ) -> None:
-    """Fill ``out`` for the targets ``rows`` (M,) with their least-cost candidate that
-    passes the FK check, among the held values ``held`` (M, G) x 8 branches; cost = the
-    ``penalty`` (G,) of the held value + the squared distance to ``ref`` (M, dof) or
-    (M, G, dof). Candidates are checked best first, in rounds of 1, 2, 4 ... per target
-    (one check per target when the best one passes), not all of them."""
-    m, g = held.shape
-    dof = robot.dof
-    tk = np.repeat(targets, g, axis=0)
-    rk = ref.reshape(m * g, dof) if ref.ndim == 3 else np.repeat(ref, g, axis=0)
-    raw, ok = closed_form(robot, tk, held.reshape(-1))
-    if want is not None:
-        ok = ok & (np.arange(8) == want)
-    flat = raw.reshape(m * g * 8, dof)
-    cand = np.flatnonzero(ok.reshape(-1))
-    rc = rk[cand // 8]
-    flat[cand] = _wrapped(robot, flat[cand], rc)
-    cand = cand[_near_limits(robot, flat[cand])]
-    d = flat[cand] - rk[cand // 8]
-    cost = np.full(m * g * 8, np.inf)
-    cost[cand] = np.einsum("ij,ij->i", d, d) + (
-        0.0 if penalty is None else np.repeat(np.tile(penalty, m), 8)[cand])
-    cost = cost.reshape(m, g * 8)
-    order = np.argsort(cost, axis=1)
-    pending = np.arange(m)
-    lo, width = 0, 1
-    while pending.size and lo < g * 8:
-        idx = order[pending, lo:lo + width]  # (P, w) the next candidates of each target
-        c = np.take_along_axis(cost[pending], idx, axis=1)
-        live = np.isfinite(c)
-        pi, ki = np.nonzero(live)
-        if pi.size == 0:
-            break
-        slots = pending[pi] * g * 8 + idx[pi, ki]
-        qv, good = _verify(robot, flat[slots], tk[slots // 8], rk[slots // 8], opts)
-        good &= np.all((qv >= robot.limits[:, 0]) & (qv <= robot.limits[:, 1]), axis=1)
-        best = np.full(live.shape, np.inf)
-        best[pi[good], ki[good]] = c[pi[good], ki[good]]
-        win = np.argmin(best, axis=1)
-        done = np.isfinite(best[np.arange(pending.size), win])
-        where = np.full(live.shape, -1)
-        where[pi, ki] = np.arange(pi.size)
-        for_t = where[np.flatnonzero(done), win[done]]
-        t = rows[pending[done]]
-        out.q[t], out.found[t] = qv[for_t], True
-        out.branch[t] = idx[np.flatnonzero(done), win[done]] % 8
-        pending = pending[~done & live.all(axis=1)]  # an inf cost: no candidates left
-        lo, width = lo + width, width * 2
-
-
 def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
           held: float | None, want: int | None, step: float, opts: dict[str, Any]
           ) -> _Picked:
-    """Redundancy ``"hold"`` (module docstring): the held value of ``q0`` (or ``held``);
+    """Redundancy ``"hold"`` (module docstring), one compiled loop over the targets
+    (:func:`r3kin.ik.redundant_one.hold_targets`): the held value of ``q0`` (or ``held``);
     without ``q0`` the nearest seed's, then the next three seeds'; then values at
-    ``step`` ever farther from the first, over the range: two rings per round, more as
-    fewer targets are left (about :data:`RING_BATCH` candidates per round)."""
+    ``step`` ever farther from the first, over the range, four per round."""
     n, j = targets.shape[0], red.joint
-    out = _Picked.empty(n, robot.dof)
-    seeds = _seeds(robot, targets, 1) if q0 is None else \
-        np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
-    ref = seeds[:, 0]
-    held0 = np.full(n, held) if held is not None else ref[:, j]
-    _take_best(robot, out, np.arange(n), targets, held0[:, None], ref, want, None, opts)
+    if q0 is None:
+        seeds = _seeds(robot, targets, 1 if held is not None else 4)
+    else:
+        seeds = np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
     if held is not None:
-        return out
-    pending = np.flatnonzero(~out.found)
-    more = _seeds(robot, targets[pending], 4) if q0 is None and pending.size else \
-        np.zeros((pending.size, 1, robot.dof))
-    for i in range(1, more.shape[1]):  # the next seeds, one at a time
-        keep = ~out.found[pending]
-        pending, more = pending[keep], more[keep]
-        if pending.size == 0:
-            break
-        s = more[:, i]
-        _take_best(robot, out, pending, targets[pending], s[:, j, None], s, want, None, opts)
-    lo, hi = window(robot, held0)
-    rings = math.ceil(float(np.max(np.maximum(hi - held0, held0 - lo))) / step)
-    k = 1
-    while k <= rings:
-        pending = np.flatnonzero(~out.found)
-        if pending.size == 0:
-            break
-        # As fewer targets are left, more rings per round (about RING_BATCH candidates):
-        # the nearest usable value still wins, as ring by ring.
-        width = max(2, min(rings - k + 1, RING_BATCH // (2 * pending.size)))
-        ks = np.arange(k, k + width, dtype=float)
-        off = step * np.stack([ks, -ks], axis=1).reshape(-1)
-        k += width
-        hv = np.clip(held0[pending, None] + off, lo[pending, None], hi[pending, None])
-        _take_best(robot, out, pending, targets[pending], hv, ref[pending], want,
-                   1e4 * np.abs(off), opts)
+        seeds = seeds[:, :1].copy()
+        seeds[:, 0, j] = held
+    h0 = seeds[:, 0, j]
+    wlo, whi = window(robot, h0)
+    out = _Picked.empty(n, robot.dof)
+    ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
+    rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
+    b = np.empty(n, dtype=np.int64)
+    hold_targets(*_one_args(robot), np.ascontiguousarray(targets, dtype=float),
+                 np.ascontiguousarray(seeds), seeds.shape[1],
+                 np.ascontiguousarray(wlo, dtype=float), np.ascontiguousarray(whi, dtype=float),
+                 float(step), held is None, -1 if want is None else want, ptol, rtol, out.q, b)
+    out.found = b >= 0
+    out.branch = np.maximum(b, 0)
     return out
 
 
@@ -723,51 +653,10 @@ def _one_args(robot: Robot) -> tuple[Any, ...]:
             f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_))
 
 
-def _rounds(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-            held: float | None, step: float) -> Iterator[tuple[Array, Array, Array]]:
-    """The rounds of :func:`_hold` for one target: held values (G,), references (G, 7)
-    and the cost added to the squared distance to the reference (G,)."""
-    seeds = np.asarray(q0, float)[None] if q0 is not None else \
-        _seeds(robot, target[None], 4)[0]
-    if held is not None:
-        yield np.array([held]), seeds[:1], np.zeros(1)
-        return
-    j = red.joint
-    for s in seeds:
-        yield s[j:j + 1].copy(), s[None], np.zeros(1)
-    h0 = float(seeds[0, j])
-    lo, hi = (float(x[0]) for x in window(robot, np.array([h0])))
-    rings = math.ceil(max(hi - h0, h0 - lo) / step)
-    for k in range(1, rings + 1, 2):
-        off = step * np.array([k, -k, k + 1, -(k + 1)], dtype=float)
-        yield np.clip(h0 + off, lo, hi), np.repeat(seeds[:1], 4, axis=0), 1e4 * np.abs(off)
-
-
-def _solve_one_hold(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-                    held: float | None, want: int | None, step: float, opts: dict[str, Any]
-                    ) -> tuple[Array, int] | None:
-    """Redundancy ``"hold"`` of one target, a compiled round per try
-    (:mod:`r3kin.ik.redundant_one`): ``(q, branch)`` of the first round with a usable
-    candidate, or None."""
-    args = _one_args(robot)
-    t = np.ascontiguousarray(target, dtype=float)[None]
-    ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
-    rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
-    q = np.empty(7)
-    err = np.empty(2)
-    for values, refs, penalty in _rounds(robot, red, target, q0, held, step):
-        b = hold_round(*args, t, np.ascontiguousarray(values, dtype=float),
-                       np.ascontiguousarray(refs, dtype=float), penalty,
-                       -1 if want is None else want, ptol, rtol, q, err)
-        if b >= 0:
-            return q.copy(), int(b)
-    return None
-
-
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
               ) -> SolverOutput:
-    """One target ``(4, 4)``: redundancy ``"hold"`` by :func:`_solve_one_hold` (the same
-    schedule and answer as :func:`solve_batch`), else :func:`solve_batch` with ``N = 1``."""
+    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1`` (its ``"hold"`` directly,
+    without the batch's bookkeeping, when it finds a branch)."""
     options.pop("scalar", None)
     red = reduction(robot)
     assert red is not None
@@ -780,12 +669,12 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
         if sil is not None and sil not in red.labels:
             raise ValueError(f"unknown silhouette {sil!r}; expected one of {red.labels}")
         want = None if sil is None else red.labels.index(sil)
-        got = _solve_one_hold(robot, red, target, None if q0 is None else
-                              np.asarray(q0, float), held, want, options.get("step", STEP),
-                              options)
-        if got is not None:
-            return SolverOutput(q=got[0], iterations=0, reason="converged",
-                                info={"silhouette": red.labels[got[1]],
+        got = _hold(robot, red, target[None], None if q0 is None else
+                    np.asarray(q0, float)[None], held, want, options.get("step", STEP),
+                    options)
+        if got.found[0]:
+            return SolverOutput(q=got.q[0], iterations=0, reason="converged",
+                                info={"silhouette": red.labels[int(got.branch[0])],
                                       "held": robot.joint_names[red.joint]})
     out = solve_batch(robot, target[None], None if q0 is None else
                       np.asarray(q0, float)[None], **options)

@@ -178,3 +178,52 @@ def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, 
             out_q[:] = qn
             out_e[0], out_e[1] = pe, ae
     return branch
+
+
+@njit(cache=True)
+def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, oa, lo,
+                 hi, rotary, targets, seeds, nseeds, wlo, whi, step, rings_on, want, ptol,
+                 rtol, out_q, out_b):
+    """``"hold"`` for targets (N, 4, 4), round by round as :func:`hold_round`: the held
+    value of each of the first ``nseeds`` seeds (N, S, 7) with that seed as reference, then
+    (``rings_on``) values ``step`` apart ever farther from the first seed's, four per round
+    (cost ``1e4 |offset|`` added), clipped to ``[wlo, whi]`` (N,). Writes ``out_q`` (N, 7)
+    and the branch ``out_b`` (N,) (-1: none)."""
+    t1 = np.empty((1, 4, 4))
+    q = np.empty(7)
+    err = np.empty(2)
+    one = np.empty(1)
+    zero = np.zeros(1)
+    ref1 = np.empty((1, 7))
+    vals = np.empty(4)
+    refs4 = np.empty((4, 7))
+    pen = np.empty(4)
+    for i in range(targets.shape[0]):
+        t1[0] = targets[i]
+        out_b[i] = -1
+        for s in range(nseeds):
+            one[0] = seeds[i, s, j]
+            ref1[0] = seeds[i, s]
+            b = hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha,
+                           oa, lo, hi, rotary, t1, one, ref1, zero, want, ptol, rtol, q, err)
+            if b >= 0:
+                out_b[i] = b
+                out_q[i] = q
+                break
+        if out_b[i] >= 0 or not rings_on:
+            continue
+        h0 = seeds[i, 0, j]
+        rings = math.ceil(max(whi[i] - h0, h0 - wlo[i]) / step)
+        for a in range(4):
+            refs4[a] = seeds[i, 0]
+        for k in range(1, rings + 1, 2):
+            for a in range(4):
+                off = step * (k + a // 2) * (1.0 if a % 2 == 0 else -1.0)
+                vals[a] = min(max(h0 + off, wlo[i]), whi[i])
+                pen[a] = 1e4 * abs(off)
+            b = hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha,
+                           oa, lo, hi, rotary, t1, vals, refs4, pen, want, ptol, rtol, q, err)
+            if b >= 0:
+                out_b[i] = b
+                out_q[i] = q
+                break
