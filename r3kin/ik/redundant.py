@@ -441,25 +441,36 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
     without ``q0`` the nearest seed's, then the next three seeds'; then values at
     ``step`` ever farther from the first, over the range, four per round."""
     n, j = targets.shape[0], red.joint
-    if q0 is None:
-        seeds = _seeds(robot, targets, 1 if held is not None else 4)
-    else:
-        seeds = np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
-    if held is not None:
-        seeds = seeds[:, :1].copy()
-        seeds[:, 0, j] = held
-    h0 = seeds[:, 0, j]
-    wlo, whi = window(robot, h0)
     out = _Picked.empty(n, robot.dof)
+    first = _seeds(robot, targets, 1) if q0 is None else \
+        np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
+    if held is not None:
+        first = first.copy()
+        first[:, 0, j] = held
     ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
     rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
-    b = np.empty(n, dtype=np.int64)
-    hold_targets(*_one_args(robot), np.ascontiguousarray(targets, dtype=float),
-                 np.ascontiguousarray(seeds), seeds.shape[1],
-                 np.ascontiguousarray(wlo, dtype=float), np.ascontiguousarray(whi, dtype=float),
-                 float(step), held is None, -1 if want is None else want, ptol, rtol, out.q, b)
-    out.found = b >= 0
-    out.branch = np.maximum(b, 0)
+    wlo, whi = window(robot, first[:, 0, j])
+
+    def run(rows: Array, seeds: Array, count: int, rings: bool) -> None:
+        b = np.empty(rows.size, dtype=np.int64)
+        q = np.empty((rows.size, robot.dof))
+        hold_targets(*_one_args(robot), np.ascontiguousarray(targets[rows], dtype=float),
+                     np.ascontiguousarray(seeds, dtype=float), count,
+                     np.ascontiguousarray(wlo[rows]), np.ascontiguousarray(whi[rows]),
+                     float(step), rings, -1 if want is None else want, ptol, rtol, q, b)
+        got = b >= 0
+        out.q[rows[got]], out.branch[rows[got]], out.found[rows[got]] = q[got], b[got], True
+
+    everyone = np.arange(n)
+    run(everyone, first, 1, False)
+    if held is not None:
+        return out
+    pending = np.flatnonzero(~out.found)
+    if q0 is None and pending.size:  # the next three seeds (the first is the nearest)
+        run(pending, _seeds(robot, targets[pending], 4)[:, 1:], 3, False)
+        pending = np.flatnonzero(~out.found)
+    if pending.size:  # rings about the first value
+        run(pending, first[pending], 0, True)
     return out
 
 
