@@ -454,10 +454,11 @@ def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
     def run(rows: Array, seeds: Array, count: int, rings: bool) -> None:
         b = np.empty(rows.size, dtype=np.int64)
         q = np.empty((rows.size, robot.dof))
-        hold_targets(*_one_args(robot), np.ascontiguousarray(targets[rows], dtype=float),
-                     np.ascontiguousarray(seeds, dtype=float), count,
-                     np.ascontiguousarray(wlo[rows]), np.ascontiguousarray(whi[rows]),
-                     float(step), rings, -1 if want is None else want, ptol, rtol, q, b)
+        kernel: Any = hold_targets  # a compiled dispatcher
+        kernel(*_one_args(robot), np.ascontiguousarray(targets[rows], dtype=float),
+               np.ascontiguousarray(seeds, dtype=float), count,
+               np.ascontiguousarray(wlo[rows]), np.ascontiguousarray(whi[rows]),
+               float(step), rings, -1 if want is None else want, ptol, rtol, q, b)
         got = b >= 0
         out.q[rows[got]], out.branch[rows[got]], out.found[rows[got]] = q[got], b[got], True
 
