@@ -12,13 +12,15 @@ axis 5::
     f(t) = h5 . G(t) h6 - h5 . h6 = 0
 
 so the solutions are the roots of ``f`` on each branch over one turn of joint 1: bracketed
-on a grid of ``step`` (default 2 deg) and refined by false position, then joints 5 and 6 by
-two rotation subproblems and a Newton step (FK-checked, like every r3kin answer). Up to 16
-solutions (4 branches x roots), labelled ``"shoulder=± elbow=± root=k"``.
+on a grid of ``step`` (default 2 deg), near branch ends, narrow windows and near-double
+roots, and refined by false position (one compiled kernel over targets x branches,
+:mod:`r3kin.ik.search_kernel`), then joints 5 and 6 by two rotation subproblems and a
+Newton step (FK-checked, like every r3kin answer). Up to 16 solutions (4 branches x roots),
+labelled ``"shoulder=± elbow=± root=k"``.
 
-Not a proof of completeness: two roots closer than the grid step on one branch (a
-tangency) can be missed; the tests compare with the generating configuration and with
-multi-start ``numeric``. See ``docs/ik-general.md``.
+Not a proof of completeness: two roots closer than the refinements resolve (a
+near-tangency) can merge; the tests compare with the generating configuration and with
+multi-start ``numeric``. See ``docs/ik-search.md``.
 """
 
 from __future__ import annotations
