@@ -53,16 +53,17 @@ above a quarter of the tolerances); targets no branch solves within the limits g
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from ..geometry import common_normal
 from . import _kernel, analytic, families, numeric
 from .families.held import held_kernel
+from .reduction import Reduction, distinct_slots
+from .reduction import reduction as reduction  # public here too
 from .redundant_one import hold_targets
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
@@ -74,150 +75,17 @@ Array = NDArray[Any]
 
 #: Default resolution (rad) of the self-motion grid.
 STEP = math.radians(5.0)
-#: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
-GEOMETRY_TOL = families.GEOMETRY_TOL
-#: Looser geometric tolerance (m, and sine of an angle) for axes that meet or are parallel
-#: only up to the rounding of the source (xArm's URDF writes pi/2 as 1.5708): the closed
-#: form is then a first guess that :data:`NEWTON_STEPS` Gauss-Newton steps make exact.
-APPROX_TOL = 1e-5
 NEWTON_STEPS = 3
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
 BLOCK = 64
 REDUNDANCY = ("hold", "nearest", "ratio")
-#: Branch signs (shoulder, elbow, wrist) of the 8 candidates of a family.
-BRANCHES = families.BRANCHES
 
 
 # ---------------------------------------------------------------------------------------
 # Detection
 # ---------------------------------------------------------------------------------------
-
-
-def _label(signs: Array) -> str:
-    names = ("shoulder", "elbow", "wrist")
-    return " ".join(f"{n}={'+' if v > 0 else '-'}" for n, v in zip(names, signs))
-
-
-@dataclass(frozen=True, eq=False)
-class Reduction:
-    """How a 7-axis chain reduces to a closed form.
-
-    joint : index of the held joint (0 or 6; 2 for a middle hold); other : the joint the
-        ratio mode pairs it with (the other end; 0 for a middle hold).
-    backwards : the six are read from the tool (their order reversed, axes negated).
-    order : (6,) indices of the six joints in the order of ``family``'s axes.
-    family : the closed-form family of the six (for a middle hold: with the held joint at
-        NVO angle 0; its axes 3-6 and points 3-7 turn with the held joint).
-    h, o : (3,) the held joint's home axis direction and a point on it (m).
-    m : (4, 4) the home tool pose of the seven; ``home`` (4, 4) that of the six.
-    branches : (8, 3) silhouette signs (shoulder, elbow, wrist) of the family's 8
-        branches in the arm's own order (reversed when ``backwards``).
-    approximate : the geometry holds only to :data:`APPROX_TOL` (first guess + Newton).
-    """
-
-    joint: int
-    other: int
-    backwards: bool
-    order: tuple[int, ...]
-    family: families.Family
-    h: Array
-    o: Array
-    m: Array
-    home: Array
-    branches: Array
-    approximate: bool = False
-
-    minv: Array = field(default_factory=lambda: np.eye(4))  # (4, 4) inverse of m
-    labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "minv", np.linalg.inv(self.m))
-        object.__setattr__(self, "labels", tuple(_label(b) for b in self.branches))
-
-    @property
-    def middle(self) -> bool:
-        """Whether the held joint is a middle one (the arm turns with it)."""
-        return 0 < self.joint < 6
-
-    @property
-    def kind(self) -> str:
-        """The family's name."""
-        return self.family.kind
-
-
-def reduction(robot: Robot) -> Reduction | None:
-    """The reduction of ``robot``'s chain, or None (see the module docstring)."""
-    return _reduction(robot.chain)
-
-
-def _offsets(points: Array) -> Array:
-    """IK-Geo offsets (7, 3) from points on the six axes and the TCP (7, 3)."""
-    return np.ascontiguousarray(np.diff(points, axis=0, prepend=np.zeros((1, 3))))
-
-
-def _meet(o1: Array, h1: Array, o2: Array, h2: Array, tol: float) -> Array | None:
-    """Where two lines meet (their common normal's foot on the first), or None."""
-    c1, _, dist, par = common_normal(o1, h1, o2, h2, tol)
-    return None if par[0] or dist[0] > tol else np.asarray(c1[0])
-
-
-def _middle(h: Array, o: Array, m: Array, tol: float) -> Reduction | None:
-    """The middle-joint hold (joint 3) when axes 1, 2 meet and axes 5, 6, 7 meet."""
-    c = _meet(o[0], h[0], o[1], h[1], tol)
-    w = _meet(o[4], h[4], o[5], h[5], tol)
-    if c is None or w is None or float(np.linalg.norm(np.cross(w - o[6], h[6]))) > tol:
-        return None  # no spherical shoulder, or axis 7 misses the meet of axes 5 and 6
-    if float(np.linalg.norm(np.cross(h[5], h[6]))) <= tol:
-        return None
-    order = (0, 1, 3, 4, 5, 6)
-    pts = np.array([c, c, o[3], w, w, w, m[:3, 3]])
-    fam = families.Family("spherical-shoulder", np.ascontiguousarray(h[list(order)]),
-                          _offsets(pts))
-    return Reduction(2, 0, False, order, fam, h[2], o[2], m, m, BRANCHES.copy(),
-                     tol > GEOMETRY_TOL)
-
-
-@per_chain
-def _reduction(chain: Any) -> Reduction | None:
-    if chain.dof != 7 or not np.all(chain.is_rotary):
-        return None
-    h, o = analytic.home_axes(chain)
-    m = analytic.home_pose(chain)
-    for tol in (GEOMETRY_TOL, APPROX_TOL):
-        mid = _middle(h, o, m, tol)
-        if mid is not None:
-            return mid
-        for joint in (6, 0):
-            rest = [j for j in range(7) if j != joint]
-            for backwards in (False, True):
-                order = rest[::-1] if backwards else rest
-                home = m if (joint == 0 and not backwards) else np.eye(4)
-                hh = -h[order] if backwards else h[order]
-                fam = families.detect_family(hh, _offsets(np.vstack([o[order], home[:3, 3]])),
-                                             tol)
-                if fam is not None:
-                    br = BRANCHES[:, ::-1] if backwards else BRANCHES
-                    return Reduction(joint, 6 - joint, backwards, tuple(order), fam,
-                                     h[joint], o[joint], m, home, br.copy(),
-                                     tol > GEOMETRY_TOL)
-    return None
-
-
-# ---------------------------------------------------------------------------------------
-# Candidates
-# ---------------------------------------------------------------------------------------
-
-
-def inverse_poses(t: Array) -> Array:
-    """Inverses (K, 4, 4) of rigid poses ``t`` (K, 4, 4)."""
-    out = np.zeros_like(t)
-    rt = np.swapaxes(t[:, :3, :3], 1, 2)
-    out[:, :3, :3] = rt
-    out[:, :3, 3] = -(rt @ t[:, :3, 3, None])[..., 0]
-    out[:, 3, 3] = 1.0
-    return out
 
 
 def _mode(red: Reduction) -> int:
@@ -587,7 +455,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
                 fixed: dict[str | int, float] | None = None, **options: Any) -> SolverOutput:
     """``N`` targets ``(N, 4, 4)``; ``q0`` ``(N, dof)``, ``(dof,)`` or None. Options:
     ``redundancy`` (module docstring), ``step`` (rad), ``ratio``, ``silhouette`` (a label
-    of :data:`BRANCHES` in the arm's order), ``fixed`` (the held joint only).
+    of :data:`r3kin.ik.reduction.BRANCHES` in the arm's order), ``fixed`` (the held joint only).
     Targets no branch solves within limits go to :mod:`numeric` (not with a
     ``silhouette``)."""
     targets = np.asarray(targets, dtype=float)
@@ -749,21 +617,6 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None, *
                               "branch": np.tile(red.branches, (g, 1)),
                               "held": (name, values),
                               "structure": f"{red.kind} ({name} held)"})
-
-
-def distinct_slots(q: Array, conv: Array, rotary: Array) -> Array:
-    """(N, S): converged slots of ``q`` (N, S, dof) not within
-    :data:`r3kin.ik.analytic.DUPLICATE_TOL` (rotary joints modulo 2 pi) of an earlier kept
-    slot."""
-    keep = conv.copy()
-    two = 2.0 * np.pi
-    for i in range(1, q.shape[1]):
-        d = q[:, :i] - q[:, i:i + 1]
-        d = np.where(rotary, d - two * np.round(d / two), d)
-        dup = np.any(keep[:, :i] & (np.max(np.abs(d), axis=2) <= analytic.DUPLICATE_TOL),
-                     axis=1)
-        keep[:, i] &= ~dup
-    return keep
 
 
 def _applies(robot: Robot) -> bool:

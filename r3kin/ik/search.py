@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from ..chain import per_chain
 from ..geometry import common_normal
 from . import _kernel, analytic, numeric, search_kernel
-from .redundant import distinct_slots, inverse_poses
+from .reduction import distinct_slots, inverse_poses
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
