@@ -59,9 +59,9 @@ def test_ik_all_contains_the_generator_and_every_solution_is_exact(
     assert pe.max() <= 1e-12 and ae.max() <= 1e-12
     d = np.max(_wrapped(sols.q - qg[:, None, :]), axis=2)
     hit = np.any(sols.valid & (d < 1e-6), axis=1)
-    # A general 6R arm has up to 16 solutions; the search finds the generator for 99.6 to
-    # 100 % of 1000 targets (roots closer than ~1e-3 rad may merge).
-    assert hit.mean() >= 0.98
+    # A general 6R arm has up to 16 solutions; the search finds the generator for 100 % of
+    # 1000 targets on each arm (near-double roots closer than ~1e-4 rad may merge).
+    assert hit.mean() >= 0.99
     assert np.all(sols.count <= 16)
     for i in range(3):  # distinct solutions
         qs = sols.q[i, sols.valid[i]]
