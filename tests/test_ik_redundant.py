@@ -334,6 +334,25 @@ def test_middle_hold_ik_all_samples_the_self_motion(iiwa: tuple[Robot, Pinocchio
         assert pe.max() <= 1e-12 and ae.max() <= 1e-12
 
 
+def test_middle_hold_singular_targets_are_solved_once(iiwa: tuple[Robot, PinocchioFK]) -> None:
+    rob, pin = iiwa
+    for q in ([0.0] * 7,  # fully stretched, wrist aligned: one solution per held value
+              [0.3, 0.5, -0.2, -1.5, 0.0, 0.4, -0.3]):  # wrist singular
+        target = pin(np.array(q))[0]
+        res = rob.ik(target, strategy="redundant", **TOL)
+        assert res.success
+        pe, ae = pose_errors(pin(res.q)[0], target)
+        assert pe <= 1e-12 and ae <= 1e-12
+        single = rob.ik_all(target, strategy="redundant", **TOL)
+        batch = rob.ik_all(target[None], strategy="redundant", **TOL)
+        assert len(single) == batch.count[0]
+        qs = np.array([s.q for s in single])
+        for held in {s.info["held"][1] for s in single}:
+            at = qs[[s.info["held"][1] == held for s in single]]
+            dd = np.max(_wrapped(at[:, None] - at[None]), axis=2) + np.eye(len(at))
+            assert np.all(dd > 1e-6)  # distinct at each held value
+
+
 @st.composite
 def _iiwa_like(draw: st.DrawFn) -> Robot:
     """Random 7-axis tables with axes 1, 2 meeting and axes 5, 6, 7 meeting (random

@@ -566,7 +566,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
                   step: float = STEP, **options: Any) -> list[SolverOutput]:
     """The self-motion of one target sampled at ``step`` (rad): at every held value of
-    :func:`grid` (plus ``q0``'s), each converged branch, labelled; within limits or not."""
+    :func:`grid` (plus ``q0``'s), each converged branch (coinciding branches once, as in
+    :func:`all_solutions_batch`), labelled; within limits or not."""
     red = reduction(robot)
     assert red is not None
     values = grid(robot, step)
@@ -575,9 +576,10 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
     t = np.asarray(target, float)[None]
     ref = None if q0 is None else np.asarray(q0, float)[None]
     q, conv, _ = candidates(robot, t, values[None], ref, inside_only=False, **options)
+    keep = distinct_slots(q[0], conv[0], robot.is_rotary)  # branches that coincide: once
     name = robot.joint_names[red.joint]
     out = []
-    for g, b in zip(*np.nonzero(conv[0])):
+    for g, b in zip(*np.nonzero(keep)):
         out.append(SolverOutput(q=q[0, g, b], iterations=0, reason="converged",
                                 info={"silhouette": red.labels[b],
                                       "branch": tuple(int(s) for s in red.branches[b]),
