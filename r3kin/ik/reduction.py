@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from ..chain import per_chain
@@ -155,16 +156,35 @@ def inverse_poses(t: Array) -> Array:
     return out
 
 
+@njit(cache=True)
+def _distinct_kernel(q, conv, rotary, tol, keep):
+    two = 2.0 * np.pi
+    for i in range(q.shape[0]):
+        for a in range(q.shape[1]):
+            keep[i, a] = conv[i, a]
+            if not keep[i, a]:
+                continue
+            for b in range(a):
+                if not keep[i, b]:
+                    continue
+                same = True
+                for k in range(q.shape[2]):
+                    x = q[i, a, k] - q[i, b, k]
+                    if rotary[k]:
+                        x -= two * np.round(x / two)
+                    if abs(x) > tol:
+                        same = False
+                        break
+                if same:
+                    keep[i, a] = False
+                    break
+
+
 def distinct_slots(q: Array, conv: Array, rotary: Array) -> Array:
     """(N, S): converged slots of ``q`` (N, S, dof) not within
     :data:`r3kin.ik.analytic.DUPLICATE_TOL` (rotary joints modulo 2 pi) of an earlier kept
-    slot."""
-    keep = conv.copy()
-    two = 2.0 * np.pi
-    for i in range(1, q.shape[1]):
-        d = q[:, :i] - q[:, i:i + 1]
-        d = np.where(rotary, d - two * np.round(d / two), d)
-        dup = np.any(keep[:, :i] & (np.max(np.abs(d), axis=2) <= analytic.DUPLICATE_TOL),
-                     axis=1)
-        keep[:, i] &= ~dup
+    slot (compiled)."""
+    keep = np.empty(conv.shape, dtype=np.bool_)
+    _distinct_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(conv),
+                     np.ascontiguousarray(rotary, dtype=np.bool_), analytic.DUPLICATE_TOL, keep)
     return keep
