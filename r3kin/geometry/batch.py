@@ -166,6 +166,14 @@ def common_normal(o1: Any, h1: Any, o2: Any, h2: Any, tol: float = 1e-9
     return c1, c2, dist, par
 
 
+def line_meet(o1: Any, h1: Any, o2: Any, h2: Any, tol: float = 1e-9) -> Array | None:
+    """Where two lines (points ``o`` (3,), unit directions ``h`` (3,)) meet — the foot of
+    their common normal on the first (m) — or None when they are parallel or farther than
+    ``tol`` (m) apart."""
+    c1, _, dist, par = common_normal(o1, h1, o2, h2, tol)
+    return None if par[0] or dist[0] > tol else np.asarray(c1[0])
+
+
 def davenport3(k1: Any, k2: Any, k3: Any, r: Any) -> tuple[Array, Array]:
     """Both splits ``r = R(k1, a1) R(k2, a2) R(k3, a3)``: angles ``(N, 2, 3)``, exact
     ``(N,)``; ``r`` ``(3, 3)`` or ``(N, 3, 3)``."""

@@ -12,7 +12,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from ..geometry import common_normal
+from ..geometry import line_meet
 from . import analytic, families
 
 if TYPE_CHECKING:
@@ -93,16 +93,10 @@ def _offsets(points: Array) -> Array:
     return np.ascontiguousarray(np.diff(points, axis=0, prepend=np.zeros((1, 3))))
 
 
-def _meet(o1: Array, h1: Array, o2: Array, h2: Array, tol: float) -> Array | None:
-    """Where two lines meet (their common normal's foot on the first), or None."""
-    c1, _, dist, par = common_normal(o1, h1, o2, h2, tol)
-    return None if par[0] or dist[0] > tol else np.asarray(c1[0])
-
-
 def _middle(h: Array, o: Array, m: Array, tol: float) -> Reduction | None:
     """The middle-joint hold (joint 3) when axes 1, 2 meet and axes 5, 6, 7 meet."""
-    c = _meet(o[0], h[0], o[1], h[1], tol)
-    w = _meet(o[4], h[4], o[5], h[5], tol)
+    c = line_meet(o[0], h[0], o[1], h[1], tol)
+    w = line_meet(o[4], h[4], o[5], h[5], tol)
     if c is None or w is None or float(np.linalg.norm(np.cross(w - o[6], h[6]))) > tol:
         return None  # no spherical shoulder, or axis 7 misses the meet of axes 5 and 6
     if float(np.linalg.norm(np.cross(h[5], h[6]))) <= tol:

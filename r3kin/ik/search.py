@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from ..geometry import common_normal
+from ..geometry import common_normal, line_meet
 from . import _kernel, analytic, numeric, search_kernel
 from .reduction import distinct_slots, inverse_poses
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
@@ -73,12 +73,6 @@ def searchable(robot: Robot) -> Searchable | None:
     return _searchable(robot.chain)
 
 
-def _meet(o1: Array, h1: Array, o2: Array, h2: Array, tol: float) -> Array | None:
-    """Where two lines meet (their common normal's foot on the first), or None."""
-    c1, _, dist, par = common_normal(o1, h1, o2, h2, tol)
-    return None if par[0] or dist[0] > tol else np.asarray(c1[0])
-
-
 @per_chain
 def _searchable(chain: Any) -> Searchable | None:
     if chain.dof != 6 or not np.all(chain.is_rotary):
@@ -93,14 +87,14 @@ def _searchable(chain: Any) -> Searchable | None:
     for backwards in (False, True):
         hh, oo = (-h[::-1], o[::-1]) if backwards else (h, o)
         home = np.eye(4) if backwards else m
-        p = _meet(oo[4], hh[4], oo[5], hh[5], tol)
+        p = line_meet(oo[4], hh[4], oo[5], hh[5], tol)
         if p is None:
             continue
         par23 = np.linalg.norm(np.cross(hh[1:3], hh[2:4]), axis=1) < tol
         if par23[0] and not par23[1]:
             return Searchable(backwards, hh, oo, home, m, p, "parallel-23", np.zeros(3))
         for case, (a, b) in (("intersect-12", (1, 2)), ("intersect-23", (2, 3))):
-            c = _meet(oo[a], hh[a], oo[b], hh[b], tol)
+            c = line_meet(oo[a], hh[a], oo[b], hh[b], tol)
             if c is not None:
                 return Searchable(backwards, hh, oo, home, m, p, case, c)
     return None
