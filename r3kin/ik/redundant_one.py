@@ -192,37 +192,30 @@ def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha
     t1 = np.empty((1, 4, 4))
     q = np.empty(7)
     err = np.empty(2)
-    one = np.empty(1)
-    zero = np.zeros(1)
-    ref1 = np.empty((1, 7))
     vals = np.empty(4)
-    refs4 = np.empty((4, 7))
+    refs = np.empty((4, 7))
     pen = np.empty(4)
     for i in range(targets.shape[0]):
         t1[0] = targets[i]
         out_b[i] = -1
-        for s in range(nseeds):
-            one[0] = seeds[i, s, j]
-            ref1[0] = seeds[i, s]
-            b = hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha,
-                           oa, lo, hi, rotary, t1, one, ref1, zero, want, ptol, rtol, q, err)
-            if b >= 0:
-                out_b[i] = b
-                out_q[i] = q
-                break
-        if out_b[i] >= 0 or not rings_on:
-            continue
         h0 = seeds[i, 0, j]
-        rings = math.ceil(max(whi[i] - h0, h0 - wlo[i]) / step)
-        for a in range(4):
-            refs4[a] = seeds[i, 0]
-        for k in range(1, rings + 1, 2):
-            for a in range(4):
-                off = step * (k + a // 2) * (1.0 if a % 2 == 0 else -1.0)
-                vals[a] = min(max(h0 + off, wlo[i]), whi[i])
-                pen[a] = 1e4 * abs(off)
+        rings = math.ceil(max(whi[i] - h0, h0 - wlo[i]) / step) if rings_on else 0
+        for r in range(nseeds + (rings + 1) // 2):
+            if r < nseeds:  # a seed's own value, the seed the reference
+                cnt = 1
+                vals[0], pen[0] = seeds[i, r, j], 0.0
+                refs[0] = seeds[i, r]
+            else:  # rings k, -k, k + 1, -(k + 1) about the first seed's value
+                cnt = 4
+                k = 1 + 2 * (r - nseeds)
+                for a in range(4):
+                    off = step * (k + a // 2) * (1.0 if a % 2 == 0 else -1.0)
+                    vals[a] = min(max(h0 + off, wlo[i]), whi[i])
+                    pen[a] = 1e4 * abs(off)
+                    refs[a] = seeds[i, 0]
             b = hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha,
-                           oa, lo, hi, rotary, t1, vals, refs4, pen, want, ptol, rtol, q, err)
+                           oa, lo, hi, rotary, t1, vals[:cnt], refs[:cnt], pen[:cnt], want,
+                           ptol, rtol, q, err)
             if b >= 0:
                 out_b[i] = b
                 out_q[i] = q
