@@ -14,7 +14,9 @@ Conventions (docs/converters.md):
 from __future__ import annotations
 
 import difflib
+import io
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,8 +25,11 @@ import numpy as np
 
 from ..errors import MissingDependency
 from ..robot import Robot
-from ..table import TableError
+from ..table import JointSpec, Mimic, TableError
 from .compact import Axis, FrameSpec, Waypoint, build_table
+from .urdf_mimic import chain_mimics
+from .urdf_rules import check_joint_geometry, joint_limits
+from .xacro import description_stem, expand_xacro, is_xacro, xacro_source
 
 _KINDS = {"revolute": "rotary", "continuous": "rotary", "prismatic": "telescope"}
 
@@ -38,18 +43,19 @@ class _Joint:
     origin: np.ndarray  # (4, 4)
     axis: np.ndarray  # (3,)
     limits: tuple[float, float] | None
-    mimic: str | None
+    mimic: Mimic | None
 
 
-def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
-    """Robot name, link names and joints of the URDF at ``path`` (yourdfpy, no meshes)."""
+def _load(path: Path, text: str | None = None) -> tuple[str, list[str], list[_Joint]]:
+    """Robot name, link names and joints of the URDF at ``path`` (yourdfpy, no meshes), or
+    of the URDF ``text`` expanded from the xacro file ``path``."""
     try:
         import yourdfpy
     except ImportError as exc:  # pragma: no cover - exercised only without yourdfpy
         raise MissingDependency("yourdfpy", "urdf", "Reading URDF files") from exc
     try:
         urdf = yourdfpy.URDF.load(
-            str(path),
+            str(path) if text is None else io.BytesIO(text.encode("utf-8")),
             build_scene_graph=False,
             build_collision_scene_graph=False,
             load_meshes=False,
@@ -63,17 +69,31 @@ def _load(path: Path) -> tuple[str, list[str], list[_Joint]]:
         raise TableError("not a URDF file: no <robot> with links", file=str(path))
     joints = []
     for j in robot.joints:
-        lim = None
-        if j.type in ("revolute", "prismatic") and j.limit is not None:
-            if j.limit.lower is not None and j.limit.upper is not None:
-                lim = (float(j.limit.lower), float(j.limit.upper))
+        lim = joint_limits(j.name, j.type, j.limit, str(path))
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+        check_joint_geometry(j.name, origin, axis, str(path))
         joints.append(
             _Joint(j.name, j.type, j.parent, j.child, origin, axis, lim,
-                   None if j.mimic is None else j.mimic.joint)
+                   _mimic(j, str(path)))
         )
     return robot.name or path.stem, [link.name for link in robot.links], joints
+
+
+def _mimic(j: Any, file: str) -> Mimic | None:
+    """The ``<mimic joint= multiplier= offset=>`` of yourdfpy joint ``j`` (defaults 1, 0)."""
+    if j.mimic is None:
+        return None
+    m = j.mimic
+    try:
+        mult = 1.0 if m.multiplier is None else float(m.multiplier)
+        off = 0.0 if m.offset is None else float(m.offset)
+    except (TypeError, ValueError):
+        mult = off = float("nan")
+    if not (np.isfinite(mult) and np.isfinite(off)):
+        raise TableError(f"joint {j.name!r}: <mimic> multiplier and offset must be finite "
+                         f"numbers, got {m.multiplier!r}, {m.offset!r}", file=file)
+    return Mimic(str(m.joint), mult, off)
 
 
 def _missing_link(name: str, links: list[str], role: str, file: str) -> TableError:
@@ -118,28 +138,39 @@ def from_urdf(
     name: str | None = None,
     title: str | None = None,
     notes: str | None = None,
+    packages: Mapping[str, str | os.PathLike[str]] | None = None,
+    xacro_args: Mapping[str, Any] | None = None,
 ) -> Robot:
     """The NVO table of the chain ``base_link`` -> ``tip_link`` of a URDF file, as a Robot.
 
     Parameters
     ----------
-    path : the URDF file.
+    path : the URDF file, or a xacro file (``*.xacro``, expanded by
+        :func:`r3kin.convert.xacro.expand_xacro`; needs ``r3kin[xacro]``).
     base_link : link whose origin is point A; default the URDF's root link.
     tip_link : link whose frame is the TCP; default the only leaf below ``base_link``
         (an error listing the candidates when the tree branches).
     name, title, notes : written to the table (defaults: file stem, a generated title).
+    packages : xacro only: package name -> folder for ``$(find NAME)`` / ``package://``.
+    xacro_args : xacro only: ``$(arg NAME)`` values.
 
     Raises
     ------
     TableError : naming the file and the link or joint, for an unparsable file, a missing
-        link, a tip not below the base, a branching tree without a tip, or a floating,
-        planar or mimic joint on the chain.
+        link, a tip not below the base, a branching tree without a tip, a floating or
+        planar joint on the chain, a mimic of an unknown or fixed joint or a mimic cycle,
+        a revolute/prismatic joint without ``<limit>`` or a non-finite origin/axis anywhere
+        (docs/formats/urdf.md); for xacro input an
+        :class:`~r3kin.convert.xacro.XacroError` naming the file (and the package).
     """
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"{p}: no such URDF file")
     file = str(p)
-    robot_name, links, joints = _load(p)
+    text = None
+    if is_xacro(p):
+        text = expand_xacro(p, packages, xacro_args)
+    robot_name, links, joints = _load(p, text)
     link_set = set(links)
     children: dict[str, list[_Joint]] = {}
     parent_joint: dict[str, _Joint] = {}
@@ -201,12 +232,7 @@ def from_urdf(
             )
         if j.type not in ("fixed", *_KINDS):
             raise TableError(f"joint {j.name!r} has unknown type {j.type!r}", file=file)
-        if j.mimic is not None and j.type != "fixed":
-            raise TableError(
-                f"joint {j.name!r} on the chain mimics {j.mimic!r}; mimic joints are not "
-                "supported on the chain (choose a tip before it)",
-                file=file,
-            )
+    mimics, drivers = chain_mimics(chain, {j.name: j for j in joints}, file)
 
     pose = np.eye(4)
     for j in to_base:
@@ -225,11 +251,14 @@ def from_urdf(
             raise TableError(f"joint {j.name!r} has a zero axis", file=file)
         axis = pose[:3, :3] @ (j.axis / n)
         steps.append(Axis(j.name, _KINDS[j.type], axis, target,  # type: ignore[arg-type]
-                          j.limits if j.type != "continuous" else None, frame=frame))
+                          j.limits if j.type != "continuous" else None, frame=frame,
+                          mimic=mimics.get(j.name)))
     rel, package = erd_relative(p)
     source: dict[str, Any] = {"kind": "urdf", "file": rel}
     if package:
         source["package"] = package
+    if text is not None:
+        source |= xacro_source(packages, xacro_args)
     source |= {"robot": robot_name, "base_link": base, "tip_link": tip}
     if notes:
         source["notes"] = notes
@@ -238,8 +267,10 @@ def from_urdf(
         steps,
         pose[:3, :3],
         base_frame=FrameSpec(base, base_pose[:3, :3]),
-        name=name if name is not None else p.stem,
+        name=name if name is not None else description_stem(p),
         title=title if title is not None else f"{robot_name}: {base} -> {tip} (from {p.name})",
         source=source,
+        # mimic drivers off the chain: free joints that turn no row
+        drivers=[JointSpec(d.name, _KINDS[d.type], d.limits) for d in drivers],  # type: ignore[arg-type]
     )
     return Robot(table)

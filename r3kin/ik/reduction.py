@@ -12,6 +12,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from ..chain import per_chain
+from ..coupling import has_coupling
 from ..geometry import line_meet
 from . import analytic, families
 
@@ -111,7 +112,7 @@ def _middle(h: Array, o: Array, m: Array, tol: float) -> Reduction | None:
 
 @per_chain
 def _reduction(chain: Any) -> Reduction | None:
-    if chain.dof != 7 or not np.all(chain.is_rotary):
+    if chain.dof != 7 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     h, o = analytic.home_axes(chain)
     m = analytic.home_pose(chain)

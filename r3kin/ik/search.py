@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
+from ..coupling import has_coupling
 from ..geometry import common_normal, line_meet
 from . import _kernel, analytic, numeric, search_kernel
 from .reduction import distinct_slots, inverse_poses
@@ -75,7 +76,7 @@ def searchable(robot: Robot) -> Searchable | None:
 
 @per_chain
 def _searchable(chain: Any) -> Searchable | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary):
+    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     h, o = analytic.home_axes(chain)
     m = analytic.home_pose(chain)
