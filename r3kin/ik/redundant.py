@@ -1,15 +1,22 @@
-"""Closed-form IK of 7-axis arms: one end joint held, the other six in closed form.
+"""Closed-form IK of 7-axis arms: one joint held, the other six in closed form.
 
 The 3-D catch of a redundant arm has one free parameter (the self-motion). Where the
 geometry allows it — read from the NVO table at mechanical zero, never from a robot's name —
-r3kin reduces the catch to the closed-form steps of :mod:`r3kin.ik.analytic` and a 1-D
-search over that parameter: with the last joint (or the first) held at a value, the other
-six axes, read from the base or backwards from the tool, form a 6-axis chain with a closed
-form (three parallel axes, or three axes through one point). Panda- and xArm7-type arms
-(shoulder axes 1-3 through one point, axes 5 and 6 meeting) qualify with joint 7 held and
-the six read backwards: their shoulder is then the "spherical wrist" of the reversed chain.
+r3kin reduces the catch to a closed-form 6R family of :mod:`r3kin.ik.families` and a 1-D
+search over that parameter:
 
-With the held joint at NVO angle ``t`` (``E(t)``: the rotation about its home axis line,
+* **end-joint hold**: with the last joint (or the first) held at a value, the other six,
+  read from the base or backwards from the tool, form a 6R family (three parallel axes, or
+  a spherical wrist with a solvable shoulder). Panda- and xArm7-type arms (shoulder axes
+  1-3 through one point, axes 5 and 6 meeting) qualify with joint 7 held and the six read
+  backwards: their shoulder is then the "spherical wrist" of the reversed chain.
+* **middle-joint hold** (iiwa-type): axes 1 and 2 meet and axes 5, 6, 7 meet; with joint 3
+  held at ``t`` the six others are a spherical-shoulder arm whose axes 4-7 are turned by
+  ``E3(t)`` (the rotation about joint 3's home axis line): ``E3(t) E4(q4) = E4'(q4) E3(t)``,
+  so ``T* = E1 E2 E4' ... E7' (E3(t) M)``. The elbow (joint 4) by SP3, the shoulder by SP2,
+  the wrist by Davenport angles; an arm per held value (:mod:`r3kin.ik.families.held`).
+
+With an end joint held at NVO angle ``t`` (``E(t)``: the rotation about its home axis line,
 ``M``: the home tool pose) the six-axis target ``X`` is, for ``T* = E1 ... E7 M``::
 
     last held, forwards:   X = T* M^-1 E7(-t)        (X = E1 ... E6)
@@ -29,10 +36,11 @@ Redundancy (option ``redundancy``):
 * ``"nearest"``: the self-motion value minimising ``|q - q0|`` (grid at ``step``, then two
   local grids refine it to ``step / 64``).
 * ``"ratio"``: the paper's catch with a ratio of angular velocities: the held joint and the
-  joint at the other end of the chain move away from ``q0`` at the ratio ``ratio``
-  (held : other), ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by brackets on a
-  grid (within two steps of ``t_h0`` first, then the whole range) and Illinois false
-  position, the root nearest ``q0`` within limits is taken.
+  ``other`` joint (the one at the other end of the chain; joint 1 for a middle hold) move
+  away from ``q0`` at the ratio ``ratio`` (held : other),
+  ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by brackets on a grid (within
+  two steps of ``t_h0`` first, then the whole range) and Illinois false position, the
+  root nearest ``q0`` within limits is taken.
 
 ``ik_all`` samples the self-motion at ``step``: every held value of the grid (and the
 value in ``q0`` when given), up to 8 solutions each, labelled by the silhouette of the six
@@ -45,19 +53,18 @@ above a quarter of the tolerances); targets no branch solves within the limits g
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kinematics
 from ..chain import per_chain
-from ..coupling import has_coupling
-from ..rotation import r3
-from . import _kernel, analytic, numeric
-from .analytic import BRANCHES, Structure
+from . import _kernel, analytic, families, numeric
+from .families.held import held_kernel
+from .reduction import Reduction, distinct_slots
+from .reduction import reduction as reduction  # public here too
+from .redundant_one import hold_targets
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -68,15 +75,9 @@ Array = NDArray[Any]
 
 #: Default resolution (rad) of the self-motion grid.
 STEP = math.radians(5.0)
-#: Looser geometric tolerance (m, and sine of an angle) for axes that meet or are parallel
-#: only up to the rounding of the source (xArm's URDF writes pi/2 as 1.5708): the closed
-#: form is then a first guess that :data:`NEWTON_STEPS` Gauss-Newton steps make exact.
-APPROX_TOL = 1e-5
 NEWTON_STEPS = 3
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
-#: Held values times pending targets evaluated together per ring round of "hold".
-RING_BATCH = 512
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
 BLOCK = 64
 REDUNDANCY = ("hold", "nearest", "ratio")
@@ -87,124 +88,32 @@ REDUNDANCY = ("hold", "nearest", "ratio")
 # ---------------------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, eq=False)
-class Reduction:
-    """How a 7-axis chain reduces to a closed form.
-
-    joint : index of the held joint (0 or 6); other : the joint at the other end.
-    backwards : the six are read from the tool (their order reversed, axes negated).
-    order : (6,) indices of the six joints in the order of ``st``'s axes.
-    st : the closed-form structure of the six.
-    h, o : (3,) the held joint's home axis direction and a point on it (m).
-    m : (4, 4) the home tool pose of the seven.
-    branches : (8, 3) silhouette signs (shoulder, elbow, wrist) of ``st``'s 8 branches
-        in the arm's own order (reversed when ``backwards``).
-    approximate : the geometry holds only to :data:`APPROX_TOL` (first guess + Newton).
-    """
-
-    joint: int
-    other: int
-    backwards: bool
-    order: tuple[int, ...]
-    st: Structure
-    h: Array
-    o: Array
-    m: Array
-    branches: Array
-    approximate: bool = False
-
-    minv: Array = field(default_factory=lambda: np.eye(4))  # (4, 4) inverse of m
-
-    hx: Array = field(default_factory=lambda: np.zeros((3, 3)))  # [h]x
-    hh: Array = field(default_factory=lambda: np.zeros((3, 3)))  # h h^T
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "minv", np.linalg.inv(self.m))
-        object.__setattr__(self, "hx", analytic._skew(self.h))
-        object.__setattr__(self, "hh", np.outer(self.h, self.h))
-        object.__setattr__(self, "labels", tuple(analytic._label(b) for b in self.branches))
-
-    labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
-
-
-def reduction(robot: Robot) -> Reduction | None:
-    """The reduction of ``robot``'s chain, or None (see the module docstring)."""
-    return _reduction(robot.chain)
-
-
-@per_chain
-def _reduction(chain: Any) -> Reduction | None:
-    if chain.dof != 7 or not np.all(chain.is_rotary) or has_coupling(chain):
-        return None
-    h, o = analytic.home_axes(chain)
-    m = analytic.home_pose(chain)
-    for tol in (analytic.GEOMETRY_TOL, APPROX_TOL):
-        for joint in (6, 0):
-            rest = [j for j in range(7) if j != joint]
-            for backwards in (False, True):
-                order = rest[::-1] if backwards else rest
-                home = m if (joint == 0 and not backwards) else np.eye(4)
-                st = analytic.detect(-h[order] if backwards else h[order], o[order], home, tol)
-                if st is not None:
-                    br = BRANCHES[:, ::-1] if backwards else BRANCHES
-                    return Reduction(joint, 6 - joint, backwards, tuple(order), st, h[joint],
-                                     o[joint], m, br.copy(), tol > analytic.GEOMETRY_TOL)
-    return None
-
-
-# ---------------------------------------------------------------------------------------
-# Candidates
-# ---------------------------------------------------------------------------------------
-
-
-def _held_pose(red: Reduction, t: Array) -> Array:
-    """Rotations about the held joint's home axis line by NVO angles ``t`` (K,): (K, 4, 4)."""
-    r = r3(np.broadcast_to(red.h, (t.shape[0], 3)), t)
-    e = np.zeros((t.shape[0], 4, 4))
-    e[:, :3, :3] = r
-    e[:, :3, 3] = red.o - r @ red.o
-    e[:, 3, 3] = 1.0
-    return e
-
-
-def inverse_poses(t: Array) -> Array:
-    """Inverses (K, 4, 4) of rigid poses ``t`` (K, 4, 4)."""
-    out = np.zeros_like(t)
-    rt = np.swapaxes(t[:, :3, :3], 1, 2)
-    out[:, :3, :3] = rt
-    out[:, :3, 3] = -(rt @ t[:, :3, 3, None])[..., 0]
-    out[:, 3, 3] = 1.0
-    return out
-
-
-def subtargets(red: Reduction, targets: Array, t: Array) -> Array:
-    """The six-axis targets ``X`` (K, 4, 4) of ``targets`` (K, 4, 4) with the held joint at
-    NVO angles ``t`` (K,) (the table in the module docstring)."""
-    if red.joint == 6:
-        if not red.backwards:
-            return targets @ red.minv @ _held_pose(red, -t)
-        return _held_pose(red, t) @ red.m @ inverse_poses(targets)
-    if not red.backwards:
-        return _held_pose(red, -t) @ targets
-    return red.m @ inverse_poses(targets) @ _held_pose(red, t)
+def _mode(red: Reduction) -> int:
+    """The reduction's ``mode`` of :func:`r3kin.ik.families.held.held_kernel`."""
+    if red.middle:
+        return 4
+    return (0 if red.joint == 6 else 2) + (1 if red.backwards else 0)
 
 
 def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array]:
     """Raw candidates ``(K, 8, 7)`` in source joint values (before wrapping and polishing)
     of ``targets`` (K, 4, 4) with the held joint at source values ``held`` (K,), and
-    whether every subproblem had an exact root ``(K, 8)``."""
+    whether every subproblem had an exact root ``(K, 8)`` (one compiled kernel,
+    :mod:`r3kin.ik.families.held`)."""
     red = reduction(robot)
     if red is None:
         raise ValueError(f"robot {robot.name!r} has no closed-form reduction")
     ch = robot.chain
-    j = red.joint
-    t = held * ch.sign[j] + ch.offset[j]
-    six, ok = analytic.closed_form_angles(red.st, subtargets(red, targets, t))
-    theta = np.empty((*six.shape[:2], 7))
-    theta[..., list(red.order)] = six
-    theta[..., j] = t[:, None]
-    q = (theta - ch.offset) * ch.sign
-    q[..., j] = held[:, None]  # exactly the held value
+    t = np.ascontiguousarray(targets, dtype=float)
+    k = t.shape[0]
+    q = np.empty((k, 8, 7))
+    ok = np.empty((k, 8), dtype=np.bool_)
+    f64 = np.ascontiguousarray
+    held_kernel(_mode(red), families.KINDS.index(red.kind), red.family.H, red.family.P,
+                f64(red.h[None]), f64(red.o[None]), f64(red.m), f64(red.home[:3, :3]),
+                np.asarray(red.order, dtype=np.int64), red.joint, f64(ch.offset, dtype=float),
+                f64(ch.sign, dtype=float), t,
+                f64(np.broadcast_to(held, (k,)), dtype=float), q, ok)
     return q, ok
 
 
@@ -392,100 +301,45 @@ def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
     return qp, good
 
 
-def _take_best(robot: Robot, out: _Picked, rows: Array, targets: Array, held: Array,
-               ref: Array, want: int | None, penalty: Array | None, opts: dict[str, Any]
-               ) -> None:
-    """Fill ``out`` for the targets ``rows`` (M,) with their least-cost candidate that
-    passes the FK check, among the held values ``held`` (M, G) x 8 branches; cost = the
-    ``penalty`` (G,) of the held value + the squared distance to ``ref`` (M, dof) or
-    (M, G, dof). Candidates are checked best first, in rounds of 1, 2, 4 ... per target
-    (one check per target when the best one passes), not all of them."""
-    m, g = held.shape
-    dof = robot.dof
-    tk = np.repeat(targets, g, axis=0)
-    rk = ref.reshape(m * g, dof) if ref.ndim == 3 else np.repeat(ref, g, axis=0)
-    raw, ok = closed_form(robot, tk, held.reshape(-1))
-    if want is not None:
-        ok = ok & (np.arange(8) == want)
-    flat = raw.reshape(m * g * 8, dof)
-    cand = np.flatnonzero(ok.reshape(-1))
-    rc = rk[cand // 8]
-    flat[cand] = _wrapped(robot, flat[cand], rc)
-    cand = cand[_near_limits(robot, flat[cand])]
-    d = flat[cand] - rk[cand // 8]
-    cost = np.full(m * g * 8, np.inf)
-    cost[cand] = np.einsum("ij,ij->i", d, d) + (
-        0.0 if penalty is None else np.repeat(np.tile(penalty, m), 8)[cand])
-    cost = cost.reshape(m, g * 8)
-    order = np.argsort(cost, axis=1)
-    pending = np.arange(m)
-    lo, width = 0, 1
-    while pending.size and lo < g * 8:
-        idx = order[pending, lo:lo + width]  # (P, w) the next candidates of each target
-        c = np.take_along_axis(cost[pending], idx, axis=1)
-        live = np.isfinite(c)
-        pi, ki = np.nonzero(live)
-        if pi.size == 0:
-            break
-        slots = pending[pi] * g * 8 + idx[pi, ki]
-        qv, good = _verify(robot, flat[slots], tk[slots // 8], rk[slots // 8], opts)
-        good &= np.all((qv >= robot.limits[:, 0]) & (qv <= robot.limits[:, 1]), axis=1)
-        best = np.full(live.shape, np.inf)
-        best[pi[good], ki[good]] = c[pi[good], ki[good]]
-        win = np.argmin(best, axis=1)
-        done = np.isfinite(best[np.arange(pending.size), win])
-        where = np.full(live.shape, -1)
-        where[pi, ki] = np.arange(pi.size)
-        for_t = where[np.flatnonzero(done), win[done]]
-        t = rows[pending[done]]
-        out.q[t], out.found[t] = qv[for_t], True
-        out.branch[t] = idx[np.flatnonzero(done), win[done]] % 8
-        pending = pending[~done & live.all(axis=1)]  # an inf cost: no candidates left
-        lo, width = lo + width, width * 2
-
-
 def _hold(robot: Robot, red: Reduction, targets: Array, q0: Array | None,
           held: float | None, want: int | None, step: float, opts: dict[str, Any]
           ) -> _Picked:
-    """Redundancy ``"hold"`` (module docstring): the held value of ``q0`` (or ``held``);
+    """Redundancy ``"hold"`` (module docstring), one compiled loop over the targets
+    (:func:`r3kin.ik.redundant_one.hold_targets`): the held value of ``q0`` (or ``held``);
     without ``q0`` the nearest seed's, then the next three seeds'; then values at
-    ``step`` ever farther from the first, over the range: two rings per round, more as
-    fewer targets are left (about :data:`RING_BATCH` candidates per round)."""
+    ``step`` ever farther from the first, over the range, four per round."""
     n, j = targets.shape[0], red.joint
     out = _Picked.empty(n, robot.dof)
-    seeds = _seeds(robot, targets, 1) if q0 is None else \
+    first = _seeds(robot, targets, 1) if q0 is None else \
         np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)[:, None, :]
-    ref = seeds[:, 0]
-    held0 = np.full(n, held) if held is not None else ref[:, j]
-    _take_best(robot, out, np.arange(n), targets, held0[:, None], ref, want, None, opts)
+    if held is not None:
+        first = first.copy()
+        first[:, 0, j] = held
+    ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
+    rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
+    wlo, whi = window(robot, first[:, 0, j])
+
+    def run(rows: Array, seeds: Array, count: int, rings: bool) -> None:
+        b = np.empty(rows.size, dtype=np.int64)
+        q = np.empty((rows.size, robot.dof))
+        kernel: Any = hold_targets  # a compiled dispatcher
+        kernel(*_one_args(robot), np.ascontiguousarray(targets[rows], dtype=float),
+               np.ascontiguousarray(seeds, dtype=float), count,
+               np.ascontiguousarray(wlo[rows]), np.ascontiguousarray(whi[rows]),
+               float(step), rings, -1 if want is None else want, ptol, rtol, q, b)
+        got = b >= 0
+        out.q[rows[got]], out.branch[rows[got]], out.found[rows[got]] = q[got], b[got], True
+
+    everyone = np.arange(n)
+    run(everyone, first, 1, False)
     if held is not None:
         return out
     pending = np.flatnonzero(~out.found)
-    more = _seeds(robot, targets[pending], 4) if q0 is None and pending.size else \
-        np.zeros((pending.size, 1, robot.dof))
-    for i in range(1, more.shape[1]):  # the next seeds, one at a time
-        keep = ~out.found[pending]
-        pending, more = pending[keep], more[keep]
-        if pending.size == 0:
-            break
-        s = more[:, i]
-        _take_best(robot, out, pending, targets[pending], s[:, j, None], s, want, None, opts)
-    lo, hi = window(robot, held0)
-    rings = math.ceil(float(np.max(np.maximum(hi - held0, held0 - lo))) / step)
-    k = 1
-    while k <= rings:
+    if q0 is None and pending.size:  # the next three seeds (the first is the nearest)
+        run(pending, _seeds(robot, targets[pending], 4)[:, 1:], 3, False)
         pending = np.flatnonzero(~out.found)
-        if pending.size == 0:
-            break
-        # As fewer targets are left, more rings per round (about RING_BATCH candidates):
-        # the nearest usable value still wins, as ring by ring.
-        width = max(2, min(rings - k + 1, RING_BATCH // (2 * pending.size)))
-        ks = np.arange(k, k + width, dtype=float)
-        off = step * np.stack([ks, -ks], axis=1).reshape(-1)
-        k += width
-        hv = np.clip(held0[pending, None] + off, lo[pending, None], hi[pending, None])
-        _take_best(robot, out, pending, targets[pending], hv, ref[pending], want,
-                   1e4 * np.abs(off), opts)
+    if pending.size:  # rings about the first value
+        run(pending, first[pending], 0, True)
     return out
 
 
@@ -601,7 +455,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
                 fixed: dict[str | int, float] | None = None, **options: Any) -> SolverOutput:
     """``N`` targets ``(N, 4, 4)``; ``q0`` ``(N, dof)``, ``(dof,)`` or None. Options:
     ``redundancy`` (module docstring), ``step`` (rad), ``ratio``, ``silhouette`` (a label
-    of :data:`analytic.BRANCHES` in the arm's order), ``fixed`` (the held joint only).
+    of :data:`r3kin.ik.reduction.BRANCHES` in the arm's order), ``fixed`` (the held joint only).
     Targets no branch solves within limits go to :mod:`numeric` (not with a
     ``silhouette``)."""
     targets = np.asarray(targets, dtype=float)
@@ -664,159 +518,46 @@ def _held_fixed(robot: Robot, red: Reduction, fixed: dict[str | int, float] | No
     return float(value) if idx == red.joint else None
 
 
-# ---------------------------------------------------------------------------------------
-# One target in Python floats (numpy calls on (1, ...) arrays cost more than the arithmetic)
-# ---------------------------------------------------------------------------------------
+@per_chain
+def _one_args(robot: Robot) -> tuple[Any, ...]:
+    """The constant arguments of :func:`r3kin.ik.redundant_one.hold_round`."""
+    red = reduction(robot)
+    assert red is not None
+    ch = robot.chain
+    h, o = analytic.home_axes(ch)
+    f64 = np.ascontiguousarray
+    return (_mode(red), families.KINDS.index(red.kind), red.family.H, red.family.P,
+            f64(red.h[None]), f64(red.o[None]), f64(red.m), f64(red.home[:3, :3]),
+            np.asarray(red.order, dtype=np.int64), red.joint, f64(ch.offset, dtype=float),
+            f64(ch.sign, dtype=float), f64(h), f64(o), f64(robot.limits[:, 0]),
+            f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_))
 
 
-def _held_pose_one(red: Reduction, t: float) -> Array:
-    c, s = math.cos(t), math.sin(t)
-    r = c * np.eye(3) + s * red.hx + (1.0 - c) * red.hh
-    e = np.eye(4)
-    e[:3, :3] = r
-    e[:3, 3] = red.o - r @ red.o
-    return e
-
-
-def _subtarget_one(red: Reduction, target: Array, t: float) -> Array:
-    """:func:`subtargets` of one target (4, 4) at one NVO angle ``t``."""
-    if red.joint == 6:
-        if not red.backwards:
-            return target @ red.minv @ _held_pose_one(red, -t)
-        return _held_pose_one(red, t) @ red.m @ inverse_poses(target[None])[0]
-    if not red.backwards:
-        return _held_pose_one(red, -t) @ target
-    return red.m @ inverse_poses(target[None])[0] @ _held_pose_one(red, t)
-
-
-def _tries(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-           held: float | None, step: float
-           ) -> Iterator[list[tuple[float, list[float], float]]]:
-    """The rounds of :func:`_hold` for one target: lists of (held value, reference, cost
-    added to the squared distance to the reference)."""
-    if q0 is not None:
-        seeds = [[float(v) for v in q0]]
-    else:
-        seeds = _seeds(robot, target[None], 4)[0].tolist()
-    if held is not None:
-        yield [(held, seeds[0], 0.0)]
-        return
-    for s in seeds:
-        yield [(s[red.joint], s, 0.0)]
-    h0 = seeds[0][red.joint]
-    lo, hi = (float(x[0]) for x in window(robot, np.array([h0])))
-    rings = math.ceil(max(hi - h0, h0 - lo) / step)
-    for k in range(1, rings + 1, 2):
-        offs = [k * step, -k * step, (k + 1) * step, -(k + 1) * step]
-        yield [(min(max(h0 + o, lo), hi), seeds[0], 1e4 * abs(o)) for o in offs]
-
-
-def _newton_one(ctx: Any, free: Array, q: list[float], tp: list[float],
-                tr: list[list[float]]) -> list[float]:
-    """:func:`_newton` of one configuration (the compiled pose + Jacobian, NumPy for the
-    7x7 solve)."""
-    x = np.array(q, dtype=float)
-    tpa, tra = np.array(tp), np.array(tr)
-    for _ in range(NEWTON_STEPS):
-        p, r, jac = kinematics.pose_jacobian(ctx.sk.chain, x[None])
-        assert jac is not None
-        ep = tpa - p[0]
-        w, ang = _kernel.log_rotation_angle(tra @ r[0].T)
-        pe, ae = float(np.linalg.norm(ep)), float(ang[0])
-        if not (max(pe, ae) > 1e-16 and pe < 1e-3 and ae < 1e-3):
-            break
-        e = np.concatenate([ep, w[0]])
-        jf = jac[0][:, free]
-        x[free] += np.linalg.solve(jf.T @ jf + 1e-14 * np.eye(6), jf.T @ e)
-    return [float(v) for v in x]
-
-
-def _solve_one_scalar(robot: Robot, red: Reduction, target: Array, q0: Array | None,
-                      held: float | None, want: int | None, step: float,
-                      opts: dict[str, Any]
-                      ) -> tuple[list[float], int, tuple[float, float]] | None:
-    """Redundancy ``"hold"`` of one target: (q, branch) of the first try with a usable
-    candidate (the one nearest that try's reference), or None."""
-    ctx = analytic._context(robot)
-    closed = analytic._generated(red.st, "scalar")  # straight-line code, Python floats
-    j, order = red.joint, red.order
-    sj, oj = float(robot.chain.sign[j]), float(robot.chain.offset[j])
-    tl = target.tolist()
-    tp = [tl[0][3], tl[1][3], tl[2][3]]
-    tr = [row[:3] for row in tl[:3]]
-    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    bound = 0.1 * math.sqrt(7.0) + 1e-9  # largest move of an accepted polish
-    for group in _tries(robot, red, target, q0, held, step):
-        best: tuple[float, list[float], int, tuple[float, float]] | None = None
-        for value, ref, penalty in group:
-            t = value * sj + oj
-            raw = []
-            sub = _subtarget_one(red, target, t).tolist()
-            for b, (six, ok) in enumerate(closed(sub, analytic.GEOMETRY_TOL)):
-                if not ok or (want is not None and b != want):
-                    continue
-                theta = [0.0] * 7
-                for i, a in zip(order, six):
-                    theta[i] = a
-                theta[j] = t
-                q = [(a - o) * s for a, o, s in zip(theta, ctx.offset, ctx.sign)]
-                q[j] = value
-                q = analytic._wrap_one(q, ctx.lo, ctx.hi, ctx.rotary, ref)
-                q[j] = value  # the held value as given, not shifted by 2 pi
-                if all(lo - 1e-3 <= v <= hi + 1e-3 for v, lo, hi in zip(q, ctx.lo, ctx.hi)):
-                    raw.append((sum((a - c) * (a - c) for a, c in zip(q, ref)), b, q))
-            raw.sort(key=lambda c: c[0])
-            for d0, b, q in raw:
-                if best is not None and math.sqrt(d0 + penalty) > \
-                        math.sqrt(best[0]) + bound:
-                    break
-                qp, pe, ae = analytic._check_one(ctx, q, tp, tr, 0, ptol, rtol)
-                if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:
-                    qp = _newton_one(ctx, _free(robot), q, tp, tr)  # held joint kept
-                    if max(abs(a - c) for a, c in zip(qp, q)) > 0.1:
-                        continue  # Newton left the branch
-                    qp = analytic._wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
-                    qp[j] = q[j]
-                    qp, pe, ae = analytic._check_one(ctx, qp, tp, tr, 0, ptol, rtol)
-                if not (pe <= ptol and ae <= rtol):
-                    continue
-                if not all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi)):
-                    continue
-                d = sum((a - c) * (a - c) for a, c in zip(qp, ref)) + penalty
-                if best is None or d < best[0]:
-                    best = (d, list(qp), b, (pe, ae))
-        if best is not None:
-            return best[1], best[2], best[3]
-    return None
-
-
-def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
-              scalar: bool = True, **options: Any) -> SolverOutput:
-    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``; redundancy ``"hold"`` in
-    Python floats unless ``scalar`` is False (same schedule, same answer)."""
+def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
+              ) -> SolverOutput:
+    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1`` (its ``"hold"`` directly,
+    without the batch's bookkeeping, when it finds a branch)."""
+    options.pop("scalar", None)
     red = reduction(robot)
     assert red is not None
     target = np.asarray(target, float)
     fixed = options.get("fixed")
     held = _held_fixed(robot, red, fixed)
-    if (scalar and options.get("mode", "pose") == "pose"
-            and options.get("redundancy", "hold") == "hold"
+    if (options.get("mode", "pose") == "pose" and options.get("redundancy", "hold") == "hold"
             and (not fixed or held is not None)):
         sil = options.get("silhouette")
         if sil is not None and sil not in red.labels:
             raise ValueError(f"unknown silhouette {sil!r}; expected one of {red.labels}")
         want = None if sil is None else red.labels.index(sil)
-        got = _solve_one_scalar(robot, red, target, None if q0 is None else
-                                np.asarray(q0, float), held, want,
-                                options.get("step", STEP), options)
-        if got is not None:
-            return SolverOutput(q=np.array(got[0]), iterations=0, reason="converged",
-                                measured=got[2],  # FK errors of exactly this q
-                                info={"silhouette": red.labels[got[1]],
+        got = _hold(robot, red, target[None], None if q0 is None else
+                    np.asarray(q0, float)[None], held, want, options.get("step", STEP),
+                    options)
+        if got.found[0]:
+            return SolverOutput(q=got.q[0], iterations=0, reason="converged",
+                                info={"silhouette": red.labels[int(got.branch[0])],
                                       "held": robot.joint_names[red.joint]})
-    out = solve_batch(robot, np.asarray(target, float)[None],
-                      None if q0 is None else np.asarray(q0, float)[None], **options)
+    out = solve_batch(robot, target[None], None if q0 is None else
+                      np.asarray(q0, float)[None], **options)
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
                         info={"silhouette": out.info["silhouette"][0],
                               "held": out.info["held"]})
@@ -825,7 +566,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
                   step: float = STEP, **options: Any) -> list[SolverOutput]:
     """The self-motion of one target sampled at ``step`` (rad): at every held value of
-    :func:`grid` (plus ``q0``'s), each converged branch, labelled; within limits or not."""
+    :func:`grid` (plus ``q0``'s), each converged branch (coinciding branches once, as in
+    :func:`all_solutions_batch`), labelled; within limits or not."""
     red = reduction(robot)
     assert red is not None
     values = grid(robot, step)
@@ -834,14 +576,15 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
     t = np.asarray(target, float)[None]
     ref = None if q0 is None else np.asarray(q0, float)[None]
     q, conv, _ = candidates(robot, t, values[None], ref, inside_only=False, **options)
+    keep = distinct_slots(q[0], conv[0], robot.is_rotary)  # branches that coincide: once
     name = robot.joint_names[red.joint]
     out = []
-    for g, b in zip(*np.nonzero(conv[0])):
+    for g, b in zip(*np.nonzero(keep)):
         out.append(SolverOutput(q=q[0, g, b], iterations=0, reason="converged",
                                 info={"silhouette": red.labels[b],
                                       "branch": tuple(int(s) for s in red.branches[b]),
                                       "held": (name, float(values[g])),
-                                      "structure": f"{red.st.kind} ({name} held)"}))
+                                      "structure": f"{red.kind} ({name} held)"}))
     return out
 
 
@@ -867,16 +610,15 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None, *
                                  None if ref is None else ref[sub], inside_only=False,
                                  **options)
         q[sub] = qs
-        keep[sub] = analytic._first_distinct(qs.reshape(m * g, 8, dof),
-                                             conv.reshape(m * g, 8),
-                                             robot.is_rotary).reshape(m, g, 8)
+        keep[sub] = distinct_slots(qs.reshape(m * g, 8, dof), conv.reshape(m * g, 8),
+                                   robot.is_rotary).reshape(m, g, 8)
     name = robot.joint_names[red.joint]
     labels = tuple(f"{lab} {name}={v:+.4f}" for v in values for lab in red.labels)
     return SolverOutput(q=q.reshape(n, g * 8, dof), iterations=0, reason="converged",
                         info={"candidate": keep.reshape(n, g * 8), "labels": labels,
                               "branch": np.tile(red.branches, (g, 1)),
                               "held": (name, values),
-                              "structure": f"{red.st.kind} ({name} held)"})
+                              "structure": f"{red.kind} ({name} held)"})
 
 
 def _applies(robot: Robot) -> bool:

@@ -123,6 +123,10 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     return q, ok
 
 
+#: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
+KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder")
+
+
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:
     """``(H, P, R_home)`` of a 6-axis rotary chain: axes, offsets (m) and the TCP rotation
     at mechanical zero (so that a TCP target ``(R, p)`` is the family target
@@ -137,5 +141,5 @@ def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:
             np.asarray(fwd.rotations[0, -1] @ chain.tool, dtype=float))
 
 
-__all__ = ["BRANCHES", "GEOMETRY_TOL", "KERNELS", "Family", "arrays_of_chain",
+__all__ = ["BRANCHES", "GEOMETRY_TOL", "KERNELS", "KINDS", "Family", "arrays_of_chain",
            "detect_family", "solve"]
