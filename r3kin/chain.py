@@ -75,6 +75,12 @@ class Chain:
     def dof(self) -> int:
         return int(self.sign.shape[0])
 
+    @property
+    def row_map(self) -> Array:
+        """(n, 4) the row-driven joint map ``rot_mul, rot_off, tel_mul, tel_off``: row k
+        turns by ``rot_mul[k] * q[rot_joint[k]] + rot_off[k]`` (likewise extends)."""
+        return self.model[: self.n_rows, 4:8]
+
     def joint_values(self, q: Array) -> Array:
         """NVO joint values ``sign * q + offset`` for source values ``q`` (..., dof)."""
         return q * self.sign + self.offset

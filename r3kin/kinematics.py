@@ -3,7 +3,7 @@
 The arithmetic lives once, compiled, in :mod:`r3kin.kernels.fk` (one pass over the rows per
 configuration, a loop over the batch inside the kernel). This module allocates the outputs,
 picks the threaded driver for large batches, and keeps the paper's cascade
-(:func:`cascade_reference`, numpy) as an independent reference.
+(:func:`cascade_reference`, numpy, its own Rodrigues) as an independent reference.
 
 Every function here takes *source* joint values ``q`` of shape ``(M, dof)`` — a flat
 batch, C-contiguous float64; :class:`r3kin.robot.Robot` handles shapes and checks.
@@ -17,7 +17,6 @@ import numpy as np
 
 from . import kernels
 from .chain import Array, Chain
-from .rotation import r3_unchecked
 
 #: Configurations from which the threaded driver pays for its start-up (~10 us).
 PARALLEL_FROM = 2048
@@ -127,14 +126,24 @@ def frame_poses(chain: Chain, fwd: ForwardResult) -> Array:
     return out
 
 
-def cascade_reference(chain: Chain, theta: Array) -> tuple[Array, Array]:
-    """The paper's building-block cascade for one configuration ``theta`` (dof,) of NVO
-    joint values (``chain.joint_values(q)``) — numpy, the test oracle.
+def cascade_reference(chain: Chain, q: Array) -> tuple[Array, Array]:
+    """The paper's building-block cascade for one configuration ``q`` (dof,) of source
+    values — numpy, the test oracle.
 
-    Start with all home vectors; for row k in order: ``P_k = P_{k-1} + L_k v_k``; if row k is
-    rotary, rotate every later vector and the tool axes by ``R3(v_k, theta_k)`` about the
-    *current* vector ``v_k``. Returns the points ``(n + 1, 3)`` and the TCP pose ``(4, 4)``.
+    Each row's NVO value comes from the row-driven map, ``theta_k = mul_k * q[drv_k] +
+    off_k`` (:attr:`Chain.row_map`; a free row's ``mul, off`` are its ``sign, offset``, a
+    coupled row's fold in its mimic relation). Start with all home vectors; for row k in
+    order: ``P_k = P_{k-1} + L_k v_k`` (a telescope row adds its value to ``L_k``); if row
+    k is rotary, rotate every later vector and the tool axes by ``R3(v_k, theta_k)`` about
+    the *current* vector ``v_k``. Returns the points ``(n + 1, 3)`` (m) and the TCP pose
+    ``(4, 4)``.
+
+    Independent of :mod:`r3kin.kernels` by design: its own Rodrigues
+    (:func:`_rodrigues`, not :func:`r3kin.rotation.r3_unchecked`, which calls the
+    kernel's R3) and its own loop, so a kernel bug cannot hide in both sides of a test.
     """
+    q = np.asarray(q, dtype=float)
+    rot_mul, rot_off, tel_mul, tel_off = chain.row_map.T
     vectors = chain.u.copy()
     tool = chain.tool.T.copy()  # rows: tool axes, rotated like every other vector
     pos = chain.base.copy()
@@ -142,14 +151,25 @@ def cascade_reference(chain: Chain, theta: Array) -> tuple[Array, Array]:
     for k in range(chain.n_rows):
         length = chain.length[k]
         if chain.tel_joint[k] >= 0:
-            length = length + theta[chain.tel_joint[k]]
+            length = length + tel_mul[k] * q[chain.tel_joint[k]] + tel_off[k]
         pos = pos + length * vectors[k]
         pts.append(pos.copy())
         if chain.rot_joint[k] >= 0:
-            rot = r3_unchecked(vectors[k], np.asarray(theta[chain.rot_joint[k]]))
+            theta = rot_mul[k] * q[chain.rot_joint[k]] + rot_off[k]
+            rot = _rodrigues(vectors[k], float(theta))
             vectors[k + 1 :] = vectors[k + 1 :] @ rot.T
             tool = tool @ rot.T
     pose = np.eye(4)
     pose[:3, :3] = tool.T
     pose[:3, 3] = pos
     return np.array(pts), pose
+
+
+def _rodrigues(u: Array, a: float) -> Array:
+    """``R3(u, a) = cos a I + sin a [u]x + (1 - cos a) u u^T`` (3, 3) for a unit ``u`` (3,)
+    — the oracle's own copy, kept apart from the kernels on purpose (see
+    :func:`cascade_reference`)."""
+    c, s = np.cos(a), np.sin(a)
+    x, y, z = u
+    ux = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.asarray(c * np.eye(3) + s * ux + (1.0 - c) * np.outer(u, u), dtype=float)

@@ -1,6 +1,7 @@
 """Coupled (mimic) joints end to end: table format, FK/Jacobian, IK, URDF import/export,
-validation — against the same chain with every joint free, finite differences and
-Pinocchio (its plain model with the URDF's relation applied, and its own mimic model)."""
+validation — against the same chain with every joint free, finite differences, the paper's
+numpy cascade (:func:`r3kin.kinematics.cascade_reference`, no kernel code) and Pinocchio
+(its plain model with the URDF's relation applied, and its own mimic model)."""
 
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from r3kin import NvoTable, Robot, Row, TableError, Units
 from r3kin.cli import main
 from r3kin.coupling import has_coupling
 from r3kin.ik import analytic, planar, redundant, scara, search
+from r3kin.kinematics import cascade_reference
 from r3kin.table import Mimic
 from r3kin.tablefile import format_table, parse_table
 
@@ -68,6 +70,9 @@ def test_coupled_rows_follow_their_drivers(table, seed):
     for qi in q:
         qa = twin_q(table, free, qi)
         np.testing.assert_allclose(coupled.fk(qi), free.fk(qa), atol=1e-12)
+        ref_points, ref_pose = cascade_reference(coupled.chain, qi)  # the paper's cascade
+        np.testing.assert_allclose(coupled.fk(qi), ref_pose, atol=1e-12)
+        np.testing.assert_allclose(coupled.points(qi), ref_points, atol=1e-12)
         np.testing.assert_allclose(coupled.jacobian(qi),
                                    free.jacobian(qa) @ chain_rule(table, free, qi), atol=1e-9)
     np.testing.assert_allclose(coupled.jacobian(q[0]), numeric_jacobian(coupled, q[0]), atol=1e-6)
@@ -237,6 +242,8 @@ def test_finger_behind_mimic_joints_agrees_with_pinocchio(tmp_path):
         pose, jac = pin_fk_jac(own, TIP, qi)
         np.testing.assert_allclose(robot.fk(qi), pose, atol=1e-12)
         np.testing.assert_allclose(robot.jacobian(qi), jac, atol=1e-12)
+        # the oracle honours the relation too (checked against Pinocchio, not the kernels)
+        np.testing.assert_allclose(cascade_reference(robot.chain, qi)[1], pose, atol=1e-12)
     # 2) the plain model (every joint free) with the URDF's chain of mimics applied
     ref = PinocchioReference(pin.buildModelFromUrdf(str(GRIPPER)), robot.joint_names, TIP,
                              frame_names=robot.frame_names, mimics=urdf_mimics(GRIPPER.read_text()))
@@ -332,6 +339,7 @@ def test_a_finger_whose_mimic_driver_is_off_the_chain_is_a_valid_tip(rel, tip, d
         pose, jac = _pin_pose_jac(model, robot, tip, qi)
         np.testing.assert_allclose(robot.fk(qi), pose, atol=1e-12)
         np.testing.assert_allclose(robot.jacobian(qi), jac, atol=1e-12)
+        np.testing.assert_allclose(cascade_reference(robot.chain, qi)[1], pose, atol=1e-12)
     targets = np.array([_pin_pose_jac(model, robot, tip, qi)[0] for qi in q[:3]])
     res = robot.ik(targets)
     assert np.all(res.success), res.reason

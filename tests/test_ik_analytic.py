@@ -133,11 +133,11 @@ def test_intersect23_against_paper_cascade() -> None:
     ch = rob.chain
     q = sample_q(rob, 30, seed=5)
     for qi in q:
-        target = cascade_reference(ch, ch.joint_values(qi))[1]
+        target = cascade_reference(ch, qi)[1]
         sols = rob.ik_all(target, strategy="analytic", **TOL)
         qs = np.array([s.q for s in sols])
         assert _wrapped_distance(qs, qi, rob.is_rotary).min() < 1e-6
-        back = np.array([cascade_reference(ch, ch.joint_values(x))[1] for x in qs])
+        back = np.array([cascade_reference(ch, x)[1] for x in qs])
         perr, aerr = pose_errors(back, target[None])
         assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
 

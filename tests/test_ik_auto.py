@@ -13,7 +13,7 @@ from r3kin.rotation import rotation_distance
 
 
 def cascade_pose(robot: r3kin.Robot, q: np.ndarray) -> np.ndarray:
-    return cascade_reference(robot.chain, robot.chain.joint_values(q))[1]
+    return cascade_reference(robot.chain, q)[1]
 
 
 def targets_within_limits(robot: r3kin.Robot, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:

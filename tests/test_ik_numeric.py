@@ -153,10 +153,10 @@ def test_constructed_chain_against_paper_cascade() -> None:
     rob = _mixed_chain()
     q = sample_q(rob, 40, seed=9)
     ch = rob.chain
-    targets = np.array([cascade_reference(ch, ch.joint_values(qi))[1] for qi in q])
+    targets = np.array([cascade_reference(ch, qi)[1] for qi in q])
     res = rob.ik(targets, strategy="numeric", **TOL)
     assert res.success.all()
-    back = np.array([cascade_reference(ch, ch.joint_values(qi))[1] for qi in res.q])
+    back = np.array([cascade_reference(ch, qi)[1] for qi in res.q])
     perr, aerr = pose_errors(back, targets)
     assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
 

@@ -126,7 +126,7 @@ def test_product_form_equals_paper_cascade(table, seed):
     poses = robot.fk(q)
     points = robot.points(q)
     for i in range(3):
-        ref_points, ref_pose = cascade_reference(robot.chain, robot.chain.joint_values(q[i]))
+        ref_points, ref_pose = cascade_reference(robot.chain, q[i])
         np.testing.assert_allclose(points[i], ref_points, atol=1e-12)
         np.testing.assert_allclose(poses[i], ref_pose, atol=1e-12)
         np.testing.assert_allclose(poses[i, :3, 3], points[i, -1], atol=1e-12)
