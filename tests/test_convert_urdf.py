@@ -74,7 +74,8 @@ def test_committed_table_matches_pinocchio(name):
     assert src["file"] == CATALOG[name].file and src["tip_link"] == CATALOG[name].tip_link
     urdf = source_path(src)
     assert urdf.is_file() and urdf.is_relative_to(erd_share_dir())
-    model = pin.buildModelFromUrdf(str(urdf))
+    # a coupled chain (panda-right-finger): Pinocchio's own mimic model applies the relation
+    model = pin.buildModelFromUrdf(str(urdf), mimic=bool(robot.coupled_joints))
     assert robot.frame_names[0] == src["base_link"] and robot.frame_names[-1] == src["tip_link"]
     assert_matches_pinocchio(robot, model, src["tip_link"], sample_q(robot, 200))
 

@@ -91,6 +91,16 @@ CATALOG: dict[str, Source] = {
         "panda_link8 turned -45 deg about z); the fingers (one mimics the other) are not "
         "on the chain.",
     ),
+    "panda-right-finger": Source(
+        "robots/panda_description/urdf/panda.urdf", "panda_link0", "panda_rightfinger",
+        "Franka Emika Panda (example-robot-data panda.urdf), panda_link0 to the right finger",
+        "A coupled chain: the seven arm joints, then the right finger's slide "
+        "panda_finger_joint2, which mimics panda_finger_joint1 (multiplier 1, offset 0: both "
+        "fingers open by the same distance). Its driver panda_finger_joint1 moves the left "
+        "finger, off this chain, so it is a table driver: the robot's 8th variable, which "
+        "turns no row itself and slides the last row through the coupling. Tip "
+        "panda_rightfinger.",
+    ),
     "kinova": Source(
         "robots/kinova_description/robots/kinova.urdf", "j2s6s200_link_base",
         "j2s6s200_end_effector",
