@@ -112,14 +112,21 @@ def test_free_joint_above_the_base_is_allowed(tmp_path):
 @pytest.mark.parametrize("name", list(CATALOG))
 def test_mjcf_saved_by_mujoco_from_bundled_urdfs(tmp_path, name):
     from r3kin_validation.mujoco_model import model_from_urdf
+    from r3kin_validation.urdf_mimic import urdf_mimics
 
     src = CATALOG[name]
-    model = model_from_urdf(erd_share_dir() / src.file)
+    urdf = erd_share_dir() / src.file
+    model = model_from_urdf(urdf)
     saved = tmp_path / f"{name}.xml"
     mujoco.mj_saveLastXML(str(saved), model)
     robot = from_mjcf(saved, base_body=src.base_link, tip_body=src.tip_link)
     ref = mujoco.MjModel.from_xml_path(str(saved))
-    assert mj_worst(robot, ref, qs(robot, 15), body=src.tip_link) <= TOL
+    # MuJoCo keeps a URDF <mimic> as a joint equality (polycoef = offset, multiplier), which
+    # from_mjcf reads as the same coupling (panda-right-finger)
+    relations = {y: (x, o, m) for y, (x, m, o) in urdf_mimics(urdf.read_text()).items()
+                 if y in robot.coupled_joints}
+    assert set(relations) == set(robot.coupled_joints)
+    assert mj_worst(robot, ref, qs(robot, 15), body=src.tip_link, relations=relations) <= TOL
 
 
 # -- refusals name the file and the element -------------------------------------------------

@@ -16,7 +16,9 @@ Conventions:
   (rad, m); ball and free joints off the chain stay at their ``qpos0``;
 * each hinge/slide joint on the chain keeps its name (unnamed joints are called
   ``BODY_joint0``, ``BODY_joint1``... in the body's order); each named body on the chain is a
-  named frame at its origin, and so is the tip site.
+  named frame at its origin, and so is the tip site;
+* an active linear ``<equality><joint>`` makes joint1 a coupled row following joint2
+  (:mod:`r3kin.convert.mjcf_equality`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from ..errors import MissingDependency
 from ..robot import Robot
 from ..table import TableError
 from .compact import Axis, FrameSpec, Waypoint, build_table
+from .mjcf_equality import chain_equalities
 
 Array = NDArray[np.float64]
 
@@ -234,13 +237,16 @@ def from_mjcf(
     ------
     TableError : naming the file and the body, joint or site: the file does not compile
         (MuJoCo's message names the element and line), a missing body or site, a tip not
-        below the base, a branching tree without a tip, a ball or free joint on the chain.
+        below the base, a branching tree without a tip, a ball or free joint on the chain,
+        a joint equality on the chain that is not linear (see
+        :mod:`r3kin.convert.mjcf_equality`).
     """
     mujoco = import_mujoco()
     p = Path(path)
     file = str(p)
     model = compile_mjcf(p)
     chain = resolve_chain(model, file, base_body, tip_body, tip_site)
+    mimics, drivers = chain_equalities(model, chain.joints, file)
     data = mujoco.MjData(model)
     data.qpos[:] = zero_configuration(model)
     mujoco.mj_kinematics(model, data)
@@ -260,7 +266,8 @@ def from_mjcf(
             limits = (lo, hi) if bool(model.jnt_limited[j]) else None
             steps.append(Axis(joint_name(model, j), kind,  # type: ignore[arg-type]
                               np.array(data.xaxis[j], dtype=float),
-                              np.array(data.xanchor[j], dtype=float), limits))
+                              np.array(data.xanchor[j], dtype=float), limits,
+                              mimic=mimics.get(joint_name(model, j))))
         named = bool(model.body(body).name)
         steps.append(Waypoint(np.array(data.xpos[body], dtype=float),
                               FrameSpec(body_name(model, body), rot(data.xmat[body]))
@@ -287,5 +294,6 @@ def from_mjcf(
         title=title if title is not None else
         f"{source['model']}: {base_name} -> {tip_label} (from {p.name})",
         source=source,
+        drivers=drivers,  # joint-equality drivers off the chain: free joints that turn no row
     )
     return Robot(table)

@@ -40,12 +40,15 @@ def chain_mimics(chain: Sequence[Any], joints: Mapping[str, Any], file: str
         seen = [j.name]
         cur = _driver(j.name, j.mimic.joint, joints, file)
         while cur.name not in on_chain and cur.mimic is not None:  # follow it off the chain
-            if cur.name in seen:
+            if cur.name in seen:  # (a cycle back to j itself is caught below)
                 raise TableError("mimic joints form a cycle: "
                                  + " -> ".join(repr(n) for n in [*seen, cur.name]), file=file)
             seen.append(cur.name)
             mult, off = mult * cur.mimic.multiplier, mult * cur.mimic.offset + off
             cur = _driver(cur.name, cur.mimic.joint, joints, file)
+        if cur.name == j.name:  # back to j through joints off the chain
+            raise TableError("mimic joints form a cycle: "
+                             + " -> ".join(repr(n) for n in [*seen, cur.name]), file=file)
         out[j.name] = Mimic(cur.name, mult, off)
         if cur.name not in on_chain and all(d.name != cur.name for d in drivers):
             drivers.append(cur)

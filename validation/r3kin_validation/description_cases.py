@@ -107,7 +107,7 @@ def mjcf_case(robot: Robot, path: Path, name: str, kind: str,
               references: Sequence[str]) -> Case:
     """A robot converted from an MJCF file, against MuJoCo's model of the same file (and
     Pinocchio's MJCF parser when asked for)."""
-    from .mujoco_model import MujocoReference, model_from_mjcf
+    from .mujoco_model import model_from_mjcf
 
     src = robot.table.source
     site = src.get("tip_site")
@@ -115,9 +115,7 @@ def mjcf_case(robot: Robot, path: Path, name: str, kind: str,
     case = Case(name, kind, f"{path.name} ({src.get('base_body', '?')} -> {tip})", robot)
     if "mujoco" in references:
         _add(case, "mujoco-mjcf",
-             lambda: MujocoReference(model_from_mjcf(path), robot.joint_names, tip,
-                                     tip_is_site=bool(site), frame_names=robot.frame_names,
-                                     label="mujoco-mjcf"))
+             lambda: _mjcf_reference(model_from_mjcf(path), robot, tip, bool(site)))
     if "pinocchio" in references:
         case.mapping_errors["pinocchio-mjcf"] = (
             "Pinocchio is not a reference for MJCF files in r3kin validate (its MJCF parser "
@@ -125,6 +123,16 @@ def mjcf_case(robot: Robot, path: Path, name: str, kind: str,
     if case.ik_reference is None:
         case.ik_reference = case.references.get("mujoco-mjcf")  # type: ignore[assignment]
     return case
+
+
+def _mjcf_reference(model: Any, robot: Robot, tip: str, site: bool) -> Any:
+    """MuJoCo's model of the MJCF, with its joint equalities applied (kinematics ignores
+    them) as the file states them."""
+    from .mujoco_model import MujocoReference, mjcf_mimics
+
+    return MujocoReference(model, robot.joint_names, tip, tip_is_site=site,
+                           frame_names=robot.frame_names, label="mujoco-mjcf",
+                           mimics=mjcf_mimics(model))
 
 
 def disagreement_checks(case: Case, q: Array, results: Mapping[str, Any],

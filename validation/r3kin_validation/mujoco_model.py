@@ -52,6 +52,23 @@ def model_from_mjcf(path: str | os.PathLike[str]) -> Any:
     return compile_mjcf(path)
 
 
+def mjcf_mimics(model: Any) -> dict[str, tuple[str, float, float]]:
+    """The compiled model's active linear joint equalities as mimic relations about
+    ``qpos = 0``: joint1 -> (joint2, a1, y0 + a0 - a1 x0), from MuJoCo's ``y - y0 = a0 +
+    a1 (x - x0)`` with ``y0, x0`` the joints' ``qpos0`` (read here from ``eq_data``, not
+    from r3kin). Locks (no joint2) and higher-order polynomials are left out."""
+    out: dict[str, tuple[str, float, float]] = {}
+    for e in range(model.neq):
+        y, x = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        a = np.asarray(model.eq_data[e, :5], dtype=float)
+        if int(model.eq_type[e]) != 2 or not model.eq_active0[e] or x < 0 or a[2:].any():
+            continue  # 2: mjEQ_JOINT
+        y0, x0 = (float(model.qpos0[int(model.jnt_qposadr[j])]) for j in (y, x))
+        out[joint_name(model, y)] = (joint_name(model, x), float(a[1]),
+                                     y0 + float(a[0]) - float(a[1]) * x0)
+    return out
+
+
 def urdf_for_mujoco(text: str) -> str:
     """The URDF ``text`` with geometry removed and the MuJoCo compiler options above."""
     root = ET.fromstring(text)
