@@ -24,14 +24,20 @@ TALOS = "robots/talos_data/robots/talos_reduced.urdf"
 @pytest.mark.parametrize("name", list(CATALOG))
 def test_bundled_tables_agree_with_mujoco_compiling_their_urdf(name):
     from r3kin_validation.mujoco_model import model_from_urdf
+    from r3kin_validation.urdf_mimic import urdf_mimics
 
     robot = r3kin.load(name)
-    model = model_from_urdf(erd_share_dir() / CATALOG[name].file)
+    urdf = erd_share_dir() / CATALOG[name].file
+    model = model_from_urdf(urdf)
+    # MuJoCo keeps a URDF <mimic> as a joint equality, which kinematics ignores: apply the
+    # URDF's relation to the followers of this chain (panda-right-finger)
+    relations = {y: (x, o, m) for y, (x, m, o) in urdf_mimics(urdf.read_text()).items()
+                 if y in robot.coupled_joints}
     q = np.random.default_rng(3).uniform(-2, 2, size=(12, robot.dof))
     lim = robot.limits
     q = np.clip(q, np.where(np.isfinite(lim[:, 0]), lim[:, 0], -2),
                 np.where(np.isfinite(lim[:, 1]), lim[:, 1], 2))
-    assert mj_worst(robot, model, q, body=CATALOG[name].tip_link) <= TOL
+    assert mj_worst(robot, model, q, body=CATALOG[name].tip_link, relations=relations) <= TOL
 
 
 def test_all_chains_of_baxter_validate(tmp_path, capsys):

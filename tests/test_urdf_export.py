@@ -34,7 +34,8 @@ def frame_link(robot, name):
 def check_export(robot, path, q):
     """Pinocchio's model of the export: TCP, every kink point and frame equal r3kin's."""
     robot.to_urdf(path)
-    model = pin.buildModelFromUrdf(str(path))
+    # a coupled chain (panda-right-finger): Pinocchio's mimic model applies the <mimic>
+    model = pin.buildModelFromUrdf(str(path), mimic=bool(robot.coupled_joints))
     data = model.createData()
     assert model.nq >= robot.dof
     tcp, points, frames = robot.fk(q), robot.points(q), robot.frames(q)
