@@ -482,6 +482,19 @@ def test_a_cycle_of_urdf_mimics_off_the_chain_is_refused(tmp_path):
         r3kin.from_urdf(path, tip_link=TIP)
 
 
+def test_a_cycle_of_urdf_mimics_back_to_a_chain_joint_is_refused(tmp_path):
+    """pad_joint (on the chain) mimics other_knuckle_joint (off it), which mimics pad_joint."""
+    path = tmp_path / "cycle.urdf"
+    text = GRIPPER.read_text().replace('joint="inner_finger_joint" multiplier="0.01"',
+                                       'joint="other_knuckle_joint" multiplier="0.01"')
+    path.write_text(text.replace('<mimic joint="finger_joint" multiplier="-1" offset="0"/>',
+                                 '<mimic joint="pad_joint" multiplier="-1"/>'))
+    with pytest.raises(TableError, match=re.escape(
+            f"{path}: mimic joints form a cycle: 'pad_joint' -> 'other_knuckle_joint' -> "
+            "'pad_joint'")):
+        r3kin.from_urdf(path, tip_link=TIP)
+
+
 @given(st.sampled_from(['"rotary"', '"telescope"', '"fixed"', "1", '""']),
        st.sampled_from(["", "limits = [0.0, 1.0]", "limits = [1.0, 0.0]", "limits = []",
                         'limits = "x"', "sign = -1"]),
