@@ -49,7 +49,7 @@ QUATERNION = ("qw", "qx", "qy", "qz")
 QUAT_TOLERANCE = 1e-3
 
 
-class MeasurementError(ValueError):
+class MeasurementError(InputError):
     """A measurement file that cannot be used; names the file, line and column."""
 
     def __init__(self, message: str, *, file: str = "<string>", line: int | None = None,

@@ -61,5 +61,5 @@ def test_non_finite_origin_is_refused(tmp_path):
 def test_zero_axis_is_refused(tmp_path):
     path = urdf(tmp_path, LIMIT)
     path.write_text(path.read_text().replace('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>'))
-    with pytest.raises(TableError, match=r"pb\.urdf: joint 'j2' has a zero axis"):
+    with pytest.raises(TableError, match=r"pb\.urdf: joint 'j2': <axis xyz> is zero"):
         from_urdf(path)
