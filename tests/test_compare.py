@@ -146,3 +146,80 @@ def test_fuzz_map_option_raises_only_value_errors(text):
         map_joints(a, a, mapping)
     except ValueError as exc:
         assert "--map" in str(exc) or "joint" in str(exc)
+
+
+# -- xacro and MJCF sides (the converters' own tests check them against Pinocchio/MuJoCo) ----
+_MJCF = """<mujoco model="two"><worldbody>
+<body name="b1" pos="0 0 0.2"><joint name="j1" axis="0 0 1"/><geom size=".05"/>
+  <body name="b2" pos="0 0.05 0.3"><joint name="j2" axis="0 1 0"/><geom size=".05"/>
+    <site name="tcp" pos="{x} 0 0"/></body></body></worldbody></mujoco>"""
+
+_URDF_TWO = """<robot name="two"><link name="world"/><link name="b1"/><link name="b2"/>
+<link name="tcp"/>
+<joint name="j1" type="continuous"><parent link="world"/><child link="b1"/>
+  <origin xyz="0 0 0.2"/><axis xyz="0 0 1"/></joint>
+<joint name="j2" type="continuous"><parent link="b1"/><child link="b2"/>
+  <origin xyz="0 0.05 0.3"/><axis xyz="0 1 0"/></joint>
+<joint name="t" type="fixed"><parent link="b2"/><child link="tcp"/>
+  <origin xyz="0.1 0 0"/></joint></robot>"""
+
+
+@pytest.mark.parametrize(("reach", "expect"), [("0.4", 0), ("0.41", 1)])
+def test_xacro_side_against_its_hand_written_urdf(tmp_path, reach, expect, capsys):
+    pytest.importorskip("xacro")
+    from test_convert_xacro import make_packages, plain_urdf
+
+    xacro_file, packages = make_packages(tmp_path)
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(plain_urdf(0.4))
+    args = ["compare", str(xacro_file), str(urdf), "--tip", "tool0", "--samples", "50",
+            "--xacro-arg", f"reach:={reach}"]
+    for name, folder in packages.items():
+        args += ["--package", f"{name}={folder}"]
+    assert main(args) == expect
+    out = capsys.readouterr().out
+    assert ("FAIL" in out) == bool(expect)
+
+
+@pytest.mark.parametrize(("x", "expect"), [("0.1", 0), ("0.1001", 1)])
+def test_mjcf_side_with_tip_site_against_a_urdf(tmp_path, x, expect):
+    pytest.importorskip("mujoco")
+    mjcf = tmp_path / "two.xml"
+    mjcf.write_text(_MJCF.format(x=x))
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text(_URDF_TWO)
+    assert main(["compare", str(mjcf), str(urdf), "--tip-site-a", "tcp", "--tip-b", "tcp",
+                 "--samples", "50"]) == expect
+    # --tip-site (both) reaches the MJCF side only; --tip names the URDF link.
+    assert main(["compare", str(urdf), str(mjcf), "--tip-site", "tcp", "--tip-a", "tcp",
+                 "--samples", "50"]) == expect
+
+
+def test_description_options_on_the_wrong_side_exit_2(tmp_path, capsys):
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text(_URDF_TWO)
+    assert main(["compare", str(urdf), "ur5", "--tip-site", "tcp"]) == 2
+    assert "--tip-site" in capsys.readouterr().err
+    assert main(["compare", str(urdf), "ur5", "--xacro-arg", "a:=1"]) == 2
+    assert "xacro" in capsys.readouterr().err
+    assert main(["calibrate", "ur5", "--plan", "5", "--tip-site", "tcp"]) == 2
+    assert "--tip-site" in capsys.readouterr().err
+
+
+def test_calibrate_plans_on_a_mjcf_and_a_xacro_model(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    pytest.importorskip("xacro")
+    from test_convert_xacro import make_packages
+
+    mjcf = tmp_path / "two.xml"
+    mjcf.write_text(_MJCF.format(x="0.1"))
+    out = tmp_path / "plan.csv"
+    assert main(["calibrate", str(mjcf), "--tip-site", "tcp", "--plan", "8", "-o",
+                 str(out), "--no-progress"]) == 0
+    assert out.read_text().count("\n") >= 8
+    xacro_file, packages = make_packages(tmp_path / "x")
+    args = ["calibrate", str(xacro_file), "--tip", "tool0", "--plan", "8", "-o",
+            str(tmp_path / "plan2.csv"), "--no-progress"]
+    for name, folder in packages.items():
+        args += ["--package", f"{name}={folder}"]
+    assert main(args) == 0

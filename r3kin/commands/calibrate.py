@@ -40,14 +40,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    from .convert import add_description_options
+
     p.add_argument("robot", metavar="TABLE",
-                   help="bundled robot, NVO table, DH table or URDF (the nominal model)")
+                   help="bundled robot, NVO table, DH table, URDF, xacro or MJCF file "
+                   "(the nominal model)")
     p.add_argument("measurements", nargs="?", metavar="MEASUREMENTS",
                    help=".csv or .json measurement file")
     p.add_argument("-o", "--output", metavar="FILE",
                    help="calibrated table (.toml); with --plan the configurations (.csv)")
-    p.add_argument("--base", dest="base_link", metavar="LINK", help="URDF base link")
-    p.add_argument("--tip", dest="tip_link", metavar="LINK", help="URDF tip link")
+    p.add_argument("--base", dest="base_link", metavar="LINK",
+                   help="base link (URDF, xacro) or body (MJCF)")
+    p.add_argument("--tip", dest="tip_link", metavar="LINK",
+                   help="tip link (URDF, xacro) or body (MJCF)")
+    add_description_options(p)
     p.add_argument("--params", default="all", metavar="GROUPS",
                    help="comma-separated subset of base,tool,offsets,lengths,directions "
                    "(default all)")
@@ -72,8 +78,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..robot_source import load_robot
+    from .convert import description_kwargs
 
-    robot = load_robot(args.robot, base_link=args.base_link, tip_link=args.tip_link)
+    robot = load_robot(args.robot, base_link=args.base_link, tip_link=args.tip_link,
+                       tip_site=args.tip_site, **description_kwargs(args))
     units = robot.table.units
     sigma = (1e-4 if args.sigma_pos is None else args.sigma_pos * units.length_scale,
              1e-4 if args.sigma_rot is None else args.sigma_rot * units.angle_scale)
