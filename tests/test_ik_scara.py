@@ -150,16 +150,17 @@ def test_a_general_scara_table() -> None:
 
 
 @pytest.mark.parametrize("mode", ["pose", "position+yaw", "position"])
-def test_single_target_fast_path_agrees_with_the_batch(fig3: r3kin.Robot, mode: str) -> None:
+def test_one_target_equals_its_row_of_a_1000_row_batch(fig3: r3kin.Robot, mode: str) -> None:
+    """The compiled kernel loops over the batch: N = 1 gives exactly row i of N = 1000."""
     for rob in (fig3, general_scara()):
-        q = sample_q(rob, 40, 6)
+        q = sample_q(rob, 1000, 6)
         targets = rob.fk(q)
         for q0 in (None, q):
             for elbow in (None, "left", "right"):
                 batch = scara.run(rob, targets, q0, mode=mode, elbow=elbow)
-                for i in range(0, 40, 3):
-                    one = scara.run_one(rob, targets[i], None if q0 is None else q0[i],
-                                        mode=mode, elbow=elbow)
-                    np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9, rtol=0)
-                    assert one.reason == batch.reason[i]
-                    assert one.info["silhouette"] == batch.info["silhouette"][i]
+                for i in range(0, 1000, 97):
+                    one = scara.run(rob, targets[i:i + 1], None if q0 is None else q0[i:i + 1],
+                                    mode=mode, elbow=elbow)
+                    np.testing.assert_array_equal(one.q[0], batch.q[i])
+                    assert one.reason[0] == batch.reason[i]
+                    assert one.info["silhouette"][0] == batch.info["silhouette"][i]

@@ -32,18 +32,19 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from ..chain import Array, per_chain
-from ..rotation import r3_unchecked
-from .planar import _wrapdist, davenport, davenport1, to_source
+from ..geometry._vec import add, m3, mm, mv, scale, v3
+from ..geometry._vec import rot as rot3
+from ..geometry.turn_split import turn_split_one
 from .solve import SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
     from ..robot import Robot
 
 IntArray = NDArray[np.intp]
-_Z = np.array([0.0, 0.0, 1.0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,18 +121,25 @@ def _detect(robot: Robot) -> ScaraStructure | None:
     )
 
 
-def _tail(robot: Robot, st: ScaraStructure, theta: Array) -> tuple[Array, Array]:
-    """Ball rotation (N, 3, 3) and tail vector (N, 3) in the frame before the yaw."""
+@per_chain
+def _kernel_args(robot: Robot) -> tuple[Any, ...]:
+    """The chain and structure arrays :func:`_scara_kernel` takes (built once per robot)."""
+    st = structure(robot)
+    assert st is not None
     ch = robot.chain
-    nt = theta.shape[0]
-    rot = np.broadcast_to(np.eye(3), (nt, 3, 3)).copy()
-    off = np.zeros((nt, 3))
-    for k in st.tail_rows:
-        if ch.length[k] != 0.0:
-            off += ch.length[k] * (rot @ ch.u[k])
-        if ch.rot_joint[k] >= 0:
-            rot = rot @ r3_unchecked(ch.u[k], theta[:, ch.rot_joint[k]])
-    return rot, off
+    tr = st.tail_rows
+    return (np.ascontiguousarray(ch.tool, dtype=float), ch.sign.astype(float),
+            ch.offset.astype(float), ch.is_rotary.astype(np.bool_),
+            robot.limits[:, 0].astype(float), robot.limits[:, 1].astype(float),
+            st.z_joints.astype(np.int64), st.z_sign.astype(float), int(st.stroke),
+            float(st.stroke_dir), st.shoulder.astype(float), st.links.astype(float),
+            float(st.z0), st.ball_joints.astype(np.int64),
+            np.ascontiguousarray(st.ball_axes, dtype=float).reshape(-1, 3),
+            ch.length[tr].astype(float), np.ascontiguousarray(ch.u[tr], dtype=float),
+            ch.rot_joint[tr].astype(np.int64))
+
+
+_MODES = {"pose": 0, "position+yaw": 1, "position": 2}
 
 
 def _elbow_side(value: Any) -> list[float]:
@@ -142,228 +150,153 @@ def _elbow_side(value: Any) -> list[float]:
     raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {value!r}")
 
 
-def _closed_form(robot: Robot, st: ScaraStructure, targets: Array, ref: Array, mode: str,
-                 elbow: Array, ball: Array) -> tuple[Array, NDArray[np.bool_], list[str]]:
-    """NVO values (N, dof), ok flags and reasons for one elbow side and ball branch each."""
-    ch = robot.chain
-    nt = targets.shape[0]
-    theta_r = np.asarray(ch.joint_values(ref), dtype=float)
-    theta = theta_r.copy()
-    ok = np.ones(nt, dtype=bool)
-    reasons = [""] * nt
-    r_n = targets[:, :3, :3] @ ch.tool.T
-    zsum = np.sum(theta_r[:, st.z_joints] * st.z_sign, axis=1)  # q0's yaw
-    if mode == "pose" and st.ball_joints.size == 2:
-        phi, t1, t2, feas, _ = davenport(r_n, _Z, st.ball_axes[0], st.ball_axes[1], ball,
-                                         zsum)
-        theta[:, st.ball_joints[0]] = t1
-        theta[:, st.ball_joints[1]] = t2
-        for i in np.flatnonzero(~feas):
-            reasons[i] = "tool tilt out of the ball joint's reach"
-        ok &= feas
-        yaw = phi
-        brot, tail = _tail(robot, st, theta)
-    else:
-        brot, tail = _tail(robot, st, theta)
-        if mode == "position":
-            yaw = zsum
-        else:  # heading of the TCP x axis in top view (position+yaw; pose without ball)
-            xt = targets[:, :2, 0]
-            xh = (brot @ ch.tool)[:, :2, 0]
-            yaw = np.arctan2(xt[:, 1], xt[:, 0]) - np.arctan2(xh[:, 1], xh[:, 0])
-    rz = r3_unchecked(_Z, yaw)
-    f = targets[:, :3, 3] - np.einsum("nij,nj->ni", rz, tail)
-    # Stroke.
-    theta[:, st.stroke] = (f[:, 2] - st.z0) * st.stroke_dir
-    # Top view: shoulder -> elbow -> wrist axis (the roll axis) -> F.
-    c, s = np.cos(yaw), np.sin(yaw)
-    l3 = st.links[2]
-    wrist = f[:, :2] - np.stack([c * l3[0] - s * l3[1], s * l3[0] + c * l3[1]], axis=1)
-    d = wrist - st.shoulder
-    dist = np.linalg.norm(d, axis=1)
-    a, b = (float(np.linalg.norm(v)) for v in st.links[:2])
-    x = (dist**2 + a * a - b * b) / (2.0 * np.maximum(dist, 1e-300))
-    reach = (x * x <= a * a * (1 + 1e-12)) & (dist > 1e-12)
-    for i in np.flatnonzero(~reach & ok):
-        reasons[i] = (f"target out of reach (wrist axis {dist[i]:.6g} m from the shoulder "
-                      f"axis; the arms reach {abs(a - b):.6g} to {a + b:.6g} m)")
-    ok &= reach
-    x = np.clip(x, -a, a)
-    h = np.sqrt(np.maximum(a * a - x * x, 0.0))
-    safe = np.maximum(dist, 1e-300)[:, None]
-    du = np.where(dist[:, None] > 1e-12, d / safe, np.array([1.0, 0.0]))
-    left = np.stack([-du[:, 1], du[:, 0]], axis=1)
-    elb = st.shoulder + x[:, None] * du + (elbow * h)[:, None] * left
-    ang = [np.arctan2(v[1], v[0]) for v in st.links[:2]]
-    e1 = elb - st.shoulder
-    e2 = wrist - elb
-    phi1 = np.arctan2(e1[:, 1], e1[:, 0]) - ang[0]
-    phi2 = np.arctan2(e2[:, 1], e2[:, 0]) - ang[1]
-    theta[:, st.z_joints[0]] = st.z_sign[0] * phi1
-    theta[:, st.z_joints[1]] = st.z_sign[1] * (phi2 - phi1)
-    theta[:, st.z_joints[2]] = st.z_sign[2] * (yaw - phi2)
-    return theta, ok, reasons
-
-
 def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
         elbow: str | None = None, ball: str | None = None, **_: Any) -> SolverOutput:
-    """Solve ``targets`` (N, 4, 4); branches not fixed by options are nearest ``q0``."""
+    """Solve ``targets`` (N, 4, 4); branches not fixed by options are nearest ``q0``
+    (source values (N, dof) or (dof,)). One compiled kernel serves N = 1 and large N."""
     st = structure(robot)
     if st is None:
         raise ValueError(f"robot {robot.name!r} is not a SCARA chain")
     n = targets.shape[0]
-    ref = np.broadcast_to(robot.zero() if q0 is None else np.asarray(q0, dtype=float),
-                          (n, robot.dof)).copy()
+    ref = np.ascontiguousarray(np.broadcast_to(
+        robot.zero() if q0 is None else np.asarray(q0, dtype=float), (n, robot.dof)))
     elbows = _elbow_side(elbow)
     balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
-    if st.ball_joints.size == 0 or mode != "pose":
+    with_ball = st.ball_joints.size == 2 and mode == "pose"
+    if not with_ball:
         balls = [1.0]
-    combos = [(e, b) for e in elbows for b in balls]
-    nc = len(combos)
-    cb = np.repeat(np.array(combos), n, axis=0)
-    tt = np.tile(targets, (nc, 1, 1))
-    rr = np.tile(ref, (nc, 1))
-    theta, ok, reasons = _closed_form(robot, st, tt, rr, mode, cb[:, 0], cb[:, 1])
-    q = to_source(robot, theta, rr)
-    inside = robot.within_limits(q)
-    score = (_wrapdist(robot, q, rr) if q0 is not None else np.repeat(np.arange(nc), n) * 1.0)
-    score = score + np.where(ok, 0.0, 1e12) + np.where(inside, 0.0, 1e6)
-    pick = np.argmin(score.reshape(nc, n), axis=0)
-    idx = pick * n + np.arange(n)
-    labels = [("left" if cb[i, 0] > 0 else "right")
-              + ("" if st.ball_joints.size == 0 or mode != "pose" else
-                 ("/ball+" if cb[i, 1] > 0 else "/ball-")) for i in idx]
-    return SolverOutput(q=q[idx], iterations=np.zeros(n, dtype=int),
-                        reason=[reasons[i] or "converged" for i in idx],
+    q = np.empty((n, robot.dof))
+    code = np.empty(n, dtype=np.int64)
+    dist = np.empty(n)
+    pick = np.empty((n, 2))
+    _scara_kernel(np.ascontiguousarray(targets, dtype=float), ref, *_kernel_args(robot),
+                  _MODES.get(mode, 1), np.array(elbows), np.array(balls), q0 is not None,
+                  q, code, dist, pick)
+    a, b = (float(np.linalg.norm(v)) for v in st.links[:2])
+    reasons = [_REASONS[c] if c < 2 else
+               (f"target out of reach (wrist axis {dist[i]:.6g} m from the shoulder "
+                f"axis; the arms reach {abs(a - b):.6g} to {a + b:.6g} m)")
+               for i, c in enumerate(code.tolist())]
+    labels = [("left" if e > 0 else "right")
+              + (("/ball+" if bb > 0 else "/ball-") if with_ball else "")
+              for e, bb in pick.tolist()]
+    return SolverOutput(q=q, iterations=np.zeros(n, dtype=int), reason=reasons,
                         info={"silhouette": labels})
 
 
-def _r3rows(u: tuple[float, float, float], a: float) -> list[list[float]]:
-    c, s = math.cos(a), math.sin(a)
-    v = 1.0 - c
-    x, y, z = u
-    return [[x * x * v + c, x * y * v - z * s, x * z * v + y * s],
-            [y * x * v + z * s, y * y * v + c, y * z * v - x * s],
-            [z * x * v - y * s, z * y * v + x * s, z * z * v + c]]
+_REASONS = ("converged", "tool tilt out of the ball joint's reach")
 
 
-def _mm(a: list[list[float]], b: list[list[float]]) -> list[list[float]]:
-    return [[a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j] for j in range(3)]
-            for i in range(3)]
+@njit(cache=True)
+def _tail(tail_len, tail_u, tail_rj, theta):
+    """Ball rotation (M3) and tail vector (V3) in the frame before the yaw."""
+    rot = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    off = (0.0, 0.0, 0.0)
+    for k in range(tail_len.shape[0]):
+        u = v3(tail_u, k)
+        if tail_len[k] != 0.0:
+            off = add(off, scale(tail_len[k], mv(rot, u)))
+        if tail_rj[k] >= 0:
+            rot = mm(rot, rot3(u, theta[tail_rj[k]]))
+    return rot, off
 
 
-def run_one(robot: Robot, target: Array, q0: Array | None, *, mode: str = "pose",
-            elbow: str | None = None, ball: str | None = None, **_: Any) -> SolverOutput:
-    """:func:`run` for one target in Python floats (numpy's per-call overhead dominates a
-    single target); tests/test_ik_scara.py checks both paths agree."""
-    st = structure(robot)
-    if st is None:
-        raise ValueError(f"robot {robot.name!r} is not a SCARA chain")
-    ch = robot.chain
-    ref = [float(x) for x in (robot.zero() if q0 is None else np.asarray(q0, dtype=float))]
-    sign = ch.sign.tolist()
-    off = ch.offset.tolist()
-    th = [x * s + o for x, s, o in zip(ref, sign, off)]
-    rot = (target[:3, :3] @ ch.tool.T).tolist()
-    pos = target[:3, 3].tolist()
-    elbows = _elbow_side(elbow)
-    balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
-    nball = int(st.ball_joints.size)
-    if nball == 0 or mode != "pose":
-        balls = [1.0]
-    zj = [int(j) for j in st.z_joints]
-    zs = [float(x) for x in st.z_sign]
-    zsum = sum(th[j] * s for j, s in zip(zj, zs))
-    a = math.hypot(*st.links[0])
-    b = math.hypot(*st.links[1])
-    ang = [math.atan2(float(v[1]), float(v[0])) for v in st.links[:2]]
-    l3 = (float(st.links[2][0]), float(st.links[2][1]))
-    sh = (float(st.shoulder[0]), float(st.shoulder[1]))
-    lo, hi = robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist()
-    rotary = ch.is_rotary.tolist()
-    tail_rows = [(float(ch.length[k]), tuple(float(x) for x in ch.u[k]), int(ch.rot_joint[k]))
-                 for k in st.tail_rows]
-    best: tuple[float, list[float], str, str] | None = None
-    for ib, bb in enumerate(balls):
-        theta = list(th)
-        reason = ""
-        if mode == "pose" and nball == 2:
-            b1 = tuple(float(x) for x in st.ball_axes[0])
-            b2 = tuple(float(x) for x in st.ball_axes[1])
-            yaw, t1, t2, feas = davenport1(rot, (0.0, 0.0, 1.0), b1, b2, bb,  # type: ignore[arg-type]
-                                           zsum)
-            theta[int(st.ball_joints[0])] = t1
-            theta[int(st.ball_joints[1])] = t2
-            if not feas:
-                reason = "tool tilt out of the ball joint's reach"
-        brot = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-        tail = [0.0, 0.0, 0.0]
-        for ln, u, rj in tail_rows:
-            if ln != 0.0:
-                for i in range(3):
-                    tail[i] += ln * (brot[i][0] * u[0] + brot[i][1] * u[1] + brot[i][2] * u[2])
-            if rj >= 0:
-                brot = _mm(brot, _r3rows(u, theta[rj]))  # type: ignore[arg-type]
-        if not (mode == "pose" and nball == 2):
-            if mode == "position":
-                yaw = zsum
-            else:
-                t = ch.tool
-                xh0 = sum(brot[0][m] * t[m, 0] for m in range(3))
-                xh1 = sum(brot[1][m] * t[m, 0] for m in range(3))
-                yaw = (math.atan2(float(target[1, 0]), float(target[0, 0]))
-                       - math.atan2(xh1, xh0))
-        c, s = math.cos(yaw), math.sin(yaw)
-        f = [pos[0] - (c * tail[0] - s * tail[1]), pos[1] - (s * tail[0] + c * tail[1]),
-             pos[2] - tail[2]]
-        theta[st.stroke] = (f[2] - st.z0) * st.stroke_dir
-        wx = f[0] - (c * l3[0] - s * l3[1]) - sh[0]
-        wy = f[1] - (s * l3[0] + c * l3[1]) - sh[1]
-        dist = math.hypot(wx, wy)
-        x = (dist * dist + a * a - b * b) / (2.0 * max(dist, 1e-300))
-        if not (x * x <= a * a * (1 + 1e-12) and dist > 1e-12) and not reason:
-            reason = (f"target out of reach (wrist axis {dist:.6g} m from the shoulder axis; "
-                      f"the arms reach {abs(a - b):.6g} to {a + b:.6g} m)")
-        x = max(-a, min(a, x))
-        h = math.sqrt(max(a * a - x * x, 0.0))
-        dux, duy = (wx / dist, wy / dist) if dist > 1e-12 else (1.0, 0.0)
-        for ie, e in enumerate(elbows):
-            ex_ = sh[0] + x * dux - e * h * duy
-            ey_ = sh[1] + x * duy + e * h * dux
-            phi1 = math.atan2(ey_ - sh[1], ex_ - sh[0]) - ang[0]
-            phi2 = math.atan2(sh[1] + wy - ey_, sh[0] + wx - ex_) - ang[1]
-            th2 = list(theta)
-            th2[zj[0]] = zs[0] * phi1
-            th2[zj[1]] = zs[1] * (phi2 - phi1)
-            th2[zj[2]] = zs[2] * (yaw - phi2)
-            q = [(t_ - o) * sg for t_, o, sg in zip(th2, off, sign)]
-            for j, isrot in enumerate(rotary):
-                if isrot:
-                    v = q[j] + 2 * math.pi * round((ref[j] - q[j]) / (2 * math.pi))
+@njit(cache=True)
+def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_sign, stroke,
+                  stroke_dir, shoulder, links, z0, ball_joints, ball_axes, tail_len, tail_u,
+                  tail_rj, mode, elbows, balls, has_q0, q_out, code_out, dist_out, pick_out):
+    """Top-view closed form for every target and branch (elbow outer, ball inner), the
+    branch nearest ``ref`` (or the first, without q0) kept; penalties: 1e12 unsolved
+    (code 1 tilt, 2 reach), 1e6 outside the limits."""
+    n, dof = ref.shape
+    ne, nb = elbows.shape[0], balls.shape[0]
+    with_ball = mode == 0 and ball_joints.shape[0] == 2
+    a = math.hypot(links[0, 0], links[0, 1])
+    b = math.hypot(links[1, 0], links[1, 1])
+    ang0 = math.atan2(links[0, 1], links[0, 0])
+    ang1 = math.atan2(links[1, 1], links[1, 0])
+    sh0, sh1 = shoulder[0], shoulder[1]
+    tool_m = m3(tool.reshape(1, 3, 3), 0)
+    theta = np.empty(dof)
+    q = np.empty(dof)
+    two_pi = 2.0 * math.pi
+    for i in range(n):
+        rn = mm(m3(targets, i), ((tool_m[0][0], tool_m[1][0], tool_m[2][0]),
+                                 (tool_m[0][1], tool_m[1][1], tool_m[2][1]),
+                                 (tool_m[0][2], tool_m[1][2], tool_m[2][2])))
+        zsum = 0.0
+        for m in range(3):
+            zsum += (ref[i, z_joints[m]] * sign[z_joints[m]] + offset[z_joints[m]]) * z_sign[m]
+        best = np.inf
+        for c in range(ne * nb):
+            e, bb = elbows[c // nb], balls[c % nb]
+            for j in range(dof):
+                theta[j] = ref[i, j] * sign[j] + offset[j]
+            code = 0
+            yaw = zsum
+            if with_ball:
+                yaw, t1, t2, feas = turn_split_one(rn, (0.0, 0.0, 1.0), v3(ball_axes, 0),
+                                                   v3(ball_axes, 1), bb, zsum)
+                theta[ball_joints[0]] = t1
+                theta[ball_joints[1]] = t2
+                if not feas:
+                    code = 1
+            brot, tail = _tail(tail_len, tail_u, tail_rj, theta)
+            if not with_ball and mode != 2:  # heading of the TCP x axis in top view
+                xh = mv(brot, (tool_m[0][0], tool_m[1][0], tool_m[2][0]))
+                yaw = (math.atan2(targets[i, 1, 0], targets[i, 0, 0])
+                       - math.atan2(xh[1], xh[0]))
+            cy, sy = math.cos(yaw), math.sin(yaw)
+            f0 = targets[i, 0, 3] - (cy * tail[0] - sy * tail[1])
+            f1 = targets[i, 1, 3] - (sy * tail[0] + cy * tail[1])
+            f2 = targets[i, 2, 3] - tail[2]
+            theta[stroke] = (f2 - z0) * stroke_dir
+            # top view: shoulder -> elbow -> wrist axis (the roll axis) -> F
+            wx = f0 - (cy * links[2, 0] - sy * links[2, 1]) - sh0
+            wy = f1 - (sy * links[2, 0] + cy * links[2, 1]) - sh1
+            dist = math.hypot(wx, wy)
+            x = (dist * dist + a * a - b * b) / (2.0 * max(dist, 1e-300))
+            if not (x * x <= a * a * (1 + 1e-12) and dist > 1e-12) and code == 0:
+                code = 2
+            x = max(-a, min(a, x))
+            h = math.sqrt(max(a * a - x * x, 0.0))
+            dux, duy = (wx / dist, wy / dist) if dist > 1e-12 else (1.0, 0.0)
+            ex = sh0 + x * dux - e * h * duy
+            ey = sh1 + x * duy + e * h * dux
+            phi1 = math.atan2(ey - sh1, ex - sh0) - ang0
+            phi2 = math.atan2(sh1 + wy - ey, sh0 + wx - ex) - ang1
+            theta[z_joints[0]] = z_sign[0] * phi1
+            theta[z_joints[1]] = z_sign[1] * (phi2 - phi1)
+            theta[z_joints[2]] = z_sign[2] * (yaw - phi2)
+            inside = True
+            score = float(c)
+            if has_q0:
+                score = 0.0
+            for j in range(dof):
+                v = (theta[j] - offset[j]) * sign[j]
+                if rotary[j]:  # wrapped by 2 pi into the limits, nearest to ref
+                    v = v + two_pi * np.rint((ref[i, j] - v) / two_pi)
                     if not lo[j] <= v <= hi[j]:
-                        for kk in (1, -1, 2, -2):
-                            if lo[j] <= v + kk * 2 * math.pi <= hi[j]:
-                                v += kk * 2 * math.pi
+                        for kk in (1.0, -1.0, 2.0, -2.0):
+                            if lo[j] <= v + kk * two_pi <= hi[j]:
+                                v = v + kk * two_pi
                                 break
-                    q[j] = v
-            inside = all(lo_ <= v <= hi_ for v, lo_, hi_ in zip(q, lo, hi))
-            if q0 is not None:
-                dist2 = 0.0
-                for j, (v, r) in enumerate(zip(q, ref)):
-                    d = v - r
+                q[j] = v
+                if not lo[j] <= v <= hi[j]:
+                    inside = False
+                if has_q0:
+                    d = v - ref[i, j]
                     if rotary[j]:
-                        d = (d + math.pi) % (2 * math.pi) - math.pi
-                    dist2 += d * d
-            else:
-                dist2 = float(ie * len(balls) + ib)
-            score = dist2 + (1e12 if reason else 0.0) + (0.0 if inside else 1e6)
-            label = ("left" if e > 0 else "right") + (
-                "" if nball == 0 or mode != "pose" else ("/ball+" if bb > 0 else "/ball-"))
-            if best is None or score < best[0]:
-                best = (score, q, reason, label)
-    assert best is not None
-    return SolverOutput(q=np.array(best[1]), iterations=0, reason=best[2] or "converged",
-                        info={"silhouette": best[3]})
+                        d = (d + math.pi) % two_pi - math.pi
+                    score += d * d
+            score += (1e12 if code != 0 else 0.0) + (0.0 if inside else 1e6)
+            if score < best:
+                best = score
+                q_out[i] = q
+                code_out[i] = code
+                dist_out[i] = dist
+                pick_out[i, 0] = e
+                pick_out[i, 1] = bb
 
 
 def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array | None = None,
@@ -393,9 +326,9 @@ def _make(fixed: str | None) -> tuple[Any, Any]:
         return run(robot, targets, q0, **opts)
 
     def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        if fixed is not None:
-            opts["elbow"] = fixed
-        return run_one(robot, target, q0, **opts)
+        out = batch(robot, target[None], None if q0 is None else np.asarray(q0)[None], **opts)
+        return SolverOutput(q=out.q[0], iterations=0, reason=out.reason[0],
+                            info={"silhouette": out.info["silhouette"][0]})
     return one, batch
 
 
