@@ -122,12 +122,14 @@ def _detect(robot: Robot) -> ScaraStructure | None:
 
 
 @per_chain
-def _kernel_args(robot: Robot) -> tuple[Any, ...]:
-    """The chain and structure arrays :func:`_scara_kernel` takes (built once per robot)."""
+def _kernel_args(robot: Robot) -> tuple[tuple[Any, ...], tuple[float, float]]:
+    """The chain and structure arrays :func:`_scara_kernel` takes (built once per robot)
+    and the arms' reach (m, nearest and farthest)."""
     st = structure(robot)
     assert st is not None
     ch = robot.chain
     tr = st.tail_rows
+    a, b = (float(np.linalg.norm(v)) for v in st.links[:2])
     return (np.ascontiguousarray(ch.tool, dtype=float), ch.sign.astype(float),
             ch.offset.astype(float), ch.is_rotary.astype(np.bool_),
             robot.limits[:, 0].astype(float), robot.limits[:, 1].astype(float),
@@ -136,18 +138,17 @@ def _kernel_args(robot: Robot) -> tuple[Any, ...]:
             float(st.z0), st.ball_joints.astype(np.int64),
             np.ascontiguousarray(st.ball_axes, dtype=float).reshape(-1, 3),
             ch.length[tr].astype(float), np.ascontiguousarray(ch.u[tr], dtype=float),
-            ch.rot_joint[tr].astype(np.int64))
+            ch.rot_joint[tr].astype(np.int64)), (abs(a - b), a + b)
 
 
 _MODES = {"pose": 0, "position+yaw": 1, "position": 2}
 
 
-def _elbow_side(value: Any) -> list[float]:
-    if value is None or value == "auto":
-        return [-1.0, 1.0]
-    if value in ("left", "right"):
-        return [1.0 if value == "left" else -1.0]
-    raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {value!r}")
+#: Elbow sides (+1 left) tried per ``elbow=`` option; ball branches.
+_ELBOWS = {None: np.array([-1.0, 1.0]), "auto": np.array([-1.0, 1.0]),
+           "left": np.array([1.0]), "right": np.array([-1.0])}
+_BALLS = {True: np.array([1.0]), False: np.array([-1.0])}
+_BOTH = np.array([1.0, -1.0])
 
 
 def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
@@ -158,27 +159,27 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
     if st is None:
         raise ValueError(f"robot {robot.name!r} is not a SCARA chain")
     n = targets.shape[0]
-    ref = np.ascontiguousarray(np.broadcast_to(
-        robot.zero() if q0 is None else np.asarray(q0, dtype=float), (n, robot.dof)))
-    elbows = _elbow_side(elbow)
-    balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
+    ref = np.empty((n, robot.dof))
+    ref[:] = robot.zero() if q0 is None else q0
+    elbows = _ELBOWS.get(elbow) if isinstance(elbow, str) or elbow is None else None
+    if elbows is None:
+        raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {elbow!r}")
     with_ball = st.ball_joints.size == 2 and mode == "pose"
-    if not with_ball:
-        balls = [1.0]
+    balls = (_BALLS[ball in ("+", "ball+")] if ball is not None else _BOTH) if with_ball \
+        else _BALLS[True]
     q = np.empty((n, robot.dof))
     code = np.empty(n, dtype=np.int64)
     dist = np.empty(n)
     pick = np.empty((n, 2))
-    _scara_kernel(np.ascontiguousarray(targets, dtype=float), ref, *_kernel_args(robot),
-                  _MODES.get(mode, 1), np.array(elbows), np.array(balls), q0 is not None,
-                  q, code, dist, pick)
-    a, b = (float(np.linalg.norm(v)) for v in st.links[:2])
+    args, reach = _kernel_args(robot)
+    _scara_kernel(np.ascontiguousarray(targets, dtype=float), ref, *args,
+                  _MODES.get(mode, 1), elbows, balls, q0 is not None, q, code, dist, pick)
     reasons = [_REASONS[c] if c < 2 else
                (f"target out of reach (wrist axis {dist[i]:.6g} m from the shoulder "
-                f"axis; the arms reach {abs(a - b):.6g} to {a + b:.6g} m)")
+                f"axis; the arms reach {reach[0]:.6g} to {reach[1]:.6g} m)")
                for i, c in enumerate(code.tolist())]
-    labels = [("left" if e > 0 else "right")
-              + (("/ball+" if bb > 0 else "/ball-") if with_ball else "")
+    labels = [("left" if e > 0 else "right") + (("/ball+" if bb > 0 else "/ball-")
+                                                  if with_ball else "")
               for e, bb in pick.tolist()]
     return SolverOutput(q=q, iterations=np.zeros(n, dtype=int), reason=reasons,
                         info={"silhouette": labels})
