@@ -294,22 +294,26 @@ def test_ur_all_branches(name: str, tmp_path_factory: pytest.TempPathFactory) ->
 
 @pytest.mark.parametrize("name", ["brodtmann-fig2", "brodtmann-fig2-gantry",
                                   "brodtmann-fig1b-footpoint", *UR])
-def test_single_target_fast_path_agrees_with_the_batch(name: str) -> None:
+def test_one_target_equals_its_row_of_a_1000_row_batch(name: str) -> None:
+    """The compiled snap loops over the batch: N = 1 gives exactly row i of N = 1000
+    (every strategy, with and without q0; semi-automatic from a hand-perturbed q0)."""
     rob = r3kin.load(name)
     st = planar.structure(rob)
     assert st is not None
-    q = sample_q(rob, 40, 18)
+    q = sample_q(rob, 1000, 18)
     targets = rob.fk(q)
-    names = ["convex", "concave"] + (["zigzag-a", "zigzag-b", "parallel", "telescope"]
-                                     if st.n_catch == 3 else [])
+    hand = q + np.radians(np.random.default_rng(3).uniform(-3, 3, q.shape))
+    names = ["convex", "concave", "semi-automatic"] + (
+        ["zigzag-a", "zigzag-b", "parallel", "telescope"] if st.n_catch == 3 else [])
     for strategy in names:
-        for q0 in (None, q):
+        for q0 in ((hand,) if strategy == "semi-automatic" else (None, q)):
             batch = planar.run(rob, targets, q0, strategy)
-            for i in range(0, 40, 3):
-                one = planar.run_one(rob, targets[i], None if q0 is None else q0[i], strategy)
-                assert one is not None
-                np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9, rtol=0)
-                assert one.reason == batch.reason[i]
+            for i in range(0, 1000, 111):
+                one = planar.run(rob, targets[i:i + 1], None if q0 is None else q0[i:i + 1],
+                                 strategy)
+                np.testing.assert_array_equal(one.q[0], batch.q[i])
+                assert one.reason[0] == batch.reason[i]
+                assert one.info["silhouette"][0] == batch.info["silhouette"][i]
 
 
 @pytest.mark.parametrize("name", [n for n in ("z1", "ur5") if n in r3kin.robots()])

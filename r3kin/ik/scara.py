@@ -173,7 +173,8 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
     pick = np.empty((n, 2))
     args, reach = _kernel_args(robot)
     _scara_kernel(np.ascontiguousarray(targets, dtype=float), ref, *args,
-                  _MODES.get(mode, 1), elbows, balls, q0 is not None, q, code, dist, pick)
+                  _MODES.get(mode, 1), elbows, balls, q0 is not None, q, code, dist,
+                  pick)  # type: ignore[call-arg]
     reasons = [_REASONS[c] if c < 2 else
                (f"target out of reach (wrist axis {dist[i]:.6g} m from the shoulder "
                 f"axis; the arms reach {reach[0]:.6g} to {reach[1]:.6g} m)")

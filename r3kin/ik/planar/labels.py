@@ -1,0 +1,81 @@
+"""Silhouette labels and branch signatures of parallel-plane configurations (numpy).
+
+A silhouette names the branch a snap took: ``front|back`` (the yaw), the catching arms'
+shape (``convex`` / ``concave`` / ``zigzag-a`` / ``zigzag-b``, or ``elbow-up`` /
+``elbow-down`` with two catching arms) and ``wrist+|wrist-``. The signature is the vector
+of branch signs that semi-automatic keeps.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ...chain import Array
+from .structure import PlanarStructure
+
+
+def _ang(v: Array) -> Array:
+    """Planar angle of (x, z) vectors, measured from +z towards +x (rad), (...,)."""
+    return np.arctan2(v[..., 0], v[..., 1])
+
+
+def _rot(phi: Array, v: Array) -> Array:
+    """Rotate in-plane vectors ``v`` (..., 2) by ``phi`` (...,): the swivel rotation."""
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack([v[..., 0] * c + v[..., 1] * s, -v[..., 0] * s + v[..., 1] * c], axis=-1)
+
+
+def link_angles(st: PlanarStructure, theta: Array) -> Array:
+    """Absolute swivel angles ``Phi_i`` (N, m) of the parallel arms for NVO values."""
+    return np.cumsum(theta[:, st.par_joints] * st.par_sign, axis=1)
+
+
+def arm_points(st: PlanarStructure, theta: Array) -> Array:
+    """In-plane points (N, m + 1, 2): C, then the end of every parallel arm."""
+    phis = link_angles(st, theta)
+    vecs = _rot(phis, np.broadcast_to(st.links, (theta.shape[0], *st.links.shape)))
+    pts = np.concatenate([np.broadcast_to(st.start, (theta.shape[0], 1, 2)), vecs], axis=1)
+    return np.cumsum(pts, axis=1)
+
+
+def signature(st: PlanarStructure, theta: Array) -> Array:
+    """Branch signs (N, k) of NVO values: front/back (in-plane x of ``W``), the turn of every
+    swivel arm relative to the previous one, and the wrist. ``0`` marks a configuration on a
+    singular value (collinear arms, wrist aligned, ``W`` on the yaw plane): "don't care"."""
+    phis = link_angles(st, theta)
+    nz = np.linalg.norm(st.links, axis=1) > 1e-12
+    psi = (phis + _ang(st.links))[:, nz]
+    turns = np.sin(np.diff(psi, axis=1))
+    k = float(st.w1 @ st.w2)
+    a = float(st.p @ st.w2) - k * float(st.p @ st.w1)
+    b = float(st.p @ np.cross(st.w1, st.w2))
+    wr = np.sin(theta[:, st.w1_joint] - math.atan2(b, a))
+    x = arm_points(st, theta)[:, -1, 0]
+    raw = np.concatenate([x[:, None], turns, wr[:, None]], axis=1)
+    return np.where(np.abs(raw) < 1e-9, 0.0, np.sign(raw))
+
+
+_SHAPE = {(True, True): "convex", (False, False): "concave", (True, False): "zigzag-a",
+          (False, True): "zigzag-b"}
+
+
+def silhouette(st: PlanarStructure, pts: Array, base: Array, wrist: Array) -> list[str]:
+    """Labels ``front|back / convex|concave|zigzag-a|zigzag-b / wrist+|wrist-`` per row of
+    ``pts`` (N, 4, 2: C, D, G, H'); the shape is measured from the solution's points: the
+    sides of D and G w.r.t. the line C -> H' (elbow-up / elbow-down with two catching
+    arms). ``base``, ``wrist`` (N,) +-1."""
+    c = pts[:, 0]
+    d = pts[:, 3] - c
+    n = np.linalg.norm(d, axis=1)
+    d = np.where((n > 1e-15)[:, None], d / np.where(n > 1e-15, n, 1.0)[:, None], [1.0, 0.0])
+    nrm = np.stack([-d[:, 1], d[:, 0]], axis=1) * base[:, None]  # back mirrors the plane
+    sd = (np.sum((pts[:, 1] - c) * nrm, axis=1) >= 0).tolist()
+    sg = (np.sum((pts[:, 2] - c) * nrm, axis=1) >= 0).tolist()
+    out = []
+    for i, (b, w) in enumerate(zip(base.tolist(), wrist.tolist())):
+        shape = ("elbow-up" if sd[i] else "elbow-down") if st.n_catch == 2 else \
+            _SHAPE[sd[i], sg[i]]
+        out.append(f"{'front' if b > 0 else 'back'}/{shape}/{'wrist+' if w > 0 else 'wrist-'}")
+    return out
