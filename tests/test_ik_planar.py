@@ -314,6 +314,13 @@ def test_one_target_equals_its_row_of_a_1000_row_batch(name: str) -> None:
                 np.testing.assert_array_equal(one.q[0], batch.q[i])
                 assert one.reason[0] == batch.reason[i]
                 assert one.info["silhouette"][0] == batch.info["silhouette"][i]
+    auto = r3kin.ik.STRATEGIES["parallel-plane"]
+    for q0 in (None, q):
+        batch = auto.batch(rob, targets, q0)
+        for i in range(0, 1000, 111):
+            one = auto.solve(rob, targets[i], None if q0 is None else q0[i])
+            np.testing.assert_array_equal(one.q, batch.q[i])
+            assert one.info["silhouette"] == batch.info["silhouette"][i]
 
 
 @pytest.mark.parametrize("name", [n for n in ("z1", "ur5") if n in r3kin.robots()])

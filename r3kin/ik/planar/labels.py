@@ -79,3 +79,14 @@ def silhouette(st: PlanarStructure, pts: Array, base: Array, wrist: Array) -> li
             _SHAPE[sd[i], sg[i]]
         out.append(f"{'front' if b > 0 else 'back'}/{shape}/{'wrist+' if w > 0 else 'wrist-'}")
     return out
+
+
+def label_table(n_catch: int) -> list[str]:
+    """Silhouette labels indexed by the bits of :func:`.snap_kernel.label_bits`."""
+    out = []
+    for bits in range(16):
+        sd, sg = bool(bits & 2), bool(bits & 1)
+        shape = ("elbow-up" if sd else "elbow-down") if n_catch == 2 else _SHAPE[sd, sg]
+        out.append(f"{'front' if bits & 8 else 'back'}/{shape}/"
+                   f"{'wrist+' if bits & 4 else 'wrist-'}")
+    return out

@@ -41,17 +41,20 @@ def _evaluate(psi1, cx, cz, hx, hz, a, b, cc, side0, want1, want2, want4, has4, 
     ln = math.sqrt(vx * vx + vz * vz)
     x = (ln * ln + b * b - cc * cc) / (2.0 * max(ln, 1e-300))
     hh2 = b * b - x * x
-    ok = hh2 >= 0.0 and ln > 1e-12
     big = max(ln, 1e-300)
     ux, uz = vx / big, vz / big
     hh = side0 * math.sqrt(max(hh2, 0.0))
     gx = dx + x * ux - hh * uz
     gz = dz + x * uz + hh * ux
+    if not (hh2 >= 0.0 and ln > 1e-12):  # the circles do not meet: inadmissible
+        return np.inf, dx, dz, gx, gz
     psi2 = math.atan2(gx - dx, gz - dz)
     psi3 = math.atan2(hx - gx, hz - gz)
     t1, t2 = math.sin(psi2 - psi1), math.sin(psi3 - psi2)
-    ok = ok and (want1 == 0 or _sign(t1) == want1) and abs(t1) > 1e-9
+    ok = (want1 == 0 or _sign(t1) == want1) and abs(t1) > 1e-9
     ok = ok and (want2 == 0 or _sign(t2) == want2) and abs(t2) > 1e-9
+    if not ok:
+        return np.inf, dx, dz, gx, gz
     cost = 0.0 + _wrap(psi1 - psi0[0]) ** 2
     cost += _wrap((psi2 - psi1) - (psi0[1] - psi0[0])) ** 2
     cost += _wrap((psi3 - psi2) - (psi0[2] - psi0[1])) ** 2
@@ -132,3 +135,53 @@ def semi_catch(th, par_joints, par_sign, links, angs, lens, cx, cz, hx, hz, phis
     if c2 < c1:
         return d2x, d2z, g2x, g2z, found and c2 < np.inf
     return d1x, d1z, g1x, g1z, found and c1 < np.inf
+
+
+@njit(cache=True)
+def _signature_row(theta, par_joints, par_sign, links, angs, lens, start, w1_joint, wr0,
+                   out):
+    """Branch signs of NVO values ``theta`` into ``out``: the in-plane x of the last arm's
+    end, the turn of every (non-zero) swivel arm relative to the previous one, the wrist;
+    0 within 1e-9 of a singular value. Returns the number written."""
+    k = 0
+    x = start[0]
+    acc = 0.0
+    prev = 0.0
+    first = True
+    for i in range(par_joints.shape[0]):
+        acc += theta[par_joints[i]] * par_sign[i]
+        c, s = math.cos(acc), math.sin(acc)
+        x += links[i, 0] * c + links[i, 1] * s
+        if lens[i] > 1e-12:
+            psi = acc + angs[i]
+            if not first:
+                k += 1
+                out[k] = math.sin(psi - prev)
+            prev = psi
+            first = False
+    out[0] = x
+    k += 1
+    out[k] = math.sin(theta[w1_joint] - wr0)
+    for j in range(k + 1):
+        out[j] = 0.0 if abs(out[j]) < 1e-9 else _sign(out[j])
+    return k + 1
+
+
+@njit(cache=True)
+def silhouette_changed(theta_new, theta_keep, par_joints, par_sign, links, angs, lens, start,
+                       w1_joint, wr0, out):
+    """``out`` (N,): a branch sign of ``theta_new`` differs from a non-zero one of
+    ``theta_keep`` (semi-automatic refuses such a solution)."""
+    m = par_joints.shape[0]
+    a = np.empty(m + 2)
+    b = np.empty(m + 2)
+    for i in range(theta_new.shape[0]):
+        na = _signature_row(theta_new[i], par_joints, par_sign, links, angs, lens, start,
+                            w1_joint, wr0, a)
+        _signature_row(theta_keep[i], par_joints, par_sign, links, angs, lens, start,
+                       w1_joint, wr0, b)
+        bad = False
+        for j in range(na):
+            if b[j] != 0 and a[j] != b[j]:
+                bad = True
+        out[i] = bad

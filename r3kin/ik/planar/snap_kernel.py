@@ -242,49 +242,87 @@ def snap_batch(targets, thetas, shape, base, wrist, side_d, side_g, g_mode, g_va
 
 
 @njit(cache=True)
-def solve_batch(targets, refs, thetas, shape, combos, g_mode, g_value, has_q0,
+def _wrapdist(q, ref, rotary):
+    two_pi = 2.0 * math.pi
+    out = 0.0
+    for j in range(q.shape[0]):
+        d = q[j] - ref[j]
+        if rotary[j]:
+            d = (d + math.pi) % two_pi - math.pi
+        out += d * d
+    return out
+
+
+@njit(cache=True)
+def solve_batch(targets, refs, thetas, combos, groups, g_mode, g_value, has_q0,
                 y_base, pre_len, pre_u, pre_tj, tool, tail, ex, p, lateral, yaw_joint,
                 yaw_sign, w1, w2, w1_joint, w2_joint, par_joints, par_sign, links, angs, lens,
                 start, n_catch, held, sign, offset, rotary, lo, hi,
-                q_out, theta_out, pts_out, code_out, rho_out, pick_out):
-    """Every branch combination (``combos`` (K, 4): base, wrist, side of D, side of G) of
-    every target; per target the one that closes inside the limits and, with ``has_q0``,
-    nearest ``refs`` (else the first): score = distance (or combo index) + 1e12 unclosed
-    + 1e6 outside the limits. ``g_value`` (N,) feeds the HELD shape."""
+                q_out, theta_out, pts_out, code_out, rho_out, pick_out, label_out):
+    """Every branch combination (``combos`` (K, 5): shape, base, wrist, side of D, side of
+    G) of every target, in groups (one per silhouette; group ``k`` is combos
+    ``groups[k]:groups[k + 1]``). Per group: the combo that closes inside the limits and,
+    with ``has_q0``, nearest ``refs`` (else the first): score = distance (or index in the
+    group) + 1e12 unclosed + 1e6 outside the limits. Across groups the same with 1e12 for
+    either failure. ``g_value`` (N,) feeds the HELD shape; ``label_out`` (N,): the
+    silhouette as bits (see :func:`label_bits`)."""
     n, dof = refs.shape
     theta = np.empty(dof)
     q = np.empty(dof)
     pts = np.empty((4, 2))
     phis = np.empty(par_joints.shape[0])
-    two_pi = 2.0 * math.pi
+    gq = np.empty(dof)
+    gtheta = np.empty(dof)
+    gpts = np.empty((4, 2))
     for i in range(n):
-        best = np.inf
-        for c in range(combos.shape[0]):
-            code, rho = snap_row(
-                targets[i], thetas[i], shape, combos[c, 0], combos[c, 1], combos[c, 2],
-                combos[c, 3], g_mode, g_value[i], y_base, pre_len, pre_u, pre_tj, tool, tail,
-                ex, p, lateral, yaw_joint, yaw_sign, w1, w2, w1_joint, w2_joint, par_joints,
-                par_sign, links, angs, lens, start, n_catch, held, theta, phis, pts)
-            inside = to_source_row(theta, refs[i], sign, offset, rotary, lo, hi, q)
-            score = float(c)
-            if has_q0:
-                score = 0.0
-                for j in range(dof):
-                    d = q[j] - refs[i, j]
-                    if rotary[j]:
-                        d = (d + math.pi) % two_pi - math.pi
-                    score += d * d
-            score += (0.0 if code == 0 else 1e12) + (0.0 if inside else 1e6)
-            if score < best:
-                best = score
-                q_out[i] = q
-                theta_out[i] = theta
-                pts_out[i] = pts
-                code_out[i] = code
-                rho_out[i] = rho
-                pick_out[i] = c
-            if not has_q0 and code == 0 and inside:
-                break  # without q0 the first good branch wins
+        best_all = np.inf
+        for k in range(groups.shape[0] - 1):
+            best = np.inf
+            gcode, grho, gpick, ginside = 0, 0.0, 0, True
+            for c in range(groups[k], groups[k + 1]):
+                code, rho = snap_row(
+                    targets[i], thetas[i], int(combos[c, 0]), combos[c, 1], combos[c, 2],
+                    combos[c, 3], combos[c, 4], g_mode, g_value[i], y_base, pre_len, pre_u,
+                    pre_tj, tool, tail, ex, p, lateral, yaw_joint, yaw_sign, w1, w2, w1_joint,
+                    w2_joint, par_joints, par_sign, links, angs, lens, start, n_catch, held,
+                    theta, phis, pts)
+                inside = to_source_row(theta, refs[i], sign, offset, rotary, lo, hi, q)
+                score = _wrapdist(q, refs[i], rotary) if has_q0 else float(c - groups[k])
+                score += (0.0 if code == 0 else 1e12) + (0.0 if inside else 1e6)
+                if score < best:
+                    best = score
+                    gq[:] = q
+                    gtheta[:] = theta
+                    gpts[:] = pts
+                    gcode, grho, gpick, ginside = code, rho, c, inside
+                if not has_q0 and code == 0 and inside:
+                    break  # without q0 the first good branch wins
+            good = gcode == 0 and ginside
+            score = _wrapdist(gq, refs[i], rotary) if has_q0 else float(k)
+            score += 0.0 if good else 1e12
+            if score < best_all:
+                best_all = score
+                q_out[i] = gq
+                theta_out[i] = gtheta
+                pts_out[i] = gpts
+                code_out[i] = gcode
+                rho_out[i] = grho
+                pick_out[i] = gpick
+            if not has_q0 and good:
+                break
+        c = pick_out[i]
+        label_out[i] = label_bits(pts_out[i], combos[c, 1], combos[c, 2])
+
+
+@njit(cache=True)
+def label_bits(pts, base, wrist):
+    """The silhouette of a solution's points ``pts`` (4, 2) as bits: 8 front, 4 wrist+,
+    2 D on the left of C -> H' (seen with the base's mirror), 1 G there."""
+    dx, dz, _ = unit2(pts[H, 0] - pts[C, 0], pts[H, 1] - pts[C, 1], 1.0, 0.0)
+    nx, nz = -dz * base, dx * base  # reaching back (over the yaw axis) mirrors the plane
+    sd = (pts[D, 0] - pts[C, 0]) * nx + (pts[D, 1] - pts[C, 1]) * nz >= 0
+    sg = (pts[G, 0] - pts[C, 0]) * nx + (pts[G, 1] - pts[C, 1]) * nz >= 0
+    return 8 * (base > 0) + 4 * (wrist > 0) + 2 * sd + 1 * sg
 
 
 @njit(cache=True)

@@ -15,10 +15,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...chain import Array
+from ...chain import Array, per_chain
 from ..solve import SolverOutput, Strategy, register
 from . import snap_kernel as K
-from .labels import _ang, link_angles, signature, silhouette
+from .labels import _ang, label_table, link_angles, silhouette
+from .semi_kernel import silhouette_changed
 from .structure import PlanarStructure, kernel_args, structure
 
 if TYPE_CHECKING:
@@ -52,13 +53,22 @@ class Snap:
     h: Array  # (N, 2) the target arm's point H'
 
 
+@per_chain
+def _label_table(robot: Robot) -> list[str]:
+    st = structure(robot)
+    assert st is not None
+    return label_table(st.n_catch)
+
+
 def _theta_ref(robot: Robot, q: Array) -> Array:
     return np.asarray(robot.chain.joint_values(q), dtype=float)
 
 
 def _reasons(st: PlanarStructure, code: NDArray[np.int64], rho: Array, pts: Array,
-             semi: bool) -> list[str]:
+             semi: Any) -> list[str]:
     """Reason texts of the failure codes of :mod:`.snap_kernel` (first failure wins)."""
+    if not code.any():
+        return [""] * code.shape[0]
     out = []
     reach = float(np.sum(np.linalg.norm(st.links[:3], axis=1)))
     for i, c in enumerate(code.tolist()):
@@ -71,7 +81,7 @@ def _reasons(st: PlanarStructure, code: NDArray[np.int64], rho: Array, pts: Arra
             out.append("orientation out of the wrist's reach")
         else:
             dist = float(np.linalg.norm(pts[i, 3] - pts[i, 0]))
-            if semi and dist <= reach:
+            if (semi if isinstance(semi, bool) else semi[i]) and dist <= reach:
                 out.append(f"no closing pose keeps q0's silhouette (C to H' {dist:.6g} m)")
             else:
                 out.append(f"target out of reach for this silhouette (C to H' {dist:.6g} m)")
@@ -150,13 +160,6 @@ def polish(robot: Robot, q: Array, targets: Array, active: BoolArray,
 
 
 
-def _wrapdist(robot: Robot, q: Array, ref: Array) -> Array:
-    d = q - ref
-    rot = robot.chain.is_rotary
-    d[..., rot] = (d[..., rot] + math.pi) % TWO_PI - math.pi
-    return np.sum(d * d, axis=-1)
-
-
 def _branch(value: Any, name: str, words: dict[str, float]) -> list[float]:
     if value is None or value == "auto":
         return list(dict.fromkeys(words.values()))
@@ -185,6 +188,56 @@ def _g_angle(st: PlanarStructure, theta: Array) -> Array:
     return link_angles(st, theta)[:, 2] + _ang(st.links[2])
 
 
+def _group(st: PlanarStructure, strategy: str, base: str | None, wrist: str | None,
+           elbow: str | None) -> list[tuple[float, float, float, float, float]]:
+    """The branch combinations (shape code, base, wrist, side of D, side of G) a strategy
+    tries; "above" is the world's up side, front and back: the sides flip with the base."""
+    bases = _branch(base, "base", _BASE)
+    wrists = _branch(wrist, "wrist", _WRIST)
+    sides: list[tuple[float, float]] = [(1.0, 1.0)]
+    if strategy in SHAPES:
+        sides = [SHAPES[strategy]]
+        if st.n_catch == 3:
+            shape = "same" if SHAPES[strategy][0] == SHAPES[strategy][1] else "zig"
+        else:
+            shape = "two"
+    elif strategy in ("parallel", "telescope"):
+        shape = "held"
+        sides = [(e, e) for e in _branch(elbow, "elbow", _ELBOW)]
+    elif strategy == "semi-automatic":
+        shape = "semi" if st.n_catch == 3 else "two"
+        if shape == "two":
+            sides = [(e, e) for e in _branch(elbow, "elbow", _ELBOW)]
+    else:  # pragma: no cover - guarded by the registry
+        raise ValueError(f"unknown planar strategy {strategy!r}")
+    code = float(_SHAPE_CODE[shape])
+    return [(code, b, w, sd * b, sg * b) for b in bases for w in wrists for sd, sg in sides]
+
+
+def _solve(robot: Robot, st: PlanarStructure, targets: Array, ref: Array, has_q0: bool,
+           groups: list[list[tuple[float, float, float, float, float]]], g_mode: int,
+           g_value: Array) -> tuple[Array, Array, BoolArray, list[str], list[str]]:
+    """The compiled branch choice over ``groups`` of combinations (see
+    :func:`.snap_kernel.solve_batch`): q, points (N, 4, 2), ok, reasons, labels."""
+    n = targets.shape[0]
+    combos = np.array([c for g in groups for c in g])
+    bounds = np.cumsum([0] + [len(g) for g in groups])
+    q = np.empty((n, robot.dof))
+    theta = np.empty((n, robot.dof))
+    pts = np.empty((n, 4, 2))
+    code = np.empty(n, dtype=np.int64)
+    rho = np.empty(n)
+    pick = np.empty(n, dtype=np.int64)
+    bits = np.empty(n, dtype=np.int64)
+    K.solve_batch(np.ascontiguousarray(targets, dtype=float), ref, _theta_ref(robot, ref),
+                  combos, bounds, g_mode, g_value, has_q0, *kernel_args(robot), q, theta,
+                  pts, code, rho, pick, bits)  # type: ignore[call-arg]
+    semi = combos[pick, 0] == K.SEMI
+    reasons = [r or "converged" for r in _reasons(st, code, rho, pts, semi)]
+    table = _label_table(robot)
+    return q, pts, code == 0, reasons, [table[k] for k in bits.tolist()]
+
+
 def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
         mode: str = "pose", base: str | None = None, wrist: str | None = None,
         elbow: str | None = None, axis: Any = None, polish_steps: int = 0,
@@ -196,52 +249,22 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
         raise ValueError(f"robot {robot.name!r} has no parallel-plane structure")
     targets, ref = _prepare(robot, targets, q0, mode)
     n = targets.shape[0]
-    theta_ref = _theta_ref(robot, ref)
-    bases = _branch(base, "base", _BASE)
-    wrists = _branch(wrist, "wrist", _WRIST)
-    sides: list[tuple[float, float]] = [(1.0, 1.0)]
+    group = _group(st, strategy, base, wrist, elbow)
     g_mode, g_value = 0, np.zeros(n)
-    if strategy in SHAPES:
-        sides = [SHAPES[strategy]]
-        if st.n_catch == 3:
-            shape = "same" if SHAPES[strategy][0] == SHAPES[strategy][1] else "zig"
-        else:
-            shape = "two"
-    elif strategy in ("parallel", "telescope"):
-        shape = "held"
-        sides = [(e, e) for e in _branch(elbow, "elbow", _ELBOW)]
+    if strategy in ("parallel", "telescope"):
         if axis is not None:
             g_value = np.broadcast_to(np.asarray(axis, dtype=float), (n,)).copy()
         elif q0 is None:
             g_mode = 1  # G/H along the line C -> H'
         else:
-            g_value = _g_angle(st, theta_ref)
-            g_mode = 2 if strategy == "telescope" else 0
-    elif strategy == "semi-automatic":
-        shape = "semi" if st.n_catch == 3 else "two"
-        if shape == "two":
-            sides = [(e, e) for e in _branch(elbow, "elbow", _ELBOW)]
-    else:  # pragma: no cover - guarded by the registry
-        raise ValueError(f"unknown planar strategy {strategy!r}")
-    # "above" is the world's up side, front and back: sides flip with the base
-    combos = np.array([(b, w, sd * b, sg * b) for b in bases for w in wrists
-                       for sd, sg in sides])
-    q = np.empty((n, robot.dof))
-    theta = np.empty((n, robot.dof))
-    pts = np.empty((n, 4, 2))
-    code = np.empty(n, dtype=np.int64)
-    rho = np.empty(n)
-    pick = np.empty(n, dtype=np.int64)
-    K.solve_batch(np.ascontiguousarray(targets, dtype=float), ref, theta_ref,
-                  _SHAPE_CODE[shape], combos, g_mode, g_value, q0 is not None,
-                  *kernel_args(robot), q, theta, pts, code, rho, pick)  # type: ignore[call-arg]
-    ok = code == 0
-    reasons = [r or "converged" for r in _reasons(st, code, rho, pts, shape == "semi")]
-    labels = silhouette(st, pts, combos[pick, 0], combos[pick, 1])
+            g_value = _g_angle(st, _theta_ref(robot, ref))
+            g_mode = 2 if strategy == "telescope" else 0  # telescope: along H's motion
+    q, pts, ok, reasons, labels = _solve(robot, st, targets, ref, q0 is not None, [group],
+                                         g_mode, g_value)
     if strategy == "semi-automatic" and q0 is not None:
         keep_ref = ref if keep is None else np.broadcast_to(np.asarray(keep, dtype=float),
                                                             ref.shape)
-        q, ok, reasons = _keep_silhouette(robot, st, q, theta, ok, reasons, ref, keep_ref)
+        q, ok, reasons = _keep_silhouette(robot, st, q, ok, reasons, ref, keep_ref)
     its = np.zeros(n, dtype=int)
     if polish_steps > 0 and np.any(ok):
         q, its = polish(robot, q, targets, ok, polish_steps)
@@ -251,14 +274,19 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
     return SolverOutput(q=q, iterations=its, reason=reasons, info=info)
 
 
-def _keep_silhouette(robot: Robot, st: PlanarStructure, q: Array, theta: Array,
-                     ok: BoolArray, reasons: list[str], ref: Array,
+def _keep_silhouette(robot: Robot, st: PlanarStructure, q: Array, ok: BoolArray,
+                     reasons: list[str], ref: Array,
                      keep: Array) -> tuple[Array, BoolArray, list[str]]:
     """Semi-automatic: refuse (return ``q0``) a solution whose branch signs differ from
     those of ``keep`` (default ``q0``) wherever ``keep`` is not on a singular value."""
-    s_new = signature(st, _theta_ref(robot, q))
-    s_old = signature(st, _theta_ref(robot, keep))
-    bad = np.any((s_old != 0) & (s_new != s_old), axis=1) & ok
+    k = float(st.w1 @ st.w2)
+    wr0 = math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
+                     float(st.p @ st.w2) - k * float(st.p @ st.w1))
+    bad = np.empty(q.shape[0], dtype=np.bool_)
+    args = kernel_args(robot)
+    silhouette_changed(_theta_ref(robot, q), _theta_ref(robot, keep), args[15], args[16],
+                       args[17], args[18], args[19], args[20], st.w1_joint, wr0, bad)
+    bad &= ok
     q = np.where(bad[:, None], ref, q)
     for i in np.flatnonzero(bad):
         reasons[i] = "reaching the target would change q0's silhouette (a joint crosses a " \
@@ -387,23 +415,21 @@ def _auto_shapes(robot: Robot) -> tuple[str, ...]:
     return AUTO_ORDER if st is not None and st.n_catch == 3 else AUTO_ORDER[:2]
 
 
-def _auto_batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
+def _auto_batch(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
+                base: str | None = None, wrist: str | None = None, polish_steps: int = 0,
+                **_: Any) -> SolverOutput:
     """Each silhouette on all targets; per target the first (or, with ``q0``, the nearest)
-    that closes inside the limits."""
-    outs = [run(robot, targets, q0, name, **opts) for name in _auto_shapes(robot)]
+    that closes inside the limits (one compiled pass, a group per silhouette)."""
+    st = structure(robot)
+    if st is None:
+        raise ValueError(f"robot {robot.name!r} has no parallel-plane structure")
+    targets, ref = _prepare(robot, targets, q0, mode)
     n = targets.shape[0]
-    ref = np.broadcast_to(robot.zero() if q0 is None else np.asarray(q0, dtype=float),
-                          (n, robot.dof))
-    score = np.empty((len(outs), n))
-    for k, out in enumerate(outs):
-        good = np.array([r == "converged" for r in out.reason]) & robot.within_limits(out.q)
-        base = _wrapdist(robot, out.q, ref) if q0 is not None else np.full(n, float(k))
-        score[k] = base + np.where(good, 0.0, 1e12)
-    pick = np.argmin(score, axis=0)
-    idx = np.arange(n)
-    q = np.stack([o.q for o in outs])[pick, idx]
-    reasons = [outs[k].reason[i] for i, k in enumerate(pick)]
-    labels = [outs[k].info["silhouette"][i] for i, k in enumerate(pick)]
+    groups = [_group(st, name, base, wrist, None) for name in _auto_shapes(robot)]
+    q, _pts, ok, reasons, labels = _solve(robot, st, targets, ref, q0 is not None, groups, 0,
+                                             np.zeros(n))
+    if polish_steps > 0 and np.any(ok):
+        q, _its = polish(robot, q, targets, ok, polish_steps)
     return SolverOutput(q=q, iterations=np.zeros(n, dtype=int), reason=reasons,
                         info={"silhouette": labels})
 
