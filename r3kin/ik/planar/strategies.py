@@ -65,7 +65,7 @@ def _theta_ref(robot: Robot, q: Array) -> Array:
 
 
 def _reasons(st: PlanarStructure, code: NDArray[np.int64], rho: Array, pts: Array,
-             semi: Any) -> list[str]:
+             semi: bool) -> list[str]:
     """Reason texts of the failure codes of :mod:`.snap_kernel` (first failure wins)."""
     if not code.any():
         return [""] * code.shape[0]
@@ -81,7 +81,7 @@ def _reasons(st: PlanarStructure, code: NDArray[np.int64], rho: Array, pts: Arra
             out.append("orientation out of the wrist's reach")
         else:
             dist = float(np.linalg.norm(pts[i, 3] - pts[i, 0]))
-            if (semi if isinstance(semi, bool) else semi[i]) and dist <= reach:
+            if semi and dist <= reach:
                 out.append(f"no closing pose keeps q0's silhouette (C to H' {dist:.6g} m)")
             else:
                 out.append(f"target out of reach for this silhouette (C to H' {dist:.6g} m)")
@@ -214,14 +214,32 @@ def _group(st: PlanarStructure, strategy: str, base: str | None, wrist: str | No
     return [(code, b, w, sd * b, sg * b) for b in bases for w in wrists for sd, sg in sides]
 
 
+_COMBOS: dict[tuple[Any, ...], tuple[Array, NDArray[np.int64]]] = {}
+
+
+def _combos(st: PlanarStructure, strategies: tuple[str, ...], base: str | None,
+            wrist: str | None, elbow: str | None) -> tuple[Array, NDArray[np.int64]]:
+    """:func:`_group` of each strategy stacked (K, 5) and the group bounds (G + 1,),
+    memoised per option set (the arrays are read-only)."""
+    key = (st.n_catch, strategies, base, wrist, elbow)
+    hit = _COMBOS.get(key) if all(isinstance(v, str | None) for v in key[2:]) else None
+    if hit is None:
+        groups = [_group(st, name, base, wrist, elbow) for name in strategies]
+        combos = np.array([c for g in groups for c in g])
+        bounds = np.cumsum([0] + [len(g) for g in groups]).astype(np.int64)
+        combos.flags.writeable = bounds.flags.writeable = False
+        hit = (combos, bounds)
+        if all(isinstance(v, str | None) for v in key[2:]):
+            _COMBOS[key] = hit
+    return hit
+
+
 def _solve(robot: Robot, st: PlanarStructure, targets: Array, ref: Array, has_q0: bool,
-           groups: list[list[tuple[float, float, float, float, float]]], g_mode: int,
+           combos: Array, bounds: NDArray[np.int64], g_mode: int,
            g_value: Array) -> tuple[Array, Array, BoolArray, list[str], list[str]]:
-    """The compiled branch choice over ``groups`` of combinations (see
+    """The compiled branch choice over groups of combinations (see
     :func:`.snap_kernel.solve_batch`): q, points (N, 4, 2), ok, reasons, labels."""
     n = targets.shape[0]
-    combos = np.array([c for g in groups for c in g])
-    bounds = np.cumsum([0] + [len(g) for g in groups])
     q = np.empty((n, robot.dof))
     theta = np.empty((n, robot.dof))
     pts = np.empty((n, 4, 2))
@@ -232,7 +250,7 @@ def _solve(robot: Robot, st: PlanarStructure, targets: Array, ref: Array, has_q0
     K.solve_batch(np.ascontiguousarray(targets, dtype=float), ref, _theta_ref(robot, ref),
                   combos, bounds, g_mode, g_value, has_q0, *kernel_args(robot), q, theta,
                   pts, code, rho, pick, bits)  # type: ignore[call-arg]
-    semi = combos[pick, 0] == K.SEMI
+    semi = bool(combos[0, 0] == K.SEMI)  # semi-automatic runs alone
     reasons = [r or "converged" for r in _reasons(st, code, rho, pts, semi)]
     table = _label_table(robot)
     return q, pts, code == 0, reasons, [table[k] for k in bits.tolist()]
@@ -249,7 +267,7 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
         raise ValueError(f"robot {robot.name!r} has no parallel-plane structure")
     targets, ref = _prepare(robot, targets, q0, mode)
     n = targets.shape[0]
-    group = _group(st, strategy, base, wrist, elbow)
+    combos, bounds = _combos(st, (strategy,), base, wrist, elbow)
     g_mode, g_value = 0, np.zeros(n)
     if strategy in ("parallel", "telescope"):
         if axis is not None:
@@ -259,8 +277,8 @@ def run(robot: Robot, targets: Array, q0: Array | None, strategy: str, *,
         else:
             g_value = _g_angle(st, _theta_ref(robot, ref))
             g_mode = 2 if strategy == "telescope" else 0  # telescope: along H's motion
-    q, pts, ok, reasons, labels = _solve(robot, st, targets, ref, q0 is not None, [group],
-                                         g_mode, g_value)
+    q, pts, ok, reasons, labels = _solve(robot, st, targets, ref, q0 is not None, combos,
+                                         bounds, g_mode, g_value)
     if strategy == "semi-automatic" and q0 is not None:
         keep_ref = ref if keep is None else np.broadcast_to(np.asarray(keep, dtype=float),
                                                             ref.shape)
@@ -425,9 +443,9 @@ def _auto_batch(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "
         raise ValueError(f"robot {robot.name!r} has no parallel-plane structure")
     targets, ref = _prepare(robot, targets, q0, mode)
     n = targets.shape[0]
-    groups = [_group(st, name, base, wrist, None) for name in _auto_shapes(robot)]
-    q, _pts, ok, reasons, labels = _solve(robot, st, targets, ref, q0 is not None, groups, 0,
-                                             np.zeros(n))
+    combos, bounds = _combos(st, _auto_shapes(robot), base, wrist, None)
+    q, _pts, ok, reasons, labels = _solve(robot, st, targets, ref, q0 is not None, combos,
+                                          bounds, 0, np.zeros(n))
     if polish_steps > 0 and np.any(ok):
         q, _its = polish(robot, q, targets, ok, polish_steps)
     return SolverOutput(q=q, iterations=np.zeros(n, dtype=int), reason=reasons,
