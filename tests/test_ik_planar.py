@@ -259,6 +259,9 @@ def test_unreachable_targets_fail_cleanly(fig2: r3kin.Robot) -> None:
     far[:3, 3] = [3.0, 1.0, 1.0]
     column = np.eye(4)
     column[:3, 3] = [0.02, 0.01, 1.0]  # wrist point 2 cm from the yaw axis; offset is 10 cm
+    home = fig2.to_si([0, 30, -60, 40, 0, 0, 0, 0])
+    for strategy in FIG2_STRATEGIES:  # the kernels compile once (cold cache)
+        fig2.ik(fig2.fk(home), strategy=strategy, q0=home)
     for target, word in ((far, "out of reach"), (column, "base column")):
         for strategy in FIG2_STRATEGIES:
             t0 = time.perf_counter()

@@ -115,6 +115,7 @@ def test_unreachable_targets_fail_cleanly(fig3: r3kin.Robot) -> None:
     far[:3, 3] = [2.0, 0.5, 0.0]
     near = pose.copy()
     near[:3, 3] = [0.02, 0.0, 0.0]  # inside the arms' inner circle (|0.5 - 0.4| m)
+    fig3.ik(pose)  # the kernels compile once (cold cache); the limit below is per solve
     for target, word in ((far, "out of reach"), (near, "out of reach")):
         t0 = time.perf_counter()
         res = fig3.ik(target)

@@ -34,10 +34,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import kernels, kinematics
 from ..chain import per_chain
+from ..coupling import has_coupling
 from ..kinematics import forward
 from . import _kernel, families, numeric
-from ._scalar import ScalarKernel
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -178,7 +179,7 @@ def structure(robot: Robot) -> Structure | None:
 
 @lru_cache(maxsize=64)
 def _structure_cached(chain: Any) -> Structure | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary):
+    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     h, o = home_axes(chain)
     return detect(h, o, home_pose(chain))
@@ -187,14 +188,14 @@ def _structure_cached(chain: Any) -> Structure | None:
 def home_axes(chain: Any) -> tuple[Array, Array]:
     """Home axis directions ``h`` (dof, 3) and a point ``o`` (dof, 3) (m) on each joint's
     axis line, at mechanical zero in the CCR."""
-    fwd = forward(chain, np.zeros((1, chain.dof)))
+    fwd = forward(chain, kinematics.mechanical_zero(chain))
     rows = chain.joint_row
     return fwd.directions[0, rows], fwd.points[0, rows]  # a joint's row starts on its axis
 
 
 def home_pose(chain: Any) -> Array:
     """The TCP pose (4, 4) at mechanical zero in the CCR (m)."""
-    fwd = forward(chain, np.zeros((1, chain.dof)))
+    fwd = forward(chain, kinematics.mechanical_zero(chain))
     m = np.eye(4)
     m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
     m[:3, 3] = fwd.points[0, -1]
@@ -298,22 +299,17 @@ def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
 
 def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:
     """Shift rotary joint values by multiples of 2 pi into the limits, nearest ``ref``
-    (default 0) among the representatives inside; outside when none is."""
-    lo, hi = robot.limits[:, 0], robot.limits[:, 1]
-    two = 2.0 * np.pi
-    # Nearest representative to ref, then step into [lo, hi] where it is outside (few
-    # entries: only those are stepped).
-    near = q + two * np.round((-q if ref is None else ref - q) / two)
-    x = near
-    bad = np.nonzero((near < lo) | (near > hi))
-    if bad[0].size:
-        x = near.copy()
-        xb, lb, hb = near[bad], lo[bad[-1]], hi[bad[-1]]
-        xb = np.where(xb < lb, xb + two * np.ceil((lb - xb) / two), xb)
-        xb = np.where(xb > hb, xb - two * np.ceil((xb - hb) / two), xb)
-        x[bad] = np.where((xb < lb) | (xb > hb), near[bad], xb)
-    rotary = robot.is_rotary
-    return x if rotary.all() else np.where(rotary, x, q)
+    (default 0) among the representatives inside; outside when none is
+    (:func:`r3kin.kernels.limits.wrap`)."""
+    q = np.asarray(q, dtype=float)
+    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+    r = (np.zeros((1, q.shape[-1])) if ref is None else
+         np.ascontiguousarray(np.broadcast_to(ref, q.shape).reshape(flat.shape)))
+    out = np.empty_like(flat)
+    kernels.wrap_batch(flat, r, np.ascontiguousarray(robot.limits[:, 0]),
+                       np.ascontiguousarray(robot.limits[:, 1]),
+                       np.ascontiguousarray(robot.is_rotary), out)
+    return out.reshape(q.shape)
 
 
 def _label(signs: Array) -> str:
@@ -339,12 +335,11 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
     above half the tolerances, each row until it is within them (limits ignored: a
     candidate keeps its branch; a step is kept only when it lowers the error). Returns
     ``q``, position (m) and orientation (rad) errors."""
-    ker = _kernel.pose_kernel(robot.chain)
     tp, tr = targets[:, :3, 3], targets[:, :3, :3]
     q = q.copy()
 
     def errors(qq: Array, idx: Array) -> tuple[Array, Array, Array, Array | None]:
-        p, r, j = ker.pose_jacobian(qq, jac=True)
+        p, r, j = kinematics.pose_jacobian(robot.chain, np.ascontiguousarray(qq), jac=True)
         rerr = tr[idx] @ np.swapaxes(r, 1, 2)
         e = np.concatenate([tp[idx] - p, _kernel.log_rotation(rerr)], axis=1)
         return e, np.linalg.norm(e[:, :3], axis=1), _kernel.rotation_error_angle(rerr), j
@@ -697,7 +692,7 @@ def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[boo
 class _OneContext:
     """What checking one target's candidates needs, in Python floats."""
 
-    sk: ScalarKernel
+    sk: _kernel.ListPose
     prob: Any  # numeric._Problem (pose mode, every joint free)
     lo: list[float]
     hi: list[float]
@@ -758,7 +753,7 @@ def _context(robot: Robot) -> _OneContext:
     ch = robot.chain
     joints = list(zip(ch.offset.tolist(), ch.sign.tolist(), [bool(x) for x in robot.is_rotary],
                       robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist()))
-    return _OneContext(numeric._scalar_kernel(ch), numeric._problem(robot, "pose", None),
+    return _OneContext(_kernel.ListPose(ch), numeric._problem(robot, "pose", None),
                        robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
                        [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
                        ch.sign.tolist(), joints, _to_q_code(joints))

@@ -36,6 +36,7 @@ from numba import njit
 from numpy.typing import NDArray
 
 from ..chain import Array, per_chain
+from ..coupling import has_coupling
 from ..geometry._vec import add, m3, mm, mv, scale, v3
 from ..geometry._vec import rot as rot3
 from ..geometry.turn_split import turn_split_one
@@ -84,6 +85,8 @@ def _vertical(u: Array) -> float:
 
 def _detect(robot: Robot) -> ScaraStructure | None:
     ch = robot.chain
+    if has_coupling(ch):  # closed forms read one free joint per moving row
+        return None
     n = ch.n_rows
     kb = n  # first row of the tail
     for k in range(n):
