@@ -8,6 +8,7 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
+from .errors import InputError
 from .robot import Robot, load
 
 if sys.version_info >= (3, 11):
@@ -54,11 +55,11 @@ def load_robot(spec: str, *, base_link: str | None = None,
         return load_description(p, base_link, tip_link, tip_site=tip_site,
                                 packages=packages, xacro_args=xacro_args)
     if base_link or tip_link:
-        raise ValueError(f"{spec}: --base/--tip apply to URDF, xacro and MJCF files only")
+        raise InputError(f"{spec}: --base/--tip apply to URDF, xacro and MJCF files only")
     if tip_site:
-        raise ValueError(f"{spec}: --tip-site applies to MJCF files only")
+        raise InputError(f"{spec}: --tip-site applies to MJCF files only")
     if packages or xacro_args:
-        raise ValueError(f"{spec}: --package / --xacro-arg apply to xacro files only")
+        raise InputError(f"{spec}: --package / --xacro-arg apply to xacro files only")
     if p.suffix.lower() == ".toml" and p.is_file() and is_dh_file(p):
         from .convert.dh import from_dh_file
 

@@ -80,6 +80,8 @@ def load_table(path: str | os.PathLike[str]) -> NvoTable:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise TableError(f"cannot read file: {exc.strerror or exc}", file=str(p)) from exc
+    except UnicodeDecodeError as exc:
+        raise TableError(not_text(exc), file=str(p)) from None
     return parse_table(text, file=str(p), default_name=p.stem)
 
 
@@ -102,7 +104,8 @@ def _from_document(doc: Mapping[str, Any], default_name: str) -> NvoTable:
         raise TableError(f"unsupported format {fmt!r}; this r3kin reads {FORMAT!r}", field="format")
     units_doc = _table(doc.get("units", {}), "units")
     _check_keys(units_doc, ("length", "angle"), "[units]")
-    units = Units(length=units_doc.get("length", "m"), angle=units_doc.get("angle", "rad"))
+    units = Units(length=_string(units_doc.get("length", "m"), "units.length"),
+                  angle=_string(units_doc.get("angle", "rad"), "units.angle"))
     source = _table(doc.get("source", {}), "source")
     for key, value in source.items():
         if isinstance(value, Mapping) or (
@@ -274,10 +277,10 @@ def _frame(raw: Mapping[str, Any], n_rows: int) -> Frame:
     labels = {point_label(i): i for i in range(n_rows + 1)}
     rows = {segment_label(i): i for i in range(n_rows)} | {"base": -1}
     point = raw.get("point")
-    if point not in labels:
+    if not isinstance(point, str) or point not in labels:
         raise TableError(f"point {point!r} is not a point of this table", field=fld)
     row = raw.get("row", "base")
-    if row not in rows:
+    if not isinstance(row, str) or row not in rows:
         raise TableError(f"row {row!r} is not a segment of this table", field=fld)
     axes = tuple(_vector(raw.get(a, [1.0 * (a == b) for b in "xyz"]), f"{fld}.{a}") for a in "xyz")
     return Frame(name, labels[point], rows[row], axes)
@@ -288,6 +291,12 @@ def _check_keys(doc: Mapping[str, Any], allowed: Sequence[str], where: str) -> N
     for key in doc:
         if key not in allowed:
             raise TableError(f"in {where}: " + _unknown_message(key, allowed), field=key)
+
+
+def not_text(exc: UnicodeDecodeError) -> str:
+    """The message for a file that is not UTF-8 text (a binary file, another encoding)."""
+    return (f"not a UTF-8 text file (byte 0x{exc.object[exc.start]:02x} at offset "
+            f"{exc.start}); a table file is TOML text")
 
 
 def _unknown_message(key: str, allowed: Sequence[str]) -> str:
@@ -313,7 +322,10 @@ def _list_of_tables(value: Any, name: str) -> list[Mapping[str, Any]]:
 def _number(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise TableError(f"expected a number, got {value!r}", field=name)
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond the float range
+        x = math.inf
     if not math.isfinite(x):
         raise TableError(f"expected a finite number, got {value!r}", field=name)
     return x

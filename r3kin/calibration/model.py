@@ -15,6 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..errors import InputError
 from ..robot import Robot
 from ..rotation import Array
 from ..table import JointSpec, NvoTable, Row, segment_label
@@ -47,7 +48,7 @@ def parameters(table: NvoTable, groups: tuple[str, ...] = GROUPS) -> list[Param]
     """Every parameter of ``groups`` for ``table``, in :data:`GROUPS` order."""
     for g in groups:
         if g not in GROUPS:
-            raise ValueError(f"unknown parameter group {g!r}; expected one of {', '.join(GROUPS)}")
+            raise InputError(f"unknown parameter group {g!r}; expected one of {', '.join(GROUPS)}")
     out: list[Param] = []
     for g in GROUPS:
         if g not in groups:

@@ -8,6 +8,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import CommandError
+
 if TYPE_CHECKING:
     from ..calibration import CalibrationResult, Measurements
     from ..robot import Robot
@@ -88,12 +90,12 @@ def run(args: argparse.Namespace) -> int:
     if args.plan is not None:
         return _plan(args, robot, sigma)
     if not args.measurements:
-        raise ValueError("give a MEASUREMENTS file (or --plan N)")
+        raise CommandError("give a MEASUREMENTS file (or --plan N)")
     if args.output and Path(args.output).suffix != ".toml":
-        raise ValueError(f"{args.output}: the calibrated table must be a .toml file")
+        raise CommandError(f"{args.output}: the calibrated table must be a .toml file")
     for out in (args.output, args.urdf, args.json):
         if out and not Path(out).resolve().parent.is_dir():
-            raise ValueError(f"{out}: the folder {Path(out).resolve().parent} does not exist")
+            raise CommandError(f"{out}: the folder {Path(out).resolve().parent} does not exist")
     from ..calibration import calibrate
     from ..measurements import load_measurements
 
@@ -182,7 +184,7 @@ def _plan(args: argparse.Namespace, robot: Robot, sigma: tuple[float, float]) ->
     from ..measurements import format_csv
 
     if args.measurements:
-        raise ValueError("--plan takes no MEASUREMENTS file")
+        raise CommandError("--plan takes no MEASUREMENTS file")
     plan = plan_configurations(robot, args.plan, params=args.params, points=args.points,
                                sigma=sigma, seed=args.seed)
     note = (f"{len(plan.q)} configurations for {robot.name or 'robot'} (r3kin calibrate "

@@ -6,6 +6,8 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
+from ..errors import CommandError
+
 if TYPE_CHECKING:
     from ..calibration import Measurements
     from ..robot import Robot
@@ -96,19 +98,20 @@ def run(args: argparse.Namespace) -> int:
             elif fmt == "xacro":
                 kw.update(described)
             elif site:
-                raise ValueError(f"{spec}: --tip-site applies to MJCF files only")
+                raise CommandError(f"{spec}: --tip-site applies to MJCF files only")
         elif site:
-            raise ValueError(f"{spec}: --tip-site applies to MJCF files only")
+            raise CommandError(f"{spec}: --tip-site applies to MJCF files only")
         return load_robot(spec, base_link=base, tip_link=tip, **kw)
 
     if is_measurement_file(args.a):
-        raise ValueError(f"{args.a}: A must be a robot; measurements go in B")
+        raise CommandError(f"{args.a}: A must be a robot; measurements go in B")
     sides = [args.a] + ([] if is_measurement_file(args.b) else [args.b])
     formats = [description_format(s) for s in sides if is_description_file(s)]
     if (described["packages"] or described["xacro_args"]) and "xacro" not in formats:
-        raise ValueError("--package / --xacro-arg apply to xacro sides only (name it *.xacro)")
+        raise CommandError("--package / --xacro-arg apply to xacro sides only "
+                           "(name it *.xacro)")
     if args.tip_site and "mjcf" not in formats:
-        raise ValueError("--tip-site applies to MJCF sides only")
+        raise CommandError("--tip-site applies to MJCF sides only")
     a = side(args.a, args.base_a, args.tip_a, args.tip_site_a)
     b: Robot | Measurements = (load_measurements(args.b, a) if is_measurement_file(args.b)
                                else side(args.b, args.base_b, args.tip_b, args.tip_site_b))

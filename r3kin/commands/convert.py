@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..errors import CommandError
 from ..robot import Robot
 
 ORDER = 40
@@ -59,13 +60,20 @@ def run(args: argparse.Namespace) -> int:
     name = args.name or (Path(args.output).stem if args.output else None)
     if args.erd:
         if args.urdf or args.base or args.tip:
-            raise ValueError("--erd takes no URDF file, --base or --tip (the catalog fixes them)")
+            raise CommandError("--erd takes no URDF file, --base or --tip (the catalog fixes them)")
+        if args.erd not in sources.CATALOG:
+            import difflib
+
+            close = difflib.get_close_matches(args.erd, list(sources.CATALOG), n=3)
+            hint = f"did you mean {', '.join(close)}? " if close else ""
+            raise CommandError(f"--erd: {args.erd!r} is not in the catalog; {hint}"
+                               "(r3kin convert --erd-list)")
         robot = sources.convert(args.erd)
         if name:
             robot = _renamed(robot, name, args.title)
     else:
         if not args.urdf:
-            raise ValueError("give a URDF, xacro or MJCF file (or --erd NAME)")
+            raise CommandError("give a URDF, xacro or MJCF file (or --erd NAME)")
         from ..convert.formats import load_description
 
         tips = args.tip or []
@@ -77,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     if args.output:
         out = Path(args.output)
         if out.suffix != ".toml":
-            raise ValueError(f"{out}: the output must be a .toml table file")
+            raise CommandError(f"{out}: the output must be a .toml table file")
         robot.save(out)
     print(format_table(robot.table) if args.toml else table_text(robot.table),
           end="" if args.toml else "\n")
@@ -109,11 +117,11 @@ def _convert_tips(args: argparse.Namespace, tips: list[str]) -> int:
     from ..convert.tree import convert_tips
 
     if not args.output:
-        raise ValueError("several --tip need -o FOLDER (one table per tip is written there)")
+        raise CommandError("several --tip need -o FOLDER (one table per tip is written there)")
     if args.name or args.title or args.toml or args.tip_site:
-        raise ValueError("--name, --title, --toml and --tip-site take one tip only")
+        raise CommandError("--name, --title, --toml and --tip-site take one tip only")
     if description_format(args.urdf) == "mjcf":
-        raise ValueError(f"{args.urdf}: several --tip are read from URDF/xacro trees only")
+        raise CommandError(f"{args.urdf}: several --tip are read from URDF/xacro trees only")
     for path, robot in convert_tips(args.urdf, tips, args.output, args.base,
                                     **description_kwargs(args)):
         print(f"wrote {path}  ({robot.dof} joints, {robot.table.source.get('base_link')} -> "
