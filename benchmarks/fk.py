@@ -47,7 +47,7 @@ def numpy_poe(robot: r3kin.Robot) -> Callable[[np.ndarray], np.ndarray]:
     chain = robot.chain
     home = np.eye(4)
     home[:3, :3] = chain.tool
-    home[:3, 3] = fwd.points[0, -1]
+    home[:3, 3] = fwd.points[-1]
     # Screw j: rotation about home axis u_k through its point at mechanical zero.
     joints = [(chain.u[k], fwd.points[0, k]) for k in chain.joint_row]
 

@@ -2,7 +2,9 @@
 
 The kernels live in :mod:`r3kin.kinematics`; this class validates arguments once, maps
 source joint values to NVO values (sign, offset), and reshapes batches. Everything is in the
-one frame, the CCR: there is no ``frame=`` argument anywhere.
+one frame, the CCR: there is no ``frame=`` argument anywhere. IK lives in :mod:`r3kin.ik`,
+which sees a robot only through :class:`r3kin.ik.model.RobotModel` and never imports this
+module (so this module imports it at the top, without a cycle).
 """
 
 from __future__ import annotations
@@ -17,11 +19,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
 from .chain import Array, Chain, compile_chain
+from .ik import IKResult, IKSolutions, solve, solve_all, solve_all_batch
 from .table import NvoTable
 
 if TYPE_CHECKING:
     from .ik.path import Motion
-    from .ik.result import IKResult
 
 
 class Robot:
@@ -78,9 +80,9 @@ class Robot:
         return self.chain.is_rotary
 
     @cached_property
-    def reach(self) -> float:
-        """Upper bound (m) of the distance from A to the TCP: the sum of home lengths plus
-        the largest finite telescope strokes."""
+    def extent(self) -> float:
+        """A length scale (m) of the arm: the sum of home lengths plus the largest finite
+        telescope strokes (unlimited strokes count 0; see :attr:`reach` for the bound)."""
         total = float(np.sum(self.chain.length))
         for i in range(self.dof):
             if not self.chain.is_rotary[i]:
@@ -89,6 +91,15 @@ class Robot:
                 total += stroke
         return total
 
+    @cached_property
+    def reach(self) -> float:
+        """Upper bound (m) of the distance from A to the TCP: :attr:`extent`, or ``inf``
+        when a telescope joint's stroke is unlimited (its limits omitted)."""
+        for i in range(self.dof):
+            if not self.chain.is_rotary[i] and not np.isfinite(self.limits[i]).all():
+                return float("inf")
+        return self.extent
+
     def __repr__(self) -> str:
         src = f" from {self.path}" if self.path else ""
         name = self.name or "unnamed"
@@ -96,7 +107,12 @@ class Robot:
 
     # -- argument handling -------------------------------------------------------------
     def _q(self, q: ArrayLike, check_limits: bool = False) -> tuple[Array, tuple[int, ...]]:
-        arr = np.asarray(q, dtype=float)
+        arr = np.asarray(q)
+        if arr.dtype != np.float64:
+            if arr.dtype.kind == "c":
+                raise ValueError(f"Expected real `q` (rad, m), got complex values "
+                                 f"(dtype {arr.dtype}); pass q.real if that is meant")
+            arr = np.asarray(arr, dtype=float)
         if arr.ndim == 0 or arr.shape[-1] != self.dof:
             raise ValueError(
                 f"Expected `q` to have shape (..., {self.dof}) for {self.dof} joints "
@@ -149,9 +165,16 @@ class Robot:
         return self._tcp_kernel(flat).reshape(*lead, 4, 4)
 
     def forward(self, q: ArrayLike, *, check_limits: bool = False) -> kinematics.ForwardResult:
-        """Every kink point, cumulative rotation and row direction, flat batch ``(M, ...)``."""
-        flat, _ = self._q(q, check_limits)
-        return kinematics.forward(self.chain, self.chain.joint_values(flat))
+        """Every kink point, cumulative rotation and row direction, with ``q``'s leading
+        shape like every method: ``points`` ``(..., n + 1, 3)``, ``rotations``
+        ``(..., n + 1, 3, 3)``, ``directions`` ``(..., n, 3)`` (no leading axis for one
+        ``q`` of shape ``(dof,)``)."""
+        flat, lead = self._q(q, check_limits)
+        fwd = kinematics.forward(self.chain, self.chain.joint_values(flat))
+        return kinematics.ForwardResult(fwd.points.reshape(*lead, *fwd.points.shape[1:]),
+                                        fwd.rotations.reshape(*lead, *fwd.rotations.shape[1:]),
+                                        fwd.directions.reshape(*lead,
+                                                               *fwd.directions.shape[1:]))
 
     def points(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """Kink points A, B, ... ``(n_points, 3)`` (m) or ``(..., n_points, 3)``."""
@@ -181,44 +204,56 @@ class Robot:
         """The source joint values of mechanical zero: ``q`` with ``sign * q + offset = 0``."""
         return -self.chain.offset * self.chain.sign
 
-    def to_si(self, values: Sequence[float]) -> Array:
-        """Joint values in the table's declared units (deg/mm, ...) -> SI (rad/m)."""
-        arr = np.asarray(values, dtype=float)
-        scale = np.array([self.table.units.joint_scale(j.kind) for j in self.table.joints])
-        return arr * scale
+    def to_si(self, values: Sequence[float] | ArrayLike) -> Array:
+        """Joint values ``(dof,)`` or ``(..., dof)`` in the table's declared units (deg/mm,
+        ...) -> SI (rad/m)."""
+        return self._unit_values(values, "values") * self._unit_scale
 
     def from_si(self, q: ArrayLike) -> Array:
-        """Joint values in SI -> the table's declared units."""
-        arr = np.asarray(q, dtype=float)
-        scale = np.array([self.table.units.joint_scale(j.kind) for j in self.table.joints])
-        return arr / scale
+        """Joint values in SI ``(dof,)`` or ``(..., dof)`` -> the table's declared units."""
+        return self._unit_values(q, "q") / self._unit_scale
+
+    @cached_property
+    def _unit_scale(self) -> Array:
+        return np.array([self.table.units.joint_scale(j.kind) for j in self.table.joints])
+
+    def _unit_values(self, values: Any, what: str) -> Array:
+        arr = np.asarray(values)
+        if arr.dtype.kind == "c":
+            raise ValueError(f"Expected real `{what}`, got complex values")
+        arr = np.asarray(arr, dtype=float)
+        if arr.ndim == 0 or arr.shape[-1] != self.dof:
+            raise ValueError(f"Expected `{what}` to have shape (..., {self.dof}) for "
+                             f"{self.dof} joints {list(self.joint_names)}, got {arr.shape}")
+        return arr
 
     def ik(self, target: ArrayLike, **options: Any) -> IKResult:
         """Inverse kinematics for a pose ``(4, 4)`` or a batch ``(N, 4, 4)`` in the CCR.
 
-        Keyword options: ``q0``, ``strategy`` (see ``r3kin.ik.STRATEGIES``), ``mode``
-        (``"pose"``, ``"position"``, ``"position+yaw"``), ``position_tol`` (m),
-        ``orientation_tol`` (rad), and the strategy's own options. ``success`` is measured by
-        FK and the joint limits after the solve; unreachable targets return
-        ``success=False`` with the closest ``q`` and a ``reason``, never an exception.
+        Keyword options: ``q0``, ``strategy`` (a :class:`~r3kin.ik.StrategyName` or its
+        string; see ``r3kin.ik.STRATEGIES``), ``mode`` (``"pose"``, ``"position"``,
+        ``"position+yaw"``), ``position_tol`` (m), ``orientation_tol`` (rad), and the
+        strategy's own declared options (``r3kin.ik.STRATEGIES[name].options``; anything
+        else raises ``TypeError`` naming the valid ones). ``success`` is measured by FK and
+        the joint limits after the solve; unreachable targets return ``success=False`` with
+        the closest ``q`` and a ``reason``, never an exception. ``strategy`` of the result
+        is the solver that produced ``q`` (``info["requested"]`` when that differs).
         """
-        from .ik import solve
-
         return solve(self, target, **options)
 
-    def ik_all(self, target: ArrayLike, **options: Any) -> Any:
-        """Every IK solution of one pose ``(4, 4)`` or of a batch ``(N, 4, 4)``, each
-        FK-checked and labelled by its silhouette; options as for :meth:`ik`.
+    def ik_all(self, target: ArrayLike, **options: Any) -> list[IKResult] | IKSolutions:
+        """Every IK solution, each FK-checked and labelled by its silhouette; options as for
+        :meth:`ik` plus the strategy's ``all_options``. The return type follows the target:
 
-        One pose: a ``list[IKResult]`` of the distinct solutions (``info["silhouette"]``,
-        ``info["branch"]``; solutions outside the limits with ``success=False``). A batch:
-        one :class:`~r3kin.ik.result.IKSolutions` with ``q`` ``(N, S, dof)`` in ``S`` slots
-        (one per silhouette, ``labels``), masks ``valid`` (converged, FK-checked,
-        duplicates masked), ``within_limits`` and ``success``, and the errors ``(N, S)``;
-        vectorized over the targets (strategies with ``all_batch``, e.g. ``analytic``).
+        * one pose ``(4, 4)`` -> ``list[IKResult]``, the distinct solutions
+          (``info["silhouette"]``; solutions outside the limits with ``success=False``;
+          ``[]`` when none is found);
+        * a batch ``(N, 4, 4)`` -> one :class:`~r3kin.ik.result.IKSolutions` with ``q``
+          ``(N, S, dof)`` in ``S`` slots (one per silhouette, ``labels``), masks ``valid``
+          (converged, FK-checked, duplicates masked), ``within_limits`` and ``success``,
+          and the errors ``(N, S)``; vectorized over the targets (strategies with
+          ``all_batch``, e.g. ``analytic``; others raise ``ValueError``).
         """
-        from .ik import solve_all, solve_all_batch
-
         if np.ndim(target) == 3:
             return solve_all_batch(self, target, **options)
         return solve_all(self, target, **options)

@@ -128,7 +128,7 @@ def urdf_element(robot: Robot, *, name: str | None = None) -> ET.Element:
     joint("tcp_joint", "fixed", point_links[-1], "tcp", np.zeros(3), chain.tool)
 
     # Named frames, rigid with the link after row `after_row`, placed at mechanical zero.
-    home = robot.forward(robot.zero()).points[0]
+    home = robot.forward(robot.zero()).points
     for i, f in enumerate(table.frames):
         k = f.after_row
         if k < f.point:

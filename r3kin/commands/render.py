@@ -124,6 +124,7 @@ def _ik_silhouettes(robot: Robot, q: np.ndarray) -> list[Silhouette]:
     if not hasattr(robot, "ik_all"):
         raise ValueError("--ik-all: this r3kin has no Robot.ik_all")
     sols = robot.ik_all(robot.fk(q))
+    assert isinstance(sols, list)  # one target gives a list of IKResult
     good = [s for s in sols if bool(s.success)]
     if not good:
         raise ValueError(f"--ik-all: no IK solution found for robot {robot.name!r}")

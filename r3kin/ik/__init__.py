@@ -1,19 +1,23 @@
 """Inverse kinematics: the paper's snapping strategies, SCARA closed form, general solvers.
 
-:func:`solve` is the one entry point behind :meth:`r3kin.Robot.ik`. It validates the
+:func:`solve` (module :mod:`r3kin.ik.dispatch`) is the one entry point behind
+:meth:`r3kin.Robot.ik`. It validates the
 target, picks a strategy, runs it, and then — for every strategy alike — *measures* the
 result by forward kinematics and the joint limits, so ``success`` never rests on a solver's
 own claim.
 
 Strategies register themselves in :data:`STRATEGIES` (see :func:`register`); a strategy is a
 function ``solver(robot, target, q0, **options) -> SolverOutput`` for one ``(4, 4)`` target,
-with an optional vectorized ``batch(robot, targets, q0, **options)`` for ``(N, 4, 4)``.
+with an optional vectorized ``batch(robot, targets, q0, **options)`` for ``(N, 4, 4)``, and
+declares its ``options`` (:class:`Option`); an undeclared keyword raises ``TypeError``.
+Strategies see the robot through :class:`r3kin.ik.model.RobotModel` (``r3kin.ik`` never
+imports ``r3kin.robot``). Names, silhouette words and statuses are ``str`` enums
+(:mod:`r3kin.ik.names`); plain strings work wherever they are accepted.
 """
 
 from __future__ import annotations
 
-from .result import IKResult, IKSolutions
-from .solve import (
+from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     STRATEGIES,
@@ -24,18 +28,42 @@ from .solve import (
     evaluate,
     register,
     solve,
-    solve_all,
-    solve_all_batch,
 )
+from .names import (
+    ArmElbow,
+    Ball,
+    Base,
+    Mode,
+    Redundancy,
+    ScaraElbow,
+    Shape,
+    Status,
+    StrategyName,
+    Wrist,
+)
+from .options import Option
+from .result import IKResult, IKSolutions
+from .solutions import solve_all, solve_all_batch
 
 __all__ = [
     "DEFAULT_ORIENTATION_TOL",
     "DEFAULT_POSITION_TOL",
     "STRATEGIES",
+    "ArmElbow",
+    "Ball",
+    "Base",
     "IKResult",
     "IKSolutions",
+    "Mode",
+    "Option",
+    "Redundancy",
+    "ScaraElbow",
+    "Shape",
     "SolverOutput",
+    "Status",
     "Strategy",
+    "StrategyName",
+    "Wrist",
     "auto_strategies",
     "check_target",
     "evaluate",

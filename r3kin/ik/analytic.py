@@ -38,10 +38,19 @@ from ..chain import per_chain
 from ..kinematics import forward
 from . import _closed_code, _kernel, numeric
 from ._scalar import ScalarKernel
-from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
+from .dispatch import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    SolverOutput,
+    Strategy,
+    handed_to,
+    register,
+    solver_of,
+)
+from .options import Option
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, bool masks).
 Array = NDArray[Any]
@@ -604,7 +613,7 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
     """Every solution of ``N`` targets ``(N, 4, 4)`` in 8 slots (branch order of
     :data:`BRANCHES`): ``q`` ``(N, 8, dof)``, ``info["candidate"]`` ``(N, 8)`` (exact root,
     converged, first of its duplicates), ``measured`` the FK errors of ``q``; no loop over
-    targets. The verdict is :func:`r3kin.ik.solve.solve_all_batch`'s."""
+    targets. The verdict is :func:`r3kin.ik.dispatch.solve_all_batch`'s."""
     st = structure(robot)
     assert st is not None
     qp, conv, perr, aerr = _candidates(robot, np.asarray(targets, float), q0, options)
@@ -673,7 +682,8 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [_label(BRANCHES[p]) if f else "" for p, f in zip(pick, found)]
-    return SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    out = SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    return handed_to("numeric", out, miss, n) if silhouette is None else out
 
 
 def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
@@ -682,7 +692,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     """``N`` targets ``(N, 4, 4)``: the polished branch nearest ``q0`` (or the named
     ``silhouette``) within limits; numeric fallback when no branch qualifies."""
     if mode != "pose":
-        return numeric.solve_batch(robot, targets, q0, mode=mode, **options)
+        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, mode=mode,
+                                                        **options))
     return _select(robot, np.asarray(targets, float), q0, silhouette, options)
 
 
@@ -699,7 +710,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
     return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
                         reason=out.reason[0],
                         info={k: v[0] if isinstance(v, list | np.ndarray) else v
-                              for k, v in out.info.items()})
+                              for k, v in out.info.items()}, solver=solver_of(out, 0))
 
 
 # ---------------------------------------------------------------------------------------
@@ -1345,7 +1356,8 @@ def _solve_one_scalar(robot: Robot, target: Array, q0: Array | None, silhouette:
     sub = numeric.solve_batch(robot, target[None], None if q0 is None else
                               np.asarray(q0, float)[None], **opts)
     return SolverOutput(q=sub.q[0], iterations=int(sub.iterations[0]),
-                        reason=sub.reason[0] + " (numeric fallback)", info={"silhouette": ""})
+                        reason=sub.reason[0] + " (numeric fallback)", info={"silhouette": ""},
+                        solver="numeric")
 
 
 _LABELS = [_label(b) for b in BRANCHES]
@@ -1364,6 +1376,16 @@ def _applies(robot: Robot) -> bool:
     return structure(robot) is not None
 
 
+#: The options of ``analytic``; besides these it takes numeric's, for the targets it hands
+#: to ``numeric`` (no branch within limits, or a mode other than ``pose``).
+OPTIONS: dict[str, Option] = {
+    "silhouette": Option("str", None, "one branch label, e.g. 'shoulder=+ elbow=- wrist=+' "
+                         "(no numeric fallback)"),
+    "polish_iterations": Option("int", 2, "Newton polish steps of each closed-form root"),
+    "scalar": Option("bool", True, "one target on Python floats (False: the numpy path)"),
+}
+
+
 register(Strategy(
     name="analytic",
     solve=solve_one,
@@ -1374,4 +1396,5 @@ register(Strategy(
                 "intersecting axes 5/6, or a spherical wrist; every solution, labelled",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
+    options={**numeric.OPTIONS, **OPTIONS},
 ))

@@ -37,16 +37,17 @@ from numpy.typing import NDArray
 from ..chain import Chain, per_chain
 from ._kernel import PoseKernel, log_rotation, log_rotation_angle, pose_kernel
 from ._scalar import ScalarKernel
-from .solve import (
+from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     SolverOutput,
     Strategy,
     register,
 )
+from .options import Option
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -211,7 +212,7 @@ def _library(robot: Robot, size: int) -> _Library:
         rng = np.random.default_rng(20251214)
         q = rng.uniform(slo + inset, shi - inset, size=(size, robot.dof))
         p, r, _ = pose_kernel(robot.chain).pose_jacobian(q, jac=False)
-        scale = max(0.25 * robot.reach, 1e-3) / np.sqrt(2.0)
+        scale = max(0.25 * robot.extent, 1e-3) / np.sqrt(2.0)
         feat = _features(p, r, scale)
         sq = np.sum(feat * feat, axis=1)
         aug_t = np.ascontiguousarray(np.concatenate([feat, -0.5 * sq[:, None]], axis=1).T)
@@ -1016,6 +1017,36 @@ def _applies(robot: Robot) -> bool:
     return robot.dof >= 1
 
 
+#: The options of ``numeric`` (docs/ik-general.md, "Options"); strategies that hand targets
+#: to numeric (analytic, redundant, search) accept these too and pass them on.
+OPTIONS: dict[str, Option] = {
+    "max_iterations": Option("int", MAX_ITERATIONS, "LM iterations per attempt"),
+    "restarts": Option("int", RESTARTS, "extra attempts per target"),
+    "timeout": Option("float", None, f"wall-clock budget of the call (s); default "
+                      f"{TIMEOUT_SINGLE} + {TIMEOUT_PER_TARGET} per target of a batch"),
+    "seed": Option("int", 0, "seed of the random restarts (deterministic)"),
+    "seeds": Option("int", None, "parallel start lanes per target for the first attempt"),
+    "library": Option("int", LIBRARY_SIZE, "size of the nearest-pose seed library (0: off)"),
+    "fixed": Option("mapping", None, "{joint name or index: value} joints held (rad, m)"),
+    "nullspace_gain": Option("float", NULLSPACE_GAIN,
+                             "pull of the redundant joints towards q0 (or the start)"),
+    "max_step": Option("float", None, "largest joint change per iteration (rad or m)"),
+    "continuity": Option("bool", False, "path warm start: from q0 only, no restarts, "
+                         "max_step 0.2 and max_jump 0.5 unless given"),
+    "max_jump": Option("float", None, "refuse solutions farther than this from q0 "
+                       "(infinity norm, rad or m)"),
+    "burst": Option("int", 4, "lanes started at once per restart"),
+    "scalar": Option("bool", True, "one target on Python floats (False: the numpy path)"),
+}
+#: Further options of ``ik_all`` with ``numeric``.
+ALL_OPTIONS: dict[str, Option] = {
+    "starts": Option("int", 64, "spread starts (redundant arms: starts // 8 per sample)"),
+    "samples": Option("int", 36, "redundant arms: held values of the free joint"),
+    "free_joint": Option("joint", None, "redundant arms: the joint sampled (default the "
+                         "third)"),
+}
+
+
 register(Strategy(
     name="numeric",
     solve=solve_one,
@@ -1025,4 +1056,6 @@ register(Strategy(
     description="box-constrained Levenberg-Marquardt on the CCR pose error with the R3 "
                 "Jacobian, seeded restarts; any serial chain",
     all_solutions=all_solutions,
+    options=OPTIONS,
+    all_options=ALL_OPTIONS,
 ))

@@ -29,10 +29,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..chain import Array
-from .solve import check_target, solve
+from .dispatch import check_target, solve
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 
 @dataclass(frozen=True)

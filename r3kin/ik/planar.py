@@ -31,7 +31,7 @@ catches), ``axis`` (parallel / telescope: in-plane angle of G/H, rad from +z tow
 ``keep`` (semi-automatic: the configuration whose silhouette must be kept, default ``q0``),
 ``polish_steps`` (Newton steps on the FK residual, default 0: the snap is closed form).
 
-Strategies (each a registered :class:`~r3kin.ik.solve.Strategy`; see docs/ik-strategies.md):
+Strategies (each a registered :class:`~r3kin.ik.dispatch.Strategy`; see docs/ik-strategies.md):
 ``convex``, ``concave``, ``zigzag-a``, ``zigzag-b`` (three catching arms), ``parallel`` and
 ``telescope`` (``G/H`` held, ``C/D`` snaps alone) and ``semi-automatic`` (the closing pose
 nearest a hand-posed ``q0`` that keeps every joint on ``q0``'s side of its singular values).
@@ -59,10 +59,12 @@ from numpy.typing import NDArray
 
 from ..chain import Array, per_chain
 from ..rotation import r3_unchecked
-from .solve import SolverOutput, Strategy, register
+from .dispatch import SolverOutput, Strategy, register
+from .names import ArmElbow, Base, Wrist
+from .options import Option
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 IntArray = NDArray[np.intp]
 BoolArray = NDArray[np.bool_]
@@ -670,12 +672,15 @@ def _branch(value: Any, name: str, words: dict[str, float]) -> list[float]:
         return list(dict.fromkeys(words.values()))
     if value in words:
         return [words[value]]
+    if name == "elbow" and value in ("left", "right"):
+        raise ValueError(f"Expected `elbow` to be 'up' or 'down' (D above / below the line "
+                         f"C -> H'), got {value!r}: 'left'/'right' name a SCARA elbow side")
     raise ValueError(f"Expected `{name}` to be one of {sorted(words)} or None, got {value!r}")
 
 
 _BASE = {"front": 1.0, "back": -1.0}
 _WRIST = {"+": 1.0, "-": -1.0, "wrist+": 1.0, "wrist-": -1.0}
-_ELBOW = {"up": 1.0, "down": -1.0, "left": 1.0, "right": -1.0}
+_ELBOW = {"up": 1.0, "down": -1.0}
 
 
 def _prepare(robot: Robot, targets: Array, q0: Array | None, mode: str) -> tuple[Array, Array]:
@@ -884,6 +889,26 @@ _APPLIES = {name: _applies_shape((2, 3)) for name in ("convex", "concave", "semi
 for _name in ("zigzag-a", "zigzag-b", "parallel", "telescope"):
     _APPLIES[_name] = _applies_shape((3,))
 
+#: Options of the parallel-plane strategies (each declares the ones it reads).
+OPTIONS: dict[str, Option] = {
+    "base": Option("str", None, "front / back of the yaw axis (default: nearest q0)", Base),
+    "wrist": Option("str", None, "wrist branch (default: nearest q0)", Wrist),
+    "polish_steps": Option("int", 0, "Newton steps on the FK residual (0: closed form)"),
+    "elbow": Option("str", None, "D above / below the line C -> H' (default: nearest q0)",
+                    ArmElbow),
+    "axis": Option("array", None, "in-plane angle of G/H (rad, from +z towards +x), one "
+                   "or one per target"),
+    "keep": Option("array", None, "the configuration whose silhouette must be kept "
+                   "(default q0)"),
+}
+_SHAPE_OPTIONS = {k: OPTIONS[k] for k in ("base", "wrist", "polish_steps")}
+_OPTIONS_OF = {name: _SHAPE_OPTIONS for name in SHAPES}
+_OPTIONS_OF.update({
+    "parallel": {**_SHAPE_OPTIONS, "elbow": OPTIONS["elbow"], "axis": OPTIONS["axis"]},
+    "telescope": {**_SHAPE_OPTIONS, "elbow": OPTIONS["elbow"], "axis": OPTIONS["axis"]},
+    "semi-automatic": {**_SHAPE_OPTIONS, "elbow": OPTIONS["elbow"], "keep": OPTIONS["keep"]},
+})
+
 for _name, _desc in _DESCRIPTIONS.items():
     _one, _batch = _make(_name)
     register(Strategy(
@@ -894,6 +919,7 @@ for _name, _desc in _DESCRIPTIONS.items():
         priority=_PRIORITY.get(_name),
         description=_desc,
         all_solutions=all_solutions if _name == "convex" else None,
+        options=_OPTIONS_OF[_name],
     ))
 
 
@@ -1406,4 +1432,5 @@ register(Strategy(
                 "zigzag-b in that order: the first that closes inside the limits (nearest q0 "
                 "when given)",
     all_solutions=all_solutions,
+    options=_SHAPE_OPTIONS,
 ))

@@ -56,10 +56,20 @@ from ..chain import per_chain
 from ..rotation import r3
 from . import _kernel, analytic, numeric
 from .analytic import BRANCHES, Structure
-from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
+from .dispatch import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    SolverOutput,
+    Strategy,
+    handed_to,
+    register,
+    solver_of,
+)
+from .names import Redundancy
+from .options import Option
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -608,7 +618,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     held_fixed = _held_fixed(robot, red, fixed)
     opts = dict(options, mode=mode)
     if mode != "pose" or (fixed and held_fixed is None):
-        return numeric.solve_batch(robot, targets, q0, fixed=fixed, **opts)
+        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, fixed=fixed,
+                                                        **opts))
     if redundancy not in REDUNDANCY:
         raise ValueError(f"unknown redundancy {redundancy!r}; expected one of {REDUNDANCY}")
     want = None
@@ -647,8 +658,10 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
             q[miss] = (_seeds(robot, targets[miss], 1)[:, 0] if q0 is None else
                        np.broadcast_to(q0, (n, robot.dof))[miss])
     sil = [red.labels[b] if f else "" for b, f in zip(br, found)]
-    return SolverOutput(q=q, iterations=iters, reason=reasons,
-                        info={"silhouette": sil, "held": robot.joint_names[red.joint]})
+    out = SolverOutput(q=q, iterations=iters, reason=reasons,
+                       info={"silhouette": sil, "held": robot.joint_names[red.joint]})
+    handed = miss.size and want is None and held_fixed is None and redundancy == "hold"
+    return handed_to("numeric", out, miss, n) if handed else out
 
 
 def _held_fixed(robot: Robot, red: Reduction, fixed: dict[str | int, float] | None
@@ -810,7 +823,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
                       None if q0 is None else np.asarray(q0, float)[None], **options)
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
                         info={"silhouette": out.info["silhouette"][0],
-                              "held": out.info["held"]})
+                              "held": out.info.get("held")}, solver=solver_of(out, 0))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
@@ -874,6 +887,20 @@ def _applies(robot: Robot) -> bool:
     return reduction(robot) is not None
 
 
+#: The options of ``redundant``; besides these it takes numeric's, for the targets it hands
+#: to ``numeric`` (no branch within limits, a mode other than ``pose``, ``fixed`` joints
+#: other than the held one).
+OPTIONS: dict[str, Option] = {
+    "redundancy": Option("str", "hold", "how the redundancy is resolved", Redundancy),
+    "step": Option("float", STEP, "grid step of the held joint's search (rad)"),
+    "ratio": Option("float", 0.0, "redundancy='ratio': the ratio of the two joints"),
+    "silhouette": Option("str", None, "one branch label (no numeric fallback)"),
+    "fixed": Option("mapping", None, "{joint: value}: the held joint at a value (others: "
+                    "numeric)"),
+    "scalar": Option("bool", True, "one target on Python floats (False: the numpy path)"),
+}
+
+
 register(Strategy(
     name="redundant",
     solve=solve_one,
@@ -884,4 +911,5 @@ register(Strategy(
                 "last joint held: closed form plus a 1-D search over the held joint",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
+    options={**numeric.OPTIONS, **OPTIONS},
 ))

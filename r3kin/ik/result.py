@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .names import Status
+
 Array = NDArray[np.float64]
 
 
@@ -23,7 +25,12 @@ class IKResult:
     position_error : ``|p(q) - p_target|`` in metres.
     orientation_error : angle of ``R(q)^T R_target`` in radians (0 for position-only targets).
     iterations : solver iterations (0 for closed-form solutions).
-    strategy : the strategy that produced ``q``.
+    strategy : the solver that actually produced ``q`` (a
+        :class:`~r3kin.ik.names.StrategyName`, equal to its string). When the requested
+        strategy handed the target to another solver (e.g. analytic's numeric fallback),
+        ``strategy`` names that solver and ``info["requested"]`` the one asked for. A batch
+        solved by several solvers: ``"mixed"``, per target in ``info["strategy"]`` (every
+        batch carries that list). ``"none"``: no solver ran (empty batch, no joints).
     reason : human-readable explanation, e.g. ``"converged"`` or ``"target out of reach"``.
     within_limits : ``q`` inside the joint limits.
     info : solver-specific extras (silhouette label, restarts, ...).
@@ -41,6 +48,19 @@ class IKResult:
 
     def __bool__(self) -> bool:
         return bool(np.all(self.success))
+
+    @property
+    def status(self) -> Any:
+        """:class:`~r3kin.ik.names.Status` of the verdict (a list of them for a batch):
+        ``solved``, ``outside-limits`` or ``above-tolerance``."""
+        def one(ok: Any, inside: Any) -> Status:
+            if ok:
+                return Status.SOLVED
+            return Status.ABOVE_TOLERANCE if inside else Status.OUTSIDE_LIMITS
+        if np.ndim(self.success) == 0:
+            return one(self.success, self.within_limits)
+        return [one(o, i) for o, i in zip(np.asarray(self.success).tolist(),
+                                          np.asarray(self.within_limits).tolist())]
 
 
 @dataclass(frozen=True)

@@ -36,11 +36,13 @@ from numpy.typing import NDArray
 
 from ..chain import Array, per_chain
 from ..rotation import r3_unchecked
+from .dispatch import SolverOutput, Strategy, register
+from .names import Ball, ScaraElbow
+from .options import Option
 from .planar import _wrapdist, davenport, davenport1, to_source
-from .solve import SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 IntArray = NDArray[np.intp]
 _Z = np.array([0.0, 0.0, 1.0])
@@ -139,7 +141,10 @@ def _elbow_side(value: Any) -> list[float]:
         return [-1.0, 1.0]
     if value in ("left", "right"):
         return [1.0 if value == "left" else -1.0]
-    raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {value!r}")
+    hint = (" ('up'/'down' is the parallel-plane arm's elbow; a SCARA elbow is left or "
+            "right of the line shoulder -> roll axis seen from above)"
+            if value in ("up", "down") else "")
+    raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {value!r}{hint}")
 
 
 def _closed_form(robot: Robot, st: ScaraStructure, targets: Array, ref: Array, mode: str,
@@ -215,7 +220,7 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
     ref = np.broadcast_to(robot.zero() if q0 is None else np.asarray(q0, dtype=float),
                           (n, robot.dof)).copy()
     elbows = _elbow_side(elbow)
-    balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
+    balls = _ball_sign(ball) or [1.0, -1.0]
     if st.ball_joints.size == 0 or mode != "pose":
         balls = [1.0]
     combos = [(e, b) for e in elbows for b in balls]
@@ -267,7 +272,7 @@ def run_one(robot: Robot, target: Array, q0: Array | None, *, mode: str = "pose"
     rot = (target[:3, :3] @ ch.tool.T).tolist()
     pos = target[:3, 3].tolist()
     elbows = _elbow_side(elbow)
-    balls = [1.0, -1.0] if ball is None else [1.0 if ball in ("+", "ball+") else -1.0]
+    balls = _ball_sign(ball) or [1.0, -1.0]
     nball = int(st.ball_joints.size)
     if nball == 0 or mode != "pose":
         balls = [1.0]
@@ -399,6 +404,25 @@ def _make(fixed: str | None) -> tuple[Any, Any]:
     return one, batch
 
 
+#: The options of ``scara`` (``left`` / ``right`` fix the elbow and take only ``ball``).
+OPTIONS: dict[str, Option] = {
+    "elbow": Option("str", None, "elbow side seen from above (default: nearest q0)",
+                    ScaraElbow),
+    "ball": Option("str", None, "ball joint branch (default: nearest q0)", Ball),
+}
+_BALL = {"+": 1.0, "ball+": 1.0, "-": -1.0, "ball-": -1.0}
+
+
+def _ball_sign(value: Any) -> list[float] | None:
+    """The ball branch asked for (None: both)."""
+    if value is None or value == "auto":
+        return None
+    if value not in _BALL:
+        raise ValueError(f"Expected `ball` to be '+', '-' (or 'ball+', 'ball-') or None, got "
+                         f"{value!r}")
+    return [_BALL[value]]
+
+
 for _name, _fixed, _prio, _desc in (
     ("scara", None, 10, "SCARA closed form in top view; elbow nearest q0 (or elbow=...)"),
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),
@@ -406,5 +430,6 @@ for _name, _fixed, _prio, _desc in (
 ):
     _one, _batch = _make(_fixed)
     register(Strategy(name=_name, solve=_one, applies=_applies, batch=_batch, priority=_prio,
-                      description=_desc, all_solutions=all_solutions))
+                      description=_desc, all_solutions=all_solutions,
+                      options=OPTIONS if _fixed is None else {"ball": OPTIONS["ball"]}))
 

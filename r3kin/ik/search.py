@@ -33,11 +33,20 @@ from numpy.typing import NDArray
 from ..chain import per_chain
 from . import _kernel, analytic, numeric
 from .analytic import _apply, _dot, _line_meet, _rot, _skew, _split, sp1, sp2, sp3, sp4
+from .dispatch import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    SolverOutput,
+    Strategy,
+    handed_to,
+    register,
+    solver_of,
+)
+from .options import Option
 from .redundant import inverse_poses
-from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -485,7 +494,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     """``N`` targets ``(N, 4, 4)``: the solution nearest ``q0`` (or the named
     ``silhouette``) within limits; the others go to :mod:`numeric`."""
     if mode != "pose" or options.get("fixed"):
-        return numeric.solve_batch(robot, targets, q0, mode=mode, **options)
+        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, mode=mode,
+                                                        **options))
     s = searchable(robot)
     assert s is not None
     targets = np.asarray(targets, float)
@@ -517,7 +527,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [labels[p] if f else "" for p, f in zip(pick, found)]
-    return SolverOutput(q=out_q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    out = SolverOutput(q=out_q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    return handed_to("numeric", out, miss, n) if silhouette is None else out
 
 
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
@@ -526,7 +537,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0, float)[None], **options)
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info={"silhouette": out.info["silhouette"][0]})
+                        info={"silhouette": out.info["silhouette"][0]}, solver=solver_of(out, 0))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
@@ -560,6 +571,15 @@ def _applies(robot: Robot) -> bool:
     return searchable(robot) is not None
 
 
+#: The options of ``search``; besides these it takes numeric's, for the targets it hands
+#: to ``numeric`` (no solution within limits, a mode other than ``pose``, ``fixed``).
+OPTIONS: dict[str, Option] = {
+    "step": Option("float", STEP, "grid step of the joint-1 root search (rad)"),
+    "silhouette": Option("str", None, "one slot label, e.g. 'shoulder=+ elbow=- root=0' "
+                         "(no numeric fallback)"),
+}
+
+
 register(Strategy(
     name="search",
     solve=solve_one,
@@ -572,4 +592,5 @@ register(Strategy(
                 "solution",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
+    options={**numeric.OPTIONS, **OPTIONS},
 ))

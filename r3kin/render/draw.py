@@ -327,9 +327,9 @@ def _draw_base(pt: _Painter, robot: Robot, extent: float, ground: float) -> None
 
 def _draw_silhouette(pt: _Painter, robot: Robot, q: Array, color: str, unit_px: float,
                      extent: float, *, labels: bool, font: float, primary: bool) -> None:
-    fwd = robot.forward(q)
-    p = fwd.points[0]
-    dirs = fwd.directions[0]
+    fwd = robot.forward(np.reshape(q, robot.dof))  # one configuration: no leading axis
+    p = fwd.points
+    dirs = fwd.directions
     rows = robot.table.rows
     link_w = (1.0 if primary else 0.7) * unit_px
     light = _lighter(color, 0.55)

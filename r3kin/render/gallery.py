@@ -47,7 +47,9 @@ def _picture(robot: Robot, sils: list[Silhouette], out: Path, *, caption: str,
 def _solutions(robot: Robot, q: np.ndarray) -> list[np.ndarray]:
     """The successful ``Robot.ik_all`` solutions for the pose of ``q``, in a fixed order
     (by rounded joint values) so that the pictures do not depend on the solver's order."""
-    sols = [np.asarray(s.q, dtype=float) for s in robot.ik_all(robot.fk(q)) if bool(s.success)]
+    found = robot.ik_all(robot.fk(q))
+    assert isinstance(found, list)  # one target gives a list of IKResult
+    sols = [np.asarray(s.q, dtype=float) for s in found if bool(s.success)]
     return sorted(sols, key=lambda v: [round(float(x), 6) for x in v])
 
 

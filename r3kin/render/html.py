@@ -41,7 +41,7 @@ def chain_json(robot: Robot) -> dict[str, Any]:
         scale = units.joint_scale(spec.kind)
         lim = spec.limits
         if lim is None:  # a continuous joint: one turn each way; a stroke of one reach
-            half = (np.pi if spec.kind == "rotary" else max(robot.reach, 1.0)) / scale
+            half = (np.pi if spec.kind == "rotary" else max(robot.extent, 1.0)) / scale
             lim = (-half, half)
         joints.append({
             "name": spec.name,
@@ -74,7 +74,7 @@ def html_page(robot: Robot, *, q: ArrayLike | None = None, title: str | None = N
     data = chain_json(robot)
     data["q0"] = robot.from_si(q0).tolist()
     pts = robot.points(q0)
-    reach = max(robot.reach, float(np.max(np.linalg.norm(pts - robot.chain.base, axis=1))))
+    reach = max(robot.extent, float(np.max(np.linalg.norm(pts - robot.chain.base, axis=1))))
     data["reach"] = reach
     payload = json.dumps(data).replace("</", "<\\/")
     name = html.escape(title or robot.table.title or robot.name)

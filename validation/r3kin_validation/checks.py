@@ -48,7 +48,7 @@ def _check(name: str, reference: str, unit: str, errors: Array, names: Sequence[
 def compare(robot: Robot, q: Array, ref: ReferenceResult, reference: str,
             thresholds: Thresholds) -> list[CheckResult]:
     """Every quantity ``ref`` provides, against r3kin at ``q`` (K, dof)."""
-    ptol = thresholds.position_for(robot.reach)
+    ptol = thresholds.position_for(robot.extent)
     rtol = thresholds.rotation
     out: list[CheckResult] = []
     tcp = robot.fk(q)
@@ -147,7 +147,7 @@ def batch_consistency(robot: Robot, q: Array, thresholds: Thresholds) -> CheckRe
         diff = np.abs(batched - single).reshape(sub.shape[0], -1)
         err[: sub.shape[0], c] = diff.max(axis=1) if diff.shape[1] else 0.0
     return _check("batch_vs_single", "r3kin", "m", err, [n for n, *_ in calls], q,
-                  thresholds.position_for(robot.reach))
+                  thresholds.position_for(robot.extent))
 
 
 def failed_check(name: str, reference: str, message: str) -> CheckResult:

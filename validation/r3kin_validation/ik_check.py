@@ -13,6 +13,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from r3kin import Robot
+from r3kin.ik import IKSolutions
 from r3kin.rotation import rotation_distance
 
 from .results import Array, IKSummary, Thresholds
@@ -25,7 +26,7 @@ class TcpReference(Protocol):
 
 def load_strategies() -> dict[str, Any]:
     """The IK strategy registry after the optional strategy modules registered themselves."""
-    solve_mod = importlib.import_module("r3kin.ik.solve")
+    solve_mod = importlib.import_module("r3kin.ik.dispatch")
     loader = getattr(solve_mod, "_load_strategies", None)
     if callable(loader):
         loader()
@@ -105,13 +106,14 @@ def _solutions(robot: Robot, reference: TcpReference, name: str, targets: Array,
                             orientation_tol=thresholds.ik_rotation)
     except Exception:  # enumeration is reported when it works, never invented
         return
+    assert isinstance(sols, IKSolutions)  # a batch of targets gives one IKSolutions
     ti, si = np.nonzero(sols.valid)
     q = sols.q[ti, si]
     reached = reference.tcp(q) if q.size else np.zeros((0, 4, 4))
     good = (np.linalg.norm(reached[:, :3, 3] - targets[ti, :3, 3], axis=-1)
             <= thresholds.ik_position) & (rotation_distance(
                 reached[:, :3, :3], targets[ti, :3, :3]) <= thresholds.ik_rotation)
-    inside = np.asarray(sols.within_limits[ti, si], dtype=bool)
+    inside = np.asarray(sols.within_limits[ti, si]).astype(bool)
     n = targets.shape[0]
     summary.solutions = np.bincount(ti[good], minlength=n).astype(float)
     summary.solutions_in_limits = np.bincount(ti[good & inside], minlength=n).astype(float)

@@ -106,7 +106,7 @@ def validate_case(case: Case, config: RunConfig, progress: Progress | None = Non
     robot = case.robot
     th = config.thresholds
     rep = RobotReport(case.name, case.kind, case.source, robot.dof, config.samples,
-                      robot.reach, th.position_for(robot.reach), th.rotation,
+                      robot.extent, th.position_for(robot.extent), th.rotation,
                       ik_required=th.ik_required)
     q = sample_q(robot, config.samples, config.seed)
     for label, message in case.mapping_errors.items():

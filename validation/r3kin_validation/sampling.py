@@ -21,7 +21,7 @@ def sampling_box(robot: Robot) -> Array:
     """
     box = np.array(robot.limits, dtype=float)
     for j in range(robot.dof):
-        span = CONTINUOUS_SPAN if robot.is_rotary[j] else max(1.0, robot.reach)
+        span = CONTINUOUS_SPAN if robot.is_rotary[j] else max(1.0, robot.extent)
         if not np.isfinite(box[j, 0]):
             box[j, 0] = -span
         if not np.isfinite(box[j, 1]):

@@ -1,0 +1,359 @@
+"""The IK entry point: strategy registry, option checks and the strategy order.
+
+:func:`solve` (behind :meth:`Robot.ik`) validates the target, ``q0``, the tolerances and the
+options (each strategy declares its own, :mod:`r3kin.ik.options`), runs the named strategy
+or the ``auto`` order, and leaves the verdict to :func:`r3kin.ik.verdict.verdict`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import options as _options
+from .names import StrategyName
+from .options import Option
+from .result import Array, IKResult
+from .verdict import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    MODES,
+    check_target,
+    evaluate,
+    strategy_name,
+    verdict,
+)
+
+if TYPE_CHECKING:
+    from .model import RobotModel as Robot
+
+__all__ = ["DEFAULT_ORIENTATION_TOL", "DEFAULT_POSITION_TOL", "MODES", "STRATEGIES",
+           "SolverOutput", "Strategy", "auto_strategies", "check_target", "evaluate",
+           "handed_to", "register", "solve", "solver_of"]
+
+
+@dataclass
+class SolverOutput:
+    """What a strategy returns: its best ``q`` and how it got there (no verdict).
+
+    ``measured``: optional ``(position m, orientation rad)`` pose errors of exactly this
+    ``q`` against the target (floats, or arrays shaped like ``q`` without its last axis),
+    measured by the strategy with FK. :func:`solve_all` / :func:`solve_all_batch` then use
+    them instead of a second FK of the same ``q`` (the tolerances and limits are still
+    applied there).
+    """
+
+    q: Array
+    iterations: Any = 0
+    reason: Any = "converged"
+    info: dict[str, Any] = field(default_factory=dict)
+    measured: tuple[Any, Any] | None = None
+    #: The solver that produced ``q`` when the strategy handed the work to another one
+    #: (e.g. ``"numeric"`` for analytic's fallback): one name, or one per target of a
+    #: batch; None: the strategy itself.
+    solver: str | list[str] | None = None
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """A registered IK strategy.
+
+    name : what users pass as ``strategy=``.
+    solve : one target ``(4, 4)`` -> :class:`SolverOutput`.
+    applies : whether the strategy can handle a robot (``auto`` tries them by ``priority``).
+    batch : optional vectorized form for ``(N, 4, 4)`` targets.
+    priority : lower runs first when ``strategy`` is ``None`` / ``"auto"``; None: never auto.
+    description : one line for docs and ``--help``.
+    all_solutions : optional ``(robot, target, **options) -> list[SolverOutput]``, every
+        solution of one target (each ``info`` should carry a ``"silhouette"`` label); used
+        by :func:`solve_all` / :meth:`Robot.ik_all`.
+    all_batch : optional ``(robot, targets, q0, **options) -> SolverOutput``, every solution
+        of ``N`` targets at once in fixed slots: ``q`` ``(N, S, dof)``, ``info["candidate"]``
+        ``(N, S)`` (the slot holds a distinct solution of its branch), ``info["labels"]``
+        ``(S,)`` and optionally ``info["branch"]`` and ``measured`` (errors ``(N, S)``);
+        used by :func:`solve_all_batch` (:meth:`Robot.ik_all` on ``(N, 4, 4)``).
+    all_priority : the order of ``ik_all`` without a strategy when it differs from
+        ``priority`` (a complete enumeration that is too slow to be the default ``ik``).
+    options : the keyword options ``solve`` / ``batch`` accept, ``{name: Option}``
+        (besides the common ``mode``, ``position_tol``, ``orientation_tol``); anything else
+        is refused with ``TypeError`` before the strategy runs (:mod:`r3kin.ik.options`).
+    all_options : further options of ``all_solutions`` / ``all_batch`` only.
+    """
+
+    name: str
+    solve: Callable[..., SolverOutput]
+    applies: Callable[[Robot], bool]
+    batch: Callable[..., SolverOutput] | None = None
+    priority: int | None = None
+    description: str = ""
+    all_solutions: Callable[..., list[SolverOutput]] | None = None
+    all_batch: Callable[..., SolverOutput] | None = None
+    all_priority: int | None = None
+    options: Mapping[str, Option] = field(default_factory=dict)
+    all_options: Mapping[str, Option] = field(default_factory=dict)
+
+
+STRATEGIES: dict[str, Strategy] = {}
+
+#: Modules that register strategies on import (missing ones are skipped).
+_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant", "search")
+
+
+def register(strategy: Strategy) -> Strategy:
+    """Add ``strategy`` to :data:`STRATEGIES` (replacing one of the same name)."""
+    STRATEGIES[strategy.name] = strategy
+    return strategy
+
+
+def _load_strategies() -> None:
+    if all(f"r3kin.ik.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
+        return  # every module imported (and registered) already
+    for mod in _STRATEGY_MODULES:
+        try:
+            importlib.import_module(f"r3kin.ik.{mod}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"r3kin.ik.{mod}":
+                raise
+
+
+def word(value: Any, what: str) -> str:
+    """``strategy=`` / ``mode=`` as a plain string (an enum member or a str)."""
+    if not isinstance(value, str):
+        raise TypeError(f"Expected `{what}` to be a string, got {type(value).__name__} "
+                        f"{value!r}")
+    return str.__str__(value)
+
+
+def check_q0(robot: Robot, q0: ArrayLike | None, n: int | None) -> Array | None:
+    """``q0`` as ``(dof,)`` or, for ``n`` targets, ``(n, dof)``; finite."""
+    if q0 is None:
+        return None
+    arr = np.asarray(q0)
+    if arr.dtype.kind == "c":
+        raise ValueError("Expected a real `q0`, got complex values")
+    arr = np.asarray(arr, dtype=float)
+    want = (robot.dof,) if n is None else (n, robot.dof)
+    if arr.shape not in (want, (robot.dof,)):
+        raise ValueError(f"Expected `q0` to have shape {want} or ({robot.dof},), got "
+                         f"{arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("Expected a finite `q0`")
+    return arr
+
+
+def common_options(mode: Any, position_tol: Any, orientation_tol: Any) -> dict[str, Any]:
+    """The keywords every strategy receives, checked: mode and the two tolerances."""
+    return dict(mode=word(mode, "mode"),
+                position_tol=_options.check_tolerance("position_tol", position_tol),
+                orientation_tol=_options.check_tolerance("orientation_tol", orientation_tol))
+
+
+def solve(
+    robot: Robot,
+    target: ArrayLike,
+    *,
+    q0: ArrayLike | None = None,
+    strategy: str | None = None,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    **options: Any,
+) -> IKResult:
+    """Solve IK for one target ``(4, 4)`` or a batch ``(N, 4, 4)``; see :meth:`Robot.ik`.
+
+    Raises ``TypeError`` for an option none of the strategies run declares (or a value of
+    the wrong kind), ``ValueError`` for an invalid target, ``q0``, tolerance, mode or
+    strategy name. An empty batch ``(0, 4, 4)`` gives an empty result; a table without
+    joints gives the verdict of its one fixed pose (strategy ``"none"``).
+    """
+    _load_strategies()
+    common = common_options(mode, position_tol, orientation_tol)
+    name = None if strategy is None else word(strategy, "strategy")
+    t = check_target(target, common["mode"])
+    batched = t.ndim == 3
+    q0a = check_q0(robot, q0, t.shape[0] if batched else None)
+    chain = _chain(robot, name)
+    per = _options.check(options, [(s.name, s.options) for s in chain])
+    if robot.dof == 0 or (batched and t.shape[0] == 0):
+        return _nothing_to_solve(robot, t, common)
+    if batched:
+        return _solve_batch(chain, robot, t, q0a, common, per)
+    return _solve_single(chain, robot, t, q0a, common, per)
+
+
+def _chain(robot: Robot, strategy: str | None) -> list[Strategy]:
+    """The strategies a request runs (for a table without joints: the ones whose options
+    it may name)."""
+    if robot.dof == 0:
+        if strategy is not None and strategy != "auto":
+            return [_known(strategy)]
+        return sorted((s for s in STRATEGIES.values() if s.priority is not None),
+                      key=lambda s: s.priority or 0)
+    if strategy is not None and strategy != "auto":
+        return [_pick(robot, strategy)]
+    return _auto_chain(robot)
+
+
+def _nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult:
+    """An empty batch, or a table without joints (its one pose measured against ``t``)."""
+    none = StrategyName.NONE
+    if t.ndim == 3 and t.shape[0] == 0:
+        z = np.zeros(0)
+        return IKResult(np.zeros((0, robot.dof)), z.astype(bool), z, z.copy(),
+                        np.zeros(0, dtype=np.int64), none, [], z.astype(bool), {"strategy": []})
+    q = np.zeros((*t.shape[:-2], 0))
+    res = verdict(none, robot, SolverOutput(q=q, reason="converged"), t, common)
+    why = "the table has no joints: its one TCP pose misses the target"
+    if q.ndim == 1:
+        return res if res.success else replace(res, reason=f"{why} ({res.reason})")
+    return replace(res, reason=[r if ok else f"{why} ({r})"
+                                for r, ok in zip(res.reason, res.success)])
+
+
+def _solve_single(chain: list[Strategy], robot: Robot, t: Array, q0: Array | None,
+                  common: dict[str, Any], per: dict[str, dict[str, Any]]) -> IKResult:
+    """Try the strategies in order; the first success wins, else the closest answer."""
+    best: IKResult | None = None
+    tried: list[str] = []
+    for strat in chain:
+        out = strat.solve(robot, t, q0, **common, **per[strat.name])
+        res = verdict(strat.name, robot, out, t, common)
+        if res.success:
+            return res if not tried else replace(res, info={**res.info, "tried": tried})
+        tried.append(f"{strat.name}: {res.reason}")
+        if best is None or _closer(res, best):
+            best = res
+    assert best is not None
+    if len(chain) == 1:
+        return best
+    return replace(best, reason="; ".join(tried), info={**best.info, "tried": tried})
+
+
+def _closer(a: IKResult, b: IKResult) -> bool:
+    """``a`` is the better failure: inside the limits first, then smaller error."""
+    if a.within_limits != b.within_limits:
+        return bool(a.within_limits)
+    return bool(a.position_error + a.orientation_error < b.position_error + b.orientation_error)
+
+
+def _first_solver(o: SolverOutput) -> str | None:
+    return solver_of(o, 0)
+
+
+def solver_of(out: SolverOutput, i: int) -> str | None:
+    """The solver of target ``i`` of a batch output (None: the strategy itself)."""
+    s = out.solver
+    return s if s is None or isinstance(s, str) else s[i]
+
+
+def handed_to(solver: str, out: SolverOutput, rows: Any = None, n: int = 0) -> SolverOutput:
+    """``out`` marked as produced by ``solver``: all of it, or (``rows`` of ``n`` targets)
+    those rows only."""
+    if rows is None:
+        return replace(out, solver=solver)
+    rows = np.asarray(rows, dtype=np.intp)
+    if rows.size == 0:
+        return out
+    names: list[str | None] = [None] * n
+    for r in rows.tolist():
+        names[r] = solver
+    return replace(out, solver=names)  # type: ignore[arg-type]
+
+
+def _run_batch(strat: Strategy, robot: Robot, t: Array, q0: Array | None,
+               common: dict[str, Any], options: dict[str, Any]) -> SolverOutput:
+    if strat.batch is not None:
+        return strat.batch(robot, t, q0, **common, **options)
+    q0s = None if q0 is None else np.broadcast_to(q0, (t.shape[0], robot.dof))
+    outs = [strat.solve(robot, t[i], None if q0s is None else q0s[i], **common, **options)
+            for i in range(t.shape[0])]
+    solvers = [_first_solver(o) for o in outs]
+    return SolverOutput(
+        q=np.array([o.q for o in outs]).reshape(t.shape[0], robot.dof),
+        iterations=np.array([o.iterations for o in outs]),
+        reason=[o.reason for o in outs],
+        info={"per_target": [o.info for o in outs]},
+        solver=None if all(s is None for s in solvers) else [s or strat.name for s in solvers],
+    )
+
+
+def _solve_batch(chain: list[Strategy], robot: Robot, t: Array, q0: Array | None,
+                 common: dict[str, Any], per: dict[str, dict[str, Any]]) -> IKResult:
+    """Batched :func:`_solve_single`: each later strategy gets only the targets still failing."""
+    first = verdict(chain[0].name, robot,
+                    _run_batch(chain[0], robot, t, q0, common, per[chain[0].name]), t, common)
+    if len(chain) == 1 or np.all(first.success):
+        return first
+    q = first.q.copy()
+    ok, pos, rot, inside = (np.array(first.success), np.array(first.position_error),
+                            np.array(first.orientation_error), np.array(first.within_limits))
+    iters = np.array(first.iterations)
+    reasons = [f"{chain[0].name}: {r}" for r in first.reason]
+    names = np.array(first.info["strategy"], dtype=object)
+    pending = np.flatnonzero(~ok)
+    for strat in chain[1:]:
+        sub_q0 = q0[pending] if q0 is not None and q0.ndim == 2 else q0
+        res = verdict(strat.name, robot, _run_batch(strat, robot, t[pending], sub_q0, common,
+                                                    per[strat.name]), t[pending], common)
+        better = res.success | (~inside[pending] & res.within_limits) | (
+            (inside[pending] == res.within_limits)
+            & (res.position_error + res.orientation_error < pos[pending] + rot[pending]))
+        for j, i in enumerate(pending):
+            reasons[i] = (str(res.reason[j]) if res.success[j]
+                          else f"{reasons[i]}; {strat.name}: {res.reason[j]}")
+        take = pending[better]
+        q[take] = res.q[better]
+        ok[take], pos[take], rot[take] = res.success[better], res.position_error[better], \
+            res.orientation_error[better]
+        inside[take], iters[take] = res.within_limits[better], np.asarray(res.iterations)[better]
+        names[take] = np.array(res.info["strategy"], dtype=object)[better]
+        pending = np.flatnonzero(~ok)
+        if pending.size == 0:
+            break
+    used = set(names.tolist())
+    name = strategy_name(names[0]) if len(used) == 1 else StrategyName.MIXED
+    return IKResult(q, ok, pos, rot, iters, name, reasons, inside,
+                    {"strategy": names.tolist(), "tried": [s.name for s in chain]})
+
+
+def auto_strategies(robot: Robot) -> list[str]:
+    """Names of the strategies ``strategy=None`` / ``"auto"`` tries on ``robot``, in order.
+
+    Per target the first one whose answer passes the FK check wins; a target none solves gets
+    the closest answer (inside the limits first) and every strategy's reason.
+    """
+    _load_strategies()
+    return [s.name for s in _auto_chain(robot)]
+
+
+def _auto_chain(robot: Robot) -> list[Strategy]:
+    """Every strategy ``auto`` may use on ``robot``, lowest priority value first."""
+    chain = sorted((s for s in STRATEGIES.values() if s.priority is not None and
+                    s.applies(robot)), key=lambda s: s.priority or 0)
+    if not chain:
+        raise ValueError(f"no IK strategy applies to robot {robot.name!r}; available: "
+                         f"{', '.join(sorted(STRATEGIES)) or 'none'}")
+    return chain
+
+
+def _known(strategy: str) -> Strategy:
+    if strategy not in STRATEGIES:
+        raise ValueError(f"unknown IK strategy {strategy!r}; available: "
+                         f"{', '.join(sorted(STRATEGIES)) or 'none'}")
+    return STRATEGIES[strategy]
+
+
+def _pick(robot: Robot, strategy: str | None) -> Strategy:
+    if strategy is not None and strategy != "auto":
+        strat = _known(strategy)
+        if not strat.applies(robot):
+            raise ValueError(f"IK strategy {strategy!r} does not apply to robot "
+                             f"{robot.name!r}: {strat.description}")
+        return strat
+    return _auto_chain(robot)[0]

@@ -1,0 +1,126 @@
+"""Declared IK options: what each strategy accepts, checked before any solver runs.
+
+A strategy declares its keyword options as ``{name: Option(kind, default, doc)}`` in its
+:class:`~r3kin.ik.dispatch.Strategy` registration. :func:`check` refuses a name no strategy
+of the request declares (``TypeError`` naming the valid ones, with a "did you mean") and a
+value of the wrong kind (``TypeError``); the solvers then receive only their own declared
+options. The common keywords of :meth:`Robot.ik` (``q0``, ``strategy``, ``mode``,
+``position_tol``, ``orientation_tol``) are not options.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import numbers
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+#: Option kinds: a Python type, or one of these names.
+KINDS = ("int", "float", "bool", "str", "mapping", "array", "joint", "any")
+
+
+@dataclass(frozen=True)
+class Option:
+    """One keyword option of a strategy.
+
+    kind : ``"int"``, ``"float"``, ``"bool"``, ``"str"`` (a word; an enum class in
+        ``choices`` documents the words), ``"mapping"``, ``"array"`` (a number or array),
+        ``"joint"`` (a joint name or index) or ``"any"``.
+    default : the value used when the option is not given (None: unset / automatic).
+    doc : one line, with the unit.
+    choices : the :mod:`r3kin.ik.names` enum of the accepted words, for ``"str"`` options.
+    """
+
+    kind: str
+    default: Any
+    doc: str
+    choices: Any = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown option kind {self.kind!r}; expected one of {KINDS}")
+
+
+def _ok(kind: str, value: Any) -> bool:
+    if kind == "any":
+        return True
+    if kind == "int":
+        return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+    if kind == "float":
+        return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    if kind == "bool":
+        return isinstance(value, (bool, np.bool_))
+    if kind == "str":
+        return isinstance(value, str)
+    if kind == "mapping":
+        return isinstance(value, Mapping)
+    if kind == "joint":
+        return isinstance(value, (str, numbers.Integral)) and not isinstance(value, bool)
+    # "array": a number or anything numpy reads as a real array
+    if isinstance(value, (str, bytes, Mapping)):
+        return False
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return arr.dtype.kind == "f"
+
+
+def check(options: Mapping[str, Any], declared: Iterable[tuple[str, Mapping[str, Option]]],
+          ) -> dict[str, dict[str, Any]]:
+    """Split ``options`` among the strategies ``declared`` (``(name, options)`` pairs, in
+    the order they run): ``{strategy: {option: value}}`` with each strategy's own options.
+
+    Raises ``TypeError`` for a name none of them declares, naming the valid options, and for
+    a value of the wrong kind (None is accepted where the default is None).
+    """
+    pairs = list(declared)
+    valid: dict[str, Option] = {}
+    for _, opts in pairs:
+        for key, opt in opts.items():
+            valid.setdefault(key, opt)
+    for key, value in options.items():
+        if key not in valid:
+            names = [n for n, _ in pairs]
+            who = (f"strategy {names[0]!r}" if len(names) == 1 else
+                   f"the strategies tried ({', '.join(repr(n) for n in names)})")
+            near = difflib.get_close_matches(key, list(valid), n=1)
+            hint = f"; did you mean {near[0]!r}?" if near else ""
+            raise TypeError(f"unknown IK option {key!r} for {who}{hint} valid options: "
+                            f"{', '.join(sorted(valid)) or 'none'} (and the common q0, "
+                            f"strategy, mode, position_tol, orientation_tol)")
+        opt = valid[key]
+        if value is None and opt.default is None:
+            continue
+        if not _ok(opt.kind, value):
+            words = "" if opt.choices is None else \
+                f" (one of {', '.join(repr(str(c.value)) for c in opt.choices)})"
+            raise TypeError(f"IK option {key!r} expects {opt.kind}{words}, got "
+                            f"{type(value).__name__} {value!r}")
+    return {name: {k: _plain(v) for k, v in options.items() if k in opts}
+            for name, opts in pairs}
+
+
+def _plain(value: Any) -> Any:
+    """Enum members as their plain string (the solvers compare with plain words)."""
+    return str.__str__(value) if isinstance(value, str) else value
+
+
+def check_tolerance(name: str, value: Any) -> float:
+    """A tolerance (m or rad): a real number, finite or +inf, and >= 0."""
+    if not _ok("float", value):
+        raise TypeError(f"Expected `{name}` to be a number, got {type(value).__name__} "
+                        f"{value!r}")
+    v = float(value)
+    if math.isnan(v) or v < 0.0:
+        raise ValueError(f"Expected `{name}` to be >= 0 (m or rad), got {v!r}")
+    return v
+
+
+def describe(opts: Mapping[str, Option]) -> list[str]:
+    """One ``name (kind, default): doc`` line per option, for docs and ``--help``."""
+    return [f"{k} ({o.kind}, default {o.default!r}): {o.doc}" for k, o in sorted(opts.items())]

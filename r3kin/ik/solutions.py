@@ -1,0 +1,149 @@
+"""Every IK solution of a target (:meth:`Robot.ik_all`): one target -> ``list[IKResult]``,
+a batch ``(N, 4, 4)`` -> one :class:`IKSolutions`; each solution measured by FK."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import options as _options
+from .dispatch import (
+    STRATEGIES,
+    Strategy,
+    _load_strategies,
+    _pick,
+    check_q0,
+    common_options,
+    word,
+)
+from .result import IKResult, IKSolutions
+from .verdict import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    _reasons,
+    _verdict_measured,
+    check_target,
+    evaluate,
+    strategy_name,
+)
+
+if TYPE_CHECKING:
+    from .model import RobotModel as Robot
+
+
+def solve_all(
+    robot: Robot,
+    target: ArrayLike,
+    *,
+    q0: ArrayLike | None = None,
+    strategy: str | None = None,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    **options: Any,
+) -> list[IKResult]:
+    """Every solution of one target ``(4, 4)``, each measured by FK; see :meth:`Robot.ik_all`.
+
+    Uses the named strategy, or the first applicable one (by priority) that can enumerate
+    solutions. Solutions outside the joint limits are kept with ``success=False``. Options:
+    the strategy's ``options`` and ``all_options`` (others raise ``TypeError``).
+    """
+    _load_strategies()
+    common = common_options(mode, position_tol, orientation_tol)
+    position_tol, orientation_tol = common["position_tol"], common["orientation_tol"]
+    mode = common["mode"]
+    t = check_target(target, mode)
+    if t.ndim != 2:
+        raise ValueError(f"Expected one `target` of shape (4, 4), got {t.shape}")
+    q0a = check_q0(robot, q0, None)
+    strat = _pick_all(robot, None if strategy is None else word(strategy, "strategy"),
+                      "all_solutions")
+    assert strat.all_solutions is not None
+    opts = _options.check(options, [(strat.name, {**strat.options, **strat.all_options})])
+    extra = opts[strat.name] if q0a is None else {**opts[strat.name], "q0": q0a}
+    outs = strat.all_solutions(robot, t, **common, **extra)
+    if not outs:
+        return []
+    name = strategy_name(strat.name)
+    if mode == "pose" and all(o.measured is not None for o in outs):
+        return [_verdict_measured(name, robot, o, position_tol, orientation_tol) for o in outs]
+    # One batched FK verdict for all solutions (one call per solution cost ~30 us each).
+    qs = np.array([np.asarray(o.q, dtype=float) for o in outs])
+    ts = np.broadcast_to(t, (len(outs), 4, 4))
+    ok, p, a, inside = evaluate(robot, qs, ts, mode=mode, position_tol=position_tol,
+                                orientation_tol=orientation_tol)
+    return [
+        IKResult(qs[i], bool(ok[i]), float(p[i]), float(a[i]), int(out.iterations),
+                 name, _reasons(out.reason, ok[i], p[i], a[i], inside[i], position_tol,
+                                orientation_tol), bool(inside[i]), out.info)
+        for i, out in enumerate(outs)
+    ]
+
+
+def _pick_all(robot: Robot, strategy: str | None, attr: str) -> Strategy:
+    """The named strategy, or the first applicable one by priority, that has ``attr``
+    (``"all_solutions"`` or ``"all_batch"``)."""
+    what = "enumerate all solutions" if attr == "all_solutions" else \
+        "enumerate all solutions of a batch of targets"
+    if strategy is not None and strategy != "auto":
+        strat = _pick(robot, strategy)
+        if getattr(strat, attr) is None:
+            raise ValueError(f"IK strategy {strategy!r} cannot {what}")
+        return strat
+
+    def order(s: Strategy) -> tuple[bool, int]:
+        p = s.priority if s.all_priority is None else s.all_priority
+        return p is None, p or 0
+
+    cands = sorted((s for s in STRATEGIES.values() if getattr(s, attr) is not None
+                    and s.applies(robot)), key=order)
+    if not cands:
+        raise ValueError(f"no IK strategy can {what} of robot {robot.name!r}"
+                         + ("" if attr == "all_solutions" else
+                            "; call ik_all per target"))
+    return cands[0]
+
+
+def solve_all_batch(
+    robot: Robot,
+    targets: ArrayLike,
+    *,
+    q0: ArrayLike | None = None,
+    strategy: str | None = None,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+    **options: Any,
+) -> IKSolutions:
+    """Every solution of ``N`` targets ``(N, 4, 4)`` at once, measured by FK and the
+    limits; see :meth:`Robot.ik_all` and :class:`IKSolutions`. Uses the named strategy, or
+    the first applicable one (by priority) with a batched enumeration (``all_batch``)."""
+    _load_strategies()
+    common = common_options(mode, position_tol, orientation_tol)
+    position_tol, orientation_tol = common["position_tol"], common["orientation_tol"]
+    mode = common["mode"]
+    t = check_target(targets, mode)
+    if t.ndim != 3:
+        raise ValueError(f"Expected targets of shape (N, 4, 4), got {t.shape}")
+    q0a = check_q0(robot, q0, t.shape[0])
+    strat = _pick_all(robot, None if strategy is None else word(strategy, "strategy"),
+                      "all_batch")
+    assert strat.all_batch is not None
+    opts = _options.check(options, [(strat.name, {**strat.options, **strat.all_options})])
+    out = strat.all_batch(robot, t, q0a, **common, **opts[strat.name])
+    q = np.asarray(out.q, dtype=float)
+    if mode == "pose" and out.measured is not None:
+        perr, aerr = (np.asarray(x, dtype=float) for x in out.measured)
+    else:
+        _, perr, aerr, _ = evaluate(robot, q, np.broadcast_to(t[:, None], (*q.shape[:2], 4, 4)),
+                                    mode=mode, position_tol=position_tol,
+                                    orientation_tol=orientation_tol)
+    valid = np.asarray(out.info["candidate"], dtype=bool) & (perr <= position_tol) & \
+        (aerr <= orientation_tol)
+    inside = np.asarray(robot.within_limits(q), dtype=bool)
+    info = {k: v for k, v in out.info.items() if k not in ("candidate", "labels", "branch")}
+    return IKSolutions(q, valid, inside, valid & inside, perr, aerr,
+                       tuple(out.info["labels"]), out.info.get("branch"),
+                       strategy_name(strat.name), info)

@@ -1,0 +1,272 @@
+"""The FK-measured verdict shared by every IK strategy: target checks, errors, success.
+
+:func:`verdict` is the one place ``success`` is decided: the strategy's ``q`` is measured by
+forward kinematics against the target and by the joint limits; a non-finite ``q`` is never a
+success. Nothing here runs a solver (see :mod:`r3kin.ik.dispatch`).
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ..rotation import rotation_distance
+from .names import StrategyName
+from .result import Array, IKResult
+
+if TYPE_CHECKING:
+    from .dispatch import SolverOutput
+    from .model import RobotModel as Robot
+
+#: Default tolerances (m, rad) on the FK-measured error of the returned ``q``.
+DEFAULT_POSITION_TOL = 1e-9
+DEFAULT_ORIENTATION_TOL = 1e-9
+
+#: Target modes: full pose, position only, or position plus rotation about the CCR z axis.
+MODES = ("pose", "position", "position+yaw")
+
+
+def strategy_name(name: str) -> str:
+    """A built-in strategy's name as its :class:`StrategyName` member, others unchanged."""
+    try:
+        return StrategyName(name)
+    except ValueError:
+        return name
+
+
+def solver_names(strategy: str, out: SolverOutput, n: int) -> list[str]:
+    """Per target, the solver that produced ``out.q`` (``out.solver``, else ``strategy``)."""
+    s = out.solver
+    if s is None:
+        return [strategy] * n
+    if isinstance(s, str):
+        return [s] * n
+    return [strategy if x is None else str(x) for x in s]
+
+
+def check_target(target: ArrayLike, mode: str = "pose") -> Array:
+    """Validate a target: ``(4, 4)`` or ``(N, 4, 4)`` homogeneous poses in the CCR (m).
+
+    For ``mode="position"`` a ``(3,)`` or ``(N, 3)`` point is accepted too.
+    """
+    if mode not in MODES:
+        raise ValueError(f"Expected `mode` to be one of {MODES}, got {mode!r}")
+    t = np.asarray(target, dtype=float)
+    if t.shape == (4, 4) and mode != "position" and _pose_ok_one(t.tolist()):
+        return t  # one valid pose, checked in Python floats (the checks below, ~20 us)
+    if mode == "position" and t.shape[-1:] == (3,) and t.ndim in (1, 2):
+        pose = np.broadcast_to(np.eye(4), (*t.shape[:-1], 4, 4)).copy()
+        pose[..., :3, 3] = t
+        t = pose
+    if t.shape[-2:] != (4, 4) or t.ndim not in (2, 3):
+        raise ValueError(f"Expected `target` to have shape (4, 4) or (N, 4, 4), got {t.shape}")
+    if not np.isfinite(t).all():
+        raise ValueError("Expected a finite `target`, got NaN or inf")
+    if np.abs(t[..., 3, :] - _LAST_ROW).max(initial=0.0) > 1e-12:
+        raise ValueError("Expected the last row of `target` to be [0, 0, 0, 1]")
+    if mode != "position":
+        rot = t[..., :3, :3]
+        ortho = np.abs(np.swapaxes(rot, -1, -2) @ rot - _EYE3).max(initial=0.0)
+        # det by cofactors along the first row (np.linalg.det and np.cross cost ~10 us each)
+        r = rot
+        det = (r[..., 0, 0] * (r[..., 1, 1] * r[..., 2, 2] - r[..., 1, 2] * r[..., 2, 1])
+               - r[..., 0, 1] * (r[..., 1, 0] * r[..., 2, 2] - r[..., 1, 2] * r[..., 2, 0])
+               + r[..., 0, 2] * (r[..., 1, 0] * r[..., 2, 1] - r[..., 1, 1] * r[..., 2, 0]))
+        if ortho > 1e-6 or np.abs(det - 1.0).max(initial=0.0) > 1e-6:
+            raise ValueError("Expected the rotation part of `target` to be a rotation matrix "
+                             "(orthonormal, det +1 within 1e-6)")
+    return t
+
+
+def _pose_ok_one(t: list[list[float]]) -> bool:
+    """Whether one pose (as nested lists) passes every check of :func:`check_target`
+    (False: let the numpy checks raise their error)."""
+    for row in t:
+        for v in row:
+            if not math.isfinite(v):
+                return False
+    if max(abs(t[3][0]), abs(t[3][1]), abs(t[3][2]), abs(t[3][3] - 1.0)) > 1e-12:
+        return False
+    (a, b, c), (d, e, f), (g, h, i) = t[0][:3], t[1][:3], t[2][:3]
+    cols = ((a, d, g), (b, e, h), (c, f, i))
+    for m in range(3):
+        for n in range(m, 3):
+            x, y = cols[m], cols[n]
+            dot = x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+            if abs(dot - (1.0 if m == n else 0.0)) > 1e-6:
+                return False
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return abs(det - 1.0) <= 1e-6
+
+
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+_EYE3 = np.eye(3)
+
+
+def evaluate(
+    robot: Robot,
+    q: Array,
+    target: Array,
+    *,
+    mode: str = "pose",
+    position_tol: float = DEFAULT_POSITION_TOL,
+    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
+) -> tuple[Array, Array, Array, Array]:
+    """FK-measured errors of ``q`` (..., dof) against ``target`` (..., 4, 4).
+
+    Returns ``(success, position_error, orientation_error, within_limits)``. For
+    ``position+yaw`` the orientation error is the angle between the TCP x axes projected on
+    the CCR's xy plane.
+    """
+    pose = robot.fk(q)
+    if pose.ndim == 2:
+        return _evaluate_one(robot, q, pose, target, mode, position_tol, orientation_tol)
+    pos_err = np.linalg.norm(pose[..., :3, 3] - target[..., :3, 3], axis=-1)
+    if mode == "pose":
+        rot_err = rotation_distance(pose[..., :3, :3], target[..., :3, :3])
+    elif mode == "position+yaw":
+        a = pose[..., :2, 0]
+        b = target[..., :2, 0]
+        cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+        dot = np.sum(a * b, axis=-1)
+        rot_err = np.abs(np.arctan2(cross, dot))
+    else:
+        rot_err = np.zeros_like(pos_err)
+    inside = robot.within_limits(q)
+    ok = (pos_err <= position_tol) & (rot_err <= orientation_tol) & inside
+    return ok, pos_err, rot_err, inside
+
+
+def _evaluate_one(robot: Robot, q: Array, pose: Array, target: Array, mode: str,
+                  position_tol: float, orientation_tol: float) -> tuple[Any, Any, Any, Any]:
+    """:func:`evaluate` for one configuration in Python floats (numpy calls on 3x3 arrays
+    cost more than the arithmetic). Same formulas as :func:`r3kin.rotation.rotation_angle`."""
+    p, t = pose.tolist(), target.tolist()
+    pos_err = math.sqrt(sum((p[i][3] - t[i][3]) ** 2 for i in range(3)))
+    if mode == "pose":
+        # M = R_pose^T R_target; angle = atan2(|vee(M - M^T)| / 2, (tr M - 1) / 2)
+        m = [[sum(p[k][i] * t[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+        w = (m[2][1] - m[1][2], m[0][2] - m[2][0], m[1][0] - m[0][1])
+        rot_err = math.atan2(0.5 * math.sqrt(w[0] ** 2 + w[1] ** 2 + w[2] ** 2),
+                             0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0))
+    elif mode == "position+yaw":
+        cross = p[0][0] * t[1][0] - p[1][0] * t[0][0]
+        dot = p[0][0] * t[0][0] + p[1][0] * t[1][0]
+        rot_err = abs(math.atan2(cross, dot))
+    else:
+        rot_err = 0.0
+    lim = robot.limits
+    inside = all(lo <= v <= hi for v, lo, hi in zip(q.tolist(), lim[:, 0].tolist(),
+                                                    lim[:, 1].tolist()))
+    ok = pos_err <= position_tol and rot_err <= orientation_tol and inside
+    return np.bool_(ok), np.float64(pos_err), np.float64(rot_err), np.bool_(inside)
+
+
+def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
+            common: dict[str, Any]) -> IKResult:
+    """Measure a strategy's output by FK and the limits: the one place success is decided.
+
+    ``IKResult.strategy`` is the solver that produced ``q`` (``out.solver`` when the
+    strategy handed off; then ``info["requested"]`` is ``strategy``); a batch solved by
+    several solvers says :attr:`StrategyName.MIXED` with the names in ``info["strategy"]``.
+    A single pose-mode answer whose strategy measured exactly this ``q`` by FK
+    (``out.measured``) keeps those errors (the tolerances and limits are applied here).
+    """
+    q = np.asarray(out.q, dtype=float)
+    names = solver_names(strategy, out, 1 if q.ndim == 1 else q.shape[0])
+    info = out.info
+    if any(n != strategy for n in names):
+        info = {**info, "requested": strategy_name(strategy)}
+    if q.ndim > 1:
+        info = {**info, "strategy": [strategy_name(n) for n in names]}
+    name = strategy_name(names[0]) if len(set(names)) == 1 else StrategyName.MIXED
+    if not q.size or np.isfinite(q).all():
+        bad = None
+    else:  # never measure (or pass) a non-finite q: errors inf, success False
+        bad = ~np.isfinite(q).all(axis=-1)
+        q_fk = np.where(bad[..., None], robot.zero(), q)
+    ptol, rtol = common["position_tol"], common["orientation_tol"]
+    if q.ndim == 1 and out.measured is not None and common.get("mode", "pose") == "pose" \
+            and bad is None:
+        return _verdict_measured(name, robot, out, ptol, rtol, info)
+    ok, pos_err, rot_err, inside = evaluate(robot, q if bad is None else q_fk, t, **common)
+    reason = _reasons(out.reason, ok, pos_err, rot_err, inside, ptol, rtol)
+    if bad is not None:
+        ok, inside = np.where(bad, False, ok), np.where(bad, False, inside)
+        pos_err, rot_err = np.where(bad, np.inf, pos_err), np.where(bad, np.inf, rot_err)
+        if q.ndim == 1:
+            reason = f"the solver returned a non-finite q ({reason})"
+        else:
+            reason = [f"the solver returned a non-finite q ({r})" if b else r
+                      for r, b in zip(reason, bad)]
+    if q.ndim == 1:
+        return IKResult(q, bool(ok), float(pos_err), float(rot_err), int(out.iterations),
+                        name, reason, bool(inside), info)
+    return IKResult(q, np.asarray(ok, dtype=bool), np.asarray(pos_err, dtype=float),
+                    np.asarray(rot_err, dtype=float), np.asarray(out.iterations), name, reason,
+                    np.asarray(inside, dtype=bool), info)
+
+
+def _verdict_measured(name: str, robot: Robot, out: SolverOutput, ptol: float,
+                      rtol: float, info: dict[str, Any] | None = None) -> IKResult:
+    """The verdict of a ``q`` the strategy measured by FK already (the same ``q`` against
+    the same target, ``out.measured``): those errors, the tolerances and the limits, in
+    Python floats."""
+    q = np.asarray(out.q, dtype=float)
+    assert out.measured is not None
+    p, a = out.measured
+    lo, hi = _limit_lists(robot)
+    ql = q.tolist()
+    inside = all(map(operator.le, lo, ql)) and all(map(operator.le, ql, hi))
+    ok = p <= ptol and a <= rtol and inside
+    if ok:
+        reason = out.reason or "converged"
+    elif not inside and out.reason == "converged":  # _reasons' text, formed at once
+        reason = "converged; solution outside joint limits"
+    else:
+        reason = _reasons(out.reason, ok, p, a, inside, ptol, rtol)
+    # IKResult(...) without the frozen dataclass's per-field object.__setattr__ (~2 us of
+    # the ~4 us per solution); the same fields, in declaration order.
+    res = object.__new__(IKResult)
+    res.__dict__.update(q=q, success=ok, position_error=p, orientation_error=a,
+                        iterations=int(out.iterations), strategy=name, reason=reason,
+                        within_limits=inside,
+                        info=out.info if info is None else info)
+    return res
+
+
+def _limit_lists(robot: Robot) -> tuple[list[float], list[float]]:
+    """``robot.limits`` as two lists of floats (cached by the identity of the limits
+    array, which ``Robot`` caches)."""
+    lim = robot.limits
+    hit = _LIMIT_LISTS.get(id(lim))
+    if hit is None or hit[0] is not lim:
+        if len(_LIMIT_LISTS) > 256:
+            _LIMIT_LISTS.clear()
+        hit = _LIMIT_LISTS[id(lim)] = (lim, lim[:, 0].tolist(), lim[:, 1].tolist())
+    return hit[1], hit[2]
+
+
+_LIMIT_LISTS: dict[int, tuple[Array, list[float], list[float]]] = {}
+
+
+def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
+             rtol: float) -> Any:
+    """The solver's reason, corrected where the FK check disagrees with it."""
+    def one(r: str, ok: bool, p: float, a: float, lim: bool) -> str:
+        if ok:
+            return r if r else "converged"
+        if not lim:
+            return f"{r}; solution outside joint limits" if r else "solution outside joint limits"
+        if r in ("", "converged"):
+            return f"residual {p:.3g} m / {a:.3g} rad above tolerance {ptol:g} m / {rtol:g} rad"
+        return r
+    if np.ndim(ok) == 0:
+        return one(str(raw), bool(ok), float(pos), float(rot), bool(inside))
+    raws = raw if isinstance(raw, list) else [raw] * len(ok)
+    return [one(str(r), bool(o), float(p), float(a), bool(i))
+            for r, o, p, a, i in zip(raws, ok, pos, rot, inside)]
