@@ -158,6 +158,7 @@ def run(args: argparse.Namespace) -> int:
             "strategy": motion.strategy,
             "units": {"length": units.length, "angle": units.angle, "time": "s"},
             "joint_names": list(robot.joint_names),
+            **({"start": motion.info["start"]} if "start" in motion.info else {}),
             "steps": [{"step": int(r[0]), "time": r[1], "q": r[2:2 + robot.dof],
                        "tcp": r[2 + robot.dof:5 + robot.dof], "deviation": r[-1]}
                       for r in rows],
@@ -168,6 +169,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"{out}: {len(rows)} steps, strategy {motion.strategy}, max deviation "
           f"{motion.max_deviation / robot.table.units.length_scale:.3g} {lunit}, largest joint "
           f"step {float(np.max(motion.joint_steps, initial=0.0)):.3g} (rad/m)")
+    if "start" in motion.info:
+        print(f"r3kin path: note: {motion.info['start']}", file=sys.stderr)
     if not motion.ok:
         bad = int(np.sum(~motion.success))
         first = int(np.flatnonzero(~motion.success)[0])

@@ -178,16 +178,25 @@ def solve(
     t = check_target(target, common["mode"])
     batched = t.ndim == 3
     q0a = check_q0(robot, q0, t.shape[0] if batched else None)
-    chain = _chain(robot, name)
+    chain = chain_of(robot, name)
     per = _options.check(options, [(s.name, s.options) for s in chain])
-    if robot.dof == 0 or (batched and t.shape[0] == 0):
-        return _nothing_to_solve(robot, t, common)
+    trivial = nothing_to_solve(robot, t, common)
+    if trivial is not None:
+        return trivial
     if batched:
         return _solve_batch(chain, robot, t, q0a, common, per)
     return _solve_single(chain, robot, t, q0a, common, per)
 
 
-def _chain(robot: Robot, strategy: str | None) -> list[Strategy]:
+def nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult | None:
+    """The result of a request no solver needs to run for (an empty batch, a table
+    without joints), else None."""
+    if robot.dof == 0 or (t.ndim == 3 and t.shape[0] == 0):
+        return _nothing_to_solve(robot, t, common)
+    return None
+
+
+def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:
     """The strategies a request runs (for a table without joints: the ones whose options
     it may name)."""
     if robot.dof == 0:
@@ -208,7 +217,9 @@ def _nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResul
         return IKResult(np.zeros((0, robot.dof)), z.astype(bool), z, z.copy(),
                         np.zeros(0, dtype=np.int64), none, [], z.astype(bool), {"strategy": []})
     q = np.zeros((*t.shape[:-2], 0))
-    res = verdict(none, robot, SolverOutput(q=q, reason="converged"), t, common)
+    iters = 0 if q.ndim == 1 else np.zeros(q.shape[0], dtype=np.int64)
+    res = verdict(none, robot, SolverOutput(q=q, iterations=iters, reason="converged"), t,
+                  common)
     why = "the table has no joints: its one TCP pose misses the target"
     if q.ndim == 1:
         return res if res.success else replace(res, reason=f"{why} ({res.reason})")

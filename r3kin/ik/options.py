@@ -89,8 +89,8 @@ def check(options: Mapping[str, Any], declared: Iterable[tuple[str, Mapping[str,
             who = (f"strategy {names[0]!r}" if len(names) == 1 else
                    f"the strategies tried ({', '.join(repr(n) for n in names)})")
             near = difflib.get_close_matches(key, list(valid), n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
-            raise TypeError(f"unknown IK option {key!r} for {who}{hint} valid options: "
+            hint = f" (did you mean {near[0]!r}?)" if near else ""
+            raise TypeError(f"unknown IK option {key!r} for {who}{hint}; valid options: "
                             f"{', '.join(sorted(valid)) or 'none'} (and the common q0, "
                             f"strategy, mode, position_tol, orientation_tol)")
         opt = valid[key]

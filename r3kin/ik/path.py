@@ -48,7 +48,9 @@ class Motion:
     reasons : per step.
     joint_steps : (N - 1,) largest joint change per step (rad or m, infinity norm).
     lipschitz : largest ``joint_steps / |dx|`` over steps that move (rad per m).
-    strategy : the strategy used.
+    strategy : the solver that produced the steps (as :attr:`IKResult.strategy`).
+    info : ``"start"`` — why step 0 is not ``q0`` when a ``q0`` was given and step 0
+        differs from it (see :func:`start_note`); ``"axis"`` for ``telescope``.
     """
 
     q: Array
@@ -207,6 +209,10 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         reasons.append(reason)
         dev[k] = float(res.position_error)
         rot[k] = float(res.orientation_error)
+    info: dict[str, Any] = {"axis": opts.get("axis")} if "axis" in opts else {}
+    note = None if prev is None else start_note(robot, prev, qs[0], targets[0], used)
+    if note is not None:
+        info["start"] = note
     pose = robot.fk(qs)
     dev = np.linalg.norm(pose[:, :3, 3] - targets[:, :3, 3], axis=1)
     steps = np.max(np.abs(np.diff(qs, axis=0)), axis=1) if n > 1 else np.zeros(0)
@@ -215,5 +221,25 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     lip = float(np.max(steps[moving] / dx[moving])) if np.any(moving) else 0.0
     return Motion(q=qs, targets=targets, tcp=pose[:, :3, 3], deviation=dev,
                   orientation_error=rot, success=ok, reasons=reasons, joint_steps=steps,
-                  lipschitz=lip, strategy=used,
-                  info={"axis": opts.get("axis")} if "axis" in opts else {})
+                  lipschitz=lip, strategy=used, info=info)
+
+
+def start_note(robot: Robot, q0: Array, q_first: Array, first: Array,
+               strategy: str) -> str | None:
+    """Why step 0 (``q_first``) is not ``q0``, or None when it is (rotary joints modulo
+    2 pi, 1e-9 rad / m)."""
+    d = q_first - q0
+    rot = robot.chain.is_rotary
+    d = np.where(rot, np.remainder(d + math.pi, 2 * math.pi) - math.pi, d)
+    if not d.size or float(np.max(np.abs(d))) <= 1e-9:
+        return None
+    j = int(np.argmax(np.abs(d)))
+    change = (f"joint {robot.joint_names[j]!r} differs by {float(d[j]):.6g} "
+              f"{'rad' if rot[j] else 'm'}")
+    p = robot.fk(q0)
+    if float(np.linalg.norm(p[:3, 3] - first[:3, 3])) > 1e-9 or \
+            float(np.max(np.abs(p[:3, :3] - first[:3, :3]))) > 1e-9:
+        return f"step 0 is not q0 ({change}): the start pose is not q0's pose"
+    return (f"step 0 is not q0 ({change}): strategy {str(strategy)!r} reaches q0's pose "
+            f"with its own silhouette (q0 only picks the open branches and held joints); "
+            f"strategy 'semi-automatic' or 'numeric' starts at q0")

@@ -14,10 +14,13 @@ from .dispatch import (
     Strategy,
     _load_strategies,
     _pick,
+    chain_of,
     check_q0,
     common_options,
+    nothing_to_solve,
     word,
 )
+from .names import StrategyName
 from .result import IKResult, IKSolutions
 from .verdict import (
     DEFAULT_ORIENTATION_TOL,
@@ -58,8 +61,13 @@ def solve_all(
     if t.ndim != 2:
         raise ValueError(f"Expected one `target` of shape (4, 4), got {t.shape}")
     q0a = check_q0(robot, q0, None)
-    strat = _pick_all(robot, None if strategy is None else word(strategy, "strategy"),
-                      "all_solutions")
+    name = None if strategy is None else word(strategy, "strategy")
+    if robot.dof == 0:  # one configuration: a solution if its pose is the target
+        chain = chain_of(robot, name)
+        _options.check(options, [(s.name, {**s.options, **s.all_options}) for s in chain])
+        res = nothing_to_solve(robot, t, common)
+        return [res] if res is not None and res.success else []
+    strat = _pick_all(robot, name, "all_solutions")
     assert strat.all_solutions is not None
     opts = _options.check(options, [(strat.name, {**strat.options, **strat.all_options})])
     extra = opts[strat.name] if q0a is None else {**opts[strat.name], "q0": q0a}
@@ -128,8 +136,12 @@ def solve_all_batch(
     if t.ndim != 3:
         raise ValueError(f"Expected targets of shape (N, 4, 4), got {t.shape}")
     q0a = check_q0(robot, q0, t.shape[0])
-    strat = _pick_all(robot, None if strategy is None else word(strategy, "strategy"),
-                      "all_batch")
+    name = None if strategy is None else word(strategy, "strategy")
+    if robot.dof == 0 or t.shape[0] == 0:
+        chain = chain_of(robot, name)
+        _options.check(options, [(s.name, {**s.options, **s.all_options}) for s in chain])
+        return _trivial_solutions(robot, t, common)
+    strat = _pick_all(robot, name, "all_batch")
     assert strat.all_batch is not None
     opts = _options.check(options, [(strat.name, {**strat.options, **strat.all_options})])
     out = strat.all_batch(robot, t, q0a, **common, **opts[strat.name])
@@ -147,3 +159,21 @@ def solve_all_batch(
     return IKSolutions(q, valid, inside, valid & inside, perr, aerr,
                        tuple(out.info["labels"]), out.info.get("branch"),
                        strategy_name(strat.name), info)
+
+
+def _trivial_solutions(robot: Robot, t: Any, common: dict[str, Any]) -> IKSolutions:
+    """:class:`IKSolutions` of an empty batch (no slots) or of a table without joints (one
+    slot, ``"fixed"``: its one pose, valid where it is the target)."""
+    n = t.shape[0]
+    if n == 0:
+        z = np.zeros((0, 0), dtype=bool)
+        return IKSolutions(np.zeros((0, 0, robot.dof)), z, z, z, np.zeros((0, 0)),
+                           np.zeros((0, 0)), (), None, StrategyName.NONE, {})
+    res = nothing_to_solve(robot, t, common)
+    assert res is not None
+    ok = np.asarray(res.success, dtype=bool)[:, None]
+    inside = np.ones((n, 1), dtype=bool)
+    return IKSolutions(np.zeros((n, 1, 0)), ok, inside, ok,
+                       np.asarray(res.position_error, dtype=float)[:, None],
+                       np.asarray(res.orientation_error, dtype=float)[:, None], ("fixed",),
+                       None, StrategyName.NONE, {})
