@@ -19,8 +19,15 @@ from r3kin import NvoTable, Robot, Row
 from r3kin.ik import IKResult
 from r3kin.rotation import rotation_distance
 
+_junk = st.floats(allow_nan=True, allow_infinity=True, width=64)
+_value = st.one_of(st.floats(-2.0, 2.0), st.sampled_from([np.nan, np.inf, -np.inf, 1e300,
+                                                          -1e300, 0.0, 1.0]), _junk)
+
 #: Option names a user might pass (valid for some strategy, misspelt, or common keywords).
 _OPTION_VALUES: dict[str, Any] = {
+    "q0": st.one_of(st.lists(st.floats(-3.0, 3.0), min_size=0, max_size=7),
+                    st.lists(_value, min_size=1, max_size=7), st.just([1j, 0.0]),
+                    st.just("zero")),
     "restarts": st.one_of(st.integers(0, 2), st.integers(-3, -1), st.just("2")),
     "restartz": st.integers(0, 2),
     "max_iterations": st.one_of(st.integers(1, 30), st.integers(-2, 0), st.floats(1, 5)),
@@ -54,10 +61,6 @@ def _robot(name: str) -> Robot:
 
 
 _ROBOTS = ["ur5", "brodtmann-fig3-scara", "telescope", "no-joints"]
-
-_junk = st.floats(allow_nan=True, allow_infinity=True, width=64)
-_value = st.one_of(st.floats(-2.0, 2.0), st.sampled_from([np.nan, np.inf, -np.inf, 1e300,
-                                                          -1e300, 0.0, 1.0]), _junk)
 
 
 @st.composite
@@ -126,7 +129,7 @@ def test_fuzzed_ik_all_requests_answer_correctly_or_raise_the_typed_error(name, 
     rob = _robot(name)
     target = data.draw(_targets(rob))
     keys = data.draw(st.lists(st.sampled_from(["mode", "position_tol", "strategy", "elbow",
-                                               "restartz"]), max_size=2, unique=True))
+                                               "restartz", "q0"]), max_size=2, unique=True))
     opts = {k: data.draw(_OPTION_VALUES[k]) for k in keys}
     if opts.get("strategy") in (None, "numeric") and name != "telescope":
         opts.pop("strategy", None)  # numeric's multi-start enumeration is slow on 6 axes

@@ -137,7 +137,7 @@ def solve_all_batch(
         raise ValueError(f"Expected targets of shape (N, 4, 4), got {t.shape}")
     q0a = check_q0(robot, q0, t.shape[0])
     name = None if strategy is None else word(strategy, "strategy")
-    if robot.dof == 0 or t.shape[0] == 0:
+    if robot.dof == 0:
         chain = chain_of(robot, name)
         _options.check(options, [(s.name, {**s.options, **s.all_options}) for s in chain])
         return _trivial_solutions(robot, t, common)

@@ -29,6 +29,9 @@ DEFAULT_ORIENTATION_TOL = 1e-9
 #: Target modes: full pose, position only, or position plus rotation about the CCR z axis.
 MODES = ("pose", "position", "position+yaw")
 
+#: Largest accepted target coordinate (m): beyond it squared distances would overflow.
+MAX_COORDINATE = 1e100
+
 
 def strategy_name(name: str) -> str:
     """A built-in strategy's name as its :class:`StrategyName` member, others unchanged."""
@@ -66,6 +69,9 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
         raise ValueError(f"Expected `target` to have shape (4, 4) or (N, 4, 4), got {t.shape}")
     if not np.isfinite(t).all():
         raise ValueError("Expected a finite `target`, got NaN or inf")
+    if np.abs(t).max(initial=0.0) > MAX_COORDINATE:
+        raise ValueError(f"Expected `target` entries within +-{MAX_COORDINATE:g} (m), got "
+                         f"{float(np.abs(t).max()):g}")
     if np.abs(t[..., 3, :] - _LAST_ROW).max(initial=0.0) > 1e-12:
         raise ValueError("Expected the last row of `target` to be [0, 0, 0, 1]")
     if mode != "position":
@@ -87,7 +93,7 @@ def _pose_ok_one(t: list[list[float]]) -> bool:
     (False: let the numpy checks raise their error)."""
     for row in t:
         for v in row:
-            if not math.isfinite(v):
+            if not math.isfinite(v) or abs(v) > MAX_COORDINATE:
                 return False
     if max(abs(t[3][0]), abs(t[3][1]), abs(t[3][2]), abs(t[3][3] - 1.0)) > 1e-12:
         return False
