@@ -26,6 +26,7 @@ from .verdict import (
     MODES,
     check_target,
     evaluate,
+    solver_of_one,
     strategy_name,
     verdict,
 )
@@ -253,10 +254,6 @@ def _closer(a: IKResult, b: IKResult) -> bool:
     return bool(a.position_error + a.orientation_error < b.position_error + b.orientation_error)
 
 
-def _first_solver(o: SolverOutput) -> str | None:
-    return solver_of(o, 0)
-
-
 def solver_of(out: SolverOutput, i: int) -> str | None:
     """The solver of target ``i`` of a batch output (None: the strategy itself)."""
     s = out.solver
@@ -284,7 +281,7 @@ def _run_batch(strat: Strategy, robot: Robot, t: Array, q0: Array | None,
     q0s = None if q0 is None else np.broadcast_to(q0, (t.shape[0], robot.dof))
     outs = [strat.solve(robot, t[i], None if q0s is None else q0s[i], **common, **options)
             for i in range(t.shape[0])]
-    solvers = [_first_solver(o) for o in outs]
+    solvers = [solver_of_one(o) for o in outs]
     return SolverOutput(
         q=np.array([o.q for o in outs]).reshape(t.shape[0], robot.dof),
         iterations=np.array([o.iterations for o in outs]),

@@ -79,6 +79,8 @@ def check(options: Mapping[str, Any], declared: Iterable[tuple[str, Mapping[str,
     a value of the wrong kind (None is accepted where the default is None).
     """
     pairs = list(declared)
+    if not options:  # the common call: nothing to check
+        return {name: {} for name, _ in pairs}
     valid: dict[str, Option] = {}
     for _, opts in pairs:
         for key, opt in opts.items():
@@ -112,6 +114,8 @@ def _plain(value: Any) -> Any:
 
 def check_tolerance(name: str, value: Any) -> float:
     """A tolerance (m or rad): a real number, finite or +inf, and >= 0."""
+    if type(value) is float and value >= 0.0:  # the common call (NaN fails the comparison)
+        return value
     if not _ok("float", value):
         raise TypeError(f"Expected `{name}` to be a number, got {type(value).__name__} "
                         f"{value!r}")

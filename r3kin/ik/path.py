@@ -29,7 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..chain import Array
-from .dispatch import check_target, solve
+from .dispatch import check_q0, check_target, solve
+from .names import StrategyName
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -48,7 +49,8 @@ class Motion:
     reasons : per step.
     joint_steps : (N - 1,) largest joint change per step (rad or m, infinity norm).
     lipschitz : largest ``joint_steps / |dx|`` over steps that move (rad per m).
-    strategy : the solver that produced the steps (as :attr:`IKResult.strategy`).
+    strategy : the solver that produced the steps (as :attr:`IKResult.strategy`; ``"mixed"``
+        with the per-step names in ``info["strategy"]`` when several did).
     info : ``"start"`` — why step 0 is not ``q0`` when a ``q0`` was given and step 0
         differs from it (see :func:`start_note`); ``"axis"`` for ``telescope``.
     """
@@ -162,9 +164,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     if targets.ndim == 2:
         targets = targets[None]
     n = targets.shape[0]
-    prev = None if q0 is None else np.asarray(q0, dtype=float)
-    if prev is not None and prev.shape != (robot.dof,):
-        raise ValueError(f"Expected `q0` to have shape ({robot.dof},), got {prev.shape}")
+    prev = check_q0(robot, q0, None)
     opts = dict(options)
     if strategy == "telescope" and "axis" not in opts and n >= 2:
         from .planar import telescope_axis
@@ -176,7 +176,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     rot = np.empty(n)
     ok = np.zeros(n, dtype=bool)
     reasons: list[str] = []
-    used = strategy or "auto"
+    solvers: list[str] = []
     for k in range(n):
         if semi:  # every step snaps from the hand pose itself: its silhouette holds
             guess = prev
@@ -187,7 +187,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         else:
             guess = prev
         res = solve(robot, targets[k], q0=guess, strategy=strategy, mode=mode, **opts)
-        used = res.strategy
+        solvers.append(res.strategy)
         q = np.asarray(res.q, dtype=float)
         success, reason = bool(res.success), str(res.reason)
         if k > 0:  # unwrap rotary joints to the previous step (continuous angles)
@@ -209,7 +209,11 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         reasons.append(reason)
         dev[k] = float(res.position_error)
         rot[k] = float(res.orientation_error)
+    used = (StrategyName.NONE if not solvers else
+            solvers[0] if len(set(solvers)) == 1 else StrategyName.MIXED)
     info: dict[str, Any] = {"axis": opts.get("axis")} if "axis" in opts else {}
+    if used == StrategyName.MIXED:
+        info["strategy"] = solvers
     note = None if prev is None else start_note(robot, prev, qs[0], targets[0], used)
     if note is not None:
         info["start"] = note

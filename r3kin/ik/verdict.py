@@ -35,10 +35,16 @@ MAX_COORDINATE = 1e100
 
 def strategy_name(name: str) -> str:
     """A built-in strategy's name as its :class:`StrategyName` member, others unchanged."""
-    try:
-        return StrategyName(name)
-    except ValueError:
-        return name
+    return _NAMES.get(name, name)
+
+
+_NAMES: dict[str, str] = {m.value: m for m in StrategyName}
+
+
+def solver_of_one(out: SolverOutput) -> str | None:
+    """The solver of a one-target output (``out.solver`` or its first entry)."""
+    s = out.solver
+    return s if s is None or isinstance(s, str) else s[0]
 
 
 def solver_names(strategy: str, out: SolverOutput, n: int) -> list[str]:
@@ -183,14 +189,20 @@ def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
     (``out.measured``) keeps those errors (the tolerances and limits are applied here).
     """
     q = np.asarray(out.q, dtype=float)
-    names = solver_names(strategy, out, 1 if q.ndim == 1 else q.shape[0])
     info = out.info
-    if any(n != strategy for n in names):
-        info = {**info, "requested": strategy_name(strategy)}
-    if q.ndim > 1:
+    if q.ndim == 1:
+        name = strategy_name(strategy if out.solver is None else str(solver_of_one(out)))
+        if name != strategy:
+            info = {**info, "requested": strategy_name(strategy)}
+        finite = all(map(math.isfinite, q.tolist()))
+    else:
+        names = solver_names(strategy, out, q.shape[0])
+        if any(n != strategy for n in names):
+            info = {**info, "requested": strategy_name(strategy)}
         info = {**info, "strategy": [strategy_name(n) for n in names]}
-    name = strategy_name(names[0]) if len(set(names)) == 1 else StrategyName.MIXED
-    if not q.size or np.isfinite(q).all():
+        name = strategy_name(names[0]) if len(set(names)) == 1 else StrategyName.MIXED
+        finite = bool(np.isfinite(q).all())
+    if finite:
         bad = None
     else:  # never measure (or pass) a non-finite q: errors inf, success False
         bad = ~np.isfinite(q).all(axis=-1)
