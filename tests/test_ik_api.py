@@ -178,6 +178,19 @@ def test_a_partly_handed_off_batch_is_mixed_per_target():
     assert plain.strategy == "analytic" and "requested" not in plain.info
 
 
+@pytest.mark.parametrize("name", ["redundant", "search"])
+@pytest.mark.parametrize("opts", [{"mode": "position"}, {"fixed": {0: 0.4}}])
+def test_redundant_and_search_hand_off_to_numeric_and_say_so(name, opts):
+    # both raised KeyError('silhouette') when numeric produced the answer
+    rob = r3kin.load("panda") if name == "redundant" else arm("parallel-23")
+    t = rob.fk(np.clip(np.full(rob.dof, 0.4), rob.limits[:, 0], rob.limits[:, 1]))
+    res = rob.ik(t, strategy=name, **opts)
+    assert res.success, res.reason
+    assert res.strategy == "numeric" and res.info["requested"] == name
+    batch = rob.ik(np.stack([t, t]), strategy=name, **opts)
+    assert batch.success.all() and batch.info["strategy"] == ["numeric", "numeric"]
+
+
 # -- return shapes --------------------------------------------------------------------
 
 def test_ik_all_returns_a_list_for_one_target_and_ik_solutions_for_a_batch():

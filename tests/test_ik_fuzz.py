@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from search_arms import arm
 
 import r3kin
 from r3kin import NvoTable, Robot, Row
@@ -35,6 +36,7 @@ _OPTION_VALUES: dict[str, Any] = {
     "timeout": st.one_of(st.floats(0.0, 0.05), st.floats(-1.0, 0.0), st.just(float("nan"))),
     "seed": st.integers(0, 2**31),
     "library": st.sampled_from([0, 16]),
+    "fixed": st.sampled_from([{0: 0.3}, {"no-such-joint": 0.0}, {0: float("nan")}, {}]),
     "silhouette": st.sampled_from(["shoulder=+ elbow=+ wrist=+", "nope", "left"]),
     "elbow": st.sampled_from(["up", "down", "left", "right", "sideways"]),
     "base": st.sampled_from(["front", "back", "middle"]),
@@ -46,7 +48,8 @@ _OPTION_VALUES: dict[str, Any] = {
     "orientation_tol": st.one_of(st.floats(0.0, 1e-3), st.sampled_from([-1.0, float("nan")])),
     "mode": st.sampled_from(["pose", "position", "position+yaw", "posture"]),
     "strategy": st.sampled_from([None, "auto", "numeric", "analytic", "scara", "left",
-                                 "convex", "parallel-plane", "no-such-strategy"]),
+                                 "convex", "parallel-plane", "redundant", "search",
+                                 "no-such-strategy"]),
 }
 
 
@@ -57,10 +60,12 @@ def _robot(name: str) -> Robot:
                                     Row.telescope([1, 0, 0], 0.5, "s1"))))
     if name == "no-joints":
         return Robot(NvoTable(rows=(Row.fixed([0, 0, 1], 0.5),)))
+    if name == "search-arm":
+        return arm("parallel-23")
     return r3kin.load(name)
 
 
-_ROBOTS = ["ur5", "brodtmann-fig3-scara", "telescope", "no-joints"]
+_ROBOTS = ["ur5", "brodtmann-fig3-scara", "panda", "search-arm", "telescope", "no-joints"]
 
 
 @st.composite

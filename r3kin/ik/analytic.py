@@ -613,7 +613,7 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
     """Every solution of ``N`` targets ``(N, 4, 4)`` in 8 slots (branch order of
     :data:`BRANCHES`): ``q`` ``(N, 8, dof)``, ``info["candidate"]`` ``(N, 8)`` (exact root,
     converged, first of its duplicates), ``measured`` the FK errors of ``q``; no loop over
-    targets. The verdict is :func:`r3kin.ik.dispatch.solve_all_batch`'s."""
+    targets. The verdict is :func:`r3kin.ik.solutions.solve_all_batch`'s."""
     st = structure(robot)
     assert st is not None
     qp, conv, perr, aerr = _candidates(robot, np.asarray(targets, float), q0, options)

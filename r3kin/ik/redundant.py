@@ -821,9 +821,12 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
                                       "held": robot.joint_names[red.joint]})
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0, float)[None], **options)
+    sil = out.info.get("silhouette")  # absent when numeric solved the target
+    info = {"silhouette": "" if sil is None else sil[0]}
+    if "held" in out.info:
+        info["held"] = out.info["held"]
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info={"silhouette": out.info["silhouette"][0],
-                              "held": out.info.get("held")}, solver=solver_of(out, 0))
+                        info=info, solver=solver_of(out, 0))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,

@@ -147,6 +147,19 @@ def _elbow_side(value: Any) -> list[float]:
     raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {value!r}{hint}")
 
 
+_BALL = {"+": 1.0, "ball+": 1.0, "-": -1.0, "ball-": -1.0}
+
+
+def _ball_sign(value: Any) -> list[float] | None:
+    """The ball branch asked for (None: both)."""
+    if value is None or value == "auto":
+        return None
+    if value not in _BALL:
+        raise ValueError(f"Expected `ball` to be '+', '-' (or 'ball+', 'ball-') or None, got "
+                         f"{value!r}")
+    return [_BALL[value]]
+
+
 def _closed_form(robot: Robot, st: ScaraStructure, targets: Array, ref: Array, mode: str,
                  elbow: Array, ball: Array) -> tuple[Array, NDArray[np.bool_], list[str]]:
     """NVO values (N, dof), ok flags and reasons for one elbow side and ball branch each."""
@@ -410,19 +423,6 @@ OPTIONS: dict[str, Option] = {
                     ScaraElbow),
     "ball": Option("str", None, "ball joint branch (default: nearest q0)", Ball),
 }
-_BALL = {"+": 1.0, "ball+": 1.0, "-": -1.0, "ball-": -1.0}
-
-
-def _ball_sign(value: Any) -> list[float] | None:
-    """The ball branch asked for (None: both)."""
-    if value is None or value == "auto":
-        return None
-    if value not in _BALL:
-        raise ValueError(f"Expected `ball` to be '+', '-' (or 'ball+', 'ball-') or None, got "
-                         f"{value!r}")
-    return [_BALL[value]]
-
-
 for _name, _fixed, _prio, _desc in (
     ("scara", None, 10, "SCARA closed form in top view; elbow nearest q0 (or elbow=...)"),
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),

@@ -536,8 +536,10 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0, float)[None], **options)
+    sil = out.info.get("silhouette")  # absent when numeric solved the target
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info={"silhouette": out.info["silhouette"][0]}, solver=solver_of(out, 0))
+                        info={"silhouette": "" if sil is None else sil[0]},
+                        solver=solver_of(out, 0))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
