@@ -82,7 +82,8 @@ def test_option_of_another_strategy_is_refused():
 
 
 @pytest.mark.parametrize("opts", [{"restarts": "many"}, {"restarts": 1.5}, {"seed": True},
-                                  {"timeout": "1s"}, {"fixed": [1, 2]}])
+                                  {"timeout": "1s"}, {"fixed": [1, 2]},
+                                  {"fixed": {0: float("nan")}}, {"fixed": {0.5: 1.0}}])
 def test_option_of_the_wrong_kind_is_a_type_error(opts):
     ur5 = r3kin.load("ur5")
     with pytest.raises(TypeError, match=f"IK option '{next(iter(opts))}' expects"):

@@ -1027,7 +1027,8 @@ OPTIONS: dict[str, Option] = {
     "seed": Option("int", 0, "seed of the random restarts (deterministic)"),
     "seeds": Option("int", None, "parallel start lanes per target for the first attempt"),
     "library": Option("int", LIBRARY_SIZE, "size of the nearest-pose seed library (0: off)"),
-    "fixed": Option("mapping", None, "{joint name or index: value} joints held (rad, m)"),
+    "fixed": Option("joint_values", None, "{joint name or index: value} joints held (rad, "
+                    "m)"),
     "nullspace_gain": Option("float", NULLSPACE_GAIN,
                              "pull of the redundant joints towards q0 (or the start)"),
     "max_step": Option("float", None, "largest joint change per iteration (rad or m)"),

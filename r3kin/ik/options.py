@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 #: Option kinds: a Python type, or one of these names.
-KINDS = ("int", "float", "bool", "str", "mapping", "array", "joint", "any")
+KINDS = ("int", "float", "bool", "str", "mapping", "joint_values", "array", "joint", "any")
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,8 @@ class Option:
     """One keyword option of a strategy.
 
     kind : ``"int"``, ``"float"``, ``"bool"``, ``"str"`` (a word; an enum class in
-        ``choices`` documents the words), ``"mapping"``, ``"array"`` (a number or array),
+        ``choices`` documents the words), ``"mapping"``, ``"joint_values"`` (``{joint name
+        or index: finite number}``), ``"array"`` (a number or array),
         ``"joint"`` (a joint name or index) or ``"any"``.
     default : the value used when the option is not given (None: unset / automatic).
     doc : one line, with the unit.
@@ -58,6 +59,9 @@ def _ok(kind: str, value: Any) -> bool:
         return isinstance(value, str)
     if kind == "mapping":
         return isinstance(value, Mapping)
+    if kind == "joint_values":
+        return isinstance(value, Mapping) and all(
+            _ok("joint", k) and _ok("float", v) and math.isfinite(v) for k, v in value.items())
     if kind == "joint":
         return isinstance(value, (str, numbers.Integral)) and not isinstance(value, bool)
     # "array": a number or anything numpy reads as a real array
@@ -101,7 +105,9 @@ def check(options: Mapping[str, Any], declared: Iterable[tuple[str, Mapping[str,
         if not _ok(opt.kind, value):
             words = "" if opt.choices is None else \
                 f" (one of {', '.join(repr(str(c.value)) for c in opt.choices)})"
-            raise TypeError(f"IK option {key!r} expects {opt.kind}{words}, got "
+            kind = "{joint name or index: finite number}" if opt.kind == "joint_values" \
+                else opt.kind
+            raise TypeError(f"IK option {key!r} expects {kind}{words}, got "
                             f"{type(value).__name__} {value!r}")
     return {name: {k: _plain(v) for k, v in options.items() if k in opts}
             for name, opts in pairs}

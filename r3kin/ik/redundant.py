@@ -898,8 +898,8 @@ OPTIONS: dict[str, Option] = {
     "step": Option("float", STEP, "grid step of the held joint's search (rad)"),
     "ratio": Option("float", 0.0, "redundancy='ratio': the ratio of the two joints"),
     "silhouette": Option("str", None, "one branch label (no numeric fallback)"),
-    "fixed": Option("mapping", None, "{joint: value}: the held joint at a value (others: "
-                    "numeric)"),
+    "fixed": Option("joint_values", None, "{joint: value}: the held joint at a value "
+                    "(others: numeric)"),
     "scalar": Option("bool", True, "one target on Python floats (False: the numpy path)"),
 }
 
