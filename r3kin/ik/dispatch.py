@@ -155,6 +155,22 @@ def common_options(mode: Any, position_tol: Any, orientation_tol: Any) -> dict[s
                 orientation_tol=_options.check_tolerance("orientation_tol", orientation_tol))
 
 
+def prepare(robot: Robot, target: ArrayLike, q0: ArrayLike | None, strategy: Any, mode: Any,
+            position_tol: Any, orientation_tol: Any, ndim: int | None = None
+            ) -> tuple[dict[str, Any], str | None, Array, Array | None]:
+    """A checked request: the common keywords, the strategy name (None: auto), the targets
+    (``ndim`` 2 or 3 when only one of ``(4, 4)`` / ``(N, 4, 4)`` is accepted) and ``q0``."""
+    _load_strategies()
+    common = common_options(mode, position_tol, orientation_tol)
+    name = None if strategy is None else word(strategy, "strategy")
+    t = check_target(target, common["mode"])
+    if ndim is not None and t.ndim != ndim:
+        want = "one `target` of shape (4, 4)" if ndim == 2 else "targets of shape (N, 4, 4)"
+        raise ValueError(f"Expected {want}, got {t.shape}")
+    q0a = check_q0(robot, q0, t.shape[0] if t.ndim == 3 else None)
+    return common, name, t, q0a
+
+
 def solve(
     robot: Robot,
     target: ArrayLike,
@@ -173,18 +189,14 @@ def solve(
     strategy name. An empty batch ``(0, 4, 4)`` gives an empty result; a table without
     joints gives the verdict of its one fixed pose (strategy ``"none"``).
     """
-    _load_strategies()
-    common = common_options(mode, position_tol, orientation_tol)
-    name = None if strategy is None else word(strategy, "strategy")
-    t = check_target(target, common["mode"])
-    batched = t.ndim == 3
-    q0a = check_q0(robot, q0, t.shape[0] if batched else None)
+    common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
+                                   orientation_tol)
     chain = chain_of(robot, name)
     per = _options.check(options, [(s.name, s.options) for s in chain])
     trivial = nothing_to_solve(robot, t, common)
     if trivial is not None:
         return trivial
-    if batched:
+    if t.ndim == 3:
         return _solve_batch(chain, robot, t, q0a, common, per)
     return _solve_single(chain, robot, t, q0a, common, per)
 

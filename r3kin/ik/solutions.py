@@ -12,13 +12,10 @@ from . import options as _options
 from .dispatch import (
     STRATEGIES,
     Strategy,
-    _load_strategies,
     _pick,
     chain_of,
-    check_q0,
-    common_options,
     nothing_to_solve,
-    word,
+    prepare,
 )
 from .names import StrategyName
 from .result import IKResult, IKSolutions
@@ -27,7 +24,6 @@ from .verdict import (
     DEFAULT_POSITION_TOL,
     _reasons,
     _verdict_measured,
-    check_target,
     evaluate,
     strategy_name,
 )
@@ -53,18 +49,12 @@ def solve_all(
     solutions. Solutions outside the joint limits are kept with ``success=False``. Options:
     the strategy's ``options`` and ``all_options`` (others raise ``TypeError``).
     """
-    _load_strategies()
-    common = common_options(mode, position_tol, orientation_tol)
-    position_tol, orientation_tol = common["position_tol"], common["orientation_tol"]
-    mode = common["mode"]
-    t = check_target(target, mode)
-    if t.ndim != 2:
-        raise ValueError(f"Expected one `target` of shape (4, 4), got {t.shape}")
-    q0a = check_q0(robot, q0, None)
-    name = None if strategy is None else word(strategy, "strategy")
+    common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
+                                   orientation_tol, ndim=2)
+    mode, position_tol, orientation_tol = (common[k] for k in
+                                           ("mode", "position_tol", "orientation_tol"))
     if robot.dof == 0:  # one configuration: a solution if its pose is the target
-        chain = chain_of(robot, name)
-        _options.check(options, [(s.name, {**s.options, **s.all_options}) for s in chain])
+        _check_all_options(robot, name, options)
         res = nothing_to_solve(robot, t, common)
         return [res] if res is not None and res.success else []
     strat = _pick_all(robot, name, "all_solutions")
@@ -88,6 +78,12 @@ def solve_all(
                                 orientation_tol), bool(inside[i]), out.info)
         for i, out in enumerate(outs)
     ]
+
+
+def _check_all_options(robot: Robot, name: str | None, options: dict[str, Any]) -> None:
+    """``ik_all``'s options on a table without joints: those of the strategies it names."""
+    chain = chain_of(robot, name)
+    _options.check(options, [(s.name, {**s.options, **s.all_options}) for s in chain])
 
 
 def _pick_all(robot: Robot, strategy: str | None, attr: str) -> Strategy:
@@ -128,18 +124,12 @@ def solve_all_batch(
     """Every solution of ``N`` targets ``(N, 4, 4)`` at once, measured by FK and the
     limits; see :meth:`Robot.ik_all` and :class:`IKSolutions`. Uses the named strategy, or
     the first applicable one (by priority) with a batched enumeration (``all_batch``)."""
-    _load_strategies()
-    common = common_options(mode, position_tol, orientation_tol)
-    position_tol, orientation_tol = common["position_tol"], common["orientation_tol"]
-    mode = common["mode"]
-    t = check_target(targets, mode)
-    if t.ndim != 3:
-        raise ValueError(f"Expected targets of shape (N, 4, 4), got {t.shape}")
-    q0a = check_q0(robot, q0, t.shape[0])
-    name = None if strategy is None else word(strategy, "strategy")
+    common, name, t, q0a = prepare(robot, targets, q0, strategy, mode, position_tol,
+                                   orientation_tol, ndim=3)
+    mode, position_tol, orientation_tol = (common[k] for k in
+                                           ("mode", "position_tol", "orientation_tol"))
     if robot.dof == 0:
-        chain = chain_of(robot, name)
-        _options.check(options, [(s.name, {**s.options, **s.all_options}) for s in chain])
+        _check_all_options(robot, name, options)
         return _trivial_solutions(robot, t, common)
     strat = _pick_all(robot, name, "all_batch")
     assert strat.all_batch is not None
