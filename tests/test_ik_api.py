@@ -62,6 +62,20 @@ def test_unknown_option_raises_type_error_naming_the_valid_ones(name, typo):
         break
 
 
+@pytest.mark.parametrize("name", sorted(STRATEGIES))
+def test_every_declared_option_is_accepted_at_its_default(name):
+    # a declaration the solver does not read would raise inside it
+    rob = _robot_for(name)
+    t = rob.fk(np.clip(np.full(rob.dof, 0.3), rob.limits[:, 0], rob.limits[:, 1]))
+    strat = STRATEGIES[name]
+    defaults = {k: o.default for k, o in strat.options.items()}
+    assert rob.ik(t, strategy=name, **defaults).success
+    assert rob.ik(np.stack([t, t]), strategy=name, **defaults).success.all()
+    if strat.all_solutions is not None and name != "numeric":  # numeric's: slow multi-start
+        every = {**defaults, **{k: o.default for k, o in strat.all_options.items()}}
+        assert any(s.success for s in rob.ik_all(t, strategy=name, **every))
+
+
 def test_auto_names_the_union_of_the_strategies_tried():
     ur5 = r3kin.load("ur5")
     tried = auto_strategies(ur5)
