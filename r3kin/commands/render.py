@@ -136,6 +136,7 @@ def _ik_silhouettes(robot: Robot, q: np.ndarray) -> list[Silhouette]:
         sols = robot.ik_all(robot.fk(q))
     except ValueError as exc:  # no strategy enumerates this robot's solutions
         raise CommandError(f"--ik-all: {exc}") from None
+    assert isinstance(sols, list)  # one target gives a list of IKResult
     good = [s for s in sols if bool(s.success)]
     if not good:
         raise CommandError(f"--ik-all: no IK solution found for robot {robot.name!r}")

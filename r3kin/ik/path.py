@@ -29,10 +29,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..chain import Array
-from .solve import check_target, solve
+from .dispatch import check_q0, check_target, solve
+from .names import StrategyName
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,10 @@ class Motion:
     reasons : per step.
     joint_steps : (N - 1,) largest joint change per step (rad or m, infinity norm).
     lipschitz : largest ``joint_steps / |dx|`` over steps that move (rad per m).
-    strategy : the strategy used.
+    strategy : the solver that produced the steps (as :attr:`IKResult.strategy`; ``"mixed"``
+        with the per-step names in ``info["strategy"]`` when several did).
+    info : ``"start"`` — why step 0 is not ``q0`` when a ``q0`` was given and step 0
+        differs from it (see :func:`start_note`); ``"axis"`` for ``telescope``.
     """
 
     q: Array
@@ -160,9 +164,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     if targets.ndim == 2:
         targets = targets[None]
     n = targets.shape[0]
-    prev = None if q0 is None else np.asarray(q0, dtype=float)
-    if prev is not None and prev.shape != (robot.dof,):
-        raise ValueError(f"Expected `q0` to have shape ({robot.dof},), got {prev.shape}")
+    prev = check_q0(robot, q0, None)
     opts = dict(options)
     if strategy == "telescope" and "axis" not in opts and n >= 2:
         from .planar import telescope_axis
@@ -174,7 +176,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     rot = np.empty(n)
     ok = np.zeros(n, dtype=bool)
     reasons: list[str] = []
-    used = strategy or "auto"
+    solvers: list[str] = []
     for k in range(n):
         if semi:  # every step snaps from the hand pose itself: its silhouette holds
             guess = prev
@@ -185,7 +187,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         else:
             guess = prev
         res = solve(robot, targets[k], q0=guess, strategy=strategy, mode=mode, **opts)
-        used = res.strategy
+        solvers.append(res.strategy)
         q = np.asarray(res.q, dtype=float)
         success, reason = bool(res.success), str(res.reason)
         if k > 0:  # unwrap rotary joints to the previous step (continuous angles)
@@ -207,6 +209,14 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         reasons.append(reason)
         dev[k] = float(res.position_error)
         rot[k] = float(res.orientation_error)
+    used = (StrategyName.NONE if not solvers else
+            solvers[0] if len(set(solvers)) == 1 else StrategyName.MIXED)
+    info: dict[str, Any] = {"axis": opts.get("axis")} if "axis" in opts else {}
+    if used == StrategyName.MIXED:
+        info["strategy"] = solvers
+    note = None if prev is None else start_note(robot, prev, qs[0], targets[0], used)
+    if note is not None:
+        info["start"] = note
     pose = robot.fk(qs)
     dev = np.linalg.norm(pose[:, :3, 3] - targets[:, :3, 3], axis=1)
     steps = np.max(np.abs(np.diff(qs, axis=0)), axis=1) if n > 1 else np.zeros(0)
@@ -215,5 +225,25 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     lip = float(np.max(steps[moving] / dx[moving])) if np.any(moving) else 0.0
     return Motion(q=qs, targets=targets, tcp=pose[:, :3, 3], deviation=dev,
                   orientation_error=rot, success=ok, reasons=reasons, joint_steps=steps,
-                  lipschitz=lip, strategy=used,
-                  info={"axis": opts.get("axis")} if "axis" in opts else {})
+                  lipschitz=lip, strategy=used, info=info)
+
+
+def start_note(robot: Robot, q0: Array, q_first: Array, first: Array,
+               strategy: str) -> str | None:
+    """Why step 0 (``q_first``) is not ``q0``, or None when it is (rotary joints modulo
+    2 pi, 1e-9 rad / m)."""
+    d = q_first - q0
+    rot = robot.chain.is_rotary
+    d = np.where(rot, np.remainder(d + math.pi, 2 * math.pi) - math.pi, d)
+    if not d.size or float(np.max(np.abs(d))) <= 1e-9:
+        return None
+    j = int(np.argmax(np.abs(d)))
+    change = (f"joint {robot.joint_names[j]!r} differs by {float(d[j]):.6g} "
+              f"{'rad' if rot[j] else 'm'}")
+    p = robot.fk(q0)
+    if float(np.linalg.norm(p[:3, 3] - first[:3, 3])) > 1e-9 or \
+            float(np.max(np.abs(p[:3, :3] - first[:3, :3]))) > 1e-9:
+        return f"step 0 is not q0 ({change}): the start pose is not q0's pose"
+    return (f"step 0 is not q0 ({change}): strategy {str(strategy)!r} reaches q0's pose "
+            f"with its own silhouette (q0 only picks the open branches and held joints); "
+            f"strategy 'semi-automatic' or 'numeric' starts at q0")

@@ -17,7 +17,7 @@ from ..geometry import line_meet
 from . import analytic, families
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]

@@ -40,10 +40,12 @@ from ..coupling import has_coupling
 from ..geometry._vec import add, m3, mm, mv, scale, v3
 from ..geometry._vec import rot as rot3
 from ..geometry.turn_split import turn_split_one
-from .solve import SolverOutput, Strategy, register
+from .dispatch import SolverOutput, Strategy, register
+from .names import Ball, ScaraElbow
+from .options import Option
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 IntArray = NDArray[np.intp]
 
@@ -166,7 +168,15 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
     ref[:] = robot.zero() if q0 is None else q0
     elbows = _ELBOWS.get(elbow) if isinstance(elbow, str) or elbow is None else None
     if elbows is None:
-        raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {elbow!r}")
+        hint = (" ('up'/'down' is the parallel-plane arm's elbow; a SCARA elbow is left or "
+                "right of the line shoulder -> roll axis seen from above)"
+                if elbow in ("up", "down") else "")
+        raise ValueError(f"Expected `elbow` to be 'left', 'right' or None, got {elbow!r}{hint}")
+    if ball is not None and ball not in ("+", "-", "ball+", "ball-", "auto"):
+        raise ValueError(f"Expected `ball` to be '+', '-' (or 'ball+', 'ball-') or None, got "
+                         f"{ball!r}")
+    if ball == "auto":
+        ball = None
     with_ball = st.ball_joints.size == 2 and mode == "pose"
     balls = (_BALLS[ball in ("+", "ball+")] if ball is not None else _BOTH) if with_ball \
         else _BALLS[True]
@@ -337,6 +347,12 @@ def _make(fixed: str | None) -> tuple[Any, Any]:
     return one, batch
 
 
+#: The options of ``scara`` (``left`` / ``right`` fix the elbow and take only ``ball``).
+OPTIONS: dict[str, Option] = {
+    "elbow": Option("str", None, "elbow side seen from above (default: nearest q0)",
+                    ScaraElbow),
+    "ball": Option("str", None, "ball joint branch (default: nearest q0)", Ball),
+}
 for _name, _fixed, _prio, _desc in (
     ("scara", None, 10, "SCARA closed form in top view; elbow nearest q0 (or elbow=...)"),
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),
@@ -344,5 +360,6 @@ for _name, _fixed, _prio, _desc in (
 ):
     _one, _batch = _make(_fixed)
     register(Strategy(name=_name, solve=_one, applies=_applies, batch=_batch, priority=_prio,
-                      description=_desc, all_solutions=all_solutions))
+                      description=_desc, all_solutions=all_solutions,
+                      options=OPTIONS if _fixed is None else {"ball": OPTIONS["ball"]}))
 

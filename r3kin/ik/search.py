@@ -36,11 +36,20 @@ from ..chain import per_chain
 from ..coupling import has_coupling
 from ..geometry import common_normal, line_meet
 from . import _kernel, analytic, numeric, search_kernel
+from .dispatch import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    SolverOutput,
+    Strategy,
+    handed_to,
+    register,
+    solver_of,
+)
+from .options import Option
 from .reduction import distinct_slots, inverse_poses
-from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -191,7 +200,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     """``N`` targets ``(N, 4, 4)``: the solution nearest ``q0`` (or the named
     ``silhouette``) within limits; the others go to :mod:`numeric`."""
     if mode != "pose" or options.get("fixed"):
-        return numeric.solve_batch(robot, targets, q0, mode=mode, **options)
+        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, mode=mode,
+                                                        **options))
     s = searchable(robot)
     assert s is not None
     targets = np.asarray(targets, float)
@@ -223,7 +233,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [labels[p] if f else "" for p, f in zip(pick, found)]
-    return SolverOutput(q=out_q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    out = SolverOutput(q=out_q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    return handed_to("numeric", out, miss, n) if silhouette is None else out
 
 
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
@@ -231,8 +242,10 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0, float)[None], **options)
+    sil = out.info.get("silhouette")  # absent when numeric solved the target
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info={"silhouette": out.info["silhouette"][0]})
+                        info={"silhouette": "" if sil is None else sil[0]},
+                        solver=solver_of(out, 0))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
@@ -266,6 +279,15 @@ def _applies(robot: Robot) -> bool:
     return searchable(robot) is not None
 
 
+#: The options of ``search``; besides these it takes numeric's, for the targets it hands
+#: to ``numeric`` (no solution within limits, a mode other than ``pose``, ``fixed``).
+OPTIONS: dict[str, Option] = {
+    "step": Option("float", STEP, "grid step of the joint-1 root search (rad)"),
+    "silhouette": Option("str", None, "one slot label, e.g. 'shoulder=+ elbow=- root=0' "
+                         "(no numeric fallback)"),
+}
+
+
 register(Strategy(
     name="search",
     solve=solve_one,
@@ -278,4 +300,5 @@ register(Strategy(
                 "solution",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
+    options={**numeric.OPTIONS, **OPTIONS},
 ))

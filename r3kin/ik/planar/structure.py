@@ -18,7 +18,7 @@ from ...chain import Array, per_chain
 from ...coupling import has_coupling
 
 if TYPE_CHECKING:
-    from ...robot import Robot
+    from ..model import RobotModel as Robot
 
 IntArray = NDArray[np.intp]
 
