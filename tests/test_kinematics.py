@@ -303,7 +303,7 @@ def test_one_configuration_equals_a_batch_of_ten_thousand(name):
         np.testing.assert_array_equal(robot.fk(q[i]), fk[i])
         np.testing.assert_array_equal(robot.points(q[i]), pts[i])
         np.testing.assert_array_equal(robot.jacobian(q[i]), jac[i])
-        np.testing.assert_array_equal(robot.forward(q[i]).rotations[0], fwd.rotations[i])
+        np.testing.assert_array_equal(robot.forward(q[i]).rotations, fwd.rotations[i])
     np.testing.assert_array_equal(fwd.points, pts)
 
 
