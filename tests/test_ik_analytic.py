@@ -308,39 +308,29 @@ def test_generated_limit_shift_equals_wrap_one(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", ["kinova", "talos-left-arm", "ur5"])
-def test_branch_code_and_compensated_target(name: str) -> None:
-    """The generated code of one branch gives that branch of the all-branch code; and one
-    pass of it on the target compensated by the FK error (T* F^-1 T*) brings Kinova's
+def test_refined_candidates_reach_the_target(name: str) -> None:
+    """The compiled pipeline's compensated pass (T* F^-1 T*) and polish bring Kinova's
     near-solutions (~1e-12 m off: its axis 6 misses the wrist point by 5e-13 m) to
-    ~1e-15, on Python floats and on arrays."""
+    ~1e-15, judged by FK of the q returned, each within 1e-6 of its raw closed-form
+    candidate (the same branch)."""
     rob = robot(name)
-    st = analytic.structure(rob)
-    assert st is not None
     targets = rob.fk(sample_q(rob, 60, seed=61))
-    full, ok = analytic._generated(st, "array")(targets, analytic.GEOMETRY_TOL)
-    for b in range(8):
-        one = analytic._generated(st, "array", b)(targets, analytic.GEOMETRY_TOL)
-        d = np.angle(np.exp(1j * (one - full[:, b])))
-        assert np.abs(d[ok[:, b]]).max() < 1e-9
-    q = analytic.wrap_into_limits(analytic.closed_form(rob, targets)[0], rob).reshape(-1, 6)
+    raw, ok = analytic.closed_form(rob, targets)
+    raw = analytic.wrap_into_limits(raw, rob).reshape(-1, 6)
     tt = np.repeat(targets, 8, axis=0)
-    pose = rob.fk(q)
-    perr = np.linalg.norm(pose[:, :3, 3] - tt[:, :3, 3], axis=1)
+    perr = np.linalg.norm(rob.fk(raw)[:, :3, 3] - tt[:, :3, 3], axis=1)
     rows = np.flatnonzero(ok.reshape(-1) & (perr < 1e-6))
-    qc, pc, ac = analytic._corrected(rob, st, rows, q, tt, pose, None)
+    out = analytic.all_solutions_batch(rob, targets, position_tol=1e-14,
+                                       orientation_tol=1e-14)
+    q = out.q.reshape(-1, 6)[rows]
+    fk = rob.fk(q)
+    pe = np.linalg.norm(fk[:, :3, 3] - tt[rows, :3, 3], axis=1)
+    assert np.array_equal(pe, out.measured[0].reshape(-1)[rows])
     # Near a singular pose the closed form itself loses digits (Pinocchio's FK of the
     # corrected q agrees: ~2e-14 m at sigma_min 2e-4 on Talos): judged away from them.
-    regular = numeric.singular_values(rob, qc)[:, -1] > 1e-3
-    assert pc[regular].max() < 1e-14 and ac[regular].max() < 1e-14
-    assert np.abs(qc - q[rows]).max() < 1e-6
+    regular = numeric.singular_values(rob, q)[:, -1] > 1e-3
+    assert pe[regular].max() < 1e-14
+    assert out.measured[1].reshape(-1)[rows][regular].max() < 1e-14
+    assert np.abs(q - raw[rows]).max() < 1e-6
     if name == "kinova":
         assert np.mean(perr[rows] > 0.5e-12) > 0.3  # the correction is needed there
-    ctx = analytic._context(rob)
-    for r in rows[:: max(1, rows.size // 20)]:
-        tl = targets[r // 8].tolist()
-        p, rot, _ = ctx.sk.pose_jacobian(q[r].tolist(), False)
-        theta = analytic._scalar_branch_code(st, int(r % 8))(
-            analytic._compensated(tl, p, rot), analytic.GEOMETRY_TOL)
-        tp, tr = [tl[0][3], tl[1][3], tl[2][3]], [row[:3] for row in tl[:3]]
-        pe, ae = analytic._pose_errors_one(ctx, ctx.to_q(theta, None), tp, tr)
-        assert pe < 1e-14 and ae < 1e-14

@@ -26,9 +26,8 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -38,6 +37,7 @@ from .. import kernels, kinematics
 from ..chain import per_chain
 from ..kinematics import forward
 from . import _kernel, families, numeric
+from .families import candidates
 from .solve import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL, SolverOutput, Strategy, register
 
 if TYPE_CHECKING:
@@ -176,7 +176,7 @@ def structure(robot: Robot) -> Structure | None:
     return _structure_cached(robot.chain)
 
 
-@lru_cache(maxsize=64)
+@per_chain
 def _structure_cached(chain: Any) -> Structure | None:
     if chain.dof != 6 or not np.all(chain.is_rotary):
         return None
@@ -248,15 +248,12 @@ def _perp(h: Array) -> Array:
     return np.asarray(v / np.linalg.norm(v), dtype=float)
 
 
-_FAMILIES: dict[int, tuple[Structure, families.Family]] = {}
-
-
 def _family(st: Structure) -> families.Family:
-    """The :class:`r3kin.ik.families.Family` of ``st`` (cached by identity): its axes and
-    the offsets between the structure's axis points, moved to the wrist point."""
-    hit = _FAMILIES.get(id(st))
-    if hit is not None and hit[0] is st:
-        return hit[1]
+    """The :class:`r3kin.ik.families.Family` of ``st`` (built once, kept on ``st``): its
+    axes and the offsets between the structure's axis points, moved to the wrist point."""
+    fam: families.Family | None = st.__dict__.get("_family")
+    if fam is not None:
+        return fam
     o = st.o.copy()
     o[4] = o[5] = st.w
     if st.kind == "spherical-wrist":
@@ -264,9 +261,7 @@ def _family(st: Structure) -> families.Family:
     pts = np.vstack([o, st.m[:3, 3][None]])
     p = np.ascontiguousarray(np.diff(pts, axis=0, prepend=np.zeros((1, 3))))
     fam = families.Family(_FAMILY_KIND[(st.kind, st.case)], np.ascontiguousarray(st.h), p)
-    if len(_FAMILIES) > 64:
-        _FAMILIES.clear()
-    _FAMILIES[id(st)] = (st, fam)
+    object.__setattr__(st, "_family", fam)
     return fam
 
 
@@ -376,85 +371,60 @@ def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
     return q, perr, aerr
 
 
-def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
-                ) -> tuple[Array, Array, Array, Array]:
-    """Polished candidates ``(N, 8, dof)``, converged flags ``(N, 8)`` and the FK position /
-    orientation errors ``(N, 8)`` of exactly the ``q`` returned."""
-    n = targets.shape[0]
-    q, _ = closed_form(robot, targets)
-    ref = None if q0 is None else np.broadcast_to(q0, (n, robot.dof))[:, None, :]
-    q = wrap_into_limits(q, robot, ref)
-    flat = q.reshape(n * 8, robot.dof)
-    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    tt = np.broadcast_to(targets[:, None], (n, 8, 4, 4)).reshape(n * 8, 4, 4)
-    iterations = opts.get("polish_iterations", 2)
-    pose = robot.fk(flat)  # the FK check of every candidate
-    perr = np.linalg.norm(tt[:, :3, 3] - pose[:, :3, 3], axis=1)
-    aerr = _angle_between(tt[:, :3, :3], pose[:, :3, :3])
-    # Near-solutions above half the tolerances (within 1e-6: a root that missed by more is
-    # not a solution of this branch): one closed-form pass on the target compensated by
-    # the FK error, then Newton (polish) for the rows still above.
-    need = np.flatnonzero(((perr > 0.5 * ptol) | (aerr > 0.5 * rtol))
-                          & (perr < 1e-6) & (aerr < 1e-6))
-    qp = flat
-    if need.size and iterations > 0:
-        qp = flat.copy()
-        r8 = None if ref is None else np.repeat(ref[:, 0], 8, axis=0)
-        qc, pc, ac = _corrected(robot, structure(robot), need, flat, tt, pose, r8)  # type: ignore[arg-type]
-        better = (pc + ac < perr[need] + aerr[need]) & \
-            (np.max(np.abs(qc - flat[need]), axis=1) <= 0.1)
-        take = need[better]
-        qp[take], perr[take], aerr[take] = qc[better], pc[better], ac[better]
-        still = need[(perr[need] > 0.5 * ptol) | (aerr[need] > 0.5 * rtol)]
-        if still.size:
-            qs, ps, as_ = polish(robot, qp[still], tt[still], iterations,
-                                 position_tol=ptol, orientation_tol=rtol)
-            qp[still], perr[still], aerr[still] = qs, ps, as_
-    ok = np.ones(n * 8, dtype=bool)
-    # Only rows corrected or polished can have moved.
-    moved = need[np.any(qp[need] != flat[need], axis=1)] if qp is not flat else need[:0]
-    if moved.size:
-        # A polish that moved more than 0.1 rad left its branch: not this candidate.
-        ok[moved] = np.max(np.abs(qp[moved] - flat[moved]), axis=1) <= 0.1
-        # Only polished rows can have left the limits' representative; a row shifted by
-        # 2 pi is measured again (the errors are those of the q returned).
-        wq = wrap_into_limits(qp[moved], robot, None if ref is None else
-                              np.repeat(ref[:, 0], 8, axis=0)[moved])
-        shifted = np.flatnonzero(np.any(wq != qp[moved], axis=1))
-        qp[moved] = wq
-        if shifted.size:
-            rows = moved[shifted]
-            fk = robot.fk(qp[rows])
-            perr[rows] = np.linalg.norm(tt[rows, :3, 3] - fk[:, :3, 3], axis=1)
-            aerr[rows] = _angle_between(tt[rows, :3, :3], fk[:, :3, :3])
-    conv = (ok & (perr <= ptol) & (aerr <= rtol)).reshape(n, 8)
-    return qp.reshape(n, 8, robot.dof), conv, perr.reshape(n, 8), aerr.reshape(n, 8)
+@dataclass(frozen=True, eq=False)
+class _Setup:
+    """The compiled candidate pipeline's constant arguments for one robot (built once, in
+    the chain's Workspace): family kind code, axes ``h`` (6, 3), offsets ``p`` (7, 3), the
+    TCP's home rotation transposed (3, 3), the chain model, per joint offset / sign /
+    limits ``joint`` (4, dof) and the rotary mask (dof,)."""
+
+    st: Structure
+    kind: int
+    h: Array
+    p: Array
+    home_t: Array
+    model: Array
+    joint: Array
+    rotary: Array
+    zero: Array  # the reference without q0 (1, dof)
 
 
-def _corrected(robot: Robot, st: Structure, rows: Array, q: Array, tt: Array, pose: Array,
-               ref: Array | None) -> tuple[Array, Array, Array]:
-    """Candidates ``q[rows]`` (source values, poses ``pose[rows]`` by FK) re-solved by the
-    closed form of their own branch (``rows % 8``) for the compensated targets
-    ``T* F(q)^-1 T*``: where the arm deviates slightly from its structure (Kinova's axis 6
-    passes 5e-13 m from the wrist point), the closed form ``G`` has ``G(q) = T*`` but
-    ``F(q) = G(q) E(q)`` with ``E`` ~ I + 1e-12, slowly varying; solving ``G(q') = T* E^-1``
-    gives ``F(q') = T*`` up to ``|dE/dq| |q' - q|`` (~1e-16). Returns ``q'`` (shifted into
-    the limits like every candidate, nearest ``ref[rows]``) and its FK errors."""
-    tr, tp = tt[rows, :3, :3], tt[rows, :3, 3]
-    rc, pc = pose[rows, :3, :3], pose[rows, :3, 3]
-    a = tr @ np.swapaxes(rc, 1, 2)  # R* Rc^T
-    t1 = np.zeros((rows.size, 4, 4))
-    t1[:, :3, :3] = a @ tr
-    t1[:, :3, 3] = (a @ (tp - pc)[:, :, None])[..., 0] + tp
-    t1[:, 3, 3] = 1.0
-    theta = closed_form_angles(st, t1)[0][np.arange(rows.size), rows % 8]
+@per_chain
+def _setup(robot: Robot) -> _Setup:
+    st = structure(robot)
+    assert st is not None
+    fam = _family(st)
     ch = robot.chain
-    qc = wrap_into_limits((theta - ch.offset) * ch.sign, robot, None if ref is None else
-                          ref[rows])
-    fk = robot.fk(qc)
-    return (qc, np.linalg.norm(tp - fk[:, :3, 3], axis=1),
-            _angle_between(tr, fk[:, :3, :3]))
+    lim = robot.limits
+    joint = np.ascontiguousarray(np.vstack([ch.offset, ch.sign, lim[:, 0], lim[:, 1]]))
+    return _Setup(st, candidates.KIND_CODES[fam.kind], fam.H, fam.P,
+                  np.ascontiguousarray(st.m[:3, :3].T), ch.model, joint,
+                  np.ascontiguousarray(robot.is_rotary, dtype=np.bool_),
+                  np.zeros((1, robot.dof)))
+
+
+def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
+                ) -> tuple[Array, Array, Array, Array, Array]:
+    """Checked candidates ``(N, 8, dof)`` of targets ``(N, 4, 4)``, converged flags
+    ``(N, 8)``, the FK position / orientation errors ``(N, 8)`` of exactly the ``q``
+    returned and the first-of-its-duplicates flags ``(N, 8)``: one compiled loop over the
+    targets (:func:`r3kin.ik.families.candidates.candidates`)."""
+    s = _setup(robot)
+    t = np.ascontiguousarray(targets, dtype=float)
+    n, dof = t.shape[0], robot.dof
+    ref = s.zero if q0 is None else np.ascontiguousarray(
+        np.asarray(q0, dtype=float).reshape(-1, dof))
+    tol = np.array([opts.get("position_tol", DEFAULT_POSITION_TOL),
+                    opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL), DUPLICATE_TOL])
+    q = np.empty((n, 8, dof))
+    conv = np.empty((n, 8), dtype=np.bool_)
+    keep = np.empty((n, 8), dtype=np.bool_)
+    perr = np.empty((n, 8))
+    aerr = np.empty((n, 8))
+    candidates.candidates(s.kind, s.h, s.p, s.home_t, t, ref, s.model, s.joint, s.rotary,
+                          tol, int(opts.get("polish_iterations", 2)), q, conv, perr, aerr,
+                          keep)
+    return q, conv, perr, aerr, keep
 
 
 #: The 28 slot pairs (i, j), j < i, compared for duplicates.
@@ -501,61 +471,51 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
                         **options: Any) -> SolverOutput:
     """Every solution of ``N`` targets ``(N, 4, 4)`` in 8 slots (branch order of
     :data:`BRANCHES`): ``q`` ``(N, 8, dof)``, ``info["candidate"]`` ``(N, 8)`` (exact root,
-    converged, first of its duplicates), ``measured`` the FK errors of ``q``; no loop over
-    targets. The verdict is :func:`r3kin.ik.solve.solve_all_batch`'s."""
-    st = structure(robot)
-    assert st is not None
-    qp, conv, perr, aerr = _candidates(robot, np.asarray(targets, float), q0, options)
-    keep = _first_distinct(qp, conv, robot.is_rotary)
+    converged, first of its duplicates), ``measured`` the FK errors of ``q``; one compiled
+    loop over the targets. The verdict is :func:`r3kin.ik.solve.solve_all_batch`'s."""
+    qp, _, perr, aerr, keep = _candidates(robot, np.asarray(targets, float), q0, options)
     return SolverOutput(q=qp, iterations=0, reason="converged",
                         info={"candidate": keep, "labels": tuple(_LABELS),
-                              "branch": BRANCHES.copy(), "structure": st.kind},
+                              "branch": BRANCHES.copy(), "structure": _setup(robot).st.kind},
                         measured=(perr, aerr))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
                   scalar: bool = True, **options: Any) -> list[SolverOutput]:
-    """Every solution of one target, deduplicated, each labelled by its silhouette
-    (``scalar``: in Python floats; False: the numpy batch path with N = 1)."""
-    if scalar:
-        return _all_solutions_one(robot, np.asarray(target, float), q0, options)
-    qp, conv, perr, aerr = _candidates(robot, target[None], q0, options)
-    good = np.flatnonzero(conv[0])
-    if good.size == 0:
-        return []
-    keep = numeric.unique_solutions(qp[0, good], robot.is_rotary, DUPLICATE_TOL)
-    out = []
-    for i in good[keep]:
-        out.append(SolverOutput(q=qp[0, i], iterations=0, reason="converged",
-                                info={"silhouette": _label(BRANCHES[i]),
-                                      "branch": tuple(int(s) for s in BRANCHES[i]),
-                                      "structure": structure(robot).kind},  # type: ignore[union-attr]
-                                measured=(float(perr[0, i]), float(aerr[0, i]))))
-    return out
+    """Every solution of one target, deduplicated, each labelled by its silhouette: the
+    batch's compiled loop with N = 1 (``scalar`` is accepted for compatibility; both
+    values take that one path)."""
+    t = np.asarray(target, dtype=float)
+    qp, _, perr, aerr, keep = _candidates(robot, t[None], q0, options)
+    kind = _setup(robot).st.kind
+    pe, ae = perr[0].tolist(), aerr[0].tolist()
+    # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
+    return [SolverOutput(q=qp[0, b], iterations=0, reason="converged",
+                         info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
+                               "structure": kind}, measured=(pe[b], ae[b]))
+            for b, k in enumerate(keep[0].tolist()) if k]
 
 
 def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | None,
             opts: dict[str, Any]) -> SolverOutput:
     n = targets.shape[0]
-    qp, conv, _, _ = _candidates(robot, targets, q0, opts)
-    inside = np.all((qp >= robot.limits[:, 0]) & (qp <= robot.limits[:, 1]), axis=2)
-    usable = conv & inside
-    if silhouette is not None:
-        labels = [_label(b) for b in BRANCHES]
-        if silhouette not in labels:
-            raise ValueError(f"unknown silhouette {silhouette!r}; expected one of {labels}")
-        want = np.array([lab == silhouette for lab in labels])
-        usable &= want[None, :]
+    want = _silhouette_index(silhouette)
+    qp, conv, _, _, _ = _candidates(robot, targets, q0, opts)
+    lim = _setup(robot).joint
+    usable = conv & np.all((qp >= lim[2]) & (qp <= lim[3]), axis=2)
+    if want is not None:
+        usable[:, np.arange(8) != want] = False
     if q0 is None:
         cost = np.zeros((n, 8))
     else:
-        d = qp - np.broadcast_to(q0, (n, robot.dof))[:, None, :]
+        d = qp - np.asarray(q0, dtype=float).reshape(-1, 1, robot.dof)
         cost = np.sum(d * d, axis=2)
     cost = np.where(usable, cost, np.inf)
     pick = np.argmin(cost, axis=1)
-    q = qp[np.arange(n), pick]
-    found = np.isfinite(cost[np.arange(n), pick])
-    reasons = ["converged" if f else "" for f in found]
+    rows = np.arange(n)
+    q = qp[rows, pick]
+    found = np.isfinite(cost[rows, pick])
+    reasons = ["converged" if f else "" for f in found.tolist()]
     miss = np.flatnonzero(~found)
     iters = np.zeros(n, dtype=np.int64)
     if miss.size and silhouette is None:
@@ -570,7 +530,7 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
     elif miss.size:
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
-    sil = [_label(BRANCHES[p]) if f else "" for p, f in zip(pick, found)]
+    sil = [_LABELS[p] if f else "" for p, f in zip(pick.tolist(), found.tolist())]
     return SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
 
 
@@ -587,12 +547,10 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
               silhouette: str | None = None, mode: str = "pose", scalar: bool = True,
               **options: Any) -> SolverOutput:
-    """One target ``(4, 4)``: as :func:`solve_batch`; ``scalar`` (default) in Python floats,
-    False: the numpy batch path with N = 1 (equal to the batch bit for bit)."""
-    if mode == "pose" and scalar:
-        return _solve_one_scalar(robot, np.asarray(target, float), q0, silhouette,
-                                 dict(options, scalar=scalar))
-    out = solve_batch(robot, target[None], None if q0 is None else np.asarray(q0)[None],
+    """One target ``(4, 4)``: :func:`solve_batch` with N = 1 (the same compiled loop;
+    ``scalar`` is accepted for compatibility)."""
+    out = solve_batch(robot, np.asarray(target, float)[None],
+                      None if q0 is None else np.asarray(q0, float)[None],
                       silhouette=silhouette, mode=mode, scalar=scalar, **options)
     return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
                         reason=out.reason[0],
@@ -649,7 +607,7 @@ def _generated(st: Structure, backend: str, branch: int | None = None) -> Callab
 def _compensated(tl: list[list[float]], p: list[float], r: list[list[float]]
                  ) -> list[list[float]]:
     """``T* F^-1 T*`` (rows 0-2 of a pose) for the target ``tl`` and the FK pose ``(p, r)``
-    of a candidate: see :func:`_corrected`."""
+    of a candidate (see :mod:`r3kin.ik.families.candidates`)."""
     (a0, a1, a2, t0), (b0, b1, b2, t1), (c0, c1, c2, t2) = tl[0], tl[1], tl[2]
     (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
     # A = R* R^T (rows of R* dotted with rows of R)
@@ -825,187 +783,6 @@ def _newton_one(q: list[float], p: list[float], r: list[list[float]],
     eye = _EYE_14 if jt.shape[0] == 6 else 1e-14 * np.eye(jt.shape[0])
     out: list[float] = (np.array(q) + np.linalg.solve(jt @ jt.T + eye, jt @ e)).tolist()
     return out
-
-
-def _candidates_one(robot: Robot, target: Array, q0: Array | None, opts: dict[str, Any],
-                    usable: Callable[[int, list[float], bool], bool] | None = None
-                    ) -> list[tuple[int, list[float], bool, bool, float, float]]:
-    """:func:`_candidates` of one target in Python floats: ``(branch, q, converged,
-    inside, position error, orientation error)`` (errors: FK of that ``q``) per candidate
-    with an exact root. With ``usable`` (branch, q, inside) -> bool, candidates are checked
-    in order of their distance to ``q0`` (branch order without ``q0``) and the list ends
-    at the first usable one whose distance no later candidate can beat."""
-    st = structure(robot)
-    assert st is not None
-    ctx = _context(robot)
-    tl = target.tolist()
-    tp = [tl[0][3], tl[1][3], tl[2][3]]
-    tr = [row[:3] for row in tl[:3]]
-    ref = None if q0 is None else [float(v) for v in q0]
-    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    iterations = opts.get("polish_iterations", 2)
-    # Without q0 the candidates are taken in branch order as they are computed (a usable
-    # first one ends the search); with q0 all are needed, nearest first.
-    # ik_all (no `usable`) takes all eight: the generated straight-line code forms them at
-    # once (~2x faster than the lazy tuple code).
-    thetas: Iterable[tuple[int, list[float], Any]] = (
-        (b, th, ok) for b, (th, ok) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)))
-    raw: Iterable[tuple[int, list[float]]] = (
-        (b, _wrap_one([(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)],
-                      ctx.lo, ctx.hi, ctx.rotary, ref))
-        for b, theta, _ in thetas)
-    if ref is not None and usable is not None:
-        raw = sorted(raw, key=lambda c: _dist2(c[1], ref))
-    out = []
-    best = math.inf
-    bound = 0.1 * math.sqrt(len(ctx.lo)) + 1e-9  # largest move of a converged polish
-    for b, q in raw:
-        if best < math.inf and math.sqrt(_dist2(q, ref)) > math.sqrt(best) + bound:
-            break  # sorted by distance: no later candidate can come nearer than `best`
-        qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol)
-        moved_ok = True
-        if qp is not q:  # polished: a move of more than 0.1 rad left the branch
-            moved_ok = max(abs(a - c) for a, c in zip(qp, q)) <= 0.1
-            qw = _wrap_one(qp, ctx.lo, ctx.hi, ctx.rotary, ref)
-            if qw != qp:  # the errors are those of the q returned: measure the shifted one
-                qp = qw
-                pe, ae = _pose_errors_one(ctx, qp, tp, tr)
-        conv = pe <= ptol and ae <= rtol and moved_ok
-        inside = all(lo <= v <= hi for v, lo, hi in zip(qp, ctx.lo, ctx.hi))
-        out.append((b, qp, conv, inside, pe, ae))
-        if usable is not None and conv and usable(b, qp, inside):
-            if ref is None:
-                break
-            best = min(best, _dist2(qp, ref))
-    return out
-
-
-def _dist2(q: list[float], ref: list[float] | None) -> float:
-    return 0.0 if ref is None else sum((a - b) * (a - b) for a, b in zip(q, ref))
-
-
-def _all_solutions_one(robot: Robot, target: Array, q0: Array | None,
-                       options: dict[str, Any]) -> list[SolverOutput]:
-    """Every solution of one target in Python floats: the eight generated closed-form
-    candidates, each mapped into the limits, FK-checked (polished when above half the
-    tolerances), and kept unless it repeats an earlier one (:func:`_candidates_one` and
-    the deduplication of :func:`all_solutions` fused into one loop)."""
-    st = structure(robot)
-    assert st is not None
-    ctx = _context(robot)
-    tl = target.tolist()
-    tp = [tl[0][3], tl[1][3], tl[2][3]]
-    tr = [row[:3] for row in tl[:3]]
-    ref = None if q0 is None else [float(v) for v in q0]
-    ptol = options.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = options.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    half_p, half_r = 0.5 * ptol, 0.5 * rtol
-    iterations = options.get("polish_iterations", 2)
-    pose = ctx.sk.pose_jacobian
-    to_q = ctx.to_q
-    lo, hi, rotary = ctx.lo, ctx.hi, ctx.rotary
-    two = 2.0 * math.pi
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
-    tx, ty, tz = tp
-    keep: list[tuple[int, list[float], float, float]] = []
-    screen = 2.0 * DUPLICATE_TOL
-    for b, (theta, _) in enumerate(_scalar_code(st)(tl, GEOMETRY_TOL)):
-        # Source values, shifted by 2 pi into the limits (nearest ref, else nearest 0).
-        q = to_q(theta, ref)
-        # FK check (_pose_errors_one inlined).
-        p, r, cols = pose(q, False)
-        ex, ey, ez = tx - p[0], ty - p[1], tz - p[2]
-        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
-        vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
-        vy = (a0 * z0 + a1 * z1 + a2 * z2) - (c0 * x0 + c1 * x1 + c2 * x2)
-        vz = (b0 * x0 + b1 * x1 + b2 * x2) - (a0 * y0 + a1 * y1 + a2 * y2)
-        trace = (a0 * x0 + a1 * x1 + a2 * x2) + (b0 * y0 + b1 * y1 + b2 * y2) \
-            + (c0 * z0 + c1 * z1 + c2 * z2)
-        pe = math.sqrt(ex * ex + ey * ey + ez * ez)
-        ae = math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (trace - 1.0))
-        if pe > half_p or ae > half_r:
-            # Near-solutions only (within 1e-6; farther: no exact root of this branch):
-            # first the closed form of this branch for the target compensated by the FK
-            # error (_corrected), then Newton (_check_one) if still above half the
-            # tolerances.
-            q0c = q
-            if pe < 1e-6 and ae < 1e-6 and iterations > 0:
-                qc = to_q(_scalar_branch_code(st, b)(_compensated(tl, p, r), GEOMETRY_TOL),
-                          ref)
-                pc, ac = _pose_errors_one(ctx, qc, tp, tr)
-                if pc + ac < pe + ae and max(abs(u - w) for u, w in zip(qc, q)) <= 0.1:
-                    q, pe, ae, cols = qc, pc, ac, []
-            if pe > half_p or ae > half_r:
-                qp, pe, ae = _check_one(ctx, q, tp, tr, iterations, ptol, rtol, (pe, ae),
-                                        (p, r, cols) if q is q0c else None)
-                if qp is not q:  # polished: a move of more than 0.1 rad left the branch
-                    if max(abs(u - w) for u, w in zip(qp, q0c)) > 0.1:
-                        continue
-                    qw = _wrap_one(qp, lo, hi, rotary, ref)
-                    if qw != qp:  # measure the q returned
-                        pe, ae = _pose_errors_one(ctx, qw, tp, tr)
-                    q = qw
-            if not (pe <= ptol and ae <= rtol):
-                continue
-        for _, k, _, _ in keep:  # a duplicate of a kept solution (_same inlined)?
-            # Joint 2 tells most branches apart: a conservative screen (modulo 2 pi for a
-            # rotary joint) before the exact comparison.
-            d = abs(q[1] - k[1])
-            if rotary[1]:
-                d = d % two
-                if screen < d < two - screen:
-                    continue
-            elif d > screen:
-                continue
-            for u, w, rot in zip(q, k, rotary):
-                d = math.remainder(u - w, two) if rot else u - w
-                if d > DUPLICATE_TOL or d < -DUPLICATE_TOL:
-                    break
-            else:
-                break
-        else:
-            keep.append((b, q, pe, ae))
-    kind = st.kind
-    # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
-    return [SolverOutput(q=np.array(q), iterations=0, reason="converged",
-                         info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
-                               "structure": kind}, measured=(pe, ae))
-            for b, q, pe, ae in keep]
-
-
-def _same(a: list[float], b: list[float], rotary: list[bool]) -> bool:
-    """Whether two configurations are within :data:`DUPLICATE_TOL` (rotary joints modulo
-    2 pi), as :func:`r3kin.ik.numeric.unique_solutions`."""
-    for x, y, r in zip(a, b, rotary):
-        d = math.remainder(x - y, 2.0 * math.pi) if r else x - y
-        if abs(d) > DUPLICATE_TOL:
-            return False
-    return True
-
-
-def _solve_one_scalar(robot: Robot, target: Array, q0: Array | None, silhouette: str | None,
-                      opts: dict[str, Any]) -> SolverOutput:
-    want = _silhouette_index(silhouette)
-
-    def usable(b: int, q: list[float], inside: bool) -> bool:
-        return inside and (want is None or b == want)
-
-    cands = _candidates_one(robot, target, q0, opts, usable)
-    ok = [c for c in cands if c[2] and usable(c[0], c[1], c[3])]
-    if ok:
-        ref = None if q0 is None else [float(v) for v in q0]
-        b, q = min(ok, key=lambda c: _dist2(c[1], ref))[:2]
-        return SolverOutput(q=np.array(q), iterations=0, reason="converged",
-                            info={"silhouette": _LABELS[b]})
-    if silhouette is not None:
-        return SolverOutput(q=np.array(next(c[1] for c in cands if c[0] == 0)), iterations=0,
-                            reason=f"silhouette {silhouette!r} has no solution within limits",
-                            info={"silhouette": ""})
-    sub = numeric.solve_batch(robot, target[None], None if q0 is None else
-                              np.asarray(q0, float)[None], **opts)
-    return SolverOutput(q=sub.q[0], iterations=int(sub.iterations[0]),
-                        reason=sub.reason[0] + " (numeric fallback)", info={"silhouette": ""})
 
 
 _LABELS = [_label(b) for b in BRANCHES]
