@@ -292,21 +292,6 @@ def test_ik_all_verdict_is_the_fk_verdict(name: str) -> None:
             assert set(vars(s)) == {f.name for f in dataclasses.fields(s)}
 
 
-@pytest.mark.parametrize("name", ["ur5", "z1", "kinova"])
-def test_generated_limit_shift_equals_wrap_one(name: str) -> None:
-    """The unrolled (theta, ref) -> q of the single-target path is _wrap_one of the source
-    values, bit for bit, with and without a reference, inside and outside the limits."""
-    rob = robot(name)
-    ctx = analytic._context(rob)
-    rng = np.random.default_rng(59)
-    for k in range(400):
-        theta = rng.uniform(-12.0, 12.0, rob.dof).tolist()
-        ref = None if k % 2 else rng.uniform(-7.0, 7.0, rob.dof).tolist()
-        src = [(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)]
-        assert ctx.to_q(theta, ref) == analytic._wrap_one(src, ctx.lo, ctx.hi, ctx.rotary,
-                                                          ref)
-
-
 @pytest.mark.parametrize("name", ["kinova", "talos-left-arm", "ur5"])
 def test_refined_candidates_reach_the_target(name: str) -> None:
     """The compiled pipeline's compensated pass (T* F^-1 T*) and polish bring Kinova's

@@ -501,20 +501,14 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
     n = targets.shape[0]
     want = _silhouette_index(silhouette)
     qp, conv, _, _, _ = _candidates(robot, targets, q0, opts)
-    lim = _setup(robot).joint
-    usable = conv & np.all((qp >= lim[2]) & (qp <= lim[3]), axis=2)
-    if want is not None:
-        usable[:, np.arange(8) != want] = False
-    if q0 is None:
-        cost = np.zeros((n, 8))
-    else:
-        d = qp - np.asarray(q0, dtype=float).reshape(-1, 1, robot.dof)
-        cost = np.sum(d * d, axis=2)
-    cost = np.where(usable, cost, np.inf)
-    pick = np.argmin(cost, axis=1)
-    rows = np.arange(n)
-    q = qp[rows, pick]
-    found = np.isfinite(cost[rows, pick])
+    s = _setup(robot)
+    ref = s.zero if q0 is None else np.ascontiguousarray(
+        np.asarray(q0, dtype=float).reshape(-1, robot.dof))
+    pick = np.empty(n, dtype=np.int64)
+    candidates.choose(qp, conv, s.joint, -1 if want is None else want, ref, q0 is not None,
+                      pick)
+    found = pick >= 0
+    q = qp[np.arange(n), np.maximum(pick, 0)]
     reasons = ["converged" if f else "" for f in found.tolist()]
     miss = np.flatnonzero(~found)
     iters = np.zeros(n, dtype=np.int64)
@@ -530,7 +524,7 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
     elif miss.size:
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
-    sil = [_LABELS[p] if f else "" for p, f in zip(pick.tolist(), found.tolist())]
+    sil = [_LABELS[p] if p >= 0 else "" for p in pick.tolist()]
     return SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
 
 
@@ -559,7 +553,9 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
 
 
 # ---------------------------------------------------------------------------------------
-# One target in Python floats: the same closed forms, subproblems and candidate checks on
+# Python-float helpers kept only for redundant.py on main (its single-target hold); the
+# redundant strategy of branch geo2 no longer uses them: delete this section with it.
+# (Former header: one target in Python floats, the same closed forms and checks on
 # 3-tuples (numpy calls on 3-vectors cost 5-17 us each, more than the arithmetic).
 # ---------------------------------------------------------------------------------------
 
@@ -581,49 +577,15 @@ def _scalar_code(st: Structure) -> Callable[..., Any]:
     return one
 
 
-def _scalar_branch_code(st: Structure, b: int) -> Callable[..., Any]:
-    """``f(target rows, tol)`` -> the NVO angles (list) of branch ``b`` alone."""
-    fn = _scalar_code(st)
-
-    def one(tl: list[list[float]], tol: float = GEOMETRY_TOL) -> list[float]:
-        out: list[float] = fn(tl, tol)[b][0]
-        return out
-    return one
-
-
-def _generated(st: Structure, backend: str, branch: int | None = None) -> Callable[..., Any]:
-    """The closed form of ``st`` as a function of targets: ``"array"`` ``f(targets (N, 4, 4),
-    tol)`` -> ``(angles (N, 8, 6), exact (N, 8))`` (``branch``: angles ``(N, 6)`` of that
-    branch), ``"scalar"`` as :func:`_scalar_code` (``branch``: :func:`_scalar_branch_code`)."""
+def _generated(st: Structure, backend: str) -> Callable[..., Any]:
+    """The closed form of ``st``: ``"scalar"`` as :func:`_scalar_code`, ``"array"``
+    ``f(targets (N, 4, 4), tol)`` -> ``(angles (N, 8, 6), exact (N, 8))``."""
     if backend == "scalar":
-        return _scalar_code(st) if branch is None else _scalar_branch_code(st, branch)
+        return _scalar_code(st)
 
     def arr(targets: Array, tol: float = GEOMETRY_TOL) -> Any:
-        theta, ok = closed_form_angles(st, targets)
-        return (theta, ok) if branch is None else theta[:, branch]
+        return closed_form_angles(st, targets)
     return arr
-
-
-def _compensated(tl: list[list[float]], p: list[float], r: list[list[float]]
-                 ) -> list[list[float]]:
-    """``T* F^-1 T*`` (rows 0-2 of a pose) for the target ``tl`` and the FK pose ``(p, r)``
-    of a candidate (see :mod:`r3kin.ik.families.candidates`)."""
-    (a0, a1, a2, t0), (b0, b1, b2, t1), (c0, c1, c2, t2) = tl[0], tl[1], tl[2]
-    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
-    # A = R* R^T (rows of R* dotted with rows of R)
-    m00, m01, m02 = a0 * x0 + a1 * x1 + a2 * x2, a0 * y0 + a1 * y1 + a2 * y2, \
-        a0 * z0 + a1 * z1 + a2 * z2
-    m10, m11, m12 = b0 * x0 + b1 * x1 + b2 * x2, b0 * y0 + b1 * y1 + b2 * y2, \
-        b0 * z0 + b1 * z1 + b2 * z2
-    m20, m21, m22 = c0 * x0 + c1 * x1 + c2 * x2, c0 * y0 + c1 * y1 + c2 * y2, \
-        c0 * z0 + c1 * z1 + c2 * z2
-    d0, d1, d2 = t0 - p[0], t1 - p[1], t2 - p[2]
-    return [[m00 * a0 + m01 * b0 + m02 * c0, m00 * a1 + m01 * b1 + m02 * c1,
-             m00 * a2 + m01 * b2 + m02 * c2, m00 * d0 + m01 * d1 + m02 * d2 + t0],
-            [m10 * a0 + m11 * b0 + m12 * c0, m10 * a1 + m11 * b1 + m12 * c1,
-             m10 * a2 + m11 * b2 + m12 * c2, m10 * d0 + m11 * d1 + m12 * d2 + t1],
-            [m20 * a0 + m21 * b0 + m22 * c0, m20 * a1 + m21 * b1 + m22 * c1,
-             m20 * a2 + m21 * b2 + m22 * c2, m20 * d0 + m21 * d1 + m22 * d2 + t2]]
 
 
 def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[bool],
@@ -647,73 +609,22 @@ def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[boo
 
 @dataclass(frozen=True, eq=False)
 class _OneContext:
-    """What checking one target's candidates needs, in Python floats."""
+    """What checking one configuration needs, in Python floats."""
 
     sk: _kernel.ListPose
-    prob: Any  # numeric._Problem (pose mode, every joint free)
     lo: list[float]
     hi: list[float]
     rotary: list[bool]
     offset: list[float]
     sign: list[float]
-    joints: list[tuple[float, float, bool, float, float]]  # (offset, sign, rotary, lo, hi)
-    #: (NVO angles, ref or None) -> source values shifted into the limits, as
-    #: :func:`_wrap_one` of ``(theta - offset) * sign`` (generated straight-line code).
-    to_q: Callable[[list[float], list[float] | None], list[float]] = field(
-        default=lambda th, ref: th)
-
-
-def _to_q_code(joints: list[tuple[float, float, bool, float, float]]
-               ) -> Callable[[list[float], list[float] | None], list[float]]:
-    """Generate ``(theta, ref) -> q``: ``(theta - offset) * sign``, rotary values shifted
-    by 2 pi into the limits nearest ``ref`` (None: 0), as :func:`_wrap_one`, unrolled with
-    the constants in (the limit steps only for a value outside)."""
-    lines = ["def _f(th, ref):", "    if ref is None:", "        ref = _ZERO"]
-    out = []
-    for j, (off, sg, rot, lo, hi) in enumerate(joints):
-        v = f"th[{j}]" if off == 0.0 else f"(th[{j}] - {off!r})"
-        v = v if sg == 1.0 else f"-{v}" if sg == -1.0 else f"{v} * {sg!r}"
-        lines.append(f"    v = {v}")
-        if rot:
-            # round((ref - v) / 2 pi) is 0 for |ref - v| <= 3.14: skip the call there
-            lines += [f"    d = ref[{j}] - v",
-                      "    if d > 3.14 or d < -3.14:",
-                      "        v = v + _TWO * _round(d / _TWO)"]
-            if math.isfinite(lo) or math.isfinite(hi):  # the limit steps, when outside
-                lo_s, hi_s = _const(lo), _const(hi)
-                lines += [f"    if not ({lo_s} <= v <= {hi_s}):",  # _wrap_one's steps
-                          "        x = v"]
-                if math.isfinite(lo):
-                    lines += [f"        if x < {lo_s}:",
-                              f"            x = x + _TWO * _ceil(({lo_s} - x) / _TWO)"]
-                if math.isfinite(hi):
-                    lines += [f"        if x > {hi_s}:",
-                              f"            x = x - _TWO * _ceil((x - {hi_s}) / _TWO)"]
-                lines += [f"        if {lo_s} <= x <= {hi_s}:",
-                          "            v = x"]
-        lines.append(f"    q{j} = v")
-        out.append(f"q{j}")
-    lines.append(f"    return [{', '.join(out)}]")
-    scope: dict[str, Any] = {"_TWO": 2.0 * math.pi, "_round": round, "_ceil": math.ceil,
-                             "_INF": math.inf, "_ZERO": [0.0] * len(joints)}
-    exec(compile("\n".join(lines) + "\n", "<r3kin to_q>", "exec"), scope)
-    fn: Callable[[list[float], list[float] | None], list[float]] = scope["_f"]
-    return fn
-
-
-def _const(x: float) -> str:
-    return repr(x) if math.isfinite(x) else ("_INF" if x > 0 else "-_INF")
 
 
 @per_chain
 def _context(robot: Robot) -> _OneContext:
     ch = robot.chain
-    joints = list(zip(ch.offset.tolist(), ch.sign.tolist(), [bool(x) for x in robot.is_rotary],
-                      robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist()))
-    return _OneContext(_kernel.ListPose(ch), numeric._problem(robot, "pose", None),
-                       robot.limits[:, 0].tolist(), robot.limits[:, 1].tolist(),
-                       [bool(x) for x in robot.is_rotary], ch.offset.tolist(),
-                       ch.sign.tolist(), joints, _to_q_code(joints))
+    return _OneContext(_kernel.ListPose(ch), robot.limits[:, 0].tolist(),
+                       robot.limits[:, 1].tolist(), [bool(x) for x in robot.is_rotary],
+                       ch.offset.tolist(), ch.sign.tolist())
 
 
 def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],

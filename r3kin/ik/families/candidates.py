@@ -242,3 +242,34 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                 if same:
                     keep[i, s] = False
                     break
+
+
+@kernel
+def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: np.ndarray,
+           has_ref: bool, pick: np.ndarray) -> None:
+    """Per target, the slot of ``q`` (N, 8, dof) to return into ``pick`` (N,): converged,
+    within the limits ``joint[2:4]`` (dof,), slot ``want`` only when ``want >= 0``, and
+    nearest ``ref`` (N or 1, dof) in squared joint distance when ``has_ref`` (else the
+    first such slot); -1 when none qualifies."""
+    for i in range(q.shape[0]):
+        ri = min(i, ref.shape[0] - 1)
+        best = np.inf
+        pick[i] = -1
+        for s in range(8):
+            if not conv[i, s] or (want >= 0 and s != want):
+                continue
+            inside = True
+            cost = 0.0
+            for j in range(q.shape[2]):
+                v = q[i, s, j]
+                if not (joint[2, j] <= v <= joint[3, j]):
+                    inside = False
+                    break
+                if has_ref:
+                    d = v - ref[ri, j]
+                    cost += d * d
+            if inside and cost < best:
+                best = cost
+                pick[i] = s
+                if not has_ref:
+                    break
