@@ -505,25 +505,27 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
     ref = s.zero if q0 is None else np.ascontiguousarray(
         np.asarray(q0, dtype=float).reshape(-1, robot.dof))
     pick = np.empty(n, dtype=np.int64)
-    candidates.choose(qp, conv, s.joint, -1 if want is None else want, ref, q0 is not None,
-                      pick)
-    found = pick >= 0
-    q = qp[np.arange(n), np.maximum(pick, 0)]
-    reasons = ["converged" if f else "" for f in found.tolist()]
-    miss = np.flatnonzero(~found)
+    q = np.empty((n, robot.dof))
+    missed = candidates.choose(qp, conv, s.joint, -1 if want is None else want, ref,
+                               q0 is not None, pick, q)
+    reasons = ["converged"] * n
     iters = np.zeros(n, dtype=np.int64)
-    if miss.size and silhouette is None:
-        # No closed-form branch within limits converged (near a singular pose, or the
-        # target is unreachable within the limits): fall back to the general solver.
-        sub = numeric.solve_batch(robot, targets[miss], None if q0 is None else
-                                  np.broadcast_to(q0, (n, robot.dof))[miss], **opts)
-        q[miss] = sub.q
-        iters[miss] = sub.iterations
-        for j, t in enumerate(miss):
-            reasons[t] = sub.reason[j] + " (numeric fallback)"
-    elif miss.size:
+    if missed:
+        miss = np.flatnonzero(pick < 0)
         for t in miss:
-            reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
+            reasons[t] = ""
+        if silhouette is None:
+            # No closed-form branch within limits converged (near a singular pose, or the
+            # target is unreachable within the limits): fall back to the general solver.
+            sub = numeric.solve_batch(robot, targets[miss], None if q0 is None else
+                                      np.broadcast_to(q0, (n, robot.dof))[miss], **opts)
+            q[miss] = sub.q
+            iters[miss] = sub.iterations
+            for j, t in enumerate(miss):
+                reasons[t] = sub.reason[j] + " (numeric fallback)"
+        else:
+            for t in miss:
+                reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [_LABELS[p] if p >= 0 else "" for p in pick.tolist()]
     return SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
 

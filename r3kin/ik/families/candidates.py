@@ -246,11 +246,13 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
 
 @kernel
 def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: np.ndarray,
-           has_ref: bool, pick: np.ndarray) -> None:
+           has_ref: bool, pick: np.ndarray, out: np.ndarray) -> int:
     """Per target, the slot of ``q`` (N, 8, dof) to return into ``pick`` (N,): converged,
     within the limits ``joint[2:4]`` (dof,), slot ``want`` only when ``want >= 0``, and
     nearest ``ref`` (N or 1, dof) in squared joint distance when ``has_ref`` (else the
-    first such slot); -1 when none qualifies."""
+    first such slot); -1 when none qualifies. ``out`` (N, dof): that slot's ``q`` (slot 0
+    when none). Returns the number of targets without a slot."""
+    missed = 0
     for i in range(q.shape[0]):
         ri = min(i, ref.shape[0] - 1)
         best = np.inf
@@ -273,3 +275,7 @@ def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: n
                 pick[i] = s
                 if not has_ref:
                     break
+        missed += pick[i] < 0
+        for j in range(q.shape[2]):
+            out[i, j] = q[i, max(pick[i], 0), j]
+    return missed
