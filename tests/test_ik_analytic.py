@@ -77,39 +77,12 @@ def test_batch_solve_within_limits_and_equal_to_single(name: str) -> None:
     res = rob.ik(targets, strategy="analytic", **TOL)
     assert res.success.all(), [r for r, ok in zip(res.reason, res.success) if not ok][:3]
     assert rob.within_limits(res.q).all()
-    for i in range(0, 60, 15):
-        # The numpy path on one target is the batch, bit for bit.
-        one = rob.ik(targets[i], strategy="analytic", scalar=False, **TOL)
+    for i in range(60):
+        # One target is the batch's compiled loop with N = 1: bit for bit.
+        one = rob.ik(targets[i], strategy="analytic", **TOL)
+        assert one.success
         np.testing.assert_array_equal(one.q, res.q[i])
         assert one.info["silhouette"] == res.info["silhouette"][i]
-    for i in range(60):
-        # The default single-target path (Python floats) takes the same branch; the same q
-        # up to rounding, and within the tolerances by FK.
-        one = rob.ik(targets[i], strategy="analytic", **TOL)
-        assert one.success and one.info["silhouette"] == res.info["silhouette"][i]
-        np.testing.assert_allclose(one.q, res.q[i], rtol=0, atol=1e-9)
-
-
-@pytest.mark.parametrize("name", sorted(SIX_AXIS))
-def test_scalar_paths_equal_numpy_paths(name: str) -> None:
-    """``ik_all`` and ``ik`` (with and without q0, with a silhouette) on Python floats return
-    what the numpy path with N = 1 returns, label for label."""
-    rob = robot(name)
-    q = sample_q(rob, 25, seed=31)
-    targets = rob.fk(q)
-    q0 = np.clip(q + 0.05, rob.limits[:, 0], rob.limits[:, 1])
-    for t, qq0 in zip(targets, q0):
-        a = analytic.all_solutions(rob, t, **TOL)
-        b = analytic.all_solutions(rob, t, scalar=False, **TOL)
-        assert [s.info["silhouette"] for s in a] == [s.info["silhouette"] for s in b]
-        for sa, sb in zip(a, b):
-            np.testing.assert_allclose(sa.q, sb.q, rtol=0, atol=1e-9)
-        for kw in ({}, {"q0": qq0}, {"silhouette": b[-1].info["silhouette"]} if b else {}):
-            one = rob.ik(t, strategy="analytic", **kw, **TOL)
-            ref = rob.ik(t, strategy="analytic", scalar=False, **kw, **TOL)
-            assert one.success == ref.success and one.info["silhouette"] == \
-                ref.info["silhouette"]
-            np.testing.assert_allclose(one.q, ref.q, rtol=0, atol=1e-9)
 
 
 def test_q0_picks_the_nearest_branch_and_silhouette_picks_a_named_one() -> None:

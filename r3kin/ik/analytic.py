@@ -14,7 +14,9 @@ The structure is read from the chain at mechanical zero (home axes ``h_j`` and a
 
 The steps are the subproblem chains of :mod:`r3kin.ik.families` (Paden–Kahan / IK-Geo
 subproblems of :mod:`r3kin.geometry`, one compiled kernel per family looping over the
-targets; N = 1 for a single target). Each candidate is checked by FK; one above half the
+targets; N = 1 for a single target). The candidate handling is one compiled loop as well
+(:mod:`r3kin.ik.families.candidates`, single target and batch the same code): each
+candidate is checked by FK; one above half the
 tolerances is re-solved for the target compensated by its FK error and, if still above,
 polished by Newton steps (so the FK-measured error reaches the requested tolerance,
 1e-12 m / 1e-12 rad if asked); each is labelled by its silhouette, e.g.
