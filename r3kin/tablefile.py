@@ -46,6 +46,7 @@ from .fileio import write_atomic
 from .table import (
     Frame,
     JointSpec,
+    Mimic,
     NvoTable,
     Row,
     TableError,
@@ -62,8 +63,12 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 
 FORMAT = "r3kin-nvo/1"
 
-_TOP_KEYS = ("format", "name", "title", "units", "source", "base", "tool", "table", "frame")
-_ROW_KEYS = ("segment", "nvo", "length", "motion", "joint", "limits", "sign", "offset", "note")
+_TOP_KEYS = ("format", "name", "title", "units", "source", "base", "tool", "table", "frame",
+             "driver")
+_DRIVER_KEYS = ("name", "motion", "limits")
+_ROW_KEYS = ("segment", "nvo", "length", "motion", "joint", "limits", "sign", "offset", "mimic",
+             "note")
+_MIMIC_KEYS = ("joint", "multiplier", "offset")
 _FRAME_KEYS = ("name", "point", "row", "x", "y", "z")
 
 
@@ -75,6 +80,8 @@ def load_table(path: str | os.PathLike[str]) -> NvoTable:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise TableError(f"cannot read file: {exc.strerror or exc}", file=str(p)) from exc
+    except UnicodeDecodeError as exc:
+        raise TableError(not_text(exc), file=str(p)) from None
     return parse_table(text, file=str(p), default_name=p.stem)
 
 
@@ -97,7 +104,8 @@ def _from_document(doc: Mapping[str, Any], default_name: str) -> NvoTable:
         raise TableError(f"unsupported format {fmt!r}; this r3kin reads {FORMAT!r}", field="format")
     units_doc = _table(doc.get("units", {}), "units")
     _check_keys(units_doc, ("length", "angle"), "[units]")
-    units = Units(length=units_doc.get("length", "m"), angle=units_doc.get("angle", "rad"))
+    units = Units(length=_string(units_doc.get("length", "m"), "units.length"),
+                  angle=_string(units_doc.get("angle", "rad"), "units.angle"))
     source = _table(doc.get("source", {}), "source")
     for key, value in source.items():
         if isinstance(value, Mapping) or (
@@ -120,7 +128,9 @@ def _from_document(doc: Mapping[str, Any], default_name: str) -> NvoTable:
         raise TableError("[table] needs a non-empty list 'rows'", field="table.rows")
     rows = tuple(_row(k, r, units) for k, r in enumerate(raw_rows))
     frames = tuple(_frame(f, len(rows)) for f in _list_of_tables(doc.get("frame", []), "frame"))
+    drivers = tuple(_driver(d) for d in _list_of_tables(doc.get("driver", []), "driver"))
     return NvoTable(
+        drivers=drivers,
         rows=rows,
         units=units,
         base=base,
@@ -170,7 +180,7 @@ def _row(k: int, raw: Any, units: Units) -> Row:
             **where,
         )
     if not kinds:
-        extra = [key for key in ("joint", "limits", "sign", "offset") if key in raw]
+        extra = [key for key in ("joint", "limits", "sign", "offset", "mimic") if key in raw]
         if extra:
             raise TableError(
                 f"a fixed row takes no '{extra[0]}'; give a moving motion or remove it",
@@ -205,9 +215,11 @@ def _row(k: int, raw: Any, units: Units) -> Row:
             if isinstance(sign, bool) or sign not in (1, -1):
                 raise TableError(f"sign must be 1 or -1, got {sign!r}", field="sign")
             offset = _number(pick("offset", 0.0), "offset")
+            mimic = _mimic_value(pick("mimic", {}))
         except TableError as exc:
             raise TableError(exc.detail, field=exc.field, **where) from None
-        joints.append(JointSpec(name, kind, limits, int(sign), offset))  # type: ignore[arg-type]
+        joints.append(JointSpec(name, kind, limits, int(sign), offset,  # type: ignore[arg-type]
+                                mimic))
     return Row(nvo, length, motion, tuple(joints), _string(raw.get("note", ""), "note"))
 
 
@@ -222,6 +234,42 @@ def _limits_value(lim: Any) -> tuple[float, float] | None:
     return (lo, hi)
 
 
+def _mimic_value(raw: Any) -> Mimic | None:
+    """``{ joint = "driver", multiplier = 1.0, offset = 0.0 }``; ``{}``: a free joint (the
+    free half of a rotary+telescope pair)."""
+    if not isinstance(raw, Mapping):
+        raise TableError(f"mimic must be an inline table {{ joint = ..., multiplier = ..., "
+                         f"offset = ... }}, got {raw!r}", field="mimic")
+    if not raw:
+        return None
+    for key in raw:
+        if key not in _MIMIC_KEYS:
+            raise TableError(_unknown_message(key, _MIMIC_KEYS), field=f"mimic.{key}")
+    if "joint" not in raw:
+        raise TableError("mimic needs the driver's joint name", field="mimic.joint")
+    driver = raw["joint"]
+    if not isinstance(driver, str):
+        raise TableError(f"expected a joint name, got {driver!r}", field="mimic.joint")
+    return Mimic(driver, _number(raw.get("multiplier", 1.0), "mimic.multiplier"),
+                 _number(raw.get("offset", 0.0), "mimic.offset"))
+
+
+def _driver(raw: Mapping[str, Any]) -> JointSpec:
+    """``[[driver]]``: a free joint that drives coupled rows only."""
+    _check_keys(raw, _DRIVER_KEYS, "[[driver]]")
+    name = _string(raw.get("name"), "driver.name")
+    fld = f"driver {name!r}"
+    motion = raw.get("motion")
+    if motion not in ("rotary", "telescope"):
+        raise TableError(f"motion must be \"rotary\" or \"telescope\", got {motion!r}",
+                         field=fld)
+    try:
+        limits = _limits_value(raw.get("limits"))
+    except TableError as exc:
+        raise TableError(exc.detail, field=fld) from None
+    return JointSpec(name, motion, limits)
+
+
 def _frame(raw: Mapping[str, Any], n_rows: int) -> Frame:
     _check_keys(raw, _FRAME_KEYS, "[[frame]]")
     name = _string(raw.get("name"), "frame.name")
@@ -229,10 +277,10 @@ def _frame(raw: Mapping[str, Any], n_rows: int) -> Frame:
     labels = {point_label(i): i for i in range(n_rows + 1)}
     rows = {segment_label(i): i for i in range(n_rows)} | {"base": -1}
     point = raw.get("point")
-    if point not in labels:
+    if not isinstance(point, str) or point not in labels:
         raise TableError(f"point {point!r} is not a point of this table", field=fld)
     row = raw.get("row", "base")
-    if row not in rows:
+    if not isinstance(row, str) or row not in rows:
         raise TableError(f"row {row!r} is not a segment of this table", field=fld)
     axes = tuple(_vector(raw.get(a, [1.0 * (a == b) for b in "xyz"]), f"{fld}.{a}") for a in "xyz")
     return Frame(name, labels[point], rows[row], axes)
@@ -243,6 +291,12 @@ def _check_keys(doc: Mapping[str, Any], allowed: Sequence[str], where: str) -> N
     for key in doc:
         if key not in allowed:
             raise TableError(f"in {where}: " + _unknown_message(key, allowed), field=key)
+
+
+def not_text(exc: UnicodeDecodeError) -> str:
+    """The message for a file that is not UTF-8 text (a binary file, another encoding)."""
+    return (f"not a UTF-8 text file (byte 0x{exc.object[exc.start]:02x} at offset "
+            f"{exc.start}); a table file is TOML text")
 
 
 def _unknown_message(key: str, allowed: Sequence[str]) -> str:
@@ -268,7 +322,10 @@ def _list_of_tables(value: Any, name: str) -> list[Mapping[str, Any]]:
 def _number(value: Any, name: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise TableError(f"expected a number, got {value!r}", field=name)
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer beyond the float range
+        x = math.inf
     if not math.isfinite(x):
         raise TableError(f"expected a finite number, got {value!r}", field=name)
     return x
@@ -330,6 +387,8 @@ def _row_fields(k: int, row: Row) -> list[tuple[str, str]]:
             fields.append(("sign", str(j.sign)))
         if j.offset != 0.0:
             fields.append(("offset", _num(j.offset)))
+        if j.mimic is not None:
+            fields.append(("mimic", _mimic_text(j.mimic)))
     elif len(js) == 2:
         fields.append(("joint", "[" + ", ".join(_str(j.name) for j in js) + "]"))
         if any(j.limits is not None for j in js):
@@ -339,9 +398,18 @@ def _row_fields(k: int, row: Row) -> list[tuple[str, str]]:
             fields.append(("sign", "[" + ", ".join(str(j.sign) for j in js) + "]"))
         if any(j.offset != 0.0 for j in js):
             fields.append(("offset", "[" + ", ".join(_num(j.offset) for j in js) + "]"))
+        if any(j.mimic is not None for j in js):
+            fields.append(("mimic", "[" + ", ".join(_mimic_text(j.mimic) for j in js) + "]"))
     if row.note:
         fields.append(("note", _str(row.note)))
     return fields
+
+
+def _mimic_text(m: Mimic | None) -> str:
+    if m is None:
+        return "{}"
+    return (f"{{ joint = {_str(m.joint)}, multiplier = {_num(m.multiplier)}, "
+            f"offset = {_num(m.offset)} }}")
 
 
 def format_table(table: NvoTable) -> str:
@@ -376,6 +444,10 @@ def format_table(table: NvoTable) -> str:
                 parts.append(cell + ("," if i < len(fields) - 1 else ""))
         out.append("  { " + " ".join(parts) + " },")
     out.append("]")
+    for d in table.drivers:
+        out += ["", "[[driver]]", f"name = {_str(d.name)}", f"motion = {_str(d.kind)}"]
+        if d.limits is not None:
+            out.append(f"limits = {_vec(d.limits)}")
     for f in table.frames:
         out += ["", "[[frame]]", f"name = {_str(f.name)}", f"point = {_str(point_label(f.point))}",
                 f"row = {_str(segment_label(f.after_row) if f.after_row >= 0 else 'base')}"]

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import InputError
 from ..robot import Robot
 from ..rotation import Array
 from ..table import point_label, segment_label
@@ -112,12 +113,12 @@ def parse_map(text: str | None) -> dict[str, tuple[str, int]]:
         if not part.strip():
             continue
         if "=" not in part:
-            raise ValueError(f"--map entry {part!r}: expected A_JOINT=B_JOINT")
+            raise InputError(f"--map entry {part!r}: expected A_JOINT=B_JOINT")
         a, b = (s.strip() for s in part.split("=", 1))
         sign = -1 if b.startswith("-") else 1
         b = b.lstrip("-").strip()
         if not a or not b:
-            raise ValueError(f"--map entry {part!r}: expected A_JOINT=B_JOINT")
+            raise InputError(f"--map entry {part!r}: expected A_JOINT=B_JOINT")
         out[a] = (b, sign)
     return out
 
@@ -126,16 +127,16 @@ def map_joints(a: Robot, b: Robot,
                explicit: Mapping[str, tuple[str, int]] | None = None) -> list[JointPair]:
     """B's joints in A's terms: ``explicit`` first, then equal names, then the order."""
     if a.dof != b.dof:
-        raise ValueError(f"A has {a.dof} joints, B has {b.dof}: they cannot be compared")
+        raise InputError(f"A has {a.dof} joints, B has {b.dof}: they cannot be compared")
     explicit = dict(explicit or {})
     pairs: dict[str, JointPair] = {}
     for an, (bn, sign) in explicit.items():
         if an not in a.joint_names:
-            raise ValueError(f"--map: A has no joint {an!r} (joints: {', '.join(a.joint_names)})")
+            raise InputError(f"--map: A has no joint {an!r} (joints: {', '.join(a.joint_names)})")
         if bn not in b.joint_names:
-            raise ValueError(f"--map: B has no joint {bn!r} (joints: {', '.join(b.joint_names)})")
+            raise InputError(f"--map: B has no joint {bn!r} (joints: {', '.join(b.joint_names)})")
         if any(p.b == bn for p in pairs.values()):
-            raise ValueError(f"--map: B's joint {bn!r} is mapped twice")
+            raise InputError(f"--map: B's joint {bn!r} is mapped twice")
         pairs[an] = JointPair(an, bn, sign)
     used_b = {p.b for p in pairs.values()}
     for an in a.joint_names:
@@ -150,7 +151,7 @@ def map_joints(a: Robot, b: Robot,
     kinds_b = {j.name: j.kind for j in b.table.joints}
     for p in pairs.values():
         if kinds_a[p.a] != kinds_b[p.b]:
-            raise ValueError(f"joint {p.a!r} of A is {kinds_a[p.a]} but {p.b!r} of B is "
+            raise InputError(f"joint {p.a!r} of A is {kinds_a[p.a]} but {p.b!r} of B is "
                              f"{kinds_b[p.b]}; map them differently (--map)")
     return [pairs[n] for n in a.joint_names]
 
@@ -183,14 +184,14 @@ def compare(a: Robot, b: Robot | Measurements, *, fit: Sequence[str] = (),
     t0 = time.perf_counter()
     for f in fit:
         if f not in FIT_CHOICES:
-            raise ValueError(f"unknown --fit entry {f!r}; expected a subset of "
+            raise InputError(f"unknown --fit entry {f!r}; expected a subset of "
                              f"{', '.join(FIT_CHOICES)}")
     if samples < 1:
-        raise ValueError("samples must be >= 1")
+        raise InputError("samples must be >= 1")
     groups = tuple(g for g in ("base", "tool", "offsets") if g in fit)
     if isinstance(b, Measurements):
         if "signs" in fit:
-            raise ValueError("joint signs cannot be fitted against measurements (the file "
+            raise InputError("joint signs cannot be fitted against measurements (the file "
                              "gives A's own joint values)")
         return _against_measurements(a, b, groups, pos_tol, rot_tol, a_name, b_name, t0)
     pairs = map_joints(a, b, joint_map)

@@ -6,6 +6,8 @@ import argparse
 import sys
 from typing import TYPE_CHECKING
 
+from ..errors import CommandError
+
 if TYPE_CHECKING:
     from ..calibration import Measurements
     from ..robot import Robot
@@ -80,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         return load_robot(spec, base_link=base, tip_link=tip)
 
     if is_measurement_file(args.a):
-        raise ValueError(f"{args.a}: A must be a robot; measurements go in B")
+        raise CommandError(f"{args.a}: A must be a robot; measurements go in B")
     a = side(args.a, args.base_a, args.tip_a)
     b: Robot | Measurements = (load_measurements(args.b, a) if is_measurement_file(args.b)
                                else side(args.b, args.base_b, args.tip_b))

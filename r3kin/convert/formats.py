@@ -13,6 +13,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
+from ..errors import InputError
 from ..robot import Robot
 from ..table import TableError
 from .xacro import is_xacro
@@ -62,14 +63,14 @@ def load_description(
     fmt = description_format(path)
     if fmt == "mjcf":
         if packages or xacro_args:
-            raise ValueError(f"{path}: --package / --xacro-arg apply to xacro files only")
+            raise InputError(f"{path}: --package / --xacro-arg apply to xacro files only")
         from .mjcf import from_mjcf
 
         return from_mjcf(path, base, tip, tip_site, name=name, title=title)
     if tip_site is not None:
-        raise ValueError(f"{path}: --tip-site applies to MJCF files only")
+        raise InputError(f"{path}: --tip-site applies to MJCF files only")
     if fmt == "urdf" and (packages or xacro_args):
-        raise ValueError(f"{path}: --package / --xacro-arg apply to xacro files only "
+        raise InputError(f"{path}: --package / --xacro-arg apply to xacro files only "
                          "(name it *.xacro)")
     from .urdf import from_urdf
 

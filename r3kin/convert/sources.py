@@ -22,6 +22,8 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from ..errors import InputError
+
 ERD = "example-robot-data"
 
 
@@ -90,6 +92,16 @@ CATALOG: dict[str, Source] = {
         "Base panda_link0 (the root). Tip panda_hand, the hand's mounting frame (flange "
         "panda_link8 turned -45 deg about z); the fingers (one mimics the other) are not "
         "on the chain.",
+    ),
+    "panda-right-finger": Source(
+        "robots/panda_description/urdf/panda.urdf", "panda_link0", "panda_rightfinger",
+        "Franka Emika Panda (example-robot-data panda.urdf), panda_link0 to the right finger",
+        "A coupled chain: the seven arm joints, then the right finger's slide "
+        "panda_finger_joint2, which mimics panda_finger_joint1 (multiplier 1, offset 0: both "
+        "fingers open by the same distance). Its driver panda_finger_joint1 moves the left "
+        "finger, off this chain, so it is a table driver: the robot's 8th variable, which "
+        "turns no row itself and slides the last row through the coupling. Tip "
+        "panda_rightfinger.",
     ),
     "kinova": Source(
         "robots/kinova_description/robots/kinova.urdf", "j2s6s200_link_base",
@@ -198,7 +210,7 @@ def source_path(source: Mapping[str, Any]) -> Path:
     ``package = "example-robot-data"``, else the path as written."""
     file = source.get("file")
     if not isinstance(file, str):
-        raise ValueError(f"the table's source names no file: {dict(source)!r}")
+        raise InputError(f"the table's source names no file: {dict(source)!r}")
     if source.get("package") == ERD:
         return erd_share_dir() / file
     return Path(file)
@@ -209,7 +221,7 @@ def convert(name: str) -> Any:
     from .urdf import from_urdf
 
     if name not in CATALOG:
-        raise ValueError(f"{name!r} is not in the catalog; known: {', '.join(CATALOG)}")
+        raise InputError(f"{name!r} is not in the catalog; known: {', '.join(CATALOG)}")
     s = CATALOG[name]
     return from_urdf(erd_share_dir() / s.file, s.base_link, s.tip_link, name=name,
                      title=s.title, notes=s.notes)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..errors import InputError
 from ..robot import Robot
 from ..table import TableError
 from .urdf import _leaves_below, _load, from_urdf
@@ -107,7 +108,7 @@ def convert_tips(
     file behind; ``out_dir`` is created when missing.
     """
     if len(set(tips)) != len(tips):
-        raise ValueError(f"{path}: a tip is given twice: {', '.join(tips)}")
+        raise InputError(f"{path}: a tip is given twice: {', '.join(tips)}")
     stem = description_stem(path)
     robots = []
     for tip in tips:
@@ -116,7 +117,7 @@ def convert_tips(
                                        xacro_args=xacro_args)))
     folder = Path(out_dir)
     if folder.exists() and not folder.is_dir():
-        raise ValueError(f"{folder}: -o must be a folder when several --tip are given")
+        raise InputError(f"{folder}: -o must be a folder when several --tip are given")
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for name, robot in robots:

@@ -28,7 +28,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from ..errors import MissingDependency
+from ..errors import InputError, MissingDependency
 from ..table import TableError
 
 #: File names read as xacro (``robot.xacro``, ``robot.urdf.xacro``).
@@ -61,7 +61,7 @@ def parse_package_map(items: list[str] | None) -> dict[str, str]:
     for item in items or []:
         name, sep, folder = item.partition("=")
         if not sep or not name.strip() or not folder.strip():
-            raise ValueError(f"--package {item!r}: expected NAME=DIR")
+            raise InputError(f"--package {item!r}: expected NAME=DIR")
         out[name.strip()] = folder.strip()
     return out
 
@@ -72,7 +72,7 @@ def parse_xacro_args(items: list[str] | None) -> dict[str, str]:
     for item in items or []:
         key, sep, value = item.partition(":=")
         if not sep or not key.strip():
-            raise ValueError(f"--xacro-arg {item!r}: expected NAME:=VALUE")
+            raise InputError(f"--xacro-arg {item!r}: expected NAME:=VALUE")
         out[key.strip()] = value
     return out
 

@@ -27,9 +27,7 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -37,6 +35,7 @@ from numpy.typing import NDArray
 
 from .. import kernels, kinematics
 from ..chain import per_chain
+from ..coupling import has_coupling
 from ..kinematics import forward
 from . import _kernel, families, numeric
 from .families import candidates
@@ -52,78 +51,6 @@ Array = NDArray[Any]
 GEOMETRY_TOL = 1e-9
 #: Two candidates closer than this (rad, modulo 2 pi) are the same solution.
 DUPLICATE_TOL = 1e-6
-
-
-# ---------------------------------------------------------------------------------------
-# Paden–Kahan subproblems, batched over a leading axis. The rotation axis ``k`` is always a
-# constant home axis (3,), with its cross-product matrix ``kx`` precomputed.
-# ---------------------------------------------------------------------------------------
-
-
-def _skew(k: Array) -> Array:
-    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-
-
-def _dot(a: Array, b: Array) -> Array:
-    return np.sum(a * b, axis=-1)
-
-
-def _rot(kx: Array, a: Array) -> Array:
-    """``R3(k, a)`` (..., 3, 3) from ``[k]x`` (3, 3) and angles (...)."""
-    s = np.sin(a)[..., None, None]
-    c = (1.0 - np.cos(a))[..., None, None]
-    out = s * kx + c * (kx @ kx)
-    out += np.eye(3)
-    return out
-
-
-def _apply(k: Array, kx: Array, a: Array, p: Array) -> Array:
-    """``R3(k, a) p`` for angles (...,) and vectors (..., 3)."""
-    c = np.cos(a)
-    s = np.sin(a)
-    return p * c[..., None] + (p @ kx.T) * s[..., None] + np.multiply.outer((p @ k) * (1.0 - c), k)
-
-
-def sp1(k: Array, kx: Array, p: Array, q: Array) -> Array:
-    """Angle ``a`` (rad) with ``R3(k, a) p`` closest to ``q`` (least squares)."""
-    return np.arctan2(-_dot(p, q @ kx.T), _dot(p, q) - (p @ k) * (q @ k))
-
-
-def sp4(h: Array, k: Array, kx: Array, p: Array, d: Array) -> tuple[Array, Array]:
-    """Both angles ``a`` (..., 2) with ``h . R3(k, a) p = d``, and whether they are exact
-    (...,); when not, the least-squares angle is returned twice."""
-    kp = p @ k
-    hk = h @ k if h.ndim == 1 else _dot(h, k)
-    a_ = (p @ h if h.ndim == 1 else _dot(h, p)) - kp * hk
-    b_ = _dot(h, p @ kx.T)
-    r = np.hypot(a_, b_)
-    phi = np.arctan2(b_, a_)
-    big = r > GEOMETRY_TOL
-    c = (d - kp * hk) / np.where(big, r, 1.0)
-    ok = big & (np.abs(c) <= 1.0 + 1e-9)
-    w = np.arccos(np.where(big, np.clip(c, -1.0, 1.0), 1.0))
-    return np.stack([phi + w, phi - w], axis=-1), ok
-
-
-def sp3(k: Array, kx: Array, p: Array, q: Array, d: Array) -> tuple[Array, Array]:
-    """Both angles ``a`` with ``|R3(k, a) p - q| = d``."""
-    pp = _dot(p, p) if p.ndim > 1 else float(p @ p)
-    return sp4(q, k, kx, p, 0.5 * (pp + _dot(q, q) - d * d))
-
-
-def sp2(k1: Array, kx1: Array, k2: Array, kx2: Array, p1: Array, p2: Array
-        ) -> tuple[Array, Array, Array]:
-    """Both pairs ``(a1, a2)`` (B, 2) with ``R3(k1, a1) p1 = R3(k2, a2) p2``; p1, p2 (B, 3)."""
-    a1, ok = sp4(k2, k1, kx1, p1, p2 @ k2)
-    v = _apply(k1, kx1, a1, p1[:, None, :])
-    a2 = sp1(k2, kx2, np.broadcast_to(p2[:, None, :], v.shape), v)
-    return a1, a2, ok
-
-
-def _split(a: Array, ok: Array, *rest: Array) -> tuple[Array, ...]:
-    """Flatten a two-root axis: angles (B, 2) -> (2B,), ``ok`` and ``rest`` repeated."""
-    return (a.reshape(-1), np.repeat(ok, 2, axis=0),
-            *(np.repeat(x, 2, axis=0) for x in rest))
 
 
 # ---------------------------------------------------------------------------------------
@@ -144,11 +71,6 @@ class Structure:
     w: Array
     m: Array
     case: str = ""
-
-    kx: Array = field(default_factory=lambda: np.zeros((6, 3, 3)))  # [h_j]x (6, 3, 3)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "kx", np.array([_skew(k) for k in self.h]))
 
 
 def _cross_norm(a: Array, b: Array) -> float:
@@ -180,7 +102,7 @@ def structure(robot: Robot) -> Structure | None:
 
 @per_chain
 def _structure_cached(chain: Any) -> Structure | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary):
+    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
     h, o = home_axes(chain)
     return detect(h, o, home_pose(chain))
@@ -244,10 +166,6 @@ _FAMILY_KIND = {("three-parallel", ""): "three-parallel",
                 ("spherical-wrist", "intersect-23"): "spherical-intersecting"}
 
 
-def _perp(h: Array) -> Array:
-    a = np.eye(3)[int(np.argmin(np.abs(h)))]
-    v = np.cross(h, a)
-    return np.asarray(v / np.linalg.norm(v), dtype=float)
 
 
 def _family(st: Structure) -> families.Family:
@@ -429,46 +347,6 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     return q, conv, perr, aerr, keep
 
 
-#: The 28 slot pairs (i, j), j < i, compared for duplicates.
-_PAIR_I, _PAIR_J = (np.array(x) for x in zip(*[(i, j) for i in range(8) for j in range(i)]))
-
-
-def _first_distinct(q: Array, conv: Array, rotary: Array) -> Array:
-    """``(N, 8)``: converged slots not within :data:`DUPLICATE_TOL` (rotary joints modulo
-    2 pi) of an earlier kept slot, as the single-target path keeps them."""
-    keep = conv.copy()
-    two = 2.0 * np.pi
-    # Two joints that tell branches apart (the elbow's first joint and the wrist's middle
-    # one) on every pair at once, then every joint on the few pairs still equal.
-    first = [1, 4] if q.shape[2] > 4 else list(range(q.shape[2]))
-    sub = q[:, :, first]
-    d = sub[:, _PAIR_I] - sub[:, _PAIR_J]  # (N, 28, 2)
-    d = np.where(rotary[first], d - two * np.round(d / two), d)
-    near = (np.abs(d) <= DUPLICATE_TOL).all(axis=2) & conv[:, _PAIR_I] & conv[:, _PAIR_J]
-    n_i, p_i = np.nonzero(near)
-    for j in range(q.shape[2]):
-        if n_i.size == 0:
-            return keep
-        d1 = q[n_i, _PAIR_I[p_i], j] - q[n_i, _PAIR_J[p_i], j]
-        if rotary[j]:
-            d1 = d1 - two * np.round(d1 / two)
-        close = np.abs(d1) <= DUPLICATE_TOL
-        n_i, p_i = n_i[close], p_i[close]
-    if n_i.size == 0:
-        return keep
-    # Duplicates (singular targets): slots in order, a duplicate of a dropped slot is kept.
-    rows = np.unique(n_i)
-    same = np.zeros((rows.size, 28), dtype=bool)
-    same[np.searchsorted(rows, n_i), p_i] = True
-    sub = keep[rows]
-    k = 0
-    for i in range(1, 8):
-        sub[:, i] &= ~np.any(same[:, k:k + i] & sub[:, :i], axis=1)
-        k += i
-    keep[rows] = sub
-    return keep
-
-
 def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
                         **options: Any) -> SolverOutput:
     """Every solution of ``N`` targets ``(N, 4, 4)`` in 8 slots (branch order of
@@ -554,150 +432,6 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
                         reason=out.reason[0],
                         info={k: v[0] if isinstance(v, list | np.ndarray) else v
                               for k, v in out.info.items()})
-
-
-# ---------------------------------------------------------------------------------------
-# Python-float helpers kept only for redundant.py on main (its single-target hold); the
-# redundant strategy of branch geo2 no longer uses them: delete this section with it.
-# (Former header: one target in Python floats, the same closed forms and checks on
-# 3-tuples (numpy calls on 3-vectors cost 5-17 us each, more than the arithmetic).
-# ---------------------------------------------------------------------------------------
-
-V3 = tuple[float, float, float]
-
-
-def _scalar_code(st: Structure) -> Callable[..., Any]:
-    """``f(target rows, tol)`` -> the 8 ``(NVO angles, exact)`` of one target (lists), by
-    the compiled family kernel with N = 1."""
-    fam = _family(st)
-    mr = st.m[:3, :3]
-
-    def one(tl: list[list[float]], tol: float = GEOMETRY_TOL) -> list[tuple[list[float], bool]]:
-        t = np.eye(4)
-        t[:3] = tl[:3]
-        t[:3, :3] = t[:3, :3] @ mr.T
-        theta, ok = families.solve(fam, t)
-        return list(zip(theta[0].tolist(), ok[0].tolist()))
-    return one
-
-
-def _generated(st: Structure, backend: str) -> Callable[..., Any]:
-    """The closed form of ``st``: ``"scalar"`` as :func:`_scalar_code`, ``"array"``
-    ``f(targets (N, 4, 4), tol)`` -> ``(angles (N, 8, 6), exact (N, 8))``."""
-    if backend == "scalar":
-        return _scalar_code(st)
-
-    def arr(targets: Array, tol: float = GEOMETRY_TOL) -> Any:
-        return closed_form_angles(st, targets)
-    return arr
-
-
-def _wrap_one(q: list[float], lo: list[float], hi: list[float], rotary: list[bool],
-              ref: list[float] | None) -> list[float]:
-    """:func:`wrap_into_limits` of one configuration, in Python floats."""
-    two = 2.0 * math.pi
-    out = []
-    for j, v in enumerate(q):
-        if not rotary[j]:
-            out.append(v)
-            continue
-        near = v + two * round(((0.0 if ref is None else ref[j]) - v) / two)
-        x = near
-        if x < lo[j]:
-            x = x + two * math.ceil((lo[j] - x) / two)
-        if x > hi[j]:
-            x = x - two * math.ceil((x - hi[j]) / two)
-        out.append(near if (x < lo[j] or x > hi[j]) else x)
-    return out
-
-
-@dataclass(frozen=True, eq=False)
-class _OneContext:
-    """What checking one configuration needs, in Python floats."""
-
-    sk: _kernel.ListPose
-    lo: list[float]
-    hi: list[float]
-    rotary: list[bool]
-    offset: list[float]
-    sign: list[float]
-
-
-@per_chain
-def _context(robot: Robot) -> _OneContext:
-    ch = robot.chain
-    return _OneContext(_kernel.ListPose(ch), robot.limits[:, 0].tolist(),
-                       robot.limits[:, 1].tolist(), [bool(x) for x in robot.is_rotary],
-                       ch.offset.tolist(), ch.sign.tolist())
-
-
-def _pose_errors_one(ctx: _OneContext, q: list[float], tp: list[float],
-                     tr: list[list[float]]) -> tuple[float, float]:
-    """FK position (m) and orientation (rad) errors of one configuration."""
-    p, r, _ = ctx.sk.pose_jacobian(q, jac=False)
-    ex, ey, ez = tp[0] - p[0], tp[1] - p[1], tp[2] - p[2]
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
-    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
-    # M = R* R^T: M_ij = tr_i . r_j; the trace and the skew part only.
-    vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
-    vy = (a0 * z0 + a1 * z1 + a2 * z2) - (c0 * x0 + c1 * x1 + c2 * x2)
-    vz = (b0 * x0 + b1 * x1 + b2 * x2) - (a0 * y0 + a1 * y1 + a2 * y2)
-    trace = (a0 * x0 + a1 * x1 + a2 * x2) + (b0 * y0 + b1 * y1 + b2 * y2) \
-        + (c0 * z0 + c1 * z1 + c2 * z2)
-    return (math.sqrt(ex * ex + ey * ey + ez * ez),
-            math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (trace - 1.0)))
-
-
-def _check_one(ctx: _OneContext, q: list[float], tp: list[float], tr: list[list[float]],
-               iterations: int, ptol: float, rtol: float,
-               errors: tuple[float, float] | None = None,
-               pose: tuple[list[float], list[list[float]], list[list[float]]] | None = None
-               ) -> tuple[list[float], float, float]:
-    """:func:`polish` of one candidate: FK errors (``errors`` if measured already), then up
-    to ``iterations`` Newton steps (each kept only when it lowers the error) while above
-    half the tolerances but within 1e-6 (``pose``: position, rotation rows and Jacobian
-    columns at ``q`` if formed already). Returns ``q``, position and orientation errors."""
-    pe, ae = _pose_errors_one(ctx, q, tp, tr) if errors is None else errors
-    if not ((pe > 0.5 * ptol or ae > 0.5 * rtol) and pe < 1e-6 and ae < 1e-6
-            and iterations > 0):
-        return q, pe, ae
-    p, r, cols = ctx.sk.pose_jacobian(q) if pose is None or not pose[2] else pose
-    for k in range(iterations):
-        qn = _newton_one(q, p, r, cols, tp, tr)
-        pn, an = _pose_errors_one(ctx, qn, tp, tr)  # the step's errors, no Jacobian
-        if not pn + an < pe + ae:
-            break  # rejected: the next step would be this one again
-        q, pe, ae = qn, pn, an
-        if (pe <= 0.5 * ptol and ae <= 0.5 * rtol) or k + 1 == iterations:
-            break
-        p, r, cols = ctx.sk.pose_jacobian(q)
-    return q, pe, ae
-
-
-_EYE_14 = 1e-14 * np.eye(6)
-
-
-def _newton_one(q: list[float], p: list[float], r: list[list[float]],
-                cols: list[list[float]], tp: list[float], tr: list[list[float]]
-                ) -> list[float]:
-    """One damped Gauss-Newton step ``(J^T J + 1e-14 I) dq = J^T e`` from ``q`` with the
-    pose error ``e = [p* - p; log(R* R^T)]`` (near-solutions: the rotation vector from the
-    skew part), as :func:`r3kin.ik.numeric._scalar_residual` forms it."""
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = tr
-    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = r
-    vx = (c0 * y0 + c1 * y1 + c2 * y2) - (b0 * z0 + b1 * z1 + b2 * z2)
-    vy = (a0 * z0 + a1 * z1 + a2 * z2) - (c0 * x0 + c1 * x1 + c2 * x2)
-    vz = (b0 * x0 + b1 * x1 + b2 * x2) - (a0 * y0 + a1 * y1 + a2 * y2)
-    trace = (a0 * x0 + a1 * x1 + a2 * x2) + (b0 * y0 + b1 * y1 + b2 * y2) \
-        + (c0 * z0 + c1 * z1 + c2 * z2)
-    s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
-    ang = math.atan2(0.5 * s2, 0.5 * (trace - 1.0))
-    fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
-    e = np.array([tp[0] - p[0], tp[1] - p[1], tp[2] - p[2], vx * fac, vy * fac, vz * fac])
-    jt = np.array(cols)  # J^T: a row per joint
-    eye = _EYE_14 if jt.shape[0] == 6 else 1e-14 * np.eye(jt.shape[0])
-    out: list[float] = (np.array(q) + np.linalg.solve(jt @ jt.T + eye, jt @ e)).tolist()
-    return out
 
 
 _LABELS = [_label(b) for b in BRANCHES]

@@ -21,6 +21,7 @@ from r3kin.rotation import rotation_distance
 from .cases import Case, _add
 from .pinocchio_model import MappingError, PinocchioReference
 from .results import Array, CheckResult, Thresholds
+from .urdf_mimic import add_pinocchio_mimic, urdf_mimics
 
 ENGINES = ("pinocchio", "mujoco")
 
@@ -63,9 +64,11 @@ def add_urdf_references(case: Case, robot: Robot, path: Path, references: Sequen
             import pinocchio as pin
 
             return PinocchioReference(pin.buildModelFromXML(text), robot.joint_names, tip,
-                                      frame_names=robot.frame_names, label=label)
+                                      frame_names=robot.frame_names, label=label,
+                                      mimics=urdf_mimics(text))
 
         _add(case, label, pin_ref)
+        add_pinocchio_mimic(case, robot, text, tip)
     if "mujoco" in references:
         _add_mujoco_urdf(case, robot, text, tip, str(path))
 
@@ -81,8 +84,10 @@ def _add_mujoco_urdf(case: Case, robot: Robot, text: str, tip: str, file: str) -
         if tip in lost:
             raise MappingError(f"MuJoCo's model of the URDF has no body {tip!r} (the tip); "
                                "it fused or discarded it")
+        # MuJoCo keeps a <mimic> as an equality constraint, which kinematics does not
+        # apply: the URDF's relations are applied to its joints (as for Pinocchio's model)
         ref = MujocoReference(model, robot.joint_names, tip, frame_names=robot.frame_names,
-                              label=label)
+                              label=label, mimics=urdf_mimics(text))
     except Exception as exc:
         case.mapping_errors[label] = f"{type(exc).__name__}: {exc}"
         return
@@ -102,7 +107,7 @@ def mjcf_case(robot: Robot, path: Path, name: str, kind: str,
               references: Sequence[str]) -> Case:
     """A robot converted from an MJCF file, against MuJoCo's model of the same file (and
     Pinocchio's MJCF parser when asked for)."""
-    from .mujoco_model import MujocoReference, model_from_mjcf
+    from .mujoco_model import model_from_mjcf
 
     src = robot.table.source
     site = src.get("tip_site")
@@ -110,9 +115,7 @@ def mjcf_case(robot: Robot, path: Path, name: str, kind: str,
     case = Case(name, kind, f"{path.name} ({src.get('base_body', '?')} -> {tip})", robot)
     if "mujoco" in references:
         _add(case, "mujoco-mjcf",
-             lambda: MujocoReference(model_from_mjcf(path), robot.joint_names, tip,
-                                     tip_is_site=bool(site), frame_names=robot.frame_names,
-                                     label="mujoco-mjcf"))
+             lambda: _mjcf_reference(model_from_mjcf(path), robot, tip, bool(site)))
     if "pinocchio" in references:
         case.mapping_errors["pinocchio-mjcf"] = (
             "Pinocchio is not a reference for MJCF files in r3kin validate (its MJCF parser "
@@ -120,6 +123,16 @@ def mjcf_case(robot: Robot, path: Path, name: str, kind: str,
     if case.ik_reference is None:
         case.ik_reference = case.references.get("mujoco-mjcf")  # type: ignore[assignment]
     return case
+
+
+def _mjcf_reference(model: Any, robot: Robot, tip: str, site: bool) -> Any:
+    """MuJoCo's model of the MJCF, with its joint equalities applied (kinematics ignores
+    them) as the file states them."""
+    from .mujoco_model import MujocoReference, mjcf_mimics
+
+    return MujocoReference(model, robot.joint_names, tip, tip_is_site=site,
+                           frame_names=robot.frame_names, label="mujoco-mjcf",
+                           mimics=mjcf_mimics(model))
 
 
 def disagreement_checks(case: Case, q: Array, results: Mapping[str, Any],

@@ -185,14 +185,20 @@ def validate_one(spec: str, config: RunConfig, workdir: Path,
 
 def run(specs: Sequence[str], config: RunConfig | None = None,
         progress: Progress | None = None, *,
-        jobs: Sequence[tuple[str, RunConfig]] | None = None) -> RunReport:
+        jobs: Sequence[tuple[str, RunConfig]] | None = None,
+        finished: Callable[[RobotReport], None] | None = None) -> RunReport:
     """Validate every robot in ``specs`` (names, table files, URDF/xacro/MJCF files), or
-    every ``(spec, config)`` of ``jobs`` (one chain each, e.g. ``--all-chains``)."""
+    every ``(spec, config)`` of ``jobs`` (one chain each, e.g. ``--all-chains``);
+    ``finished(report)`` is called as each robot's report is complete."""
     config = config or RunConfig()
     todo = list(jobs) if jobs is not None else [(s, config) for s in specs]
     t0 = time.perf_counter()
+    reports = []
     with make_workdir() as tmp:
-        reports = [validate_one(s, c, Path(tmp), progress) for s, c in todo]
+        for s, c in todo:
+            reports.append(validate_one(s, c, Path(tmp), progress))
+            if finished is not None:
+                finished(reports[-1])
     return RunReport(reports, config, versions(), time.perf_counter() - t0)
 
 
