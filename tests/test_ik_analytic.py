@@ -77,39 +77,12 @@ def test_batch_solve_within_limits_and_equal_to_single(name: str) -> None:
     res = rob.ik(targets, strategy="analytic", **TOL)
     assert res.success.all(), [r for r, ok in zip(res.reason, res.success) if not ok][:3]
     assert rob.within_limits(res.q).all()
-    for i in range(0, 60, 15):
-        # The numpy path on one target is the batch, bit for bit.
-        one = rob.ik(targets[i], strategy="analytic", scalar=False, **TOL)
+    for i in range(60):
+        # One target is the batch's compiled loop with N = 1: bit for bit.
+        one = rob.ik(targets[i], strategy="analytic", **TOL)
+        assert one.success
         np.testing.assert_array_equal(one.q, res.q[i])
         assert one.info["silhouette"] == res.info["silhouette"][i]
-    for i in range(60):
-        # The default single-target path (Python floats) takes the same branch; the same q
-        # up to rounding, and within the tolerances by FK.
-        one = rob.ik(targets[i], strategy="analytic", **TOL)
-        assert one.success and one.info["silhouette"] == res.info["silhouette"][i]
-        np.testing.assert_allclose(one.q, res.q[i], rtol=0, atol=1e-9)
-
-
-@pytest.mark.parametrize("name", sorted(SIX_AXIS))
-def test_scalar_paths_equal_numpy_paths(name: str) -> None:
-    """``ik_all`` and ``ik`` (with and without q0, with a silhouette) on Python floats return
-    what the numpy path with N = 1 returns, label for label."""
-    rob = robot(name)
-    q = sample_q(rob, 25, seed=31)
-    targets = rob.fk(q)
-    q0 = np.clip(q + 0.05, rob.limits[:, 0], rob.limits[:, 1])
-    for t, qq0 in zip(targets, q0):
-        a = analytic.all_solutions(rob, t, **TOL)
-        b = analytic.all_solutions(rob, t, scalar=False, **TOL)
-        assert [s.info["silhouette"] for s in a] == [s.info["silhouette"] for s in b]
-        for sa, sb in zip(a, b):
-            np.testing.assert_allclose(sa.q, sb.q, rtol=0, atol=1e-9)
-        for kw in ({}, {"q0": qq0}, {"silhouette": b[-1].info["silhouette"]} if b else {}):
-            one = rob.ik(t, strategy="analytic", **kw, **TOL)
-            ref = rob.ik(t, strategy="analytic", scalar=False, **kw, **TOL)
-            assert one.success == ref.success and one.info["silhouette"] == \
-                ref.info["silhouette"]
-            np.testing.assert_allclose(one.q, ref.q, rtol=0, atol=1e-9)
 
 
 def test_q0_picks_the_nearest_branch_and_silhouette_picks_a_named_one() -> None:
@@ -292,55 +265,30 @@ def test_ik_all_verdict_is_the_fk_verdict(name: str) -> None:
             assert set(vars(s)) == {f.name for f in dataclasses.fields(s)}
 
 
-@pytest.mark.parametrize("name", ["ur5", "z1", "kinova"])
-def test_generated_limit_shift_equals_wrap_one(name: str) -> None:
-    """The unrolled (theta, ref) -> q of the single-target path is _wrap_one of the source
-    values, bit for bit, with and without a reference, inside and outside the limits."""
-    rob = robot(name)
-    ctx = analytic._context(rob)
-    rng = np.random.default_rng(59)
-    for k in range(400):
-        theta = rng.uniform(-12.0, 12.0, rob.dof).tolist()
-        ref = None if k % 2 else rng.uniform(-7.0, 7.0, rob.dof).tolist()
-        src = [(t - o) * s for t, o, s in zip(theta, ctx.offset, ctx.sign)]
-        assert ctx.to_q(theta, ref) == analytic._wrap_one(src, ctx.lo, ctx.hi, ctx.rotary,
-                                                          ref)
-
-
 @pytest.mark.parametrize("name", ["kinova", "talos-left-arm", "ur5"])
-def test_branch_code_and_compensated_target(name: str) -> None:
-    """The generated code of one branch gives that branch of the all-branch code; and one
-    pass of it on the target compensated by the FK error (T* F^-1 T*) brings Kinova's
+def test_refined_candidates_reach_the_target(name: str) -> None:
+    """The compiled pipeline's compensated pass (T* F^-1 T*) and polish bring Kinova's
     near-solutions (~1e-12 m off: its axis 6 misses the wrist point by 5e-13 m) to
-    ~1e-15, on Python floats and on arrays."""
+    ~1e-15, judged by FK of the q returned, each within 1e-6 of its raw closed-form
+    candidate (the same branch)."""
     rob = robot(name)
-    st = analytic.structure(rob)
-    assert st is not None
     targets = rob.fk(sample_q(rob, 60, seed=61))
-    full, ok = analytic._generated(st, "array")(targets, analytic.GEOMETRY_TOL)
-    for b in range(8):
-        one = analytic._generated(st, "array", b)(targets, analytic.GEOMETRY_TOL)
-        d = np.angle(np.exp(1j * (one - full[:, b])))
-        assert np.abs(d[ok[:, b]]).max() < 1e-9
-    q = analytic.wrap_into_limits(analytic.closed_form(rob, targets)[0], rob).reshape(-1, 6)
+    raw, ok = analytic.closed_form(rob, targets)
+    raw = analytic.wrap_into_limits(raw, rob).reshape(-1, 6)
     tt = np.repeat(targets, 8, axis=0)
-    pose = rob.fk(q)
-    perr = np.linalg.norm(pose[:, :3, 3] - tt[:, :3, 3], axis=1)
+    perr = np.linalg.norm(rob.fk(raw)[:, :3, 3] - tt[:, :3, 3], axis=1)
     rows = np.flatnonzero(ok.reshape(-1) & (perr < 1e-6))
-    qc, pc, ac = analytic._corrected(rob, st, rows, q, tt, pose, None)
+    out = analytic.all_solutions_batch(rob, targets, position_tol=1e-14,
+                                       orientation_tol=1e-14)
+    q = out.q.reshape(-1, 6)[rows]
+    fk = rob.fk(q)
+    pe = np.linalg.norm(fk[:, :3, 3] - tt[rows, :3, 3], axis=1)
+    assert np.array_equal(pe, out.measured[0].reshape(-1)[rows])
     # Near a singular pose the closed form itself loses digits (Pinocchio's FK of the
     # corrected q agrees: ~2e-14 m at sigma_min 2e-4 on Talos): judged away from them.
-    regular = numeric.singular_values(rob, qc)[:, -1] > 1e-3
-    assert pc[regular].max() < 1e-14 and ac[regular].max() < 1e-14
-    assert np.abs(qc - q[rows]).max() < 1e-6
+    regular = numeric.singular_values(rob, q)[:, -1] > 1e-3
+    assert pe[regular].max() < 1e-14
+    assert out.measured[1].reshape(-1)[rows][regular].max() < 1e-14
+    assert np.abs(q - raw[rows]).max() < 1e-6
     if name == "kinova":
         assert np.mean(perr[rows] > 0.5e-12) > 0.3  # the correction is needed there
-    ctx = analytic._context(rob)
-    for r in rows[:: max(1, rows.size // 20)]:
-        tl = targets[r // 8].tolist()
-        p, rot, _ = ctx.sk.pose_jacobian(q[r].tolist(), False)
-        theta = analytic._scalar_branch_code(st, int(r % 8))(
-            analytic._compensated(tl, p, rot), analytic.GEOMETRY_TOL)
-        tp, tr = [tl[0][3], tl[1][3], tl[2][3]], [row[:3] for row in tl[:3]]
-        pe, ae = analytic._pose_errors_one(ctx, ctx.to_q(theta, None), tp, tr)
-        assert pe < 1e-14 and ae < 1e-14
