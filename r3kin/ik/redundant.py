@@ -537,12 +537,11 @@ def _one_args(robot: Robot) -> tuple[Any, ...]:
     red = reduction(robot)
     assert red is not None
     ch = robot.chain
-    h, o = analytic.home_axes(ch)
     f64 = np.ascontiguousarray
     return (_mode(red), families.KINDS.index(red.kind), red.family.H, red.family.P,
             f64(red.h[None]), f64(red.o[None]), f64(red.m), f64(red.home[:3, :3]),
             np.asarray(red.order, dtype=np.int64), red.joint, f64(ch.offset, dtype=float),
-            f64(ch.sign, dtype=float), f64(h), f64(o), f64(robot.limits[:, 0]),
+            f64(ch.sign, dtype=float), f64(ch.model), f64(robot.limits[:, 0]),
             f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_))
 
 

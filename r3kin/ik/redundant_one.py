@@ -3,13 +3,15 @@
 For a round of tries — held values ``v_g`` with references ``ref_g`` (7,) and a cost
 ``penalty_g`` — :func:`hold_round` forms the 8 closed-form candidates of each
 (:func:`r3kin.ik.families.held.held_kernel`), maps them into the limits modulo 2 pi
-nearest the reference (the held value kept as given), checks them by the product of
-exponentials of the home axes (``T = E1(t1) ... E7(t7) M``, ``E_j`` the rotation about
-joint ``j``'s home axis line: the NVO chain's FK), makes near-solutions exact by up to
-:data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints, and keeps the usable one
-(exact to the tolerances, within limits, not moved off its branch) of least
-``|q - ref|^2 + penalty``. Candidates are checked nearest first, and a round stops where
-no later candidate can come nearer.
+nearest the reference (:func:`r3kin.kernels.limits.wrap`, the held value kept as given),
+checks them by the chain's FK and pose error (:func:`r3kin.kernels.lm.residual`: the
+compiled FK / Jacobian of :mod:`r3kin.kernels.fk`), makes near-solutions exact by up to
+:data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints (:func:`r3kin.kernels.lm.lm_step`
+undamped but for 1e-14, no box), and keeps the usable one (exact to the tolerances,
+within limits, not moved off its branch) of least ``|q - ref|^2 + penalty``. Candidates
+are checked nearest first, and a round stops where no later candidate can come nearer.
+A batch of targets (:func:`hold_targets`) is a loop over targets of the same code; one
+target is N = 1.
 """
 
 from __future__ import annotations
@@ -19,96 +21,56 @@ import math
 import numpy as np
 from numba import njit
 
-from ..geometry._vec import add, cross, dot, mm, mv, norm, rot, sub, v3
+from ..kernels.limits import wrap
+from ..kernels.lm import lm_step, residual
 from .families.held import held_kernel
 
 NEWTON_STEPS = 3
 
 
 @njit(cache=True)
-def _pose(ha, oa, m, offset, sign, q):
-    """FK ``(R, p)`` of source values ``q`` (7,) and the world axes / points of the joints
-    (written to ``w``, ``c`` (7, 3))."""
-    r = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    t = (0.0, 0.0, 0.0)
-    for j in range(ha.shape[0]):
-        hj, oj = v3(ha, j), v3(oa, j)
-        rj = rot(hj, q[j] * sign[j] + offset[j])
-        t = add(mv(r, sub(oj, mv(rj, oj))), t)
-        r = mm(r, rj)
-    mr = ((m[0, 0], m[0, 1], m[0, 2]), (m[1, 0], m[1, 1], m[1, 2]), (m[2, 0], m[2, 1], m[2, 2]))
-    return mm(r, mr), add(mv(r, (m[0, 3], m[1, 3], m[2, 3])), t)
+def _check(model, free, target, q, sc):
+    """Position (m) and orientation (rad) error of ``q`` (7,) against ``target`` (4, 4);
+    ``sc`` the scratch of :func:`_scratch` (its error and Jacobian at ``q`` left there)."""
+    qfull, pose, j6, e, jac, x = sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]
+    qfull[0, :] = q
+    for c in range(free.shape[0]):
+        x[c] = q[free[c]]
+    pe, ae, _ = residual(x, target, 0, model, free, qfull, pose, j6, e, jac)
+    return pe, ae
 
 
 @njit(cache=True)
-def _errors(tr, tp, r, p):
-    """Position error vector, rotation vector of ``R* R^T`` (small-angle safe), their
-    norms (m, rad)."""
-    e = sub(tp, p)
-    # M = R* R^T: M_ij = tr_i . r_j
-    vx = dot(tr[2], r[1]) - dot(tr[1], r[2])
-    vy = dot(tr[0], r[2]) - dot(tr[2], r[0])
-    vz = dot(tr[1], r[0]) - dot(tr[0], r[1])
-    trace = dot(tr[0], r[0]) + dot(tr[1], r[1]) + dot(tr[2], r[2])
-    s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
-    ang = math.atan2(0.5 * s2, 0.5 * (trace - 1.0))
-    fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
-    return e, (vx * fac, vy * fac, vz * fac), norm(e), ang
-
-
-@njit(cache=True)
-def _newton(ha, oa, m, offset, sign, j, tr, tp, q):
-    """Up to :data:`NEWTON_STEPS` damped Gauss-Newton steps on the joints other than
-    ``j`` (``q`` (7,) updated in place) while the error is within 1e-3 and above 1e-16."""
-    jac = np.empty((6, 6))
-    e6 = np.empty(6)
+def _newton(model, free, target, q, sc):
+    """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on the joints ``free`` (``q`` (7,)
+    updated in place) while the error is within 1e-3 and above 1e-16."""
+    e, jac, x = sc[3], sc[4], sc[5]
+    lo, hi, h, g, a, w, dx = sc[6], sc[7], sc[8], sc[9], sc[10], sc[11], sc[12]
     for _ in range(NEWTON_STEPS):
-        r, p = _pose(ha, oa, m, offset, sign, q)
-        e, w, pe, ae = _errors(tr, tp, r, p)
+        pe, ae = _check(model, free, target, q, sc)
         if not (max(pe, ae) > 1e-16 and pe < 1e-3 and ae < 1e-3):
             return
-        # world axes and points at q
-        rr = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-        t = (0.0, 0.0, 0.0)
-        col = 0
-        for k in range(ha.shape[0]):
-            hk, ok_ = v3(ha, k), v3(oa, k)
-            if k != j:
-                wk = mv(rr, hk)
-                ck = add(mv(rr, ok_), t)
-                v = cross(wk, sub(p, ck))
-                s = sign[k]
-                jac[0, col], jac[1, col], jac[2, col] = v[0] * s, v[1] * s, v[2] * s
-                jac[3, col], jac[4, col], jac[5, col] = wk[0] * s, wk[1] * s, wk[2] * s
-                col += 1
-            rk = rot(hk, q[k] * sign[k] + offset[k])
-            t = add(mv(rr, sub(ok_, mv(rk, ok_))), t)
-            rr = mm(rr, rk)
-        e6[0], e6[1], e6[2], e6[3], e6[4], e6[5] = e[0], e[1], e[2], w[0], w[1], w[2]
-        jt = jac.T
-        dq = np.linalg.solve(jt @ jac + 1e-14 * np.eye(6), jt @ e6)
-        col = 0
-        for k in range(ha.shape[0]):
-            if k != j:
-                q[k] += dq[col]
-                col += 1
+        lm_step(jac, e, x, 1e-14, lo, hi, 0.0, x, math.inf, h, g, a, w, dx)
+        for c in range(free.shape[0]):
+            q[free[c]] += dx[c]
+
+
+@njit(cache=True)
+def _scratch(dof, nf):
+    """Work arrays of :func:`_check` / :func:`_newton` (allocated once per call)."""
+    return (np.empty((1, dof)), np.empty((1, 4, 4)), np.empty((1, 6, dof)), np.empty(6),
+            np.empty((6, nf)), np.empty(nf), np.full(nf, -np.inf), np.full(nf, np.inf),
+            np.empty((nf, nf)), np.empty(nf), np.empty((nf, nf)), np.empty(nf),
+            np.empty(nf))
 
 
 @njit(cache=True)
 def _wrap(q, ref, lo, hi, rotary, j):
-    """``q`` (7,) shifted by 2 pi into ``[lo, hi]`` nearest ``ref`` (outside when no
-    representative is inside), joint ``j`` kept."""
-    two = 2.0 * math.pi
+    """``q`` (7,) shifted by 2 pi into ``[lo, hi]`` nearest ``ref``
+    (:func:`r3kin.kernels.limits.wrap`), joint ``j`` kept."""
     for k in range(q.shape[0]):
-        if k == j or not rotary[k]:
-            continue
-        near = q[k] + two * np.round((ref[k] - q[k]) / two)
-        x = near
-        if x < lo[k]:
-            x += two * math.ceil((lo[k] - x) / two)
-        if x > hi[k]:
-            x -= two * math.ceil((x - hi[k]) / two)
-        q[k] = x if lo[k] <= x <= hi[k] else near
+        if k != j and rotary[k]:
+            q[k] = wrap(q[k], ref[k], lo[k], hi[k])
 
 
 @njit(cache=True)
@@ -120,10 +82,12 @@ def _inside(q, lo, hi, slack):
 
 
 @njit(cache=True)
-def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, oa, lo, hi,
-               rotary, target, held, refs, penalty, want, ptol, rtol, out_q, out_e):
+def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, model, lo, hi,
+               rotary, target, held, refs, penalty, want, ptol, rtol, free, sc, out_q,
+               out_e):
     """The best usable candidate of one round (module docstring): returns its branch
-    (-1: none) with ``out_q`` (7,) its source values and ``out_e`` (2,) its errors."""
+    (-1: none) with ``out_q`` (7,) its source values and ``out_e`` (2,) its errors;
+    ``free`` (6,) the joints other than ``j``, ``sc`` :func:`_scratch`."""
     g = held.shape[0]
     q8 = np.empty((g, 8, 7))
     ok8 = np.empty((g, 8), dtype=np.bool_)
@@ -132,10 +96,6 @@ def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, 
         tt[a] = target[0]
     held_kernel(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, tt, held, q8,
                 ok8)
-    tr = ((target[0, 0, 0], target[0, 0, 1], target[0, 0, 2]),
-          (target[0, 1, 0], target[0, 1, 1], target[0, 1, 2]),
-          (target[0, 2, 0], target[0, 2, 1], target[0, 2, 2]))
-    tp = (target[0, 0, 3], target[0, 1, 3], target[0, 2, 3])
     cost = np.full(g * 8, np.inf)
     for a in range(g):
         for s in range(8):
@@ -159,16 +119,14 @@ def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, 
             break
         a, s = c // 8, c % 8
         q = q8[a, s]
-        r, p = _pose(ha, oa, m, offset, sign, q)
-        _, _, pe, ae = _errors(tr, tp, r, p)
+        pe, ae = _check(model, free, target[0], q, sc)
         qn[:] = q
         if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:
-            _newton(ha, oa, m, offset, sign, j, tr, tp, qn)
+            _newton(model, free, target[0], qn, sc)
             if np.max(np.abs(qn - q)) > 0.1:
                 continue  # Newton left the branch
             _wrap(qn, refs[a], lo, hi, rotary, j)
-            r, p = _pose(ha, oa, m, offset, sign, qn)
-            _, _, pe, ae = _errors(tr, tp, r, p)
+            pe, ae = _check(model, free, target[0], qn, sc)
         if not (pe <= ptol and ae <= rtol) or not _inside(qn, lo, hi, 0.0):
             continue
         d = qn - refs[a]
@@ -181,7 +139,7 @@ def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, 
 
 
 @njit(cache=True)
-def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha, oa, lo,
+def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, model, lo,
                  hi, rotary, targets, seeds, nseeds, wlo, whi, step, rings_on, want, ptol,
                  rtol, out_q, out_b):
     """``"hold"`` for targets (N, 4, 4), round by round as :func:`hold_round`: the held
@@ -195,6 +153,14 @@ def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha
     vals = np.empty(4)
     refs = np.empty((4, 7))
     pen = np.empty(4)
+    dof = lo.shape[0]
+    free = np.empty(dof - 1, dtype=np.int64)
+    c = 0
+    for k in range(dof):
+        if k != j:
+            free[c] = k
+            c += 1
+    sc = _scratch(dof, dof - 1)
     for i in range(targets.shape[0]):
         t1[0] = targets[i]
         out_b[i] = -1
@@ -213,9 +179,9 @@ def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha
                     vals[a] = min(max(h0 + off, wlo[i]), whi[i])
                     pen[a] = 1e4 * abs(off)
                     refs[a] = seeds[i, 0]
-            b = hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, ha,
-                           oa, lo, hi, rotary, t1, vals[:cnt], refs[:cnt], pen[:cnt], want,
-                           ptol, rtol, q, err)
+            b = hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign,
+                           model, lo, hi, rotary, t1, vals[:cnt], refs[:cnt], pen[:cnt],
+                           want, ptol, rtol, free, sc, q, err)
             if b >= 0:
                 out_b[i] = b
                 out_q[i] = q
