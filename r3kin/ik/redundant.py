@@ -59,6 +59,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import kernels
 from ..chain import per_chain
 from . import _kernel, analytic, families, numeric
 from .dispatch import (
@@ -283,6 +284,18 @@ def _wrapped(robot: Robot, q: Array, ref: Array | None) -> Array:
     return out
 
 
+def _wrap_joint(robot: Robot, k: int, v: Array, ref: Array) -> Array:
+    """Values ``v`` of joint ``k`` (any shape) mapped as :func:`analytic.wrap_into_limits`
+    maps them, nearest ``ref`` (broadcast with ``v``)."""
+    v, ref = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ref, dtype=float))
+    flat = np.ascontiguousarray(v.reshape(-1, 1))
+    out = np.empty_like(flat)
+    f64 = np.ascontiguousarray
+    kernels.wrap_batch(flat, f64(ref.reshape(-1, 1)), f64(robot.limits[k:k + 1, 0]),
+                       f64(robot.limits[k:k + 1, 1]), f64(robot.is_rotary[k:k + 1]), out)
+    return out.reshape(v.shape)
+
+
 def _near_limits(robot: Robot, q: Array) -> Array:
     """(M,) rows within the limits up to 1e-3 (what Newton could still move them by)."""
     return np.all((q >= robot.limits[:, 0] - 1e-3) & (q <= robot.limits[:, 1] + 1e-3),
@@ -388,15 +401,11 @@ def _ratio(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: floa
     then over the whole range."""
     n, j, k = targets.shape[0], red.joint, red.other
     out = _Picked.empty(n, robot.dof)
-    klo, khi = robot.limits[k]
-    two = 2.0 * math.pi
 
     def f(v: Array, qk: Array, r: Array) -> Array:
         # The other joint as it will be returned: the representative within its limits
         # nearest the reference (a jump of 2 pi where it leaves them is no root).
-        x = qk + two * np.round((r[..., k] - qk) / two)
-        x = np.where(x < klo, x + two * np.ceil((klo - x) / two), x)
-        x = np.where(x > khi, x - two * np.ceil((x - khi) / two), x)
+        x = _wrap_joint(robot, k, qk, r[..., k])
         return (v - r[..., j]) - ratio * (x - r[..., k])
 
     def search(sub: Array, hv: Array) -> None:
