@@ -76,7 +76,7 @@ from .names import Redundancy
 from .options import Option
 from .reduction import Reduction, distinct_slots
 from .reduction import reduction as reduction  # public here too
-from .redundant_one import hold_targets
+from .redundant_one import hold_targets, verify_batch
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -307,20 +307,21 @@ def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
     """Make wrapped candidates ``q`` (M, dof) exact — Newton on the six free joints where
     the FK error is above a quarter of the tolerances (always, for an approximate
     geometry's first guesses) — and FK-check them against ``targets`` (M, 4, 4): ``q``
-    and converged (M,) (within the tolerances, and not moved off the branch)."""
-    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    _, perr, aerr = analytic.polish(robot, q, targets, 0)  # FK errors only
-    qp = q.copy()
-    need = np.flatnonzero(((perr > 0.25 * ptol) | (aerr > 0.25 * rtol))
-                          & (perr < 1e-3) & (aerr < 1e-3))
-    if need.size:
-        qp[need] = _newton(robot, q[need], targets[need], 0.25 * min(ptol, rtol))
-        _, perr[need], aerr[need] = analytic.polish(robot, qp[need], targets[need], 0)
-    good = (perr <= ptol) & (aerr <= rtol)
-    if need.size:  # a Newton that moved more than 0.1 rad left its branch
-        good[need] &= np.max(np.abs(qp[need] - q[need]), axis=1) <= 0.1
-        qp[need] = _wrapped(robot, qp[need], None if ref is None else ref[need])
+    and converged (M,) (within the tolerances, and not moved off the branch). The hold's
+    own check (:func:`r3kin.ik.redundant_one.verify_batch`)."""
+    ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
+    rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
+    red = reduction(robot)
+    assert red is not None
+    f64 = np.ascontiguousarray
+    m = q.shape[0]
+    refs = np.zeros((m, robot.dof)) if ref is None else f64(ref, dtype=float)
+    qp = np.empty((m, robot.dof))
+    good = np.empty(m, dtype=np.bool_)
+    kernel: Any = verify_batch  # a compiled dispatcher
+    kernel(f64(robot.chain.model), red.joint, f64(robot.limits[:, 0]),
+           f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_), f64(q, dtype=float),
+           f64(targets, dtype=float), refs, ptol, rtol, qp, good)
     return qp, good
 
 

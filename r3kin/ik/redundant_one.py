@@ -74,6 +74,51 @@ def _wrap(q, ref, lo, hi, rotary, j):
 
 
 @njit(cache=True)
+def _verified(model, free, target, q, ref, lo, hi, rotary, j, ptol, rtol, sc, qn):
+    """A wrapped candidate ``q`` (7,) made exact into ``qn`` (7,) — :func:`_newton` where
+    its error is above a quarter of the tolerances and within 1e-3, then wrapped nearest
+    ``ref`` again — and FK-checked against ``target`` (4, 4): returns (within the
+    tolerances and not moved off the branch by more than 0.1, position error (m),
+    orientation error (rad))."""
+    pe, ae = _check(model, free, target, q, sc)
+    qn[:] = q
+    if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:
+        _newton(model, free, target, qn, sc)
+        moved = np.max(np.abs(qn - q)) > 0.1
+        _wrap(qn, ref, lo, hi, rotary, j)
+        if moved:
+            return False, pe, ae  # Newton left the branch
+        pe, ae = _check(model, free, target, qn, sc)
+    return pe <= ptol and ae <= rtol, pe, ae
+
+
+@njit(cache=True)
+def _free(dof, j):
+    """The joints other than ``j`` (dof - 1,)."""
+    free = np.empty(dof - 1, dtype=np.int64)
+    c = 0
+    for k in range(dof):
+        if k != j:
+            free[c] = k
+            c += 1
+    return free
+
+
+@njit(cache=True)
+def verify_batch(model, j, lo, hi, rotary, q, targets, refs, ptol, rtol, out_q, out_ok):
+    """:func:`_verified` of each wrapped candidate ``q`` (M, 7) against ``targets``
+    (M, 4, 4), references ``refs`` (M, 7): ``out_q`` (M, 7), ``out_ok`` (M,)."""
+    dof = q.shape[1]
+    free = _free(dof, j)
+    sc = _scratch(dof, dof - 1)
+    qn = np.empty(dof)
+    for i in range(q.shape[0]):
+        out_ok[i] = _verified(model, free, targets[i], q[i], refs[i], lo, hi, rotary, j,
+                              ptol, rtol, sc, qn)[0]
+        out_q[i] = qn
+
+
+@njit(cache=True)
 def _inside(q, lo, hi, slack):
     for k in range(q.shape[0]):
         if not (lo[k] - slack <= q[k] <= hi[k] + slack):
@@ -118,16 +163,9 @@ def hold_round(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, mode
         if branch >= 0 and math.sqrt(d0) > math.sqrt(best) + bound:
             break
         a, s = c // 8, c % 8
-        q = q8[a, s]
-        pe, ae = _check(model, free, target[0], q, sc)
-        qn[:] = q
-        if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:
-            _newton(model, free, target[0], qn, sc)
-            if np.max(np.abs(qn - q)) > 0.1:
-                continue  # Newton left the branch
-            _wrap(qn, refs[a], lo, hi, rotary, j)
-            pe, ae = _check(model, free, target[0], qn, sc)
-        if not (pe <= ptol and ae <= rtol) or not _inside(qn, lo, hi, 0.0):
+        good, pe, ae = _verified(model, free, target[0], q8[a, s], refs[a], lo, hi, rotary,
+                                 j, ptol, rtol, sc, qn)
+        if not good or not _inside(qn, lo, hi, 0.0):
             continue
         d = qn - refs[a]
         dd = np.sum(d * d) + penalty[a]
@@ -154,12 +192,7 @@ def hold_targets(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, mo
     refs = np.empty((4, 7))
     pen = np.empty(4)
     dof = lo.shape[0]
-    free = np.empty(dof - 1, dtype=np.int64)
-    c = 0
-    for k in range(dof):
-        if k != j:
-            free[c] = k
-            c += 1
+    free = _free(dof, j)
     sc = _scratch(dof, dof - 1)
     for i in range(targets.shape[0]):
         t1[0] = targets[i]
