@@ -61,7 +61,7 @@ from numpy.typing import NDArray
 
 from .. import kernels
 from ..chain import per_chain
-from . import _kernel, analytic, families, numeric
+from . import analytic, families, numeric
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -76,7 +76,7 @@ from .names import Redundancy
 from .options import Option
 from .reduction import Reduction, distinct_slots
 from .reduction import reduction as reduction  # public here too
-from .redundant_one import hold_targets, verify_batch
+from .redundant_one import hold_targets, newton_batch, verify_batch
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -86,7 +86,6 @@ Array = NDArray[Any]
 
 #: Default resolution (rad) of the self-motion grid.
 STEP = math.radians(5.0)
-NEWTON_STEPS = 3
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
@@ -128,20 +127,18 @@ def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array
     return q, ok
 
 
-def _newton(robot: Robot, q: Array, targets: Array, above: float = 1e-15) -> Array:
-    """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints of the rows of
-    ``q`` (M, dof) whose error (largest component, m or rad) is within 1e-3 of their
-    targets (M, 4, 4) and above ``above``; the held joint keeps its value."""
-    return _kernel.gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-3,
-                                above=above, free=_free(robot))
-
-
-@per_chain
-def _free(robot: Robot) -> Array:
-    """Indices of the six joints that are not held."""
+def _newton(robot: Robot, q: Array, targets: Array) -> Array:
+    """Up to :data:`r3kin.ik.redundant_one.NEWTON_STEPS` Gauss-Newton steps on the six free
+    joints of the rows of ``q`` (M, dof) whose error is within 1e-3 of their targets
+    (M, 4, 4); the held joint keeps its value (:func:`r3kin.ik.redundant_one.newton_batch`)."""
     red = reduction(robot)
     assert red is not None
-    return np.array([i for i in range(7) if i != red.joint])
+    f64 = np.ascontiguousarray
+    out = np.empty((q.shape[0], robot.dof))
+    kernel: Any = newton_batch  # a compiled dispatcher
+    kernel(f64(robot.chain.model), red.joint, f64(q, dtype=float), f64(targets, dtype=float),
+           out)
+    return out
 
 
 def candidates(robot: Robot, targets: Array, held: Array, ref: Array | None = None,

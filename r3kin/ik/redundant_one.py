@@ -119,6 +119,18 @@ def verify_batch(model, j, lo, hi, rotary, q, targets, refs, ptol, rtol, out_q, 
 
 
 @njit(cache=True)
+def newton_batch(model, j, q, targets, out_q):
+    """:func:`_newton` (joint ``j`` held) of each row of ``q`` (M, 7) against ``targets``
+    (M, 4, 4) into ``out_q`` (M, 7): an approximate geometry's first guesses made exact."""
+    dof = q.shape[1]
+    free = _free(dof, j)
+    sc = _scratch(dof, dof - 1)
+    for i in range(q.shape[0]):
+        out_q[i] = q[i]
+        _newton(model, free, targets[i], out_q[i], sc)
+
+
+@njit(cache=True)
 def _inside(q, lo, hi, slack):
     for k in range(q.shape[0]):
         if not (lo[k] - slack <= q[k] <= hi[k] + slack):
