@@ -59,8 +59,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import kernels
 from ..chain import per_chain
-from . import _kernel, analytic, families, numeric
+from . import analytic, families, numeric
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -75,7 +76,7 @@ from .names import Redundancy
 from .options import Option
 from .reduction import Reduction, distinct_slots
 from .reduction import reduction as reduction  # public here too
-from .redundant_one import hold_targets
+from .redundant_one import hold_targets, newton_batch, verify_batch
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -85,7 +86,6 @@ Array = NDArray[Any]
 
 #: Default resolution (rad) of the self-motion grid.
 STEP = math.radians(5.0)
-NEWTON_STEPS = 3
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
 #: Targets per block of the grid search (bounds memory: block * grid * 8 candidates).
@@ -127,20 +127,18 @@ def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array
     return q, ok
 
 
-def _newton(robot: Robot, q: Array, targets: Array, above: float = 1e-15) -> Array:
-    """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on the six free joints of the rows of
-    ``q`` (M, dof) whose error (largest component, m or rad) is within 1e-3 of their
-    targets (M, 4, 4) and above ``above``; the held joint keeps its value."""
-    return _kernel.gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-3,
-                                above=above, free=_free(robot))
-
-
-@per_chain
-def _free(robot: Robot) -> Array:
-    """Indices of the six joints that are not held."""
+def _newton(robot: Robot, q: Array, targets: Array) -> Array:
+    """Up to :data:`r3kin.ik.redundant_one.NEWTON_STEPS` Gauss-Newton steps on the six free
+    joints of the rows of ``q`` (M, dof) whose error is within 1e-3 of their targets
+    (M, 4, 4); the held joint keeps its value (:func:`r3kin.ik.redundant_one.newton_batch`)."""
     red = reduction(robot)
     assert red is not None
-    return np.array([i for i in range(7) if i != red.joint])
+    f64 = np.ascontiguousarray
+    out = np.empty((q.shape[0], robot.dof))
+    kernel: Any = newton_batch  # a compiled dispatcher
+    kernel(f64(robot.chain.model), red.joint, f64(q, dtype=float), f64(targets, dtype=float),
+           out)
+    return out
 
 
 def candidates(robot: Robot, targets: Array, held: Array, ref: Array | None = None,
@@ -283,6 +281,18 @@ def _wrapped(robot: Robot, q: Array, ref: Array | None) -> Array:
     return out
 
 
+def _wrap_joint(robot: Robot, k: int, v: Array, ref: Array) -> Array:
+    """Values ``v`` of joint ``k`` (any shape) mapped as :func:`analytic.wrap_into_limits`
+    maps them, nearest ``ref`` (broadcast with ``v``)."""
+    v, ref = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ref, dtype=float))
+    flat = np.ascontiguousarray(v.reshape(-1, 1))
+    out = np.empty_like(flat)
+    f64 = np.ascontiguousarray
+    kernels.wrap_batch(flat, f64(ref.reshape(-1, 1)), f64(robot.limits[k:k + 1, 0]),
+                       f64(robot.limits[k:k + 1, 1]), f64(robot.is_rotary[k:k + 1]), out)
+    return out.reshape(v.shape)
+
+
 def _near_limits(robot: Robot, q: Array) -> Array:
     """(M,) rows within the limits up to 1e-3 (what Newton could still move them by)."""
     return np.all((q >= robot.limits[:, 0] - 1e-3) & (q <= robot.limits[:, 1] + 1e-3),
@@ -294,20 +304,21 @@ def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
     """Make wrapped candidates ``q`` (M, dof) exact — Newton on the six free joints where
     the FK error is above a quarter of the tolerances (always, for an approximate
     geometry's first guesses) — and FK-check them against ``targets`` (M, 4, 4): ``q``
-    and converged (M,) (within the tolerances, and not moved off the branch)."""
-    ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
-    rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
-    _, perr, aerr = analytic.polish(robot, q, targets, 0)  # FK errors only
-    qp = q.copy()
-    need = np.flatnonzero(((perr > 0.25 * ptol) | (aerr > 0.25 * rtol))
-                          & (perr < 1e-3) & (aerr < 1e-3))
-    if need.size:
-        qp[need] = _newton(robot, q[need], targets[need], 0.25 * min(ptol, rtol))
-        _, perr[need], aerr[need] = analytic.polish(robot, qp[need], targets[need], 0)
-    good = (perr <= ptol) & (aerr <= rtol)
-    if need.size:  # a Newton that moved more than 0.1 rad left its branch
-        good[need] &= np.max(np.abs(qp[need] - q[need]), axis=1) <= 0.1
-        qp[need] = _wrapped(robot, qp[need], None if ref is None else ref[need])
+    and converged (M,) (within the tolerances, and not moved off the branch). The hold's
+    own check (:func:`r3kin.ik.redundant_one.verify_batch`)."""
+    ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
+    rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
+    red = reduction(robot)
+    assert red is not None
+    f64 = np.ascontiguousarray
+    m = q.shape[0]
+    refs = np.zeros((m, robot.dof)) if ref is None else f64(ref, dtype=float)
+    qp = np.empty((m, robot.dof))
+    good = np.empty(m, dtype=np.bool_)
+    kernel: Any = verify_batch  # a compiled dispatcher
+    kernel(f64(robot.chain.model), red.joint, f64(robot.limits[:, 0]),
+           f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_), f64(q, dtype=float),
+           f64(targets, dtype=float), refs, ptol, rtol, qp, good)
     return qp, good
 
 
@@ -388,15 +399,11 @@ def _ratio(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: floa
     then over the whole range."""
     n, j, k = targets.shape[0], red.joint, red.other
     out = _Picked.empty(n, robot.dof)
-    klo, khi = robot.limits[k]
-    two = 2.0 * math.pi
 
     def f(v: Array, qk: Array, r: Array) -> Array:
         # The other joint as it will be returned: the representative within its limits
         # nearest the reference (a jump of 2 pi where it leaves them is no root).
-        x = qk + two * np.round((r[..., k] - qk) / two)
-        x = np.where(x < klo, x + two * np.ceil((klo - x) / two), x)
-        x = np.where(x > khi, x - two * np.ceil((x - khi) / two), x)
+        x = _wrap_joint(robot, k, qk, r[..., k])
         return (v - r[..., j]) - ratio * (x - r[..., k])
 
     def search(sub: Array, hv: Array) -> None:
@@ -537,12 +544,11 @@ def _one_args(robot: Robot) -> tuple[Any, ...]:
     red = reduction(robot)
     assert red is not None
     ch = robot.chain
-    h, o = analytic.home_axes(ch)
     f64 = np.ascontiguousarray
     return (_mode(red), families.KINDS.index(red.kind), red.family.H, red.family.P,
             f64(red.h[None]), f64(red.o[None]), f64(red.m), f64(red.home[:3, :3]),
             np.asarray(red.order, dtype=np.int64), red.joint, f64(ch.offset, dtype=float),
-            f64(ch.sign, dtype=float), f64(h), f64(o), f64(robot.limits[:, 0]),
+            f64(ch.sign, dtype=float), f64(ch.model), f64(robot.limits[:, 0]),
             f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_))
 
 
