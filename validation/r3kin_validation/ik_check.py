@@ -67,11 +67,16 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
     targets = reference.tcp(q_true)
     out = []
     for name in names:
+        opts = {"strategy": None if name == "auto" else name,
+                "position_tol": thresholds.ik_position,
+                "orientation_tol": thresholds.ik_rotation}
+        try:  # one target first: the time below excludes one-time kernel compilation/setup
+            robot.ik(targets[:1], **opts)
+        except Exception:  # reported by the timed call below
+            pass
         t0 = time.perf_counter()
         try:
-            res = robot.ik(targets, strategy=None if name == "auto" else name,
-                           position_tol=thresholds.ik_position,
-                           orientation_tol=thresholds.ik_rotation)
+            res = robot.ik(targets, **opts)
         except Exception as exc:  # a crashing solver is a reported result, not a crash
             out.append(IKSummary(name, False, f"Robot.ik raised {type(exc).__name__}: {exc}",
                                  min_success=thresholds.ik_min_success))

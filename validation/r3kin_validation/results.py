@@ -145,7 +145,8 @@ class IKSummary:
     position_errors, rotation_errors : (N,) m, rad, Pinocchio FK of r3kin's answer vs target.
     solved : (N,) the answer is within the IK tolerances and the joint limits.
     limit_violations : answers outside the joint limits.
-    seconds : wall time of the batched ``Robot.ik`` call.
+    seconds : wall time of the batched ``Robot.ik`` call (after one warm-up target, so one-time
+        kernel compilation and setup are not counted).
     primary : the strategy ``Robot.ik`` picks by itself for this robot (the first applicable
         one by priority; the best one when no strategy is automatic). ``--ik-required``
         judges this one; the others are reported.
