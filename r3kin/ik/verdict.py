@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .. import kernels
 from ..rotation import rotation_distance
 from .names import StrategyName
 from .result import Array, IKResult
@@ -65,8 +66,8 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
     if mode not in MODES:
         raise ValueError(f"Expected `mode` to be one of {MODES}, got {mode!r}")
     t = np.asarray(target, dtype=float)
-    if t.shape == (4, 4) and mode != "position" and _pose_ok_one(t.tolist()):
-        return t  # one valid pose, checked in Python floats (the checks below, ~20 us)
+    if t.shape == (4, 4) and mode != "position" and kernels.pose_ok(t, MAX_COORDINATE):
+        return t  # one valid pose, checked in one compiled call (the checks below)
     if mode == "position" and t.shape[-1:] == (3,) and t.ndim in (1, 2):
         pose = np.broadcast_to(np.eye(4), (*t.shape[:-1], 4, 4)).copy()
         pose[..., :3, 3] = t
@@ -94,27 +95,6 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
     return t
 
 
-def _pose_ok_one(t: list[list[float]]) -> bool:
-    """Whether one pose (as nested lists) passes every check of :func:`check_target`
-    (False: let the numpy checks raise their error)."""
-    for row in t:
-        for v in row:
-            if not math.isfinite(v) or abs(v) > MAX_COORDINATE:
-                return False
-    if max(abs(t[3][0]), abs(t[3][1]), abs(t[3][2]), abs(t[3][3] - 1.0)) > 1e-12:
-        return False
-    (a, b, c), (d, e, f), (g, h, i) = t[0][:3], t[1][:3], t[2][:3]
-    cols = ((a, d, g), (b, e, h), (c, f, i))
-    for m in range(3):
-        for n in range(m, 3):
-            x, y = cols[m], cols[n]
-            dot = x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-            if abs(dot - (1.0 if m == n else 0.0)) > 1e-6:
-                return False
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    return abs(det - 1.0) <= 1e-6
-
-
 _LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
 _EYE3 = np.eye(3)
 
@@ -127,13 +107,18 @@ def evaluate(
     mode: str = "pose",
     position_tol: float = DEFAULT_POSITION_TOL,
     orientation_tol: float = DEFAULT_ORIENTATION_TOL,
-) -> tuple[Array, Array, Array, Array]:
+) -> tuple[Any, Any, Any, Any]:
     """FK-measured errors of ``q`` (..., dof) against ``target`` (..., 4, 4).
 
     Returns ``(success, position_error, orientation_error, within_limits)``. For
     ``position+yaw`` the orientation error is the angle between the TCP x axes projected on
     the CCR's xy plane.
     """
+    q = np.asarray(q, dtype=float)
+    fast = _evaluate_compiled(robot, q, target, mode, position_tol, orientation_tol)
+    if fast is not None:
+        return fast
+    # a non-finite q (or a wrong shape, which robot.fk names): measured in numpy
     pose = robot.fk(q)
     if pose.ndim == 2:
         return _evaluate_one(robot, q, pose, target, mode, position_tol, orientation_tol)
@@ -151,6 +136,51 @@ def evaluate(
     inside = robot.within_limits(q)
     ok = (pos_err <= position_tol) & (rot_err <= orientation_tol) & inside
     return ok, pos_err, rot_err, inside
+
+
+def _evaluate_compiled(robot: Robot, q: Array, target: Array, mode: str, position_tol: float,
+                       orientation_tol: float) -> tuple[Any, Any, Any, Any] | None:
+    """:func:`evaluate` in one compiled call (:func:`r3kin.kernels.measure_batch`) for a
+    finite ``q`` of the right shape; None otherwise (numpy measures and names the error)."""
+    if q.ndim >= 1 and q.shape[-1] == robot.dof:
+        if q.ndim == 1:
+            got = _measure_one(robot, q, target, mode)
+            if got is not None:
+                p, a, inside = got
+                ok = p <= position_tol and a <= orientation_tol and inside
+                return np.bool_(ok), np.float64(p), np.float64(a), np.bool_(inside)
+        else:
+            lead = q.shape[:-1]
+            m = 1
+            for d in lead:
+                m *= d
+            flat = np.ascontiguousarray(q.reshape(m, robot.dof))
+            ts = np.ascontiguousarray(np.broadcast_to(target, (*lead, 4, 4)).reshape(m, 4, 4))
+            out = np.empty((flat.shape[0], 3))
+            if kernels.measure_batch(flat, ts, robot.chain.model, robot.limits,
+                                     _MODE_CODE[mode], out) == 0:
+                perr, aerr = out[:, 0].reshape(lead), out[:, 1].reshape(lead)
+                ins = (out[:, 2] > 0.5).reshape(lead)
+                return (perr <= position_tol) & (aerr <= orientation_tol) & ins, perr, aerr, ins
+    return None
+
+
+_MODE_CODE = {"pose": 0, "position": 1, "position+yaw": 2}
+
+
+def _measure_one(robot: Robot, q: Array, target: Array, mode: str
+                 ) -> tuple[float, float, bool] | None:
+    """Position error (m), orientation error (rad) and the limit test of one finite ``q``
+    (dof,) against ``target`` (4, 4): one compiled call (:func:`r3kin.kernels.measure_batch`,
+    the batch's loop with one row, so both agree bit for bit); None for a non-finite q."""
+    out = np.empty((1, 3))
+    t = target if target.flags.c_contiguous else np.ascontiguousarray(target)
+    qq = q if q.flags.c_contiguous else np.ascontiguousarray(q)
+    if kernels.measure_batch(qq.reshape(1, -1), t.reshape(1, 4, 4), robot.chain.model,
+                             robot.limits, _MODE_CODE[mode], out):
+        return None
+    p, a, inside = out[0].tolist()
+    return p, a, inside > 0.5
 
 
 def _evaluate_one(robot: Robot, q: Array, pose: Array, target: Array, mode: str,
@@ -208,9 +238,17 @@ def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
         bad = ~np.isfinite(q).all(axis=-1)
         q_fk = np.where(bad[..., None], robot.zero(), q)
     ptol, rtol = common["position_tol"], common["orientation_tol"]
-    if q.ndim == 1 and out.measured is not None and common.get("mode", "pose") == "pose" \
-            and bad is None:
-        return _verdict_measured(name, robot, out, ptol, rtol, info)
+    mode = common.get("mode", "pose")
+    if q.ndim == 1 and bad is None:
+        if out.measured is not None and mode == "pose":
+            return _verdict_measured(name, robot, out, ptol, rtol, info)
+        got = _measure_one(robot, q, t, mode) if q.shape[0] == robot.dof else None
+        if got is not None:  # one compiled FK + error + limits call, Python floats after
+            mp, ma, m_in = got
+            m_ok = mp <= ptol and ma <= rtol and m_in
+            return _new_result(q, m_ok, mp, ma, int(out.iterations), name,
+                               _reasons(out.reason, m_ok, mp, ma, m_in, ptol, rtol), m_in,
+                               info)
     ok, pos_err, rot_err, inside = evaluate(robot, q if bad is None else q_fk, t, **common)
     reason = _reasons(out.reason, ok, pos_err, rot_err, inside, ptol, rtol)
     if bad is not None:
@@ -247,13 +285,18 @@ def _verdict_measured(name: str, robot: Robot, out: SolverOutput, ptol: float,
         reason = "converged; solution outside joint limits"
     else:
         reason = _reasons(out.reason, ok, p, a, inside, ptol, rtol)
-    # IKResult(...) without the frozen dataclass's per-field object.__setattr__ (~2 us of
-    # the ~4 us per solution); the same fields, in declaration order.
+    return _new_result(q, ok, p, a, int(out.iterations), name, reason, inside,
+                       out.info if info is None else info)
+
+
+def _new_result(q: Array, ok: bool, p: float, a: float, iterations: int, name: str,
+                reason: str, inside: bool, info: dict[str, Any]) -> IKResult:
+    """``IKResult(...)`` of one target without the frozen dataclass's per-field
+    ``object.__setattr__`` (~2 us); the same fields, in declaration order."""
     res = object.__new__(IKResult)
     res.__dict__.update(q=q, success=ok, position_error=p, orientation_error=a,
-                        iterations=int(out.iterations), strategy=name, reason=reason,
-                        within_limits=inside,
-                        info=out.info if info is None else info)
+                        iterations=iterations, strategy=name, reason=reason,
+                        within_limits=inside, info=info)
     return res
 
 
@@ -275,6 +318,8 @@ _LIMIT_LISTS: dict[int, tuple[Array, list[float], list[float]]] = {}
 def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
              rtol: float) -> Any:
     """The solver's reason, corrected where the FK check disagrees with it."""
+    if ok is True and type(raw) is str:  # the common one-target success
+        return raw if raw else "converged"
     def one(r: str, ok: bool, p: float, a: float, lim: bool) -> str:
         if ok:
             return r if r else "converged"

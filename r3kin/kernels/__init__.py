@@ -5,7 +5,8 @@
   one pass over the rows (row-driven joint map: coupled rows come free);
 * :mod:`.limits` — wrap into the limits (modulo 2 pi), joint-space distance;
 * :mod:`.lm` — pose error, the damped box-constrained Levenberg-Marquardt step, and the
-  whole multi-start solve of one target or a batch.
+  whole multi-start solve of one target or a batch;
+* :mod:`.measure` — the IK verdict's FK-measured errors and limit test, the target check.
 
 Kernels never see a ``Robot``; the chain's array (:class:`r3kin.chain.Chain` ``model``)
 is their input. Compiled on first use and cached on disk
@@ -16,7 +17,7 @@ from __future__ import annotations
 
 import sys
 
-from . import fk, limits, lm, rotation
+from . import fk, limits, lm, measure, rotation
 from ._jit import KernelCompileError, guard
 
 fk_batch = fk.batch
@@ -29,9 +30,12 @@ uniforms = lm.uniforms_batch
 solve_batch = lm.solve_batch
 solve_batch_parallel = lm.solve_batch_parallel
 sigma_batch = lm.sigma_batch
+measure_batch = measure.measure
+pose_ok = measure.pose_ok
 
 guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_batch_parallel", "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "solve_batch",
-                              "solve_batch_parallel", "sigma_batch"))
+                              "solve_batch_parallel", "sigma_batch",
+                              "measure_batch", "pose_ok"))
 
 __all__ = ["KernelCompileError"]
