@@ -113,14 +113,20 @@ def register(strategy: Strategy) -> Strategy:
 
 
 def _load_strategies() -> None:
-    if all(f"r3kin.ik.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
-        return  # every module imported (and registered) already
-    for mod in _STRATEGY_MODULES:
-        try:
-            importlib.import_module(f"r3kin.ik.{mod}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"r3kin.ik.{mod}":
-                raise
+    global _loaded
+    if _loaded:
+        return
+    if not all(f"r3kin.ik.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
+        for mod in _STRATEGY_MODULES:
+            try:
+                importlib.import_module(f"r3kin.ik.{mod}")
+            except ModuleNotFoundError as exc:
+                if exc.name != f"r3kin.ik.{mod}":
+                    raise
+    _loaded = True  # every module imported (and registered): no look-up per request
+
+
+_loaded = False
 
 
 def word(value: Any, what: str) -> str:

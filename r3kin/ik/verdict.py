@@ -171,16 +171,14 @@ _MODE_CODE = {"pose": 0, "position": 1, "position+yaw": 2}
 def _measure_one(robot: Robot, q: Array, target: Array, mode: str
                  ) -> tuple[float, float, bool] | None:
     """Position error (m), orientation error (rad) and the limit test of one finite ``q``
-    (dof,) against ``target`` (4, 4): one compiled call (:func:`r3kin.kernels.measure_batch`,
-    the batch's loop with one row, so both agree bit for bit); None for a non-finite q."""
-    out = np.empty((1, 3))
-    t = target if target.flags.c_contiguous else np.ascontiguousarray(target)
-    qq = q if q.flags.c_contiguous else np.ascontiguousarray(q)
-    if kernels.measure_batch(qq.reshape(1, -1), t.reshape(1, 4, 4), robot.chain.model,
-                             robot.limits, _MODE_CODE[mode], out):
-        return None
-    p, a, inside = out[0].tolist()
-    return p, a, inside > 0.5
+    (dof,) against ``target`` (4, 4): one compiled call (:func:`r3kin.kernels.measure_one`,
+    the same row kernel as the batch's loop, so both agree bit for bit); None for a
+    non-finite q."""
+    if not (q.flags.c_contiguous and target.flags.c_contiguous):
+        q, target = np.ascontiguousarray(q), np.ascontiguousarray(target)
+    p, a, inside, finite = kernels.measure_one(q, target, robot.chain.model, robot.limits,
+                                               _MODE_CODE[mode])
+    return (p, a, inside) if finite else None
 
 
 def _evaluate_one(robot: Robot, q: Array, pose: Array, target: Array, mode: str,

@@ -31,11 +31,12 @@ solve_batch = lm.solve_batch
 solve_batch_parallel = lm.solve_batch_parallel
 sigma_batch = lm.sigma_batch
 measure_batch = measure.measure
+measure_one = measure.measure_one
 pose_ok = measure.pose_ok
 
 guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_batch_parallel", "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "solve_batch",
                               "solve_batch_parallel", "sigma_batch",
-                              "measure_batch", "pose_ok"))
+                              "measure_batch", "measure_one", "pose_ok"))
 
 __all__ = ["KernelCompileError"]

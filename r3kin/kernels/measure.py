@@ -16,66 +16,89 @@ from ._jit import kernel
 from .fk import chain_pass
 
 
+@kernel(inline=True)
+def measure_row(q: np.ndarray, i: int, t: np.ndarray, model: np.ndarray, limits: np.ndarray,
+                mode: int, pose: np.ndarray) -> tuple[float, float, bool]:
+    """Position error (m), orientation error (rad: the angle of ``R(q)^T R_target`` for
+    ``mode`` 0, pose; 0 for 1, position; the yaw between the projected TCP x axes for 2,
+    position+yaw) and the limit test (``limits`` (dof, 2)) of ``q[i]`` against ``t``
+    (4, 4); ``pose`` (1, 4, 4) is scratch."""
+    none = np.empty((1, 0, 3))
+    chain_pass(q, i, model, 0, pose, np.empty((1, 0, 0)), none, np.empty((1, 0, 3, 3)), none)
+    p = pose[0]
+    dx = p[0, 3] - t[0, 3]
+    dy = p[1, 3] - t[1, 3]
+    dz = p[2, 3] - t[2, 3]
+    pos = math.sqrt(dx * dx + dy * dy + dz * dz)
+    if mode == 0:
+        # M = R(q)^T R_target; angle = atan2(|vee(M - M^T)| / 2, (tr M - 1) / 2)
+        m00 = p[0, 0] * t[0, 0] + p[1, 0] * t[1, 0] + p[2, 0] * t[2, 0]
+        m11 = p[0, 1] * t[0, 1] + p[1, 1] * t[1, 1] + p[2, 1] * t[2, 1]
+        m22 = p[0, 2] * t[0, 2] + p[1, 2] * t[1, 2] + p[2, 2] * t[2, 2]
+        m01 = p[0, 0] * t[0, 1] + p[1, 0] * t[1, 1] + p[2, 0] * t[2, 1]
+        m10 = p[0, 1] * t[0, 0] + p[1, 1] * t[1, 0] + p[2, 1] * t[2, 0]
+        m02 = p[0, 0] * t[0, 2] + p[1, 0] * t[1, 2] + p[2, 0] * t[2, 2]
+        m20 = p[0, 2] * t[0, 0] + p[1, 2] * t[1, 0] + p[2, 2] * t[2, 0]
+        m12 = p[0, 1] * t[0, 2] + p[1, 1] * t[1, 2] + p[2, 1] * t[2, 2]
+        m21 = p[0, 2] * t[0, 1] + p[1, 2] * t[1, 1] + p[2, 2] * t[2, 1]
+        wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
+        rot = math.atan2(0.5 * math.sqrt(wx * wx + wy * wy + wz * wz),
+                         0.5 * (m00 + m11 + m22 - 1.0))
+    elif mode == 2:
+        ax, ay, bx, by = p[0, 0], p[1, 0], t[0, 0], t[1, 0]
+        rot = abs(math.atan2(ax * by - ay * bx, ax * bx + ay * by))
+    else:
+        rot = 0.0
+    inside = True
+    for j in range(q.shape[1]):
+        if not (limits[j, 0] <= q[i, j] <= limits[j, 1]):
+            inside = False
+            break
+    return pos, rot, inside
+
+
+@kernel(inline=True)
+def finite_rows(q: np.ndarray) -> int:
+    """The number of rows of ``q`` (M, dof) holding a NaN or an infinity."""
+    bad = 0
+    for a in range(q.shape[0]):
+        for b in range(q.shape[1]):
+            if not np.isfinite(q[a, b]):
+                bad += 1
+                break
+    return bad
+
+
 @kernel
 def measure(q: np.ndarray, targets: np.ndarray, model: np.ndarray, limits: np.ndarray,
             mode: int, out: np.ndarray) -> int:
-    """Errors of ``q`` (M, dof) against ``targets`` (M, 4, 4) into ``out`` (M, 3):
-    position error (m), orientation error (rad: the angle of ``R(q)^T R_target`` for
-    ``mode`` 0, pose; 0 for 1, position; the yaw of the projected TCP x axes for 2,
-    position+yaw) and 1.0 where ``q`` is within ``limits`` (dof, 2), else 0.0.
+    """:func:`measure_row` of every row of ``q`` (M, dof) against ``targets`` (M, 4, 4)
+    into ``out`` (M, 3): position error, orientation error, 1.0 within the limits else 0.0.
 
     Returns the number of rows of ``q`` holding a NaN or an infinity; when it is not 0 the
     outputs are not written (the caller measures those rows its own way).
     """
-    m_rows = q.shape[0]
-    dof = q.shape[1]
-    for i in range(m_rows):
-        for j in range(dof):
-            if not np.isfinite(q[i, j]):
-                bad = 0
-                for a in range(m_rows):
-                    for b in range(dof):
-                        if not np.isfinite(q[a, b]):
-                            bad += 1
-                            break
-                return bad
+    bad = finite_rows(q)
+    if bad:
+        return bad
     pose = np.empty((1, 4, 4))
-    none = np.empty((1, 0, 3))
-    for i in range(m_rows):
-        chain_pass(q, i, model, 0, pose, np.empty((1, 0, 0)), none, np.empty((1, 0, 3, 3)),
-                   none)
-        p = pose[0]
-        t = targets[i]
-        dx = p[0, 3] - t[0, 3]
-        dy = p[1, 3] - t[1, 3]
-        dz = p[2, 3] - t[2, 3]
-        out[i, 0] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        if mode == 0:
-            # M = R(q)^T R_target; angle = atan2(|vee(M - M^T)| / 2, (tr M - 1) / 2)
-            m00 = p[0, 0] * t[0, 0] + p[1, 0] * t[1, 0] + p[2, 0] * t[2, 0]
-            m11 = p[0, 1] * t[0, 1] + p[1, 1] * t[1, 1] + p[2, 1] * t[2, 1]
-            m22 = p[0, 2] * t[0, 2] + p[1, 2] * t[1, 2] + p[2, 2] * t[2, 2]
-            m01 = p[0, 0] * t[0, 1] + p[1, 0] * t[1, 1] + p[2, 0] * t[2, 1]
-            m10 = p[0, 1] * t[0, 0] + p[1, 1] * t[1, 0] + p[2, 1] * t[2, 0]
-            m02 = p[0, 0] * t[0, 2] + p[1, 0] * t[1, 2] + p[2, 0] * t[2, 2]
-            m20 = p[0, 2] * t[0, 0] + p[1, 2] * t[1, 0] + p[2, 2] * t[2, 0]
-            m12 = p[0, 1] * t[0, 2] + p[1, 1] * t[1, 2] + p[2, 1] * t[2, 2]
-            m21 = p[0, 2] * t[0, 1] + p[1, 2] * t[1, 1] + p[2, 2] * t[2, 1]
-            wx, wy, wz = m21 - m12, m02 - m20, m10 - m01
-            out[i, 1] = math.atan2(0.5 * math.sqrt(wx * wx + wy * wy + wz * wz),
-                                   0.5 * (m00 + m11 + m22 - 1.0))
-        elif mode == 2:
-            ax, ay, bx, by = p[0, 0], p[1, 0], t[0, 0], t[1, 0]
-            out[i, 1] = abs(math.atan2(ax * by - ay * bx, ax * bx + ay * by))
-        else:
-            out[i, 1] = 0.0
-        inside = 1.0
-        for j in range(dof):
-            if not (limits[j, 0] <= q[i, j] <= limits[j, 1]):
-                inside = 0.0
-                break
-        out[i, 2] = inside
+    for i in range(q.shape[0]):
+        p, a, inside = measure_row(q, i, targets[i], model, limits, mode, pose)
+        out[i, 0], out[i, 1], out[i, 2] = p, a, 1.0 if inside else 0.0
     return 0
+
+
+@kernel
+def measure_one(q: np.ndarray, t: np.ndarray, model: np.ndarray, limits: np.ndarray,
+                mode: int) -> tuple[float, float, bool, bool]:
+    """:func:`measure` of one ``q`` (dof,) against ``t`` (4, 4), without output arrays:
+    ``(position error, orientation error, within limits, finite)`` (the first three
+    meaningless when not finite)."""
+    q2 = q.reshape(1, q.shape[0])
+    if finite_rows(q2):
+        return 0.0, 0.0, False, False
+    p, a, inside = measure_row(q2, 0, t, model, limits, mode, np.empty((1, 4, 4)))
+    return p, a, inside, True
 
 
 @kernel
