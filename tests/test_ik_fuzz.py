@@ -11,6 +11,7 @@ from functools import cache
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from search_arms import arm
@@ -66,6 +67,24 @@ def _robot(name: str) -> Robot:
 
 
 _ROBOTS = ["ur5", "brodtmann-fig3-scara", "panda", "search-arm", "telescope", "no-joints"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _compiled_kernels() -> None:
+    """Solve once per robot and strategy before the fuzzers run: a cold numba compile
+    (a fresh clone, as in CI) would otherwise count against the per-example deadline."""
+    from r3kin.ik import STRATEGIES
+
+    for name in _ROBOTS:
+        rob = _robot(name)
+        t = rob.fk(np.zeros(rob.dof))
+        for strategy in [None, *STRATEGIES]:
+            for call in (rob.ik, rob.ik_all):
+                for target in (t, t[None]):
+                    try:
+                        call(target, strategy=strategy)  # reachable: FK of q = 0
+                    except (ValueError, TypeError):
+                        pass  # not applicable, or no such option for this strategy
 
 
 @st.composite
