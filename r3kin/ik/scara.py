@@ -40,6 +40,7 @@ from ..coupling import has_coupling
 from ..geometry._vec import add, m3, mm, mv, scale, v3
 from ..geometry._vec import rot as rot3
 from ..geometry.turn_split import turn_split_one
+from ..kernels.limits import wrap
 from .dispatch import SolverOutput, Strategy, register
 from .names import Ball, ScaraElbow
 from .options import Option
@@ -290,12 +291,7 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
             for j in range(dof):
                 v = (theta[j] - offset[j]) * sign[j]
                 if rotary[j]:  # wrapped by 2 pi into the limits, nearest to ref
-                    v = v + two_pi * np.rint((ref[i, j] - v) / two_pi)
-                    if not lo[j] <= v <= hi[j]:
-                        for kk in (1.0, -1.0, 2.0, -2.0):
-                            if lo[j] <= v + kk * two_pi <= hi[j]:
-                                v = v + kk * two_pi
-                                break
+                    v = wrap(v, ref[i, j], lo[j], hi[j])
                 q[j] = v
                 if not lo[j] <= v <= hi[j]:
                     inside = False

@@ -21,6 +21,7 @@ from numba import njit
 
 from ...geometry._vec import mv
 from ...geometry.turn_split import turn_split_one
+from ...kernels.limits import wrap
 from .semi_kernel import semi_catch
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
@@ -209,17 +210,11 @@ def snap_row(target, th, shape, base, wrist, side_d, side_g, g_mode, g_value,
 def to_source_row(theta, ref, sign, offset, rotary, lo, hi, q):
     """Source values ``q`` of NVO values ``theta``: rotary joints wrapped by 2 pi into
     their limits, nearest ``ref``. Returns whether every joint is inside its limits."""
-    two_pi = 2.0 * math.pi
     inside = True
     for j in range(theta.shape[0]):
         v = (theta[j] - offset[j]) * sign[j]
         if rotary[j]:
-            v = v + two_pi * np.rint((ref[j] - v) / two_pi)
-            if not lo[j] <= v <= hi[j]:
-                for kk in (1.0, -1.0, 2.0, -2.0):
-                    if lo[j] <= v + kk * two_pi <= hi[j]:
-                        v = v + kk * two_pi
-                        break
+            v = wrap(v, ref[j], lo[j], hi[j])
         q[j] = v
         if not lo[j] <= v <= hi[j]:
             inside = False
