@@ -406,12 +406,7 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
         if silhouette is None:
             # No closed-form branch within limits converged (near a singular pose, or the
             # target is unreachable within the limits): fall back to the general solver.
-            sub = numeric.solve_batch(robot, targets[miss], None if q0 is None else
-                                      np.broadcast_to(q0, (n, robot.dof))[miss], **opts)
-            q[miss] = sub.q
-            iters[miss] = sub.iterations
-            for j, t in enumerate(miss):
-                reasons[t] = sub.reason[j] + " (numeric fallback)"
+            numeric.fill_rows(robot, targets, q0, miss, q, iters, reasons, opts)
         else:
             for t in miss:
                 reasons[t] = f"silhouette {silhouette!r} has no solution within limits"

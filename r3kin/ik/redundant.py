@@ -505,12 +505,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     iters = np.zeros(n, dtype=np.int64)
     miss = np.flatnonzero(~found)
     if miss.size and want is None and held_fixed is None and redundancy == "hold":
-        sub = numeric.solve_batch(robot, targets[miss], None if q0 is None else
-                                  np.broadcast_to(q0, (n, robot.dof))[miss], **opts)
-        q[miss] = sub.q
-        iters[miss] = sub.iterations
-        for i, t in enumerate(miss):
-            reasons[t] = sub.reason[i] + " (numeric fallback)"
+        numeric.fill_rows(robot, targets, q0, miss, q, iters, reasons, opts)
     else:
         for t in miss:
             reasons[t] = (f"no branch within limits with redundancy {redundancy!r}"

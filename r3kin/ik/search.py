@@ -223,12 +223,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     iters = np.zeros(n, dtype=np.int64)
     miss = np.flatnonzero(~found)
     if miss.size and silhouette is None:
-        sub = numeric.solve_batch(robot, targets[miss], None if q0 is None else
-                                  np.broadcast_to(q0, (n, 6))[miss], **options)
-        out_q[miss] = sub.q
-        iters[miss] = sub.iterations
-        for i, t in enumerate(miss):
-            reasons[t] = sub.reason[i] + " (numeric fallback)"
+        numeric.fill_rows(robot, targets, q0, miss, out_q, iters, reasons, options)
     else:
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
