@@ -55,7 +55,7 @@ def numpy_poe(robot: r3kin.Robot) -> Callable[[np.ndarray], np.ndarray]:
     home[:3, :3] = chain.tool
     home[:3, 3] = fwd.points[-1]
     # Screw j: rotation about home axis u_k through its point at mechanical zero.
-    joints = [(chain.u[k], fwd.points[0, k]) for k in chain.joint_row]
+    joints = [(chain.u[k], fwd.points[k]) for k in chain.joint_row]
 
     def poe(q: np.ndarray) -> np.ndarray:
         n = q.shape[0]
@@ -233,20 +233,26 @@ def main() -> None:
     # Single-call latency
     q1 = q[0]
     calls = 2000
-    t0 = time.perf_counter()
-    for _ in range(calls):
-        robot.fk(q1)
-    lat = (time.perf_counter() - t0) / calls
+
+    def per_call(fn: Callable[[], object]) -> float:
+        """Best of 7 loops of ``calls`` calls (after a warm-up), seconds per call."""
+        fn()
+        best = float("inf")
+        for _ in range(7):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                fn()
+            best = min(best, (time.perf_counter() - t0) / calls)
+        return best
+
+    lat = per_call(lambda: robot.fk(q1))
     print(f"\nsingle-call latency: r3kin Robot.fk {lat * 1e6:.2f} us", end="")
     if pin_run is not None:
         import pinocchio as pin
 
         model, data, _fid, x = pin_run[2]
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            pin.forwardKinematics(model, data, x)
-            pin.updateFramePlacements(model, data)
-        pl = (time.perf_counter() - t0) / calls
+        fkin, update = pin.forwardKinematics, pin.updateFramePlacements
+        pl = per_call(lambda: (fkin(model, data, x), update(model, data)))
         print(f"; Pinocchio forwardKinematics + updateFramePlacements {pl * 1e6:.2f} us "
               f"(r3kin / Pinocchio {lat / pl:.2f}x)")
     else:

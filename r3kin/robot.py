@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import kinematics
+from . import kernels, kinematics
 from .chain import Array, Chain, compile_chain
 from .ik import IKResult, IKSolutions, solve, solve_all, solve_all_batch
 from .table import NvoTable
@@ -28,6 +28,8 @@ if TYPE_CHECKING:
 
 
 _F64 = np.dtype(np.float64)
+_STRIDE = (8,)  # one float64 after the other
+_POSE = (4, 4)
 
 
 class Robot:
@@ -190,10 +192,13 @@ class Robot:
     # -- kinematics --------------------------------------------------------------------
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
-        if (type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._one
-                and not check_limits and q.flags.c_contiguous):
-            # one configuration as the kernel wants it: no further conversion
-            return kinematics.tcp(self.chain, q.reshape(1, self._dof))[0]
+        if (type(q) is np.ndarray and q.shape == self._one and q.dtype is _F64
+                and q.strides == _STRIDE and not check_limits):
+            # one contiguous configuration as the kernel wants it: no conversion at all
+            out = np.empty(_POSE)
+            if kernels.fk_tcp_one(q, self.chain.model, out):
+                kinematics.raise_not_finite(q)
+            return out
         flat, lead = self._q(q, check_limits)
         out = kinematics.tcp(self.chain, flat)
         return out[0] if not lead else out.reshape(*lead, 4, 4)

@@ -22,6 +22,7 @@ from ._jit import KernelCompileError, guard
 
 fk_batch = fk.batch
 fk_tcp = fk.tcp
+fk_tcp_one = fk.tcp_one
 fk_batch_parallel = fk.batch_parallel
 r3_batch = rotation._r3_batch
 log_batch = rotation._log_batch
@@ -37,6 +38,7 @@ pose_ok = measure.pose_ok
 guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_batch_parallel", "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "solve_batch",
                               "solve_batch_parallel", "sigma_batch",
-                              "measure_batch", "measure_one", "pose_ok"))
+                              "measure_batch", "measure_one", "pose_ok"),
+      exact=("fk_tcp_one",))
 
 __all__ = ["KernelCompileError"]

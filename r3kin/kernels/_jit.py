@@ -36,12 +36,24 @@ def _cached_on_disk(disp: Any) -> bool:
         return True
 
 
-def guard(module: Any, names: tuple[str, ...]) -> None:
+def _entry(disp: Any) -> Any:
+    """The compiled entry of ``disp``'s one overload (no type resolution per call, ~0.2 us
+    less than the dispatcher), or the dispatcher when numba's internals differ."""
+    try:
+        (only,) = disp.overloads.values()
+        return only.entry_point
+    except (AttributeError, ValueError):
+        return disp
+
+
+def guard(module: Any, names: tuple[str, ...], exact: tuple[str, ...] = ()) -> None:
     """Wrap the dispatchers ``names`` of ``module``: the first call of each prints
     "compiling kernels (once)…" to stderr when numba has no disk cache for it, and raises
     :class:`KernelCompileError` (one line, naming numba) when compilation fails. After a
-    successful first call the module attribute is the bare dispatcher again (no cost)."""
-    for name in names:
+    successful first call the module attribute is the bare dispatcher again (no cost), or,
+    for the names in ``exact``, its compiled entry: those are called with one signature
+    only (their callers check types, layout and shape first)."""
+    for name in names + exact:
         disp = getattr(module, name)
 
         def first(*args: Any, _d: Any = disp, _n: str = name) -> Any:
@@ -56,7 +68,7 @@ def guard(module: Any, names: tuple[str, ...]) -> None:
                 raise KernelCompileError(
                     f"numba {numba.__version__} could not compile r3kin kernel {_n!r}: {line}"
                 ) from None
-            setattr(module, _n, _d)
+            setattr(module, _n, _entry(_d) if _n in exact else _d)
             return out
 
         first.__name__ = name

@@ -113,11 +113,12 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
 
 @kernel(inline=True)
 def not_finite(q: np.ndarray, i: int) -> int:
-    """1 if ``q[i]`` holds a NaN or an infinity, else 0."""
+    """1 if ``q[i]`` holds a NaN or an infinity, else 0 (``x * 0`` is 0 for every finite
+    ``x``, NaN otherwise: one multiply-add per value, no branch)."""
+    s = 0.0
     for j in range(q.shape[1]):
-        if not np.isfinite(q[i, j]):
-            return 1
-    return 0
+        s += q[i, j] * 0.0
+    return 0 if s == 0.0 else 1
 
 
 @kernel
@@ -151,3 +152,14 @@ def tcp(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
     ``Robot.fk``: dispatch costs per argument)."""
     pts = np.empty((1, 0, 3))
     return batch(q, model, pose, np.empty((1, 0, 0)), pts, np.empty((1, 0, 3, 3)), pts)
+
+
+@kernel
+def tcp_one(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
+    """:func:`tcp` for one configuration ``q`` (dof,) into ``pose`` (4, 4): the same pass,
+    viewed as a batch of one inside the kernel (``Robot.fk``'s single-call path)."""
+    q2 = q.reshape((1, q.shape[0]))
+    pts = np.empty((1, 0, 3))
+    chain_pass(q2, 0, model, 0, pose.reshape((1, 4, 4)), np.empty((1, 0, 0)), pts,
+               np.empty((1, 0, 3, 3)), pts)
+    return not_finite(q2, 0)
