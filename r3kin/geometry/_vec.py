@@ -11,6 +11,8 @@ import math
 
 from numba import njit
 
+from ..kernels.rotation import r3
+
 
 @njit(cache=True)
 def dot(a, b):
@@ -43,26 +45,17 @@ def norm(a):
 
 
 @njit(cache=True)
-def rotv(k, a, p):
-    """``R(k, a) p`` by Rodrigues' formula."""
-    c = math.cos(a)
-    s = math.sin(a)
-    kp = dot(k, p) * (1.0 - c)
-    x = cross(k, p)
-    return (p[0] * c + x[0] * s + k[0] * kp, p[1] * c + x[1] * s + k[1] * kp,
-            p[2] * c + x[2] * s + k[2] * kp)
+def rot(k, a):
+    """The rotation matrix ``R(k, a)`` (rows): the package's one Rodrigues formula,
+    :func:`r3kin.kernels.rotation.r3`, as three row tuples."""
+    m = r3(k[0], k[1], k[2], math.cos(a), math.sin(a))
+    return ((m[0], m[1], m[2]), (m[3], m[4], m[5]), (m[6], m[7], m[8]))
 
 
 @njit(cache=True)
-def rot(k, a):
-    """The rotation matrix ``R(k, a)`` (rows)."""
-    c = math.cos(a)
-    s = math.sin(a)
-    v = 1.0 - c
-    x, y, z = k
-    return ((c + x * x * v, x * y * v - z * s, x * z * v + y * s),
-            (y * x * v + z * s, c + y * y * v, y * z * v - x * s),
-            (z * x * v - y * s, z * y * v + x * s, c + z * z * v))
+def rotv(k, a, p):
+    """``R(k, a) p``."""
+    return mv(rot(k, a), p)
 
 
 @njit(cache=True)
