@@ -336,3 +336,13 @@ def test_path_from_q0_starts_at_q0_or_says_why(tmp_path):
     import json
 
     assert "step 0 is not q0" in json.loads(out.read_text())["start"]
+
+
+def test_a_strategy_that_does_not_apply_names_those_that_do():
+    robot = r3kin.load("ur5")
+    target = robot.fk(np.full(6, 0.3))
+    usable = [s for s in r3kin.ik.STRATEGIES if r3kin.ik.STRATEGIES[s].applies(robot)]
+    assert "analytic" in usable and "scara" not in usable
+    with pytest.raises(ValueError, match="'scara'.*does not apply to robot 'ur5'") as err:
+        robot.ik(target, strategy="scara")
+    assert all(name in str(err.value) for name in usable)

@@ -379,7 +379,9 @@ def _pick(robot: Robot, strategy: str | None) -> Strategy:
     if strategy is not None and strategy != "auto":
         strat = _known(strategy)
         if not strat.applies(robot):
-            raise ValueError(f"IK strategy {strategy!r} does not apply to robot "
-                             f"{robot.name!r}: {strat.description}")
+            usable = [s.name for s in STRATEGIES.values() if s.applies(robot)]
+            raise ValueError(f"IK strategy {strategy!r} ({strat.description}) does not apply "
+                             f"to robot {robot.name!r}; strategies that do: "
+                             f"{', '.join(usable) or 'none'}")
         return strat
     return _auto_chain(robot)[0]
