@@ -9,7 +9,7 @@ import numpy as np
 from r3kin import NvoTable, Robot, Row
 
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting",
-         "spherical-shoulder")
+         "spherical-shoulder", "spherical-general", "shoulder-general")
 
 
 def _unit(rng: np.random.Generator) -> np.ndarray:
@@ -28,6 +28,10 @@ def random_arm(kind: str, rng: np.random.Generator, antiparallel: bool = True
         h[2], h[3] = sgn[2] * h[1], sgn[3] * h[1]
         w = o[4] + rng.normal(scale=0.2) * h[4]  # axes 5 and 6 meet in w
         o[5] = w + rng.normal(scale=0.2) * h[5]
+    elif kind == "shoulder-general":
+        c = rng.normal(scale=0.5, size=3)  # the shoulder centre, offsets along axes 1-3
+        for j in (0, 1, 2):
+            o[j] = c + rng.normal(scale=0.2) * h[j]
     else:
         w = rng.normal(scale=0.5, size=3)  # the wrist centre, offsets along axes 4-6
         for j in (3, 4, 5):
@@ -37,7 +41,7 @@ def random_arm(kind: str, rng: np.random.Generator, antiparallel: bool = True
         elif kind == "spherical-intersecting":
             d = rng.normal(scale=0.3, size=3)
             o[1], o[2] = d + rng.normal(scale=0.2) * h[1], d + rng.normal(scale=0.2) * h[2]
-        else:
+        elif kind == "spherical-shoulder":
             c = rng.normal(scale=0.3, size=3)
             o[0], o[1] = c + rng.normal(scale=0.2) * h[0], c + rng.normal(scale=0.2) * h[1]
     return h, np.diff(o, axis=0, prepend=np.zeros((1, 3)))

@@ -116,8 +116,10 @@ def _reduction(chain: Any) -> Reduction | None:
         return None
     h, o = analytic.home_axes(chain)
     m = analytic.home_pose(chain)
-    for tol in (GEOMETRY_TOL, APPROX_TOL):
-        mid = _middle(h, o, m, tol)
+    # The SP5 families (general=True) only when no other family fits any hold.
+    for general, tol in ((False, GEOMETRY_TOL), (False, APPROX_TOL), (True, GEOMETRY_TOL),
+                         (True, APPROX_TOL)):
+        mid = None if general else _middle(h, o, m, tol)
         if mid is not None:
             return mid
         for joint in (6, 0):
@@ -127,7 +129,7 @@ def _reduction(chain: Any) -> Reduction | None:
                 home = m if (joint == 0 and not backwards) else np.eye(4)
                 hh = -h[order] if backwards else h[order]
                 fam = families.detect_family(hh, _offsets(np.vstack([o[order], home[:3, 3]])),
-                                             tol)
+                                             tol, general)
                 if fam is not None:
                     br = BRANCHES[:, ::-1] if backwards else BRANCHES
                     return Reduction(joint, 6 - joint, backwards, tuple(order), fam,

@@ -18,7 +18,12 @@ target outside a branch's reach still gets that branch's least-squares angles
 * ``"three-parallel"`` — axes 2, 3, 4 parallel, 5 and 6 meet (UR type);
 * ``"spherical-parallel"`` — axes 4-6 meet in a point, 2 and 3 parallel (PUMA, KUKA, ABB);
 * ``"spherical-intersecting"`` — spherical wrist, axes 2 and 3 meet (Kinova Jaco type);
-* ``"spherical-shoulder"`` — spherical wrist, axes 1 and 2 meet.
+* ``"spherical-shoulder"`` — spherical wrist, axes 1 and 2 meet;
+* ``"spherical-general"`` — spherical wrist, no pair of axes 1-3 as above (SP5);
+* ``"shoulder-general"`` — axes 1-3 meet in a point (a spherical shoulder), no spherical
+  wrist (SP5 read from the tool).
+
+The two SP5 families come last: an arm that also fits one of the others gets that one.
 """
 
 from __future__ import annotations
@@ -31,7 +36,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
-from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+from . import (
+    shoulder_general,
+    spherical_general,
+    spherical_intersecting,
+    spherical_parallel,
+    spherical_shoulder,
+    three_parallel,
+)
 
 Array = NDArray[Any]
 
@@ -44,6 +56,8 @@ KERNELS: dict[str, Callable[..., None]] = {
     "spherical-parallel": spherical_parallel.solve_kernel,
     "spherical-intersecting": spherical_intersecting.solve_kernel,
     "spherical-shoulder": spherical_shoulder.solve_kernel,
+    "spherical-general": spherical_general.solve_kernel,
+    "shoulder-general": shoulder_general.solve_kernel,
 }
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
@@ -69,10 +83,12 @@ def _offsets(o: Array) -> Array:
     return np.ascontiguousarray(np.diff(o, axis=0, prepend=np.zeros((1, 3))))
 
 
-def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL) -> Family | None:
+def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL, general: bool = True
+                  ) -> Family | None:
     """The closed-form family of the arm ``(H, P)`` (see the module docstring), or None.
 
-    ``tol`` (m, and sine of an angle) decides "parallel" and "meet"."""
+    ``tol`` (m, and sine of an angle) decides "parallel" and "meet"; ``general=False``
+    leaves out the two SP5 families."""
     h = np.ascontiguousarray(H, dtype=float)
     p = np.ascontiguousarray(P, dtype=float)
     if h.shape != (6, 3) or p.shape != (7, 3):
@@ -87,23 +103,26 @@ def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL) -> Family | None:
         o = o.copy()
         o[4] = o[5] = c1[4]
         return Family("three-parallel", h, _offsets(o))
-    if not (meets[3] and not par[4]):
-        return None
     w = c1[3]
-    d6 = np.linalg.norm(np.cross(w - o[5], h[5]))
-    if d6 > tol:
-        return None
+    if not (meets[3] and not par[4]) or np.linalg.norm(np.cross(w - o[5], h[5])) > tol:
+        c = c1[0]  # no spherical wrist: a spherical shoulder?
+        if (not general or not meets[0] or par[1] or np.linalg.norm(np.cross(h[0], h[2])) <= tol
+                or np.linalg.norm(np.cross(c - o[2], h[2])) > tol):
+            return None  # (axes 1 and 3 on one line: five degrees of freedom)
+        o = o.copy()
+        o[0] = o[1] = o[2] = c
+        return Family("shoulder-general", h, _offsets(o))
     o = o.copy()
     o[3] = o[4] = o[5] = w
-    if par[1] and not par[0]:
-        return Family("spherical-parallel", h, _offsets(o))
+    if par[1]:  # (axes 1-3 parallel: the wrist centre cannot leave a cylinder)
+        return None if par[0] else Family("spherical-parallel", h, _offsets(o))
     if meets[0]:
         o[0] = o[1] = c1[0]
         return Family("spherical-shoulder", h, _offsets(o))
     if meets[1]:
         o[1] = o[2] = c1[1]
         return Family("spherical-intersecting", h, _offsets(o))
-    return None
+    return Family("spherical-general", h, _offsets(o)) if general else None
 
 
 def solve(family: Family, targets: Any) -> tuple[Array, Array]:
@@ -124,7 +143,8 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
 
 
 #: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
-KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder")
+KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder",
+         "spherical-general", "shoulder-general")
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:

@@ -27,11 +27,18 @@ from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
-from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+from . import (
+    shoulder_general,
+    spherical_general,
+    spherical_intersecting,
+    spherical_parallel,
+    spherical_shoulder,
+    three_parallel,
+)
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
 KIND_CODES = {"three-parallel": 0, "spherical-parallel": 1, "spherical-intersecting": 2,
-              "spherical-shoulder": 3}
+              "spherical-shoulder": 3, "spherical-general": 4, "shoulder-general": 5}
 
 TWO_PI = 2.0 * math.pi
 
@@ -45,8 +52,12 @@ def _family_solve(kind: int, h: np.ndarray, p: np.ndarray, t: np.ndarray, q: np.
         spherical_parallel.solve_kernel(h, p, t, q, ok)
     elif kind == 2:
         spherical_intersecting.solve_kernel(h, p, t, q, ok)
-    else:
+    elif kind == 3:
         spherical_shoulder.solve_kernel(h, p, t, q, ok)
+    elif kind == 4:
+        spherical_general.solve_kernel(h, p, t, q, ok)
+    else:
+        shoulder_general.solve_kernel(h, p, t, q, ok)
 
 
 @kernel(inline=True)

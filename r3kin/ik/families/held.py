@@ -14,7 +14,14 @@ import numpy as np
 from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
-from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+from . import (
+    shoulder_general,
+    spherical_general,
+    spherical_intersecting,
+    spherical_parallel,
+    spherical_shoulder,
+    three_parallel,
+)
 
 
 @njit(cache=True)
@@ -25,8 +32,12 @@ def _solve(kind, h, p, x, i, q, ok):
         spherical_parallel.solve_one(h, p, x, i, q, ok)
     elif kind == 2:
         spherical_intersecting.solve_one(h, p, x, i, q, ok)
-    else:
+    elif kind == 3:
         spherical_shoulder.solve_one(h, p, x, i, q, ok)
+    elif kind == 4:
+        spherical_general.solve_one(h, p, x, i, q, ok)
+    else:
+        shoulder_general.solve_one(h, p, x, i, q, ok)
 
 
 @njit(cache=True)
