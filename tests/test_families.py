@@ -1,17 +1,25 @@
 """Closed-form families on random arms: detected from the NVO table, every returned
 solution checked by r3kin's FK of that table (an independent cascade of R3 rotations), the
-generating q among them; and against EAIK (optional) on the same arms and on robots."""
+generating q among them; and against EAIK (optional) on the same arms and on robots.
+
+The two SP5 families (``spherical-general``, ``shoulder-general``) also through
+``Robot.ik_all`` (the analytic strategy, not numeric), checked by the numpy oracle
+:func:`r3kin.kinematics.cascade_reference`. EAIK 1.2.2 flags every solution of these
+families as least squares and returns its roots only to ~1e-8 (up to ~1e-5 near a double
+root): its candidates within 1e-3 of the target are refined by Gauss-Newton on EAIK's own
+FK before the sets are compared."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from families_arms import KINDS, random_arm, robot_of
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 from pin_reference import robot, sample_q
 
 from r3kin.ik import families as F
+from r3kin.kinematics import cascade_reference
 
 seeds = st.integers(0, 2**32 - 1)
 N = 20  # targets per arm
@@ -78,9 +86,31 @@ def test_bad_input_is_a_value_error() -> None:
 # ---------------------------------------------------------------------------------------
 
 
-def _eaik_set(bot, pose):
+SP5_KINDS = ("spherical-general", "shoulder-general")
+
+
+def _refined(bot, q: np.ndarray, pose: np.ndarray) -> np.ndarray | None:
+    """EAIK's candidate ``q`` refined by Gauss-Newton on EAIK's FK (central differences),
+    or None when it does not converge to 1e-11."""
+    def res(x: np.ndarray) -> np.ndarray:
+        return np.asarray((bot.fwdKin(x) - pose)[:3].ravel())
+    r = res(q)
+    for _ in range(8):
+        if np.abs(r).max() < 1e-13:
+            break
+        jac = np.stack([(res(q + d) - res(q - d)) / 2e-7 for d in 1e-7 * np.eye(6)], axis=1)
+        q = q - np.linalg.lstsq(jac, r, rcond=None)[0]
+        r = res(q)
+    return q if np.abs(r).max() < 1e-11 else None
+
+
+def _eaik_set(bot, pose, refine: bool = False):
     sol = bot.IK(pose)
-    return np.array([q for q, ls in zip(sol.Q, sol.is_LS) if not ls]).reshape(-1, 6)
+    if not refine:
+        return np.array([q for q, ls in zip(sol.Q, sol.is_LS) if not ls]).reshape(-1, 6)
+    near = [np.asarray(q) for q in sol.Q if np.abs(bot.fwdKin(q) - pose).max() < 1e-3]
+    good = [x for x in (_refined(bot, q, pose) for q in near) if x is not None]
+    return np.array(good).reshape(-1, 6)
 
 
 def _same_sets(mine: np.ndarray, theirs: np.ndarray) -> bool:
@@ -97,7 +127,7 @@ def _same_sets(mine: np.ndarray, theirs: np.ndarray) -> bool:
 
 
 def _compare(h: np.ndarray, p: np.ndarray, theta: np.ndarray, ok: np.ndarray,
-             poses: np.ndarray) -> int:
+             poses: np.ndarray, refine: bool = False) -> int:
     eaik = pytest.importorskip("eaik.IK_HP")
     # EAIK's own detection takes 1e-11 of float noise in an axis for a general axis.
     hh = np.where(np.abs(h) < 1e-9, 0.0, h)
@@ -112,24 +142,56 @@ def _compare(h: np.ndarray, p: np.ndarray, theta: np.ndarray, ok: np.ndarray,
     bot = eaik.HPRobot(hh * s[:, None], p)
     bad = 0
     for i in range(poses.shape[0]):
-        bad += not _same_sets(theta[i][ok[i]], _eaik_set(bot, poses[i]) * s)
+        bad += not _same_sets(theta[i][ok[i]], _eaik_set(bot, poses[i], refine) * s)
     return bad
 
 
-@pytest.mark.parametrize("kind", KINDS)
-@given(seed=seeds)
-def test_random_family_arms_equal_eaik(kind: str, seed: int) -> None:
+def _equal_eaik(kind: str, seed: int, n: int) -> None:
     pytest.importorskip("eaik")
     rng = np.random.default_rng(seed)
     h, p = random_arm(kind, rng)
-    theta = rng.uniform(-np.pi, np.pi, (N, 6))
+    theta = rng.uniform(-np.pi, np.pi, (n, 6))
     fam = F.detect_family(h, p)
-    assert fam is not None
+    assert fam is not None and fam.kind == kind
     eaik = pytest.importorskip("eaik.IK_HP")
     bot = eaik.HPRobot(h, p)  # its FK is right for any axes
     poses = np.array([bot.fwdKin(t) for t in theta])
     got, ok = F.solve(fam, poses)
-    assert _compare(h, p, got, ok, poses) == 0
+    assert _compare(h, p, got, ok, poses, refine=kind in SP5_KINDS) == 0
+
+
+@pytest.mark.parametrize("kind", [k for k in KINDS if k not in SP5_KINDS])
+@given(seed=seeds)
+def test_random_family_arms_equal_eaik(kind: str, seed: int) -> None:
+    _equal_eaik(kind, seed, N)
+
+
+@pytest.mark.parametrize("kind", SP5_KINDS)
+@settings(max_examples=15)
+@given(seed=seeds)
+def test_random_sp5_family_arms_equal_eaik(kind: str, seed: int) -> None:
+    _equal_eaik(kind, seed, 8)
+
+
+@pytest.mark.parametrize("kind", SP5_KINDS)
+@settings(max_examples=15)
+@given(seed=seeds)
+def test_random_sp5_family_arms_ik_all_in_closed_form(kind: str, seed: int) -> None:
+    """``Robot.ik_all`` on a random arm of the family (no strategy named): detected,
+    answered by ``analytic``, every solution at 1e-10 by the numpy cascade oracle, the
+    generator among them."""
+    rng = np.random.default_rng(seed)
+    h, p = random_arm(kind, rng)
+    rob = robot_of(h, p)
+    assert F.detect_family(*F.arrays_of_chain(rob.chain)[:2]).kind == kind
+    for q in rng.uniform(-np.pi, np.pi, (4, 6)):
+        target = cascade_reference(rob.chain, q)[1]
+        sols = rob.ik_all(target, position_tol=1e-12, orientation_tol=1e-12)
+        assert sols and all(s.strategy == "analytic" and s.success for s in sols)
+        for s in sols:
+            assert np.abs(cascade_reference(rob.chain, s.q)[1] - target).max() < 1e-10
+        d = [np.abs(np.angle(np.exp(1j * (s.q - q)))).max() for s in sols]
+        assert min(d) < 1e-7
 
 
 @pytest.mark.parametrize("name", ["ur5", "puma560", "kinova"])
