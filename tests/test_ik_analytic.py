@@ -46,7 +46,8 @@ def test_structure_detected_from_the_chain(name: str) -> None:
 
 def test_structure_rejects_other_chains() -> None:
     assert analytic.structure(robot("panda")) is None  # 7 axes
-    assert analytic.structure(_intersect23(1e-3)) is None  # axes 2/3 no longer meet
+    general = analytic.structure(_intersect23(1e-3))  # axes 2/3 no longer meet: SP5
+    assert general is not None and general.case == "general"
     st = analytic.structure(_intersect23())
     assert st is not None and st.case == "intersect-23"
 
