@@ -48,12 +48,13 @@ def random_arm(kind: str, rng: np.random.Generator, antiparallel: bool = True
 
 
 def robot_of(h: np.ndarray, p: np.ndarray, name: str = "random-family-arm") -> Robot:
-    """The arm as an NVO table: a zero-length rotary row per joint, fixed rows between."""
+    """The arm (``h`` (n, 3), ``p`` (n + 1, 3)) as an NVO table: a zero-length rotary row
+    per joint, fixed rows between."""
     rows = []
-    for j in range(7):
+    for j in range(len(p)):
         n = float(np.linalg.norm(p[j]))
         if n > 0.0:
             rows.append(Row.fixed(p[j] / n, n))
-        if j < 6:
+        if j < len(h):
             rows.append(Row.rotary(h[j], 0.0, f"j{j + 1}"))
     return Robot(NvoTable(rows=tuple(rows), name=name))

@@ -206,3 +206,26 @@ def test_robots_equal_eaik(name: str) -> None:
     # EAIK on the canonical (H, P) — its own detection on the raw one may differ by the
     # 5e-13 m by which Kinova's axis 6 misses the wrist point.
     assert _compare(fam.H, fam.P, theta, ok, tt) == 0
+
+
+@settings(max_examples=5)
+@given(seed=seeds)
+def test_redundant_holds_a_joint_for_an_sp5_family(seed: int) -> None:
+    """A random 7R arm with a spherical wrist (axes 5-7 meet) and general axes 1-4: no
+    other family fits any hold, so ``redundant`` holds joint 1 and solves the six others as
+    ``spherical-general``; every solution reproduces the target (numpy cascade oracle)."""
+    from r3kin.ik import reduction
+
+    rng = np.random.default_rng(seed)
+    h7, p7 = random_arm("spherical-general", rng)
+    h = np.vstack([random_arm("spherical-general", rng)[0][:1], h7])  # a general axis 0
+    p = np.vstack([rng.normal(scale=0.3, size=(1, 3)), p7])
+    rob = robot_of(h, p)
+    red = reduction.reduction(rob)
+    assert red is not None and red.kind == "spherical-general" and red.joint == 0
+    q = rng.uniform(-np.pi, np.pi, 7)
+    target = cascade_reference(rob.chain, q)[1]
+    sols = rob.ik_all(target, strategy="redundant", position_tol=1e-12, orientation_tol=1e-12)
+    assert sols and all(s.strategy == "redundant" for s in sols)
+    for s in sols:
+        assert np.abs(cascade_reference(rob.chain, s.q)[1] - target).max() < 1e-10
