@@ -9,7 +9,8 @@ import numpy as np
 from r3kin import NvoTable, Robot, Row
 
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting",
-         "spherical-shoulder", "spherical-general", "shoulder-general")
+         "spherical-shoulder", "spherical-general", "shoulder-general",
+         "three-inner-parallel", "mirrored-three-parallel", "mirrored-three-inner-parallel")
 
 
 def _unit(rng: np.random.Generator) -> np.ndarray:
@@ -28,6 +29,14 @@ def random_arm(kind: str, rng: np.random.Generator, antiparallel: bool = True
         h[2], h[3] = sgn[2] * h[1], sgn[3] * h[1]
         w = o[4] + rng.normal(scale=0.2) * h[4]  # axes 5 and 6 meet in w
         o[5] = w + rng.normal(scale=0.2) * h[5]
+    elif kind == "three-inner-parallel":
+        h[2], h[3] = sgn[2] * h[1], sgn[3] * h[1]
+    elif kind == "mirrored-three-inner-parallel":
+        h[3], h[4] = sgn[3] * h[2], sgn[4] * h[2]
+    elif kind == "mirrored-three-parallel":
+        h[3], h[4] = sgn[3] * h[2], sgn[4] * h[2]
+        c = o[1] + rng.normal(scale=0.2) * h[1]  # axes 1 and 2 meet in c
+        o[0] = c + rng.normal(scale=0.2) * h[0]
     elif kind == "shoulder-general":
         c = rng.normal(scale=0.5, size=3)  # the shoulder centre, offsets along axes 1-3
         for j in (0, 1, 2):

@@ -2,12 +2,14 @@
 solution checked by r3kin's FK of that table (an independent cascade of R3 rotations), the
 generating q among them; and against EAIK (optional) on the same arms and on robots.
 
-The two SP5 families (``spherical-general``, ``shoulder-general``) also through
-``Robot.ik_all`` (the analytic strategy, not numeric), checked by the numpy oracle
-:func:`r3kin.kinematics.cascade_reference`. EAIK 1.2.2 flags every solution of these
-families as least squares and returns its roots only to ~1e-8 (up to ~1e-5 near a double
-root): its candidates within 1e-3 of the target are refined by Gauss-Newton on EAIK's own
-FK before the sets are compared."""
+The families detected last (SP5: ``spherical-general``, ``shoulder-general``; SP6:
+``three-inner-parallel``; the mirrored three-parallel ones) also through ``Robot.ik_all``
+(the analytic strategy, not numeric), checked by the numpy oracle
+:func:`r3kin.kinematics.cascade_reference`. EAIK 1.2.2 flags every solution of the SP5
+families as least squares and returns their roots only to ~1e-8 (up to ~1e-5 near a
+double root), and its least-squares flags of the others miss now and then: for these
+families its candidates within 1e-3 of the target are refined by Gauss-Newton on EAIK's
+own FK before the sets are compared."""
 
 from __future__ import annotations
 
@@ -86,7 +88,9 @@ def test_bad_input_is_a_value_error() -> None:
 # ---------------------------------------------------------------------------------------
 
 
-SP5_KINDS = ("spherical-general", "shoulder-general")
+#: The families detected last (SP5, SP6 and the mirrored ones).
+LATE_KINDS = ("spherical-general", "shoulder-general", "three-inner-parallel",
+              "mirrored-three-parallel", "mirrored-three-inner-parallel")
 
 
 def _refined(bot, q: np.ndarray, pose: np.ndarray) -> np.ndarray | None:
@@ -157,26 +161,26 @@ def _equal_eaik(kind: str, seed: int, n: int) -> None:
     bot = eaik.HPRobot(h, p)  # its FK is right for any axes
     poses = np.array([bot.fwdKin(t) for t in theta])
     got, ok = F.solve(fam, poses)
-    assert _compare(h, p, got, ok, poses, refine=kind in SP5_KINDS) == 0
+    assert _compare(h, p, got, ok, poses, refine=kind in LATE_KINDS) == 0
 
 
-@pytest.mark.parametrize("kind", [k for k in KINDS if k not in SP5_KINDS])
+@pytest.mark.parametrize("kind", [k for k in KINDS if k not in LATE_KINDS])
 @given(seed=seeds)
 def test_random_family_arms_equal_eaik(kind: str, seed: int) -> None:
     _equal_eaik(kind, seed, N)
 
 
-@pytest.mark.parametrize("kind", SP5_KINDS)
+@pytest.mark.parametrize("kind", LATE_KINDS)
 @settings(max_examples=15)
 @given(seed=seeds)
-def test_random_sp5_family_arms_equal_eaik(kind: str, seed: int) -> None:
+def test_random_late_family_arms_equal_eaik(kind: str, seed: int) -> None:
     _equal_eaik(kind, seed, 8)
 
 
-@pytest.mark.parametrize("kind", SP5_KINDS)
+@pytest.mark.parametrize("kind", LATE_KINDS)
 @settings(max_examples=15)
 @given(seed=seeds)
-def test_random_sp5_family_arms_ik_all_in_closed_form(kind: str, seed: int) -> None:
+def test_random_late_family_arms_ik_all_in_closed_form(kind: str, seed: int) -> None:
     """``Robot.ik_all`` on a random arm of the family (no strategy named): detected,
     answered by ``analytic``, every solution at 1e-10 by the numpy cascade oracle, the
     generator among them."""

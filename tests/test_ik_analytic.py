@@ -47,7 +47,7 @@ def test_structure_detected_from_the_chain(name: str) -> None:
 def test_structure_rejects_other_chains() -> None:
     assert analytic.structure(robot("panda")) is None  # 7 axes
     general = analytic.structure(_intersect23(1e-3))  # axes 2/3 no longer meet: SP5
-    assert general is not None and general.case == "general"
+    assert general is not None and general.kind == "spherical-general"
     st = analytic.structure(_intersect23())
     assert st is not None and st.case == "intersect-23"
 

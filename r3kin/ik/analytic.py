@@ -9,10 +9,11 @@ The structure is read from the chain at mechanical zero (home axes ``h_j`` and a
   joints 2-4 and a planar two-link problem (2 roots): up to 8 solutions.
 * ``"spherical-wrist"`` (Puma/KUKA/ABB/Jaco-type): axes 4, 5, 6 meet in one point W, and
   the wrist centre is placed by joints 1-3, solvable in closed form when axes 2 and 3 are
-  parallel, or axes 1 and 2 intersect, or axes 2 and 3 intersect (4 roots), else by
-  subproblem 5 (up to 4 roots); the wrist orientation has 2 roots: up to 8 solutions.
-* ``"shoulder-general"``: axes 1, 2, 3 meet in one point (no spherical wrist): the same
-  read from the tool (subproblem 5 for joints 4-6, Davenport angles for joints 1-3).
+  parallel, or axes 1 and 2 intersect, or axes 2 and 3 intersect (4 roots); the wrist
+  orientation has 2 roots: up to 8 solutions.
+* otherwise the families of :mod:`r3kin.ik.families` that come last (kind = the
+  family's): ``"spherical-general"``, ``"shoulder-general"`` (subproblem 5),
+  ``"three-inner-parallel"`` (subproblem 6) and the mirrored three-parallel ones.
 
 The steps are the subproblem chains of :mod:`r3kin.ik.families` (Paden–Kahan / IK-Geo
 subproblems of :mod:`r3kin.geometry`, one compiled kernel per family looping over the
@@ -74,8 +75,7 @@ class Structure:
     """What the closed form needs: kind, home axes ``h`` (6, 3), points ``o`` (6, 3) on
     them (m), the wrist point ``w`` (3,), home tool pose ``m`` (4, 4) and, for
     ``"spherical-wrist"``, which position case applies (``"parallel-23"``,
-    ``"intersect-12"``, ``"intersect-23"``, 1-based axes, else ``"general"``); for
-    ``"shoulder-general"`` (axes 1-3 meet) ``w`` is the shoulder centre."""
+    ``"intersect-12"``, ``"intersect-23"``, 1-based axes)."""
 
     kind: str
     h: Array
@@ -160,14 +160,14 @@ def detect(h: Array, o: Array, m: Array, tol: float = GEOMETRY_TOL) -> Structure
             o = o.copy()
             o[1] = o[2] = d
             return Structure("spherical-wrist", h, o, w, m, "intersect-23")
-        if not par[0] or not par[1]:
-            return Structure("spherical-wrist", h, o, w, m, "general")  # SP5
+    # The families of r3kin.ik.families that come last (SP5, SP6, mirrored): kind = theirs.
+    fam = families.detect_family(h, np.diff(np.vstack([o, m[:3, 3]]), axis=0,
+                                            prepend=np.zeros((1, 3))), tol)
+    if fam is None:
         return None
-    c = _line_meet(o[0], h[0], o[1], h[1], tol)  # a spherical shoulder: SP5 from the tool
-    if c is not None and _on_line(c, o[2], h[2], tol) and not par[1] \
-            and _cross_norm(h[0], h[2]) >= tol:
-        return Structure("shoulder-general", h, o, c, m)
-    return None
+    st = Structure(fam.kind, h, o, np.zeros(3), m)
+    object.__setattr__(st, "_family", fam)
+    return st
 
 
 # ---------------------------------------------------------------------------------------
@@ -182,9 +182,7 @@ BRANCHES = families.BRANCHES
 _FAMILY_KIND = {("three-parallel", ""): "three-parallel",
                 ("spherical-wrist", "parallel-23"): "spherical-parallel",
                 ("spherical-wrist", "intersect-12"): "spherical-shoulder",
-                ("spherical-wrist", "intersect-23"): "spherical-intersecting",
-                ("spherical-wrist", "general"): "spherical-general",
-                ("shoulder-general", ""): "shoulder-general"}
+                ("spherical-wrist", "intersect-23"): "spherical-intersecting"}
 
 
 
@@ -196,10 +194,7 @@ def _family(st: Structure) -> families.Family:
     if fam is not None:
         return fam
     o = st.o.copy()
-    if st.kind == "shoulder-general":
-        o[0] = o[1] = o[2] = st.w  # w: the shoulder centre
-    else:
-        o[4] = o[5] = st.w
+    o[4] = o[5] = st.w
     if st.kind == "spherical-wrist":
         o[3] = st.w
     pts = np.vstack([o, st.m[:3, 3][None]])

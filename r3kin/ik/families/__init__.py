@@ -21,9 +21,13 @@ target outside a branch's reach still gets that branch's least-squares angles
 * ``"spherical-shoulder"`` — spherical wrist, axes 1 and 2 meet;
 * ``"spherical-general"`` — spherical wrist, no pair of axes 1-3 as above (SP5);
 * ``"shoulder-general"`` — axes 1-3 meet in a point (a spherical shoulder), no spherical
-  wrist (SP5 read from the tool).
+  wrist (SP5 read from the tool);
+* ``"three-inner-parallel"`` — axes 2, 3, 4 parallel, 5 and 6 not meeting (SP6);
+* ``"mirrored-three-parallel"``, ``"mirrored-three-inner-parallel"`` — axes 3, 4, 5
+  parallel, with or without axes 1 and 2 meeting: the two three-parallel families read
+  from the tool (:mod:`~r3kin.ik.families.mirrored`; ``H``, ``P`` are the reversed arm's).
 
-The two SP5 families come last: an arm that also fits one of the others gets that one.
+These five come last (``general``): an arm that also fits one of the others gets that one.
 """
 
 from __future__ import annotations
@@ -37,11 +41,13 @@ from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
 from . import (
+    mirrored,
     shoulder_general,
     spherical_general,
     spherical_intersecting,
     spherical_parallel,
     spherical_shoulder,
+    three_inner_parallel,
     three_parallel,
 )
 
@@ -58,6 +64,9 @@ KERNELS: dict[str, Callable[..., None]] = {
     "spherical-shoulder": spherical_shoulder.solve_kernel,
     "spherical-general": spherical_general.solve_kernel,
     "shoulder-general": shoulder_general.solve_kernel,
+    "three-inner-parallel": three_inner_parallel.solve_kernel,
+    "mirrored-three-parallel": mirrored.three_parallel_kernel,
+    "mirrored-three-inner-parallel": mirrored.three_inner_parallel_kernel,
 }
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
@@ -83,12 +92,12 @@ def _offsets(o: Array) -> Array:
     return np.ascontiguousarray(np.diff(o, axis=0, prepend=np.zeros((1, 3))))
 
 
-def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL, general: bool = True
-                  ) -> Family | None:
+def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL, general: bool = True,
+                  mirror: bool = True) -> Family | None:
     """The closed-form family of the arm ``(H, P)`` (see the module docstring), or None.
 
     ``tol`` (m, and sine of an angle) decides "parallel" and "meet"; ``general=False``
-    leaves out the two SP5 families."""
+    leaves out the five families that come last; ``mirror=False`` the mirrored ones."""
     h = np.ascontiguousarray(H, dtype=float)
     p = np.ascontiguousarray(P, dtype=float)
     if h.shape != (6, 3) or p.shape != (7, 3):
@@ -105,13 +114,7 @@ def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL, general: bool = Tru
         return Family("three-parallel", h, _offsets(o))
     w = c1[3]
     if not (meets[3] and not par[4]) or np.linalg.norm(np.cross(w - o[5], h[5])) > tol:
-        c = c1[0]  # no spherical wrist: a spherical shoulder?
-        if (not general or not meets[0] or par[1] or np.linalg.norm(np.cross(h[0], h[2])) <= tol
-                or np.linalg.norm(np.cross(c - o[2], h[2])) > tol):
-            return None  # (axes 1 and 3 on one line: five degrees of freedom)
-        o = o.copy()
-        o[0] = o[1] = o[2] = c
-        return Family("shoulder-general", h, _offsets(o))
+        return _others(h, p, o, c1, meets, par, tol, mirror) if general else None
     o = o.copy()
     o[3] = o[4] = o[5] = w
     if par[1]:  # (axes 1-3 parallel: the wrist centre cannot leave a cylinder)
@@ -123,6 +126,24 @@ def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL, general: bool = Tru
         o[1] = o[2] = c1[1]
         return Family("spherical-intersecting", h, _offsets(o))
     return Family("spherical-general", h, _offsets(o)) if general else None
+
+
+def _others(h: Array, p: Array, o: Array, c1: Array, meets: Array, par: Array, tol: float,
+            mirror: bool) -> Family | None:
+    """The families without a spherical wrist that come last (see detect_family)."""
+    c = c1[0]  # a spherical shoulder? (not with axes 1 and 3 on one line: 5 DOF)
+    if (meets[0] and not par[1] and np.linalg.norm(np.cross(h[0], h[2])) > tol
+            and np.linalg.norm(np.cross(c - o[2], h[2])) <= tol):
+        o = o.copy()
+        o[0] = o[1] = o[2] = c
+        return Family("shoulder-general", h, _offsets(o))
+    if par[1] and par[2] and not par[0] and not par[3]:
+        return Family("three-inner-parallel", h, _offsets(o))
+    if mirror and par[2] and par[3] and not par[1] and not par[4]:
+        rev = detect_family(-h[::-1], -p[::-1], tol, mirror=False)
+        if rev is not None and rev.kind in ("three-parallel", "three-inner-parallel"):
+            return Family("mirrored-" + rev.kind, rev.H, rev.P)
+    return None
 
 
 def solve(family: Family, targets: Any) -> tuple[Array, Array]:
@@ -144,7 +165,8 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
 
 #: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder",
-         "spherical-general", "shoulder-general")
+         "spherical-general", "shoulder-general", "three-inner-parallel",
+         "mirrored-three-parallel", "mirrored-three-inner-parallel")
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:

@@ -28,17 +28,19 @@ from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
 from . import (
+    KINDS,
+    mirrored,
     shoulder_general,
     spherical_general,
     spherical_intersecting,
     spherical_parallel,
     spherical_shoulder,
+    three_inner_parallel,
     three_parallel,
 )
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
-KIND_CODES = {"three-parallel": 0, "spherical-parallel": 1, "spherical-intersecting": 2,
-              "spherical-shoulder": 3, "spherical-general": 4, "shoulder-general": 5}
+KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 TWO_PI = 2.0 * math.pi
 
@@ -56,8 +58,14 @@ def _family_solve(kind: int, h: np.ndarray, p: np.ndarray, t: np.ndarray, q: np.
         spherical_shoulder.solve_kernel(h, p, t, q, ok)
     elif kind == 4:
         spherical_general.solve_kernel(h, p, t, q, ok)
-    else:
+    elif kind == 5:
         shoulder_general.solve_kernel(h, p, t, q, ok)
+    elif kind == 6:
+        three_inner_parallel.solve_kernel(h, p, t, q, ok)
+    elif kind == 7:
+        mirrored.three_parallel_kernel(h, p, t, q, ok)
+    else:
+        mirrored.three_inner_parallel_kernel(h, p, t, q, ok)
 
 
 @kernel(inline=True)

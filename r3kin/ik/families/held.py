@@ -15,11 +15,13 @@ from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
 from . import (
+    mirrored,
     shoulder_general,
     spherical_general,
     spherical_intersecting,
     spherical_parallel,
     spherical_shoulder,
+    three_inner_parallel,
     three_parallel,
 )
 
@@ -36,8 +38,14 @@ def _solve(kind, h, p, x, i, q, ok):
         spherical_shoulder.solve_one(h, p, x, i, q, ok)
     elif kind == 4:
         spherical_general.solve_one(h, p, x, i, q, ok)
-    else:
+    elif kind == 5:
         shoulder_general.solve_one(h, p, x, i, q, ok)
+    elif kind == 6:
+        three_inner_parallel.solve_one(h, p, x, i, q, ok)
+    elif kind == 7:
+        mirrored.three_parallel_one(h, p, x, i, q, ok)
+    else:
+        mirrored.three_inner_parallel_one(h, p, x, i, q, ok)
 
 
 @njit(cache=True)

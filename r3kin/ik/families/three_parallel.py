@@ -24,39 +24,47 @@ from ._wrist import put, target
 @njit(cache=True)
 def solve_one(h, p, t, i, q, ok):
     """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8) for the target ``t[i]``."""
-    h1, h2, h3, h4, h5, h6 = v3(h, 0), v3(h, 1), v3(h, 2), v3(h, 3), v3(h, 4), v3(h, 5)
+    h1, h2, h5, h6 = v3(h, 0), v3(h, 1), v3(h, 4), v3(h, 5)
     p0, p1, p2, p3, p4, p6 = v3(p, 0), v3(p, 1), v3(p, 2), v3(p, 3), v3(p, 4), v3(p, 6)
     d1 = dot(h2, add(add(p1, p2), add(p3, p4)))
-    s3, s4 = dot(h3, h2), dot(h4, h2)
-    m2 = scale(-1.0, p2)
-    u6 = normal_to(h6)
     r06, p16 = target(t, i, p6, p0)
     s1a, s1b, e1 = sp4_one(p16, h1, h2, d1)
     for si in range(2):
         t1 = s1a if si == 0 else s1b
-        r1 = rot(h1, t1)
-        g = mtm(r1, r06)  # R2 R3 R4 R5 R6
-        gh2 = mtv(g, h2)  # R06^T R1 h2
-        x = sub(mtv(r1, p16), p1)
+        gh2 = mtv(mtm(rot(h1, t1), r06), h2)  # R06^T R1 h2
         w5a, w5b, e5 = sp4_one(h2, h5, h6, dot(gh2, h6))
         for wi in range(2):
-            t5 = w5a if wi == 0 else w5b
-            # q2+q3+q4 from g h6 = R234 R5 h6, then q6 from the whole matrix
-            # R6 = R5^T R234^T g: an error in the first is absorbed by the second, so
-            # the orientation stays exact near the wrist singularity (h6 || h2).
-            t234, _ = sp1_one(h2, rotv(h5, t5, h6), mv(g, h6))
-            r234 = rot(h2, t234)
-            r6 = mtm(mm(r234, rot(h5, t5)), g)
-            t6, e6 = sp1_one(h6, u6, mv(r6, u6))
-            e6 = e6 and abs(dot(mv(r6, h6), h6) - 1.0) <= 1e-9
-            y = sub(x, mv(r234, p4))
-            s3a, s3b, e3 = sp3_one(h3, p3, m2, norm(y))
-            for ei in range(2):
-                t3 = s3a if ei == 0 else s3b
-                t2, e2 = sp1_one(h2, add(p2, rotv(h3, t3, p3)), y)
-                t4 = s4 * (t234 - t2 - s3 * t3)
-                put(q, ok, i, 4 * si + 2 * ei + wi, t1, t2, t3, t4, t5, t6,
-                    e1 and e5 and e6 and e3 and e2)
+            finish(h, p, r06, p16, t1, w5a if wi == 0 else w5b, e1 and e5, q, ok, i,
+                   4 * si + wi)
+
+
+@njit(cache=True)
+def finish(h, p, r06, p16, t1, t5, exact, q, ok, i, slot):
+    """Joints 2-4 and 6 once ``q1``, ``q5`` are known (``exact``: their subproblems were):
+    slots ``slot`` (elbow ``+``) and ``slot + 2`` of row ``i``. Also the tail of
+    :mod:`~r3kin.ik.families.three_inner_parallel` (``p56`` need not vanish)."""
+    h1, h2, h3, h4, h5, h6 = v3(h, 0), v3(h, 1), v3(h, 2), v3(h, 3), v3(h, 4), v3(h, 5)
+    p1, p2, p3, p4, p5 = v3(p, 1), v3(p, 2), v3(p, 3), v3(p, 4), v3(p, 5)
+    s3, s4 = dot(h3, h2), dot(h4, h2)
+    r1 = rot(h1, t1)
+    g = mtm(r1, r06)  # R2 R3 R4 R5 R6
+    x = sub(mtv(r1, p16), p1)
+    # q2+q3+q4 from g h6 = R234 R5 h6, then q6 from the whole matrix
+    # R6 = R5^T R234^T g: an error in the first is absorbed by the second, so
+    # the orientation stays exact near the wrist singularity (h6 || h2).
+    t234, _ = sp1_one(h2, rotv(h5, t5, h6), mv(g, h6))
+    r234 = rot(h2, t234)
+    r6 = mtm(mm(r234, rot(h5, t5)), g)
+    u6 = normal_to(h6)
+    t6, e6 = sp1_one(h6, u6, mv(r6, u6))
+    e6 = e6 and abs(dot(mv(r6, h6), h6) - 1.0) <= 1e-9
+    y = sub(x, mv(r234, add(p4, rotv(h5, t5, p5))))
+    s3a, s3b, e3 = sp3_one(h3, p3, scale(-1.0, p2), norm(y))
+    for ei in range(2):
+        t3 = s3a if ei == 0 else s3b
+        t2, e2 = sp1_one(h2, add(p2, rotv(h3, t3, p3)), y)
+        t4 = s4 * (t234 - t2 - s3 * t3)
+        put(q, ok, i, slot + 2 * ei, t1, t2, t3, t4, t5, t6, exact and e6 and e3 and e2)
 
 
 @njit(cache=True)
