@@ -70,7 +70,7 @@ def run(kind: str, n: int, seed: int) -> None:
     t0 = time.perf_counter()
     rob.ik_all(targets)  # one batch: every solution of every target
     b_r3 = 1e3 * (time.perf_counter() - t0) / n
-    line = (f"{kind:24s} detected {fam.kind if fam else None!s:24s} {'/'.join(strategies):9s}"
+    line = (f"{kind:30s} detected {fam.kind if fam else None!s:30s} {'/'.join(strategies):9s}"
             f" ik_all {t_r3:7.4f} ms  {count:4.2f} sol  generator {100 * found:5.1f} %"
             f"  max err {err:.1e}  batch {b_r3:7.4f} ms/target")
     try:
