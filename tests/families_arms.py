@@ -10,7 +10,8 @@ from r3kin import NvoTable, Robot, Row
 
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting",
          "spherical-shoulder", "spherical-general", "shoulder-general",
-         "three-inner-parallel", "mirrored-three-parallel", "mirrored-three-inner-parallel")
+         "three-inner-parallel", "first-three-parallel", "mirrored-three-parallel",
+         "mirrored-three-inner-parallel", "mirrored-first-three-parallel")
 
 
 def _unit(rng: np.random.Generator) -> np.ndarray:
@@ -29,6 +30,12 @@ def random_arm(kind: str, rng: np.random.Generator, antiparallel: bool = True
         h[2], h[3] = sgn[2] * h[1], sgn[3] * h[1]
         w = o[4] + rng.normal(scale=0.2) * h[4]  # axes 5 and 6 meet in w
         o[5] = w + rng.normal(scale=0.2) * h[5]
+    elif kind == "first-three-parallel":
+        h[1], h[2] = sgn[1] * h[0], sgn[2] * h[0]
+        o[5] = o[4] + rng.normal(scale=0.2) * h[4] + rng.normal(scale=0.2) * h[5]
+    elif kind == "mirrored-first-three-parallel":
+        h[4], h[5] = sgn[4] * h[3], sgn[5] * h[3]
+        o[0] = o[1] + rng.normal(scale=0.2) * h[1] + rng.normal(scale=0.2) * h[0]
     elif kind == "three-inner-parallel":
         h[2], h[3] = sgn[2] * h[1], sgn[3] * h[1]
     elif kind == "mirrored-three-inner-parallel":

@@ -3,7 +3,7 @@ solution checked by r3kin's FK of that table (an independent cascade of R3 rotat
 generating q among them; and against EAIK (optional) on the same arms and on robots.
 
 The families detected last (SP5: ``spherical-general``, ``shoulder-general``; SP6:
-``three-inner-parallel``; the mirrored three-parallel ones) also through ``Robot.ik_all``
+``three-inner-parallel``; ``first-three-parallel`` and the mirrored three-parallel ones) also through ``Robot.ik_all``
 (the analytic strategy, not numeric), checked by the numpy oracle
 :func:`r3kin.kinematics.cascade_reference`. EAIK 1.2.2 flags every solution of the SP5
 families as least squares and returns their roots only to ~1e-8 (up to ~1e-5 near a
@@ -89,8 +89,7 @@ def test_bad_input_is_a_value_error() -> None:
 
 
 #: The families detected last (SP5, SP6 and the mirrored ones).
-LATE_KINDS = ("spherical-general", "shoulder-general", "three-inner-parallel",
-              "mirrored-three-parallel", "mirrored-three-inner-parallel")
+LATE_KINDS = KINDS[KINDS.index("spherical-general"):]
 
 
 def _refined(bot, q: np.ndarray, pose: np.ndarray) -> np.ndarray | None:

@@ -23,17 +23,20 @@ target outside a branch's reach still gets that branch's least-squares angles
 * ``"shoulder-general"`` — axes 1-3 meet in a point (a spherical shoulder), no spherical
   wrist (SP5 read from the tool);
 * ``"three-inner-parallel"`` — axes 2, 3, 4 parallel, 5 and 6 not meeting (SP6);
-* ``"mirrored-three-parallel"``, ``"mirrored-three-inner-parallel"`` — axes 3, 4, 5
-  parallel, with or without axes 1 and 2 meeting: the two three-parallel families read
+* ``"first-three-parallel"`` — axes 1, 2, 3 parallel, 5 and 6 meet;
+* ``"mirrored-three-parallel"``, ``"mirrored-three-inner-parallel"``,
+  ``"mirrored-first-three-parallel"`` — axes 3, 4, 5 parallel with or without axes 1 and 2
+  meeting, axes 4, 5, 6 parallel with 1 and 2 meeting: the three-parallel families read
   from the tool (:mod:`~r3kin.ik.families.mirrored`; ``H``, ``P`` are the reversed arm's).
 
-These five come last (``general``): an arm that also fits one of the others gets that one.
+These come last (``general``): an arm that also fits one of the others gets that one.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -41,6 +44,7 @@ from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
 from . import (
+    first_three_parallel,
     mirrored,
     shoulder_general,
     spherical_general,
@@ -65,8 +69,8 @@ KERNELS: dict[str, Callable[..., None]] = {
     "spherical-general": spherical_general.solve_kernel,
     "shoulder-general": shoulder_general.solve_kernel,
     "three-inner-parallel": three_inner_parallel.solve_kernel,
-    "mirrored-three-parallel": mirrored.three_parallel_kernel,
-    "mirrored-three-inner-parallel": mirrored.three_inner_parallel_kernel,
+    "first-three-parallel": first_three_parallel.solve_kernel,
+    **{"mirrored-" + k: partial(mirrored.solve_kernel, c) for c, k in enumerate(mirrored.FORWARD)},
 }
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
@@ -139,9 +143,14 @@ def _others(h: Array, p: Array, o: Array, c1: Array, meets: Array, par: Array, t
         return Family("shoulder-general", h, _offsets(o))
     if par[1] and par[2] and not par[0] and not par[3]:
         return Family("three-inner-parallel", h, _offsets(o))
-    if mirror and par[2] and par[3] and not par[1] and not par[4]:
+    if par[0] and par[1] and not par[2] and meets[4]:
+        o = o.copy()
+        o[4] = o[5] = c1[4]
+        return Family("first-three-parallel", h, _offsets(o))
+    if mirror and ((par[2] and par[3] and not par[1] and not par[4])
+                   or (par[3] and par[4] and not par[2])):
         rev = detect_family(-h[::-1], -p[::-1], tol, mirror=False)
-        if rev is not None and rev.kind in ("three-parallel", "three-inner-parallel"):
+        if rev is not None and rev.kind in mirrored.FORWARD:
             return Family("mirrored-" + rev.kind, rev.H, rev.P)
     return None
 
@@ -166,7 +175,7 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
 #: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder",
          "spherical-general", "shoulder-general", "three-inner-parallel",
-         "mirrored-three-parallel", "mirrored-three-inner-parallel")
+         "first-three-parallel", *("mirrored-" + k for k in mirrored.FORWARD))
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:

@@ -29,6 +29,7 @@ from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
 from . import (
     KINDS,
+    first_three_parallel,
     mirrored,
     shoulder_general,
     spherical_general,
@@ -63,9 +64,9 @@ def _family_solve(kind: int, h: np.ndarray, p: np.ndarray, t: np.ndarray, q: np.
     elif kind == 6:
         three_inner_parallel.solve_kernel(h, p, t, q, ok)
     elif kind == 7:
-        mirrored.three_parallel_kernel(h, p, t, q, ok)
-    else:
-        mirrored.three_inner_parallel_kernel(h, p, t, q, ok)
+        first_three_parallel.solve_kernel(h, p, t, q, ok)
+    else:  # the mirrored ones, in the order of mirrored.FORWARD
+        mirrored.solve_kernel(kind - 8, h, p, t, q, ok)
 
 
 @kernel(inline=True)

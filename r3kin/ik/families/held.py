@@ -15,6 +15,7 @@ from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
 from . import (
+    first_three_parallel,
     mirrored,
     shoulder_general,
     spherical_general,
@@ -43,9 +44,9 @@ def _solve(kind, h, p, x, i, q, ok):
     elif kind == 6:
         three_inner_parallel.solve_one(h, p, x, i, q, ok)
     elif kind == 7:
-        mirrored.three_parallel_one(h, p, x, i, q, ok)
-    else:
-        mirrored.three_inner_parallel_one(h, p, x, i, q, ok)
+        first_three_parallel.solve_one(h, p, x, i, q, ok)
+    else:  # the mirrored ones, in the order of mirrored.FORWARD
+        mirrored.solve_one(kind - 8, h, p, x, i, q, ok)
 
 
 @njit(cache=True)

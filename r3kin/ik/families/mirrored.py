@@ -1,5 +1,6 @@
-"""The three-parallel families read from the tool: axes 3, 4, 5 parallel (with axes 1
-and 2 meeting: a UR arm mounted by its wrist; or not).
+"""Three-parallel families read from the tool: axes 3, 4, 5 parallel (with axes 1 and 2
+meeting: a UR arm mounted by its wrist; or not), or axes 4, 5, 6 parallel with axes 1 and 2
+meeting.
 
 Inverting the forward kinematics ``T = Tr(p01) R1 Tr(p12) R2 ... R6 Tr(p6T)`` gives
 ``T^-1 = Tr(-p6T) R6^T Tr(-p56) ... R1^T Tr(-p01)``, the forward kinematics of the arm
@@ -7,7 +8,7 @@ with axes ``-h6, ..., -h1``, offsets ``-p6T, ..., -p01`` and angles ``q6, ..., q
 (``R(h, q)^T = R(-h, q)``). The family stores that reversed arm (``H``, ``P`` the
 reversed arm's canonical arrays); each kernel solves ``T^-1`` with the forward family's
 chain and writes the angles back in the arm's own order (slot and branch as the forward
-family's for the reversed arm).
+family's for the reversed arm). ``code`` names the forward family: :data:`FORWARD`.
 """
 
 from __future__ import annotations
@@ -15,7 +16,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from . import three_inner_parallel, three_parallel
+from . import first_three_parallel, three_inner_parallel, three_parallel
+
+#: The forward family of each ``code``.
+FORWARD = ("three-parallel", "three-inner-parallel", "first-three-parallel")
 
 
 @njit(cache=True)
@@ -40,34 +44,23 @@ def _back(six, good, q, ok, i):
 
 
 @njit(cache=True)
-def three_parallel_one(h, p, t, i, q, ok):
-    """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8): axes 3-5 parallel, 1 and 2
-    meet (``h``, ``p``: the reversed arm, a UR type)."""
+def solve_one(code, h, p, t, i, q, ok):
+    """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8) for the target ``t[i]`` (``h``,
+    ``p``: the reversed arm, of the family ``FORWARD[code]``)."""
+    x = _inverse(t, i)
     six = np.empty((1, 8, 6))
     good = np.empty((1, 8), dtype=np.bool_)
-    three_parallel.solve_one(h, p, _inverse(t, i), 0, six, good)
+    if code == 0:
+        three_parallel.solve_one(h, p, x, 0, six, good)
+    elif code == 1:
+        three_inner_parallel.solve_one(h, p, x, 0, six, good)
+    else:
+        first_three_parallel.solve_one(h, p, x, 0, six, good)
     _back(six, good, q, ok, i)
 
 
 @njit(cache=True)
-def three_inner_parallel_one(h, p, t, i, q, ok):
-    """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8): axes 3-5 parallel (``h``,
-    ``p``: the reversed arm, axes 2-4 parallel)."""
-    six = np.empty((1, 8, 6))
-    good = np.empty((1, 8), dtype=np.bool_)
-    three_inner_parallel.solve_one(h, p, _inverse(t, i), 0, six, good)
-    _back(six, good, q, ok, i)
-
-
-@njit(cache=True)
-def three_parallel_kernel(h, p, t, q, ok):
+def solve_kernel(code, h, p, t, q, ok):
     """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4)."""
     for i in range(t.shape[0]):
-        three_parallel_one(h, p, t, i, q, ok)
-
-
-@njit(cache=True)
-def three_inner_parallel_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4)."""
-    for i in range(t.shape[0]):
-        three_inner_parallel_one(h, p, t, i, q, ok)
+        solve_one(code, h, p, t, i, q, ok)
