@@ -43,17 +43,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
-from . import (
-    first_three_parallel,
-    mirrored,
-    shoulder_general,
-    spherical_general,
-    spherical_intersecting,
-    spherical_parallel,
-    spherical_shoulder,
-    three_inner_parallel,
-    three_parallel,
-)
+from . import dispatch, mirrored
+from .dispatch import KINDS
 
 Array = NDArray[Any]
 
@@ -62,16 +53,7 @@ GEOMETRY_TOL = 1e-9
 
 #: The kernel of each family: ``kernel(H, P, targets, q_out, valid_out)``.
 KERNELS: dict[str, Callable[..., None]] = {
-    "three-parallel": three_parallel.solve_kernel,
-    "spherical-parallel": spherical_parallel.solve_kernel,
-    "spherical-intersecting": spherical_intersecting.solve_kernel,
-    "spherical-shoulder": spherical_shoulder.solve_kernel,
-    "spherical-general": spherical_general.solve_kernel,
-    "shoulder-general": shoulder_general.solve_kernel,
-    "three-inner-parallel": three_inner_parallel.solve_kernel,
-    "first-three-parallel": first_three_parallel.solve_kernel,
-    **{"mirrored-" + k: partial(mirrored.solve_kernel, c) for c, k in enumerate(mirrored.FORWARD)},
-}
+    k: partial(dispatch.solve_kernel, c) for c, k in enumerate(KINDS)}
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
 BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1)])
@@ -172,10 +154,6 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     return q, ok
 
 
-#: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
-KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder",
-         "spherical-general", "shoulder-general", "three-inner-parallel",
-         "first-three-parallel", *("mirrored-" + k for k in mirrored.FORWARD))
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:

@@ -27,46 +27,13 @@ from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
-from . import (
-    KINDS,
-    first_three_parallel,
-    mirrored,
-    shoulder_general,
-    spherical_general,
-    spherical_intersecting,
-    spherical_parallel,
-    spherical_shoulder,
-    three_inner_parallel,
-    three_parallel,
-)
+from .dispatch import KINDS
+from .dispatch import solve_kernel as _family_solve
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 TWO_PI = 2.0 * math.pi
-
-
-@kernel
-def _family_solve(kind: int, h: np.ndarray, p: np.ndarray, t: np.ndarray, q: np.ndarray,
-                  ok: np.ndarray) -> None:
-    if kind == 0:
-        three_parallel.solve_kernel(h, p, t, q, ok)
-    elif kind == 1:
-        spherical_parallel.solve_kernel(h, p, t, q, ok)
-    elif kind == 2:
-        spherical_intersecting.solve_kernel(h, p, t, q, ok)
-    elif kind == 3:
-        spherical_shoulder.solve_kernel(h, p, t, q, ok)
-    elif kind == 4:
-        spherical_general.solve_kernel(h, p, t, q, ok)
-    elif kind == 5:
-        shoulder_general.solve_kernel(h, p, t, q, ok)
-    elif kind == 6:
-        three_inner_parallel.solve_kernel(h, p, t, q, ok)
-    elif kind == 7:
-        first_three_parallel.solve_kernel(h, p, t, q, ok)
-    else:  # the mirrored ones, in the order of mirrored.FORWARD
-        mirrored.solve_kernel(kind - 8, h, p, t, q, ok)
 
 
 @kernel(inline=True)

@@ -52,9 +52,3 @@ def solve_one(h, p, t, i, q, ok):
                 put(q, ok, i, 4 * si + 2 * ei + wi, t1, t2, t3, t4, t5, t6,
                     e4 and e5 and e6 and e2 and e1)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)

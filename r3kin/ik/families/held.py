@@ -4,8 +4,8 @@ One kernel loops over candidates ``(target, held value)``: it forms the six-axis
 (end-joint hold, ``mode`` 0-3: last/first joint held, six read forwards/backwards, see
 :mod:`r3kin.ik.redundant`) or turns axes 4-7 of a spherical-shoulder arm about the held
 axis (middle hold, ``mode`` 4), solves the family (:data:`r3kin.ik.families.KINDS` index
-``kind``) and writes source joint values ``q = (theta - offset) * sign`` of all seven
-joints, the held one exactly as given.
+``kind``, :mod:`~r3kin.ik.families.dispatch`) and writes source joint values
+``q = (theta - offset) * sign`` of all seven joints, the held one exactly as given.
 """
 
 from __future__ import annotations
@@ -14,39 +14,7 @@ import numpy as np
 from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
-from . import (
-    first_three_parallel,
-    mirrored,
-    shoulder_general,
-    spherical_general,
-    spherical_intersecting,
-    spherical_parallel,
-    spherical_shoulder,
-    three_inner_parallel,
-    three_parallel,
-)
-
-
-@njit(cache=True)
-def _solve(kind, h, p, x, i, q, ok):
-    if kind == 0:
-        three_parallel.solve_one(h, p, x, i, q, ok)
-    elif kind == 1:
-        spherical_parallel.solve_one(h, p, x, i, q, ok)
-    elif kind == 2:
-        spherical_intersecting.solve_one(h, p, x, i, q, ok)
-    elif kind == 3:
-        spherical_shoulder.solve_one(h, p, x, i, q, ok)
-    elif kind == 4:
-        spherical_general.solve_one(h, p, x, i, q, ok)
-    elif kind == 5:
-        shoulder_general.solve_one(h, p, x, i, q, ok)
-    elif kind == 6:
-        three_inner_parallel.solve_one(h, p, x, i, q, ok)
-    elif kind == 7:
-        first_three_parallel.solve_one(h, p, x, i, q, ok)
-    else:  # the mirrored ones, in the order of mirrored.FORWARD
-        mirrored.solve_one(kind - 8, h, p, x, i, q, ok)
+from .dispatch import solve_one as _solve
 
 
 @njit(cache=True)

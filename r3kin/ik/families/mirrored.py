@@ -58,9 +58,3 @@ def solve_one(code, h, p, t, i, q, ok):
         first_three_parallel.solve_one(h, p, x, 0, six, good)
     _back(six, good, q, ok, i)
 
-
-@njit(cache=True)
-def solve_kernel(code, h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4)."""
-    for i in range(t.shape[0]):
-        solve_one(code, h, p, t, i, q, ok)

@@ -40,9 +40,3 @@ def solve_one(h, p, t, i, q, ok):
         put(q, ok, i, 2 * j, a1, a2, a3, t4, t5, t6, exact)
         put(q, ok, i, 2 * j + 1, b1, b2, b3, t4, t5, t6, exact)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)

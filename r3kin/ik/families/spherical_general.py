@@ -30,9 +30,3 @@ def solve_one(h, p, t, i, q, ok):
         spherical_wrist(h, r06, roots[j, 0], roots[j, 1], roots[j, 2], q, ok, i, 2 * j,
                         roots[j, 3] > 0.5)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)

@@ -30,9 +30,3 @@ def solve_one(h, p, t, i, q, ok):
         spherical_wrist(h, r06, t1, -m2a, t3a, q, ok, i, 4 * si, e1 and e2)
         spherical_wrist(h, r06, t1, -m2b, t3b, q, ok, i, 4 * si + 2, e1 and e2)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)

@@ -30,9 +30,3 @@ def solve_one(h, p, t, i, q, ok):
         spherical_wrist(h, r06, -m1a, t2a, t3, q, ok, i, 2 * ei, e1 and e3)
         spherical_wrist(h, r06, -m1b, t2b, t3, q, ok, i, 4 + 2 * ei, e1 and e3)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)

@@ -55,9 +55,3 @@ def solve_one(h, p, t, i, q, ok):
             exact = abs(r1) <= EXACT_TOL and abs(r2) <= EXACT_TOL
         finish(h, p, r06, p16, a[j], b[j], exact, q, ok, i, 4 * (j // 2) + j % 2)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)

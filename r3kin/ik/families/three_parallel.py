@@ -66,9 +66,3 @@ def finish(h, p, r06, p16, t1, t5, exact, q, ok, i, slot):
         t4 = s4 * (t234 - t2 - s3 * t3)
         put(q, ok, i, slot + 2 * ei, t1, t2, t3, t4, t5, t6, exact and e6 and e3 and e2)
 
-
-@njit(cache=True)
-def solve_kernel(h, p, t, q, ok):
-    """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) (see families)."""
-    for i in range(t.shape[0]):
-        solve_one(h, p, t, i, q, ok)
