@@ -232,3 +232,18 @@ def test_redundant_holds_a_joint_for_an_sp5_family(seed: int) -> None:
     assert sols and all(s.strategy == "redundant" for s in sols)
     for s in sols:
         assert np.abs(cascade_reference(rob.chain, s.q)[1] - target).max() < 1e-10
+
+
+@pytest.mark.parametrize("kind", LATE_KINDS)
+def test_late_families_unreachable_target(kind: str) -> None:
+    """Out of reach: no valid slot and finite angles from the kernel; ``ik`` says so
+    (``success=False`` with a reason), never an exception or NaN."""
+    h, p = random_arm(kind, np.random.default_rng(5))
+    fam = F.detect_family(h, p)
+    assert fam is not None and fam.kind == kind
+    far = np.eye(4)
+    far[:3, 3] = 100.0
+    q, ok = F.solve(fam, far)
+    assert not ok.any() and np.isfinite(q).all()
+    res = robot_of(h, p).ik(far, strategy="analytic")
+    assert not res.success and res.reason and np.isfinite(res.q).all()
