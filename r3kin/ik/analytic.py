@@ -11,6 +11,9 @@ The structure is read from the chain at mechanical zero (home axes ``h_j`` and a
   the wrist centre is placed by joints 1-3, solvable in closed form when axes 2 and 3 are
   parallel, or axes 1 and 2 intersect, or axes 2 and 3 intersect (4 roots); the wrist
   orientation has 2 roots: up to 8 solutions.
+* otherwise the families of :mod:`r3kin.ik.families` that come last (kind = the
+  family's): ``"spherical-general"``, ``"shoulder-general"`` (subproblem 5),
+  ``"three-inner-parallel"`` (subproblem 6) and the mirrored three-parallel ones.
 
 The steps are the subproblem chains of :mod:`r3kin.ik.families` (Paden–Kahan / IK-Geo
 subproblems of :mod:`r3kin.geometry`, one compiled kernel per family looping over the
@@ -157,7 +160,14 @@ def detect(h: Array, o: Array, m: Array, tol: float = GEOMETRY_TOL) -> Structure
             o = o.copy()
             o[1] = o[2] = d
             return Structure("spherical-wrist", h, o, w, m, "intersect-23")
-    return None
+    # The families of r3kin.ik.families that come last (SP5, SP6, mirrored): kind = theirs.
+    fam = families.detect_family(h, np.diff(np.vstack([o, m[:3, 3]]), axis=0,
+                                            prepend=np.zeros((1, 3))), tol)
+    if fam is None:
+        return None
+    st = Structure(fam.kind, h, o, np.zeros(3), m)
+    object.__setattr__(st, "_family", fam)
+    return st
 
 
 # ---------------------------------------------------------------------------------------

@@ -18,20 +18,33 @@ target outside a branch's reach still gets that branch's least-squares angles
 * ``"three-parallel"`` — axes 2, 3, 4 parallel, 5 and 6 meet (UR type);
 * ``"spherical-parallel"`` — axes 4-6 meet in a point, 2 and 3 parallel (PUMA, KUKA, ABB);
 * ``"spherical-intersecting"`` — spherical wrist, axes 2 and 3 meet (Kinova Jaco type);
-* ``"spherical-shoulder"`` — spherical wrist, axes 1 and 2 meet.
+* ``"spherical-shoulder"`` — spherical wrist, axes 1 and 2 meet;
+* ``"spherical-general"`` — spherical wrist, no pair of axes 1-3 as above (SP5);
+* ``"shoulder-general"`` — axes 1-3 meet in a point (a spherical shoulder), no spherical
+  wrist (SP5 read from the tool);
+* ``"three-inner-parallel"`` — axes 2, 3, 4 parallel, 5 and 6 not meeting (SP6);
+* ``"first-three-parallel"`` — axes 1, 2, 3 parallel, 5 and 6 meet;
+* ``"mirrored-three-parallel"``, ``"mirrored-three-inner-parallel"``,
+  ``"mirrored-first-three-parallel"`` — axes 3, 4, 5 parallel with or without axes 1 and 2
+  meeting, axes 4, 5, 6 parallel with 1 and 2 meeting: the three-parallel families read
+  from the tool (:mod:`~r3kin.ik.families.mirrored`; ``H``, ``P`` are the reversed arm's).
+
+These come last (``general``): an arm that also fits one of the others gets that one.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
-from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+from . import dispatch, mirrored
+from .dispatch import KINDS
 
 Array = NDArray[Any]
 
@@ -40,11 +53,7 @@ GEOMETRY_TOL = 1e-9
 
 #: The kernel of each family: ``kernel(H, P, targets, q_out, valid_out)``.
 KERNELS: dict[str, Callable[..., None]] = {
-    "three-parallel": three_parallel.solve_kernel,
-    "spherical-parallel": spherical_parallel.solve_kernel,
-    "spherical-intersecting": spherical_intersecting.solve_kernel,
-    "spherical-shoulder": spherical_shoulder.solve_kernel,
-}
+    k: partial(dispatch.solve_kernel, c) for c, k in enumerate(KINDS)}
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
 BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1)])
@@ -69,10 +78,12 @@ def _offsets(o: Array) -> Array:
     return np.ascontiguousarray(np.diff(o, axis=0, prepend=np.zeros((1, 3))))
 
 
-def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL) -> Family | None:
+def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL, general: bool = True,
+                  mirror: bool = True) -> Family | None:
     """The closed-form family of the arm ``(H, P)`` (see the module docstring), or None.
 
-    ``tol`` (m, and sine of an angle) decides "parallel" and "meet"."""
+    ``tol`` (m, and sine of an angle) decides "parallel" and "meet"; ``general=False``
+    leaves out the five families that come last; ``mirror=False`` the mirrored ones."""
     h = np.ascontiguousarray(H, dtype=float)
     p = np.ascontiguousarray(P, dtype=float)
     if h.shape != (6, 3) or p.shape != (7, 3):
@@ -87,22 +98,42 @@ def detect_family(H: Any, P: Any, tol: float = GEOMETRY_TOL) -> Family | None:
         o = o.copy()
         o[4] = o[5] = c1[4]
         return Family("three-parallel", h, _offsets(o))
-    if not (meets[3] and not par[4]):
-        return None
     w = c1[3]
-    d6 = np.linalg.norm(np.cross(w - o[5], h[5]))
-    if d6 > tol:
-        return None
+    if not (meets[3] and not par[4]) or np.linalg.norm(np.cross(w - o[5], h[5])) > tol:
+        return _others(h, p, o, c1, meets, par, tol, mirror) if general else None
     o = o.copy()
     o[3] = o[4] = o[5] = w
-    if par[1] and not par[0]:
-        return Family("spherical-parallel", h, _offsets(o))
+    if par[1]:  # (axes 1-3 parallel: the wrist centre cannot leave a cylinder)
+        return None if par[0] else Family("spherical-parallel", h, _offsets(o))
     if meets[0]:
         o[0] = o[1] = c1[0]
         return Family("spherical-shoulder", h, _offsets(o))
     if meets[1]:
         o[1] = o[2] = c1[1]
         return Family("spherical-intersecting", h, _offsets(o))
+    return Family("spherical-general", h, _offsets(o)) if general else None
+
+
+def _others(h: Array, p: Array, o: Array, c1: Array, meets: Array, par: Array, tol: float,
+            mirror: bool) -> Family | None:
+    """The families without a spherical wrist that come last (see detect_family)."""
+    c = c1[0]  # a spherical shoulder? (not with axes 1 and 3 on one line: 5 DOF)
+    if (meets[0] and not par[1] and np.linalg.norm(np.cross(h[0], h[2])) > tol
+            and np.linalg.norm(np.cross(c - o[2], h[2])) <= tol):
+        o = o.copy()
+        o[0] = o[1] = o[2] = c
+        return Family("shoulder-general", h, _offsets(o))
+    if par[1] and par[2] and not par[0] and not par[3]:
+        return Family("three-inner-parallel", h, _offsets(o))
+    if par[0] and par[1] and not par[2] and meets[4]:
+        o = o.copy()
+        o[4] = o[5] = c1[4]
+        return Family("first-three-parallel", h, _offsets(o))
+    if mirror and ((par[2] and par[3] and not par[1] and not par[4])
+                   or (par[3] and par[4] and not par[2])):
+        rev = detect_family(-h[::-1], -p[::-1], tol, mirror=False)
+        if rev is not None and rev.kind in mirrored.FORWARD:
+            return Family("mirrored-" + rev.kind, rev.H, rev.P)
     return None
 
 
@@ -123,8 +154,6 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     return q, ok
 
 
-#: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
-KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder")
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:

@@ -27,26 +27,13 @@ from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
-from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+from .dispatch import KINDS
+from .dispatch import solve_kernel as _family_solve
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
-KIND_CODES = {"three-parallel": 0, "spherical-parallel": 1, "spherical-intersecting": 2,
-              "spherical-shoulder": 3}
+KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 TWO_PI = 2.0 * math.pi
-
-
-@kernel
-def _family_solve(kind: int, h: np.ndarray, p: np.ndarray, t: np.ndarray, q: np.ndarray,
-                  ok: np.ndarray) -> None:
-    if kind == 0:
-        three_parallel.solve_kernel(h, p, t, q, ok)
-    elif kind == 1:
-        spherical_parallel.solve_kernel(h, p, t, q, ok)
-    elif kind == 2:
-        spherical_intersecting.solve_kernel(h, p, t, q, ok)
-    else:
-        spherical_shoulder.solve_kernel(h, p, t, q, ok)
 
 
 @kernel(inline=True)
