@@ -343,6 +343,6 @@ def test_a_strategy_that_does_not_apply_names_those_that_do():
     target = robot.fk(np.full(6, 0.3))
     usable = [s for s in r3kin.ik.STRATEGIES if r3kin.ik.STRATEGIES[s].applies(robot)]
     assert "analytic" in usable and "scara" not in usable
-    with pytest.raises(ValueError, match="'scara'.*does not apply to robot 'ur5'") as err:
+    with pytest.raises(ValueError, match=r"'scara'.*does not apply to robot 'ur5'") as err:
         robot.ik(target, strategy="scara")
     assert all(name in str(err.value) for name in usable)
