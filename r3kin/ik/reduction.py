@@ -14,6 +14,7 @@ from numpy.typing import NDArray
 from ..chain import per_chain
 from ..coupling import has_coupling
 from ..geometry import line_meet
+from ..kernels.limits import distance
 from . import analytic, families
 
 if TYPE_CHECKING:
@@ -153,24 +154,13 @@ def inverse_poses(t: Array) -> Array:
 
 @njit(cache=True)
 def _distinct_kernel(q, conv, rotary, tol, keep):
-    two = 2.0 * np.pi
     for i in range(q.shape[0]):
         for a in range(q.shape[1]):
             keep[i, a] = conv[i, a]
             if not keep[i, a]:
                 continue
             for b in range(a):
-                if not keep[i, b]:
-                    continue
-                same = True
-                for k in range(q.shape[2]):
-                    x = q[i, a, k] - q[i, b, k]
-                    if rotary[k]:
-                        x -= two * np.round(x / two)
-                    if abs(x) > tol:
-                        same = False
-                        break
-                if same:
+                if keep[i, b] and distance(q[i, a], q[i, b], rotary) <= tol:
                     keep[i, a] = False
                     break
 

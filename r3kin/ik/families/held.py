@@ -54,6 +54,86 @@ def _inverse(r, p):
 
 
 @njit(cache=True)
+def scratch(P):
+    """Work arrays of :func:`held_row` for the family offsets ``P`` (7, 3): ``x`` (1, 4, 4),
+    ``six`` (1, 8, 6), ``good`` (1, 8), ``hh`` (6, 3), ``pp`` (7, 3) and ``pts`` (7, 3),
+    the points on the six axes and the TCP at held value 0."""
+    x = np.zeros((1, 4, 4))
+    x[0, 3, 3] = 1.0
+    pts = np.empty((7, 3))
+    acc = (0.0, 0.0, 0.0)
+    for r in range(7):
+        acc = add(acc, v3(P, r))
+        pts[r, 0], pts[r, 1], pts[r, 2] = acc
+    return (x, np.empty((1, 8, 6)), np.empty((1, 8), dtype=np.bool_), np.empty((6, 3)),
+            P.copy(), pts)
+
+
+@njit(cache=True)
+def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
+             q, ok, r, sc):
+    """The 8 candidates of ``target`` (4, 4) with joint ``j`` held at source value
+    ``value`` into row ``r`` of ``q`` (R, 8, 7) and ``ok`` (R, 8) (see :func:`held_kernel`
+    for the arguments; ``sc``: :func:`scratch`)."""
+    x, six, good, hh, pp, pts = sc
+    mr, mp = _m4(m)
+    o = v3(oj, 0)
+    h = v3(hj, 0)
+    t = value * sign[j] + offset[j]
+    tr, tp = _m4(target)
+    hs = H
+    if mode == 4:
+        e = rot(h, t)
+        for a in range(6):
+            if 2 <= a < 6:
+                hh[a, 0], hh[a, 1], hh[a, 2] = mv(e, v3(H, a))
+            else:
+                hh[a, 0], hh[a, 1], hh[a, 2] = H[a, 0], H[a, 1], H[a, 2]
+        prev = (0.0, 0.0, 0.0)
+        for a in range(7):
+            pt = v3(pts, a)
+            if a >= 2:
+                pt = add(mv(e, sub(pt, o)), o)
+            pp[a, 0], pp[a, 1], pp[a, 2] = sub(pt, prev)
+            prev = pt
+        hs = hh
+        xr, xp = mm(tr, _t(mm(e, mr))), tp  # T*_R (E M_R)^T
+    else:
+        sgn = -1.0 if mode == 0 or mode == 2 else 1.0
+        er = rot(h, sgn * t)
+        ep = sub(o, mv(er, o))
+        if mode == 0:  # X = T* M^-1 E(-t)
+            ir, ip = _inverse(mr, mp)
+            ar, ap = _compose(tr, tp, ir, ip)
+            xr, xp = _compose(ar, ap, er, ep)
+        elif mode == 1:  # X = E(t) M T*^-1
+            ir, ip = _inverse(tr, tp)
+            ar, ap = _compose(er, ep, mr, mp)
+            xr, xp = _compose(ar, ap, ir, ip)
+        elif mode == 2:  # X = E(-t) T*
+            xr, xp = _compose(er, ep, tr, tp)
+        else:  # X = M T*^-1 E(t)
+            ir, ip = _inverse(tr, tp)
+            ar, ap = _compose(mr, mp, ir, ip)
+            xr, xp = _compose(ar, ap, er, ep)
+        xr = mm(xr, _t(_m4(home_r)[0]))  # the product of the six rotations
+    for a in range(3):
+        for b in range(3):
+            x[0, a, b] = xr[a][b]
+        x[0, a, 3] = xp[a]
+    _solve(kind, hs, pp if mode == 4 else P, x, 0, six, good)
+    for s in range(8):
+        fin = True
+        for c in range(6):
+            jj = order[c]
+            v = six[0, s, c]
+            fin = fin and np.isfinite(v)
+            q[r, s, jj] = (v - offset[jj]) * sign[jj]
+        q[r, s, j] = value
+        ok[r, s] = good[0, s] and fin
+
+
+@njit(cache=True)
 def held_kernel(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, targets,
                 held, q, ok):
     """Candidates ``q`` (K, 8, 7) (source values) and exactness ``ok`` (K, 8) of
@@ -61,67 +141,7 @@ def held_kernel(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, tar
     ``P`` the six's canonical family arrays (held value 0 for ``mode`` 4), ``hj``, ``oj``
     the held axis and a point on it, ``m`` the home tool pose, ``home_r`` the six's home
     tool rotation, ``order`` (6,) the arm's joint of each family axis."""
-    k = targets.shape[0]
-    x = np.empty((1, 4, 4))
-    x[0, 3, 0], x[0, 3, 1], x[0, 3, 2], x[0, 3, 3] = 0.0, 0.0, 0.0, 1.0
-    six = np.empty((1, 8, 6))
-    good = np.empty((1, 8), dtype=np.bool_)
-    hh = H.copy()
-    pp = P.copy()
-    mr, mp = _m4(m)
-    hr = _m4(home_r)[0]
-    pts = np.empty((7, 3))
-    acc = (0.0, 0.0, 0.0)
-    for r in range(7):
-        acc = add(acc, v3(P, r))
-        pts[r, 0], pts[r, 1], pts[r, 2] = acc
-    o = v3(oj, 0)
-    h = v3(hj, 0)
-    for i in range(k):
-        t = held[i] * sign[j] + offset[j]
-        tr, tp = _m4(targets[i])
-        if mode == 4:
-            e = rot(h, t)
-            for r in range(2, 6):
-                hh[r, 0], hh[r, 1], hh[r, 2] = mv(e, v3(H, r))
-            prev = (0.0, 0.0, 0.0)
-            for r in range(7):
-                pt = v3(pts, r)
-                if r >= 2:
-                    pt = add(mv(e, sub(pt, o)), o)
-                pp[r, 0], pp[r, 1], pp[r, 2] = sub(pt, prev)
-                prev = pt
-            xr, xp = mm(tr, _t(mm(e, mr))), tp  # T*_R (E M_R)^T
-        else:
-            sgn = -1.0 if mode == 0 or mode == 2 else 1.0
-            er = rot(h, sgn * t)
-            ep = sub(o, mv(er, o))
-            if mode == 0:  # X = T* M^-1 E(-t)
-                ir, ip = _inverse(mr, mp)
-                ar, ap = _compose(tr, tp, ir, ip)
-                xr, xp = _compose(ar, ap, er, ep)
-            elif mode == 1:  # X = E(t) M T*^-1
-                ir, ip = _inverse(tr, tp)
-                ar, ap = _compose(er, ep, mr, mp)
-                xr, xp = _compose(ar, ap, ir, ip)
-            elif mode == 2:  # X = E(-t) T*
-                xr, xp = _compose(er, ep, tr, tp)
-            else:  # X = M T*^-1 E(t)
-                ir, ip = _inverse(tr, tp)
-                ar, ap = _compose(mr, mp, ir, ip)
-                xr, xp = _compose(ar, ap, er, ep)
-            xr = mm(xr, _t(hr))  # the product of the six rotations
-        for a in range(3):
-            for b in range(3):
-                x[0, a, b] = xr[a][b]
-            x[0, a, 3] = xp[a]
-        _solve(kind, hh, pp, x, 0, six, good)
-        for s in range(8):
-            fin = True
-            for c in range(6):
-                jj = order[c]
-                v = six[0, s, c]
-                fin = fin and np.isfinite(v)
-                q[i, s, jj] = (v - offset[jj]) * sign[jj]
-            q[i, s, j] = held[i]
-            ok[i, s] = good[0, s] and fin
+    sc = scratch(P)
+    for i in range(targets.shape[0]):
+        held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, targets[i],
+                 held[i], q, ok, i, sc)

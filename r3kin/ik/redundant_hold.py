@@ -1,0 +1,300 @@
+"""Redundancy ``"hold"`` of :mod:`r3kin.ik.redundant`: one compiled loop over the targets.
+
+Per target, in one kernel call (one target is N = 1; a batch spreads the targets over
+numba's threads):
+
+1. the references: ``q0`` when given, else the 4 seed-library configurations whose poses
+   are nearest the target (:func:`r3kin.kernels.nearest_pose.nearest`); ``held`` (a
+   ``fixed`` held joint) replaces the first reference's held value;
+2. the tries, in order until one has a usable candidate: the held value of each reference
+   with that reference (one try each), then held values ``step`` ever farther from the
+   first reference's (``+k``, ``-k`` at level ``k``, clipped to the joint's window, cost
+   ``1e4 |offset|`` added; not with ``held``);
+3. per try the 8 closed-form candidates (:func:`r3kin.ik.families.held.held_row`), mapped
+   into the limits nearest the reference, are checked cheapest first
+   (:func:`r3kin.ik.redundant_check.verified`); the usable one of least
+   ``|q - ref|^2 + cost`` wins, and a try stops where no later candidate can come nearer.
+
+When ``1e4 step`` exceeds every possible ``|q - ref|^2`` (always at the default step),
+every level's candidates cost more than any of the level before, so the levels are tried
+one by one; otherwise two levels at a time, which gives the same answers.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from ..chain import per_chain
+from ..kernels.nearest_pose import index, nearest
+from . import families, numeric
+from .families.held import held_kernel, held_row
+from .families.held import scratch as held_scratch
+from .reduction import Reduction, reduction
+from .redundant_check import free_joints, inside, scratch, verified, wrap_free
+
+if TYPE_CHECKING:
+    from .model import RobotModel as Robot
+
+Array = NDArray[Any]
+
+#: Seed-library references tried before the search over held values (nearest first).
+SEEDS = 4
+#: Cost added per radian of held-value offset from the first reference.
+OFFSET_COST = 1e4
+#: Targets from which a batch is spread over numba's threads.
+PARALLEL_FROM = 16
+#: Targets per thread task of a parallel batch.
+TASK = 8
+#: Library cells per axis of the nearest-seed search.
+CELLS_PER_AXIS = 6
+
+_N_CONST = 106  # floats of :func:`_pack` before the library
+
+
+def _mode(red: Reduction) -> int:
+    """The reduction's ``mode`` of :func:`r3kin.ik.families.held.held_row`."""
+    if red.middle:
+        return 4
+    return (0 if red.joint == 6 else 2) + (1 if red.backwards else 0)
+
+
+@per_chain
+def _pack(robot: Robot) -> tuple[Array, Array, Array]:
+    """The hold's constants as three arrays (each array argument costs dispatch time):
+    floats ``geo`` — the six's family ``H``, ``P``, the held axis and point, the home tool
+    pose, the six's home rotation, the joints' offset, sign, limits and rotary flags, the
+    seed library's rotation scale, then the library index
+    (:func:`r3kin.kernels.nearest_pose.index`) and seed configurations; ints — mode, family
+    kind, held joint, the six's order, cell and library counts, the library order; the
+    chain's FK model."""
+    red = reduction(robot)
+    assert red is not None
+    ch = robot.chain
+    lib = numeric._library(robot, numeric.LIBRARY_SIZE)
+    pos, rows, box, order = index(lib.aug_t, CELLS_PER_AXIS)
+    lo, hi = robot.limits[:, 0], robot.limits[:, 1]
+    geo = np.concatenate([
+        red.family.H.ravel(), red.family.P.ravel(), red.h, red.o, red.m.ravel(),
+        red.home[:3, :3].ravel(), np.asarray(ch.offset, float), np.asarray(ch.sign, float),
+        lo, hi, np.asarray(robot.is_rotary, float), [lib.scale],
+        box.ravel(), pos.ravel(), rows.ravel(), np.asarray(lib.q, float).ravel()])
+    assert geo.size == _N_CONST + 7 * box.shape[0] + 23 * order.size
+    ints = np.concatenate([[_mode(red), families.KINDS.index(red.kind), red.joint],
+                           red.order, [box.shape[0], order.size], order]).astype(np.int64)
+    return np.ascontiguousarray(geo), ints, np.ascontiguousarray(ch.model)
+
+
+@numba.njit(cache=True)
+def _views(geo, ints):
+    """The named views of :func:`_pack`'s arrays."""
+    n_cells, n_lib = ints[9], ints[10]
+    c = _N_CONST
+    box = geo[c:c + 7 * n_cells].reshape((n_cells, 7))
+    c += 7 * n_cells
+    pos = geo[c:c + 3 * n_lib].reshape((n_lib, 3))
+    c += 3 * n_lib
+    rows = geo[c:c + 13 * n_lib].reshape((n_lib, 13))
+    c += 13 * n_lib
+    lib_q = geo[c:c + 7 * n_lib].reshape((n_lib, 7))
+    return (geo[0:18].reshape((6, 3)), geo[18:39].reshape((7, 3)),
+            geo[39:42].reshape((1, 3)), geo[42:45].reshape((1, 3)),
+            geo[45:61].reshape((4, 4)), geo[61:70].reshape((3, 3)), geo[70:77],
+            geo[77:84], geo[84:91], geo[91:98], geo[98:105] > 0.5, geo[105], box, pos,
+            rows, ints[11:11 + n_lib], lib_q)
+
+
+@numba.njit(cache=True)
+def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q, out_e):
+    """One try: the usable candidate of least ``|q - ref|^2 + pen`` over the held values
+    ``vals[:cnt]`` (references ``refs``, costs ``pen``); returns its branch (-1: none),
+    its values in ``out_q`` (7,), its errors in ``out_e`` (2,)."""
+    H, P, hj, oj, m, home_r, offset, sign, lo, hi, rotary = v[:11]
+    mode, kind, j = ints[0], ints[1], ints[2]
+    order = ints[3:9]
+    free, sc, hsc, q8, ok8, cost, qn = ws
+    for a in range(cnt):
+        held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target,
+                 vals[a], q8, ok8, a, hsc)
+    nc = cnt * 8
+    for c in range(nc):
+        cost[c] = np.inf
+        a, s = c // 8, c % 8
+        if not ok8[a, s] or (want >= 0 and s != want):
+            continue
+        q = q8[a, s]
+        wrap_free(q, refs[a], lo, hi, rotary, j)
+        if inside(q, lo, hi, 1e-3):
+            d = 0.0
+            for k in range(7):
+                d += (q[k] - refs[a, k]) ** 2
+            cost[c] = d + pen[a]
+    idx = np.argsort(cost[:nc])
+    best = np.inf
+    branch = -1
+    bound = 0.1 * math.sqrt(6.0) + 1e-9  # largest move of an accepted Newton
+    for c in idx:
+        d0 = cost[c]
+        if not np.isfinite(d0):
+            break
+        if branch >= 0 and math.sqrt(d0) > math.sqrt(best) + bound:
+            break
+        a, s = c // 8, c % 8
+        good, pe, ae = verified(model, free, target, q8[a, s], refs[a], lo, hi, rotary, j,
+                                ptol, rtol, sc, qn)
+        if not good or not inside(qn, lo, hi, 0.0):
+            continue
+        dd = pen[a]
+        for k in range(7):
+            dd += (qn[k] - refs[a, k]) ** 2
+        if dd < best:
+            best, branch = dd, s
+            out_q[:] = qn
+            out_e[0], out_e[1] = pe, ae
+    return branch
+
+
+@numba.njit(cache=True)
+def _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first, last, out_q,
+          out_b):
+    """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
+    v = _views(geo, ints)
+    lo, hi, scale, box, pos, rows, lib_order, lib_q = v[8], v[9], v[11], v[12], v[13], \
+        v[14], v[15], v[16]
+    j = ints[2]
+    ws = (free_joints(7, j), scratch(7, 6), held_scratch(v[1]), np.empty((4, 8, 7)),
+          np.empty((4, 8), dtype=np.bool_), np.empty(32), np.empty(7))
+    seeds = np.empty((SEEDS, 7))
+    nbest = np.empty(SEEDS)
+    near = np.empty(SEEDS, dtype=np.int64)
+    vals = np.empty(4)
+    refs = np.empty((4, 7))
+    pen = np.empty(4)
+    q = np.empty(7)
+    err = np.empty(2)
+    for i in range(first, last):
+        target = targets[i]
+        out_b[i] = -1
+        if q0.shape[0] > 0:
+            seeds[0] = q0[min(i, q0.shape[0] - 1)]
+            ns = 1
+        else:
+            nearest(target, scale, pos, rows, box, lib_order, SEEDS, nbest, near)
+            for s in range(SEEDS):
+                seeds[s] = lib_q[near[s]]
+            ns = SEEDS
+        fixed = not np.isnan(held)
+        if fixed:
+            seeds[0, j] = held
+            ns = 1
+        h0 = seeds[0, j]
+        for r in range(ns):  # each reference's own held value
+            vals[0], pen[0] = seeds[r, j], 0.0
+            refs[0] = seeds[r]
+            b = _try(v, ints, model, target, vals, refs, pen, 1, want, ptol, rtol, ws, q, err)
+            if b >= 0:
+                out_b[i] = b
+                out_q[i] = q
+                break
+        if out_b[i] >= 0 or fixed:
+            continue
+        wlo, whi = lo[j], hi[j]
+        if whi - wlo > 2.0 * math.pi:  # one turn about h0
+            wlo, whi = max(wlo, h0 - math.pi), min(whi, h0 + math.pi)
+        rings = math.ceil(max(whi - h0, h0 - wlo) / step)
+        levels = 2 * ((rings + 1) // 2)
+        # every |q - ref|^2 of a candidate within the limits (+ 1e-3) is below `spread`
+        spread = 0.0
+        for k in range(7):
+            a = max(hi[k] + 1e-3, seeds[0, k]) - min(lo[k] - 1e-3, seeds[0, k])
+            spread += a * a
+        per = 1 if OFFSET_COST * step > spread else 2  # levels per try
+        for a in range(4):
+            refs[a] = seeds[0]
+        prev_up, prev_down = h0, h0  # values tried already (their candidates failed)
+        for k in range(1, levels + 1, per):
+            cnt = 0
+            for lv in range(k, k + per):
+                for sgn in (1.0, -1.0):
+                    off = step * lv * sgn
+                    val = min(max(h0 + off, wlo), whi)
+                    if per == 1:  # a clipped value tried before failed before
+                        if val == (prev_up if sgn > 0 else prev_down):
+                            continue
+                        if sgn > 0:
+                            prev_up = val
+                        else:
+                            prev_down = val
+                    vals[cnt], pen[cnt] = val, OFFSET_COST * abs(off)
+                    cnt += 1
+            if cnt == 0:
+                continue
+            b = _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, q,
+                     err)
+            if b >= 0:
+                out_b[i] = b
+                out_q[i] = q
+                break
+
+
+@numba.njit(cache=True)
+def _serial(geo, ints, model, targets, q0, held, want, step, ptol, rtol, out_q, out_b):
+    _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, 0, targets.shape[0],
+          out_q, out_b)
+
+
+@numba.njit(cache=True, parallel=True)
+def _parallel(geo, ints, model, targets, q0, held, want, step, ptol, rtol, out_q, out_b):
+    n = targets.shape[0]
+    tasks = (n + TASK - 1) // TASK
+    for t in numba.prange(tasks):
+        first = np.int64(t) * TASK
+        _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first,
+              min(n, first + TASK), out_q, out_b)
+
+
+def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
+         want: int | None, step: float, ptol: float, rtol: float) -> tuple[Array, Array]:
+    """Redundancy ``"hold"`` (module docstring) of ``targets`` (N, 4, 4): ``q`` (N, 7)
+    and the branch (N,) (-1: no usable candidate; its ``q`` row is then undefined).
+    ``q0`` (dof,), (N, dof) or None; ``held`` a ``fixed`` value of the held joint."""
+    geo, ints, model = _pack(robot)
+    t = np.ascontiguousarray(targets, dtype=float)
+    n = t.shape[0]
+    refs = np.empty((0, 7)) if q0 is None else \
+        np.ascontiguousarray(np.reshape(q0, (-1, 7)), dtype=float)
+    q = np.empty((n, 7))
+    b = np.empty(n, dtype=np.int64)
+    kernel: Any = _parallel if n >= PARALLEL_FROM else _serial  # compiled dispatchers
+    kernel(geo, ints, model, t, refs, math.nan if held is None else float(held),
+           -1 if want is None else int(want), float(step), float(ptol), float(rtol), q, b)
+    return q, b
+
+
+@numba.njit(cache=True)
+def _closed_form(geo, ints, targets, held, q, ok):
+    v = _views(geo, ints)
+    held_kernel(ints[0], ints[1], v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
+                v[6], v[7], targets, held, q, ok)
+
+
+def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array]:
+    """Raw candidates ``(K, 8, 7)`` in source joint values (before wrapping and checking)
+    of ``targets`` (K, 4, 4) with the held joint at source values ``held`` (K,) (or one
+    value for all), and whether every subproblem had an exact root ``(K, 8)``
+    (:func:`r3kin.ik.families.held.held_row`)."""
+    if reduction(robot) is None:
+        raise ValueError(f"robot {robot.name!r} has no closed-form reduction")
+    geo, ints, _ = _pack(robot)
+    t = np.ascontiguousarray(targets, dtype=float)
+    k = t.shape[0]
+    q = np.empty((k, 8, 7))
+    ok = np.empty((k, 8), dtype=np.bool_)
+    kernel: Any = _closed_form  # a compiled dispatcher
+    kernel(geo, ints, t, np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float), q,
+           ok)
+    return q, ok
