@@ -53,7 +53,9 @@ TASK = 8
 #: Library cells per axis of the nearest-seed search.
 CELLS_PER_AXIS = 6
 
-_N_CONST = 106  # floats of :func:`_pack` before the library
+_N_CONST = 136  # floats of :func:`_pack` before the library
+#: Slack (rad) of the limit test before a candidate is checked (what Newton may move it).
+SLACK = 1e-3
 
 
 def _mode(red: Reduction) -> int:
@@ -68,7 +70,9 @@ def _pack(robot: Robot) -> tuple[Array, Array, Array]:
     """The hold's constants as three arrays (each array argument costs dispatch time):
     floats ``geo`` — the six's family ``H``, ``P``, the held axis and point, the home tool
     pose, the six's home rotation, the joints' offset, sign, limits and rotary flags, the
-    seed library's rotation scale, then the library index
+    seed library's rotation scale, the six's box of admitted angles (per family axis
+    offset, sign, limits, :data:`SLACK`: :func:`r3kin.ik.families._wrist.admits`), then
+    the library index
     (:func:`r3kin.kernels.nearest_pose.index`) and seed configurations; ints — mode, family
     kind, held joint, the six's order, cell and library counts, the library order; the
     chain's FK model."""
@@ -78,10 +82,13 @@ def _pack(robot: Robot) -> tuple[Array, Array, Array]:
     lib = numeric._library(robot, numeric.LIBRARY_SIZE)
     pos, rows, box, order = index(lib.aug_t, CELLS_PER_AXIS)
     lo, hi = robot.limits[:, 0], robot.limits[:, 1]
+    order6 = list(red.order)
+    offset, sign = np.asarray(ch.offset, float), np.asarray(ch.sign, float)
     geo = np.concatenate([
         red.family.H.ravel(), red.family.P.ravel(), red.h, red.o, red.m.ravel(),
-        red.home[:3, :3].ravel(), np.asarray(ch.offset, float), np.asarray(ch.sign, float),
-        lo, hi, np.asarray(robot.is_rotary, float), [lib.scale],
+        red.home[:3, :3].ravel(), offset, sign, lo, hi, np.asarray(robot.is_rotary, float),
+        [lib.scale], np.column_stack([offset[order6], sign[order6], lo[order6], hi[order6],
+                                      np.full(6, SLACK)]).ravel(),
         box.ravel(), pos.ravel(), rows.ravel(), np.asarray(lib.q, float).ravel()])
     assert geo.size == _N_CONST + 7 * box.shape[0] + 23 * order.size
     ints = np.concatenate([[_mode(red), families.KINDS.index(red.kind), red.joint],
@@ -105,7 +112,7 @@ def _views(geo, ints):
             geo[39:42].reshape((1, 3)), geo[42:45].reshape((1, 3)),
             geo[45:61].reshape((4, 4)), geo[61:70].reshape((3, 3)), geo[70:77],
             geo[77:84], geo[84:91], geo[91:98], geo[98:105] > 0.5, geo[105], box, pos,
-            rows, ints[11:11 + n_lib], lib_q)
+            rows, ints[11:11 + n_lib], lib_q, geo[106:136].reshape((6, 5)))
 
 
 @numba.njit(cache=True)
@@ -119,7 +126,7 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
     free, sc, hsc, q8, ok8, cost, qn = ws
     for a in range(cnt):
         held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target,
-                 vals[a], q8, ok8, a, hsc)
+                 vals[a], q8, ok8, a, hsc, v[17])
     nc = cnt * 8
     for c in range(nc):
         cost[c] = np.inf
@@ -128,7 +135,7 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
             continue
         q = q8[a, s]
         wrap_free(q, refs[a], lo, hi, rotary, j)
-        if inside(q, lo, hi, 1e-3):
+        if inside(q, lo, hi, SLACK):
             d = 0.0
             for k in range(7):
                 d += (q[k] - refs[a, k]) ** 2
@@ -207,10 +214,10 @@ def _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first, la
             wlo, whi = max(wlo, h0 - math.pi), min(whi, h0 + math.pi)
         rings = math.ceil(max(whi - h0, h0 - wlo) / step)
         levels = 2 * ((rings + 1) // 2)
-        # every |q - ref|^2 of a candidate within the limits (+ 1e-3) is below `spread`
+        # every |q - ref|^2 of a candidate within the limits (+ SLACK) is below `spread`
         spread = 0.0
         for k in range(7):
-            a = max(hi[k] + 1e-3, seeds[0, k]) - min(lo[k] - 1e-3, seeds[0, k])
+            a = max(hi[k] + SLACK, seeds[0, k]) - min(lo[k] - SLACK, seeds[0, k])
             spread += a * a
         per = 1 if OFFSET_COST * step > spread else 2  # levels per try
         for a in range(4):

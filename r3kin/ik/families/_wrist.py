@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from numba import njit
 
 from ...geometry._vec import m3, mm, mtm, mv, rot, sub, v3
@@ -36,3 +39,32 @@ def put(q, ok, i, s, a, b, c, d, e, f, exact):
     q[i, s, 4] = e
     q[i, s, 5] = f
     ok[i, s] = exact
+
+
+#: No box: every angle admitted (:func:`admits`).
+ANY = np.empty((0, 5))
+#: Margin (rad) beyond a box's slack: a skipped angle is never a rounding case.
+_MARGIN = 1e-9
+
+
+@njit(cache=True)
+def admits(box, c, theta):
+    """Whether axis ``c``'s angle ``theta`` (rad) has a turn ``theta + 2 pi k`` whose source
+    value ``(theta - offset) * sign`` lies within ``[lo - slack, hi + slack]`` of ``box``
+    (rows ``offset, sign, lo, hi, slack``); always for an empty ``box``."""
+    if box.shape[0] == 0 or not np.isfinite(theta):
+        return True
+    lo = box[c, 2] - box[c, 4] - _MARGIN
+    hi = box[c, 3] + box[c, 4] + _MARGIN
+    if not (hi - lo < 2.0 * math.pi):
+        return True
+    v = (theta - box[c, 0]) * box[c, 1]
+    v += 2.0 * math.pi * math.ceil((lo - v) / (2.0 * math.pi))  # the first turn >= lo
+    return v <= hi
+
+
+@njit(cache=True)
+def skip(q, ok, i, slot):
+    """Slots ``slot`` and ``slot + 1`` of row ``i`` not solved (NaN, not exact)."""
+    for s in range(slot, slot + 2):
+        put(q, ok, i, s, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, False)

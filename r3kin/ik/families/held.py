@@ -15,18 +15,21 @@ from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
 from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
+from ._wrist import ANY
 
 
 @njit(cache=True)
-def _solve(kind, h, p, x, i, q, ok):
-    if kind == 0:
+def _solve(kind, h, p, x, i, q, ok, box):
+    if kind == 3:
+        spherical_shoulder.solve_within(h, p, x, i, q, ok, box)
+    elif kind == 0:
         three_parallel.solve_one(h, p, x, i, q, ok)
     elif kind == 1:
         spherical_parallel.solve_one(h, p, x, i, q, ok)
     elif kind == 2:
         spherical_intersecting.solve_one(h, p, x, i, q, ok)
     else:
-        spherical_shoulder.solve_one(h, p, x, i, q, ok)
+        raise ValueError("unknown family kind")
 
 
 @njit(cache=True)
@@ -71,10 +74,12 @@ def scratch(P):
 
 @njit(cache=True)
 def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
-             q, ok, r, sc):
+             q, ok, r, sc, box):
     """The 8 candidates of ``target`` (4, 4) with joint ``j`` held at source value
     ``value`` into row ``r`` of ``q`` (R, 8, 7) and ``ok`` (R, 8) (see :func:`held_kernel`
-    for the arguments; ``sc``: :func:`scratch`)."""
+    for the arguments; ``sc``: :func:`scratch`). ``box`` (6, 5): a spherical-shoulder
+    family skips the branches it rules out (:func:`r3kin.ik.families._wrist.admits`;
+    (0, 5): none)."""
     x, six, good, hh, pp, pts = sc
     mr, mp = _m4(m)
     o = v3(oj, 0)
@@ -121,7 +126,7 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
         for b in range(3):
             x[0, a, b] = xr[a][b]
         x[0, a, 3] = xp[a]
-    _solve(kind, hs, pp if mode == 4 else P, x, 0, six, good)
+    _solve(kind, hs, pp if mode == 4 else P, x, 0, six, good, box)
     for s in range(8):
         fin = True
         for c in range(6):
@@ -144,4 +149,4 @@ def held_kernel(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, tar
     sc = scratch(P)
     for i in range(targets.shape[0]):
         held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, targets[i],
-                 held[i], q, ok, i, sc)
+                 held[i], q, ok, i, sc, ANY)

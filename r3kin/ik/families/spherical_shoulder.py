@@ -12,12 +12,20 @@ from numba import njit
 
 from ...geometry._vec import add, norm, rotv, scale, v3
 from ...geometry.subproblems import sp2_one, sp3_one
-from ._wrist import spherical_wrist, target
+from ._wrist import ANY, admits, skip, spherical_wrist, target
 
 
 @njit(cache=True)
 def solve_one(h, p, t, i, q, ok):
     """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8) for the target ``t[i]``."""
+    solve_within(h, p, t, i, q, ok, ANY)
+
+
+@njit(cache=True)
+def solve_within(h, p, t, i, q, ok, box):
+    """:func:`solve_one`, skipping the branches whose elbow or shoulder angle has no turn
+    (``+ 2 pi k``) within ``box`` (6, 5) (:func:`r3kin.ik.families._wrist.admits`; their
+    slots NaN, not exact); ``box`` (0, 5): none skipped."""
     h1, h2, h3 = v3(h, 0), v3(h, 1), v3(h, 2)
     p0, p2, p3, p6 = v3(p, 0), v3(p, 2), v3(p, 3), v3(p, 6)
     m2 = scale(-1.0, p2)
@@ -25,10 +33,20 @@ def solve_one(h, p, t, i, q, ok):
     t3a, t3b, e3 = sp3_one(h3, p3, m2, norm(p16))
     for ei in range(2):
         t3 = t3a if ei == 0 else t3b
+        if not admits(box, 2, t3):
+            skip(q, ok, i, 2 * ei)
+            skip(q, ok, i, 4 + 2 * ei)
+            continue
         v = add(p2, rotv(h3, t3, p3))
         m1a, t2a, m1b, t2b, e1 = sp2_one(h1, h2, p16, v)
-        spherical_wrist(h, r06, -m1a, t2a, t3, q, ok, i, 2 * ei, e1 and e3)
-        spherical_wrist(h, r06, -m1b, t2b, t3, q, ok, i, 4 + 2 * ei, e1 and e3)
+        if admits(box, 0, -m1a) and admits(box, 1, t2a):
+            spherical_wrist(h, r06, -m1a, t2a, t3, q, ok, i, 2 * ei, e1 and e3)
+        else:
+            skip(q, ok, i, 2 * ei)
+        if admits(box, 0, -m1b) and admits(box, 1, t2b):
+            spherical_wrist(h, r06, -m1b, t2b, t3, q, ok, i, 4 + 2 * ei, e1 and e3)
+        else:
+            skip(q, ok, i, 4 + 2 * ei)
 
 
 @njit(cache=True)
