@@ -16,8 +16,9 @@ from redundant_arms import iiwa14
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import redundant
+from r3kin.ik import numeric, redundant
 from r3kin.ik.path import line
+from r3kin.kernels import nearest_pose
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
 ARMS = ("panda", "xarm7")
@@ -83,12 +84,53 @@ def test_hold_solves_every_target_within_limits(name: str) -> None:
 @pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
 def test_single_compiled_path_equals_the_batch(name: str) -> None:
     rob = iiwa14() if name == "iiwa14" else robot(name)
-    targets = rob.fk(sample_q(rob, 25, seed=5))
-    batch = redundant.solve_batch(rob, targets, **TOL)
-    for i in range(25):
-        one = redundant.solve_one(rob, targets[i], **TOL)
-        assert one.info["silhouette"] == batch.info["silhouette"][i]
-        np.testing.assert_allclose(one.q, batch.q[i], atol=1e-9)
+    targets = rob.fk(sample_q(rob, 40, seed=5))
+    q0 = sample_q(rob, 40, seed=6)
+    for start in (None, q0):  # 40 targets: the batch runs on numba's threads
+        batch = redundant.solve_batch(rob, targets, start, **TOL)
+        for i in range(40):
+            one = redundant.solve_one(rob, targets[i], None if start is None else start[i],
+                                      **TOL)
+            assert one.info["silhouette"] == batch.info["silhouette"][i]
+            np.testing.assert_array_equal(one.q, batch.q[i])  # the same loop, bit for bit
+
+
+@pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
+def test_nearest_seeds_equal_the_exhaustive_search(name: str) -> None:
+    rob = iiwa14() if name == "iiwa14" else robot(name)
+    lib = numeric._library(rob, numeric.LIBRARY_SIZE)
+    pos, rows, box, order = nearest_pose.index(lib.aug_t)
+    rng = np.random.default_rng(4)
+    targets = np.concatenate([rob.fk(sample_q(rob, 150, seed=8)),  # reachable poses
+                              rob.fk(sample_q(rob, 50, seed=9)) + np.pad(  # and beyond
+                                  rng.normal(0.0, 0.5, (50, 3, 1)), ((0, 0), (0, 1), (3, 0)))])
+    best, out = np.empty(4), np.empty(4, dtype=np.int64)
+    for t in targets:
+        nearest_pose.nearest(t, lib.scale, pos, rows, box, order, 4, best, out)
+        f = np.concatenate([t[:3, 3], lib.scale * t[:3, :3].ravel()])
+        d2 = np.sum((lib.feat - f) ** 2, axis=1)  # every library pose's distance
+        assert list(out) == list(np.lexsort((np.arange(d2.size), d2))[:4])
+
+
+@pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
+def test_closed_form_skips_only_branches_outside_the_limits(name: str) -> None:
+    rob = iiwa14() if name == "iiwa14" else robot(name)
+    red = redundant.reduction(rob)
+    assert red is not None
+    qg = sample_q(rob, 200, seed=12)
+    targets = rob.fk(qg)
+    held = qg[:, red.joint] + np.random.default_rng(1).normal(0.0, 0.5, 200)
+    full, ok = redundant.closed_form(rob, targets, held)  # every branch
+    q, kept = redundant.closed_form(rob, targets, held, within=True)
+    free = [k for k in range(7) if k != red.joint]
+    lo, hi = rob.limits[free, 0] - 1e-3, rob.limits[free, 1] + 1e-3
+    same = np.all((q == full) | (np.isnan(q) & np.isnan(full)), axis=2) & (kept == ok)
+    skipped = np.all(np.isnan(q[..., free]), axis=2) & ~kept
+    assert np.all(same | skipped) and skipped.any() and same.any()
+    # a skipped branch has a joint no turn of which is within the limits (+ the slack)
+    d = full[skipped][:, free]
+    turn = d + 2 * np.pi * np.ceil((lo - d) / (2 * np.pi))  # each joint's first turn >= lo
+    assert np.all(np.any(turn > hi, axis=1) | ~ok[skipped])
 
 
 def test_q0_at_the_generator_is_returned_by_hold_and_nearest() -> None:

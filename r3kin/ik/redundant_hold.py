@@ -32,7 +32,8 @@ from numpy.typing import NDArray
 from ..chain import per_chain
 from ..kernels.nearest_pose import index, nearest
 from . import families, numeric
-from .families.held import held_kernel, held_row
+from .families._wrist import ANY
+from .families.held import held_row
 from .families.held import scratch as held_scratch
 from .reduction import Reduction, reduction
 from .redundant_check import free_joints, inside, scratch, verified, wrap_free
@@ -283,17 +284,21 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
 
 
 @numba.njit(cache=True)
-def _closed_form(geo, ints, targets, held, q, ok):
+def _closed_form(geo, ints, targets, held, within, q, ok):
     v = _views(geo, ints)
-    held_kernel(ints[0], ints[1], v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
-                v[6], v[7], targets, held, q, ok)
+    sc = held_scratch(v[1])
+    for i in range(targets.shape[0]):
+        held_row(ints[0], ints[1], v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
+                 v[6], v[7], targets[i], held[i], q, ok, i, sc, v[17] if within else ANY)
 
 
-def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array]:
+def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
+                ) -> tuple[Array, Array]:
     """Raw candidates ``(K, 8, 7)`` in source joint values (before wrapping and checking)
     of ``targets`` (K, 4, 4) with the held joint at source values ``held`` (K,) (or one
     value for all), and whether every subproblem had an exact root ``(K, 8)``
-    (:func:`r3kin.ik.families.held.held_row`)."""
+    (:func:`r3kin.ik.families.held.held_row`). ``within``: branches that cannot be within
+    the limits (+ :data:`SLACK`) may be skipped (NaN, not exact), as the hold does."""
     if reduction(robot) is None:
         raise ValueError(f"robot {robot.name!r} has no closed-form reduction")
     geo, ints, _ = _pack(robot)
@@ -302,6 +307,6 @@ def closed_form(robot: Robot, targets: Array, held: Array) -> tuple[Array, Array
     q = np.empty((k, 8, 7))
     ok = np.empty((k, 8), dtype=np.bool_)
     kernel: Any = _closed_form  # a compiled dispatcher
-    kernel(geo, ints, t, np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float), q,
-           ok)
+    kernel(geo, ints, t, np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float),
+           bool(within), q, ok)
     return q, ok

@@ -123,7 +123,7 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     return q, ok
 
 
-#: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_kernel`).
+#: Kind names by index (the ``kind`` of :func:`r3kin.ik.families.held.held_row`).
 KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "spherical-shoulder")
 
 

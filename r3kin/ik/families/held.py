@@ -1,6 +1,6 @@
 """7-axis arms with one joint held: the six others as a closed-form family, compiled.
 
-One kernel loops over candidates ``(target, held value)``: it forms the six-axis target
+:func:`held_row` solves one pair ``(target, held value)``: it forms the six-axis target
 (end-joint hold, ``mode`` 0-3: last/first joint held, six read forwards/backwards, see
 :mod:`r3kin.ik.redundant`) or turns axes 4-7 of a spherical-shoulder arm about the held
 axis (middle hold, ``mode`` 4), solves the family (:data:`r3kin.ik.families.KINDS` index
@@ -15,7 +15,6 @@ from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
 from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
-from ._wrist import ANY
 
 
 @njit(cache=True)
@@ -76,10 +75,12 @@ def scratch(P):
 def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
              q, ok, r, sc, box):
     """The 8 candidates of ``target`` (4, 4) with joint ``j`` held at source value
-    ``value`` into row ``r`` of ``q`` (R, 8, 7) and ``ok`` (R, 8) (see :func:`held_kernel`
-    for the arguments; ``sc``: :func:`scratch`). ``box`` (6, 5): a spherical-shoulder
-    family skips the branches it rules out (:func:`r3kin.ik.families._wrist.admits`;
-    (0, 5): none)."""
+    ``value`` into row ``r`` of ``q`` (R, 8, 7) and ``ok`` (R, 8): ``H``, ``P`` the six's
+    canonical family arrays (held value 0 for ``mode`` 4), ``hj``, ``oj`` (1, 3) the held
+    axis and a point on it, ``m`` the home tool pose, ``home_r`` the six's home tool
+    rotation, ``order`` (6,) the arm's joint of each family axis; ``sc``: :func:`scratch`;
+    ``box`` (6, 5): a spherical-shoulder family skips the branches it rules out
+    (:func:`r3kin.ik.families._wrist.admits`; (0, 5): none)."""
     x, six, good, hh, pp, pts = sc
     mr, mp = _m4(m)
     o = v3(oj, 0)
@@ -136,17 +137,3 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
             q[r, s, jj] = (v - offset[jj]) * sign[jj]
         q[r, s, j] = value
         ok[r, s] = good[0, s] and fin
-
-
-@njit(cache=True)
-def held_kernel(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, targets,
-                held, q, ok):
-    """Candidates ``q`` (K, 8, 7) (source values) and exactness ``ok`` (K, 8) of
-    ``targets`` (K, 4, 4) with joint ``j`` held at source values ``held`` (K,); ``H``,
-    ``P`` the six's canonical family arrays (held value 0 for ``mode`` 4), ``hj``, ``oj``
-    the held axis and a point on it, ``m`` the home tool pose, ``home_r`` the six's home
-    tool rotation, ``order`` (6,) the arm's joint of each family axis."""
-    sc = scratch(P)
-    for i in range(targets.shape[0]):
-        held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, targets[i],
-                 held[i], q, ok, i, sc, ANY)
