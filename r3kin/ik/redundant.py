@@ -129,8 +129,9 @@ def _step(step: Any) -> float:
 
 
 def _hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
-          want: int | None, step: float, opts: dict[str, Any]) -> tuple[Array, Array]:
-    """:func:`r3kin.ik.redundant_hold.hold` with the tolerances of ``opts``."""
+          want: int | None, step: float, opts: dict[str, Any]) -> Array:
+    """:func:`r3kin.ik.redundant_hold.hold` with the tolerances of ``opts``: (N, 8), ``q``
+    and the branch (-1: none)."""
     return hold(robot, targets, q0, held, want, step,
                 float(opts.get("position_tol", DEFAULT_POSITION_TOL)),
                 float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)))
@@ -159,15 +160,16 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     step = _step(step)
     n = targets.shape[0]
     if held is not None or redundancy == "hold":
-        q, branch = _hold(robot, targets, q0, held, want, step, opts)
+        got = _hold(robot, targets, q0, held, want, step, opts)
+        q, branch = np.ascontiguousarray(got[:, :7]), got[:, 7].astype(np.int64)
         found = branch >= 0
     else:
         ref = _seeds(robot, targets, 1)[:, 0] if q0 is None else \
             np.array(np.broadcast_to(q0, (n, robot.dof)), dtype=float)
-        got = (nearest_mode(robot, red, targets, ref, want, step, opts)
-               if redundancy == "nearest" else
-               ratio_mode(robot, red, targets, ref, float(ratio), want, step, opts))
-        q, branch, found = got.q, got.branch, got.found
+        picked = (nearest_mode(robot, red, targets, ref, want, step, opts)
+                  if redundancy == "nearest" else
+                  ratio_mode(robot, red, targets, ref, float(ratio), want, step, opts))
+        q, branch, found = picked.q, picked.branch, picked.found
     return _finish(robot, red, targets, q0, q, branch, found,
                    handed=want is None and held is None and redundancy == "hold",
                    why=(f"no branch within limits with redundancy {redundancy!r}"
@@ -224,11 +226,11 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
             and (not fixed or held is not None)):
         want = _want(red, options.get("silhouette"))
         q1 = None if q0 is None else np.asarray(q0, float)[None]
-        q, branch = _hold(robot, target[None], q1, held, want,
-                          _step(options.get("step", STEP)), options)
-        if branch[0] >= 0:
-            return SolverOutput(q=q[0], iterations=0, reason="converged",
-                                info={"silhouette": red.labels[int(branch[0])],
+        got = _hold(robot, target[None], q1, held, want, _step(options.get("step", STEP)),
+                    options)
+        if got[0, 7] >= 0:
+            return SolverOutput(q=got[0, :7], iterations=0, reason="converged",
+                                info={"silhouette": red.labels[int(got[0, 7])],
                                       "held": _held_name(robot)})
     out = solve_batch(robot, target[None], None if q0 is None else
                       np.asarray(q0, float)[None], **options)

@@ -4,8 +4,9 @@ Per target, in one kernel call (one target is N = 1; a batch spreads the targets
 numba's threads):
 
 1. the references: ``q0`` when given, else the 4 seed-library configurations whose poses
-   are nearest the target (:func:`r3kin.kernels.nearest_pose.nearest`); ``held`` (a
-   ``fixed`` held joint) replaces the first reference's held value;
+   are nearest the target (:func:`r3kin.kernels.nearest_pose.nearest`; the next three
+   looked up only when the nearest fails); ``held`` (a ``fixed`` held joint) replaces the
+   first reference's held value;
 2. the tries, in order until one has a usable candidate: the held value of each reference
    with that reference (one try each), then held values ``step`` ever farther from the
    first reference's (``+k``, ``-k`` at level ``k``, clipped to the joint's window, cost
@@ -67,16 +68,16 @@ def _mode(red: Reduction) -> int:
 
 
 @per_chain
-def _pack(robot: Robot) -> tuple[Array, Array, Array]:
-    """The hold's constants as three arrays (each array argument costs dispatch time):
+def _pack(robot: Robot) -> tuple[Array, Array]:
+    """The hold's constants as two arrays (each array argument costs dispatch time):
     floats ``geo`` — the six's family ``H``, ``P``, the held axis and point, the home tool
     pose, the six's home rotation, the joints' offset, sign, limits and rotary flags, the
     seed library's rotation scale, the six's box of admitted angles (per family axis
-    offset, sign, limits, :data:`SLACK`: :func:`r3kin.ik.families._wrist.admits`), then
-    the library index
-    (:func:`r3kin.kernels.nearest_pose.index`) and seed configurations; ints — mode, family
-    kind, held joint, the six's order, cell and library counts, the library order; the
-    chain's FK model."""
+    offset, sign, limits, :data:`SLACK`: :func:`r3kin.ik.families._wrist.admits`), the
+    library index
+    (:func:`r3kin.kernels.nearest_pose.index`), the seed configurations and the chain's FK
+    model; ints — mode, family kind, held joint, the six's order, the counts of cells,
+    library poses and model rows, the library order."""
     red = reduction(robot)
     assert red is not None
     ch = robot.chain
@@ -90,17 +91,19 @@ def _pack(robot: Robot) -> tuple[Array, Array, Array]:
         red.home[:3, :3].ravel(), offset, sign, lo, hi, np.asarray(robot.is_rotary, float),
         [lib.scale], np.column_stack([offset[order6], sign[order6], lo[order6], hi[order6],
                                       np.full(6, SLACK)]).ravel(),
-        box.ravel(), pos.ravel(), rows.ravel(), np.asarray(lib.q, float).ravel()])
-    assert geo.size == _N_CONST + 7 * box.shape[0] + 23 * order.size
+        box.ravel(), pos.ravel(), rows.ravel(), np.asarray(lib.q, float).ravel(),
+        np.asarray(ch.model, float).ravel()])
+    n_model = ch.model.shape[0]
+    assert geo.size == _N_CONST + 7 * box.shape[0] + 23 * order.size + 10 * n_model
     ints = np.concatenate([[_mode(red), families.KINDS.index(red.kind), red.joint],
-                           red.order, [box.shape[0], order.size], order]).astype(np.int64)
-    return np.ascontiguousarray(geo), ints, np.ascontiguousarray(ch.model)
+                           red.order, [box.shape[0], order.size, n_model], order])
+    return np.ascontiguousarray(geo), np.ascontiguousarray(ints, dtype=np.int64)
 
 
 @numba.njit(cache=True)
 def _views(geo, ints):
     """The named views of :func:`_pack`'s arrays."""
-    n_cells, n_lib = ints[9], ints[10]
+    n_cells, n_lib, n_model = ints[9], ints[10], ints[11]
     c = _N_CONST
     box = geo[c:c + 7 * n_cells].reshape((n_cells, 7))
     c += 7 * n_cells
@@ -109,11 +112,13 @@ def _views(geo, ints):
     rows = geo[c:c + 13 * n_lib].reshape((n_lib, 13))
     c += 13 * n_lib
     lib_q = geo[c:c + 7 * n_lib].reshape((n_lib, 7))
+    c += 7 * n_lib
+    model = geo[c:c + 10 * n_model].reshape((n_model, 10))
     return (geo[0:18].reshape((6, 3)), geo[18:39].reshape((7, 3)),
             geo[39:42].reshape((1, 3)), geo[42:45].reshape((1, 3)),
             geo[45:61].reshape((4, 4)), geo[61:70].reshape((3, 3)), geo[70:77],
             geo[77:84], geo[84:91], geo[91:98], geo[98:105] > 0.5, geo[105], box, pos,
-            rows, ints[11:11 + n_lib], lib_q, geo[106:136].reshape((6, 5)))
+            rows, ints[12:12 + n_lib], lib_q, geo[106:136].reshape((6, 5)), model)
 
 
 @numba.njit(cache=True)
@@ -129,6 +134,7 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
         held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target,
                  vals[a], q8, ok8, a, hsc, v[17])
     nc = cnt * 8
+    live = 0
     for c in range(nc):
         cost[c] = np.inf
         a, s = c // 8, c % 8
@@ -141,6 +147,9 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
             for k in range(7):
                 d += (q[k] - refs[a, k]) ** 2
             cost[c] = d + pen[a]
+            live += 1
+    if live == 0:
+        return -1
     idx = np.argsort(cost[:nc])
     best = np.inf
     branch = -1
@@ -167,10 +176,10 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
 
 
 @numba.njit(cache=True)
-def _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first, last, out_q,
-          out_b):
+def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
+    model = v[18]
     lo, hi, scale, box, pos, rows, lib_order, lib_q = v[8], v[9], v[11], v[12], v[13], \
         v[14], v[15], v[16]
     j = ints[2]
@@ -186,29 +195,30 @@ def _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first, la
     err = np.empty(2)
     for i in range(first, last):
         target = targets[i]
-        out_b[i] = -1
+        out[i, 7] = -1.0
+        fixed = not np.isnan(held)
         if q0.shape[0] > 0:
             seeds[0] = q0[min(i, q0.shape[0] - 1)]
             ns = 1
-        else:
-            nearest(target, scale, pos, rows, box, lib_order, SEEDS, nbest, near)
-            for s in range(SEEDS):
-                seeds[s] = lib_q[near[s]]
-            ns = SEEDS
-        fixed = not np.isnan(held)
+        else:  # the nearest seed first: the next three only when it fails (same order)
+            nearest(target, scale, pos, rows, box, lib_order, 1, nbest, near)
+            seeds[0] = lib_q[near[0]]
+            ns = 1 if fixed else SEEDS
         if fixed:
             seeds[0, j] = held
-            ns = 1
         h0 = seeds[0, j]
         for r in range(ns):  # each reference's own held value
+            if r == 1:
+                nearest(target, scale, pos, rows, box, lib_order, SEEDS, nbest, near)
+                for s in range(1, SEEDS):
+                    seeds[s] = lib_q[near[s]]
             vals[0], pen[0] = seeds[r, j], 0.0
             refs[0] = seeds[r]
             b = _try(v, ints, model, target, vals, refs, pen, 1, want, ptol, rtol, ws, q, err)
             if b >= 0:
-                out_b[i] = b
-                out_q[i] = q
+                out[i, :7], out[i, 7] = q, b
                 break
-        if out_b[i] >= 0 or fixed:
+        if out[i, 7] >= 0 or fixed:
             continue
         wlo, whi = lo[j], hi[j]
         if whi - wlo > 2.0 * math.pi:  # one turn about h0
@@ -244,43 +254,42 @@ def _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first, la
             b = _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, q,
                      err)
             if b >= 0:
-                out_b[i] = b
-                out_q[i] = q
+                out[i, :7], out[i, 7] = q, b
                 break
 
 
 @numba.njit(cache=True)
-def _serial(geo, ints, model, targets, q0, held, want, step, ptol, rtol, out_q, out_b):
-    _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, 0, targets.shape[0],
-          out_q, out_b)
+def _serial(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
+    _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, 0, targets.shape[0], out)
 
 
 @numba.njit(cache=True, parallel=True)
-def _parallel(geo, ints, model, targets, q0, held, want, step, ptol, rtol, out_q, out_b):
+def _parallel(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
     n = targets.shape[0]
     tasks = (n + TASK - 1) // TASK
     for t in numba.prange(tasks):
         first = np.int64(t) * TASK
-        _rows(geo, ints, model, targets, q0, held, want, step, ptol, rtol, first,
-              min(n, first + TASK), out_q, out_b)
+        _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first,
+              min(n, first + TASK), out)
 
 
 def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
-         want: int | None, step: float, ptol: float, rtol: float) -> tuple[Array, Array]:
-    """Redundancy ``"hold"`` (module docstring) of ``targets`` (N, 4, 4): ``q`` (N, 7)
-    and the branch (N,) (-1: no usable candidate; its ``q`` row is then undefined).
+         want: int | None, step: float, ptol: float, rtol: float) -> Array:
+    """Redundancy ``"hold"`` (module docstring) of ``targets`` (N, 4, 4): (N, 8), per
+    target ``q`` (7,) and the branch (-1: no usable candidate; ``q`` is then undefined).
     ``q0`` (dof,), (N, dof) or None; ``held`` a ``fixed`` value of the held joint."""
-    geo, ints, model = _pack(robot)
+    geo, ints = _pack(robot)
     t = np.ascontiguousarray(targets, dtype=float)
     n = t.shape[0]
-    refs = np.empty((0, 7)) if q0 is None else \
-        np.ascontiguousarray(np.reshape(q0, (-1, 7)), dtype=float)
-    q = np.empty((n, 7))
-    b = np.empty(n, dtype=np.int64)
+    refs = _NO_Q0 if q0 is None else np.ascontiguousarray(np.reshape(q0, (-1, 7)), dtype=float)
+    out = np.empty((n, 8))
     kernel: Any = _parallel if n >= PARALLEL_FROM else _serial  # compiled dispatchers
-    kernel(geo, ints, model, t, refs, math.nan if held is None else float(held),
-           -1 if want is None else int(want), float(step), float(ptol), float(rtol), q, b)
-    return q, b
+    kernel(geo, ints, t, refs, math.nan if held is None else held,
+           -1 if want is None else want, step, ptol, rtol, out)
+    return out
+
+
+_NO_Q0 = np.empty((0, 7))
 
 
 @numba.njit(cache=True)
@@ -301,7 +310,7 @@ def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
     the limits (+ :data:`SLACK`) may be skipped (NaN, not exact), as the hold does."""
     if reduction(robot) is None:
         raise ValueError(f"robot {robot.name!r} has no closed-form reduction")
-    geo, ints, _ = _pack(robot)
+    geo, ints = _pack(robot)
     t = np.ascontiguousarray(targets, dtype=float)
     k = t.shape[0]
     q = np.empty((k, 8, 7))
