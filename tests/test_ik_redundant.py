@@ -16,7 +16,7 @@ from redundant_arms import iiwa14
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import numeric, redundant
+from r3kin.ik import numeric, redundant, redundant_hold
 from r3kin.ik.path import line
 from r3kin.kernels import nearest_pose
 
@@ -84,11 +84,12 @@ def test_hold_solves_every_target_within_limits(name: str) -> None:
 @pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
 def test_single_compiled_path_equals_the_batch(name: str) -> None:
     rob = iiwa14() if name == "iiwa14" else robot(name)
-    targets = rob.fk(sample_q(rob, 40, seed=5))
-    q0 = sample_q(rob, 40, seed=6)
-    for start in (None, q0):  # 40 targets: the batch runs on numba's threads
+    n = redundant_hold.PARALLEL_FROM  # the batch runs on numba's threads
+    targets = rob.fk(sample_q(rob, n, seed=5))
+    q0 = sample_q(rob, n, seed=6)
+    for start in (None, q0):
         batch = redundant.solve_batch(rob, targets, start, **TOL)
-        for i in range(40):
+        for i in range(0, n, 8):
             one = redundant.solve_one(rob, targets[i], None if start is None else start[i],
                                       **TOL)
             assert one.info["silhouette"] == batch.info["silhouette"][i]

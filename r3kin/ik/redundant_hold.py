@@ -1,7 +1,7 @@
 """Redundancy ``"hold"`` of :mod:`r3kin.ik.redundant`: one compiled loop over the targets.
 
-Per target, in one kernel call (one target is N = 1; a batch spreads the targets over
-numba's threads):
+Per target, in one kernel call (one target is N = 1; a batch of :data:`PARALLEL_FROM` or
+more spreads the targets over numba's threads):
 
 1. the references: ``q0`` when given, else the 4 seed-library configurations whose poses
    are nearest the target (:func:`r3kin.kernels.nearest_pose.nearest`; the next three
@@ -48,8 +48,11 @@ Array = NDArray[Any]
 SEEDS = 4
 #: Cost added per radian of held-value offset from the first reference.
 OFFSET_COST = 1e4
-#: Targets from which a batch is spread over numba's threads.
-PARALLEL_FROM = 16
+#: Targets from which a batch is spread over numba's threads: a threaded call waits for
+#: its slowest thread, and on a busy machine that was 10-15 ms (a scheduler slice), more
+#: than the serial loop takes for ~250 targets (and the first threaded call of a process
+#: starts the thread pool, ~80 ms).
+PARALLEL_FROM = 256
 #: Targets per thread task of a parallel batch.
 TASK = 8
 #: Library cells per axis of the nearest-seed search.
