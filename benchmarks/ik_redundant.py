@@ -6,7 +6,8 @@ On Panda, xArm7 (end-joint hold) and an iiwa 14 table (middle-joint hold,
 tests/redundant_arms.py): ``n`` random targets (FK of q uniform within the limits, fixed
 seed), tolerance 1e-12 m / 1e-12 rad. Reports the single-target ``Robot.ik`` time (median,
 p95) as multiples of one Pinocchio single-configuration FK call measured in the same run,
-batched targets per second (numba's threads: run with ``OPENBLAS_NUM_THREADS=1``), success
+batched targets per second (best of three calls; 256 or more targets run on numba's
+threads; run with ``OPENBLAS_NUM_THREADS=1``), success
 within limits and the largest FK error (Pinocchio of each arm's URDF), and the batched
 ``ik_all`` self-motion sampling: targets with a solution within the limits and the largest
 Pinocchio FK error of every returned solution. The last columns are issue 15's acceptance:
@@ -17,6 +18,7 @@ Not a test.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import tempfile
 import time
@@ -56,9 +58,11 @@ def run(name: str, rob: r3kin.Robot, pin: PinocchioFK, n: int, seed: int) -> Non
         t0 = time.perf_counter()
         rob.ik(targets[i], strategy="redundant", **tol)
         single.append(time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    res = rob.ik(targets, strategy="redundant", **tol)
-    batch = time.perf_counter() - t0
+    batch = math.inf
+    for _ in range(3):  # the best of three batched calls (the machine is shared)
+        t0 = time.perf_counter()
+        res = rob.ik(targets, strategy="redundant", **tol)
+        batch = min(batch, time.perf_counter() - t0)
     pe, ae = pose_errors(pin(res.q[res.success]), targets[res.success])
     m = min(n, 100)
     t0 = time.perf_counter()

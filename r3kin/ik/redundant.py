@@ -105,11 +105,12 @@ def _seeds(robot: Robot, targets: Array, k: int) -> Array:
 
 
 @per_chain
-def _held_name(robot: Robot) -> str:
-    """The held joint's name (``Robot.joint_names`` is built on each access)."""
+def _about(robot: Robot) -> tuple[Reduction, str]:
+    """The reduction and the held joint's name (``Robot.joint_names`` is built on each
+    access), one workspace look-up."""
     red = reduction(robot)
     assert red is not None
-    return str(robot.joint_names[red.joint])
+    return red, str(robot.joint_names[red.joint])
 
 
 def _want(red: Reduction, silhouette: str | None) -> int | None:
@@ -197,7 +198,7 @@ def _finish(robot: Robot, red: Reduction, targets: Array, q0: Array | None, q: A
                    np.broadcast_to(q0, (n, robot.dof))[miss])
     sil = [red.labels[b] if f else "" for b, f in zip(branch, found)]
     out = SolverOutput(q=q, iterations=iters, reason=reasons,
-                       info={"silhouette": sil, "held": _held_name(robot)})
+                       info={"silhouette": sil, "held": _about(robot)[1]})
     return handed_to("numeric", out, miss, n) if handed and miss.size else out
 
 
@@ -217,8 +218,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1`` (``"hold"`` without the
     batch's bookkeeping when it finds a branch; else the batch, with its fallbacks)."""
     options.pop("scalar", None)
-    red = reduction(robot)
-    assert red is not None
+    red, name = _about(robot)
     target = np.asarray(target, float)
     fixed = options.get("fixed")
     held = _held_fixed(robot, red, fixed)
@@ -231,7 +231,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
         if got[0, 7] >= 0:
             return SolverOutput(q=got[0, :7], iterations=0, reason="converged",
                                 info={"silhouette": red.labels[int(got[0, 7])],
-                                      "held": _held_name(robot)})
+                                      "held": name})
     out = solve_batch(robot, target[None], None if q0 is None else
                       np.asarray(q0, float)[None], **options)
     sil = out.info.get("silhouette")  # absent when numeric solved the target
