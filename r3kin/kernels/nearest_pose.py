@@ -68,19 +68,25 @@ def _visit(c: int, ft: np.ndarray, ft2: float, pos: np.ndarray, rows: np.ndarray
         gx, gy, gz = pos[m, 0] - ft[0], pos[m, 1] - ft[1], pos[m, 2] - ft[2]
         if gx * gx + gy * gy + gz * gz > ft2 - 2.0 * best[k - 1] + BOUND_SLACK:
             continue  # its position alone is farther than the k-th best
-        i = order[m]
         s = rows[m, 12]
         for r in range(12):
             s += ft[r] * rows[m, r]
-        if s < best[k - 1] or (s == best[k - 1] and i > out[k - 1]):
-            continue
-        p = k - 1
-        while p > 0 and (s > best[p - 1] or (s == best[p - 1] and i < out[p - 1])):
-            best[p] = best[p - 1]
-            out[p] = out[p - 1]
-            p -= 1
-        best[p] = s
-        out[p] = i
+        insert(s, order[m], k, best, out)
+
+
+@kernel(inline=True)
+def insert(s: float, i: int, k: int, best: np.ndarray, out: np.ndarray) -> None:
+    """Score ``s`` of index ``i`` into the ``k`` best ``best`` (k,) / ``out`` (k,), kept in
+    order of larger score, then lower index (any order of arrival gives the same list)."""
+    if s < best[k - 1] or (s == best[k - 1] and i > out[k - 1]):
+        return
+    p = k - 1
+    while p > 0 and (s > best[p - 1] or (s == best[p - 1] and i < out[p - 1])):
+        best[p] = best[p - 1]
+        out[p] = out[p - 1]
+        p -= 1
+    best[p] = s
+    out[p] = i
 
 
 @kernel
