@@ -3,6 +3,9 @@ a fixed order (compiled)."""
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 from numba import njit
 
 from ...geometry._vec import add, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
@@ -60,3 +63,32 @@ def sp5_sorted(p0, p1, p2, p3, k1, k2, k3, a):
                 a[k, c], a[k - 1, c] = a[k - 1, c], a[k, c]
             k -= 1
     return n
+
+
+#: No box: every angle admitted (:func:`admits`).
+ANY = np.empty((0, 5))
+#: Margin (rad) beyond a box's slack: a skipped angle is never a rounding case.
+_MARGIN = 1e-9
+
+
+@njit(cache=True)
+def admits(box, c, theta):
+    """Whether axis ``c``'s angle ``theta`` (rad) has a turn ``theta + 2 pi k`` whose source
+    value ``(theta - offset) * sign`` lies within ``[lo - slack, hi + slack]`` of ``box``
+    (rows ``offset, sign, lo, hi, slack``); always for an empty ``box``."""
+    if box.shape[0] == 0 or not np.isfinite(theta):
+        return True
+    lo = box[c, 2] - box[c, 4] - _MARGIN
+    hi = box[c, 3] + box[c, 4] + _MARGIN
+    if not (hi - lo < 2.0 * math.pi):
+        return True
+    v = (theta - box[c, 0]) * box[c, 1]
+    v += 2.0 * math.pi * math.ceil((lo - v) / (2.0 * math.pi))  # the first turn >= lo
+    return v <= hi
+
+
+@njit(cache=True)
+def skip(q, ok, i, slot):
+    """Slots ``slot`` and ``slot + 1`` of row ``i`` not solved (NaN, not exact)."""
+    for s in range(slot, slot + 2):
+        put(q, ok, i, s, np.nan, np.nan, np.nan, np.nan, np.nan, np.nan, False)
