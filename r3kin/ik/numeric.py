@@ -1,11 +1,12 @@
 """General numerical IK: box-constrained Levenberg–Marquardt on the CCR pose error.
 
 Works for any chain (rotary and telescope joints, 1 to n axes). The whole solve — the LM
-iteration, the restarts, the seed library lookup and the counter-based random starts — runs
-compiled in :mod:`r3kin.kernels.lm`, for one target or a batch (the same code: a batch is a
-loop over targets, threaded for large batches, so a target's answer does not depend on the
-batch it is in). This module builds the per-chain setup once (in the chain's workspace),
-checks options, and turns the kernel's numbers into reasons. See ``docs/ik-general.md``.
+iteration, the restarts, the seed library lookup, the counter-based random starts and the
+reach test — runs compiled in :mod:`r3kin.kernels.lm_solve`, for one target or a batch
+(the same code: a batch is a loop over targets, threaded for large batches, so a target's
+answer does not depend on the batch it is in). This module builds the per-chain setup once
+per option set (a "plan", in the chain's workspace) and turns the kernel's numbers into
+reasons. See ``docs/ik-general.md``.
 
 Per lane (one start of one target) and iteration (``e``: the CCR error
 ``[p* - p; log(R* R^T)]``, ``J``: the R3 Jacobian in source joint values)::
@@ -23,9 +24,7 @@ library first, then uniform random within limits) until ``restarts`` run out.
 
 from __future__ import annotations
 
-import math
 import time
-import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -35,6 +34,8 @@ from numpy.typing import NDArray
 
 from .. import kernels, kinematics
 from ..kernels import lm as _lm
+from ..kernels import lm_solve as _ls
+from . import seed_library
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -43,6 +44,7 @@ from .dispatch import (
     register,
 )
 from .options import Option
+from .seed_library import LIBRARY_INSET as LIBRARY_INSET
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -52,22 +54,18 @@ Array = NDArray[Any]
 
 #: Defaults (documented in docs/ik-general.md).
 MAX_ITERATIONS = 40
-STALL_WINDOW = _lm.STALL_WINDOW  # iterations; a lane whose cost did not drop by
-STALL_FACTOR = _lm.STALL_FACTOR  # STALL_FACTOR in a window restarts
-STALL_NEAR = _lm.STALL_NEAR  # cost 0.5 |e|^2 below which a lane is never declared stalled
-NEAR_PATIENCE = _lm.NEAR_PATIENCE  # ... and may run this many times max_iterations
-NEAR_STALL_FACTOR = _lm.NEAR_STALL_FACTOR  # ... unless its cost fell by less in a window
+STALL_WINDOW = _ls.STALL_WINDOW  # iterations; a lane whose cost did not drop by
+STALL_FACTOR = _ls.STALL_FACTOR  # STALL_FACTOR in a window restarts
+STALL_NEAR = _ls.STALL_NEAR  # cost 0.5 |e|^2 below which a lane is never declared stalled
+NEAR_PATIENCE = _ls.NEAR_PATIENCE  # ... and may run this many times max_iterations
+NEAR_STALL_FACTOR = _ls.NEAR_STALL_FACTOR  # ... unless its cost fell by less in a window
 HOP = 0.1  # std of a basin hop from the best point, as a fraction of each joint's box
 RESTARTS = 200
-MAX_BURST = _lm.MAX_BURST  # starts launched together by one restart round
-ROUND_LOOPS = _lm.ROUND_LOOPS  # loops after which an unconverged target's next round starts
+MAX_BURST = _ls.MAX_BURST  # starts launched together by one restart round
+ROUND_LOOPS = _ls.ROUND_LOOPS  # loops after which an unconverged target's next round starts
 TIMEOUT_SINGLE = 0.5  # s for one target
 TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
 LIBRARY_SIZE = 4096
-# Library configurations are drawn this fraction of each joint's range inside the limits: a
-# start away from the limits reaches a solution near them more often than the reverse
-# (first-attempt success on 1000 targets: Panda 80 -> 91 %, xArm7 82 -> 89 %).
-LIBRARY_INSET = 0.125
 LIBRARY_STARTS = 16  # attempts seeded from the library (nearest first), then random
 LAMBDA0 = _lm.LAMBDA0
 LAMBDA_MIN = _lm.LAMBDA_MIN
@@ -80,9 +78,15 @@ CHUNK = 512
 PARALLEL_FROM = 8
 _MODES = {"pose": 0, "position": 1, "position+yaw": 2}
 
+# The seed library lives in :mod:`.seed_library` (these names are used by redundant).
+_sampling_box = seed_library.sampling_box
+_library = seed_library.library
+_nearest_seeds = seed_library.nearest_seeds
+_features = seed_library.features
+
 
 # ---------------------------------------------------------------------------------------
-# Problem setup (once per chain, mode and fixed joints: in the chain's workspace)
+# Problem setup (once per chain, mode and fixed joints) and plan (once per option set)
 # ---------------------------------------------------------------------------------------
 
 
@@ -90,45 +94,22 @@ _MODES = {"pose": 0, "position": 1, "position+yaw": 2}
 class _Problem:
     lo: Array  # (dof,) limits, -inf/inf allowed
     hi: Array
-    slo: Array  # (dof,) sampling box (finite)
-    shi: Array
     free: Array  # (n_free,) indices of the joints the solver moves (int64)
     q_fixed: Array  # (dof,) values of the fixed joints (others ignored)
-    mode: str
     reach: float
-    base: Array
     box: Array  # (4, n_free) lo, hi, slo, shi of the free joints (the kernel's view)
-
-    @property
-    def all_free(self) -> bool:
-        """Every joint free (no ``fixed``): free values are the joint values."""
-        return self.free.shape[0] == self.q_fixed.shape[0]
-
-
-def _sampling_box(robot: Robot) -> tuple[Array, Array]:
-    """Finite box ``(slo, shi)`` that random starts are drawn from: the limits, cut to one
-    turn (nearest 0) for rotary joints with more range than 2 pi; +-pi rad / +-1 m where a
-    joint is unlimited."""
-    lo = robot.limits[:, 0].copy()
-    hi = robot.limits[:, 1].copy()
-    span = np.where(robot.is_rotary, 2.0 * np.pi, 2.0)
-    lo = np.where(np.isfinite(lo), lo, np.where(np.isfinite(hi), hi - span, -0.5 * span))
-    hi = np.where(np.isfinite(hi), hi, lo + span)
-    wide = robot.is_rotary & (hi - lo > span)
-    c = np.clip(0.0, lo + 0.5 * span, hi - 0.5 * span)
-    return np.where(wide, c - 0.5 * span, lo), np.where(wide, c + 0.5 * span, hi)
+    q_base: Array  # (dof,) mechanical zero clipped into the limits, fixed joints held
 
 
 def _problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | None) -> _Problem:
     if mode not in _MODES:
         raise ValueError(f"unknown mode {mode!r}; expected one of {list(_MODES)}")
-    key = ("numeric.problem", mode,
+    key = ("numeric.problem",
            () if not fixed else tuple(sorted((str(k), float(v)) for k, v in fixed.items())))
-    return robot.chain.workspace.get(key, lambda: _make_problem(robot, mode, fixed))
+    return robot.chain.workspace.get(key, lambda: _make_problem(robot, fixed))
 
 
-def _make_problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | None
-                  ) -> _Problem:
+def _make_problem(robot: Robot, fixed: Mapping[str | int, float] | None) -> _Problem:
     slo, shi = _sampling_box(robot)
     q_fixed = np.zeros(robot.dof)
     free = np.ones(robot.dof, dtype=bool)
@@ -147,69 +128,79 @@ def _make_problem(robot: Robot, mode: str, fixed: Mapping[str | int, float] | No
     fi = np.flatnonzero(free).astype(np.int64)
     lo, hi = robot.limits[:, 0], robot.limits[:, 1]
     box = np.ascontiguousarray(np.stack([lo[fi], hi[fi], slo[fi], shi[fi]]))
-    return _Problem(lo, hi, slo, shi, fi, q_fixed, mode, robot.reach, robot.chain.base, box)
-
-
-# ---------------------------------------------------------------------------------------
-# Seed library: poses of uniformly sampled configurations, for nearest-pose starts.
-# ---------------------------------------------------------------------------------------
+    q_base = np.where(free, np.clip(robot.zero(), np.where(np.isfinite(lo), lo, -1e300),
+                                    np.where(np.isfinite(hi), hi, 1e300)), q_fixed)
+    return _Problem(lo, hi, fi, q_fixed, robot.reach, box, q_base)
 
 
 @dataclass(frozen=True, eq=False)
-class _Library:
-    q: Array  # (K, dof)
-    feat: Array  # (K, 12) pose features
-    sq: Array  # (K,) squared feature norms
-    scale: float
-    aug_t: Array  # (13, K): rows feat^T and -sq/2, so argmax([f_t, 1] . aug_t) is nearest
+class _Plan:
+    """One option set, resolved and built once: the kernel's ``plan`` vector and library."""
+
+    prob: _Problem
+    par: Array
+    lib: Array  # the seed library's flat array (r3kin.kernels.seeds), or _NO_LIB
+    mode: str
+    max_iterations: int
+    timeout: float | None
+    max_jump: float | None
 
 
-#: Targets per block of the nearest-seed search: (block, K) distances stay cache-sized.
-_NEAREST_BLOCK = 16
+_NO_LIB = np.zeros(seed_library.HEADER)  # K = 0: no library
+#: The options that shape a plan, with their defaults (``solve_batch``'s keywords).
+_DEFAULTS: dict[str, Any] = dict(
+    mode="pose", position_tol=DEFAULT_POSITION_TOL, orientation_tol=DEFAULT_ORIENTATION_TOL,
+    max_iterations=MAX_ITERATIONS, restarts=RESTARTS, timeout=None, seed=0, seeds=None,
+    library=LIBRARY_SIZE, fixed=None, nullspace_gain=NULLSPACE_GAIN, max_step=None,
+    continuity=False, max_jump=None, burst=4, scalar=True)
 
 
-def _features(p: Array, r: Array, scale: float) -> Array:
-    return np.concatenate([p, scale * r.reshape(-1, 9)], axis=1)
+#: Plans kept per chain (a loop over many option sets, e.g. seeds, starts over).
+PLANS_KEPT = 64
 
 
-def _library(robot: Robot, size: int) -> _Library:
-    return robot.chain.workspace.get(("numeric.library", size),
-                                     lambda: _make_library(robot, size))
+def _plan(robot: Robot, has_q0: bool, options: dict[str, Any]) -> _Plan:
+    """The plan of ``options`` (keywords of :func:`solve_batch`), cached per chain."""
+    plans: dict[Any, _Plan] = robot.chain.workspace.get(("numeric.plans",), dict)
+    key: tuple[Any, ...] = (has_q0, *options.items())
+    try:
+        return plans[key]
+    except KeyError:
+        pass
+    except TypeError:  # an unhashable value (the `fixed` mapping): a canonical key
+        key = (has_q0, *sorted(
+            (k, tuple(sorted((str(j), float(v)) for j, v in val.items()))
+             if isinstance(val, Mapping) else val) for k, val in options.items()))
+        if key in plans:
+            return plans[key]
+    if len(plans) >= PLANS_KEPT:
+        plans.clear()
+    plan = plans[key] = _make_plan(robot, has_q0, options)
+    return plan
 
 
-def _make_library(robot: Robot, size: int) -> _Library:
-    slo, shi = _sampling_box(robot)
-    inset = LIBRARY_INSET * (shi - slo)
-    rng = np.random.default_rng(20251214)
-    q = rng.uniform(slo + inset, shi - inset, size=(size, robot.dof))
-    # (one thread: an IK-only process need not compile the threaded FK driver)
-    p, r, _ = kinematics.pose_jacobian(robot.chain, q, jac=False, threaded=False)
-    scale = max(0.25 * robot.extent, 1e-3) / np.sqrt(2.0)
-    feat = _features(p, r, scale)
-    sq = np.sum(feat * feat, axis=1)
-    aug_t = np.ascontiguousarray(np.concatenate([feat, -0.5 * sq[:, None]], axis=1).T)
-    return _Library(q, feat, sq, scale, aug_t)
-
-
-def _nearest_seeds(lib: _Library, targets: Array, k: int) -> Array:
-    """Indices ``(N, k)`` of the library configurations whose poses are nearest each target
-    (``targets`` (N, 4, 4)), nearest first. |f - f_t|^2 = |f_t|^2 - 2 (f_t . f - |f|^2 / 2):
-    one matrix product per block of targets, then an argmax (argpartition for k > 1)."""
-    ft = _features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
-    fa = np.concatenate([ft, np.ones((ft.shape[0], 1))], axis=1)
-    size = lib.q.shape[0]
-    k = min(k, size)
-    out = np.empty((ft.shape[0], k), dtype=np.intp)
-    for lo in range(0, ft.shape[0], _NEAREST_BLOCK):
-        s = fa[lo:lo + _NEAREST_BLOCK] @ lib.aug_t  # (block, K): larger is nearer
-        if k == 1:
-            out[lo:lo + _NEAREST_BLOCK, 0] = np.argmax(s, axis=1)
-            continue
-        part = np.argpartition(s, size - k, axis=1)[:, size - k:] if k < size else \
-            np.tile(np.arange(size), (s.shape[0], 1))
-        order = np.argsort(-np.take_along_axis(s, part, axis=1), axis=1, kind="stable")
-        out[lo:lo + _NEAREST_BLOCK] = np.take_along_axis(part, order, axis=1)
-    return out
+def _make_plan(robot: Robot, has_q0: bool, options: dict[str, Any]) -> _Plan:
+    o = {**_DEFAULTS, **options}
+    mode, restarts, max_step, max_jump = o["mode"], o["restarts"], o["max_step"], o["max_jump"]
+    if o["continuity"]:
+        restarts = 0
+        max_step = 0.2 if max_step is None else max_step
+        max_jump = 0.5 if max_jump is None else max_jump
+    prob = _problem(robot, mode, o["fixed"])
+    library = o["library"]
+    lib = _library(robot, library).flat if not has_q0 and library > 0 else _NO_LIB
+    first = max(1, min(1 if o["seeds"] is None else o["seeds"], restarts + 1))
+    s = o["seed"] % 2**64
+    ptol = o["position_tol"]
+    head = np.zeros(_ls.PLAN)
+    head[:] = (ptol, o["orientation_tol"] if mode != "position" else np.inf,
+               o["nullspace_gain"], np.inf if max_step is None else max_step, HOP,
+               _MODES[mode], o["max_iterations"], restarts, o["burst"], first, LIBRARY_STARTS,
+               s >> 32, s & 0xFFFFFFFF, prob.free.size, robot.dof, prob.reach,
+               max(ptol, 1e-9), np.inf if max_jump is None else max_jump)
+    par = np.concatenate([head, prob.box.ravel(), prob.free, prob.q_fixed, prob.q_base])
+    return _Plan(prob, np.ascontiguousarray(par, dtype=float), lib, mode,
+                 o["max_iterations"], o["timeout"], max_jump)
 
 
 def _uniforms(seed: int, key: Array, attempt: Array, n: int) -> Array:
@@ -229,8 +220,9 @@ def _uniforms(seed: int, key: Array, attempt: Array, n: int) -> Array:
 _NO_Q0 = np.empty((1, 0))
 #: Solver kernels called once in this process (compiled or loaded from the disk cache).
 _READY: set[Any] = set()
-_NO_LIB_Q = np.empty((0, 1))
-_NO_LIB_AUG = np.empty((13, 0))
+_S = _ls.O_STATUS  # the columns of the kernel's answers after the joint values
+_I = _ls.O_ITER
+_A = _ls.O_ATT
 
 
 def singular_values(robot: Robot, q: Array) -> Array:
@@ -258,34 +250,91 @@ def fill_rows(robot: Robot, targets: Array, q0: Array | None, rows: Array, q: Ar
         reasons[t] = sub.reason[j] + " (numeric fallback)"
 
 
-def solve_batch(
-    robot: Robot,
-    targets: Array,
-    q0: Array | None = None,
-    *,
-    mode: str = "pose",
-    position_tol: float = DEFAULT_POSITION_TOL,
-    orientation_tol: float = DEFAULT_ORIENTATION_TOL,
-    max_iterations: int = MAX_ITERATIONS,
-    restarts: int = RESTARTS,
-    timeout: float | None = None,
-    seed: int = 0,
-    seeds: int | None = None,
-    library: int = LIBRARY_SIZE,
-    fixed: Mapping[str | int, float] | None = None,
-    nullspace_gain: float = NULLSPACE_GAIN,
-    max_step: float | None = None,
-    continuity: bool = False,
-    max_jump: float | None = None,
-    burst: int = 4,
-    scalar: bool = True,
-    **_: Any,
-) -> SolverOutput:
+def _run(robot: Robot, targets: Array, q0: Array | None, plan: _Plan
+         ) -> tuple[Array, int, float]:
+    """The compiled solve of ``targets`` (N, 4, 4) (``q0`` (N, dof) or None): the kernel's
+    answers (N, dof + 8) (:mod:`r3kin.kernels.lm_solve`), the number of targets tried
+    within the time budget (a prefix) and the budget (s)."""
+    n_t = targets.shape[0]
+    fn = kernels.solve_batch_parallel if n_t >= PARALLEL_FROM else kernels.solve_batch
+    q0k = _NO_Q0 if q0 is None else q0
+    model = robot.chain.model
+    if fn not in _READY:  # compile / load the kernel outside the time budget
+        fn(np.empty((0, 4, 4)), q0k[:0] if q0 is not None else q0k, model, plan.par,
+           plan.lib, np.empty((0, robot.dof + _ls.OUT)))
+        _READY.add(fn)
+    # The budget covers the solve, not the one-time setup (seed library, compilation).
+    t0 = time.perf_counter()
+    timeout = plan.timeout
+    if timeout is None:
+        timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
+    out = np.empty((n_t, robot.dof + _ls.OUT))
+    for lo in range(0, n_t, CHUNK):
+        if time.perf_counter() - t0 > timeout:
+            return out, lo, timeout
+        if n_t <= CHUNK:
+            fn(targets, q0k, model, plan.par, plan.lib, out)
+        else:
+            fn(targets[lo:lo + CHUNK], q0k if q0 is None else q0k[lo:lo + CHUNK], model,
+               plan.par, plan.lib, out[lo:lo + CHUNK])
+    return out, n_t, timeout
+
+
+def _untried(robot: Robot, out: Array, q0: Array | None, plan: _Plan) -> None:
+    """Rows of ``out`` (the kernel's answers) of targets the time budget left out: the
+    start (``q0`` or mechanical zero) clipped into the limits, its sigma measured."""
+    dof, prob = robot.dof, plan.prob
+    out[:, :dof] = prob.q_base
+    if q0 is not None:
+        out[:, prob.free] = np.clip(q0[:, prob.free], prob.box[0], prob.box[1])
+    out[:, dof:] = 0.0
+    out[:, dof + _ls.O_SCORE:dof + _ls.O_SIGMA] = np.inf
+    if q0 is not None:
+        out[:, dof + _ls.O_JUMP] = np.max(np.abs(out[:, :dof] - q0), axis=1)
+    sig = np.empty(out.shape[0])
+    kernels.sigma_batch(np.ascontiguousarray(out[:, :dof]), robot.chain.model, sig)
+    out[:, dof + _ls.O_SIGMA] = sig
+
+
+def _reason(robot: Robot, row: Array, tried: bool, plan: _Plan, timeout: float,
+            target: Array) -> str:
+    """The reason of a target's answer ``row`` (a row of the kernel's answers)."""
+    dof = robot.dof
+    status = row[dof + _S]
+    if status == 1.0:
+        return "converged"
+    if status == 2.0:
+        return (f"joint jump {row[dof + _ls.O_JUMP]:.3g} > max_jump {plan.max_jump:g} "
+                "from q0: refusing to change branch")
+    if status < 0.0:
+        dist = float(np.linalg.norm(target[:3, 3] - robot.chain.base))
+        why = (f"target out of reach: {dist:.6g} m from A, the arm reaches at most "
+               f"{plan.prob.reach:.6g} m")
+    elif not tried:
+        why = f"time budget of {timeout:g} s exhausted before this target was tried"
+    else:
+        why = (f"no solution (within the joint limits) found in {int(row[dof + _A])} "
+               f"attempt(s) of <= {plan.max_iterations} iterations; best residual "
+               f"{row[dof + _ls.O_PE]:.3g} m / {row[dof + _ls.O_AE]:.3g} rad")
+    sig = row[dof + _ls.O_SIGMA]
+    if status == 0.0 and sig < SINGULAR_SIGMA:
+        why += f"; near a singular pose (smallest singular value of J {sig:.2g})"
+    return why
+
+
+def _check_q0(plan_options: dict[str, Any], q0: Any) -> None:
+    if q0 is None and plan_options.get("continuity"):
+        raise ValueError("`continuity=True` needs `q0` (the previous path point)")
+
+
+def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, **options: Any
+                ) -> SolverOutput:
     """Solve ``N`` targets ``(N, 4, 4)``; ``q0`` ``(N, dof)``, ``(dof,)`` or None.
 
-    Options (see docs/ik-general.md): ``max_iterations`` per attempt; ``restarts`` extra
-    attempts per target; ``timeout`` wall-clock budget in s for the whole call (checked
-    between chunks of targets: a target once started runs to its end); ``seed`` of
+    Options (see docs/ik-general.md and :data:`OPTIONS`; besides ``mode``,
+    ``position_tol``, ``orientation_tol``): ``max_iterations`` per attempt; ``restarts``
+    extra attempts per target; ``timeout`` wall-clock budget in s for the whole call
+    (checked between chunks of targets: a target once started runs to its end); ``seed`` of
     the random restarts (deterministic); ``seeds`` parallel start lanes per target for the
     first attempt; ``library`` size of the nearest-pose seed library (0: off); ``fixed``
     ``{joint name or index: value}`` joints held at a value; ``nullspace_gain`` pull of the
@@ -293,141 +342,66 @@ def solve_batch(
     iteration (rad or m); ``continuity`` warm-start mode for paths: start from ``q0`` only,
     no restarts, ``max_step`` 0.2 and ``max_jump`` 0.5 unless given; ``max_jump`` refuse
     solutions farther than this from ``q0`` (infinity norm); ``burst`` lanes started at
-    once per restart; ``scalar`` kept for compatibility (one target and a batch now run
-    the same compiled code).
+    once per restart; ``scalar`` kept for compatibility (one target and a batch run the
+    same compiled code).
     """
-    del scalar
-    t0 = time.perf_counter()
+    t_start = time.perf_counter()
+    _check_q0(options, q0)
     targets = np.ascontiguousarray(targets, dtype=float)
-    setup_start = t0
     n_t = targets.shape[0]
     dof = robot.dof
-    prob = _problem(robot, mode, fixed)
-    if continuity:
-        if q0 is None:
-            raise ValueError("`continuity=True` needs `q0` (the previous path point)")
-        restarts = 0
-        max_step = 0.2 if max_step is None else max_step
-        max_jump = 0.5 if max_jump is None else max_jump
     q0a = None if q0 is None else np.ascontiguousarray(
         np.broadcast_to(np.asarray(q0, float), (n_t, dof)))
-    first = 1 if seeds is None else seeds
-    first = max(1, min(first, restarts + 1))
-    rtol = orientation_tol if mode != "position" else np.inf
-    lib = _library(robot, library) if q0a is None and library > 0 else None
-    fpar = np.array([position_tol, rtol, nullspace_gain,
-                     np.inf if max_step is None else max_step,
-                     0.0 if lib is None else lib.scale, HOP])
-    ipar = np.array([_MODES[mode], max_iterations, restarts, burst, first, LIBRARY_STARTS],
-                    dtype=np.int64)
-    fn = kernels.solve_batch_parallel if n_t >= PARALLEL_FROM else kernels.solve_batch
-    if fn not in _READY:  # compile / load the kernel outside the time budget
-        fn(np.empty((0, 4, 4)), np.empty(0, dtype=np.uint64),
-           _NO_Q0 if q0a is None else np.empty((0, dof)), robot.chain.model, prob.box,
-           prob.free, prob.q_fixed, _NO_LIB_Q if lib is None else lib.q,
-           _NO_LIB_AUG if lib is None else lib.aug_t, fpar, ipar, np.uint64(0),
-           np.empty((0, dof)), np.empty((0, 4)), np.empty((0, 3), dtype=np.int64))
-        _READY.add(fn)
-    # The budget covers the solve, not the one-time setup (seed library, compilation).
-    t0 = time.perf_counter()
-    if timeout is None:
-        timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
-    deadline = t0 + timeout
-
-    q_out = np.empty((n_t, dof))
-    f_out = np.full((n_t, 4), np.inf)
-    i_out = np.zeros((n_t, 3), dtype=np.int64)
-    tried = np.zeros(n_t, dtype=bool)
-    # Unreachable by the reach bound: fail now.
-    if n_t == 1:  # (a few numpy calls less for one target)
-        dist = np.array([math.dist(targets[0, :3, 3].tolist(), prob.base.tolist())])
-    else:
-        d = targets[:, :3, 3] - prob.base
-        dist = np.sqrt(np.einsum("ij,ij->i", d, d))
-    far = dist > prob.reach + max(position_tol, 1e-9)
-    near = np.flatnonzero(~far)
-    if near.size:
-        # The restart generator's key: a hash of the target (its answer does not depend on
-        # the batch it is in).
-        keys = np.fromiter((zlib.crc32(targets[t].tobytes()) for t in near.tolist()),
-                           dtype=np.uint64, count=near.size)
-        lib_q = _NO_LIB_Q if lib is None else lib.q
-        lib_aug = _NO_LIB_AUG if lib is None else lib.aug_t
-        model, seed_u = robot.chain.model, np.uint64(seed % 2**64)
-        for lo in range(0, near.size, CHUNK):
-            if time.perf_counter() > deadline:
-                break
-            idx = near[lo:lo + CHUNK]
-            whole = idx.size == n_t  # every target in this one call: no copies
-            sub_q0 = _NO_Q0 if q0a is None else (q0a if whole else q0a[idx])
-            if whole:
-                qo, fo, io = q_out, f_out, i_out
-            else:
-                qo = np.empty((idx.size, dof))
-                fo = np.empty((idx.size, 4))
-                io = np.empty((idx.size, 3), dtype=np.int64)
-            fn(targets if whole else targets[idx], keys[lo:lo + CHUNK], sub_q0, model,
-               prob.box, prob.free, prob.q_fixed, lib_q, lib_aug, fpar, ipar, seed_u, qo,
-               fo, io)
-            if not whole:
-                q_out[idx], f_out[idx], i_out[idx] = qo, fo, io
-            tried[idx] = True
-    done = i_out[:, 0] == 1
-    all_done = bool(done.all())
-    reasons: list[str] = ["converged" if d else "" for d in done.tolist()]
-    if not all_done:
-        lo_c = np.where(np.isfinite(prob.lo), prob.lo, -1e300)
-        hi_c = np.where(np.isfinite(prob.hi), prob.hi, 1e300)
-        for t in np.flatnonzero(~done).tolist():
-            if far[t]:
-                reasons[t] = (f"target out of reach: {dist[t]:.6g} m from A, the arm reaches "
-                              f"at most {prob.reach:.6g} m")
-            elif not tried[t]:
-                reasons[t] = (f"time budget of {timeout:g} s exhausted before this target "
-                              "was tried")
-            else:
-                reasons[t] = (f"no solution (within the joint limits) found in "
-                              f"{i_out[t, 2]} attempt(s) of <= {max_iterations} iterations; "
-                              f"best residual {f_out[t, 1]:.3g} m / {f_out[t, 2]:.3g} rad")
-                continue
-            base_q = q0a[t] if q0a is not None else robot.zero()
-            q_out[t] = np.clip(base_q, lo_c, hi_c)
-            if not prob.all_free:
-                q_out[t, np.setdiff1d(np.arange(dof), prob.free)] = \
-                    prob.q_fixed[np.setdiff1d(np.arange(dof), prob.free)]
-    info: dict[str, Any] = {"attempts": i_out[:, 2].copy(),
-                            "time": time.perf_counter() - setup_start}
-    if max_jump is not None and q0a is not None:
-        jump = np.max(np.abs(q_out - q0a), axis=1)
-        for tj in np.flatnonzero(done & (jump > max_jump)).tolist():
-            reasons[tj] = (f"joint jump {jump[tj]:.3g} > max_jump {max_jump:g} from q0: "
-                           "refusing to change branch")
-            q_out[tj] = q0a[tj]
-        info["jump"] = jump
-    sig = f_out[:, 3].copy()
-    redo = np.arange(n_t) if max_jump is not None and q0a is not None else \
-        np.flatnonzero(~tried) if len(near) < n_t or not tried.all() else near[:0]
-    if redo.size:  # q changed after the kernel (or never ran): measure it again
-        s2 = np.empty(redo.size)
-        kernels.sigma_batch(np.ascontiguousarray(q_out[redo]), robot.chain.model, s2)
-        sig[redo] = s2
+    plan = _plan(robot, q0a is not None, options)
+    out, n_tried, timeout = _run(robot, targets, q0a, plan)
+    if n_tried < n_t:
+        _untried(robot, out[n_tried:], None if q0a is None else q0a[n_tried:], plan)
+    status = out[:, dof + _S]
+    reasons = ["converged"] * n_t
+    for t in np.flatnonzero(status != 1.0).tolist():
+        reasons[t] = _reason(robot, out[t], t < n_tried, plan, timeout, targets[t])
+    sig = out[:, dof + _ls.O_SIGMA].copy()
+    info: dict[str, Any] = {"attempts": out[:, dof + _A].astype(np.int64),
+                            "time": time.perf_counter() - t_start}
+    if plan.max_jump is not None and q0a is not None:
+        info["jump"] = out[:, dof + _ls.O_JUMP].copy()
     info["sigma_min"] = sig
     info["near_singular"] = sig < SINGULAR_SIGMA
-    for ti in ([] if all_done else
-               np.flatnonzero(info["near_singular"] & ~done & ~far).tolist()):
-        reasons[ti] += (f"; near a singular pose (smallest singular value of J "
-                        f"{sig[ti]:.2g})")
-    return SolverOutput(q=q_out, iterations=i_out[:, 1].copy(), reason=reasons, info=info)
+    return SolverOutput(q=np.ascontiguousarray(out[:, :dof]),
+                        iterations=out[:, dof + _I].astype(np.int64), reason=reasons,
+                        info=info)
 
 
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
               ) -> SolverOutput:
-    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
-    out = solve_batch(robot, np.asarray(target, float)[None],
-                      None if q0 is None else np.asarray(q0)[None], **options)
-    info = {k: (v[0] if type(v) is np.ndarray and v.ndim else v) for k, v in out.info.items()}
-    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info=info)
+    """One target ``(4, 4)``: the batch kernel with ``N = 1`` (:func:`solve_batch`'s
+    answer for that target, with scalar fields and the kernel's own FK-measured errors
+    of ``q`` for the verdict)."""
+    t_start = time.perf_counter()
+    _check_q0(options, q0)
+    dof = robot.dof
+    q0a = None if q0 is None else np.asarray(q0, float).reshape(1, dof)
+    plan = _plan(robot, q0a is not None, options)
+    targets = np.ascontiguousarray(target, dtype=float).reshape(1, 4, 4)
+    out, n_tried, timeout = _run(robot, targets, q0a, plan)
+    if n_tried == 0:
+        _untried(robot, out, q0a, plan)
+    row = out[0]
+    status = row[dof + _S]
+    sig = float(row[dof + _ls.O_SIGMA])
+    info: dict[str, Any] = {"attempts": int(row[dof + _A]),
+                            "time": time.perf_counter() - t_start}
+    if plan.max_jump is not None and q0a is not None:
+        info["jump"] = float(row[dof + _ls.O_JUMP])
+    info["sigma_min"] = sig
+    info["near_singular"] = sig < SINGULAR_SIGMA
+    measured = ((float(row[dof + _ls.O_PE]), float(row[dof + _ls.O_AE]))
+                if plan.mode == "pose" and (status == 1.0 or status == 0.0) and n_tried
+                else None)
+    return SolverOutput(q=row[:dof], iterations=int(row[dof + _I]),
+                        reason=("converged" if status == 1.0 else
+                                _reason(robot, row, n_tried > 0, plan, timeout, targets[0])),
+                        info=info, measured=measured)
 
 
 # ---------------------------------------------------------------------------------------

@@ -4,8 +4,9 @@
 * :mod:`.fk` — TCP pose, kink points, cumulative rotations and the world-frame Jacobian in
   one pass over the rows (row-driven joint map: coupled rows come free);
 * :mod:`.limits` — wrap into the limits (modulo 2 pi), joint-space distance;
-* :mod:`.lm` — pose error, the damped box-constrained Levenberg-Marquardt step, and the
-  whole multi-start solve of one target or a batch;
+* :mod:`.lm` — pose error, the damped box-constrained Levenberg-Marquardt step;
+* :mod:`.lm_solve` — the whole multi-start numeric IK solve of one target or a batch;
+* :mod:`.seeds` — its starts: the seed library's nearest poses, counter-based restarts;
 * :mod:`.measure` — the IK verdict's FK-measured errors and limit test, the target check.
 
 Kernels never see a ``Robot``; the chain's array (:class:`r3kin.chain.Chain` ``model``)
@@ -17,7 +18,7 @@ from __future__ import annotations
 
 import sys
 
-from . import fk, limits, lm, measure, rotation
+from . import fk, limits, lm, lm_solve, measure, rotation, seeds
 from ._jit import KernelCompileError, guard
 
 fk_batch = fk.batch
@@ -26,9 +27,9 @@ fk_batch_parallel = fk.batch_parallel
 r3_batch = rotation._r3_batch
 log_batch = rotation._log_batch
 wrap_batch = limits.wrap_batch
-uniforms = lm.uniforms_batch
-solve_batch = lm.solve_batch
-solve_batch_parallel = lm.solve_batch_parallel
+uniforms = seeds.uniforms_batch
+solve_batch = lm_solve.solve_batch
+solve_batch_parallel = lm_solve.solve_batch_parallel
 sigma_batch = lm.sigma_batch
 measure_batch = measure.measure
 measure_one = measure.measure_one

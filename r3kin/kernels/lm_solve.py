@@ -1,0 +1,358 @@
+"""Numeric IK: the whole multi-start solve of one target (restarts, seed library,
+counter-based random starts) — compiled; a batch is a loop over targets of the same code
+(:func:`solve_batch`, threaded: :func:`solve_batch_parallel`).
+
+Lanes (one start of one target) advance in lock step, in order of their attempt number;
+restart rounds add ``burst`` lanes (doubling up to ``MAX_BURST``) when every lane died or a
+round ran ``ROUND_LOOPS`` loops. A target stops at the first lane within half the
+tolerances, or at the death of a lane when the best point is within the tolerances. The
+step and the residual are :mod:`.lm`'s; see docs/ik-general.md.
+
+Arguments are few (numba's call costs ~0.2 us per array): ``plan`` packs the setup (built
+by :mod:`r3kin.ik.numeric`), ``lib`` the seed library (:mod:`.seeds`), ``out`` the answers.
+
+``plan`` (float64): ``[0:PLAN]`` position_tol, orientation_tol, nullspace_gain, max_step
+(inf: none), hop fraction, mode (0 pose / 1 position / 2 position+yaw), max_iterations,
+restarts, burst, first lanes, library starts, seed (high, low 32 bits), n_free, dof,
+reach (m, inf: none), reach slack (m), max_jump (inf: none); then the free joints' box
+(4, n_free) rows limits lo, hi and sampling box slo, shi; the free joints' indices
+(n_free,); the fixed joints' values (dof,); the configuration returned for a target out
+of reach (dof,).
+
+``out`` (N, dof + 8): ``q``, then score (-1: within half the tolerances, -0.5: within
+them, else the cost ``0.5 |e|^2``), position error (m) and orientation error (rad) of ``q``,
+smallest singular value of J at ``q``, status (1 converged, 0 not, -1 out of reach: not
+tried, 2 converged farther than max_jump from ``q0``: ``q`` is ``q0``), iterations,
+attempts, the largest joint distance of the solution from ``q0`` (0 without ``q0``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ._jit import kernel
+from .fk import chain_pass
+from .lm import LAMBDA0, LAMBDA_MAX, LAMBDA_MIN, lm_step, residual, sigma_min
+from .seeds import lib_value, nearest, target_key, uniforms
+
+STALL_WINDOW = 5
+STALL_FACTOR = 0.5
+STALL_NEAR = 1e-6
+NEAR_PATIENCE = 2
+NEAR_STALL_FACTOR = 0.9
+MAX_BURST = 32
+ROUND_LOOPS = 10
+PLAN = 18  # header length of ``plan``
+#: Columns of ``out`` after the ``dof`` joint values.
+O_SCORE, O_PE, O_AE, O_SIGMA, O_STATUS, O_ITER, O_ATT, O_JUMP = range(8)
+OUT = 8
+#: Shares of a threaded batch (each one workspace; numba splits them among its threads).
+SHARES = 64
+
+
+@kernel
+def start(a: int, target: np.ndarray, key: np.uint64, seed: np.uint64, q0: np.ndarray,
+          has_q0: bool, lib: np.ndarray, lib_idx: np.ndarray, n_lib: int,
+          lib_best: np.ndarray, free: np.ndarray, box: np.ndarray, hop: float,
+          around: np.ndarray, has_around: bool, u: np.ndarray, x: np.ndarray) -> None:
+    """Start ``x`` (n_free,) of attempt ``a``: attempt 0 is ``q0`` (clipped) when given;
+    else attempts ``< n_lib`` are the nearest library poses (nearest first; ``lib_idx``
+    (n_lib,) filled when first needed); later ones are counter-based random: odd ones hop
+    from the best point so far (``around``, a normal step of ``hop`` times the box), even
+    ones uniform in the sampling box. ``box`` rows: limits lo, hi and sampling box slo,
+    shi of the free joints; ``u`` (2 n_free,), ``lib_best`` (n_lib,) scratch."""
+    nf = free.shape[0]
+    if has_q0 and a == 0:
+        for i in range(nf):
+            x[i] = min(max(q0[free[i]], box[0, i]), box[1, i])
+        return
+    if not has_q0 and a < n_lib:
+        if lib_idx[a] < 0:  # the nearest beyond the first: found when first needed
+            nearest(lib, target, n_lib, lib_idx, lib_best)
+        for i in range(nf):
+            x[i] = lib_value(lib, lib_idx[a], free[i])
+        return
+    uniforms(seed, key, np.uint64(a), u)
+    if a % 2 == 1 and has_around:
+        for i in range(nf):
+            z = math.sqrt(-2.0 * math.log1p(-u[i])) * math.cos(2.0 * math.pi * u[nf + i])
+            v = around[i] + z * hop * (box[3, i] - box[2, i])
+            x[i] = min(max(v, box[0, i]), box[1, i])
+    else:
+        for i in range(nf):
+            x[i] = box[2, i] + u[i] * (box[3, i] - box[2, i])
+
+
+@kernel
+def workspace(plan: np.ndarray, lib: np.ndarray) -> tuple:
+    """Scratch for :func:`solve_target`, allocated once per batch (or per thread's share
+    of it): the lanes' state for ``restarts + 1`` attempts and the step's buffers."""
+    nf, dof = int(plan[13]), int(plan[14])
+    mode = int(plan[5])
+    m = 6 if mode == 0 else (3 if mode == 1 else 4)
+    cap = int(plan[7]) + 1
+    lanes = np.empty((cap, 2 * nf + m + m * nf + 5))
+    flags = np.empty((cap, 3), dtype=np.int64)
+    small = np.empty(6 * nf + 2 * nf * nf + m + m * nf + 2 * cap + 16 + 4 * 4 + 6 * dof + dof)
+    lib_idx = np.empty(max(cap, 1), dtype=np.int64)
+    free = plan[PLAN + 4 * nf:PLAN + 5 * nf].astype(np.int64)
+    return lanes, flags, small, lib_idx, free
+
+
+@kernel
+def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
+                 model: np.ndarray, plan: np.ndarray, lib: np.ndarray, out: np.ndarray,
+                 ws: tuple) -> None:
+    """Multi-start LM for ``targets[t]`` (see the module docstring) into ``out[t]``;
+    ``q0`` (dof,) (ignored unless ``has_q0``); ``ws`` from :func:`workspace`."""
+    lanes, flags, small, lib_idx, free = ws
+    target = targets[t]
+    ptol, rtol, gain, max_step, hop = plan[0], plan[1], plan[2], plan[3], plan[4]
+    mode, max_it, restarts = int(plan[5]), int(plan[6]), int(plan[7])
+    burst, first, lib_starts = int(plan[8]), int(plan[9]), int(plan[10])
+    seed = (np.uint64(plan[11]) << np.uint64(32)) | np.uint64(plan[12])
+    nf, dof = int(plan[13]), int(plan[14])
+    box = plan[PLAN:PLAN + 4 * nf].reshape((4, nf))
+    q_fixed = plan[PLAN + 5 * nf:PLAN + 5 * nf + dof]
+    lo = box[0]
+    hi = box[1]
+    m = 6 if mode == 0 else (3 if mode == 1 else 4)
+    cap = restarts + 1
+    n_lib = max(1, min(int(lib[0]), cap, lib_starts)) if not has_q0 and lib[0] > 0 else 0
+    # lane state, one row per attempt: x, ref, e, J, then f, pe, ae, lam, fref
+    ox, oref, oe, oj, of = 0, nf, 2 * nf, 2 * nf + m, 2 * nf + m + m * nf
+    # scratch
+    p = 0
+    qfull = small[p:p + dof].reshape((1, dof))
+    p += dof
+    pose = small[p:p + 16].reshape((1, 4, 4))
+    p += 16
+    j6 = small[p:p + 6 * dof].reshape((1, 6, dof))
+    p += 6 * dof
+    en = small[p:p + m]
+    p += m
+    jn = small[p:p + m * nf].reshape((m, nf))
+    p += m * nf
+    xn = small[p:p + nf]
+    p += nf
+    dx = small[p:p + nf]
+    p += nf
+    g = small[p:p + nf]
+    p += nf
+    w = small[p:p + nf]
+    p += nf
+    ref0 = small[p:p + nf]
+    p += nf
+    best_x = small[p:p + nf]
+    p += nf
+    h = small[p:p + nf * nf].reshape((nf, nf))
+    p += nf * nf
+    a_ = small[p:p + nf * nf].reshape((nf, nf))
+    p += nf * nf
+    u = small[p:p + 2 * nf]
+    p += 2 * nf
+    lib_best = small[p:p + max(n_lib, 1)]
+    for i in range(dof):
+        qfull[0, i] = q_fixed[i]
+    # Out of reach (the reach bound): not tried.
+    nr = model.shape[0] - 4
+    dxb = target[0, 3] - model[nr, 0]
+    dyb = target[1, 3] - model[nr, 1]
+    dzb = target[2, 3] - model[nr, 2]
+    if math.sqrt(dxb * dxb + dyb * dyb + dzb * dzb) > plan[15] + plan[16]:
+        base = plan[PLAN + 5 * nf + dof:PLAN + 5 * nf + 2 * dof]
+        for i in range(dof):
+            qfull[0, i] = base[i]
+        if has_q0:
+            for i in range(nf):
+                qfull[0, free[i]] = min(max(q0[free[i]], lo[i]), hi[i])
+        _finish(qfull, q0, has_q0, math.inf, model, pose, j6, out, t, math.inf, math.inf,
+                math.inf, -1.0, 0, 0)
+        return
+    key = target_key(targets, t)
+    if has_q0:
+        for i in range(nf):
+            ref0[i] = min(max(q0[free[i]], lo[i]), hi[i])
+    for i in range(n_lib):
+        lib_idx[i] = -1
+    if n_lib > 0:
+        nearest(lib, target, 1, lib_idx, lib_best)
+    best_score = math.inf
+    best_pe = math.inf
+    best_ae = math.inf
+    has_best = False
+    used = min(max(first, 1), cap)
+    for s in range(used):
+        _launch(s, target, key, seed, q0, has_q0, lib, lib_idx, n_lib, lib_best, free, box,
+                hop, best_x, False, u, lanes, flags, ref0, nf)
+    for i in range(nf):
+        best_x[i] = lanes[0, ox + i]
+    round_start = 0
+    loop = 0
+    total_it = 0
+    lowest = 0  # first slot that may be alive
+    converged = False
+    while True:
+        died = False
+        any_alive = False
+        for s in range(lowest, used):
+            if flags[s, 1] == 0:
+                if s == lowest:
+                    lowest += 1
+                continue
+            ls = lanes[s]
+            if flags[s, 2] == 1:
+                flags[s, 2] = 0
+                pe, ae, f = residual(ls[ox:ox + nf], target, mode, model, free, qfull, pose,
+                                     j6, ls[oe:oe + m], ls[oj:oj + m * nf].reshape((m, nf)))
+                ls[of], ls[of + 1], ls[of + 2] = f, pe, ae
+                ls[of + 3] = LAMBDA0
+                flags[s, 0] = 0
+                ls[of + 4] = f
+                fn, pn, an = f, pe, ae
+                accept = True
+                loose = pe <= ptol and ae <= rtol
+                stalled = False
+            else:
+                geff = gain if ls[of] > 0.5e-12 else 0.0
+                lm_step(ls[oj:oj + m * nf].reshape((m, nf)), ls[oe:oe + m], ls[ox:ox + nf],
+                        ls[of + 3], lo, hi, geff, ls[oref:oref + nf], max_step, h, g, a_, w,
+                        dx)
+                for i in range(nf):
+                    xn[i] = ls[ox + i] + dx[i]
+                pn, an, fn = residual(xn, target, mode, model, free, qfull, pose, j6, en, jn)
+                loose = pn <= ptol and an <= rtol
+                accept = fn < ls[of] or loose
+                if accept:
+                    for i in range(nf):
+                        ls[ox + i] = xn[i]
+                    for r in range(m):
+                        ls[oe + r] = en[r]
+                        for i in range(nf):
+                            ls[oj + r * nf + i] = jn[r, i]
+                    ls[of], ls[of + 1], ls[of + 2] = fn, pn, an
+                    ls[of + 3] = max(ls[of + 3] * 0.1, LAMBDA_MIN)
+                else:
+                    ls[of + 3] *= 10.0
+                flags[s, 0] += 1
+                total_it += 1
+                f = ls[of]
+                window = flags[s, 0] % STALL_WINDOW == 0
+                stalled = window and f > STALL_FACTOR * ls[of + 4] and (
+                    f > STALL_NEAR or f > NEAR_STALL_FACTOR * ls[of + 4])
+                if window:
+                    ls[of + 4] = f
+            f = ls[of]
+            limit = NEAR_PATIENCE * max_it if f < STALL_NEAR else max_it
+            if loose:
+                score = -1.0 if (pn <= 0.5 * ptol and an <= 0.5 * rtol) else -0.5
+            else:
+                score = fn
+            ended = ls[of + 3] > LAMBDA_MAX or flags[s, 0] >= limit or stalled
+            if accept and score < best_score:
+                best_score = score
+                for i in range(nf):
+                    best_x[i] = ls[ox + i]
+                best_pe, best_ae = ls[of + 1], ls[of + 2]
+                has_best = True
+            if ended:
+                died = True
+                flags[s, 1] = 0
+            else:
+                any_alive = True
+        if best_score == -1.0 or (died and best_score <= -0.5):
+            converged = True
+            break
+        if used < cap and (not any_alive or loop - round_start >= ROUND_LOOPS):
+            nb = min(max(used, burst), MAX_BURST, cap - used)
+            for s in range(used, used + nb):
+                _launch(s, target, key, seed, q0, has_q0, lib, lib_idx, n_lib, lib_best,
+                        free, box, hop, best_x, has_best, u, lanes, flags, ref0, nf)
+            used += nb
+            round_start = loop
+            any_alive = True
+        if not any_alive:
+            break
+        loop += 1
+    for i in range(nf):
+        qfull[0, free[i]] = best_x[i]
+    _finish(qfull, q0, has_q0, plan[17], model, pose, j6, out, t, best_score, best_pe,
+            best_ae, 1.0 if converged else 0.0, total_it, used)
+
+
+@kernel(inline=True)
+def _launch(s: int, target: np.ndarray, key: np.uint64, seed: np.uint64, q0: np.ndarray,
+            has_q0: bool, lib: np.ndarray, lib_idx: np.ndarray, n_lib: int,
+            lib_best: np.ndarray, free: np.ndarray, box: np.ndarray, hop: float,
+            around: np.ndarray, has_around: bool, u: np.ndarray, lanes: np.ndarray,
+            flags: np.ndarray, ref0: np.ndarray, nf: int) -> None:
+    """Start lane ``s`` (alive, its residual pending)."""
+    ls = lanes[s]
+    start(s, target, key, seed, q0, has_q0, lib, lib_idx, n_lib, lib_best, free, box, hop,
+          around, has_around, u, ls[:nf])
+    for i in range(nf):
+        ls[nf + i] = ref0[i] if has_q0 else ls[i]
+    flags[s, 1] = 1
+    flags[s, 2] = 1
+
+
+@kernel
+def _finish(qfull: np.ndarray, q0: np.ndarray, has_q0: bool, max_jump: float,
+            model: np.ndarray, pose: np.ndarray, j6: np.ndarray, out: np.ndarray, t: int,
+            score: float, pe: float, ae: float, status: float, iterations: int,
+            attempts: int) -> None:
+    """Write the answer ``qfull[0]`` of target ``t`` and its figures into ``out[t]``; a
+    solution farther than ``max_jump`` from ``q0`` is refused (``q0`` returned)."""
+    dof = qfull.shape[1]
+    jump = 0.0
+    if has_q0:
+        for i in range(dof):
+            jump = max(jump, abs(qfull[0, i] - q0[i]))
+        if status == 1.0 and jump > max_jump:
+            for i in range(dof):
+                qfull[0, i] = q0[i]
+            status = 2.0
+    pts = np.empty((1, 0, 3))
+    chain_pass(qfull, 0, model, 0, pose, j6, pts, np.empty((1, 0, 3, 3)), pts)
+    for i in range(dof):
+        out[t, i] = qfull[0, i]
+    out[t, dof + O_SCORE] = score
+    out[t, dof + O_PE] = pe
+    out[t, dof + O_AE] = ae
+    out[t, dof + O_SIGMA] = sigma_min(j6[0])
+    out[t, dof + O_STATUS] = status
+    out[t, dof + O_ITER] = iterations
+    out[t, dof + O_ATT] = attempts
+    out[t, dof + O_JUMP] = jump
+
+
+@kernel
+def solve_batch(targets: np.ndarray, q0: np.ndarray, model: np.ndarray, plan: np.ndarray,
+                lib: np.ndarray, out: np.ndarray) -> None:
+    """:func:`solve_target` for each of ``targets`` (N, 4, 4), one thread; ``q0`` (N, dof)
+    or (1, 0) for none; ``out`` (N, dof + 8)."""
+    ws = workspace(plan, lib)
+    has_q0 = q0.shape[1] > 0
+    for t in range(targets.shape[0]):
+        solve_target(targets, t, q0[min(t, q0.shape[0] - 1)], has_q0, model, plan, lib,
+                     out, ws)
+
+
+@kernel(parallel=True)
+def solve_batch_parallel(targets: np.ndarray, q0: np.ndarray, model: np.ndarray,
+                         plan: np.ndarray, lib: np.ndarray, out: np.ndarray) -> None:
+    """:func:`solve_batch` with the targets spread over numba's threads: each thread's
+    share is every ``SHARES``-th target (hard targets are spread evenly), with one
+    workspace per share; the shares are split among the threads."""
+    n = targets.shape[0]
+    shares = min(n, SHARES)
+    has_q0 = q0.shape[1] > 0
+    for p in numba.prange(shares):
+        c = np.int64(p)  # (prange's index is unsigned)
+        ws = workspace(plan, lib)
+        for t in range(c, n, shares):
+            solve_target(targets, t, q0[min(t, q0.shape[0] - 1)], has_q0, model, plan,
+                         lib, out, ws)
