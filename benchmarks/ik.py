@@ -1,27 +1,36 @@
-"""IK acceptance sweep (issue 6): r3kin against Pinocchio CLIK and installed peers, one run.
+"""IK acceptance sweep (issues 6, 14): r3kin against Pinocchio CLIK and installed peers.
 
-    python benchmarks/ik.py [--robots ur5,panda,...] [--n 1000] [--single 200]
-                            [--peer-n 200] [--no-peers]
+    OPENBLAS_NUM_THREADS=1 python benchmarks/ik.py [--robots ur5,panda,...] [--n 1000]
+        [--single 200] [--peer-n 200] [--no-peers] [--strategies numeric,analytic,...]
 
-For each robot: ``n`` random reachable targets (FK of q uniform within limits, fixed seed).
-Every solver's returned q is checked by **Pinocchio FK of the source URDF** (tip link, body
-frame): success = position error <= 1e-12 m and orientation error <= 1e-12 rad *and* q
-within the URDF limits. Printed: success %, within limits %, error percentiles, time per
-target (single call median, and a batched call), solutions per target for ``ik_all`` and
-whether they contain the generating q (modulo 2 pi), the batched all-candidates time per
-target, and ratios r3kin / peer measured in the same process. Peers (optional, skipped
-when not installed): Pinocchio's CLIK loop (damped Gauss-Newton with ``pin.log6``, from
-Python), roboticstoolbox ``ik_LM`` (C++), ikpy, EAIK (analytic, 6-axis). The machine is
-shared: read the ratios. Not a test.
+``iiwa14`` (not bundled) is the KUKA LBR iiwa 14 table of ``tests/redundant_arms.py``,
+checked by Pinocchio FK of its own URDF export. For each robot: ``n`` random reachable
+targets (FK of q uniform within limits, fixed seed). Every solver's returned q is checked
+by **Pinocchio FK of the source URDF** (tip link, body frame): success = position error <=
+1e-12 m and orientation error <= 1e-12 rad *and* q within the URDF limits. Printed:
+success %, within limits %, error percentiles, time per target (single call median, and a
+batched call), solutions per target for ``ik_all`` and whether they contain the generating
+q (modulo 2 pi), the batched all-candidates time per target, and ratios r3kin / peer
+measured in the same process. Peers (optional, skipped when not installed): Pinocchio's
+CLIK loop (damped Gauss-Newton with ``pin.log6``, from Python), roboticstoolbox ``ik_LM``
+(C++), ikpy, EAIK (analytic, 6-axis). The machine is shared: read the ratios. Not a test.
+
+Issue 14's numeric acceptance is printed per robot as one line ``ACCEPT numeric``: the
+single-target ``Robot.ik(T, strategy="numeric")`` median and p95 in units of one Pinocchio
+``forwardKinematics`` + ``updateFramePlacements`` call from Python (measured in the same
+run; goals <= 30x and <= 150x) and the batched targets/s (goal >= 50 k/s on 2 cores).
 """
 
 from __future__ import annotations
 
 import argparse
 import statistics
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -29,6 +38,9 @@ import numpy as np
 import r3kin
 from r3kin.convert.sources import source_path
 from r3kin.rotation import rotation_distance
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from redundant_arms import iiwa14
 
 ROBOTS = ("ur5", "panda", "kinova", "xarm7", "z1", "talos-left-arm", "baxter-left-arm")
 TOL = 1e-12
@@ -40,12 +52,15 @@ TOL = 1e-12
 
 
 class Reference:
-    def __init__(self, rob: r3kin.Robot) -> None:
+    def __init__(self, rob: r3kin.Robot, urdf: Path | None = None) -> None:
+        """Pinocchio of the robot's source URDF, or of ``urdf`` (an export of the table:
+        root link ``ccr``, tip link ``tcp``)."""
         import pinocchio as pin
 
         self.pin = pin
-        src = rob.table.source
-        self.urdf = str(source_path(src))
+        src = dict(rob.table.source) if urdf is None else {"base_link": "ccr",
+                                                            "tip_link": "tcp"}
+        self.urdf = str(source_path(src)) if urdf is None else str(urdf)
         full = pin.buildModelFromUrdf(self.urdf)
         keep = set(rob.joint_names)
         lock = [full.getJointId(n) for n in list(full.names)[1:] if n not in keep]
@@ -147,19 +162,22 @@ def pin_fk_call(ref: Reference, calls: int = 5000) -> float:
 
 
 def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np.ndarray,
-               n_single: int) -> list[Row]:
+               n_single: int, only: set[str] | None = None) -> list[Row]:
     """r3kin's strategies (numeric, and analytic / redundant where the geometry has a
-    closed form): batch over all targets, single calls on the first ``n_single``,
-    ``ik_all`` (analytic) on every target."""
+    closed form; ``only`` a subset): batch over all targets, single calls on the first
+    ``n_single``, ``ik_all`` (analytic) on every target."""
     from r3kin.ik import analytic, redundant
 
     rows = []
     strategies = ["numeric"] + (["analytic"] if analytic.structure(rob) is not None else []) \
         + (["redundant"] if redundant.reduction(rob) is not None else [])
+    strategies = [s for s in strategies if only is None or s in only]
     opts = dict(position_tol=TOL, orientation_tol=TOL)
     for strat in strategies:
         row = Row(f"r3kin {strat}", len(targets))
-        rob.ik(targets[:4], strategy=strat, **opts)  # warm-up (seed library, caches)
+        # warm-up (seed library, caches; the one-thread and the threaded kernel)
+        rob.ik(targets[:4], strategy=strat, **opts)
+        rob.ik(targets[:16], strategy=strat, **opts)
         t0 = time.perf_counter()
         res = rob.ik(targets, strategy=strat, **opts)
         row.batch_per_s = len(targets) / (time.perf_counter() - t0)
@@ -420,23 +438,42 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--peer-n", type=int, default=200, help="targets for the Python peers")
     ap.add_argument("--no-peers", action="store_true")
     ap.add_argument("--seed", type=int, default=2026)
+    ap.add_argument("--strategies", default="",
+                    help="comma-separated subset of numeric,analytic,redundant (default all)")
     args = ap.parse_args(argv)
+    only = set(args.strategies.split(",")) if args.strategies else None
+    tmp = tempfile.TemporaryDirectory()
     for name in args.robots.split(","):
-        rob = r3kin.load(name)
-        ref = Reference(rob)
+        if name == "iiwa14":
+            rob = iiwa14()
+            urdf = Path(tmp.name) / "iiwa14.urdf"
+            rob.to_urdf(urdf)
+            ref = Reference(rob, urdf)
+        else:
+            rob = r3kin.load(name)
+            ref = Reference(rob)
         lo = np.where(np.isfinite(rob.limits[:, 0]), rob.limits[:, 0], -np.pi)
         hi = np.where(np.isfinite(rob.limits[:, 1]), rob.limits[:, 1], np.pi)
         q = np.random.default_rng(args.seed).uniform(lo, hi, size=(args.n, rob.dof))
         targets = ref.fk(q)  # the reference's FK defines the targets
         print(f"{name}: {rob.dof} joints, {args.n} targets (seed {args.seed})", flush=True)
-        rows = r3kin_rows(rob, ref, targets, q, min(args.single, args.n))
-        unit = pin_fk_call(ref)
+        unit_before = pin_fk_call(ref)
+        rows = r3kin_rows(rob, ref, targets, q, min(args.single, args.n), only)
+        # the unit: the quicker of two measurements around the r3kin timings (a shared
+        # machine's load changes during a run)
+        unit = min(unit_before, pin_fk_call(ref))
         for r in rows:
             print(fmt(r), flush=True)
             if "p95_ms" in r.extra:
                 print(f"    single median {1e-3 * r.single_ms / unit:.1f}x, p95 "
                       f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x one Pinocchio FK call "
                       f"({unit * 1e6:.2f} us, same run)", flush=True)
+            if r.solver == "r3kin numeric":
+                print(f"  ACCEPT numeric {name}: single median "
+                      f"{1e-3 * r.single_ms / unit:.1f}x (goal <= 30x), p95 "
+                      f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x (goal <= 150x), batched "
+                      f"{r.batch_per_s:.0f} targets/s (goal >= 50000), success "
+                      f"{r.success:.2f}% at {TOL:g}, in limits {r.inside:.2f}%", flush=True)
         if args.no_peers:
             continue
         m = min(args.peer_n, args.n)

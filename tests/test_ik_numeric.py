@@ -291,3 +291,26 @@ def test_seed_library_inside_the_limits() -> None:
     d = np.sum((lib.feat[idx] - ft[:, None, :]) ** 2, axis=2)
     assert np.all(np.diff(d, axis=1) >= -1e-12)
     assert np.array_equal(idx[:, 0], numeric._nearest_seeds(lib, targets, 1)[:, 0])
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_library_grid_search_finds_the_nearest_poses(name: str) -> None:
+    """The compiled search scores only the library poses near a target's position (a grid
+    of cells, rows cut to the search radius): it must still return the k nearest of a full
+    scan, here squared feature distances over the whole library in numpy — for targets
+    inside the workspace and far outside the grid (the radius doubles until it covers it)."""
+    from r3kin.kernels import seeds
+
+    rob = robot(name)
+    lib = numeric._library(rob, 1024)
+    targets = rob.fk(sample_q(rob, 25, seed=8))
+    outside = targets[:3].copy()
+    outside[:, :3, 3] += (2.5, -1.0, 3.0)
+    for t in np.concatenate([targets, outside]):
+        ft = numeric._features(t[None, :3, 3], t[None, :3, :3], lib.scale)[0]
+        d = np.sum((lib.feat - ft) ** 2, axis=1)
+        for k in (1, 16):
+            idx = np.empty(k, dtype=np.int64)
+            seeds.nearest(lib.flat, np.ascontiguousarray(t), k, idx, np.empty(k))
+            np.testing.assert_allclose(d[idx], np.sort(d)[:k], rtol=0, atol=1e-12)
+            assert len(set(idx.tolist())) == k

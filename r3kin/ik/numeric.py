@@ -144,6 +144,8 @@ class _Plan:
     max_iterations: int
     timeout: float | None
     max_jump: float | None
+    continuity: bool
+    dof: int
 
 
 _NO_LIB = np.zeros(seed_library.HEADER)  # K = 0: no library
@@ -200,7 +202,7 @@ def _make_plan(robot: Robot, has_q0: bool, options: dict[str, Any]) -> _Plan:
                max(ptol, 1e-9), np.inf if max_jump is None else max_jump)
     par = np.concatenate([head, prob.box.ravel(), prob.free, prob.q_fixed, prob.q_base])
     return _Plan(prob, np.ascontiguousarray(par, dtype=float), lib, mode,
-                 o["max_iterations"], o["timeout"], max_jump)
+                 o["max_iterations"], o["timeout"], max_jump, bool(o["continuity"]), robot.dof)
 
 
 def _uniforms(seed: int, key: Array, attempt: Array, n: int) -> Array:
@@ -261,14 +263,14 @@ def _run(robot: Robot, targets: Array, q0: Array | None, plan: _Plan
     model = robot.chain.model
     if fn not in _READY:  # compile / load the kernel outside the time budget
         fn(np.empty((0, 4, 4)), q0k[:0] if q0 is not None else q0k, model, plan.par,
-           plan.lib, np.empty((0, robot.dof + _ls.OUT)))
+           plan.lib, np.empty((0, plan.dof + _ls.OUT)))
         _READY.add(fn)
     # The budget covers the solve, not the one-time setup (seed library, compilation).
     t0 = time.perf_counter()
     timeout = plan.timeout
     if timeout is None:
         timeout = TIMEOUT_SINGLE + TIMEOUT_PER_TARGET * n_t
-    out = np.empty((n_t, robot.dof + _ls.OUT))
+    out = np.empty((n_t, plan.dof + _ls.OUT))
     for lo in range(0, n_t, CHUNK):
         if time.perf_counter() - t0 > timeout:
             return out, lo, timeout
@@ -322,8 +324,8 @@ def _reason(robot: Robot, row: Array, tried: bool, plan: _Plan, timeout: float,
     return why
 
 
-def _check_q0(plan_options: dict[str, Any], q0: Any) -> None:
-    if q0 is None and plan_options.get("continuity"):
+def _check_q0(plan: _Plan, q0: Any) -> None:
+    if q0 is None and plan.continuity:
         raise ValueError("`continuity=True` needs `q0` (the previous path point)")
 
 
@@ -346,13 +348,13 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, **options
     same compiled code).
     """
     t_start = time.perf_counter()
-    _check_q0(options, q0)
+    plan = _plan(robot, q0 is not None, options)
+    _check_q0(plan, q0)
     targets = np.ascontiguousarray(targets, dtype=float)
     n_t = targets.shape[0]
     dof = robot.dof
     q0a = None if q0 is None else np.ascontiguousarray(
         np.broadcast_to(np.asarray(q0, float), (n_t, dof)))
-    plan = _plan(robot, q0a is not None, options)
     out, n_tried, timeout = _run(robot, targets, q0a, plan)
     if n_tried < n_t:
         _untried(robot, out[n_tried:], None if q0a is None else q0a[n_tried:], plan)
@@ -378,30 +380,28 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     answer for that target, with scalar fields and the kernel's own FK-measured errors
     of ``q`` for the verdict)."""
     t_start = time.perf_counter()
-    _check_q0(options, q0)
-    dof = robot.dof
+    plan = _plan(robot, q0 is not None, options)
+    _check_q0(plan, q0)
+    dof = plan.dof
     q0a = None if q0 is None else np.asarray(q0, float).reshape(1, dof)
-    plan = _plan(robot, q0a is not None, options)
-    targets = np.ascontiguousarray(target, dtype=float).reshape(1, 4, 4)
+    targets = np.ascontiguousarray(target, dtype=float)[None]
     out, n_tried, timeout = _run(robot, targets, q0a, plan)
     if n_tried == 0:
         _untried(robot, out, q0a, plan)
     row = out[0]
-    status = row[dof + _S]
-    sig = float(row[dof + _ls.O_SIGMA])
-    info: dict[str, Any] = {"attempts": int(row[dof + _A]),
-                            "time": time.perf_counter() - t_start}
+    _, pe, ae, sig, status, iters, attempts, jump = row[dof:].tolist()
+    info: dict[str, Any] = {"attempts": int(attempts), "time": time.perf_counter() - t_start}
     if plan.max_jump is not None and q0a is not None:
-        info["jump"] = float(row[dof + _ls.O_JUMP])
+        info["jump"] = jump
     info["sigma_min"] = sig
     info["near_singular"] = sig < SINGULAR_SIGMA
-    measured = ((float(row[dof + _ls.O_PE]), float(row[dof + _ls.O_AE]))
-                if plan.mode == "pose" and (status == 1.0 or status == 0.0) and n_tried
-                else None)
-    return SolverOutput(q=row[:dof], iterations=int(row[dof + _I]),
-                        reason=("converged" if status == 1.0 else
-                                _reason(robot, row, n_tried > 0, plan, timeout, targets[0])),
-                        info=info, measured=measured)
+    if status == 1.0:
+        reason = "converged"
+    else:
+        reason = _reason(robot, row, n_tried > 0, plan, timeout, targets[0])
+    return SolverOutput(q=row[:dof], iterations=int(iters), reason=reason, info=info,
+                        measured=(pe, ae) if plan.mode == "pose" and status in (0.0, 1.0)
+                        and n_tried else None)
 
 
 # ---------------------------------------------------------------------------------------

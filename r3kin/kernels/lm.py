@@ -31,28 +31,29 @@ LAMBDA_MAX = 1e6
 @kernel
 def chol_solve(a: np.ndarray, b: np.ndarray, n: int, x: np.ndarray) -> None:
     """Solve ``a x = b`` for the symmetric positive definite top-left ``n x n`` block of
-    ``a`` (overwritten by its Cholesky factor)."""
+    ``a`` (overwritten: below the diagonal its Cholesky factor, on the diagonal the
+    factor's reciprocals — n divisions, the rest multiplications)."""
     for j in range(n):
         s = a[j, j]
         for k in range(j):
             s -= a[j, k] * a[j, k]
-        d = math.sqrt(s) if s > 0.0 else 1e-300
-        a[j, j] = d
+        inv = 1.0 / math.sqrt(s) if s > 0.0 else 1e300
+        a[j, j] = inv
         for i in range(j + 1, n):
             t = a[i, j]
             for k in range(j):
                 t -= a[i, k] * a[j, k]
-            a[i, j] = t / d
+            a[i, j] = t * inv
     for i in range(n):
         t = b[i]
         for k in range(i):
             t -= a[i, k] * x[k]
-        x[i] = t / a[i, i]
+        x[i] = t * a[i, i]
     for i in range(n - 1, -1, -1):
         t = x[i]
         for k in range(i + 1, n):
             t -= a[k, i] * x[k]
-        x[i] = t / a[i, i]
+        x[i] = t * a[i, i]
 
 
 @kernel
@@ -193,7 +194,9 @@ def lm_step(jac: np.ndarray, e: np.ndarray, x: np.ndarray, lam: float, lo: np.nd
         for r in range(m):
             s += jac[r, i] * e[r]
         g[i] = s
-    a[:n, :n] = h[:n, :n]
+    for i in range(n):
+        for k in range(n):
+            a[i, k] = h[i, k]
     chol_solve(a, g, n, dx)
     if gain > 0.0 and n > m:
         # dx += v - J^T (J J^T + 1e-12 I)^-1 J v,  v = gain (ref - x)
