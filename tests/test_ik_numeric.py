@@ -314,3 +314,19 @@ def test_library_grid_search_finds_the_nearest_poses(name: str) -> None:
             seeds.nearest(lib.flat, np.ascontiguousarray(t), k, idx, np.empty(k))
             np.testing.assert_allclose(d[idx], np.sort(d)[:k], rtol=0, atol=1e-12)
             assert len(set(idx.tolist())) == k
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "so100", "tiago-torso-arm"])
+def test_smallest_singular_value_against_numpy(name: str) -> None:
+    """``info["sigma_min"]``'s kernel (the Gram matrix's smallest eigenvalue, Jacobi on J
+    near a singular pose) against numpy's SVD: relative 1e-9 away from singular poses,
+    absolute 1e-12 at one (mechanical zero of the arms with aligned axes)."""
+    from r3kin.kernels import lm
+
+    rob = robot(name)
+    q = sample_q(rob, 60, seed=12)
+    q[0] = np.clip(rob.zero(), rob.limits[:, 0], rob.limits[:, 1])
+    jac = rob.jacobian(q).reshape(len(q), 6, rob.dof)
+    want = np.linalg.svd(jac, compute_uv=False)[:, -1]
+    got = np.array([lm.sigma_min(np.ascontiguousarray(j)) for j in jac])
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)

@@ -56,8 +56,96 @@ def chol_solve(a: np.ndarray, b: np.ndarray, n: int, x: np.ndarray) -> None:
         x[i] = t * a[i, i]
 
 
+#: Below this fraction of ``|J|_F`` the smallest singular value is taken from Jacobi on J.
+SIGMA_GRAM = 1e-3
+
+
 @kernel
 def sigma_min(j6: np.ndarray) -> float:
+    """Smallest of the ``min(6, dof)`` singular values of ``j6`` (6, dof).
+
+    The square root of the smallest eigenvalue of the Gram matrix (:func:`_gram_min`), and
+    where that is below :data:`SIGMA_GRAM` of ``|J|_F`` — near a singular pose, where the
+    Gram matrix has lost half the digits — one-sided Jacobi on ``J`` itself."""
+    lam, tr = _gram_min(j6)
+    if lam > SIGMA_GRAM * SIGMA_GRAM * tr:
+        return math.sqrt(lam)
+    return _sigma_jacobi(j6)
+
+
+@kernel
+def _gram_min(j6: np.ndarray) -> tuple[float, float]:
+    """Smallest eigenvalue and trace of the Gram matrix of ``j6`` (``J J^T`` or ``J^T J``,
+    the smaller): Householder tridiagonalisation, then Newton on the characteristic
+    polynomial from 0 (below every eigenvalue of a positive semi-definite matrix, where
+    Newton's iterates of a real-rooted polynomial rise monotonically to its smallest
+    root)."""
+    m, n = j6.shape
+    p = min(m, n)
+    g = np.empty((p, p))
+    v = np.empty(p)
+    w = np.empty(p)
+    tr = 0.0
+    for i in range(p):
+        for k in range(i + 1):
+            s = 0.0
+            if n <= m:
+                for r in range(m):
+                    s += j6[r, i] * j6[r, k]
+            else:
+                for c in range(n):
+                    s += j6[i, c] * j6[k, c]
+            g[i, k] = s
+            g[k, i] = s
+        tr += g[i, i]
+    if p == 0:
+        return 0.0, 0.0
+    for k in range(p - 2):  # H = I - v v^T / h turns column k below the diagonal to alpha e1
+        s = 0.0
+        for i in range(k + 1, p):
+            s += g[i, k] * g[i, k]
+        if s == 0.0:
+            continue
+        alpha = -math.copysign(math.sqrt(s), g[k + 1, k])
+        for i in range(k + 1, p):
+            v[i] = g[i, k]
+        v[k + 1] -= alpha
+        h = s - alpha * g[k + 1, k]
+        kk = 0.0
+        for i in range(k + 1, p):
+            t = 0.0
+            for j in range(k + 1, p):
+                t += g[i, j] * v[j]
+            w[i] = t / h
+            kk += v[i] * w[i]
+        kk /= 2.0 * h
+        for i in range(k + 1, p):
+            w[i] -= kk * v[i]
+        for i in range(k + 1, p):
+            for j in range(k + 1, p):
+                g[i, j] -= v[i] * w[j] + w[i] * v[j]
+        g[k + 1, k] = alpha
+    mu = 0.0
+    for _ in range(100):
+        # det(T - mu I) and its derivative by the three-term recurrence
+        f0, f1 = 1.0, g[0, 0] - mu
+        d0, d1 = 0.0, -1.0
+        for i in range(1, p):
+            b2 = g[i, i - 1] * g[i, i - 1]
+            f2 = (g[i, i] - mu) * f1 - b2 * f0
+            d2 = -f1 + (g[i, i] - mu) * d1 - b2 * d0
+            f0, f1, d0, d1 = f1, f2, d1, d2
+        if not d1 < 0.0:
+            break
+        step = -f1 / d1
+        if not step > 1e-16 * mu:  # no progress left (rounding) or past the root
+            break
+        mu += step
+    return mu, tr
+
+
+@kernel
+def _sigma_jacobi(j6: np.ndarray) -> float:
     """Smallest of the ``min(6, dof)`` singular values of ``j6`` (6, dof), by one-sided
     (Hestenes) Jacobi on the shorter side (accurate near a singular pose)."""
     m, n = j6.shape
