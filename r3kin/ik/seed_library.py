@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import kinematics
-from ..kernels.seeds import HEADER
+from ..kernels.seeds import FEAT, HEADER
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -99,7 +99,9 @@ def _make_library(robot: Robot, size: int) -> Library:
     header = np.zeros(HEADER)
     header[:13] = (size, robot.dof, scale, cell, *dims, *origin, max(GUESS * h1, cell),
                    max(GUESS * h16, cell), n_cells)
-    flat = np.concatenate([header, starts, aug.ravel(), q.ravel()]).astype(float)
+    padded = np.zeros((size, FEAT))
+    padded[:, :13] = aug
+    flat = np.concatenate([header, starts, padded.ravel(), q.ravel()]).astype(float)
     return Library(q, feat, sq, scale, np.ascontiguousarray(aug.T), flat)
 
 

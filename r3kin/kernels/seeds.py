@@ -8,7 +8,7 @@ The seed library is one flat array ``lib`` (built by :mod:`r3kin.ik.seed_library
                 (first half-widths, m, of the search box for 1 and for more neighbours),
                 number of cells
     starts      (cells + 1,) first library index of each cell (x fastest, then y, z)
-    feat        (K, 13) pose features f = [p, scale * R] (12) and -|f|^2 / 2
+    feat        (K, FEAT) pose features f = [p, scale * R] (12), -|f|^2 / 2, padding
     q           (K, dof) the configurations
 
 The pose distance ``|f - f_t|^2 = |f_t|^2 - 2 score`` with ``score = f_t . f - |f|^2 / 2``
@@ -27,6 +27,8 @@ import numpy as np
 from ._jit import kernel
 
 HEADER = 16
+#: Values per library pose in ``feat`` (13, padded to two cache lines).
+FEAT = 16
 
 
 # -- counter-based random numbers -------------------------------------------------------
@@ -162,10 +164,7 @@ def nearest(lib: np.ndarray, target: np.ndarray, k: int, idx: np.ndarray,
                 x0 = _cell(px - w, ox, cell, nx)
                 x1 = _cell(px + w, ox, cell, nx)
                 for i in range(int(lib[row + x0]), int(lib[row + x1 + 1])):
-                    b = f0 + 13 * i
-                    ex, ey, ez = lib[b] - px, lib[b + 1] - py, lib[b + 2] - pz
-                    if ex * ex + ey * ey + ez * ez > rad2:  # its position alone is farther
-                        continue
+                    b = f0 + FEAT * i
                     # (four independent partial sums: the additions overlap)
                     s = ((lib[b + 12] + px * lib[b] + py * lib[b + 1] + pz * lib[b + 2])
                          + (r0 * lib[b + 3] + r1 * lib[b + 4] + r2 * lib[b + 5])
@@ -187,4 +186,4 @@ def lib_value(lib: np.ndarray, i: int, j: int) -> float:
     """Joint ``j`` of library configuration ``i``."""
     n_lib, dof = int(lib[0]), int(lib[1])
     cells = int(lib[4]) * int(lib[5]) * int(lib[6])
-    return lib[HEADER + cells + 1 + 13 * n_lib + i * dof + j]
+    return lib[HEADER + cells + 1 + FEAT * n_lib + i * dof + j]
