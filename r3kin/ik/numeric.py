@@ -489,7 +489,8 @@ OPTIONS: dict[str, Option] = {
     "max_jump": Option("float", None, "refuse solutions farther than this from q0 "
                        "(infinity norm, rad or m)"),
     "burst": Option("int", 4, "lanes started at once per restart"),
-    "scalar": Option("bool", True, "one target on Python floats (False: the numpy path)"),
+    "scalar": Option("bool", True, "kept for compatibility (ignored: one target and a "
+                     "batch run the same compiled code)"),
 }
 #: Further options of ``ik_all`` with ``numeric``.
 ALL_OPTIONS: dict[str, Option] = {
