@@ -4,7 +4,8 @@ seed), and the sampling box the random restarts draw from.
 Built once per chain and size (in the chain's workspace). The library is kept sorted by the
 grid cell of its TCP positions, so that the compiled nearest-pose search
 (:func:`r3kin.kernels.seeds.nearest`) scores only the points near a target; the same
-configurations in the same order serve :func:`nearest_seeds` (numpy, all at once).
+configurations in the same order serve :func:`nearest_seeds` (the same search for a batch
+of targets, for the strategies that seed from the library themselves).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kinematics
+from .. import kernels, kinematics
 from ..kernels.seeds import FEAT, HEADER
 
 if TYPE_CHECKING:
@@ -34,8 +35,6 @@ CELL_FRACTION = 0.5
 #: First search radius as a multiple of that median (and of the median 16th-neighbour
 #: distance): most searches end in their first pass.
 GUESS = 2.0
-#: Targets per block of :func:`nearest_seeds`: (block, K) distances stay cache-sized.
-_NEAREST_BLOCK = 16
 
 
 def sampling_box(robot: Robot) -> tuple[Array, Array]:
@@ -58,7 +57,6 @@ class Library:
     feat: Array  # (K, 12) pose features [p, scale * R]
     sq: Array  # (K,) squared feature norms
     scale: float
-    aug_t: Array  # (13, K): rows feat^T and -sq/2, so argmax([f_t, 1] . aug_t) is nearest
     flat: Array  # the kernels' view (r3kin.kernels.seeds)
 
 
@@ -102,7 +100,7 @@ def _make_library(robot: Robot, size: int) -> Library:
     padded = np.zeros((size, FEAT))
     padded[:, :13] = aug
     flat = np.concatenate([header, starts, padded.ravel(), q.ravel()]).astype(float)
-    return Library(q, feat, sq, scale, np.ascontiguousarray(aug.T), flat)
+    return Library(q, feat, sq, scale, flat)
 
 
 def _typical_distances(feat: Array) -> tuple[float, float]:
@@ -122,20 +120,9 @@ def _typical_distances(feat: Array) -> tuple[float, float]:
 
 def nearest_seeds(lib: Library, targets: Array, k: int) -> Array:
     """Indices ``(N, k)`` of the library configurations whose poses are nearest each target
-    (``targets`` (N, 4, 4)), nearest first. |f - f_t|^2 = |f_t|^2 - 2 (f_t . f - |f|^2 / 2):
-    one matrix product per block of targets, then an argmax (argpartition for k > 1)."""
-    ft = features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
-    fa = np.concatenate([ft, np.ones((ft.shape[0], 1))], axis=1)
-    size = lib.q.shape[0]
-    k = min(k, size)
-    out = np.empty((ft.shape[0], k), dtype=np.intp)
-    for lo in range(0, ft.shape[0], _NEAREST_BLOCK):
-        s = fa[lo:lo + _NEAREST_BLOCK] @ lib.aug_t  # (block, K): larger is nearer
-        if k == 1:
-            out[lo:lo + _NEAREST_BLOCK, 0] = np.argmax(s, axis=1)
-            continue
-        part = np.argpartition(s, size - k, axis=1)[:, size - k:] if k < size else \
-            np.tile(np.arange(size), (s.shape[0], 1))
-        order = np.argsort(-np.take_along_axis(s, part, axis=1), axis=1, kind="stable")
-        out[lo:lo + _NEAREST_BLOCK] = np.take_along_axis(part, order, axis=1)
+    (``targets`` (N, 4, 4)), nearest first: the solver's own search
+    (:func:`r3kin.kernels.seeds.nearest`) for each target."""
+    k = min(k, lib.q.shape[0])
+    out = np.empty((targets.shape[0], k), dtype=np.int64)
+    kernels.nearest_seeds(lib.flat, np.ascontiguousarray(targets, dtype=float), k, out)
     return out

@@ -28,6 +28,7 @@ r3_batch = rotation._r3_batch
 log_batch = rotation._log_batch
 wrap_batch = limits.wrap_batch
 uniforms = seeds.uniforms_batch
+nearest_seeds = seeds.nearest_batch
 solve_batch = lm_solve.solve_batch
 solve_batch_parallel = lm_solve.solve_batch_parallel
 sigma_batch = lm.sigma_batch
@@ -36,7 +37,7 @@ measure_one = measure.measure_one
 pose_ok = measure.pose_ok
 
 guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_batch_parallel", "r3_batch", "log_batch",
-                              "wrap_batch", "uniforms", "solve_batch",
+                              "wrap_batch", "uniforms", "nearest_seeds", "solve_batch",
                               "solve_batch_parallel", "sigma_batch",
                               "measure_batch", "measure_one", "pose_ok"))
 

@@ -182,6 +182,14 @@ def nearest(lib: np.ndarray, target: np.ndarray, k: int, idx: np.ndarray,
 
 
 @kernel
+def nearest_batch(lib: np.ndarray, targets: np.ndarray, k: int, out: np.ndarray) -> None:
+    """:func:`nearest` for each of ``targets`` (N, 4, 4) into ``out`` (N, k) int64."""
+    best = np.empty(k)
+    for t in range(targets.shape[0]):
+        nearest(lib, targets[t], k, out[t], best)
+
+
+@kernel
 def lib_value(lib: np.ndarray, i: int, j: int) -> float:
     """Joint ``j`` of library configuration ``i``."""
     n_lib, dof = int(lib[0]), int(lib[1])
