@@ -291,3 +291,42 @@ def test_seed_library_inside_the_limits() -> None:
     d = np.sum((lib.feat[idx] - ft[:, None, :]) ** 2, axis=2)
     assert np.all(np.diff(d, axis=1) >= -1e-12)
     assert np.array_equal(idx[:, 0], numeric._nearest_seeds(lib, targets, 1)[:, 0])
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_library_grid_search_finds_the_nearest_poses(name: str) -> None:
+    """The compiled search scores only the library poses near a target's position (a grid
+    of cells, rows cut to the search radius): it must still return the k nearest of a full
+    scan, here squared feature distances over the whole library in numpy — for targets
+    inside the workspace and far outside the grid (the radius doubles until it covers it)."""
+    from r3kin.kernels import seeds
+
+    rob = robot(name)
+    lib = numeric._library(rob, 1024)
+    targets = rob.fk(sample_q(rob, 25, seed=8))
+    outside = targets[:3].copy()
+    outside[:, :3, 3] += (2.5, -1.0, 3.0)
+    for t in np.concatenate([targets, outside]):
+        ft = numeric._features(t[None, :3, 3], t[None, :3, :3], lib.scale)[0]
+        d = np.sum((lib.feat - ft) ** 2, axis=1)
+        for k in (1, 16):
+            idx = np.empty(k, dtype=np.int64)
+            seeds.nearest(lib.flat, np.ascontiguousarray(t), k, idx, np.empty(k))
+            np.testing.assert_allclose(d[idx], np.sort(d)[:k], rtol=0, atol=1e-12)
+            assert len(set(idx.tolist())) == k
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "so100", "tiago-torso-arm"])
+def test_smallest_singular_value_against_numpy(name: str) -> None:
+    """``info["sigma_min"]``'s kernel (the Gram matrix's smallest eigenvalue, Jacobi on J
+    near a singular pose) against numpy's SVD: relative 1e-9 away from singular poses,
+    absolute 1e-12 at one (mechanical zero of the arms with aligned axes)."""
+    from r3kin.kernels import lm
+
+    rob = robot(name)
+    q = sample_q(rob, 60, seed=12)
+    q[0] = np.clip(rob.zero(), rob.limits[:, 0], rob.limits[:, 1])
+    jac = rob.jacobian(q).reshape(len(q), 6, rob.dof)
+    want = np.linalg.svd(jac, compute_uv=False)[:, -1]
+    got = np.array([lm.sigma_min(np.ascontiguousarray(j)) for j in jac])
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
