@@ -9,7 +9,7 @@ from pin_reference import URDF_ARMS, PinocchioFK, pose_errors, robot, sample_q
 
 import r3kin
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import numeric
+from r3kin.ik import numeric, seed_library
 from r3kin.kinematics import cascade_reference
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
@@ -285,12 +285,12 @@ def test_seed_library_inside_the_limits() -> None:
     inset = numeric.LIBRARY_INSET * (shi - slo)
     assert np.all(lib.q >= slo + inset) and np.all(lib.q <= shi - inset)
     targets = rob.fk(sample_q(rob, 5, seed=1))
-    idx = numeric._nearest_seeds(lib, targets, 4)
+    idx = seed_library.nearest_seeds(lib, targets, 4)
     # nearest first: the pose-feature distances of the picks ascend
-    ft = numeric._features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
+    ft = seed_library.features(targets[:, :3, 3], targets[:, :3, :3], lib.scale)
     d = np.sum((lib.feat[idx] - ft[:, None, :]) ** 2, axis=2)
     assert np.all(np.diff(d, axis=1) >= -1e-12)
-    assert np.array_equal(idx[:, 0], numeric._nearest_seeds(lib, targets, 1)[:, 0])
+    assert np.array_equal(idx[:, 0], seed_library.nearest_seeds(lib, targets, 1)[:, 0])
 
 
 @pytest.mark.parametrize("name", ["panda", "ur5"])
@@ -307,7 +307,7 @@ def test_library_grid_search_finds_the_nearest_poses(name: str) -> None:
     outside = targets[:3].copy()
     outside[:, :3, 3] += (2.5, -1.0, 3.0)
     for t in np.concatenate([targets, outside]):
-        ft = numeric._features(t[None, :3, 3], t[None, :3, :3], lib.scale)[0]
+        ft = seed_library.features(t[None, :3, 3], t[None, :3, :3], lib.scale)[0]
         d = np.sum((lib.feat - ft) ** 2, axis=1)
         for k in (1, 16):
             idx = np.empty(k, dtype=np.int64)

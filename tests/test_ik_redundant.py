@@ -16,9 +16,9 @@ from redundant_arms import iiwa14
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import numeric, redundant, redundant_hold
+from r3kin.ik import redundant, redundant_hold, seed_library
 from r3kin.ik.path import line
-from r3kin.kernels import nearest_pose
+from r3kin.kernels import seeds
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
 ARMS = ("panda", "xarm7")
@@ -98,19 +98,20 @@ def test_single_compiled_path_equals_the_batch(name: str) -> None:
 
 @pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
 def test_nearest_seeds_equal_the_exhaustive_search(name: str) -> None:
+    """The hold's seeds (numeric's compiled library search) are the library poses nearest
+    each target by a full numpy scan, for reachable targets and targets beyond reach."""
     rob = iiwa14() if name == "iiwa14" else robot(name)
-    lib = numeric._library(rob, numeric.LIBRARY_SIZE)
-    pos, rows, box, order = nearest_pose.index(lib.aug_t)
+    lib = seed_library.library(rob, seed_library.LIBRARY_SIZE)
     rng = np.random.default_rng(4)
     targets = np.concatenate([rob.fk(sample_q(rob, 150, seed=8)),  # reachable poses
                               rob.fk(sample_q(rob, 50, seed=9)) + np.pad(  # and beyond
                                   rng.normal(0.0, 0.5, (50, 3, 1)), ((0, 0), (0, 1), (3, 0)))])
     best, out = np.empty(4), np.empty(4, dtype=np.int64)
     for t in targets:
-        nearest_pose.nearest(t, lib.scale, pos, rows, box, order, 4, best, out)
+        seeds.nearest(lib.flat, np.ascontiguousarray(t), 4, out, best)
         f = np.concatenate([t[:3, 3], lib.scale * t[:3, :3].ravel()])
         d2 = np.sum((lib.feat - f) ** 2, axis=1)  # every library pose's distance
-        assert list(out) == list(np.lexsort((np.arange(d2.size), d2))[:4])
+        np.testing.assert_allclose(d2[out], np.sort(d2)[:4], rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("name", [*ARMS, "iiwa14"])

@@ -65,7 +65,7 @@ MAX_BURST = _ls.MAX_BURST  # starts launched together by one restart round
 ROUND_LOOPS = _ls.ROUND_LOOPS  # loops after which an unconverged target's next round starts
 TIMEOUT_SINGLE = 0.5  # s for one target
 TIMEOUT_PER_TARGET = 0.01  # s per target in a batch (plus TIMEOUT_SINGLE)
-LIBRARY_SIZE = 4096
+LIBRARY_SIZE = seed_library.LIBRARY_SIZE
 LIBRARY_STARTS = 16  # attempts seeded from the library (nearest first), then random
 LAMBDA0 = _lm.LAMBDA0
 LAMBDA_MIN = _lm.LAMBDA_MIN
@@ -78,11 +78,9 @@ CHUNK = 512
 PARALLEL_FROM = 8
 _MODES = {"pose": 0, "position": 1, "position+yaw": 2}
 
-# The seed library lives in :mod:`.seed_library` (these names are used by redundant).
+# The seed library lives in :mod:`.seed_library`.
 _sampling_box = seed_library.sampling_box
 _library = seed_library.library
-_nearest_seeds = seed_library.nearest_seeds
-_features = seed_library.features
 
 
 # ---------------------------------------------------------------------------------------

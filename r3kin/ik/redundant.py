@@ -65,7 +65,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from . import numeric
+from . import numeric, seed_library
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -100,8 +100,8 @@ REDUNDANCY = ("hold", "nearest", "ratio")
 def _seeds(robot: Robot, targets: Array, k: int) -> Array:
     """The ``k`` seed-library configurations (N, k, dof) whose poses are nearest each
     target, nearest first."""
-    lib = numeric._library(robot, numeric.LIBRARY_SIZE)
-    return np.asarray(lib.q[numeric._nearest_seeds(lib, targets, k)], dtype=float)
+    lib = seed_library.library(robot, seed_library.LIBRARY_SIZE)
+    return np.asarray(lib.q[seed_library.nearest_seeds(lib, targets, k)], dtype=float)
 
 
 @per_chain

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from .. import kernels
 from ..chain import per_chain
-from . import analytic, numeric
+from . import analytic, seed_library
 from .dispatch import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL
 from .reduction import reduction
 from .redundant_check import newton_batch, verify_batch
@@ -70,7 +70,7 @@ def _range(robot: Robot) -> tuple[float, float]:
     """The held joint's search range: its limits, cut to one turn (numeric's sampling box)."""
     red = reduction(robot)
     assert red is not None
-    slo, shi = numeric._sampling_box(robot)
+    slo, shi = seed_library.sampling_box(robot)
     return float(slo[red.joint]), float(shi[red.joint])
 
 

@@ -4,7 +4,7 @@ Per target, in one kernel call (one target is N = 1; a batch of :data:`PARALLEL_
 more spreads the targets over numba's threads):
 
 1. the references: ``q0`` when given, else the 4 seed-library configurations whose poses
-   are nearest the target (:func:`r3kin.kernels.nearest_pose.nearest`; the next three
+   are nearest the target (:func:`r3kin.kernels.seeds.nearest`, numeric's search; the next three
    looked up only when the nearest fails); ``held`` (a ``fixed`` held joint) replaces the
    first reference's held value;
 2. the tries, in order until one has a usable candidate: the held value of each reference
@@ -31,8 +31,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
-from ..kernels.nearest_pose import index, nearest
-from . import families, numeric
+from ..kernels.seeds import nearest
+from . import families, seed_library
 from .families._wrist import ANY
 from .families.held import held_row
 from .families.held import scratch as held_scratch
@@ -55,9 +55,6 @@ OFFSET_COST = 1e4
 PARALLEL_FROM = 256
 #: Targets per thread task of a parallel batch.
 TASK = 8
-#: Library cells per axis of the nearest-seed search.
-CELLS_PER_AXIS = 6
-
 _N_CONST = 136  # floats of :func:`_pack` before the library
 #: Slack (rad) of the limit test before a candidate is checked (what Newton may move it).
 SLACK = 1e-3
@@ -77,15 +74,14 @@ def _pack(robot: Robot) -> tuple[Array, Array]:
     pose, the six's home rotation, the joints' offset, sign, limits and rotary flags, the
     seed library's rotation scale, the six's box of admitted angles (per family axis
     offset, sign, limits, :data:`SLACK`: :func:`r3kin.ik.families._wrist.admits`), the
-    library index
-    (:func:`r3kin.kernels.nearest_pose.index`), the seed configurations and the chain's FK
-    model; ints — mode, family kind, held joint, the six's order, the counts of cells,
-    library poses and model rows, the library order."""
+    library (:class:`r3kin.ik.seed_library.Library` ``flat``, the layout
+    :func:`r3kin.kernels.seeds.nearest` searches), its configurations and the chain's FK
+    model; ints — mode, family kind, held joint, the six's order, the sizes of the flat
+    library, of the library and of the model."""
     red = reduction(robot)
     assert red is not None
     ch = robot.chain
-    lib = numeric._library(robot, numeric.LIBRARY_SIZE)
-    pos, rows, box, order = index(lib.aug_t, CELLS_PER_AXIS)
+    lib = seed_library.library(robot, seed_library.LIBRARY_SIZE)
     lo, hi = robot.limits[:, 0], robot.limits[:, 1]
     order6 = list(red.order)
     offset, sign = np.asarray(ch.offset, float), np.asarray(ch.sign, float)
@@ -94,34 +90,29 @@ def _pack(robot: Robot) -> tuple[Array, Array]:
         red.home[:3, :3].ravel(), offset, sign, lo, hi, np.asarray(robot.is_rotary, float),
         [lib.scale], np.column_stack([offset[order6], sign[order6], lo[order6], hi[order6],
                                       np.full(6, SLACK)]).ravel(),
-        box.ravel(), pos.ravel(), rows.ravel(), np.asarray(lib.q, float).ravel(),
-        np.asarray(ch.model, float).ravel()])
-    n_model = ch.model.shape[0]
-    assert geo.size == _N_CONST + 7 * box.shape[0] + 23 * order.size + 10 * n_model
+        lib.flat, np.asarray(lib.q, float).ravel(), np.asarray(ch.model, float).ravel()])
+    n_model, n_lib = ch.model.shape[0], lib.q.shape[0]
+    assert geo.size == _N_CONST + lib.flat.size + 7 * n_lib + 10 * n_model
     ints = np.concatenate([[_mode(red), families.KINDS.index(red.kind), red.joint],
-                           red.order, [box.shape[0], order.size, n_model], order])
+                           red.order, [lib.flat.size, n_lib, n_model]])
     return np.ascontiguousarray(geo), np.ascontiguousarray(ints, dtype=np.int64)
 
 
 @numba.njit(cache=True)
 def _views(geo, ints):
     """The named views of :func:`_pack`'s arrays."""
-    n_cells, n_lib, n_model = ints[9], ints[10], ints[11]
+    n_flat, n_lib, n_model = ints[9], ints[10], ints[11]
     c = _N_CONST
-    box = geo[c:c + 7 * n_cells].reshape((n_cells, 7))
-    c += 7 * n_cells
-    pos = geo[c:c + 3 * n_lib].reshape((n_lib, 3))
-    c += 3 * n_lib
-    rows = geo[c:c + 13 * n_lib].reshape((n_lib, 13))
-    c += 13 * n_lib
+    lib = geo[c:c + n_flat]
+    c += n_flat
     lib_q = geo[c:c + 7 * n_lib].reshape((n_lib, 7))
     c += 7 * n_lib
     model = geo[c:c + 10 * n_model].reshape((n_model, 10))
     return (geo[0:18].reshape((6, 3)), geo[18:39].reshape((7, 3)),
             geo[39:42].reshape((1, 3)), geo[42:45].reshape((1, 3)),
             geo[45:61].reshape((4, 4)), geo[61:70].reshape((3, 3)), geo[70:77],
-            geo[77:84], geo[84:91], geo[91:98], geo[98:105] > 0.5, geo[105], box, pos,
-            rows, ints[12:12 + n_lib], lib_q, geo[106:136].reshape((6, 5)), model)
+            geo[77:84], geo[84:91], geo[91:98], geo[98:105] > 0.5, geo[105], lib, lib,
+            lib, lib, lib_q, geo[106:136].reshape((6, 5)), model)
 
 
 @numba.njit(cache=True)
@@ -183,8 +174,7 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
     model = v[18]
-    lo, hi, scale, box, pos, rows, lib_order, lib_q = v[8], v[9], v[11], v[12], v[13], \
-        v[14], v[15], v[16]
+    lo, hi, lib, lib_q = v[8], v[9], v[12], v[16]
     j = ints[2]
     ws = (free_joints(7, j), scratch(7, 6), held_scratch(v[1]), np.empty((4, 8, 7)),
           np.empty((4, 8), dtype=np.bool_), np.empty(32), np.empty(7))
@@ -204,7 +194,7 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
             seeds[0] = q0[min(i, q0.shape[0] - 1)]
             ns = 1
         else:  # the nearest seed first: the next three only when it fails (same order)
-            nearest(target, scale, pos, rows, box, lib_order, 1, nbest, near)
+            nearest(lib, target, 1, near, nbest)
             seeds[0] = lib_q[near[0]]
             ns = 1 if fixed else SEEDS
         if fixed:
@@ -212,7 +202,7 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
         h0 = seeds[0, j]
         for r in range(ns):  # each reference's own held value
             if r == 1:
-                nearest(target, scale, pos, rows, box, lib_order, SEEDS, nbest, near)
+                nearest(lib, target, SEEDS, near, nbest)
                 for s in range(1, SEEDS):
                     seeds[s] = lib_q[near[s]]
             vals[0], pen[0] = seeds[r, j], 0.0

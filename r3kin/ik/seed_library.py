@@ -27,6 +27,8 @@ Array = NDArray[Any]
 # Library configurations are drawn this fraction of each joint's range inside the limits: a
 # start away from the limits reaches a solution near them more often than the reverse
 # (first-attempt success on 1000 targets: Panda 80 -> 91 %, xArm7 82 -> 89 %).
+#: Configurations in the library numeric and redundant seed from.
+LIBRARY_SIZE = 4096
 LIBRARY_INSET = 0.125
 #: Most grid cells along one axis of the library's position grid.
 MAX_CELLS = 48
