@@ -37,6 +37,8 @@ import numpy as np
 
 import r3kin
 from r3kin.convert.sources import source_path
+from r3kin.ik.families.structure import structure as family_structure
+from r3kin.ik.limits import wrap_into_limits
 from r3kin.rotation import rotation_distance
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
@@ -166,10 +168,10 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
     """r3kin's strategies (numeric, and analytic / redundant where the geometry has a
     closed form; ``only`` a subset): batch over all targets, single calls on the first
     ``n_single``, ``ik_all`` (analytic) on every target."""
-    from r3kin.ik import analytic, redundant
+    from r3kin.ik import redundant
 
     rows = []
-    strategies = ["numeric"] + (["analytic"] if analytic.structure(rob) is not None else []) \
+    strategies = ["numeric"] + (["analytic"] if family_structure(rob) is not None else []) \
         + (["redundant"] if redundant.reduction(rob) is not None else [])
     strategies = [s for s in strategies if only is None or s in only]
     opts = dict(position_tol=TOL, orientation_tol=TOL)
@@ -343,9 +345,8 @@ def _urdf_path(ref: Reference) -> list[str]:
 
 def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np.ndarray,
                 n: int) -> Row | None:
-    from r3kin.ik import analytic
 
-    st = analytic.structure(rob)
+    st = family_structure(rob)
     if rob.dof != 6 or st is None:
         return None
     try:
@@ -395,7 +396,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         counts.append(len(cand))
         best = None
         for c in cand:
-            c = analytic.wrap_into_limits(c, rob)
+            c = wrap_into_limits(c, rob)
             if np.all((c >= lo) & (c <= hi)):
                 best = c
                 break

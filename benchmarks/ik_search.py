@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from search_arms import KINDS, arm
 
 import r3kin
-from r3kin.ik import analytic
+from r3kin.ik.families.structure import home_axes
 from r3kin.kinematics import forward, mechanical_zero
 from r3kin.rotation import rotation_distance
 
@@ -61,7 +61,7 @@ def eaik_rows(rob: r3kin.Robot, targets: np.ndarray) -> tuple[list[list[np.ndarr
     except Exception:
         return None
     ch = rob.chain
-    h, o = analytic.home_axes(ch)
+    h, o = home_axes(ch)
     fwd = forward(ch, mechanical_zero(ch))
     m_rot = fwd.rotations[0, -1] @ ch.tool
     pts = np.vstack([ch.base, o, fwd.points[0, -1]])

@@ -1,6 +1,7 @@
 """The paper's R3 rotation matrix (Rodrigues' formula) and small rotation helpers.
 
-Pure numpy, no I/O. Every function broadcasts over leading batch axes.
+No I/O. Every function broadcasts over leading batch axes; the arithmetic of R3 and of
+its inverse is the compiled :mod:`r3kin.kernels.rotation` (written once).
 """
 
 from __future__ import annotations
@@ -70,20 +71,25 @@ def r3_unchecked(u: Array, a: Array) -> Array:
     return out.reshape(*shape, 3, 3)
 
 
-def rotation_angle(rot: ArrayLike) -> Array:
-    """Angle (rad, in [0, pi]) of rotation matrices ``(..., 3, 3)``, accurate near 0 and pi.
+def rotation_log(rot: ArrayLike) -> tuple[Array, Array]:
+    """Rotation vectors ``(..., 3)`` (axis * angle, rad) and angles ``(...)`` in [0, pi] of
+    rotation matrices ``(..., 3, 3)``: :func:`r3kin.kernels.rotation.log`, accurate near 0
+    (``atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)``, where ``arccos`` of the trace would lose
+    half the digits) and near pi (the axis from the symmetric part)."""
+    from . import kernels
 
-    Uses ``atan2(|vee(R - R^T)| / 2, (tr R - 1) / 2)``, which keeps full precision for small
-    angles where ``arccos`` of the trace would lose half the digits.
-    """
     r = np.asarray(rot, dtype=float)
-    w = np.stack(
-        [r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0], r[..., 1, 0] - r[..., 0, 1]],
-        axis=-1,
-    )
-    sin_a = 0.5 * np.linalg.norm(w, axis=-1)
-    cos_a = 0.5 * (np.trace(r, axis1=-2, axis2=-1) - 1.0)
-    return np.arctan2(sin_a, cos_a)
+    shape = r.shape[:-2]
+    flat = np.ascontiguousarray(r.reshape(-1, 3, 3))
+    w = np.empty((flat.shape[0], 3))
+    ang = np.empty(flat.shape[0])
+    kernels.log_batch(flat, w, ang)
+    return w.reshape(*shape, 3), ang.reshape(shape)
+
+
+def rotation_angle(rot: ArrayLike) -> Array:
+    """Angle (rad, in [0, pi]) of rotation matrices ``(..., 3, 3)`` (:func:`rotation_log`)."""
+    return rotation_log(rot)[1]
 
 
 def rotation_distance(r1: ArrayLike, r2: ArrayLike) -> Array:

@@ -21,7 +21,8 @@ import r3kin
 from r3kin import NvoTable, Robot, Row, TableError, Units
 from r3kin.cli import main
 from r3kin.coupling import has_coupling
-from r3kin.ik import analytic, planar, redundant, scara, search
+from r3kin.ik import planar, redundant, scara, search
+from r3kin.ik.families.structure import structure as family_structure
 from r3kin.kinematics import cascade_reference
 from r3kin.table import Mimic
 from r3kin.tablefile import format_table, parse_table
@@ -279,8 +280,8 @@ def test_closed_form_strategies_refuse_coupled_rows_and_numeric_solves():
             Row.rotary((0.0, 0.0, 1.0), 0.05, "follower", mimic=Mimic("wrist_3_joint", 2.0)))
     robot = Robot(NvoTable(rows=rows, tool_axes=ur5.table.tool_axes, name="ur5-coupled"))
     assert robot.dof == 6 and all(robot.is_rotary)
-    assert analytic.structure(ur5) is not None  # the plain arm is closed-form
-    assert analytic.structure(robot) is None
+    assert family_structure(ur5) is not None  # the plain arm is closed-form
+    assert family_structure(robot) is None
     assert search.searchable(robot) is None
     assert planar.structure(robot) is None and scara.structure(robot) is None
     assert redundant.reduction(robot) is None

@@ -9,6 +9,10 @@ from pin_reference import PinocchioFK, pose_errors, robot, sample_q
 
 from r3kin import NvoTable, Robot, Row
 from r3kin.ik import analytic, numeric
+from r3kin.ik.families import BRANCHES
+from r3kin.ik.families.structure import closed_form
+from r3kin.ik.families.structure import structure as family_structure
+from r3kin.ik.limits import wrap_into_limits
 from r3kin.kinematics import cascade_reference
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
@@ -40,15 +44,15 @@ def _intersect23(perturb: float = 0.0) -> Robot:
 
 @pytest.mark.parametrize("name", sorted(SIX_AXIS))
 def test_structure_detected_from_the_chain(name: str) -> None:
-    st = analytic.structure(robot(name))
+    st = family_structure(robot(name))
     assert st is not None and (st.kind, st.case) == SIX_AXIS[name]
 
 
 def test_structure_rejects_other_chains() -> None:
-    assert analytic.structure(robot("panda")) is None  # 7 axes
-    general = analytic.structure(_intersect23(1e-3))  # axes 2/3 no longer meet: SP5
+    assert family_structure(robot("panda")) is None  # 7 axes
+    general = family_structure(_intersect23(1e-3))  # axes 2/3 no longer meet: SP5
     assert general is not None and general.kind == "spherical-general"
-    st = analytic.structure(_intersect23())
+    st = family_structure(_intersect23())
     assert st is not None and st.case == "intersect-23"
 
 
@@ -180,9 +184,9 @@ def test_ik_all_batch_checked_by_pinocchio_and_equal_to_single(name: str) -> Non
     targets = rob.fk(q)
     res = rob.ik_all(targets, strategy="analytic", **TOL)
     assert res.q.shape == (n, 8, rob.dof) and res.valid.shape == (n, 8)
-    assert res.labels == tuple(analytic._label(b) for b in analytic.BRANCHES)
+    assert res.labels == tuple(analytic._label(b) for b in BRANCHES)
     assert res.strategy == "analytic" and res.info["structure"] == SIX_AXIS[name][0]
-    np.testing.assert_array_equal(res.branch, analytic.BRANCHES)
+    np.testing.assert_array_equal(res.branch, BRANCHES)
     assert res.valid.any(axis=1).all()
     # Every valid slot is a solution by Pinocchio's FK, and the errors reported are FK's
     # of exactly that q.
@@ -274,8 +278,8 @@ def test_refined_candidates_reach_the_target(name: str) -> None:
     candidate (the same branch)."""
     rob = robot(name)
     targets = rob.fk(sample_q(rob, 60, seed=61))
-    raw, ok = analytic.closed_form(rob, targets)
-    raw = analytic.wrap_into_limits(raw, rob).reshape(-1, 6)
+    raw, ok = closed_form(rob, targets)
+    raw = wrap_into_limits(raw, rob).reshape(-1, 6)
     tt = np.repeat(targets, 8, axis=0)
     perr = np.linalg.norm(rob.fk(raw)[:, :3, 3] - tt[:, :3, 3], axis=1)
     rows = np.flatnonzero(ok.reshape(-1) & (perr < 1e-6))

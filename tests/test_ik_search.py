@@ -16,7 +16,8 @@ from search_arms import arm as _arm
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import analytic, search
+from r3kin.ik import search
+from r3kin.ik.families.structure import structure as family_structure
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
 @pytest.fixture(scope="module")
@@ -35,7 +36,7 @@ def _wrapped(d: np.ndarray) -> np.ndarray:
 def test_applies_only_where_no_closed_form_exists() -> None:
     for kind, (backwards, case) in KINDS.items():
         rob = _arm(kind)
-        assert analytic.structure(rob) is None
+        assert family_structure(rob) is None
         s = search.searchable(rob)
         assert s is not None and (s.backwards, s.case) == (backwards, case)
     for name in ("ur5", "kinova", "panda", "baxter-left-arm"):
@@ -124,7 +125,7 @@ def _offset_wrist(draw: st.DrawFn) -> Robot:
 @settings(max_examples=20, deadline=None)
 @given(_offset_wrist(), st.integers(0, 2**31))
 def test_search_on_random_offset_wrist_arms(rob: Robot, seed: int) -> None:
-    assume(analytic.structure(rob) is None)
+    assume(family_structure(rob) is None)
     s = search.searchable(rob)
     assert s is not None and s.case == "parallel-23"
     qg = np.random.default_rng(seed).uniform(-3.1, 3.1, size=(4, 6))

@@ -36,11 +36,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kernels, kinematics
 from ..chain import per_chain
-from ..coupling import has_coupling
-from ..kinematics import forward
-from . import _kernel, families, numeric
+from . import numeric
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -50,7 +47,8 @@ from .dispatch import (
     register,
     solver_of,
 )
-from .families import candidates
+from .families import BRANCHES, candidates
+from .families.structure import DUPLICATE_TOL, Structure, family_of, structure
 from .options import Option
 
 if TYPE_CHECKING:
@@ -59,255 +57,9 @@ if TYPE_CHECKING:
 #: Arrays of any dtype (float values, bool masks).
 Array = NDArray[Any]
 
-#: Geometric tolerance (m, and sine of an angle) for "parallel" and "intersecting" axes.
-GEOMETRY_TOL = 1e-9
-#: Two candidates closer than this (rad, modulo 2 pi) are the same solution.
-DUPLICATE_TOL = 1e-6
-
-
-# ---------------------------------------------------------------------------------------
-# Structure detection
-# ---------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Structure:
-    """What the closed form needs: kind, home axes ``h`` (6, 3), points ``o`` (6, 3) on
-    them (m), the wrist point ``w`` (3,), home tool pose ``m`` (4, 4) and, for
-    ``"spherical-wrist"``, which position case applies (``"parallel-23"``,
-    ``"intersect-12"``, ``"intersect-23"``, 1-based axes)."""
-
-    kind: str
-    h: Array
-    o: Array
-    w: Array
-    m: Array
-    case: str = ""
-
-
-def _cross_norm(a: Array, b: Array) -> float:
-    return float(np.linalg.norm(np.cross(a, b)))
-
-
-def _line_meet(o1: Array, h1: Array, o2: Array, h2: Array, tol: float = GEOMETRY_TOL
-               ) -> Array | None:
-    """Intersection point of two non-parallel lines, or None when they do not meet."""
-    n = np.cross(h1, h2)
-    nn = float(n @ n)
-    if nn < tol**2:
-        return None
-    d = o2 - o1
-    if abs(float(d @ n)) / np.sqrt(nn) > tol:
-        return None
-    t = float(np.cross(d, h2) @ n) / nn
-    return np.asarray(o1 + t * h1, dtype=float)
-
-
-def _on_line(p: Array, o: Array, h: Array, tol: float = GEOMETRY_TOL) -> bool:
-    return float(np.linalg.norm(np.cross(p - o, h))) <= tol
-
-
-def structure(robot: Robot) -> Structure | None:
-    """The closed-form structure of ``robot``'s chain, or None (see the module docstring)."""
-    return _structure_cached(robot.chain)
-
-
-@per_chain
-def _structure_cached(chain: Any) -> Structure | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
-        return None
-    h, o = home_axes(chain)
-    return detect(h, o, home_pose(chain))
-
-
-def home_axes(chain: Any) -> tuple[Array, Array]:
-    """Home axis directions ``h`` (dof, 3) and a point ``o`` (dof, 3) (m) on each joint's
-    axis line, at mechanical zero in the CCR."""
-    fwd = forward(chain, kinematics.mechanical_zero(chain))
-    rows = chain.joint_row
-    return fwd.directions[0, rows], fwd.points[0, rows]  # a joint's row starts on its axis
-
-
-def home_pose(chain: Any) -> Array:
-    """The TCP pose (4, 4) at mechanical zero in the CCR (m)."""
-    fwd = forward(chain, kinematics.mechanical_zero(chain))
-    m = np.eye(4)
-    m[:3, :3] = fwd.rotations[0, -1] @ chain.tool
-    m[:3, 3] = fwd.points[0, -1]
-    return m
-
-
-def detect(h: Array, o: Array, m: Array, tol: float = GEOMETRY_TOL) -> Structure | None:
-    """The closed-form structure of six rotary axes (home directions ``h`` (6, 3), points
-    ``o`` (6, 3) on them, home tool pose ``m`` (4, 4)) as products of exponentials, or
-    None; ``tol`` (m, and sine of an angle) for "parallel" and "meet"."""
-    par = [_cross_norm(h[i], h[i + 1]) < tol for i in range(5)]
-    if par[1] and par[2] and not par[0] and not par[3]:
-        w = _line_meet(o[4], h[4], o[5], h[5], tol)
-        if w is not None:
-            return Structure("three-parallel", h, o, w, m)
-    w = _line_meet(o[3], h[3], o[4], h[4], tol)
-    if w is not None and _on_line(w, o[5], h[5], tol) and not par[4]:
-        if par[1] and not par[0]:
-            return Structure("spherical-wrist", h, o, w, m, "parallel-23")
-        c = _line_meet(o[0], h[0], o[1], h[1], tol)
-        if c is not None:
-            o = o.copy()
-            o[0] = o[1] = c
-            return Structure("spherical-wrist", h, o, w, m, "intersect-12")
-        d = _line_meet(o[1], h[1], o[2], h[2], tol)
-        if d is not None:
-            o = o.copy()
-            o[1] = o[2] = d
-            return Structure("spherical-wrist", h, o, w, m, "intersect-23")
-    # The families of r3kin.ik.families that come last (SP5, SP6, mirrored): kind = theirs.
-    fam = families.detect_family(h, np.diff(np.vstack([o, m[:3, 3]]), axis=0,
-                                            prepend=np.zeros((1, 3))), tol)
-    if fam is None:
-        return None
-    st = Structure(fam.kind, h, o, np.zeros(3), m)
-    object.__setattr__(st, "_family", fam)
-    return st
-
-
-# ---------------------------------------------------------------------------------------
-# The closed forms: the subproblem chains of r3kin.ik.families (compiled), NVO angles
-# (N, 8, 6) and validity (N, 8) in the branch order of BRANCHES.
-# ---------------------------------------------------------------------------------------
-
-#: Branch signs (shoulder, elbow, wrist) of the 8 candidates: +1 the first root, -1 the other.
-BRANCHES = families.BRANCHES
-
-#: The family of each structure (kind, spherical-wrist case).
-_FAMILY_KIND = {("three-parallel", ""): "three-parallel",
-                ("spherical-wrist", "parallel-23"): "spherical-parallel",
-                ("spherical-wrist", "intersect-12"): "spherical-shoulder",
-                ("spherical-wrist", "intersect-23"): "spherical-intersecting"}
-
-
-
-
-def _family(st: Structure) -> families.Family:
-    """The :class:`r3kin.ik.families.Family` of ``st`` (built once, kept on ``st``): its
-    axes and the offsets between the structure's axis points, moved to the wrist point."""
-    fam: families.Family | None = st.__dict__.get("_family")
-    if fam is not None:
-        return fam
-    o = st.o.copy()
-    o[4] = o[5] = st.w
-    if st.kind == "spherical-wrist":
-        o[3] = st.w
-    pts = np.vstack([o, st.m[:3, 3][None]])
-    p = np.ascontiguousarray(np.diff(pts, axis=0, prepend=np.zeros((1, 3))))
-    fam = families.Family(_FAMILY_KIND[(st.kind, st.case)], np.ascontiguousarray(st.h), p)
-    object.__setattr__(st, "_family", fam)
-    return fam
-
-
-def closed_form_angles(st: Structure, targets: Array) -> tuple[Array, Array]:
-    """NVO angles ``(N, 8, 6)`` (rad, branch order of :data:`BRANCHES`) of the six axes of
-    ``st`` for TCP ``targets`` (N, 4, 4), and whether every subproblem had an exact root
-    (the compiled family kernel of :mod:`r3kin.ik.families`)."""
-    t = np.array(targets, dtype=float)
-    t[:, :3, :3] = t[:, :3, :3] @ st.m[:3, :3].T  # the product of the six NVO rotations
-    return families.solve(_family(st), t)
-
-
-def closed_form(robot: Robot, targets: Array) -> tuple[Array, Array]:
-    """Raw closed-form candidates: source joint values ``(N, 8, 6)`` (unwrapped, before
-    polishing) and a flag ``(N, 8)`` that every subproblem had an exact root."""
-    st = structure(robot)
-    if st is None:
-        raise ValueError(f"robot {robot.name!r} has no closed-form structure")
-    theta, ok = closed_form_angles(st, targets)
-    ch = robot.chain
-    q = (theta - ch.offset) * ch.sign
-    return q, ok
-
-
-# ---------------------------------------------------------------------------------------
-# Limits modulo 2 pi, polishing, labels
-# ---------------------------------------------------------------------------------------
-
-
-def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:
-    """Shift rotary joint values by multiples of 2 pi into the limits, nearest ``ref``
-    (default 0) among the representatives inside; outside when none is
-    (:func:`r3kin.kernels.limits.wrap`)."""
-    q = np.asarray(q, dtype=float)
-    flat = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
-    r = (np.zeros((1, q.shape[-1])) if ref is None else
-         np.ascontiguousarray(np.broadcast_to(ref, q.shape).reshape(flat.shape)))
-    out = np.empty_like(flat)
-    kernels.wrap_batch(flat, r, np.ascontiguousarray(robot.limits[:, 0]),
-                       np.ascontiguousarray(robot.limits[:, 1]),
-                       np.ascontiguousarray(robot.is_rotary), out)
-    return out.reshape(q.shape)
-
-
 def _label(signs: Array) -> str:
     names = ("shoulder", "elbow", "wrist")
     return " ".join(f"{n}={'+' if s > 0 else '-'}" for n, s in zip(names, signs))
-
-
-def _angle_between(ra: Array, rb: Array) -> Array:
-    """Angle (rad) of ``ra rb^T`` for rotations (M, 3, 3), as
-    :func:`r3kin.ik._kernel.rotation_error_angle`, without forming the product."""
-    # (ra rb^T)_ij = sum_k ra_ik rb_jk: trace and the skew part from elementwise products.
-    tr = np.einsum("mik,mik->m", ra, rb)
-    vx = np.einsum("mk,mk->m", ra[:, 2], rb[:, 1]) - np.einsum("mk,mk->m", ra[:, 1], rb[:, 2])
-    vy = np.einsum("mk,mk->m", ra[:, 0], rb[:, 2]) - np.einsum("mk,mk->m", ra[:, 2], rb[:, 0])
-    vz = np.einsum("mk,mk->m", ra[:, 1], rb[:, 0]) - np.einsum("mk,mk->m", ra[:, 0], rb[:, 1])
-    return np.arctan2(0.5 * np.sqrt(vx * vx + vy * vy + vz * vz), 0.5 * (tr - 1.0))
-
-
-def polish(robot: Robot, q: Array, targets: Array, iterations: int = 2, *,
-           position_tol: float = DEFAULT_POSITION_TOL,
-           orientation_tol: float = DEFAULT_ORIENTATION_TOL) -> tuple[Array, Array, Array]:
-    """Up to ``iterations`` Newton steps on the rows of ``q`` (M, dof) whose FK error is
-    above half the tolerances, each row until it is within them (limits ignored: a
-    candidate keeps its branch; a step is kept only when it lowers the error). Returns
-    ``q``, position (m) and orientation (rad) errors."""
-    tp, tr = targets[:, :3, 3], targets[:, :3, :3]
-    q = q.copy()
-
-    def errors(qq: Array, idx: Array) -> tuple[Array, Array, Array, Array | None]:
-        p, r, j = kinematics.pose_jacobian(robot.chain, np.ascontiguousarray(qq), jac=True)
-        rerr = tr[idx] @ np.swapaxes(r, 1, 2)
-        e = np.concatenate([tp[idx] - p, _kernel.log_rotation(rerr)], axis=1)
-        return e, np.linalg.norm(e[:, :3], axis=1), _kernel.rotation_error_angle(rerr), j
-
-    pose = robot.fk(q)  # the fast TCP kernel (the verdict's FK)
-    perr = np.linalg.norm(tp - pose[:, :3, 3], axis=1)
-    aerr = _angle_between(tr, pose[:, :3, :3])
-    # Only near-solutions (within 1e-6): a root that missed by more (no exact root, target
-    # out of reach) is not a solution of this branch and Newton would leave the branch.
-    need = np.flatnonzero(((perr > 0.5 * position_tol) | (aerr > 0.5 * orientation_tol))
-                          & (perr < 1e-6) & (aerr < 1e-6))
-    if need.size and iterations > 0:
-        e, pe, ae, j = errors(q[need], need)
-        for it in range(iterations):
-            assert j is not None
-            jt = np.swapaxes(j, 1, 2)
-            h = jt @ j + 1e-14 * np.eye(robot.dof)
-            qn = q[need] + np.linalg.solve(h, jt @ e[:, :, None])[..., 0]
-            # The step's FK errors (pose only: most rows are done after one step).
-            pose = robot.fk(qn)
-            pn = np.linalg.norm(tp[need] - pose[:, :3, 3], axis=1)
-            an = _angle_between(tr[need], pose[:, :3, :3])
-            better = pn + an < pe + ae
-            q[need[better]] = qn[better]
-            pe, ae = np.where(better, pn, pe), np.where(better, an, ae)
-            perr[need], aerr[need] = pe, ae
-            # Rows now within half the tolerances are done (a closed form polished by one
-            # Newton step is at ~1e-16); the others take the next step from where they are.
-            # A rejected step is not retried (it would be the same step).
-            more = better & ((pe > 0.5 * position_tol) | (ae > 0.5 * orientation_tol))
-            if not more.any() or it + 1 == iterations:
-                break
-            need, pe, ae = need[more], pe[more], ae[more]
-            e, _, _, j = errors(q[need], need)
-    return q, perr, aerr
 
 
 @dataclass(frozen=True, eq=False)
@@ -332,7 +84,7 @@ class _Setup:
 def _setup(robot: Robot) -> _Setup:
     st = structure(robot)
     assert st is not None
-    fam = _family(st)
+    fam = family_of(st)
     ch = robot.chain
     lim = robot.limits
     joint = np.ascontiguousarray(np.vstack([ch.offset, ch.sign, lim[:, 0], lim[:, 1]]))

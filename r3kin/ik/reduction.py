@@ -15,7 +15,8 @@ from ..chain import per_chain
 from ..coupling import has_coupling
 from ..geometry import line_meet
 from ..kernels.limits import distance
-from . import analytic, families
+from . import families
+from .families.structure import DUPLICATE_TOL, home_axes, home_pose
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -115,8 +116,8 @@ def _middle(h: Array, o: Array, m: Array, tol: float) -> Reduction | None:
 def _reduction(chain: Any) -> Reduction | None:
     if chain.dof != 7 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
-    h, o = analytic.home_axes(chain)
-    m = analytic.home_pose(chain)
+    h, o = home_axes(chain)
+    m = home_pose(chain)
     # The SP5 families (general=True) only when no other family fits any hold.
     for general, tol in ((False, GEOMETRY_TOL), (False, APPROX_TOL), (True, GEOMETRY_TOL),
                          (True, APPROX_TOL)):
@@ -169,9 +170,9 @@ def _distinct_kernel(q, conv, rotary, tol, keep):
 
 def distinct_slots(q: Array, conv: Array, rotary: Array) -> Array:
     """(N, S): converged slots of ``q`` (N, S, dof) not within
-    :data:`r3kin.ik.analytic.DUPLICATE_TOL` (rotary joints modulo 2 pi) of an earlier kept
+    :data:`r3kin.ik.families.structure.DUPLICATE_TOL` (rotary joints modulo 2 pi) of an earlier kept
     slot (compiled)."""
     keep = np.empty(conv.shape, dtype=np.bool_)
     _distinct_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(conv),
-                     np.ascontiguousarray(rotary, dtype=np.bool_), analytic.DUPLICATE_TOL, keep)
+                     np.ascontiguousarray(rotary, dtype=np.bool_), DUPLICATE_TOL, keep)
     return keep

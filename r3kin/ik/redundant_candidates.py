@@ -18,8 +18,9 @@ from numpy.typing import NDArray
 
 from .. import kernels
 from ..chain import per_chain
-from . import analytic, seed_library
+from . import seed_library
 from .dispatch import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL
+from .limits import wrap_into_limits
 from .reduction import reduction
 from .redundant_check import newton_batch, verify_batch
 from .redundant_hold import closed_form
@@ -172,15 +173,15 @@ def checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | None
 
 
 def _wrapped(robot: Robot, q: Array, ref: Array | None) -> Array:
-    """:func:`analytic.wrap_into_limits` of ``q`` (M, dof), the held value kept as given."""
+    """:func:`r3kin.ik.limits.wrap_into_limits` of ``q`` (M, dof), the held value kept as given."""
     j = reduction(robot).joint  # type: ignore[union-attr]
-    out = analytic.wrap_into_limits(q, robot, ref)
+    out = wrap_into_limits(q, robot, ref)
     out[:, j] = q[:, j]  # not shifted by 2 pi
     return out
 
 
 def wrap_joint(robot: Robot, k: int, v: Array, ref: Array) -> Array:
-    """Values ``v`` of joint ``k`` (any shape) mapped as :func:`analytic.wrap_into_limits`
+    """Values ``v`` of joint ``k`` (any shape) mapped as :func:`r3kin.ik.limits.wrap_into_limits`
     maps them, nearest ``ref`` (broadcast with ``v``)."""
     v, ref = np.broadcast_arrays(np.asarray(v, dtype=float), np.asarray(ref, dtype=float))
     flat = np.ascontiguousarray(v.reshape(-1, 1))

@@ -32,10 +32,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import per_chain
+from .. import kernels, kinematics
+from ..chain import Chain, per_chain
 from ..coupling import has_coupling
 from ..geometry import common_normal, line_meet
-from . import _kernel, analytic, numeric, search_kernel
+from ..rotation import rotation_log
+from . import numeric, search_kernel
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -45,6 +47,8 @@ from .dispatch import (
     register,
     solver_of,
 )
+from .families.structure import GEOMETRY_TOL, home_axes, home_pose, structure
+from .limits import wrap_into_limits
 from .options import Option
 from .reduction import distinct_slots, inverse_poses
 
@@ -78,7 +82,7 @@ class Searchable:
 
 def searchable(robot: Robot) -> Searchable | None:
     """The 1-D search form of ``robot``'s chain, or None (see the module docstring)."""
-    if robot.dof != 6 or analytic.structure(robot) is not None:
+    if robot.dof != 6 or structure(robot) is not None:
         return None  # a closed form: the analytic strategy
     return _searchable(robot.chain)
 
@@ -87,9 +91,9 @@ def searchable(robot: Robot) -> Searchable | None:
 def _searchable(chain: Any) -> Searchable | None:
     if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
         return None
-    h, o = analytic.home_axes(chain)
-    m = analytic.home_pose(chain)
-    tol = analytic.GEOMETRY_TOL
+    h, o = home_axes(chain)
+    m = home_pose(chain)
+    tol = GEOMETRY_TOL
     i, j = np.triu_indices(6, 1)
     _, _, dist, par = common_normal(o[i], h[i], o[j], h[j], tol)
     if np.any(par & (dist <= tol)):
@@ -155,7 +159,7 @@ def solutions(robot: Robot, targets: Array, q0: Array | None = None, *, step: fl
     n = targets.shape[0]
     q, have = raw_solutions(robot, targets, step)
     ref = None if q0 is None else np.broadcast_to(q0, (n, robot.dof))[:, None, :]
-    q = analytic.wrap_into_limits(q, robot, ref)
+    q = wrap_into_limits(q, robot, ref)
     ptol = opts.get("position_tol", DEFAULT_POSITION_TOL)
     rtol = opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)
     s = q.shape[1]
@@ -163,11 +167,11 @@ def solutions(robot: Robot, targets: Array, q0: Array | None = None, *, step: fl
     flat = q.reshape(n * s, 6)
     tk = targets[rows // s]
     qn = _newton(robot, flat[rows], tk)
-    _, perr, aerr = analytic.polish(robot, qn, tk, 0)
+    perr, aerr = _errors(robot, qn, tk)
     moved = np.max(np.abs(qn - flat[rows]), axis=1) if rows.size else np.zeros(0)
     good = (perr <= ptol) & (aerr <= rtol) & (moved <= 0.1)
     if rows.size:
-        qn = analytic.wrap_into_limits(qn, robot, None if ref is None else
+        qn = wrap_into_limits(qn, robot, None if ref is None else
                                        np.repeat(ref[:, 0], s, axis=0)[rows])
     flat = flat.copy()
     flat[rows] = qn
@@ -183,10 +187,50 @@ def solutions(robot: Robot, targets: Array, q0: Array | None = None, *, step: fl
     return q, conv, inside, pe.reshape(n, s), ae.reshape(n, s)
 
 
+def _errors(robot: Robot, q: Array, targets: Array) -> tuple[Array, Array]:
+    """FK position (m) and orientation (rad) errors of the rows of ``q`` (M, 6) against
+    ``targets`` (M, 4, 4) (the verdict's compiled measurement; inf for a non-finite row)."""
+    out = np.full((q.shape[0], 3), np.inf)
+    fin = np.all(np.isfinite(q), axis=1)
+    rows = np.flatnonzero(fin)
+    part = np.empty((rows.size, 3))
+    kernels.measure_batch(np.ascontiguousarray(q[rows]), np.ascontiguousarray(targets[rows]),
+                          robot.chain.model, robot.limits, 0, part)
+    out[rows] = part
+    return out[:, 0], out[:, 1]
+
+
 def _newton(robot: Robot, q: Array, targets: Array) -> Array:
     """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on rows within 1e-4 of their targets."""
-    return _kernel.gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-4,
+    return _gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-4,
                                 above=1e-16)
+
+
+def _gauss_newton(chain: Chain, q: Array, targets: Array, steps: int, *, window: float,
+                 above: float, free: Array | None = None) -> Array:
+    """Up to ``steps`` undamped Gauss-Newton steps on the pose error of the rows of ``q``
+    (M, dof) against ``targets`` (M, 4, 4), each step on the rows whose error (largest
+    component, m or rad) is below ``window`` and above ``above``; only the joints ``free``
+    (indices; default all) move. For making near-exact closed-form candidates exact."""
+    cols = np.arange(q.shape[1]) if free is None else free
+    q = q.copy()
+    rows = np.arange(q.shape[0])
+    for _ in range(steps):
+        if rows.size == 0:
+            break
+        p, r, j = kinematics.pose_jacobian(chain, np.ascontiguousarray(q[rows]), jac=True)
+        assert j is not None
+        e = np.concatenate([targets[rows, :3, 3] - p,
+                            rotation_log(targets[rows, :3, :3] @ np.swapaxes(r, 1, 2))[0]], axis=1)
+        size = np.max(np.abs(e), axis=1)
+        near = (size < window) & (size > above)
+        rows, e, j = rows[near], e[near], j[near][:, :, cols]
+        if rows.size == 0:
+            break
+        jt = np.swapaxes(j, 1, 2)
+        step = np.linalg.solve(jt @ j + 1e-14 * np.eye(cols.size), jt @ e[:, :, None])
+        q[rows[:, None], cols] += step[..., 0]
+    return q
 
 
 # ---------------------------------------------------------------------------------------

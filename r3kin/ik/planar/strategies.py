@@ -130,12 +130,12 @@ def to_source(robot: Robot, theta: Array, ref: Array) -> Array:
 
 
 def _pose_error(robot: Robot, q: Array, targets: Array) -> tuple[Array, Array]:
-    from .._kernel import log_rotation
+    from ...rotation import rotation_log
 
     pose = robot.fk(q)
     e = np.empty((q.shape[0], 6))
     e[:, :3] = targets[:, :3, 3] - pose[:, :3, 3]
-    e[:, 3:] = log_rotation(targets[:, :3, :3] @ np.swapaxes(pose[:, :3, :3], 1, 2))
+    e[:, 3:] = rotation_log(targets[:, :3, :3] @ np.swapaxes(pose[:, :3, :3], 1, 2))[0]
     return e, np.maximum(np.linalg.norm(e[:, :3], axis=1), np.linalg.norm(e[:, 3:], axis=1))
 
 
