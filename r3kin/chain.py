@@ -211,6 +211,9 @@ def per_chain(fn: Callable[[Any], T]) -> Callable[[Any], T]:
     @wraps(fn)
     def cached(x: Any) -> T:
         chain = x if isinstance(x, Chain) else x.chain
-        return chain.workspace.get(key, lambda: fn(x))
+        try:  # the common call: one dict look-up (no closure built)
+            return chain.workspace._entries[key]  # type: ignore[no-any-return]
+        except KeyError:
+            return chain.workspace.get(key, lambda: fn(x))
 
     return cached

@@ -285,7 +285,7 @@ class Robot:
           and the errors ``(N, S)``; vectorized over the targets (strategies with
           ``all_batch``, e.g. ``analytic``; others raise ``ValueError``).
         """
-        if np.ndim(target) == 3:
+        if (target.ndim if type(target) is np.ndarray else np.ndim(target)) == 3:
             return solve_all_batch(self, target, **options)
         return solve_all(self, target, **options)
 

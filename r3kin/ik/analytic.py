@@ -49,6 +49,8 @@ from .dispatch import (
 )
 from .families import candidates
 from .options import Option
+from .result import IKResult
+from .verdict import MAX_COORDINATE, new_result, strategy_name
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -60,6 +62,10 @@ Array = NDArray[Any]
 GEOMETRY_TOL = 1e-9
 #: Two candidates closer than this (rad, modulo 2 pi) are the same solution.
 DUPLICATE_TOL = 1e-6
+#: Newton polish steps of a closed-form root (the default of ``polish_iterations``).
+POLISH = 2
+#: Batches of at least this many targets spread over numba's threads.
+PARALLEL_FROM = 64
 
 
 # ---------------------------------------------------------------------------------------
@@ -316,6 +322,7 @@ class _Setup:
     joint: Array
     rotary: Array
     zero: Array  # the reference without q0 (1, dof)
+    pack: Array  # everything above in one array (candidates.pack): the kernels' argument
 
 
 @per_chain
@@ -326,10 +333,13 @@ def _setup(robot: Robot) -> _Setup:
     ch = robot.chain
     lim = robot.limits
     joint = np.ascontiguousarray(np.vstack([ch.offset, ch.sign, lim[:, 0], lim[:, 1]]))
-    return _Setup(st, candidates.KIND_CODES[fam.kind], fam.H, fam.P,
-                  np.ascontiguousarray(st.m[:3, :3].T), ch.model, joint,
-                  np.ascontiguousarray(robot.is_rotary, dtype=np.bool_),
-                  np.zeros((1, robot.dof)))
+    kind = candidates.KIND_CODES[fam.kind]
+    home_t = np.ascontiguousarray(st.m[:3, :3].T)
+    rotary = np.ascontiguousarray(robot.is_rotary, dtype=np.bool_)
+    return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
+                  np.zeros((1, robot.dof)),
+                  candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
+                                  MAX_COORDINATE))
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
@@ -344,16 +354,63 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     ref = s.zero if q0 is None else np.ascontiguousarray(
         np.asarray(q0, dtype=float).reshape(-1, dof))
     tol = np.array([opts.get("position_tol", DEFAULT_POSITION_TOL),
-                    opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL), DUPLICATE_TOL])
+                    opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)])
     q = np.empty((n, 8, dof))
     conv = np.empty((n, 8), dtype=np.bool_)
     keep = np.empty((n, 8), dtype=np.bool_)
     perr = np.empty((n, 8))
     aerr = np.empty((n, 8))
-    candidates.candidates(s.kind, s.h, s.p, s.home_t, t, ref, s.model, s.joint, s.rotary,
-                          tol, int(opts.get("polish_iterations", 2)), q, conv, perr, aerr,
-                          keep)
+    run = candidates.batch_parallel if n >= PARALLEL_FROM else candidates.batch
+    run(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)), q, conv,
+        perr, aerr, keep)
     return q, conv, perr, aerr, keep
+
+
+def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
+              ) -> list[IKResult] | None:
+    """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
+    without ``q0``: every solution and its verdict from one compiled call
+    (:func:`r3kin.ik.families.candidates.all_one`), the same results as
+    :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None when the target is
+    not a valid pose (the general path names the error)."""
+    s = _setup(robot)
+    dof = s.joint.shape[1]
+    out = np.empty((8, dof + 5))
+    if candidates.all_one(s.pack, s.model, target, position_tol, orientation_tol, POLISH,
+                          out) < 0:
+        return None
+    kind = s.st.kind
+    res = []
+    new = object.__new__
+    for b, (row, q) in enumerate(zip(out.tolist(), out[:, :dof])):
+        if row[dof + 3] > 0.5:  # kept: converged (within the tolerances), not a duplicate
+            inside = row[dof + 4] > 0.5
+            r = new(IKResult)  # new_result's fields, built inline (8 per call)
+            r.__dict__.update(q=q, success=inside, position_error=row[dof],
+                              orientation_error=row[dof + 1], iterations=0, strategy=_NAME,
+                              reason="converged" if inside else _OUTSIDE,
+                              within_limits=inside,
+                              info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
+                                    "structure": kind})
+            res.append(r)
+    return res
+
+
+def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol: float
+              ) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
+    without ``q0``: the first converged branch within the limits and its FK verdict in one
+    compiled call (:func:`r3kin.ik.families.candidates.first_one`), the result
+    :func:`solve_one` + the verdict give. None when the general path must run (no branch
+    qualifies: the numeric fallback; an invalid target: the error)."""
+    s = _setup(robot)
+    q = np.empty(s.joint.shape[1])
+    slot, pe, ae, inside = candidates.first_one(s.pack, s.model, target, position_tol,
+                                                orientation_tol, POLISH, q)
+    if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
+        return None
+    return new_result(q, True, pe, ae, 0, _NAME, "converged", True,
+                      {"silhouette": _LABELS[slot]})
 
 
 def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
@@ -441,6 +498,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
 
 
 _LABELS = [_label(b) for b in BRANCHES]
+_NAME = strategy_name("analytic")
+_OUTSIDE = "converged; solution outside joint limits"  # the verdict's words
 _BRANCH_TUPLES = [tuple(int(s) for s in b) for b in BRANCHES]
 
 
@@ -461,7 +520,7 @@ def _applies(robot: Robot) -> bool:
 OPTIONS: dict[str, Option] = {
     "silhouette": Option("str", None, "one branch label, e.g. 'shoulder=+ elbow=- wrist=+' "
                          "(no numeric fallback)"),
-    "polish_iterations": Option("int", 2, "Newton polish steps of each closed-form root"),
+    "polish_iterations": Option("int", POLISH, "Newton polish steps of each closed-form root"),
     "scalar": Option("bool", True, "ignored (kept for compatibility: one target and a batch "
                      "run the same compiled loop)"),
 }
@@ -477,5 +536,10 @@ register(Strategy(
                 "intersecting axes 5/6, or a spherical wrist; every solution, labelled",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
+    # ik_all without a strategy: the closed form first, before the parallel-plane snap
+    # (priority 20; the same solutions on UR-type arms, an order of magnitude faster).
+    all_priority=15,
     options={**numeric.OPTIONS, **OPTIONS},
+    quick=quick_one,
+    quick_all=quick_all,
 ))

@@ -85,6 +85,12 @@ class Strategy:
         (besides the common ``mode``, ``position_tol``, ``orientation_tol``); anything else
         is refused with ``TypeError`` before the strategy runs (:mod:`r3kin.ik.options`).
     all_options : further options of ``all_solutions`` / ``all_batch`` only.
+    quick : optional ``(robot, target, position_tol, orientation_tol) -> IKResult | None``,
+        the whole :meth:`Robot.ik` of one C-contiguous float pose ``(4, 4)`` (mode
+        ``pose``, no ``q0``, no options) with its verdict — exactly what ``solve`` + the
+        verdict would give — or None to take the general path (it then runs in full, so
+        errors and fallbacks are the general path's).
+    quick_all : likewise for :meth:`Robot.ik_all` of one pose (``list[IKResult]``).
     """
 
     name: str
@@ -98,9 +104,13 @@ class Strategy:
     all_priority: int | None = None
     options: Mapping[str, Option] = field(default_factory=dict)
     all_options: Mapping[str, Option] = field(default_factory=dict)
+    quick: Callable[..., IKResult | None] | None = None
+    quick_all: Callable[..., list[IKResult] | None] | None = None
 
 
 STRATEGIES: dict[str, Strategy] = {}
+#: Bumped by :func:`register`: the per-chain memo of :func:`quick_strategy` keys on it.
+_generation = 0
 
 #: Modules that register strategies on import (missing ones are skipped).
 _STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant", "search")
@@ -108,8 +118,57 @@ _STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant", "sea
 
 def register(strategy: Strategy) -> Strategy:
     """Add ``strategy`` to :data:`STRATEGIES` (replacing one of the same name)."""
+    global _generation
     STRATEGIES[strategy.name] = strategy
+    _generation += 1
     return strategy
+
+
+def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: Any) -> bool:
+    """Whether a request may take a strategy's ``quick`` path: one C-contiguous float64
+    pose array ``(4, 4)`` (its values are checked by the compiled path), mode ``pose`` and
+    two float tolerances >= 0 (exactly what the general checks accept at once)."""
+    return (type(target) is np.ndarray and target.shape == (4, 4)
+            and target.dtype is _F64 and target.flags.c_contiguous
+            and isinstance(mode, str) and mode == "pose"
+            and type(position_tol) is float and position_tol >= 0.0
+            and type(orientation_tol) is float and orientation_tol >= 0.0)
+
+
+_F64 = np.dtype(np.float64)
+
+
+def quick_strategy(robot: Robot, strategy: Any, attr: str) -> Strategy | None:
+    """The strategy whose ``attr`` (``"quick"`` / ``"quick_all"``) serves a request with
+    ``strategy`` (None / ``"auto"``: the first of the order :meth:`Robot.ik` or
+    :meth:`Robot.ik_all` uses), or None when the general path must run. Memoised per
+    chain (and registry generation)."""
+    if strategy is not None and not isinstance(strategy, str):
+        return None
+    if not _loaded:
+        _load_strategies()
+    key = ("dispatch.quick", attr, None if strategy is None else str.__str__(strategy),
+           _generation)
+    ws = robot.chain.workspace
+    try:
+        return ws._entries[key]  # type: ignore[no-any-return]
+    except KeyError:
+        return ws.get(key, lambda: _quick_strategy(robot, key[2], attr))
+
+
+def _quick_strategy(robot: Robot, strategy: str | None, attr: str) -> Strategy | None:
+    if robot.dof == 0:
+        return None
+    try:
+        if attr == "quick":
+            strat = _pick(robot, strategy)
+        else:
+            from .solutions import _pick_all
+
+            strat = _pick_all(robot, strategy, "all_solutions")
+    except ValueError:  # the general path raises it
+        return None
+    return strat if getattr(strat, attr) is not None else None
 
 
 def _load_strategies() -> None:
@@ -195,6 +254,14 @@ def solve(
     strategy name. An empty batch ``(0, 4, 4)`` gives an empty result; a table without
     joints gives the verdict of its one fixed pose (strategy ``"none"``).
     """
+    if not options and q0 is None and quick_request(target, mode, position_tol,
+                                                    orientation_tol):
+        strat = quick_strategy(robot, strategy, "quick")
+        if strat is not None:
+            assert strat.quick is not None
+            res = strat.quick(robot, target, position_tol, orientation_tol)
+            if res is not None:
+                return res
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol)
     chain = chain_of(robot, name)

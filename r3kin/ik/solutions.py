@@ -16,6 +16,8 @@ from .dispatch import (
     chain_of,
     nothing_to_solve,
     prepare,
+    quick_request,
+    quick_strategy,
 )
 from .names import StrategyName
 from .result import IKResult, IKSolutions
@@ -49,6 +51,14 @@ def solve_all(
     solutions. Solutions outside the joint limits are kept with ``success=False``. Options:
     the strategy's ``options`` and ``all_options`` (others raise ``TypeError``).
     """
+    if not options and q0 is None and quick_request(target, mode, position_tol,
+                                                    orientation_tol):
+        quick = quick_strategy(robot, strategy, "quick_all")
+        if quick is not None:
+            assert quick.quick_all is not None
+            got = quick.quick_all(robot, target, position_tol, orientation_tol)
+            if got is not None:
+                return got
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol, ndim=2)
     mode, position_tol, orientation_tol = (common[k] for k in

@@ -244,7 +244,7 @@ def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
         if got is not None:  # one compiled FK + error + limits call, Python floats after
             mp, ma, m_in = got
             m_ok = mp <= ptol and ma <= rtol and m_in
-            return _new_result(q, m_ok, mp, ma, int(out.iterations), name,
+            return new_result(q, m_ok, mp, ma, int(out.iterations), name,
                                _reasons(out.reason, m_ok, mp, ma, m_in, ptol, rtol), m_in,
                                info)
     ok, pos_err, rot_err, inside = evaluate(robot, q if bad is None else q_fk, t, **common)
@@ -283,11 +283,11 @@ def _verdict_measured(name: str, robot: Robot, out: SolverOutput, ptol: float,
         reason = "converged; solution outside joint limits"
     else:
         reason = _reasons(out.reason, ok, p, a, inside, ptol, rtol)
-    return _new_result(q, ok, p, a, int(out.iterations), name, reason, inside,
+    return new_result(q, ok, p, a, int(out.iterations), name, reason, inside,
                        out.info if info is None else info)
 
 
-def _new_result(q: Array, ok: bool, p: float, a: float, iterations: int, name: str,
+def new_result(q: Array, ok: bool, p: float, a: float, iterations: int, name: str,
                 reason: str, inside: bool, info: dict[str, Any]) -> IKResult:
     """``IKResult(...)`` of one target without the frozen dataclass's per-field
     ``object.__setattr__`` (~2 us); the same fields, in declaration order."""

@@ -21,12 +21,14 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
+from ...kernels.measure import measure_row, pose_ok
 from . import spherical_intersecting, spherical_parallel, spherical_shoulder, three_parallel
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
@@ -56,15 +58,19 @@ def _errors(pose: np.ndarray, t: np.ndarray, i: int) -> tuple[float, float]:
     ey = t[i, 1, 3] - pose[0, 1, 3]
     ez = t[i, 2, 3] - pose[0, 2, 3]
     # M = R* R^T: the trace and the skew part only.
-    m = np.empty(9)
-    for a in range(3):
-        for b in range(3):
-            m[3 * a + b] = (t[i, a, 0] * pose[0, b, 0] + t[i, a, 1] * pose[0, b, 1]
-                            + t[i, a, 2] * pose[0, b, 2])
-    vx, vy, vz = m[7] - m[5], m[2] - m[6], m[3] - m[1]
+    m00 = t[i, 0, 0] * pose[0, 0, 0] + t[i, 0, 1] * pose[0, 0, 1] + t[i, 0, 2] * pose[0, 0, 2]
+    m11 = t[i, 1, 0] * pose[0, 1, 0] + t[i, 1, 1] * pose[0, 1, 1] + t[i, 1, 2] * pose[0, 1, 2]
+    m22 = t[i, 2, 0] * pose[0, 2, 0] + t[i, 2, 1] * pose[0, 2, 1] + t[i, 2, 2] * pose[0, 2, 2]
+    m01 = t[i, 0, 0] * pose[0, 1, 0] + t[i, 0, 1] * pose[0, 1, 1] + t[i, 0, 2] * pose[0, 1, 2]
+    m10 = t[i, 1, 0] * pose[0, 0, 0] + t[i, 1, 1] * pose[0, 0, 1] + t[i, 1, 2] * pose[0, 0, 2]
+    m02 = t[i, 0, 0] * pose[0, 2, 0] + t[i, 0, 1] * pose[0, 2, 1] + t[i, 0, 2] * pose[0, 2, 2]
+    m20 = t[i, 2, 0] * pose[0, 0, 0] + t[i, 2, 1] * pose[0, 0, 1] + t[i, 2, 2] * pose[0, 0, 2]
+    m12 = t[i, 1, 0] * pose[0, 2, 0] + t[i, 1, 1] * pose[0, 2, 1] + t[i, 1, 2] * pose[0, 2, 2]
+    m21 = t[i, 2, 0] * pose[0, 1, 0] + t[i, 2, 1] * pose[0, 1, 1] + t[i, 2, 2] * pose[0, 1, 2]
+    vx, vy, vz = m21 - m12, m02 - m20, m10 - m01
     return (math.sqrt(ex * ex + ey * ey + ez * ez),
             math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz),
-                       0.5 * (m[0] + m[4] + m[8] - 1.0)))
+                       0.5 * (m00 + m11 + m22 - 1.0)))
 
 
 @kernel(inline=True)
@@ -81,6 +87,60 @@ def _to_source(theta: np.ndarray, i: int, s: int, ref: np.ndarray, ri: int, off:
     for j in range(out.shape[1]):
         v = (theta[i, s, j] - off[j]) * sign[j]
         out[0, j] = wrap(v, ref[ri, j], lo[j], hi[j]) if rotary[j] else v
+
+
+@kernel(inline=True)
+def _gauss_newton(cur: np.ndarray, model: np.ndarray, targets: np.ndarray, i: int,
+                  steps: int, ptol: float, rtol: float, pe: float, ae: float,
+                  pose: np.ndarray, jac: np.ndarray, trial: np.ndarray, hess: np.ndarray,
+                  rhs: np.ndarray, step: np.ndarray, e: np.ndarray
+                  ) -> tuple[float, float, bool]:
+    """Up to ``steps`` damped Gauss-Newton steps ``(J^T J + 1e-14 I) dq = J^T e`` on
+    ``cur`` (1, dof) towards ``targets[i]``, each kept only when it lowers the error, until
+    within half the tolerances: the errors of ``cur`` and whether it moved."""
+    dof = cur.shape[1]
+    nojac = np.empty((1, 0, 0))
+    nopts = np.empty((1, 0, 3))
+    norots = np.empty((1, 0, 3, 3))
+    moved = False
+    for _ in range(steps):
+        if pe <= 0.5 * ptol and ae <= 0.5 * rtol:
+            break
+        chain_pass(cur, 0, model, 0, pose, jac, nopts, norots, nopts)
+        for a in range(3):
+            e[a] = targets[i, a, 3] - pose[0, a, 3]
+        m = np.empty(9)
+        for a in range(3):
+            for b in range(3):
+                m[3 * a + b] = (targets[i, a, 0] * pose[0, b, 0]
+                                + targets[i, a, 1] * pose[0, b, 1]
+                                + targets[i, a, 2] * pose[0, b, 2])
+        vx, vy, vz = m[7] - m[5], m[2] - m[6], m[3] - m[1]
+        s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
+        ang = math.atan2(0.5 * s2, 0.5 * (m[0] + m[4] + m[8] - 1.0))
+        fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
+        e[3], e[4], e[5] = vx * fac, vy * fac, vz * fac
+        for a in range(dof):
+            acc = 0.0
+            for k in range(6):
+                acc += jac[0, k, a] * e[k]
+            rhs[a] = acc
+            for b in range(dof):
+                acc = 0.0
+                for k in range(6):
+                    acc += jac[0, k, a] * jac[0, k, b]
+                hess[a, b] = acc + (1e-14 if a == b else 0.0)
+        chol_solve(hess, rhs, dof, step)
+        for j in range(dof):
+            trial[0, j] = cur[0, j] + step[j]
+        pn, an = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
+        if not pn + an < pe + ae:
+            break  # rejected: the next step would be this one again
+        for j in range(dof):
+            cur[0, j] = trial[0, j]
+        pe, ae = pn, an
+        moved = True
+    return pe, ae, moved
 
 
 @kernel
@@ -138,71 +198,46 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
             moved = False
             near = pe < 1e-6 and ae < 1e-6
             if (pe > 0.5 * ptol or ae > 0.5 * rtol) and near and iterations > 0:
-                # Compensated target T1 = A T*, A = R* R^T, p1 = A (p* - p) + p*.
-                am = np.empty((3, 3))
-                for a in range(3):
-                    for b in range(3):
-                        am[a, b] = (targets[i, a, 0] * pose[0, b, 0]
-                                    + targets[i, a, 1] * pose[0, b, 1]
-                                    + targets[i, a, 2] * pose[0, b, 2])
-                for a in range(3):
-                    for b in range(3):
-                        one_t[0, a, b] = (am[a, 0] * ft[i, 0, b] + am[a, 1] * ft[i, 1, b]
-                                          + am[a, 2] * ft[i, 2, b])
-                    one_t[0, a, 3] = (am[a, 0] * (targets[i, 0, 3] - pose[0, 0, 3])
-                                      + am[a, 1] * (targets[i, 1, 3] - pose[0, 1, 3])
-                                      + am[a, 2] * (targets[i, 2, 3] - pose[0, 2, 3])
-                                      + targets[i, a, 3])
-                one_t[0, 3, 3] = 1.0
-                _family_solve(kind, h, p, one_t, one_th, one_ok)
-                _to_source(one_th, 0, s, ref, ri, off, sign, lo, hi, rotary, trial)
-                pc, ac = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
-                far = 0.0
-                for j in range(dof):
-                    far = max(far, abs(trial[0, j] - orig[0, j]))
-                if pc + ac < pe + ae and far <= 0.1:
-                    for j in range(dof):
-                        cur[0, j] = trial[0, j]
-                    pe, ae = pc, ac
-                    moved = True
-                for _ in range(iterations):
-                    if pe <= 0.5 * ptol and ae <= 0.5 * rtol:
-                        break
-                    # One damped Gauss-Newton step (J^T J + 1e-14 I) dq = J^T e.
-                    chain_pass(cur, 0, model, 0, pose, jac, nopts, norots, nopts)
-                    for a in range(3):
-                        e[a] = targets[i, a, 3] - pose[0, a, 3]
-                    m = np.empty(9)
+                # First one Gauss-Newton step: a root off by the float noise of the closed
+                # form or by the table's model mismatch (axes meeting within 1e-9 m, not
+                # exactly) converges quadratically, at the cost of one FK with Jacobian.
+                pe, ae, moved = _gauss_newton(cur, model, targets, i, 1, ptol, rtol, pe, ae,
+                                              pose, jac, trial, hess, rhs, step, e)
+                if pe > 0.5 * ptol or ae > 0.5 * rtol:
+                    # Still above (near a singular pose): the closed form of the branch
+                    # for the compensated target T1 = A T*, A = R* R^T,
+                    # p1 = A (p* - p) + p*, with (R, p) the FK of the original root.
+                    _measure(orig, model, targets, i, pose, nojac, nopts, norots)
+                    am = np.empty((3, 3))
                     for a in range(3):
                         for b in range(3):
-                            m[3 * a + b] = (targets[i, a, 0] * pose[0, b, 0]
-                                            + targets[i, a, 1] * pose[0, b, 1]
-                                            + targets[i, a, 2] * pose[0, b, 2])
-                    vx, vy, vz = m[7] - m[5], m[2] - m[6], m[3] - m[1]
-                    s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
-                    ang = math.atan2(0.5 * s2, 0.5 * (m[0] + m[4] + m[8] - 1.0))
-                    fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
-                    e[3], e[4], e[5] = vx * fac, vy * fac, vz * fac
-                    for a in range(dof):
-                        acc = 0.0
-                        for k in range(6):
-                            acc += jac[0, k, a] * e[k]
-                        rhs[a] = acc
-                        for b in range(dof):
-                            acc = 0.0
-                            for k in range(6):
-                                acc += jac[0, k, a] * jac[0, k, b]
-                            hess[a, b] = acc + (1e-14 if a == b else 0.0)
-                    chol_solve(hess, rhs, dof, step)
+                            am[a, b] = (targets[i, a, 0] * pose[0, b, 0]
+                                        + targets[i, a, 1] * pose[0, b, 1]
+                                        + targets[i, a, 2] * pose[0, b, 2])
+                    for a in range(3):
+                        for b in range(3):
+                            one_t[0, a, b] = (am[a, 0] * ft[i, 0, b] + am[a, 1] * ft[i, 1, b]
+                                              + am[a, 2] * ft[i, 2, b])
+                        one_t[0, a, 3] = (am[a, 0] * (targets[i, 0, 3] - pose[0, 0, 3])
+                                          + am[a, 1] * (targets[i, 1, 3] - pose[0, 1, 3])
+                                          + am[a, 2] * (targets[i, 2, 3] - pose[0, 2, 3])
+                                          + targets[i, a, 3])
+                    one_t[0, 3, 3] = 1.0
+                    _family_solve(kind, h, p, one_t, one_th, one_ok)
+                    _to_source(one_th, 0, s, ref, ri, off, sign, lo, hi, rotary, trial)
+                    pc, ac = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
+                    far = 0.0
                     for j in range(dof):
-                        trial[0, j] = cur[0, j] + step[j]
-                    pn, an = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
-                    if not pn + an < pe + ae:
-                        break  # rejected: the next step would be this one again
-                    for j in range(dof):
-                        cur[0, j] = trial[0, j]
-                    pe, ae = pn, an
-                    moved = True
+                        far = max(far, abs(trial[0, j] - orig[0, j]))
+                    if pc + ac < pe + ae and far <= 0.1:
+                        for j in range(dof):
+                            cur[0, j] = trial[0, j]
+                        pe, ae = pc, ac
+                        moved = True
+                    pe, ae, more = _gauss_newton(cur, model, targets, i, iterations, ptol,
+                                                 rtol, pe, ae, pose, jac, trial, hess, rhs,
+                                                 step, e)
+                    moved = moved or more
             ok = True
             if moved:
                 far = 0.0
@@ -279,3 +314,157 @@ def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: n
         for j in range(q.shape[2]):
             out[i, j] = q[i, max(pick[i], 0), j]
     return missed
+
+
+# ---------------------------------------------------------------------------------------
+# Entry points with few arguments: numba's dispatch costs ~0.2 us per array argument, so
+# the per-family constants travel in one packed array built once per chain (:func:`pack`).
+# ---------------------------------------------------------------------------------------
+
+#: Header of a packed setup: kind code, dof, duplicate tolerance (rad), largest accepted
+#: target coordinate (m); then ``h`` (18), ``p`` (21), ``home_t`` (9), ``joint`` (4 dof)
+#: and the rotary mask (dof, 1.0 / 0.0).
+HEAD = 4
+#: Chunks of a parallel batch (a few per thread, so that uneven chunks even out).
+CHUNKS = 16
+
+
+def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.ndarray,
+         rotary: np.ndarray, dup: float, max_coordinate: float) -> np.ndarray:
+    """The constants of :func:`candidates` for one chain as one float array (see
+    :data:`HEAD`), the first argument of :func:`all_one`, :func:`first_one` and
+    :func:`batch`."""
+    dof = joint.shape[1]
+    return np.ascontiguousarray(np.concatenate([
+        [float(kind), float(dof), dup, max_coordinate], np.ravel(h), np.ravel(p),
+        np.ravel(home_t), np.ravel(joint), np.asarray(rotary, dtype=float)]))
+
+
+@kernel(inline=True)
+def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                      np.ndarray]:
+    """``(kind, h, p, home_t, joint, rotary)`` of a packed setup: views, no copies
+    (``rotary`` as 1.0 / 0.0)."""
+    dof = int(pk[1])
+    o = HEAD
+    h = pk[o:o + 18].reshape((6, 3))
+    p = pk[o + 18:o + 39].reshape((7, 3))
+    home_t = pk[o + 39:o + 48].reshape((3, 3))
+    joint = pk[o + 48:o + 48 + 4 * dof].reshape((4, dof))
+    rotary = pk[o + 48 + 4 * dof:o + 48 + 5 * dof]
+    return int(pk[0]), h, p, home_t, joint, rotary
+
+
+@kernel(inline=True)
+def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
+         iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                   np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`candidates` of one target ``t`` (4, 4), reference 0: ``(q, conv, perr, aerr,
+    keep, joint, target)`` with a leading axis of 1."""
+    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    dof = joint.shape[1]
+    tt = np.empty((1, 4, 4))
+    for a in range(4):
+        for b in range(4):
+            tt[0, a, b] = t[a, b]
+    tol = np.empty(3)
+    tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
+    q = np.empty((1, 8, dof))
+    conv = np.empty((1, 8), dtype=np.bool_)
+    keep = np.empty((1, 8), dtype=np.bool_)
+    perr = np.empty((1, 8))
+    aerr = np.empty((1, 8))
+    candidates(kind, h, p, home_t, tt, np.zeros((1, dof)), model, joint, rotary, tol,
+               iterations, q, conv, perr, aerr, keep)
+    return q, conv, perr, aerr, keep, joint, tt
+
+
+@kernel
+def all_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
+            iterations: int, out: np.ndarray) -> int:
+    """Every solution of one target ``t`` (4, 4) (``Robot.ik_all`` of one pose) into
+    ``out`` (8, dof + 5): per slot ``q`` (dof), position and orientation errors (m, rad),
+    converged, kept (first of its duplicates) and within the limits (1.0 / 0.0). Returns
+    the number of kept slots, or -1 (``out`` not written) when ``t`` is not a valid pose
+    (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is wrong)."""
+    if not pose_ok(t, pk[3]):
+        return -1
+    q, conv, perr, aerr, keep, joint, _ = _one(pk, model, t, ptol, rtol, iterations)
+    dof = joint.shape[1]
+    kept = 0
+    for s in range(8):
+        inside = True
+        for j in range(dof):
+            v = q[0, s, j]
+            out[s, j] = v
+            if not (joint[2, j] <= v <= joint[3, j]):
+                inside = False
+        out[s, dof] = perr[0, s]
+        out[s, dof + 1] = aerr[0, s]
+        out[s, dof + 2] = 1.0 if conv[0, s] else 0.0
+        out[s, dof + 3] = 1.0 if keep[0, s] else 0.0
+        out[s, dof + 4] = 1.0 if inside else 0.0
+        kept += keep[0, s]
+    return kept
+
+
+@kernel
+def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
+              iterations: int, qout: np.ndarray) -> tuple[int, float, float, bool]:
+    """The first converged slot within the limits of one target ``t`` (4, 4) (``Robot.ik``
+    without ``q0``, :func:`choose`) into ``qout`` (dof,), and the verdict of exactly that
+    ``q``: ``(slot, position error, orientation error, within limits)`` by
+    :func:`r3kin.kernels.measure.measure_row` (the verdict's own kernel). ``slot`` -1:
+    ``t`` is not a valid pose; -2: no slot qualifies (``qout`` not written)."""
+    if not pose_ok(t, pk[3]):
+        return -1, 0.0, 0.0, False
+    q, conv, _, _, _, joint, tt = _one(pk, model, t, ptol, rtol, iterations)
+    dof = joint.shape[1]
+    pick = np.empty(1, dtype=np.int64)
+    chosen = np.empty((1, dof))
+    if choose(q, conv, joint, -1, np.zeros((1, dof)), False, pick, chosen):
+        return -2, 0.0, 0.0, False
+    lim = np.empty((dof, 2))
+    for j in range(dof):
+        qout[j] = chosen[0, j]
+        lim[j, 0], lim[j, 1] = joint[2, j], joint[3, j]
+    pe, ae, inside = measure_row(chosen, 0, tt[0], model, lim, 0, np.empty((1, 4, 4)))
+    return pick[0], pe, ae, inside
+
+
+@kernel(inline=True)
+def _batch_rows(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
+                tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
+                perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, a: int, b: int) -> None:
+    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    r = ref[a:b] if ref.shape[0] > 1 else ref[0:1]
+    candidates(kind, h, p, home_t, targets[a:b], r, model, joint, rotary, tol, iterations,
+               q[a:b], conv[a:b], perr[a:b], aerr[a:b], keep[a:b])
+
+
+@kernel
+def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
+          tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
+          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray) -> None:
+    """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``tol`` (2,):
+    position and orientation tolerances."""
+    t3 = np.empty(3)
+    t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
+    _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep, 0,
+                targets.shape[0])
+
+
+@kernel(parallel=True)
+def batch_parallel(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
+                   tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
+                   perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray) -> None:
+    """:func:`batch` with the targets split in chunks over numba's threads (each chunk the
+    serial loop: the same numbers as :func:`batch`)."""
+    t3 = np.empty(3)
+    t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
+    n = targets.shape[0]
+    chunks = min(n, CHUNKS)
+    for c in numba.prange(chunks):
+        k = np.int64(c)
+        _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep,
+                    k * n // chunks, (k + 1) * n // chunks)
