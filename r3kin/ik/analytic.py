@@ -342,12 +342,13 @@ def _setup(robot: Robot) -> _Setup:
                                   MAX_COORDINATE))
 
 
-def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
-                ) -> tuple[Array, Array, Array, Array, Array]:
+def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any],
+                first: bool = False) -> tuple[Array, Array, Array, Array, Array]:
     """Checked candidates ``(N, 8, dof)`` of targets ``(N, 4, 4)``, converged flags
     ``(N, 8)``, the FK position / orientation errors ``(N, 8)`` of exactly the ``q``
     returned and the first-of-its-duplicates flags ``(N, 8)``: one compiled loop over the
-    targets (:func:`r3kin.ik.families.candidates.candidates`)."""
+    targets (:func:`r3kin.ik.families.candidates.candidates`; ``first``: only up to each
+    target's first converged slot within the limits)."""
     s = _setup(robot)
     t = np.ascontiguousarray(targets, dtype=float)
     n, dof = t.shape[0], robot.dof
@@ -362,7 +363,7 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     aerr = np.empty((n, 8))
     run = candidates.batch_parallel if n >= PARALLEL_FROM else candidates.batch
     run(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)), q, conv,
-        perr, aerr, keep)
+        perr, aerr, keep, first)
     return q, conv, perr, aerr, keep
 
 
@@ -446,7 +447,10 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
             opts: dict[str, Any]) -> SolverOutput:
     n = targets.shape[0]
     want = _silhouette_index(silhouette)
-    qp, conv, _, _, _ = _candidates(robot, targets, q0, opts)
+    # Without q0 and silhouette the first converged slot within the limits is taken: the
+    # slots after it need not be worked out.
+    qp, conv, _, _, _ = _candidates(robot, targets, q0, opts,
+                                    first=q0 is None and want is None)
     s = _setup(robot)
     ref = s.zero if q0 is None else np.ascontiguousarray(
         np.asarray(q0, dtype=float).reshape(-1, robot.dof))

@@ -148,10 +148,12 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                targets: np.ndarray, ref: np.ndarray, model: np.ndarray, joint: np.ndarray,
                rotary: np.ndarray, tol: np.ndarray, iterations: int, q: np.ndarray,
                conv: np.ndarray, perr: np.ndarray, aerr: np.ndarray,
-               keep: np.ndarray) -> None:
+               keep: np.ndarray, first: bool) -> None:
     """The checked candidates of ``targets`` (N, 4, 4) (TCP poses, m) into ``q``
     (N, 8, dof) source values, ``conv`` / ``keep`` (N, 8) and the FK errors ``perr`` (m) /
     ``aerr`` (rad) (N, 8) of exactly the ``q`` written (see the module docstring).
+    ``first``: a target's slots after its first converged one within the limits are not
+    worked out (``conv`` / ``keep`` False; what :func:`choose` without a reference needs).
 
     ``kind``: :data:`KIND_CODES`; ``h`` (6, 3), ``p`` (7, 3): the family's axes and
     offsets; ``home_t`` (3, 3): the TCP's home rotation transposed; ``ref`` (N or 1, dof);
@@ -258,6 +260,17 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
             perr[i, s] = pe
             aerr[i, s] = ae
             conv[i, s] = ok and pe <= ptol and ae <= rtol
+            if first and conv[i, s]:
+                inside = True
+                for j in range(dof):
+                    if not (lo[j] <= cur[0, j] <= hi[j]):
+                        inside = False
+                if inside:
+                    for r in range(s + 1, 8):
+                        conv[i, r] = False
+                        perr[i, r] = np.inf
+                        aerr[i, r] = np.inf
+                    break
         # Duplicates: slots in order, each compared with the earlier kept ones.
         for s in range(8):
             keep[i, s] = conv[i, s]
@@ -357,7 +370,7 @@ def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np
 
 @kernel(inline=True)
 def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
-         iterations: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+         iterations: int, first: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                    np.ndarray, np.ndarray, np.ndarray]:
     """:func:`candidates` of one target ``t`` (4, 4), reference 0: ``(q, conv, perr, aerr,
     keep, joint, target)`` with a leading axis of 1."""
@@ -375,7 +388,7 @@ def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: fl
     perr = np.empty((1, 8))
     aerr = np.empty((1, 8))
     candidates(kind, h, p, home_t, tt, np.zeros((1, dof)), model, joint, rotary, tol,
-               iterations, q, conv, perr, aerr, keep)
+               iterations, q, conv, perr, aerr, keep, first)
     return q, conv, perr, aerr, keep, joint, tt
 
 
@@ -389,7 +402,8 @@ def all_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol:
     (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is wrong)."""
     if not pose_ok(t, pk[3]):
         return -1
-    q, conv, perr, aerr, keep, joint, _ = _one(pk, model, t, ptol, rtol, iterations)
+    q, conv, perr, aerr, keep, joint, _ = _one(pk, model, t, ptol, rtol, iterations,
+                                               False)
     dof = joint.shape[1]
     kept = 0
     for s in range(8):
@@ -418,7 +432,7 @@ def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rto
     ``t`` is not a valid pose; -2: no slot qualifies (``qout`` not written)."""
     if not pose_ok(t, pk[3]):
         return -1, 0.0, 0.0, False
-    q, conv, _, _, _, joint, tt = _one(pk, model, t, ptol, rtol, iterations)
+    q, conv, _, _, _, joint, tt = _one(pk, model, t, ptol, rtol, iterations, True)
     dof = joint.shape[1]
     pick = np.empty(1, dtype=np.int64)
     chosen = np.empty((1, dof))
@@ -435,29 +449,31 @@ def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rto
 @kernel(inline=True)
 def _batch_rows(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
                 tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-                perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, a: int, b: int) -> None:
+                perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, first: bool, a: int,
+                b: int) -> None:
     kind, h, p, home_t, joint, rotary = _unpack(pk)
     r = ref[a:b] if ref.shape[0] > 1 else ref[0:1]
     candidates(kind, h, p, home_t, targets[a:b], r, model, joint, rotary, tol, iterations,
-               q[a:b], conv[a:b], perr[a:b], aerr[a:b], keep[a:b])
+               q[a:b], conv[a:b], perr[a:b], aerr[a:b], keep[a:b], first)
 
 
 @kernel
 def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
           tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray) -> None:
+          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, first: bool) -> None:
     """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``tol`` (2,):
-    position and orientation tolerances."""
+    position and orientation tolerances; ``first`` as for :func:`candidates`."""
     t3 = np.empty(3)
     t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
-    _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep, 0,
-                targets.shape[0])
+    _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep, first,
+                0, targets.shape[0])
 
 
 @kernel(parallel=True)
 def batch_parallel(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
                    tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-                   perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray) -> None:
+                   perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray,
+                   first: bool) -> None:
     """:func:`batch` with the targets split in chunks over numba's threads (each chunk the
     serial loop: the same numbers as :func:`batch`)."""
     t3 = np.empty(3)
@@ -467,4 +483,4 @@ def batch_parallel(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: 
     for c in numba.prange(chunks):
         k = np.int64(c)
         _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep,
-                    k * n // chunks, (k + 1) * n // chunks)
+                    first, k * n // chunks, (k + 1) * n // chunks)
