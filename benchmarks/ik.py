@@ -1,7 +1,7 @@
 """IK acceptance sweep (issue 6): r3kin against Pinocchio CLIK and installed peers, one run.
 
     python benchmarks/ik.py [--robots ur5,panda,...] [--n 1000] [--single 200]
-                            [--peer-n 200] [--no-peers]
+                            [--peer-n 200] [--no-peers] [--peers eaik,...]
 
 For each robot: ``n`` random reachable targets (FK of q uniform within limits, fixed seed).
 Every solver's returned q is checked by **Pinocchio FK of the source URDF** (tip link, body
@@ -11,8 +11,11 @@ target (single call median, and a batched call), solutions per target for ``ik_a
 whether they contain the generating q (modulo 2 pi), the batched all-candidates time per
 target, and ratios r3kin / peer measured in the same process. Peers (optional, skipped
 when not installed): Pinocchio's CLIK loop (damped Gauss-Newton with ``pin.log6``, from
-Python), roboticstoolbox ``ik_LM`` (C++), ikpy, EAIK (analytic, 6-axis). The machine is
-shared: read the ratios. Not a test.
+Python), roboticstoolbox ``ik_LM`` (C++), ikpy, EAIK (analytic, 6-axis). Against EAIK
+the closed-form acceptance (issue 15) is printed: ``ik_all`` / ``ik`` single-call times
+over EAIK's all-solutions call (with ``analytic`` and with no strategy), batched
+throughputs over EAIK's batched call, and the number of targets whose solution sets
+differ. The machine is shared: read the ratios. Not a test.
 """
 
 from __future__ import annotations
@@ -40,20 +43,32 @@ TOL = 1e-12
 
 
 class Reference:
+    """Pinocchio FK of the table's source URDF; a table from another source (DH: PUMA 560)
+    is measured on its own URDF export (links ``ccr`` to ``tcp``), which Pinocchio builds
+    itself."""
+
     def __init__(self, rob: r3kin.Robot) -> None:
         import pinocchio as pin
 
         self.pin = pin
         src = rob.table.source
-        self.urdf = str(source_path(src))
+        if src.get("kind") == "urdf":
+            self.urdf = str(source_path(src))
+            self.base_link, self.tip_link = src["base_link"], src["tip_link"]
+        else:
+            import tempfile
+            from pathlib import Path
+
+            self._tmp = tempfile.TemporaryDirectory()
+            self.urdf = str(Path(self._tmp.name) / f"{rob.name or 'robot'}.urdf")
+            rob.to_urdf(self.urdf)
+            self.base_link, self.tip_link = "ccr", "tcp"
         full = pin.buildModelFromUrdf(self.urdf)
         keep = set(rob.joint_names)
         lock = [full.getJointId(n) for n in list(full.names)[1:] if n not in keep]
         self.model = (pin.buildReducedModel(full, lock, pin.neutral(full)) if lock else full)
         self.data = self.model.createData()
-        self.tip = self.model.getFrameId(src["tip_link"], pin.FrameType.BODY)
-        self.base_link = src["base_link"]
-        self.tip_link = src["tip_link"]
+        self.tip = self.model.getFrameId(self.tip_link, pin.FrameType.BODY)
         self.jidx = []
         for n in rob.joint_names:
             jm = self.model.joints[self.model.getJointId(n)]
@@ -160,6 +175,7 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
     for strat in strategies:
         row = Row(f"r3kin {strat}", len(targets))
         rob.ik(targets[:4], strategy=strat, **opts)  # warm-up (seed library, caches)
+        rob.ik(targets[:128], strategy=strat, **opts)  # and the threaded batch kernels
         t0 = time.perf_counter()
         res = rob.ik(targets, strategy=strat, **opts)
         row.batch_per_s = len(targets) / (time.perf_counter() - t0)
@@ -173,19 +189,28 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         own = float(np.mean(res.success)) * 100.0
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
-            counts, hits, ts = [], [], []
+            counts, hits, ts, sets = [], [], [], []
             for i in range(len(targets)):  # every target: the >= 99.9 % criterion
                 t0 = time.perf_counter()
                 sols = rob.ik_all(targets[i], strategy="analytic", **opts)
                 ts.append(time.perf_counter() - t0)
                 counts.append(len(sols))
                 qs = np.array([s.q for s in sols]).reshape(-1, rob.dof)
+                sets.append(qs)
                 d = np.where(rob.is_rotary, np.angle(np.exp(1j * (qs - q_true[i]))),
                              qs - q_true[i])
                 hits.append(bool(len(qs)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
             row.sols = float(np.mean(counts))
             row.contains = 100.0 * float(np.mean(hits))
             row.extra["ik_all_ms"] = 1e3 * statistics.median(ts)
+            row.extra["sets"] = sets
+            # The defaults (no strategy): what ik / ik_all choose on this arm.
+            row.extra["ik_auto_ms"] = 1e3 * median_time(
+                lambda i: rob.ik(targets[i], **opts), range(n_single))
+            row.extra["ik_all_auto_ms"] = 1e3 * median_time(
+                lambda i: rob.ik_all(targets[i], **opts), range(n_single))
+            row.extra["ik_all_auto_strategy"] = str(rob.ik_all(targets[0], **opts)[0].strategy)
+            row.extra["ik_auto_strategy"] = str(rob.ik(targets[0], **opts).strategy)
             # Every solution of every target in one vectorized, FK-checked call.
             t0 = time.perf_counter()
             rob.ik_all(targets, strategy="analytic", **opts)
@@ -359,13 +384,20 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         pts = np.vstack([ch.base, st.o, st.m[:3, 3]])
         hh = np.where(np.abs(st.h) < 1e-9, 0.0, st.h)
         hh /= np.linalg.norm(hh, axis=1, keepdims=True)
-        bot = HPRobot(hh, np.diff(pts, axis=0))
+        # EAIK 1.2.2 returns wrong solutions when a parallel axis points the other way
+        # (tests/test_families.py): same-sense axes, R(-h, -t) = R(h, t).
+        flip = np.ones(6)
+        for j in range(1, 6):
+            for k in range(j):
+                if np.linalg.norm(np.cross(hh[k], hh[j])) < 1e-9:
+                    flip[j] = flip[k] * np.sign(hh[k] @ hh[j])
+        bot = HPRobot(hh * flip[:, None], np.diff(pts, axis=0))
         poses = targets.copy()
         poses[:, :3, :3] = targets[:, :3, :3] @ st.m[:3, :3].T
 
         def to_q(theta: np.ndarray) -> np.ndarray:
-            return np.asarray((theta - ch.offset) * ch.sign, float)
-        row.note = "HPRobot from the NVO axes; "
+            return np.asarray((flip * theta - ch.offset) * ch.sign, float)
+        row.note = "HPRobot from the NVO axes (same-sense parallel axes); "
 
     qs, ts, counts, hits = [], [], [], []
     lo, hi = rob.limits[:, 0], rob.limits[:, 1]
@@ -375,6 +407,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         ts.append(time.perf_counter() - t0)
         cand = [to_q(np.asarray(qq)) for qq, ls in zip(sol.Q, sol.is_LS) if not ls]
         counts.append(len(cand))
+        row.extra.setdefault("sets", []).append(np.array(cand).reshape(-1, 6))
         best = None
         for c in cand:
             c = analytic.wrap_into_limits(c, rob)
@@ -399,6 +432,49 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
 # ---------------------------------------------------------------------------------------
 
 
+def differing_sets(mine: list[np.ndarray], theirs: list[np.ndarray],
+                   rotary: np.ndarray) -> int:
+    """Targets whose solution sets differ (each ``(k, dof)``; modulo 2 pi on rotary joints,
+    duplicates within 1e-6 rad merged, as tests/test_families.py compares them)."""
+    def dist(a: np.ndarray, b: np.ndarray) -> float:
+        d = a - b
+        return float(np.max(np.abs(np.where(rotary, np.angle(np.exp(1j * d)), d))))
+
+    def uniq(a: np.ndarray) -> list[np.ndarray]:
+        out: list[np.ndarray] = []
+        for x in a:
+            if all(dist(x, y) > 1e-6 for y in out):
+                out.append(x)
+        return out
+    bad = 0
+    for a, b in zip(mine, theirs):
+        ua, ub = uniq(a), uniq(b)
+        bad += not (len(ua) == len(ub) and all(min(dist(x, y) for y in ub) < 1e-6
+                                               for x in ua))
+    return bad
+
+
+def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot) -> None:
+    """The closed-form acceptance (issue 15) against EAIK, same run: single-call times of
+    ``ik_all`` and ``ik`` over EAIK's all-solutions call, batched throughputs over its
+    batched call, and the targets whose solution sets differ."""
+    mine = next((r for r in rows if r.solver == "r3kin analytic"), None)
+    if mine is None or "ik_all_ms" not in mine.extra:
+        return
+    e = peer.single_ms
+    print(f"    vs EAIK ik_all (same run): ik_all single {mine.extra['ik_all_ms'] / e:.2f}x "
+          f"(no strategy: {mine.extra['ik_all_auto_ms'] / e:.2f}x, "
+          f"{mine.extra['ik_all_auto_strategy']}); ik single (analytic) "
+          f"{mine.single_ms / e:.2f}x (no strategy: {mine.extra['ik_auto_ms'] / e:.2f}x, "
+          f"{mine.extra['ik_auto_strategy']}); batched throughput ik "
+          f"{mine.batch_per_s / peer.batch_per_s:.2f}x, ik_all "
+          f"{1e6 / mine.extra['all_batch_us'] / peer.batch_per_s:.2f}x", flush=True)
+    theirs = peer.extra.get("sets", [])
+    m = len(theirs)
+    bad = differing_sets(mine.extra["sets"][:m], theirs, np.asarray(rob.is_rotary))
+    print(f"    solution sets: {bad} of {m} targets differ from EAIK's", flush=True)
+
+
 def fmt(row: Row) -> str:
     def p(v: tuple[float, ...]) -> str:
         return "/".join(f"{x:.1e}" for x in v) if v else "-"
@@ -419,6 +495,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--single", type=int, default=200, help="targets timed one by one")
     ap.add_argument("--peer-n", type=int, default=200, help="targets for the Python peers")
     ap.add_argument("--no-peers", action="store_true")
+    ap.add_argument("--peers", default="pinocchio,rtb,eaik,ikpy",
+                    help="comma list of the peers to run")
     ap.add_argument("--seed", type=int, default=2026)
     args = ap.parse_args(argv)
     for name in args.robots.split(","):
@@ -440,15 +518,23 @@ def main(argv: list[str] | None = None) -> int:
         if args.no_peers:
             continue
         m = min(args.peer_n, args.n)
-        peers: list[Row | None] = [pinocchio_clik(rob, ref, targets, m)]
-        peers.append(rtb_ik_lm(rob, ref, targets, m))
-        peers.append(eaik_solver(rob, ref, targets, q, m))
-        peers.append(ikpy_solver(rob, ref, targets, min(m, 50)))
+        which = set(args.peers.split(","))
+        peers: list[Row | None] = []
+        if "pinocchio" in which:
+            peers.append(pinocchio_clik(rob, ref, targets, m))
+        if "rtb" in which:
+            peers.append(rtb_ik_lm(rob, ref, targets, m))
+        if "eaik" in which:
+            peers.append(eaik_solver(rob, ref, targets, q, m))
+        if "ikpy" in which:
+            peers.append(ikpy_solver(rob, ref, targets, min(m, 50)))
         best = min(rows, key=lambda r: r.single_ms)
         for peer in peers:
             if peer is None:
                 continue
             print(fmt(peer), flush=True)
+            if peer.solver.startswith("EAIK"):
+                eaik_ratios(rows, peer, rob)
             if not np.isnan(peer.single_ms):
                 fast = max(rows, key=lambda r: r.batch_per_s)
                 print(f"    ratio vs {peer.solver}: single-call time r3kin "

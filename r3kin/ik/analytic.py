@@ -28,12 +28,14 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 from __future__ import annotations
 
 from dataclasses import dataclass
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import kernels, kinematics
+from ..kernels._jit import entry_point
 from ..chain import per_chain
 from ..coupling import has_coupling
 from ..kinematics import forward
@@ -367,6 +369,11 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     return q, conv, perr, aerr, keep
 
 
+#: The compiled entries of the quick paths, called directly (their argument types are
+#: fixed: :func:`r3kin.ik.dispatch.quick_request` and the per-chain setup).
+_ENTRY: dict[str, Callable[..., Any]] = {}
+
+
 def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
               ) -> list[IKResult] | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
@@ -377,8 +384,11 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     s = _setup(robot)
     dof = s.joint.shape[1]
     out = np.empty((8, dof + 5))
-    if candidates.all_one(s.pack, s.model, target, position_tol, orientation_tol, POLISH,
-                          out) < 0:
+    args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)
+    run = _ENTRY.get("all_one")
+    if run is None:
+        run = _ENTRY["all_one"] = entry_point(candidates.all_one, *args)
+    if run(*args) < 0:
         return None
     kind = s.st.kind
     res = []
@@ -406,8 +416,11 @@ def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol:
     qualifies: the numeric fallback; an invalid target: the error)."""
     s = _setup(robot)
     q = np.empty(s.joint.shape[1])
-    slot, pe, ae, inside = candidates.first_one(s.pack, s.model, target, position_tol,
-                                                orientation_tol, POLISH, q)
+    args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, q)
+    run = _ENTRY.get("first_one")
+    if run is None:
+        run = _ENTRY["first_one"] = entry_point(candidates.first_one, *args)
+    slot, pe, ae, inside = run(*args)
     if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
         return None
     return new_result(q, True, pe, ae, 0, _NAME, "converged", True,

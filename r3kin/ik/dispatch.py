@@ -125,14 +125,16 @@ def register(strategy: Strategy) -> Strategy:
 
 
 def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: Any) -> bool:
-    """Whether a request may take a strategy's ``quick`` path: one C-contiguous float64
-    pose array ``(4, 4)`` (its values are checked by the compiled path), mode ``pose`` and
-    two float tolerances >= 0 (exactly what the general checks accept at once)."""
-    return (type(target) is np.ndarray and target.shape == (4, 4)
-            and target.dtype is _F64 and target.flags.c_contiguous
+    """Whether a request may take a strategy's ``quick`` path: one C-contiguous, writeable,
+    aligned float64 pose array ``(4, 4)`` (its values are checked by the compiled path),
+    mode ``pose`` and two float tolerances >= 0 (what the general checks accept at once)."""
+    if not (type(target) is np.ndarray and target.shape == (4, 4) and target.dtype is _F64
             and isinstance(mode, str) and mode == "pose"
             and type(position_tol) is float and position_tol >= 0.0
-            and type(orientation_tol) is float and orientation_tol >= 0.0)
+            and type(orientation_tol) is float and orientation_tol >= 0.0):
+        return False
+    flags = target.flags  # the layout compiled quick paths are called with directly
+    return bool(flags.c_contiguous and flags.writeable and flags.aligned)
 
 
 _F64 = np.dtype(np.float64)

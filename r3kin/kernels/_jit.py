@@ -26,6 +26,20 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
     return wrap if fn is None else wrap(fn)
 
 
+def entry_point(disp: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled overload of the dispatcher ``disp`` for the numba types of ``args``
+    (compiled or loaded from the disk cache now), callable directly: that skips the
+    dispatcher's type resolution (~0.2 us a call). Only for call sites whose argument
+    types never change (same dtypes, dimensions, C layout, writeable and aligned arrays);
+    ``disp`` itself when numba does not expose the entry point."""
+    try:
+        sig = tuple(numba.typeof(a) for a in args)
+        disp.compile(sig)
+        return disp.overloads[sig].entry_point  # type: ignore[no-any-return]
+    except Exception:  # numba internals moved, or no compile: the dispatcher (it raises)
+        return disp  # type: ignore[no-any-return]
+
+
 _announced = False
 
 

@@ -93,15 +93,12 @@ def _to_source(theta: np.ndarray, i: int, s: int, ref: np.ndarray, ri: int, off:
 def _gauss_newton(cur: np.ndarray, model: np.ndarray, targets: np.ndarray, i: int,
                   steps: int, ptol: float, rtol: float, pe: float, ae: float,
                   pose: np.ndarray, jac: np.ndarray, trial: np.ndarray, hess: np.ndarray,
-                  rhs: np.ndarray, step: np.ndarray, e: np.ndarray
-                  ) -> tuple[float, float, bool]:
+                  rhs: np.ndarray, step: np.ndarray, e: np.ndarray, nojac: np.ndarray,
+                  nopts: np.ndarray, norots: np.ndarray) -> tuple[float, float, bool]:
     """Up to ``steps`` damped Gauss-Newton steps ``(J^T J + 1e-14 I) dq = J^T e`` on
     ``cur`` (1, dof) towards ``targets[i]``, each kept only when it lowers the error, until
     within half the tolerances: the errors of ``cur`` and whether it moved."""
     dof = cur.shape[1]
-    nojac = np.empty((1, 0, 0))
-    nopts = np.empty((1, 0, 3))
-    norots = np.empty((1, 0, 3, 3))
     moved = False
     for _ in range(steps):
         if pe <= 0.5 * ptol and ae <= 0.5 * rtol:
@@ -109,15 +106,28 @@ def _gauss_newton(cur: np.ndarray, model: np.ndarray, targets: np.ndarray, i: in
         chain_pass(cur, 0, model, 0, pose, jac, nopts, norots, nopts)
         for a in range(3):
             e[a] = targets[i, a, 3] - pose[0, a, 3]
-        m = np.empty(9)
-        for a in range(3):
-            for b in range(3):
-                m[3 * a + b] = (targets[i, a, 0] * pose[0, b, 0]
-                                + targets[i, a, 1] * pose[0, b, 1]
-                                + targets[i, a, 2] * pose[0, b, 2])
-        vx, vy, vz = m[7] - m[5], m[2] - m[6], m[3] - m[1]
+        # M = R* R^T: its skew part and trace give the rotation log.
+        m00 = (targets[i, 0, 0] * pose[0, 0, 0] + targets[i, 0, 1] * pose[0, 0, 1]
+               + targets[i, 0, 2] * pose[0, 0, 2])
+        m11 = (targets[i, 1, 0] * pose[0, 1, 0] + targets[i, 1, 1] * pose[0, 1, 1]
+               + targets[i, 1, 2] * pose[0, 1, 2])
+        m22 = (targets[i, 2, 0] * pose[0, 2, 0] + targets[i, 2, 1] * pose[0, 2, 1]
+               + targets[i, 2, 2] * pose[0, 2, 2])
+        m01 = (targets[i, 0, 0] * pose[0, 1, 0] + targets[i, 0, 1] * pose[0, 1, 1]
+               + targets[i, 0, 2] * pose[0, 1, 2])
+        m10 = (targets[i, 1, 0] * pose[0, 0, 0] + targets[i, 1, 1] * pose[0, 0, 1]
+               + targets[i, 1, 2] * pose[0, 0, 2])
+        m02 = (targets[i, 0, 0] * pose[0, 2, 0] + targets[i, 0, 1] * pose[0, 2, 1]
+               + targets[i, 0, 2] * pose[0, 2, 2])
+        m20 = (targets[i, 2, 0] * pose[0, 0, 0] + targets[i, 2, 1] * pose[0, 0, 1]
+               + targets[i, 2, 2] * pose[0, 0, 2])
+        m12 = (targets[i, 1, 0] * pose[0, 2, 0] + targets[i, 1, 1] * pose[0, 2, 1]
+               + targets[i, 1, 2] * pose[0, 2, 2])
+        m21 = (targets[i, 2, 0] * pose[0, 1, 0] + targets[i, 2, 1] * pose[0, 1, 1]
+               + targets[i, 2, 2] * pose[0, 1, 2])
+        vx, vy, vz = m21 - m12, m02 - m20, m10 - m01
         s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
-        ang = math.atan2(0.5 * s2, 0.5 * (m[0] + m[4] + m[8] - 1.0))
+        ang = math.atan2(0.5 * s2, 0.5 * (m00 + m11 + m22 - 1.0))
         fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
         e[3], e[4], e[5] = vx * fac, vy * fac, vz * fac
         for a in range(dof):
@@ -125,11 +135,12 @@ def _gauss_newton(cur: np.ndarray, model: np.ndarray, targets: np.ndarray, i: in
             for k in range(6):
                 acc += jac[0, k, a] * e[k]
             rhs[a] = acc
-            for b in range(dof):
+            for b in range(a, dof):  # J^T J is symmetric: the upper half, mirrored
                 acc = 0.0
                 for k in range(6):
                     acc += jac[0, k, a] * jac[0, k, b]
                 hess[a, b] = acc + (1e-14 if a == b else 0.0)
+                hess[b, a] = hess[a, b]
         chol_solve(hess, rhs, dof, step)
         for j in range(dof):
             trial[0, j] = cur[0, j] + step[j]
@@ -204,7 +215,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                 # form or by the table's model mismatch (axes meeting within 1e-9 m, not
                 # exactly) converges quadratically, at the cost of one FK with Jacobian.
                 pe, ae, moved = _gauss_newton(cur, model, targets, i, 1, ptol, rtol, pe, ae,
-                                              pose, jac, trial, hess, rhs, step, e)
+                                              pose, jac, trial, hess, rhs, step, e, nojac,
+                                              nopts, norots)
                 if pe > 0.5 * ptol or ae > 0.5 * rtol:
                     # Still above (near a singular pose): the closed form of the branch
                     # for the compensated target T1 = A T*, A = R* R^T,
@@ -238,7 +250,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                         moved = True
                     pe, ae, more = _gauss_newton(cur, model, targets, i, iterations, ptol,
                                                  rtol, pe, ae, pose, jac, trial, hess, rhs,
-                                                 step, e)
+                                                 step, e, nojac, nopts, norots)
                     moved = moved or more
             ok = True
             if moved:
