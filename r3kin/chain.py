@@ -96,6 +96,9 @@ class Workspace:
 
     def __init__(self) -> None:
         self._entries: dict[Any, Any] = {}
+        #: ``peek(key)``: the entry ``key`` or ``KeyError`` — one C-level dict look-up, for
+        #: the hot paths (``get`` builds its factory first).
+        self.peek: Callable[[Any], Any] = self._entries.__getitem__
 
     def get(self, key: Any, factory: Callable[[], T]) -> T:
         try:
@@ -212,7 +215,7 @@ def per_chain(fn: Callable[[Any], T]) -> Callable[[Any], T]:
     def cached(x: Any) -> T:
         chain = x if isinstance(x, Chain) else x.chain
         try:  # the common call: one dict look-up (no closure built)
-            return chain.workspace._entries[key]  # type: ignore[no-any-return]
+            return chain.workspace.peek(key)
         except KeyError:
             return chain.workspace.get(key, lambda: fn(x))
 

@@ -9,6 +9,7 @@ from pin_reference import PinocchioFK, pose_errors, robot, sample_q
 
 from r3kin import NvoTable, Robot, Row
 from r3kin.ik import analytic, numeric
+from r3kin.ik.result import IKResult
 from r3kin.kinematics import cascade_reference
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
@@ -292,3 +293,68 @@ def test_refined_candidates_reach_the_target(name: str) -> None:
     assert np.abs(q - raw[rows]).max() < 1e-6
     if name == "kinova":
         assert np.mean(perr[rows] > 0.5e-12) > 0.3  # the correction is needed there
+
+
+def test_ik_all_without_strategy_takes_the_closed_form_on_ur5() -> None:
+    """``ik_all`` with no strategy on a UR-type arm reports (truthfully) the closed form,
+    whose solutions are the paper's parallel-plane snap's set (an independent algorithm),
+    each checked by Pinocchio FK."""
+    ur5 = robot("ur5")
+    pin = PinocchioFK(ur5)
+    q = sample_q(ur5, 12, seed=21)
+    for t in ur5.fk(q):
+        auto = ur5.ik_all(t)
+        snap = ur5.ik_all(t, strategy="parallel-plane")
+        assert auto and all(s.strategy == "analytic" for s in auto)
+        mine = np.array([s.q for s in auto])
+        theirs = np.array([s.q for s in snap])
+        assert len(mine) == len(theirs)
+        assert _wrapped_distance(mine[:, None], theirs[None], ur5.is_rotary).min(axis=1).max() \
+            < 1e-6
+        p, a = pose_errors(pin(mine), np.broadcast_to(t, (len(mine), 4, 4)))
+        assert p.max() < 1e-9 and a.max() < 1e-9
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova"])
+def test_single_target_quick_path_equals_the_general_path(name: str) -> None:
+    """One pose with default options takes the compiled quick path; naming a default
+    option takes the general one: the same q, errors, verdict, reason and info."""
+    rob = robot(name)
+    q = sample_q(rob, 30, seed=8)
+    q[:10, 4] = 0.0  # wrist-singular (or, outside the limits, unsolvable) targets too
+    for tol in (1e-9, 1e-12):
+        opts = dict(position_tol=tol, orientation_tol=tol)
+        for k, t in enumerate(rob.fk(q)):
+            for strat in (None, "analytic"):
+                a = rob.ik_all(t, strategy=strat, **opts)
+                b = rob.ik_all(t, strategy=strat, polish_iterations=2, **opts)
+                assert len(a) == len(b) and all(map(_same_result, a, b))
+            a1 = rob.ik(t, strategy="analytic", **opts)
+            b1 = rob.ik(t, strategy="analytic", polish_iterations=2, **opts)
+            assert _same_result(a1, b1) and (a1.success or k < 10)
+            assert type(a1.success) is type(b1.success) is bool
+
+
+def _same_result(x: IKResult, y: IKResult) -> bool:
+    return bool(np.array_equal(x.q, y.q)) and {**x.__dict__, "q": None} == \
+        {**y.__dict__, "q": None}
+
+
+@pytest.mark.parametrize("call", ["ik", "ik_all"])
+def test_single_target_bad_input_still_named(call: str) -> None:
+    kinova = robot("kinova")
+    bad = kinova.fk(np.zeros(6))
+    bad[0, 3] = np.nan
+    with pytest.raises(ValueError, match="finite `target`"):
+        getattr(kinova, call)(bad)
+    skew = kinova.fk(np.zeros(6))
+    skew[:3, :3] *= 1.1
+    with pytest.raises(ValueError, match="rotation matrix"):
+        getattr(kinova, call)(skew)
+    far = kinova.fk(np.zeros(6))
+    far[:3, 3] = 50.0
+    got = getattr(kinova, call)(far)
+    if call == "ik":
+        assert not got.success and np.isfinite(got.q).all()
+    else:
+        assert got == []

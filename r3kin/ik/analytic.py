@@ -27,17 +27,17 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import kernels, kinematics
-from ..kernels._jit import entry_point
 from ..chain import per_chain
 from ..coupling import has_coupling
+from ..kernels._jit import entry_point
 from ..kinematics import forward
 from . import _kernel, families, numeric
 from .dispatch import (

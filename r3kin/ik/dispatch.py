@@ -153,7 +153,7 @@ def quick_strategy(robot: Robot, strategy: Any, attr: str) -> Strategy | None:
            _generation)
     ws = robot.chain.workspace
     try:
-        return ws._entries[key]  # type: ignore[no-any-return]
+        return ws.peek(key)
     except KeyError:
         return ws.get(key, lambda: _quick_strategy(robot, key[2], attr))
 

@@ -35,9 +35,9 @@ def entry_point(disp: Any, *args: Any) -> Callable[..., Any]:
     try:
         sig = tuple(numba.typeof(a) for a in args)
         disp.compile(sig)
-        return disp.overloads[sig].entry_point  # type: ignore[no-any-return]
+        return disp.overloads[sig].entry_point
     except Exception:  # numba internals moved, or no compile: the dispatcher (it raises)
-        return disp  # type: ignore[no-any-return]
+        return disp
 
 
 _announced = False
