@@ -292,9 +292,17 @@ def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:
             return [_known(strategy)]
         return sorted((s for s in STRATEGIES.values() if s.priority is not None),
                       key=lambda s: s.priority or 0)
-    if strategy is not None and strategy != "auto":
-        return [_pick(robot, strategy)]
-    return _auto_chain(robot)
+    # The strategies per chain (each applies() costs ~1 us, the auto order ~10 us),
+    # memoised until the registry changes; a request that raises (unknown strategy, one
+    # that does not apply, none applies) raises every time (nothing is kept).
+    named = strategy is not None and strategy != "auto"
+    key = ("dispatch.chain", strategy if named else None, _generation)
+    ws = robot.chain.workspace
+    try:
+        chain: list[Strategy] = ws.peek(key)
+    except KeyError:
+        chain = ws.get(key, lambda: [_pick(robot, strategy)] if named else _auto_chain(robot))
+    return chain
 
 
 def _nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult:
