@@ -175,7 +175,7 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
     for strat in strategies:
         row = Row(f"r3kin {strat}", len(targets))
         rob.ik(targets[:4], strategy=strat, **opts)  # warm-up (seed library, caches)
-        rob.ik(targets[:128], strategy=strat, **opts)  # and the threaded batch kernels
+        rob.ik(targets[:128], strategy=strat, **opts)  # and the batch kernels
         t0 = time.perf_counter()
         res = rob.ik(targets, strategy=strat, **opts)
         row.batch_per_s = len(targets) / (time.perf_counter() - t0)

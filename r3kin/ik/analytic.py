@@ -66,8 +66,6 @@ GEOMETRY_TOL = 1e-9
 DUPLICATE_TOL = 1e-6
 #: Newton polish steps of a closed-form root (the default of ``polish_iterations``).
 POLISH = 2
-#: Batches of at least this many targets spread over numba's threads.
-PARALLEL_FROM = 64
 
 
 # ---------------------------------------------------------------------------------------
@@ -363,9 +361,10 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     keep = np.empty((n, 8), dtype=np.bool_)
     perr = np.empty((n, 8))
     aerr = np.empty((n, 8))
-    run = candidates.batch_parallel if n >= PARALLEL_FROM else candidates.batch
-    run(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)), q, conv,
-        perr, aerr, keep, first)
+    # One thread: on the shared 2-core machine numba's threads (OpenMP) made this loop 1-10x
+    # slower than the serial one at every load measured (docs/ik-general.md).
+    candidates.batch(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)),
+                     q, conv, perr, aerr, keep, first)
     return q, conv, perr, aerr, keep
 
 

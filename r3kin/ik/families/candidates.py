@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from ...kernels._jit import kernel
@@ -350,8 +349,6 @@ def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: n
 #: target coordinate (m); then ``h`` (18), ``p`` (21), ``home_t`` (9), ``joint`` (4 dof)
 #: and the rotary mask (dof, 1.0 / 0.0).
 HEAD = 4
-#: Chunks of a parallel batch (a few per thread, so that uneven chunks even out).
-CHUNKS = 16
 
 
 def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.ndarray,
@@ -458,41 +455,14 @@ def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rto
     return pick[0], pe, ae, inside
 
 
-@kernel(inline=True)
-def _batch_rows(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
-                tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-                perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, first: bool, a: int,
-                b: int) -> None:
-    kind, h, p, home_t, joint, rotary = _unpack(pk)
-    r = ref[a:b] if ref.shape[0] > 1 else ref[0:1]
-    candidates(kind, h, p, home_t, targets[a:b], r, model, joint, rotary, tol, iterations,
-               q[a:b], conv[a:b], perr[a:b], aerr[a:b], keep[a:b], first)
-
-
 @kernel
 def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
           tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
           perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, first: bool) -> None:
     """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``tol`` (2,):
     position and orientation tolerances; ``first`` as for :func:`candidates`."""
+    kind, h, p, home_t, joint, rotary = _unpack(pk)
     t3 = np.empty(3)
     t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
-    _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep, first,
-                0, targets.shape[0])
-
-
-@kernel(parallel=True)
-def batch_parallel(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
-                   tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-                   perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray,
-                   first: bool) -> None:
-    """:func:`batch` with the targets split in chunks over numba's threads (each chunk the
-    serial loop: the same numbers as :func:`batch`)."""
-    t3 = np.empty(3)
-    t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
-    n = targets.shape[0]
-    chunks = min(n, CHUNKS)
-    for c in numba.prange(chunks):
-        k = np.int64(c)
-        _batch_rows(pk, model, targets, ref, t3, iterations, q, conv, perr, aerr, keep,
-                    first, k * n // chunks, (k + 1) * n // chunks)
+    candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, t3, iterations, q,
+               conv, perr, aerr, keep, first)
