@@ -9,7 +9,8 @@ frame): success = position error <= 1e-12 m and orientation error <= 1e-12 rad *
 within the URDF limits. Printed: success %, within limits %, error percentiles, time per
 target (single call median, and a batched call), solutions per target for ``ik_all`` and
 whether they contain the generating q (modulo 2 pi), the batched all-candidates time per
-target, and ratios r3kin / peer measured in the same process. Peers (optional, skipped
+target (batched calls: the best of 3), and ratios r3kin / peer measured in the same
+process. Peers (optional, skipped
 when not installed): Pinocchio's CLIK loop (damped Gauss-Newton with ``pin.log6``, from
 Python), roboticstoolbox ``ik_LM`` (C++), ikpy, EAIK (analytic, 6-axis). Against EAIK
 the closed-form acceptance (issue 15) is printed: ``ik_all`` / ``ik`` single-call times
@@ -35,6 +36,8 @@ from r3kin.rotation import rotation_distance
 
 ROBOTS = ("ur5", "panda", "kinova", "xarm7", "z1", "talos-left-arm", "baxter-left-arm")
 TOL = 1e-12
+#: Batched calls are timed this many times (r3kin and EAIK alike), the best kept.
+BATCH_REPEATS = 3
 
 
 # ---------------------------------------------------------------------------------------
@@ -176,9 +179,13 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         row = Row(f"r3kin {strat}", len(targets))
         rob.ik(targets[:4], strategy=strat, **opts)  # warm-up (seed library, caches)
         rob.ik(targets[:128], strategy=strat, **opts)  # and the batch kernels
-        t0 = time.perf_counter()
-        res = rob.ik(targets, strategy=strat, **opts)
-        row.batch_per_s = len(targets) / (time.perf_counter() - t0)
+        res, best = None, float("inf")
+        for _ in range(BATCH_REPEATS):  # best of a few: one batch is one noisy sample
+            t0 = time.perf_counter()
+            res = rob.ik(targets, strategy=strat, **opts)
+            best = min(best, time.perf_counter() - t0)
+        assert res is not None
+        row.batch_per_s = len(targets) / best
         verdict(ref, rob, res.q, targets, row)
         def one(i: int, s: str = strat) -> Any:
             return rob.ik(targets[i], strategy=s, **opts)
@@ -212,9 +219,12 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
             row.extra["ik_all_auto_strategy"] = str(rob.ik_all(targets[0], **opts)[0].strategy)
             row.extra["ik_auto_strategy"] = str(rob.ik(targets[0], **opts).strategy)
             # Every solution of every target in one vectorized, FK-checked call.
-            t0 = time.perf_counter()
-            rob.ik_all(targets, strategy="analytic", **opts)
-            row.extra["all_batch_us"] = 1e6 * (time.perf_counter() - t0) / len(targets)
+            best = float("inf")
+            for _ in range(BATCH_REPEATS):
+                t0 = time.perf_counter()
+                rob.ik_all(targets, strategy="analytic", **opts)
+                best = min(best, time.perf_counter() - t0)
+            row.extra["all_batch_us"] = 1e6 * best / len(targets)
         rows.append(row)
     return rows
 
@@ -420,9 +430,12 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         hits.append(bool(len(cq)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
     verdict(ref, rob, np.array(qs), targets[:n], row)
     row.single_ms = 1e3 * statistics.median(ts)
-    t0 = time.perf_counter()
-    bot.IK_batched(poses[:n], num_worker_threads=2)
-    row.batch_per_s = n / (time.perf_counter() - t0)
+    best = float("inf")
+    for _ in range(BATCH_REPEATS):
+        t0 = time.perf_counter()
+        bot.IK_batched(poses[:n], num_worker_threads=2)
+        best = min(best, time.perf_counter() - t0)
+    row.batch_per_s = n / best
     row.sols = float(np.mean(counts))
     row.contains = 100.0 * float(np.mean(hits))
     row.note += "all solutions (time = ik_all); verdict on the first within limits"
