@@ -7,14 +7,18 @@ Per target and slot (branch order of :data:`r3kin.ik.families.BRANCHES`):
    rotary one shifted by 2 pi into the limits nearest ``ref`` (:func:`r3kin.kernels.limits.wrap`);
 2. FK (:func:`r3kin.kernels.fk.chain_pass`) measures the position (m) and orientation (rad)
    errors;
-3. a near-solution (both errors below 1e-6) above half the tolerances is re-solved by the
-   closed form of its own branch for the compensated target ``T* F(q)^-1 T*`` (kept when it
-   lowers the error and stays within 0.1 rad), then, if still above half, polished by up
-   to ``iterations`` damped Gauss-Newton steps (each kept only when it lowers the error);
-   a polish that moved more than 0.1 rad left its branch (not converged); a moved
-   candidate is wrapped again and, if shifted, measured again;
+3. a near-solution (both errors below 1e-6) above half the tolerances takes one damped
+   Gauss-Newton step (kept only when it lowers the error); if still above half, it is
+   re-solved by the closed form of its own branch for the compensated target
+   ``T* F(q)^-1 T*`` (kept when it lowers the error and stays within 0.1 rad) and polished
+   by up to ``iterations`` more Gauss-Newton steps; a polish that moved more than 0.1 rad
+   left its branch (not converged); a moved candidate is wrapped again and, if shifted,
+   measured again;
 4. ``conv``: errors within the tolerances; ``keep``: converged and not within
    ``dup_tol`` (rotary joints modulo 2 pi) of an earlier kept slot.
+
+The entry points (:func:`all_one`, :func:`first_one`, :func:`batch`) take the per-chain
+constants packed in one array (:func:`pack`): numba's dispatch costs per argument.
 """
 
 from __future__ import annotations
