@@ -30,6 +30,7 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -37,6 +38,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..chain import per_chain
+from ..kernels._jit import entry_point
 from . import numeric
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
@@ -50,12 +52,18 @@ from .dispatch import (
 from .families import BRANCHES, candidates
 from .families.structure import DUPLICATE_TOL, Structure, family_of, structure
 from .options import Option
+from .result import IKResult
+from .verdict import MAX_COORDINATE, new_result, strategy_name
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, bool masks).
 Array = NDArray[Any]
+
+#: Newton polish steps of a closed-form root (the default of ``polish_iterations``).
+POLISH = 2
+
 
 def _label(signs: Array) -> str:
     names = ("shoulder", "elbow", "wrist")
@@ -78,6 +86,7 @@ class _Setup:
     joint: Array
     rotary: Array
     zero: Array  # the reference without q0 (1, dof)
+    pack: Array  # everything above in one array (candidates.pack): the kernels' argument
 
 
 @per_chain
@@ -88,34 +97,97 @@ def _setup(robot: Robot) -> _Setup:
     ch = robot.chain
     lim = robot.limits
     joint = np.ascontiguousarray(np.vstack([ch.offset, ch.sign, lim[:, 0], lim[:, 1]]))
-    return _Setup(st, candidates.KIND_CODES[fam.kind], fam.H, fam.P,
-                  np.ascontiguousarray(st.m[:3, :3].T), ch.model, joint,
-                  np.ascontiguousarray(robot.is_rotary, dtype=np.bool_),
-                  np.zeros((1, robot.dof)))
+    kind = candidates.KIND_CODES[fam.kind]
+    home_t = np.ascontiguousarray(st.m[:3, :3].T)
+    rotary = np.ascontiguousarray(robot.is_rotary, dtype=np.bool_)
+    return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
+                  np.zeros((1, robot.dof)),
+                  candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
+                                  MAX_COORDINATE))
 
 
-def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any]
-                ) -> tuple[Array, Array, Array, Array, Array]:
+def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any],
+                first: bool = False) -> tuple[Array, Array, Array, Array, Array]:
     """Checked candidates ``(N, 8, dof)`` of targets ``(N, 4, 4)``, converged flags
     ``(N, 8)``, the FK position / orientation errors ``(N, 8)`` of exactly the ``q``
     returned and the first-of-its-duplicates flags ``(N, 8)``: one compiled loop over the
-    targets (:func:`r3kin.ik.families.candidates.candidates`)."""
+    targets (:func:`r3kin.ik.families.candidates.candidates`; ``first``: only up to each
+    target's first converged slot within the limits)."""
     s = _setup(robot)
     t = np.ascontiguousarray(targets, dtype=float)
     n, dof = t.shape[0], robot.dof
     ref = s.zero if q0 is None else np.ascontiguousarray(
         np.asarray(q0, dtype=float).reshape(-1, dof))
     tol = np.array([opts.get("position_tol", DEFAULT_POSITION_TOL),
-                    opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL), DUPLICATE_TOL])
+                    opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)])
     q = np.empty((n, 8, dof))
     conv = np.empty((n, 8), dtype=np.bool_)
     keep = np.empty((n, 8), dtype=np.bool_)
     perr = np.empty((n, 8))
     aerr = np.empty((n, 8))
-    candidates.candidates(s.kind, s.h, s.p, s.home_t, t, ref, s.model, s.joint, s.rotary,
-                          tol, int(opts.get("polish_iterations", 2)), q, conv, perr, aerr,
-                          keep)
+    # One thread: on the shared 2-core machine numba's threads (OpenMP) made this loop 1-10x
+    # slower than the serial one at every load measured (docs/ik-general.md).
+    candidates.batch(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)),
+                     q, conv, perr, aerr, keep, first)
     return q, conv, perr, aerr, keep
+
+
+#: The compiled entries of the quick paths, called directly (their argument types are
+#: fixed: :func:`r3kin.ik.dispatch.quick_request` and the per-chain setup).
+_ENTRY: dict[str, Callable[..., Any]] = {}
+
+
+def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
+              ) -> list[IKResult] | None:
+    """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
+    without ``q0``: every solution and its verdict from one compiled call
+    (:func:`r3kin.ik.families.candidates.all_one`), the same results as
+    :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None when the target is
+    not a valid pose (the general path names the error)."""
+    s = _setup(robot)
+    dof = s.joint.shape[1]
+    out = np.empty((8, dof + 5))
+    args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)
+    run = _ENTRY.get("all_one")
+    if run is None:
+        run = _ENTRY["all_one"] = entry_point(candidates.all_one, *args)
+    if run(*args) < 0:
+        return None
+    kind = s.st.kind
+    res = []
+    new = object.__new__
+    for b, (row, q) in enumerate(zip(out.tolist(), out[:, :dof])):
+        if row[dof + 3] > 0.5:  # kept: converged (within the tolerances), not a duplicate
+            inside = row[dof + 4] > 0.5
+            r = new(IKResult)  # new_result's fields, built inline (8 per call)
+            r.__dict__.update(q=q, success=inside, position_error=row[dof],
+                              orientation_error=row[dof + 1], iterations=0, strategy=_NAME,
+                              reason="converged" if inside else _OUTSIDE,
+                              within_limits=inside,
+                              info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
+                                    "structure": kind})
+            res.append(r)
+    return res
+
+
+def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol: float
+              ) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
+    without ``q0``: the first converged branch within the limits and its FK verdict in one
+    compiled call (:func:`r3kin.ik.families.candidates.first_one`), the result
+    :func:`solve_one` + the verdict give. None when the general path must run (no branch
+    qualifies: the numeric fallback; an invalid target: the error)."""
+    s = _setup(robot)
+    q = np.empty(s.joint.shape[1])
+    args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, q)
+    run = _ENTRY.get("first_one")
+    if run is None:
+        run = _ENTRY["first_one"] = entry_point(candidates.first_one, *args)
+    slot, pe, ae, inside = run(*args)
+    if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
+        return None
+    return new_result(q, True, pe, ae, 0, _NAME, "converged", True,
+                      {"silhouette": _LABELS[slot]})
 
 
 def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
@@ -151,7 +223,10 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
             opts: dict[str, Any]) -> SolverOutput:
     n = targets.shape[0]
     want = _silhouette_index(silhouette)
-    qp, conv, _, _, _ = _candidates(robot, targets, q0, opts)
+    # Without q0 and silhouette the first converged slot within the limits is taken: the
+    # slots after it need not be worked out.
+    qp, conv, _, _, _ = _candidates(robot, targets, q0, opts,
+                                    first=q0 is None and want is None)
     s = _setup(robot)
     ref = s.zero if q0 is None else np.ascontiguousarray(
         np.asarray(q0, dtype=float).reshape(-1, robot.dof))
@@ -203,6 +278,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
 
 
 _LABELS = [_label(b) for b in BRANCHES]
+_NAME = strategy_name("analytic")
+_OUTSIDE = "converged; solution outside joint limits"  # the verdict's words
 _BRANCH_TUPLES = [tuple(int(s) for s in b) for b in BRANCHES]
 
 
@@ -223,7 +300,7 @@ def _applies(robot: Robot) -> bool:
 OPTIONS: dict[str, Option] = {
     "silhouette": Option("str", None, "one branch label, e.g. 'shoulder=+ elbow=- wrist=+' "
                          "(no numeric fallback)"),
-    "polish_iterations": Option("int", 2, "Newton polish steps of each closed-form root"),
+    "polish_iterations": Option("int", POLISH, "Newton polish steps of each closed-form root"),
     "scalar": Option("bool", True, "ignored (kept for compatibility: one target and a batch "
                      "run the same compiled loop)"),
 }
@@ -239,5 +316,10 @@ register(Strategy(
                 "intersecting axes 5/6, or a spherical wrist; every solution, labelled",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
+    # ik_all without a strategy: the closed form first, before the parallel-plane snap
+    # (priority 20; the same solutions on UR-type arms, an order of magnitude faster).
+    all_priority=15,
     options={**numeric.OPTIONS, **OPTIONS},
+    quick=quick_one,
+    quick_all=quick_all,
 ))
