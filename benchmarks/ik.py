@@ -186,7 +186,7 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
     """r3kin's strategies (numeric, and analytic / redundant where the geometry has a
     closed form; ``only`` a subset): batch over all targets, single calls on the first
     ``n_single``, ``ik_all`` (analytic) on every target."""
-    from r3kin.ik import redundant
+    from r3kin.ik.strategies import redundant
 
     rows = []
     strategies = ["numeric"] + (["analytic"] if family_structure(rob) is not None else []) \

@@ -1,4 +1,4 @@
-"""Redundant 7-axis IK (r3kin.ik.redundant) against one Pinocchio FK call, one run.
+"""Redundant 7-axis IK (r3kin.ik.strategies.redundant) against one Pinocchio FK call, one run.
 
     python benchmarks/ik_redundant.py [--n 300]
 

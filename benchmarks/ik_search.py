@@ -1,4 +1,4 @@
-"""1-D search IK (r3kin.ik.search) against EAIK and multi-start numeric, one run.
+"""1-D search IK (r3kin.ik.strategies.search) against EAIK and multi-start numeric, one run.
 
     python benchmarks/ik_search.py [--n 300] [--numeric-n 20]
 

@@ -1,4 +1,4 @@
-"""A 7-axis arm for the middle-joint hold of :mod:`r3kin.ik.redundant` (shared by
+"""A 7-axis arm for the middle-joint hold of :mod:`r3kin.ik.strategies.redundant` (shared by
 tests/test_ik_redundant.py and benchmarks/ik_redundant.py)."""
 
 from __future__ import annotations

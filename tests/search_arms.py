@@ -1,4 +1,4 @@
-"""Synthetic 6-axis arms without a closed form, one per case of :mod:`r3kin.ik.search`
+"""Synthetic 6-axis arms without a closed form, one per case of :mod:`r3kin.ik.strategies.search`
 (shared by tests/test_ik_search.py and benchmarks/ik_search.py)."""
 
 from __future__ import annotations

@@ -21,8 +21,8 @@ import r3kin
 from r3kin import NvoTable, Robot, Row, TableError, Units
 from r3kin.cli import main
 from r3kin.coupling import has_coupling
-from r3kin.ik import planar, redundant, scara, search
 from r3kin.ik.families.structure import structure as family_structure
+from r3kin.ik.strategies import planar, redundant, scara, search
 from r3kin.kinematics import cascade_reference
 from r3kin.table import Mimic
 from r3kin.tablefile import format_table, parse_table

@@ -8,12 +8,12 @@ import pytest
 from pin_reference import PinocchioFK, pose_errors, robot, sample_q
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import analytic, numeric
 from r3kin.ik.families import BRANCHES
 from r3kin.ik.families.structure import closed_form
 from r3kin.ik.families.structure import structure as family_structure
 from r3kin.ik.limits import wrap_into_limits
 from r3kin.ik.result import IKResult
+from r3kin.ik.strategies import analytic, numeric
 from r3kin.kinematics import cascade_reference
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)

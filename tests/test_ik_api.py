@@ -346,3 +346,36 @@ def test_a_strategy_that_does_not_apply_names_those_that_do():
     with pytest.raises(ValueError, match=r"'scara'.*does not apply to robot 'ur5'") as err:
         robot.ik(target, strategy="scara")
     assert all(name in str(err.value) for name in usable)
+
+
+def test_the_registry_table_names_every_registered_strategy():
+    from r3kin.ik import dispatch
+    from r3kin.ik.strategies import REGISTRY
+
+    dispatch._load_strategies()
+    listed = [name for names, _ in REGISTRY.values() for name in names]
+    assert sorted(listed) == sorted(r3kin.ik.STRATEGIES)
+    assert len(set(listed)) == len(listed)
+
+
+def test_strategies_never_import_each_other():
+    """Each strategy module builds on the shared IK layer, the geometry and the kernels;
+    what one leaves to another is the dispatcher's ``fallback``, not an import."""
+    root = Path(r3kin.__file__).parent / "ik" / "strategies"
+    groups = {p.stem.split("_")[0] for p in root.glob("*.py") if p.stem != "__init__"}
+    groups |= {p.name for p in root.iterdir() if (p / "__init__.py").exists()}
+    for path in [*root.glob("*.py"), *root.glob("*/*.py")]:
+        own = path.parent.name if path.parent != root else path.stem.split("_")[0]
+        for node in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(node, ast.ImportFrom):
+                continue
+            base = 1 if path.parent == root else 2  # the level that names r3kin.ik.strategies
+            if node.level == base:
+                mods = [node.module] if node.module else [a.name for a in node.names]
+                for mod in mods:
+                    top = mod.split(".")[0].split("_")[0]
+                    assert top not in groups or top == own, f"{path.name} imports {mod}"
+            absolute = node.module or ""
+            if node.level == 0 and absolute.startswith("r3kin.ik.strategies."):
+                top = absolute.split(".")[3].split("_")[0]
+                assert top == own, f"{path.name} imports {absolute}"

@@ -9,7 +9,8 @@ from pin_reference import URDF_ARMS, PinocchioFK, pose_errors, robot, sample_q
 
 import r3kin
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import numeric, seed_library
+from r3kin.ik import seed_library
+from r3kin.ik.strategies import numeric
 from r3kin.kinematics import cascade_reference
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)

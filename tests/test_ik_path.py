@@ -16,8 +16,8 @@ from test_ik_planar import sides
 
 import r3kin
 from r3kin.cli import main
-from r3kin.ik import planar
 from r3kin.ik.path import line
+from r3kin.ik.strategies import planar
 from r3kin.rotation import rotation_distance
 
 

@@ -13,7 +13,7 @@ from pin_reference import PinocchioFK, sample_q
 from test_ik_scara import wrapped
 
 import r3kin
-from r3kin.ik import planar
+from r3kin.ik.strategies import planar
 from r3kin.rotation import rotation_distance
 
 N = 100

@@ -1,4 +1,4 @@
-"""Closed-form IK of 7-axis arms with one end joint held (issue 6, r3kin.ik.redundant):
+"""Closed-form IK of 7-axis arms with one end joint held (issue 6, r3kin.ik.strategies.redundant):
 detection from the NVO geometry, every redundancy mode, ik_all's self-motion samples and
 paths, each answer checked by Pinocchio FK of the source URDF."""
 
@@ -16,8 +16,9 @@ from redundant_arms import iiwa14
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import redundant, redundant_hold, seed_library
+from r3kin.ik import seed_library
 from r3kin.ik.path import line
+from r3kin.ik.strategies import redundant, redundant_hold
 from r3kin.kernels import seeds
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)

@@ -12,7 +12,7 @@ from pin_reference import PinocchioFK, sample_q
 
 import r3kin
 from r3kin import NvoTable, Row, Units
-from r3kin.ik import planar, scara
+from r3kin.ik.strategies import planar, scara
 from r3kin.rotation import rotation_distance
 
 N = 100

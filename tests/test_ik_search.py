@@ -1,4 +1,4 @@
-"""1-D search IK of 6-axis arms without a closed form (issue 6, r3kin.ik.search): every
+"""1-D search IK of 6-axis arms without a closed form (issue 6, r3kin.ik.strategies.search): every
 solution, checked by Pinocchio FK of each arm's own URDF export, against the generating
 configuration and against multi-start numeric IK."""
 
@@ -16,8 +16,8 @@ from search_arms import arm as _arm
 from strategies import unit_vectors
 
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import search
 from r3kin.ik.families.structure import structure as family_structure
+from r3kin.ik.strategies import search
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
 @pytest.fixture(scope="module")

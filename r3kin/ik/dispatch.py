@@ -20,6 +20,7 @@ from . import options as _options
 from .names import StrategyName
 from .options import Option
 from .result import Array, IKResult
+from .strategies import REGISTRY
 from .verdict import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -34,9 +35,25 @@ from .verdict import (
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
 
-__all__ = ["DEFAULT_ORIENTATION_TOL", "DEFAULT_POSITION_TOL", "MODES", "STRATEGIES",
-           "SolverOutput", "Strategy", "auto_strategies", "check_target", "evaluate",
-           "handed_to", "register", "solve", "solver_of"]
+__all__ = [
+    "DEFAULT_ORIENTATION_TOL",
+    "DEFAULT_POSITION_TOL",
+    "MODES",
+    "STRATEGIES",
+    "SolverOutput",
+    "Strategy",
+    "auto_strategies",
+    "check_target",
+    "evaluate",
+    "hand_over",
+    "handed_to",
+    "left_to_fallback",
+    "register",
+    "run_fallback",
+    "solve",
+    "solver_of",
+    "unsolved_of",
+]
 
 
 @dataclass
@@ -59,6 +76,10 @@ class SolverOutput:
     #: (e.g. ``"numeric"`` for analytic's fallback): one name, or one per target of a
     #: batch; None: the strategy itself.
     solver: str | list[str] | None = None
+    #: Targets the strategy leaves to its :attr:`Strategy.fallback` (the dispatcher solves
+    #: them, :func:`hand_over`): ``True`` for all of them (a request the strategy does not
+    #: handle), else the row indices of a batch (empty: none; for one target ``[0]``).
+    unsolved: Any = None
 
 
 @dataclass(frozen=True)
@@ -91,6 +112,9 @@ class Strategy:
         verdict would give — or None to take the general path (it then runs in full, so
         errors and fallbacks are the general path's).
     quick_all : likewise for :meth:`Robot.ik_all` of one pose (``list[IKResult]``).
+    fallback : the strategy that solves what this one leaves (its output's ``unsolved``):
+        the dispatcher runs it on those targets, marks them as its answers and accepts its
+        options besides this strategy's own (:func:`register` merges them).
     """
 
     name: str
@@ -106,19 +130,29 @@ class Strategy:
     all_options: Mapping[str, Option] = field(default_factory=dict)
     quick: Callable[..., IKResult | None] | None = None
     quick_all: Callable[..., list[IKResult] | None] | None = None
+    fallback: str | None = None
 
 
 STRATEGIES: dict[str, Strategy] = {}
 #: Bumped by :func:`register`: the per-chain memo of :func:`quick_strategy` keys on it.
 _generation = 0
 
-#: Modules that register strategies on import (missing ones are skipped).
-_STRATEGY_MODULES = ("scara", "planar", "numeric", "analytic", "redundant", "search")
+#: Modules that register strategies on import: the registry table's
+#: (:data:`r3kin.ik.strategies.REGISTRY`; missing ones are skipped).
+_STRATEGY_MODULES = tuple(REGISTRY)
 
 
 def register(strategy: Strategy) -> Strategy:
     """Add ``strategy`` to :data:`STRATEGIES` (replacing one of the same name)."""
     global _generation
+    if strategy.fallback is not None:
+        fb = STRATEGIES.get(strategy.fallback)
+        if fb is None:  # registered by a module not imported yet: the registry table's
+            for mod, (names, _) in REGISTRY.items():
+                if strategy.fallback in names:
+                    importlib.import_module(f"r3kin.ik.strategies.{mod}")
+            fb = STRATEGIES[strategy.fallback]
+        strategy = replace(strategy, options={**fb.options, **strategy.options})
     STRATEGIES[strategy.name] = strategy
     _generation += 1
     return strategy
@@ -177,12 +211,12 @@ def _load_strategies() -> None:
     global _loaded
     if _loaded:
         return
-    if not all(f"r3kin.ik.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
+    if not all(f"r3kin.ik.strategies.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
         for mod in _STRATEGY_MODULES:
             try:
-                importlib.import_module(f"r3kin.ik.{mod}")
+                importlib.import_module(f"r3kin.ik.strategies.{mod}")
             except ModuleNotFoundError as exc:
-                if exc.name != f"r3kin.ik.{mod}":
+                if exc.name != f"r3kin.ik.strategies.{mod}":
                     raise
     _loaded = True  # every module imported (and registered): no look-up per request
 
@@ -330,6 +364,8 @@ def _solve_single(chain: list[Strategy], robot: Robot, t: Array, q0: Array | Non
     tried: list[str] = []
     for strat in chain:
         out = strat.solve(robot, t, q0, **common, **per[strat.name])
+        if out.unsolved is not None:
+            out = run_fallback(strat, robot, t, q0, common, per[strat.name], out)
         res = verdict(strat.name, robot, out, t, common)
         if res.success:
             return res if not tried else replace(res, info={**res.info, "tried": tried})
@@ -369,10 +405,78 @@ def handed_to(solver: str, out: SolverOutput, rows: Any = None, n: int = 0) -> S
     return replace(out, solver=names)  # type: ignore[arg-type]
 
 
+def hand_over(out: SolverOutput, rows: Any = True) -> SolverOutput:
+    """``out`` with the targets ``rows`` (row indices of a batch; ``True``: all) left to
+    the strategy's :attr:`Strategy.fallback`, which the dispatcher runs on them."""
+    if rows is not True:
+        rows = np.asarray(rows, dtype=np.intp)
+        if rows.size == 0:
+            return out
+    return replace(out, unsolved=rows)
+
+
+def left_to_fallback(robot: Robot, targets: Array) -> SolverOutput:
+    """A batch ``targets`` (N, 4, 4) the strategy does not handle at all (a mode or an
+    option only its fallback serves): all of it the fallback's."""
+    n = np.asarray(targets).shape[0]
+    return SolverOutput(q=np.zeros((n, robot.dof)), iterations=np.zeros(n, dtype=np.int64),
+                        reason=[""] * n, unsolved=True)
+
+
+def unsolved_of(out: SolverOutput, i: int) -> Any:
+    """``unsolved`` of target ``i`` of a batch output as one target's: ``True`` (the whole
+    request is the fallback's), ``[0]`` (this target is), or None."""
+    u = out.unsolved
+    if u is None or u is True:
+        return u
+    return [0] if i in np.asarray(u).tolist() else None
+
+
+def run_fallback(strat: Strategy, robot: Robot, t: Array, q0: Array | None,
+                 common: dict[str, Any], options: dict[str, Any],
+                 out: SolverOutput) -> SolverOutput:
+    """The targets ``out`` leaves (``out.unsolved``) solved by ``strat.fallback``, merged
+    into ``out`` and marked as the fallback's (``solver``); a reason gets
+    ``" (numeric fallback)"`` where the strategy answered the other targets itself."""
+    if strat.fallback is None:
+        raise RuntimeError(f"strategy {strat.name!r} left targets unsolved without a fallback")
+    fb = STRATEGIES[strat.fallback]
+    opts = {k: v for k, v in options.items() if k in fb.options}
+    note = f" ({fb.name} fallback)"
+    if t.ndim == 2:  # one target
+        sub = fb.solve(robot, t, q0, **common, **opts)
+        if out.unsolved is True:
+            return replace(sub, solver=fb.name, unsolved=None)
+        return replace(sub, reason=str(sub.reason) + note, solver=fb.name, unsolved=None,
+                       info={**out.info, **sub.info})
+    n = t.shape[0]
+    if out.unsolved is True:
+        sub = _run_batch(fb, robot, t, q0, common, opts)
+        return replace(sub, solver=fb.name, unsolved=None)
+    rows = np.asarray(out.unsolved, dtype=np.intp)
+    sub_q0 = q0[rows] if q0 is not None and q0.ndim == 2 else q0
+    sub = _run_batch(fb, robot, t[rows], sub_q0, common, opts)
+    q = np.array(out.q, dtype=float)
+    iters = np.array(out.iterations).copy()
+    reasons = list(out.reason)
+    q[rows] = sub.q
+    iters[rows] = sub.iterations
+    for j, i in enumerate(rows.tolist()):
+        reasons[i] = str(sub.reason[j]) + note
+    names: list[str | None] = [solver_of(out, i) for i in range(n)]
+    for i in rows.tolist():
+        names[i] = fb.name
+    return replace(out, q=q, iterations=iters, reason=reasons, solver=names,  # type: ignore[arg-type]
+                   measured=None, unsolved=None)
+
+
 def _run_batch(strat: Strategy, robot: Robot, t: Array, q0: Array | None,
                common: dict[str, Any], options: dict[str, Any]) -> SolverOutput:
     if strat.batch is not None:
-        return strat.batch(robot, t, q0, **common, **options)
+        out = strat.batch(robot, t, q0, **common, **options)
+        if out.unsolved is not None:
+            out = run_fallback(strat, robot, t, q0, common, options, out)
+        return out
     q0s = None if q0 is None else np.broadcast_to(q0, (t.shape[0], robot.dof))
     outs = [strat.solve(robot, t[i], None if q0s is None else q0s[i], **common, **options)
             for i in range(t.shape[0])]

@@ -167,7 +167,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     prev = check_q0(robot, q0, None)
     opts = dict(options)
     if strategy == "telescope" and "axis" not in opts and n >= 2:
-        from .planar import telescope_axis
+        from .strategies.planar import telescope_axis
 
         opts["axis"] = telescope_axis(robot, targets[0], targets[-1], prev)
     semi = strategy == "semi-automatic" and prev is not None

@@ -1,6 +1,6 @@
 """How a 7-axis chain reduces to a closed form with one joint held (read from the NVO
 table at mechanical zero), and two helpers the 1-D searches share; see
-:mod:`r3kin.ik.redundant` and ``docs/ik-redundant.md``."""
+:mod:`r3kin.ik.strategies.redundant` and ``docs/ik-redundant.md``."""
 
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ class Reduction:
 
 
 def reduction(robot: Robot) -> Reduction | None:
-    """The reduction of ``robot``'s chain, or None (see :mod:`r3kin.ik.redundant`)."""
+    """The reduction of ``robot``'s chain, or None (see :mod:`r3kin.ik.strategies.redundant`)."""
     return _reduction(robot.chain)
 
 

@@ -9,7 +9,8 @@ tolerances, or at the death of a lane when the best point is within the toleranc
 step and the residual are :mod:`.lm`'s; see docs/ik-general.md.
 
 Arguments are few (numba's call costs ~0.2 us per array): ``plan`` packs the setup (built
-by :mod:`r3kin.ik.numeric`), ``lib`` the seed library (:mod:`.seeds`), ``out`` the answers.
+by :mod:`r3kin.ik.strategies.numeric`), ``lib`` the seed library (:mod:`.seeds`), ``out`` the
+answers.
 
 ``plan`` (float64): ``[0:PLAN]`` position_tol, orientation_tol, nullspace_gain, max_step
 (inf: none), hop fraction, mode (0 pose / 1 position / 2 position+yaw), max_iterations,

@@ -2,7 +2,7 @@
 
 :func:`held_row` solves one pair ``(target, held value)``: it forms the six-axis target
 (end-joint hold, ``mode`` 0-3: last/first joint held, six read forwards/backwards, see
-:mod:`r3kin.ik.redundant`) or turns axes 4-7 of a spherical-shoulder arm about the held
+:mod:`r3kin.ik.strategies.redundant`) or turns axes 4-7 of a spherical-shoulder arm about the held
 axis (middle hold, ``mode`` 4), solves the family (:data:`r3kin.ik.families.KINDS` index
 ``kind``, :mod:`~r3kin.ik.families.dispatch`) and writes source joint values
 ``q = (theta - offset) * sign`` of all seven joints, the held one exactly as given.

@@ -54,7 +54,7 @@ signatures), :mod:`.strategies` (options, branch choice, registration).
 
 from __future__ import annotations
 
-from ...geometry.turn_split import SINGULAR as WRIST_SINGULAR
+from ....geometry.turn_split import SINGULAR as WRIST_SINGULAR
 from .labels import arm_points, link_angles, signature, silhouette
 from .semi_kernel import SEMI_REFINE, SEMI_SAMPLES
 from .strategies import (

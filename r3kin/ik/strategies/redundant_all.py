@@ -1,8 +1,9 @@
-"""``ik_all`` of :mod:`r3kin.ik.redundant`: the self-motion sampled at ``step``.
+"""``ik_all`` of :mod:`r3kin.ik.strategies.redundant`: the self-motion sampled at ``step``.
 
 Every held value of the grid over the held joint's range
-(:func:`r3kin.ik.redundant_candidates.grid`, plus ``q0``'s value for one target) times the
-8 branches of the six, each FK-checked (:func:`r3kin.ik.redundant_candidates.candidates`,
+(:func:`r3kin.ik.strategies.redundant_candidates.grid`, plus ``q0``'s value for one target)
+times the
+8 branches of the six, each FK-checked (:func:`r3kin.ik.strategies.redundant_candidates.candidates`,
 within limits or not), branches that coincide kept once
 (:func:`r3kin.ik.reduction.distinct_slots`).
 """
@@ -14,12 +15,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .dispatch import SolverOutput
-from .reduction import distinct_slots, reduction
+from ..dispatch import SolverOutput
+from ..reduction import distinct_slots, reduction
 from .redundant_candidates import BLOCK, STEP, candidates, grid
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]

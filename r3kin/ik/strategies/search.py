@@ -14,7 +14,7 @@ axis 5::
 so the solutions are the roots of ``f`` on each branch over one turn of joint 1: bracketed
 on a grid of ``step`` (default 2 deg), near branch ends, narrow windows and near-double
 roots, and refined by false position (one compiled kernel over targets x branches,
-:mod:`r3kin.ik.search_kernel`), then joints 5 and 6 by two rotation subproblems and a
+:mod:`r3kin.ik.strategies.search_kernel`), then joints 5 and 6 by two rotation subproblems and a
 Newton step (FK-checked, like every r3kin answer). Up to 16 solutions (4 branches x roots),
 labelled ``"shoulder=± elbow=± root=k"``.
 
@@ -32,28 +32,30 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kernels, kinematics
-from ..chain import Chain, per_chain
-from ..coupling import has_coupling
-from ..geometry import common_normal, line_meet
-from ..rotation import rotation_log
-from . import numeric, search_kernel
-from .dispatch import (
+from ... import kernels, kinematics
+from ...chain import Chain, per_chain
+from ...coupling import has_coupling
+from ...geometry import common_normal, line_meet
+from ...rotation import rotation_log
+from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     SolverOutput,
     Strategy,
-    handed_to,
+    hand_over,
+    left_to_fallback,
     register,
     solver_of,
+    unsolved_of,
 )
-from .families.structure import GEOMETRY_TOL, home_axes, home_pose, structure
-from .limits import wrap_into_limits
-from .options import Option
-from .reduction import distinct_slots, inverse_poses
+from ..families.structure import GEOMETRY_TOL, home_axes, home_pose, structure
+from ..limits import wrap_into_limits
+from ..options import Option
+from ..reduction import distinct_slots, inverse_poses
+from . import search_kernel
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -123,7 +125,7 @@ def _sub_targets(s: Searchable, targets: Array) -> Array:
 def raw_solutions(robot: Robot, targets: Array, step: float = STEP) -> tuple[Array, Array]:
     """Unpolished solutions of ``targets`` (N, 4, 4): source joint values
     ``(N, 4 * ROOTS, 6)`` in slots (branch, root in order of joint 1) and which slots hold
-    one ``(N, 4 * ROOTS)`` (the compiled search of :mod:`r3kin.ik.search_kernel`)."""
+    one ``(N, 4 * ROOTS)`` (the compiled search of :mod:`r3kin.ik.strategies.search_kernel`)."""
     s = searchable(robot)
     if s is None:
         raise ValueError(f"robot {robot.name!r} has no 1-D search form")
@@ -244,8 +246,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     """``N`` targets ``(N, 4, 4)``: the solution nearest ``q0`` (or the named
     ``silhouette``) within limits; the others go to :mod:`numeric`."""
     if mode != "pose" or options.get("fixed"):
-        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, mode=mode,
-                                                        **options))
+        return left_to_fallback(robot, targets)  # the fallback's (numeric)
     s = searchable(robot)
     assert s is not None
     targets = np.asarray(targets, float)
@@ -266,14 +267,12 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     reasons = ["converged" if f else "" for f in found]
     iters = np.zeros(n, dtype=np.int64)
     miss = np.flatnonzero(~found)
-    if miss.size and silhouette is None:
-        numeric.fill_rows(robot, targets, q0, miss, out_q, iters, reasons, options)
-    else:
+    if silhouette is not None:
         for t in miss:
             reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [labels[p] if f else "" for p, f in zip(pick, found)]
     out = SolverOutput(q=out_q, iterations=iters, reason=reasons, info={"silhouette": sil})
-    return handed_to("numeric", out, miss, n) if silhouette is None else out
+    return hand_over(out, miss) if silhouette is None else out
 
 
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
@@ -284,7 +283,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     sil = out.info.get("silhouette")  # absent when numeric solved the target
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
                         info={"silhouette": "" if sil is None else sil[0]},
-                        solver=solver_of(out, 0))
+                        solver=solver_of(out, 0), unsolved=unsolved_of(out, 0))
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
@@ -339,5 +338,6 @@ register(Strategy(
                 "solution",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
-    options={**numeric.OPTIONS, **OPTIONS},
+    options=OPTIONS,
+    fallback="numeric",
 ))

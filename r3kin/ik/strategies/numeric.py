@@ -32,22 +32,22 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kernels, kinematics
-from ..kernels import lm as _lm
-from ..kernels import lm_solve as _ls
-from . import seed_library
-from .dispatch import (
+from ... import kernels, kinematics
+from ...kernels import lm as _lm
+from ...kernels import lm_solve as _ls
+from .. import seed_library
+from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     SolverOutput,
     Strategy,
     register,
 )
-from .options import Option
-from .seed_library import LIBRARY_INSET as LIBRARY_INSET
+from ..options import Option
+from ..seed_library import LIBRARY_INSET as LIBRARY_INSET
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]

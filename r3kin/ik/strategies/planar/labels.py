@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ...chain import Array
+from ....chain import Array
 from .structure import PlanarStructure
 
 

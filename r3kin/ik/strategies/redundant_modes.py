@@ -1,6 +1,6 @@
-"""Redundancy modes ``"nearest"`` and ``"ratio"`` of :mod:`r3kin.ik.redundant`: 1-D
+"""Redundancy modes ``"nearest"`` and ``"ratio"`` of :mod:`r3kin.ik.strategies.redundant`: 1-D
 searches over the held joint's value on grids of checked closed-form candidates
-(:mod:`r3kin.ik.redundant_candidates`), a block of targets at a time.
+(:mod:`r3kin.ik.strategies.redundant_candidates`), a block of targets at a time.
 
 * ``"nearest"``: the grid value of least ``|q - q0|`` at ``step``, refined by two local
   grids of 9 values to ``step / 64`` on the same branch.
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .reduction import Reduction
+from ..reduction import Reduction
 from .redundant_candidates import (
     BLOCK,
     Picked,
@@ -33,7 +33,7 @@ from .redundant_candidates import (
 from .redundant_hold import closed_form
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]

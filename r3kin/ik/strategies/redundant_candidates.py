@@ -1,9 +1,9 @@
-"""Checked closed-form candidates of :mod:`r3kin.ik.redundant` at given held values, and
+"""Checked closed-form candidates of :mod:`r3kin.ik.strategies.redundant` at given held values, and
 the grids of held values the 1-D searches (``ik_all``, ``"nearest"``, ``"ratio"``) use.
 
 The candidates of a (target, held value) pair come from the compiled closed form
-(:func:`r3kin.ik.redundant_hold.closed_form`) and are checked by the hold's own compiled
-check (:mod:`r3kin.ik.redundant_check`): wrapped into the limits nearest a reference,
+(:func:`r3kin.ik.strategies.redundant_hold.closed_form`) and are checked by the hold's own compiled
+check (:mod:`r3kin.ik.strategies.redundant_check`): wrapped into the limits nearest a reference,
 made exact by Newton on the six free joints where needed, FK-checked.
 """
 
@@ -16,17 +16,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import kernels
-from ..chain import per_chain
-from . import seed_library
-from .dispatch import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL
-from .limits import wrap_into_limits
-from .reduction import reduction
+from ... import kernels
+from ...chain import per_chain
+from .. import seed_library
+from ..dispatch import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL
+from ..limits import wrap_into_limits
+from ..reduction import reduction
 from .redundant_check import newton_batch, verify_batch
 from .redundant_hold import closed_form
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -38,9 +38,11 @@ BLOCK = 64
 
 
 def newton(robot: Robot, q: Array, targets: Array) -> Array:
-    """Up to :data:`r3kin.ik.redundant_check.NEWTON_STEPS` Gauss-Newton steps on the six free
+    """Up to :data:`r3kin.ik.strategies.redundant_check.NEWTON_STEPS` Gauss-Newton steps on the
+    six free
     joints of the rows of ``q`` (M, dof) whose error is within 1e-3 of their targets
-    (M, 4, 4); the held joint keeps its value (:func:`r3kin.ik.redundant_check.newton_batch`)."""
+    (M, 4, 4); the held joint keeps its value
+    (:func:`r3kin.ik.strategies.redundant_check.newton_batch`)."""
     red = reduction(robot)
     assert red is not None
     f64 = np.ascontiguousarray
@@ -204,7 +206,7 @@ def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
     the FK error is above a quarter of the tolerances (always, for an approximate
     geometry's first guesses) — and FK-check them against ``targets`` (M, 4, 4): ``q``
     and converged (M,) (within the tolerances, and not moved off the branch). The hold's
-    own check (:func:`r3kin.ik.redundant_check.verify_batch`)."""
+    own check (:func:`r3kin.ik.strategies.redundant_check.verify_batch`)."""
     ptol = float(opts.get("position_tol", DEFAULT_POSITION_TOL))
     rtol = float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL))
     red = reduction(robot)

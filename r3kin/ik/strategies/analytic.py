@@ -37,26 +37,27 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import per_chain
-from ..kernels._jit import entry_point
-from . import numeric
-from .dispatch import (
+from ...chain import per_chain
+from ...kernels._jit import entry_point
+from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     SolverOutput,
     Strategy,
-    handed_to,
+    hand_over,
+    left_to_fallback,
     register,
     solver_of,
+    unsolved_of,
 )
-from .families import BRANCHES, candidates
-from .families.structure import DUPLICATE_TOL, Structure, family_of, structure
-from .options import Option
-from .result import IKResult
-from .verdict import MAX_COORDINATE, new_result, strategy_name
+from ..families import BRANCHES, candidates
+from ..families.structure import DUPLICATE_TOL, Structure, family_of, structure
+from ..options import Option
+from ..result import IKResult
+from ..verdict import MAX_COORDINATE, new_result, strategy_name
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, bool masks).
 Array = NDArray[Any]
@@ -241,15 +242,14 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
         for t in miss:
             reasons[t] = ""
         if silhouette is None:
-            # No closed-form branch within limits converged (near a singular pose, or the
-            # target is unreachable within the limits): fall back to the general solver.
-            numeric.fill_rows(robot, targets, q0, miss, q, iters, reasons, opts)
+            pass  # no closed-form branch within limits converged (near a singular pose,
+            # or unreachable within the limits): the dispatcher's fallback (numeric) solves it
         else:
             for t in miss:
                 reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [_LABELS[p] if p >= 0 else "" for p in pick.tolist()]
     out = SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
-    return handed_to("numeric", out, miss, n) if silhouette is None else out
+    return hand_over(out, miss) if silhouette is None else out
 
 
 def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
@@ -258,8 +258,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     """``N`` targets ``(N, 4, 4)``: the polished branch nearest ``q0`` (or the named
     ``silhouette``) within limits; numeric fallback when no branch qualifies."""
     if mode != "pose":
-        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, mode=mode,
-                                                        **options))
+        return left_to_fallback(robot, targets)  # the fallback's (numeric)
     return _select(robot, np.asarray(targets, float), q0, silhouette, options)
 
 
@@ -274,7 +273,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
     return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
                         reason=out.reason[0],
                         info={k: v[0] if isinstance(v, list | np.ndarray) else v
-                              for k, v in out.info.items()}, solver=solver_of(out, 0))
+                              for k, v in out.info.items()}, solver=solver_of(out, 0),
+                        unsolved=unsolved_of(out, 0))
 
 
 _LABELS = [_label(b) for b in BRANCHES]
@@ -319,7 +319,8 @@ register(Strategy(
     # ik_all without a strategy: the closed form first, before the parallel-plane snap
     # (priority 20; the same solutions on UR-type arms, an order of magnitude faster).
     all_priority=15,
-    options={**numeric.OPTIONS, **OPTIONS},
+    options=OPTIONS,
+    fallback="numeric",
     quick=quick_one,
     quick_all=quick_all,
 ))

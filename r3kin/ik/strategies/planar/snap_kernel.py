@@ -1,7 +1,7 @@
 """The snap process compiled: one row (target, branch choice) at a time, batch loops.
 
 In-plane coordinates are ``(x, z)`` (x outward, z up), angles measured from +z towards +x.
-Steps per row (the paper's snap, see :mod:`r3kin.ik.planar`): the yaw point from the held
+Steps per row (the paper's snap, see :mod:`r3kin.ik.strategies.planar`): the yaw point from the held
 pre-yaw rows; ``W`` from the target and the tail; the yaw up to front/back from the lateral
 offset; the wrist split (:func:`r3kin.geometry.turn_split.turn_split_one`); the target arm
 backwards to ``H'``; the catch of the strategy's shape. Failure codes: 0 closed, 1 inside
@@ -19,9 +19,9 @@ import math
 import numpy as np
 from numba import njit
 
-from ...geometry._vec import mv
-from ...geometry.turn_split import turn_split_one
-from ...kernels.limits import wrap
+from ....geometry._vec import mv
+from ....geometry.turn_split import turn_split_one
+from ....kernels.limits import wrap
 from .semi_kernel import semi_catch
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4

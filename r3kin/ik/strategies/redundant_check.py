@@ -7,7 +7,7 @@ the compiled FK / Jacobian of :mod:`r3kin.kernels.fk`) and, where its error is a
 quarter of the tolerances but within 1e-3, made exact by up to :data:`NEWTON_STEPS`
 Gauss-Newton steps on the six free joints (:func:`r3kin.kernels.lm.lm_step`, undamped but
 for 1e-14, no box); it is usable when exact to the tolerances, within the limits and not
-moved off its branch (by more than 0.1). :mod:`r3kin.ik.redundant_hold` calls
+moved off its branch (by more than 0.1). :mod:`r3kin.ik.strategies.redundant_hold` calls
 :func:`verified` per candidate; :func:`verify_batch` and :func:`newton_batch` check the
 candidates of ``ik_all`` and of the ``"nearest"`` / ``"ratio"`` modes.
 """
@@ -19,8 +19,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ..kernels.limits import wrap
-from ..kernels.lm import lm_step, residual
+from ...kernels.limits import wrap
+from ...kernels.lm import lm_step, residual
 
 NEWTON_STEPS = 3
 

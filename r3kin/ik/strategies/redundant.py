@@ -47,13 +47,15 @@ value in ``q0`` when given), up to 8 solutions each, labelled by the silhouette 
 (shoulder / elbow / wrist, in the arm's own order) and ``info["held"]`` (joint, value).
 Every answer is FK-checked (Newton steps on the six free joints first where its error is
 above a quarter of the tolerances); targets no branch solves within the limits go to
-:mod:`r3kin.ik.numeric`. See ``docs/ik-redundant.md``.
+:mod:`r3kin.ik.strategies.numeric`. See ``docs/ik-redundant.md``.
 
 Modules: :mod:`r3kin.ik.reduction` (detection), :mod:`r3kin.ik.families.held` (the closed
-form per held value), :mod:`r3kin.ik.redundant_check` (the compiled candidate check),
-:mod:`r3kin.ik.redundant_hold` (``"hold"``, one compiled loop over targets),
-:mod:`r3kin.ik.redundant_candidates` / :mod:`r3kin.ik.redundant_modes` (``"nearest"``,
-``"ratio"``), :mod:`r3kin.ik.redundant_all` (``ik_all``); this module registers the strategy.
+form per held value), :mod:`r3kin.ik.strategies.redundant_check` (the compiled candidate check),
+:mod:`r3kin.ik.strategies.redundant_hold` (``"hold"``, one compiled loop over targets),
+:mod:`r3kin.ik.strategies.redundant_candidates` / :mod:`r3kin.ik.strategies.redundant_modes`
+(``"nearest"``,
+``"ratio"``), :mod:`r3kin.ik.strategies.redundant_all` (``ik_all``); this module registers the
+strategy.
 """
 
 from __future__ import annotations
@@ -64,21 +66,23 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import per_chain
-from . import numeric, seed_library
-from .dispatch import (
+from ...chain import per_chain
+from .. import seed_library
+from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     SolverOutput,
     Strategy,
-    handed_to,
+    hand_over,
+    left_to_fallback,
     register,
     solver_of,
+    unsolved_of,
 )
-from .names import Redundancy
-from .options import Option
-from .reduction import Reduction
-from .reduction import reduction as reduction  # public here too
+from ..names import Redundancy
+from ..options import Option
+from ..reduction import Reduction
+from ..reduction import reduction as reduction  # public here too
 from .redundant_all import all_solutions, all_solutions_batch
 from .redundant_candidates import STEP as STEP
 from .redundant_candidates import candidates as candidates
@@ -89,7 +93,7 @@ from .redundant_hold import hold
 from .redundant_modes import nearest_mode, ratio_mode
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
@@ -131,7 +135,8 @@ def _step(step: Any) -> float:
 
 def _hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
           want: int | None, step: float, opts: dict[str, Any]) -> Array:
-    """:func:`r3kin.ik.redundant_hold.hold` with the tolerances of ``opts``: (N, 8), ``q``
+    """:func:`r3kin.ik.strategies.redundant_hold.hold` with the tolerances of ``opts``: (N, 8),
+    ``q``
     and the branch (-1: none)."""
     return hold(robot, targets, q0, held, want, step,
                 float(opts.get("position_tol", DEFAULT_POSITION_TOL)),
@@ -153,8 +158,7 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     held = _held_fixed(robot, red, fixed)
     opts = dict(options, mode=mode)
     if mode != "pose" or (fixed and held is None):
-        return handed_to("numeric", numeric.solve_batch(robot, targets, q0, fixed=fixed,
-                                                        **opts))
+        return left_to_fallback(robot, targets)  # the fallback's (numeric)
     if redundancy not in REDUNDANCY:
         raise ValueError(f"unknown redundancy {redundancy!r}; expected one of {REDUNDANCY}")
     want = _want(red, silhouette)
@@ -189,9 +193,7 @@ def _finish(robot: Robot, red: Reduction, targets: Array, q0: Array | None, q: A
     reasons = ["converged" if f else "" for f in found]
     iters = np.zeros(n, dtype=np.int64)
     miss = np.flatnonzero(~found)
-    if miss.size and handed:
-        numeric.fill_rows(robot, targets, q0, miss, q, iters, reasons, opts)
-    elif miss.size:
+    if miss.size and not handed:
         for t in miss:
             reasons[t] = why
         q[miss] = (_seeds(robot, targets[miss], 1)[:, 0] if q0 is None else
@@ -199,7 +201,7 @@ def _finish(robot: Robot, red: Reduction, targets: Array, q0: Array | None, q: A
     sil = [red.labels[b] if f else "" for b, f in zip(branch, found)]
     out = SolverOutput(q=q, iterations=iters, reason=reasons,
                        info={"silhouette": sil, "held": _about(robot)[1]})
-    return handed_to("numeric", out, miss, n) if handed and miss.size else out
+    return hand_over(out, miss) if handed else out
 
 
 def _held_fixed(robot: Robot, red: Reduction, fixed: dict[str | int, float] | None
@@ -239,7 +241,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     if "held" in out.info:
         info["held"] = out.info["held"]
     return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info=info, solver=solver_of(out, 0))
+                        info=info, solver=solver_of(out, 0), unsolved=unsolved_of(out, 0))
 
 
 def _applies(robot: Robot) -> bool:
@@ -271,5 +273,6 @@ register(Strategy(
                 "last joint held: closed form plus a 1-D search over the held joint",
     all_solutions=all_solutions,
     all_batch=all_solutions_batch,
-    options={**numeric.OPTIONS, **OPTIONS},
+    options=OPTIONS,
+    fallback="numeric",
 ))

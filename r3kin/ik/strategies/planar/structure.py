@@ -1,6 +1,7 @@
 """Which chains the parallel-plane snap applies to, read from the NVO table.
 
-The structure (see :mod:`r3kin.ik.planar`): a base yaw along +-z (telescope rows before it
+The structure (see :mod:`r3kin.ik.strategies.planar`): a base yaw along +-z (telescope rows
+before it
 held), m >= 3 swivel joints parallel to one horizontal axis ``p``, then a two-axis wrist.
 :func:`kernel_args` packs it as the arrays the compiled snap takes.
 """
@@ -14,11 +15,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...chain import Array, per_chain
-from ...coupling import has_coupling
+from ....chain import Array, per_chain
+from ....coupling import has_coupling
 
 if TYPE_CHECKING:
-    from ..model import RobotModel as Robot
+    from ...model import RobotModel as Robot
 
 IntArray = NDArray[np.intp]
 

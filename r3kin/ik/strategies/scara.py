@@ -35,18 +35,18 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from ..chain import Array, per_chain
-from ..coupling import has_coupling
-from ..geometry._vec import add, m3, mm, mv, scale, v3
-from ..geometry._vec import rot as rot3
-from ..geometry.turn_split import turn_split_one
-from ..kernels.limits import wrap
-from .dispatch import SolverOutput, Strategy, register
-from .names import Ball, ScaraElbow
-from .options import Option
+from ...chain import Array, per_chain
+from ...coupling import has_coupling
+from ...geometry._vec import add, m3, mm, mv, scale, v3
+from ...geometry._vec import rot as rot3
+from ...geometry.turn_split import turn_split_one
+from ...kernels.limits import wrap
+from ..dispatch import SolverOutput, Strategy, register
+from ..names import Ball, ScaraElbow
+from ..options import Option
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 IntArray = NDArray[np.intp]
 

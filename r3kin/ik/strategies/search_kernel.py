@@ -1,4 +1,5 @@
-"""The compiled root search of :mod:`r3kin.ik.search`: joints 2-4 per joint-1 angle, ``f``,
+"""The compiled root search of :mod:`r3kin.ik.strategies.search`: joints 2-4 per joint-1 angle,
+``f``,
 brackets and roots, one loop over targets x position branches (subproblems of
 :mod:`r3kin.geometry`).
 
@@ -9,7 +10,7 @@ SP3 then SP2; case 2 ``"intersect-23"``: SP3 then SP2; branch ``b = 2 shoulder +
 0 for a subproblem's ``+`` root) and returns joints 2-4, ``f(t) = h5 . G h6 - h5 . h6``,
 whether both subproblems are exact, and their *slack* ``1 - |cos|`` (negative where the
 branch does not exist; a continuous measure of how nearly it does). :func:`solve_kernel`
-runs the module docstring of :mod:`r3kin.ik.search` on every target and branch.
+runs the module docstring of :mod:`r3kin.ik.strategies.search` on every target and branch.
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ import math
 import numpy as np
 from numba import njit
 
-from ..geometry._vec import add, cross, dot, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
-from ..geometry.angles import normal_to
-from ..geometry.subproblems import sp1_one, sp2_one, sp3_one, sp4_one
+from ...geometry._vec import add, cross, dot, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
+from ...geometry.angles import normal_to
+from ...geometry.subproblems import sp1_one, sp2_one, sp3_one, sp4_one
 
 #: Roots kept per position branch (solution slots: 4 branches x this).
 ROOTS = 6

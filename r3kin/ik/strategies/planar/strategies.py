@@ -15,17 +15,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...chain import Array, per_chain
-from ..dispatch import SolverOutput, Strategy, register
-from ..names import ArmElbow, Base, Wrist
-from ..options import Option
+from ....chain import Array, per_chain
+from ...dispatch import SolverOutput, Strategy, register
+from ...names import ArmElbow, Base, Wrist
+from ...options import Option
 from . import snap_kernel as K
 from .labels import _ang, label_table, link_angles, silhouette
 from .semi_kernel import silhouette_changed
 from .structure import PlanarStructure, kernel_args, structure
 
 if TYPE_CHECKING:
-    from ..model import RobotModel as Robot
+    from ...model import RobotModel as Robot
 
 BoolArray = NDArray[np.bool_]
 TWO_PI = 2.0 * math.pi
@@ -130,7 +130,7 @@ def to_source(robot: Robot, theta: Array, ref: Array) -> Array:
 
 
 def _pose_error(robot: Robot, q: Array, targets: Array) -> tuple[Array, Array]:
-    from ...rotation import rotation_log
+    from ....rotation import rotation_log
 
     pose = robot.fk(q)
     e = np.empty((q.shape[0], 6))

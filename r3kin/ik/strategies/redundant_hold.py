@@ -1,4 +1,5 @@
-"""Redundancy ``"hold"`` of :mod:`r3kin.ik.redundant`: one compiled loop over the targets.
+"""Redundancy ``"hold"`` of :mod:`r3kin.ik.strategies.redundant`: one compiled loop over the
+targets.
 
 Per target, in one kernel call (one target is N = 1; a batch of :data:`PARALLEL_FROM` or
 more spreads the targets over numba's threads):
@@ -13,7 +14,7 @@ more spreads the targets over numba's threads):
    ``1e4 |offset|`` added; not with ``held``);
 3. per try the 8 closed-form candidates (:func:`r3kin.ik.families.held.held_row`), mapped
    into the limits nearest the reference, are checked cheapest first
-   (:func:`r3kin.ik.redundant_check.verified`); the usable one of least
+   (:func:`r3kin.ik.strategies.redundant_check.verified`); the usable one of least
    ``|q - ref|^2 + cost`` wins, and a try stops where no later candidate can come nearer.
 
 When ``1e4 step`` exceeds every possible ``|q - ref|^2`` (always at the default step),
@@ -30,17 +31,17 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
-from ..chain import per_chain
-from ..kernels.seeds import nearest
-from . import families, seed_library
-from .families._wrist import ANY
-from .families.held import held_row
-from .families.held import scratch as held_scratch
-from .reduction import Reduction, reduction
+from ...chain import per_chain
+from ...kernels.seeds import nearest
+from .. import families, seed_library
+from ..families._wrist import ANY
+from ..families.held import held_row
+from ..families.held import scratch as held_scratch
+from ..reduction import Reduction, reduction
 from .redundant_check import free_joints, inside, scratch, verified, wrap_free
 
 if TYPE_CHECKING:
-    from .model import RobotModel as Robot
+    from ..model import RobotModel as Robot
 
 Array = NDArray[Any]
 
