@@ -341,8 +341,11 @@ def test_single_target_quick_path_equals_the_general_path(name: str) -> None:
 
 
 def _same_result(x: IKResult, y: IKResult) -> bool:
-    return bool(np.array_equal(x.q, y.q)) and {**x.__dict__, "q": None} == \
-        {**y.__dict__, "q": None}
+    """Equal q, errors, verdict, reason and info (but numeric's wall-clock ``time``)."""
+    def fields(r: IKResult) -> dict[str, object]:
+        return {**r.__dict__, "q": None,
+                "info": {k: v for k, v in r.info.items() if k != "time"}}
+    return bool(np.array_equal(x.q, y.q)) and fields(x) == fields(y)
 
 
 @pytest.mark.parametrize("call", ["ik", "ik_all"])
