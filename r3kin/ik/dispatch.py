@@ -46,7 +46,6 @@ __all__ = [
     "check_target",
     "evaluate",
     "hand_over",
-    "handed_to",
     "left_to_fallback",
     "register",
     "run_fallback",
@@ -389,20 +388,6 @@ def solver_of(out: SolverOutput, i: int) -> str | None:
     """The solver of target ``i`` of a batch output (None: the strategy itself)."""
     s = out.solver
     return s if s is None or isinstance(s, str) else s[i]
-
-
-def handed_to(solver: str, out: SolverOutput, rows: Any = None, n: int = 0) -> SolverOutput:
-    """``out`` marked as produced by ``solver``: all of it, or (``rows`` of ``n`` targets)
-    those rows only."""
-    if rows is None:
-        return replace(out, solver=solver)
-    rows = np.asarray(rows, dtype=np.intp)
-    if rows.size == 0:
-        return out
-    names: list[str | None] = [None] * n
-    for r in rows.tolist():
-        names[r] = solver
-    return replace(out, solver=names)  # type: ignore[arg-type]
 
 
 def hand_over(out: SolverOutput, rows: Any = True) -> SolverOutput:

@@ -235,21 +235,6 @@ def singular_values(robot: Robot, q: Array) -> Array:
     return np.asarray(np.linalg.svd(kinematics.jacobian(robot.chain, q), compute_uv=False))
 
 
-def fill_rows(robot: Robot, targets: Array, q0: Array | None, rows: Array, q: Array,
-              iterations: Array, reasons: list[str], options: dict[str, Any]) -> None:
-    """The closed-form strategies' fallback: solve ``targets[rows]`` (of ``N`` targets)
-    with :func:`solve_batch` and write ``q``, ``iterations`` and ``reasons`` (suffixed
-    ``" (numeric fallback)"``) of those rows in place. ``q0``: ``(dof,)``, ``(N, dof)`` or
-    None."""
-    n = targets.shape[0]
-    sub = solve_batch(robot, targets[rows], None if q0 is None else
-                      np.broadcast_to(q0, (n, robot.dof))[rows], **options)
-    q[rows] = sub.q
-    iterations[rows] = sub.iterations
-    for j, t in enumerate(rows.tolist()):
-        reasons[t] = sub.reason[j] + " (numeric fallback)"
-
-
 def _run(robot: Robot, targets: Array, q0: Array | None, plan: _Plan
          ) -> tuple[Array, int, float]:
     """The compiled solve of ``targets`` (N, 4, 4) (``q0`` (N, dof) or None): the kernel's
