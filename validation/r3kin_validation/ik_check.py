@@ -13,7 +13,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from r3kin import Robot
-from r3kin.ik import IKSolutions
+from r3kin.ik import IKSolutions, auto_strategies
 from r3kin.rotation import rotation_distance
 
 from .results import Array, IKSummary, Thresholds
@@ -70,10 +70,14 @@ def ik_cross_check(robot: Robot, reference: TcpReference, n: int, seed: int,
         opts = {"strategy": None if name == "auto" else name,
                 "position_tol": thresholds.ik_position,
                 "orientation_tol": thresholds.ik_rotation}
-        try:  # one target first: the time below excludes one-time kernel compilation/setup
-            robot.ik(targets[:1], **opts)
-        except Exception:  # reported by the timed call below
-            pass
+        # one target first with every strategy the request may run (auto's order: a later
+        # one solves the targets an earlier one misses), so the time below excludes each
+        # one's one-time kernel compilation / loading and setup
+        for warm in (auto_strategies(robot) if name == "auto" else [name]):
+            try:
+                robot.ik(targets[:1], **{**opts, "strategy": warm})
+            except Exception:  # reported by the timed call below
+                pass
         t0 = time.perf_counter()
         try:
             res = robot.ik(targets, **opts)

@@ -74,8 +74,10 @@ NULLSPACE_GAIN = 0.0
 SINGULAR_SIGMA = 1e-5  # smallest singular value of J below which a pose counts as singular
 #: Targets per kernel call of a batch: the time budget is checked between chunks.
 CHUNK = 512
-#: Targets from which a batch is spread over numba's threads.
-PARALLEL_FROM = 8
+#: Targets from which a batch is spread over numba's threads: the first threaded call of a
+#: process loads the threaded kernel and starts the thread pool (~0.1-0.5 s), more than
+#: the serial loop takes for a few hundred targets (as redundant's hold).
+PARALLEL_FROM = 256
 _MODES = {"pose": 0, "position": 1, "position+yaw": 2}
 
 # The seed library lives in :mod:`.seed_library`.
