@@ -32,6 +32,7 @@ from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import chol_solve
 from ...kernels.measure import measure_row, pose_ok
+from ...kernels.rotation import Mat, log
 from .dispatch import KINDS
 from .dispatch import solve_kernel as _family_solve
 
@@ -42,25 +43,27 @@ TWO_PI = 2.0 * math.pi
 
 
 @kernel(inline=True)
+def _relative(pose: np.ndarray, t: np.ndarray, i: int) -> Mat:
+    """``M = R* R^T`` of target ``t[i]`` and FK ``pose[0]`` (9-tuple, row-major)."""
+    return (t[i, 0, 0] * pose[0, 0, 0] + t[i, 0, 1] * pose[0, 0, 1] + t[i, 0, 2] * pose[0, 0, 2],
+            t[i, 0, 0] * pose[0, 1, 0] + t[i, 0, 1] * pose[0, 1, 1] + t[i, 0, 2] * pose[0, 1, 2],
+            t[i, 0, 0] * pose[0, 2, 0] + t[i, 0, 1] * pose[0, 2, 1] + t[i, 0, 2] * pose[0, 2, 2],
+            t[i, 1, 0] * pose[0, 0, 0] + t[i, 1, 1] * pose[0, 0, 1] + t[i, 1, 2] * pose[0, 0, 2],
+            t[i, 1, 0] * pose[0, 1, 0] + t[i, 1, 1] * pose[0, 1, 1] + t[i, 1, 2] * pose[0, 1, 2],
+            t[i, 1, 0] * pose[0, 2, 0] + t[i, 1, 1] * pose[0, 2, 1] + t[i, 1, 2] * pose[0, 2, 2],
+            t[i, 2, 0] * pose[0, 0, 0] + t[i, 2, 1] * pose[0, 0, 1] + t[i, 2, 2] * pose[0, 0, 2],
+            t[i, 2, 0] * pose[0, 1, 0] + t[i, 2, 1] * pose[0, 1, 1] + t[i, 2, 2] * pose[0, 1, 2],
+            t[i, 2, 0] * pose[0, 2, 0] + t[i, 2, 1] * pose[0, 2, 1] + t[i, 2, 2] * pose[0, 2, 2])
+
+
+@kernel(inline=True)
 def _errors(pose: np.ndarray, t: np.ndarray, i: int) -> tuple[float, float]:
-    """Position (m) and orientation (rad) errors of FK ``pose[0]`` against target ``t[i]``."""
+    """Position (m) and orientation (rad) errors of FK ``pose[0]`` against target ``t[i]``
+    (the angle of :func:`r3kin.kernels.rotation.log`)."""
     ex = t[i, 0, 3] - pose[0, 0, 3]
     ey = t[i, 1, 3] - pose[0, 1, 3]
     ez = t[i, 2, 3] - pose[0, 2, 3]
-    # M = R* R^T: the trace and the skew part only.
-    m00 = t[i, 0, 0] * pose[0, 0, 0] + t[i, 0, 1] * pose[0, 0, 1] + t[i, 0, 2] * pose[0, 0, 2]
-    m11 = t[i, 1, 0] * pose[0, 1, 0] + t[i, 1, 1] * pose[0, 1, 1] + t[i, 1, 2] * pose[0, 1, 2]
-    m22 = t[i, 2, 0] * pose[0, 2, 0] + t[i, 2, 1] * pose[0, 2, 1] + t[i, 2, 2] * pose[0, 2, 2]
-    m01 = t[i, 0, 0] * pose[0, 1, 0] + t[i, 0, 1] * pose[0, 1, 1] + t[i, 0, 2] * pose[0, 1, 2]
-    m10 = t[i, 1, 0] * pose[0, 0, 0] + t[i, 1, 1] * pose[0, 0, 1] + t[i, 1, 2] * pose[0, 0, 2]
-    m02 = t[i, 0, 0] * pose[0, 2, 0] + t[i, 0, 1] * pose[0, 2, 1] + t[i, 0, 2] * pose[0, 2, 2]
-    m20 = t[i, 2, 0] * pose[0, 0, 0] + t[i, 2, 1] * pose[0, 0, 1] + t[i, 2, 2] * pose[0, 0, 2]
-    m12 = t[i, 1, 0] * pose[0, 2, 0] + t[i, 1, 1] * pose[0, 2, 1] + t[i, 1, 2] * pose[0, 2, 2]
-    m21 = t[i, 2, 0] * pose[0, 1, 0] + t[i, 2, 1] * pose[0, 1, 1] + t[i, 2, 2] * pose[0, 1, 2]
-    vx, vy, vz = m21 - m12, m02 - m20, m10 - m01
-    return (math.sqrt(ex * ex + ey * ey + ez * ez),
-            math.atan2(0.5 * math.sqrt(vx * vx + vy * vy + vz * vz),
-                       0.5 * (m00 + m11 + m22 - 1.0)))
+    return math.sqrt(ex * ex + ey * ey + ez * ez), log(_relative(pose, t, i))[3]
 
 
 @kernel(inline=True)
@@ -96,30 +99,7 @@ def _gauss_newton(cur: np.ndarray, model: np.ndarray, targets: np.ndarray, i: in
         chain_pass(cur, 0, model, 0, pose, jac, nopts, norots, nopts)
         for a in range(3):
             e[a] = targets[i, a, 3] - pose[0, a, 3]
-        # M = R* R^T: its skew part and trace give the rotation log.
-        m00 = (targets[i, 0, 0] * pose[0, 0, 0] + targets[i, 0, 1] * pose[0, 0, 1]
-               + targets[i, 0, 2] * pose[0, 0, 2])
-        m11 = (targets[i, 1, 0] * pose[0, 1, 0] + targets[i, 1, 1] * pose[0, 1, 1]
-               + targets[i, 1, 2] * pose[0, 1, 2])
-        m22 = (targets[i, 2, 0] * pose[0, 2, 0] + targets[i, 2, 1] * pose[0, 2, 1]
-               + targets[i, 2, 2] * pose[0, 2, 2])
-        m01 = (targets[i, 0, 0] * pose[0, 1, 0] + targets[i, 0, 1] * pose[0, 1, 1]
-               + targets[i, 0, 2] * pose[0, 1, 2])
-        m10 = (targets[i, 1, 0] * pose[0, 0, 0] + targets[i, 1, 1] * pose[0, 0, 1]
-               + targets[i, 1, 2] * pose[0, 0, 2])
-        m02 = (targets[i, 0, 0] * pose[0, 2, 0] + targets[i, 0, 1] * pose[0, 2, 1]
-               + targets[i, 0, 2] * pose[0, 2, 2])
-        m20 = (targets[i, 2, 0] * pose[0, 0, 0] + targets[i, 2, 1] * pose[0, 0, 1]
-               + targets[i, 2, 2] * pose[0, 0, 2])
-        m12 = (targets[i, 1, 0] * pose[0, 2, 0] + targets[i, 1, 1] * pose[0, 2, 1]
-               + targets[i, 1, 2] * pose[0, 2, 2])
-        m21 = (targets[i, 2, 0] * pose[0, 1, 0] + targets[i, 2, 1] * pose[0, 1, 1]
-               + targets[i, 2, 2] * pose[0, 1, 2])
-        vx, vy, vz = m21 - m12, m02 - m20, m10 - m01
-        s2 = math.sqrt(vx * vx + vy * vy + vz * vz)
-        ang = math.atan2(0.5 * s2, 0.5 * (m00 + m11 + m22 - 1.0))
-        fac = ang / s2 if s2 > 1e-8 else 0.5 + ang * ang / 12.0
-        e[3], e[4], e[5] = vx * fac, vy * fac, vz * fac
+        e[3], e[4], e[5], _ = log(_relative(pose, targets, i))
         for a in range(dof):
             acc = 0.0
             for k in range(6):
