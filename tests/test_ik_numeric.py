@@ -331,3 +331,31 @@ def test_smallest_singular_value_against_numpy(name: str) -> None:
     want = np.linalg.svd(jac, compute_uv=False)[:, -1]
     got = np.array([lm.sigma_min(np.ascontiguousarray(j)) for j in jac])
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("name,held", [("ur5", -1), ("panda", 3), ("xarm7", 6)])
+def test_newton_polish_makes_near_solutions_exact(name: str, held: int) -> None:
+    """The one Gauss-Newton polish of the closed forms, the redundant hold and the search
+    (:func:`r3kin.kernels.lm.polish_rows`): configurations 1e-5 rad off a generating q
+    end, with the held joint untouched, where the paper's cascade (numpy, independent of
+    the kernels) puts the TCP on the target to 1e-12 m / rad — and a row outside the
+    window (0.3 rad off) is left as it was."""
+    from r3kin.kernels import lm
+    from r3kin.rotation import rotation_distance
+
+    rob = robot(name)
+    q = sample_q(rob, 12, seed=21)
+    targets = np.stack([cascade_reference(rob.chain, qi)[1] for qi in q])
+    start = q + np.random.default_rng(3).uniform(-1e-5, 1e-5, q.shape)
+    if held >= 0:
+        start[:, held] = q[:, held]
+    start[-1] += 0.3
+    out = np.empty_like(start)
+    lm.polish_rows(rob.chain.model, held, start, np.ascontiguousarray(targets), 6, 1e-3, out)
+    for qi, t in zip(out[:-1], targets[:-1]):
+        got = cascade_reference(rob.chain, qi)[1]
+        assert np.linalg.norm(got[:3, 3] - t[:3, 3]) <= 1e-12
+        assert rotation_distance(got[:3, :3], t[:3, :3]) <= 1e-12
+    if held >= 0:
+        np.testing.assert_array_equal(out[:, held], start[:, held])
+    np.testing.assert_array_equal(out[-1], start[-1])

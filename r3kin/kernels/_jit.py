@@ -17,13 +17,28 @@ class KernelCompileError(RuntimeError):
 
 
 def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
-           inline: bool = False) -> Any:
-    """``numba.njit(cache=True)``: compiled on the first call, cached on disk after."""
+           inline: bool | tuple[str, ...] = False) -> Any:
+    """``numba.njit(cache=True)``: compiled on the first call, cached on disk after.
+
+    ``inline``: True copies the function's body into every caller (numba IR inlining, for
+    small helpers); a tuple of function names copies it only into the callers of those
+    names (a large body inlined into the hot loops only: each copy costs compile time) and
+    calls it elsewhere."""
     def wrap(f: Callable[..., Any]) -> Any:
-        return numba.njit(cache=True, parallel=parallel, error_model="numpy",
-                          inline="always" if inline else "never")(f)
+        how: Any = "always" if inline is True else "never"
+        if isinstance(inline, tuple):
+            how = _into(frozenset(inline))
+        return numba.njit(cache=True, parallel=parallel, error_model="numpy", inline=how)(f)
 
     return wrap if fn is None else wrap(fn)
+
+
+def _into(callers: frozenset[str]) -> Callable[[Any, Any, Any], bool]:
+    """numba's inlining cost model: inline into the functions named ``callers`` only."""
+    def model(expr: Any, caller_ir: Any, callee_ir: Any) -> bool:
+        return bool(caller_ir.func_id.func_qualname in callers)
+
+    return model
 
 
 def entry_point(disp: Any, *args: Any) -> Callable[..., Any]:

@@ -30,7 +30,7 @@ from ._jit import kernel
 from .rotation import mul, r3
 
 
-@kernel(inline=True)
+@kernel(inline=("batch", "batch_parallel", "tcp_one"))
 def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
                jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> None:
     """Configuration ``q[i]`` of ``q`` (M, dof) into entry ``o`` of each wanted output.

@@ -347,3 +347,73 @@ def lm_step(jac: np.ndarray, e: np.ndarray, x: np.ndarray, lam: float, lo: np.nd
     for i in range(n):
         v = x[i] + (w[i] if viol[i] else dx[i])
         dx[i] = min(max(v, lo[i]), hi[i]) - x[i]
+
+
+# -- Gauss-Newton polish of a near-exact candidate ------------------------------------------
+
+
+@kernel
+def polish_scratch(dof: int, nf: int) -> tuple[np.ndarray, ...]:
+    """Work arrays of :func:`polish` for ``dof`` joints of which ``nf`` move."""
+    return (np.empty((1, dof)), np.empty((1, 4, 4)), np.empty((1, 6, dof)), np.empty(6),
+            np.empty((6, nf)), np.empty(nf), np.full(nf, -np.inf), np.full(nf, np.inf),
+            np.empty((nf, nf)), np.empty(nf), np.empty((nf, nf)), np.empty(nf),
+            np.empty(nf), np.empty(dof))
+
+
+@kernel
+def polish(model: np.ndarray, free: np.ndarray, target: np.ndarray, q: np.ndarray,
+           steps: int, stop_p: float, stop_r: float, window: float, monotone: bool,
+           sc: tuple[np.ndarray, ...]) -> tuple[float, float, bool]:
+    """Up to ``steps`` Gauss-Newton steps ``(J^T J + 1e-14 I) dx = J^T e`` on the joints
+    ``free`` of ``q`` (dof,) (updated in place; the others kept) towards ``target``
+    (4, 4), while the position / orientation errors are above ``stop_p`` (m) or ``stop_r``
+    (rad) and both below ``window``; with ``monotone`` a step is kept only when it lowers
+    ``pe + ae`` (else the polish ends). Returns the errors of the ``q`` left and whether it
+    moved. ``sc``: :func:`polish_scratch`. The one Newton step of the closed forms, the
+    redundant hold and the search."""
+    qfull, pose, j6, e, jac, x = sc[0], sc[1], sc[2], sc[3], sc[4], sc[5]
+    lo, hi, h, g, a, w, dx, trial = sc[6], sc[7], sc[8], sc[9], sc[10], sc[11], sc[12], sc[13]
+    nf = free.shape[0]
+    for k in range(q.shape[0]):
+        qfull[0, k] = q[k]
+    for c in range(nf):
+        x[c] = q[free[c]]
+    pe, ae, _ = residual(x, target, 0, model, free, qfull, pose, j6, e, jac)
+    moved = False
+    for _ in range(steps):
+        if (pe <= stop_p and ae <= stop_r) or not (pe < window and ae < window):
+            break
+        lm_step(jac, e, x, 1e-14, lo, hi, 0.0, x, math.inf, h, g, a, w, dx)
+        for c in range(nf):
+            trial[c] = x[c] + dx[c]
+        pn, an, _ = residual(trial, target, 0, model, free, qfull, pose, j6, e, jac)
+        if monotone and not pn + an < pe + ae:
+            break  # rejected: the next step would be this one again
+        for c in range(nf):
+            x[c] = trial[c]
+            q[free[c]] = trial[c]
+        pe, ae = pn, an
+        moved = True
+    return pe, ae, moved
+
+
+@kernel
+def polish_rows(model: np.ndarray, held: int, q: np.ndarray, targets: np.ndarray,
+                steps: int, window: float, out: np.ndarray) -> None:
+    """:func:`polish` of each row of ``q`` (M, dof) against ``targets`` (M, 4, 4) into
+    ``out`` (M, dof): every joint but ``held`` (-1: none) moves, up to ``steps`` steps
+    while both errors are within ``window`` and either is above 1e-16."""
+    dof = q.shape[1]
+    nf = dof - (1 if 0 <= held < dof else 0)
+    free = np.empty(nf, dtype=np.int64)
+    c = 0
+    for k in range(dof):
+        if k != held:
+            free[c] = k
+            c += 1
+    sc = polish_scratch(dof, nf)
+    for i in range(q.shape[0]):
+        for k in range(dof):
+            out[i, k] = q[i, k]
+        polish(model, free, targets[i], out[i], steps, 1e-16, 1e-16, window, False, sc)

@@ -16,7 +16,7 @@ from ._jit import kernel
 from .fk import chain_pass
 
 
-@kernel(inline=True)
+@kernel
 def measure_row(q: np.ndarray, i: int, t: np.ndarray, model: np.ndarray, limits: np.ndarray,
                 mode: int, pose: np.ndarray) -> tuple[float, float, bool]:
     """Position error (m), orientation error (rad: the angle of ``R(q)^T R_target`` for

@@ -30,7 +30,7 @@ import numpy as np
 from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
-from ...kernels.lm import chol_solve
+from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import measure_row, pose_ok
 from ...kernels.rotation import Mat, log
 from .dispatch import KINDS
@@ -66,62 +66,20 @@ def _errors(pose: np.ndarray, t: np.ndarray, i: int) -> tuple[float, float]:
     return math.sqrt(ex * ex + ey * ey + ez * ez), log(_relative(pose, t, i))[3]
 
 
-@kernel(inline=True)
+@kernel
 def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.ndarray,
              jac: np.ndarray, pts: np.ndarray, rots: np.ndarray) -> tuple[float, float]:
     chain_pass(q, 0, model, 0, pose, jac, pts, rots, pts)
     return _errors(pose, t, i)
 
 
-@kernel(inline=True)
+@kernel
 def _to_source(theta: np.ndarray, i: int, s: int, ref: np.ndarray, ri: int, off: np.ndarray,
                sign: np.ndarray, lo: np.ndarray, hi: np.ndarray, rotary: np.ndarray,
                out: np.ndarray) -> None:
     for j in range(out.shape[1]):
         v = (theta[i, s, j] - off[j]) * sign[j]
         out[0, j] = wrap(v, ref[ri, j], lo[j], hi[j]) if rotary[j] else v
-
-
-@kernel(inline=True)
-def _gauss_newton(cur: np.ndarray, model: np.ndarray, targets: np.ndarray, i: int,
-                  steps: int, ptol: float, rtol: float, pe: float, ae: float,
-                  pose: np.ndarray, jac: np.ndarray, trial: np.ndarray, hess: np.ndarray,
-                  rhs: np.ndarray, step: np.ndarray, e: np.ndarray, nojac: np.ndarray,
-                  nopts: np.ndarray, norots: np.ndarray) -> tuple[float, float, bool]:
-    """Up to ``steps`` damped Gauss-Newton steps ``(J^T J + 1e-14 I) dq = J^T e`` on
-    ``cur`` (1, dof) towards ``targets[i]``, each kept only when it lowers the error, until
-    within half the tolerances: the errors of ``cur`` and whether it moved."""
-    dof = cur.shape[1]
-    moved = False
-    for _ in range(steps):
-        if pe <= 0.5 * ptol and ae <= 0.5 * rtol:
-            break
-        chain_pass(cur, 0, model, 0, pose, jac, nopts, norots, nopts)
-        for a in range(3):
-            e[a] = targets[i, a, 3] - pose[0, a, 3]
-        e[3], e[4], e[5], _ = log(_relative(pose, targets, i))
-        for a in range(dof):
-            acc = 0.0
-            for k in range(6):
-                acc += jac[0, k, a] * e[k]
-            rhs[a] = acc
-            for b in range(a, dof):  # J^T J is symmetric: the upper half, mirrored
-                acc = 0.0
-                for k in range(6):
-                    acc += jac[0, k, a] * jac[0, k, b]
-                hess[a, b] = acc + (1e-14 if a == b else 0.0)
-                hess[b, a] = hess[a, b]
-        chol_solve(hess, rhs, dof, step)
-        for j in range(dof):
-            trial[0, j] = cur[0, j] + step[j]
-        pn, an = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
-        if not pn + an < pe + ae:
-            break  # rejected: the next step would be this one again
-        for j in range(dof):
-            cur[0, j] = trial[0, j]
-        pe, ae = pn, an
-        moved = True
-    return pe, ae, moved
 
 
 @kernel
@@ -164,13 +122,10 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     trial = np.empty((1, dof))
     pose = np.empty((1, 4, 4))
     nojac = np.empty((1, 0, 0))
-    jac = np.empty((1, 6, dof))
     nopts = np.empty((1, 0, 3))
     norots = np.empty((1, 0, 3, 3))
-    hess = np.empty((dof, dof))
-    rhs = np.empty(dof)
-    step = np.empty(dof)
-    e = np.empty(6)
+    free = np.arange(dof)
+    sc = polish_scratch(dof, dof)
     for i in range(n):
         ri = min(i, ref.shape[0] - 1)
         for s in range(8):
@@ -184,9 +139,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                 # First one Gauss-Newton step: a root off by the float noise of the closed
                 # form or by the table's model mismatch (axes meeting within 1e-9 m, not
                 # exactly) converges quadratically, at the cost of one FK with Jacobian.
-                pe, ae, moved = _gauss_newton(cur, model, targets, i, 1, ptol, rtol, pe, ae,
-                                              pose, jac, trial, hess, rhs, step, e, nojac,
-                                              nopts, norots)
+                pe, ae, moved = polish(model, free, targets[i], cur[0], 1, 0.5 * ptol,
+                                       0.5 * rtol, np.inf, True, sc)
                 if pe > 0.5 * ptol or ae > 0.5 * rtol:
                     # Still above (near a singular pose): the closed form of the branch
                     # for the compensated target T1 = A T*, A = R* R^T,
@@ -218,9 +172,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                             cur[0, j] = trial[0, j]
                         pe, ae = pc, ac
                         moved = True
-                    pe, ae, more = _gauss_newton(cur, model, targets, i, iterations, ptol,
-                                                 rtol, pe, ae, pose, jac, trial, hess, rhs,
-                                                 step, e, nojac, nopts, norots)
+                    pe, ae, more = polish(model, free, targets[i], cur[0], iterations,
+                                          0.5 * ptol, 0.5 * rtol, np.inf, True, sc)
                     moved = moved or more
             ok = True
             if moved:

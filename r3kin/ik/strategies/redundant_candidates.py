@@ -18,11 +18,12 @@ from numpy.typing import NDArray
 
 from ... import kernels
 from ...chain import per_chain
+from ...kernels.lm import polish_rows
 from .. import seed_library
 from ..dispatch import DEFAULT_ORIENTATION_TOL, DEFAULT_POSITION_TOL
 from ..limits import wrap_into_limits
 from ..reduction import reduction
-from .redundant_check import newton_batch, verify_batch
+from .redundant_check import NEWTON_STEPS, verify_batch
 from .redundant_hold import closed_form
 
 if TYPE_CHECKING:
@@ -42,14 +43,14 @@ def newton(robot: Robot, q: Array, targets: Array) -> Array:
     six free
     joints of the rows of ``q`` (M, dof) whose error is within 1e-3 of their targets
     (M, 4, 4); the held joint keeps its value
-    (:func:`r3kin.ik.strategies.redundant_check.newton_batch`)."""
+    (:func:`r3kin.kernels.lm.polish_rows`)."""
     red = reduction(robot)
     assert red is not None
     f64 = np.ascontiguousarray
     out = np.empty((q.shape[0], robot.dof))
-    kernel: Any = newton_batch  # a compiled dispatcher
+    kernel: Any = polish_rows  # a compiled dispatcher
     kernel(f64(robot.chain.model), red.joint, f64(q, dtype=float), f64(targets, dtype=float),
-           out)
+           NEWTON_STEPS, 1e-3, out)
     return out
 
 

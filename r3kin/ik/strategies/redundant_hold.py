@@ -32,13 +32,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...chain import per_chain
+from ...kernels.lm import polish_scratch
 from ...kernels.seeds import nearest
 from .. import families, seed_library
 from ..families._wrist import ANY
 from ..families.held import held_row
 from ..families.held import scratch as held_scratch
 from ..reduction import Reduction, reduction
-from .redundant_check import free_joints, inside, scratch, verified, wrap_free
+from .redundant_check import free_joints, inside, verified, wrap_free
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
@@ -177,7 +178,7 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
     model = v[18]
     lo, hi, lib, lib_q = v[8], v[9], v[12], v[16]
     j = ints[2]
-    ws = (free_joints(7, j), scratch(7, 6), held_scratch(v[1]), np.empty((4, 8, 7)),
+    ws = (free_joints(7, j), polish_scratch(7, 6), held_scratch(v[1]), np.empty((4, 8, 7)),
           np.empty((4, 8), dtype=np.bool_), np.empty(32), np.empty(7))
     seeds = np.empty((SEEDS, 7))
     nbest = np.empty(SEEDS)

@@ -32,11 +32,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ... import kernels, kinematics
-from ...chain import Chain, per_chain
+from ... import kernels
+from ...chain import per_chain
 from ...coupling import has_coupling
 from ...geometry import common_normal, line_meet
-from ...rotation import rotation_log
+from ...kernels.lm import polish_rows
 from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -203,36 +203,13 @@ def _errors(robot: Robot, q: Array, targets: Array) -> tuple[Array, Array]:
 
 
 def _newton(robot: Robot, q: Array, targets: Array) -> Array:
-    """Up to :data:`NEWTON_STEPS` Gauss-Newton steps on rows within 1e-4 of their targets."""
-    return _gauss_newton(robot.chain, q, targets, NEWTON_STEPS, window=1e-4,
-                                above=1e-16)
-
-
-def _gauss_newton(chain: Chain, q: Array, targets: Array, steps: int, *, window: float,
-                 above: float, free: Array | None = None) -> Array:
-    """Up to ``steps`` undamped Gauss-Newton steps on the pose error of the rows of ``q``
-    (M, dof) against ``targets`` (M, 4, 4), each step on the rows whose error (largest
-    component, m or rad) is below ``window`` and above ``above``; only the joints ``free``
-    (indices; default all) move. For making near-exact closed-form candidates exact."""
-    cols = np.arange(q.shape[1]) if free is None else free
-    q = q.copy()
-    rows = np.arange(q.shape[0])
-    for _ in range(steps):
-        if rows.size == 0:
-            break
-        p, r, j = kinematics.pose_jacobian(chain, np.ascontiguousarray(q[rows]), jac=True)
-        assert j is not None
-        e = np.concatenate([targets[rows, :3, 3] - p,
-                            rotation_log(targets[rows, :3, :3] @ np.swapaxes(r, 1, 2))[0]], axis=1)
-        size = np.max(np.abs(e), axis=1)
-        near = (size < window) & (size > above)
-        rows, e, j = rows[near], e[near], j[near][:, :, cols]
-        if rows.size == 0:
-            break
-        jt = np.swapaxes(j, 1, 2)
-        step = np.linalg.solve(jt @ j + 1e-14 * np.eye(cols.size), jt @ e[:, :, None])
-        q[rows[:, None], cols] += step[..., 0]
-    return q
+    """Up to :data:`NEWTON_STEPS` Gauss-Newton steps (:func:`r3kin.kernels.lm.polish_rows`,
+    every joint free) on the rows of ``q`` (M, 6) within 1e-4 of their targets
+    (M, 4, 4)."""
+    out = np.empty(q.shape)
+    polish_rows(robot.chain.model, -1, np.ascontiguousarray(q, dtype=float),
+                np.ascontiguousarray(targets, dtype=float), NEWTON_STEPS, 1e-4, out)
+    return out
 
 
 # ---------------------------------------------------------------------------------------
