@@ -8,6 +8,7 @@ or the ``auto`` order, and leaves the verdict to :func:`r3kin.ik.verdict.verdict
 from __future__ import annotations
 
 import importlib
+import math
 import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
@@ -105,11 +106,14 @@ class Strategy:
         (besides the common ``mode``, ``position_tol``, ``orientation_tol``); anything else
         is refused with ``TypeError`` before the strategy runs (:mod:`r3kin.ik.options`).
     all_options : further options of ``all_solutions`` / ``all_batch`` only.
-    quick : optional ``(robot, target, position_tol, orientation_tol) -> IKResult | None``,
-        the whole :meth:`Robot.ik` of one C-contiguous float pose ``(4, 4)`` (mode
-        ``pose``, no ``q0``, no options) with its verdict — exactly what ``solve`` + the
-        verdict would give — or None to take the general path (it then runs in full, so
-        errors and fallbacks are the general path's).
+    quick : optional ``(robot, target, q0, position_tol, orientation_tol) -> IKResult |
+        None``, the whole :meth:`Robot.ik` of one C-contiguous float pose ``(4, 4)`` (mode
+        ``pose``, no options; ``q0`` None or a C-contiguous float array ``(dof,)``, not
+        yet checked for finite values) with its verdict — exactly what ``solve`` + the
+        verdict would give, built by :func:`r3kin.ik.verdict.quick_result` — or None to
+        take the general path (it then runs in full, so errors and fallbacks are the
+        general path's). A failed result is taken only when the strategy is the whole
+        request (no later strategy of the auto order to try).
     quick_all : likewise for :meth:`Robot.ik_all` of one pose (``list[IKResult]``).
     fallback : the strategy that solves what this one leaves (its output's ``unsolved``):
         the dispatcher runs it on those targets, marks them as its answers and accepts its
@@ -157,17 +161,33 @@ def register(strategy: Strategy) -> Strategy:
     return strategy
 
 
-def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: Any) -> bool:
+def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: Any,
+                  q0: Any = None) -> bool:
     """Whether a request may take a strategy's ``quick`` path: one C-contiguous, writeable,
     aligned float64 pose array ``(4, 4)`` (its values are checked by the compiled path),
-    mode ``pose`` and two float tolerances >= 0 (what the general checks accept at once)."""
+    mode ``pose``, two float tolerances >= 0 (what the general checks accept at once) and
+    ``q0`` None or a float64 array ``(k,)`` of the same layout (its length and values are
+    the quick path's to check)."""
     if not (type(target) is np.ndarray and target.shape == (4, 4) and target.dtype is _F64
             and isinstance(mode, str) and mode == "pose"
             and type(position_tol) is float and position_tol >= 0.0
             and type(orientation_tol) is float and orientation_tol >= 0.0):
         return False
     flags = target.flags  # the layout compiled quick paths are called with directly
+    if not (flags.c_contiguous and flags.writeable and flags.aligned):
+        return False
+    if q0 is None:
+        return True
+    if not (type(q0) is np.ndarray and q0.ndim == 1 and q0.dtype is _F64):
+        return False
+    flags = q0.flags
     return bool(flags.c_contiguous and flags.writeable and flags.aligned)
+
+
+def quick_q0(q0: Array | None, dof: int) -> bool:
+    """Whether a ``q0`` :func:`quick_request` admitted fits a quick path: None, or
+    ``(dof,)`` with finite values (anything else: the general path names the error)."""
+    return q0 is None or (q0.shape[0] == dof and all(map(math.isfinite, q0.tolist())))
 
 
 _F64 = np.dtype(np.float64)
@@ -289,13 +309,13 @@ def solve(
     strategy name. An empty batch ``(0, 4, 4)`` gives an empty result; a table without
     joints gives the verdict of its one fixed pose (strategy ``"none"``).
     """
-    if not options and q0 is None and quick_request(target, mode, position_tol,
-                                                    orientation_tol):
+    if not options and quick_request(target, mode, position_tol, orientation_tol, q0):
         strat = quick_strategy(robot, strategy, "quick")
         if strat is not None:
             assert strat.quick is not None
-            res = strat.quick(robot, target, position_tol, orientation_tol)
-            if res is not None:
+            res = strat.quick(robot, target, q0, position_tol, orientation_tol)
+            # a failure is the answer only when no later strategy would be tried
+            if res is not None and (res.success or len(chain_of(robot, strategy)) == 1):
                 return res
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol)

@@ -273,7 +273,7 @@ def _verdict_measured(name: str, robot: Robot, out: SolverOutput, ptol: float,
     q = np.asarray(out.q, dtype=float)
     assert out.measured is not None
     p, a = out.measured
-    lo, hi = _limit_lists(robot)
+    lo, hi = limit_lists(robot)
     ql = q.tolist()
     inside = all(map(operator.le, lo, ql)) and all(map(operator.le, ql, hi))
     ok = p <= ptol and a <= rtol and inside
@@ -298,7 +298,18 @@ def new_result(q: Array, ok: bool, p: float, a: float, iterations: int, name: st
     return res
 
 
-def _limit_lists(robot: Robot) -> tuple[list[float], list[float]]:
+def quick_result(q: Array, p: float, a: float, inside: bool, iterations: int, name: str,
+                 raw: str, info: dict[str, Any], ptol: float, rtol: float) -> IKResult:
+    """The verdict of one finite ``q`` (dof,) whose FK errors ``p`` (m), ``a`` (rad) and
+    limit test ``inside`` a strategy's compiled quick path measured: the tolerances
+    applied and the reason ``raw`` corrected as :func:`verdict` does (the same fields, bit
+    for bit). The one result builder of every ``Strategy.quick``."""
+    ok = p <= ptol and a <= rtol and inside
+    return new_result(q, ok, p, a, iterations, name,
+                      _reasons(raw, ok, p, a, inside, ptol, rtol), inside, info)
+
+
+def limit_lists(robot: Robot) -> tuple[list[float], list[float]]:
     """``robot.limits`` as two lists of floats (cached by the identity of the limits
     array, which ``Robot`` caches)."""
     lim = robot.limits

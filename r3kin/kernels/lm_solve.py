@@ -37,6 +37,7 @@ import numpy as np
 from ._jit import kernel
 from .fk import chain_pass
 from .lm import LAMBDA0, LAMBDA_MAX, LAMBDA_MIN, lm_step, residual, sigma_min
+from .measure import finite_rows, measure_row
 from .seeds import lib_value, nearest, target_key, uniforms
 
 STALL_WINDOW = 5
@@ -357,3 +358,28 @@ def solve_batch_parallel(targets: np.ndarray, q0: np.ndarray, model: np.ndarray,
         for t in range(c, n, shares):
             solve_target(targets, t, q0[min(t, q0.shape[0] - 1)], has_q0, model, plan,
                          lib, out, ws)
+
+
+@kernel
+def solve_one(target: np.ndarray, model: np.ndarray, plan: np.ndarray, lib: np.ndarray,
+              limits: np.ndarray, out: np.ndarray) -> tuple[bool, bool]:
+    """:func:`solve_batch` of one target ``t`` (4, 4) without ``q0`` into ``out``
+    (1, dof + 8), with the verdict's measurements of the ``q`` returned: whether it is
+    within ``limits`` (dof, 2) and finite. For a target out of reach (status -1, not
+    tried) the position and orientation errors in ``out`` are FK's of that ``q``
+    (:func:`r3kin.kernels.measure.measure_row`, the verdict's own measurement)."""
+    targets = target.reshape((1, 4, 4))
+    solve_batch(targets, np.empty((1, 0)), model, plan, lib, out)
+    dof = out.shape[1] - OUT
+    q = out[:, :dof]
+    if finite_rows(q):
+        return False, False
+    if out[0, dof + O_STATUS] == -1.0:
+        pe, ae, inside = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
+        out[0, dof + O_PE] = pe
+        out[0, dof + O_AE] = ae
+        return inside, True
+    for j in range(dof):
+        if not (limits[j, 0] <= q[0, j] <= limits[j, 1]):
+            return False, True
+    return True, True

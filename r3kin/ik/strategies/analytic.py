@@ -54,7 +54,7 @@ from ..families import BRANCHES, candidates
 from ..families.structure import DUPLICATE_TOL, Structure, family_of, structure
 from ..options import Option
 from ..result import IKResult
-from ..verdict import MAX_COORDINATE, new_result, strategy_name
+from ..verdict import MAX_COORDINATE, quick_result, strategy_name
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
@@ -171,13 +171,15 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     return res
 
 
-def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol: float
-              ) -> IKResult | None:
+def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+              orientation_tol: float) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: the first converged branch within the limits and its FK verdict in one
     compiled call (:func:`r3kin.ik.families.candidates.first_one`), the result
     :func:`solve_one` + the verdict give. None when the general path must run (no branch
-    qualifies: the numeric fallback; an invalid target: the error)."""
+    qualifies: the numeric fallback; an invalid target, a ``q0``: the general path)."""
+    if q0 is not None:
+        return None
     s = _setup(robot)
     q = np.empty(s.joint.shape[1])
     args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, q)
@@ -187,8 +189,8 @@ def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol:
     slot, pe, ae, inside = run(*args)
     if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
         return None
-    return new_result(q, True, pe, ae, 0, _NAME, "converged", True,
-                      {"silhouette": _LABELS[slot]})
+    return quick_result(q, pe, ae, True, 0, _NAME, "converged",
+                        {"silhouette": _LABELS[slot]}, position_tol, orientation_tol)
 
 
 def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,

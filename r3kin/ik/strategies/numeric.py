@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from ... import kernels, kinematics
 from ...kernels import lm as _lm
 from ...kernels import lm_solve as _ls
+from ...kernels._jit import entry_point
 from .. import seed_library
 from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
@@ -44,7 +45,9 @@ from ..dispatch import (
     register,
 )
 from ..options import Option
+from ..result import IKResult
 from ..seed_library import LIBRARY_INSET as LIBRARY_INSET
+from ..verdict import quick_result, strategy_name
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
@@ -389,6 +392,47 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
                         and n_tried else None)
 
 
+def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+              orientation_tol: float) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4) with ``strategy=
+    "numeric"`` (or auto, numeric first), default options, no ``q0``: one compiled call
+    (:func:`r3kin.kernels.lm_solve.solve_one`: the solve with N = 1 and the verdict's
+    measurements of the ``q`` returned) and the verdict — what :func:`solve_one` + the
+    verdict give. None for a ``q0`` or a non-finite answer (the general path)."""
+    if q0 is not None:
+        return None
+    t_start = time.perf_counter()
+    last: list[Any] = robot.chain.workspace.get(("numeric.quick",), list)
+    if last and last[0] == position_tol and last[1] == orientation_tol:
+        plan: _Plan = last[2]  # the plan of the previous quick request's tolerances
+    else:
+        plan = _plan(robot, False, {"mode": "pose", "position_tol": position_tol,
+                                    "orientation_tol": orientation_tol})
+        last[:] = (position_tol, orientation_tol, plan)
+    dof = plan.dof
+    model, limits = robot.chain.model, robot.limits
+    out = np.empty((1, dof + _ls.OUT))
+    run = _ENTRY.get("solve")
+    if run is None:
+        run = _ENTRY["solve"] = entry_point(_ls.solve_one, target, model, plan.par,
+                                            plan.lib, limits, out)
+    inside, finite = run(target, model, plan.par, plan.lib, limits, out)
+    if not finite:
+        return None  # the verdict's own case
+    row = out[0]
+    pe, ae, sig, status, iters, attempts = row[dof + 1:dof + 7].tolist()
+    reason = "converged" if status == 1.0 else _reason(
+        robot, row, True, plan, TIMEOUT_SINGLE + TIMEOUT_PER_TARGET, target)
+    info: dict[str, Any] = {"attempts": int(attempts), "time": time.perf_counter() - t_start,
+                            "sigma_min": sig, "near_singular": sig < SINGULAR_SIGMA}
+    return quick_result(row[:dof], pe, ae, inside, int(iters), _NAME, reason, info,
+                        position_tol, orientation_tol)
+
+
+_ENTRY: dict[str, Any] = {}
+_NAME = strategy_name("numeric")
+
+
 # ---------------------------------------------------------------------------------------
 # All solutions by multi-start (general chains) and by sampling the self-motion (7 axes)
 # ---------------------------------------------------------------------------------------
@@ -497,4 +541,5 @@ register(Strategy(
     all_solutions=all_solutions,
     options=OPTIONS,
     all_options=ALL_OPTIONS,
+    quick=quick_one,
 ))
