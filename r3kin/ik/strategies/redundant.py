@@ -83,6 +83,8 @@ from ..names import Redundancy
 from ..options import Option
 from ..reduction import Reduction
 from ..reduction import reduction as reduction  # public here too
+from ..result import IKResult
+from ..verdict import quick_result, strategy_name
 from .redundant_all import all_solutions, all_solutions_batch
 from .redundant_candidates import STEP as STEP
 from .redundant_candidates import candidates as candidates
@@ -90,6 +92,7 @@ from .redundant_candidates import grid as grid
 from .redundant_candidates import window as window
 from .redundant_hold import closed_form as closed_form
 from .redundant_hold import hold
+from .redundant_hold import quick as hold_quick
 from .redundant_modes import nearest_mode, ratio_mode
 
 if TYPE_CHECKING:
@@ -244,6 +247,26 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
                         info=info, solver=solver_of(out, 0), unsolved=unsolved_of(out, 0))
 
 
+def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+              orientation_tol: float) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options, no
+    ``q0``: the hold and the FK verdict of its answer in one compiled call
+    (:func:`r3kin.ik.strategies.redundant_hold.quick`), what :func:`solve_one` + the
+    verdict give. None when no branch qualifies (numeric's fallback) or with a ``q0``."""
+    if q0 is not None:
+        return None
+    b, pe, ae, within, q = hold_quick(robot, target, STEP, position_tol, orientation_tol)
+    if b < 0:
+        return None
+    red, name = _about(robot)
+    return quick_result(q, pe, ae, within, 0, _NAME, "converged",
+                        {"silhouette": red.labels[b], "held": name}, position_tol,
+                        orientation_tol)
+
+
+_NAME = strategy_name("redundant")
+
+
 def _applies(robot: Robot) -> bool:
     return reduction(robot) is not None
 
@@ -275,4 +298,5 @@ register(Strategy(
     all_batch=all_solutions_batch,
     options=OPTIONS,
     fallback="numeric",
+    quick=quick_one,
 ))

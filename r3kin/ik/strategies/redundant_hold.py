@@ -32,6 +32,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...chain import per_chain
+from ...kernels._jit import entry_point
+from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
 from .. import families, seed_library
 from ..families._wrist import ANY
@@ -284,6 +286,41 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
 
 
 _NO_Q0 = np.empty((0, 7))
+
+
+@numba.njit(cache=True)
+def _quick(geo, ints, target, step, ptol, rtol, limits, out):
+    """:func:`hold` of one target (4, 4) without ``q0`` into ``out`` (1, 8) and the
+    verdict's measurement of the ``q`` found: (branch (-1: none), position error (m),
+    orientation error (rad), within ``limits`` (dof, 2)) —
+    :func:`r3kin.kernels.measure.measure_row`, the verdict's own."""
+    _rows(geo, ints, target.reshape((1, 4, 4)), np.empty((0, 7)), math.nan, -1, step, ptol,
+          rtol, 0, 1, out)
+    branch = int(out[0, 7])
+    if branch < 0:
+        return branch, 0.0, 0.0, False
+    pe, ae, within = measure_row(out[:, :7], 0, target, _views(geo, ints)[18], limits, 0,
+                                 np.empty((1, 4, 4)))
+    return branch, pe, ae, within
+
+
+def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
+          ) -> tuple[int, float, float, bool, Array]:
+    """:func:`hold` of one C-contiguous float pose ``target`` (4, 4) without ``q0`` and the
+    FK verdict of its answer in one compiled call: (branch (-1: none), position error (m),
+    orientation error (rad), within the limits, ``q`` (7,))."""
+    geo, ints = _pack(robot)
+    out = np.empty((1, 8))
+    limits = robot.limits
+    run = _ENTRY.get("quick")
+    if run is None:
+        run = _ENTRY["quick"] = entry_point(_quick, geo, ints, target, step, ptol, rtol,
+                                            limits, out)
+    b, pe, ae, within = run(geo, ints, target, step, ptol, rtol, limits, out)
+    return b, pe, ae, within, out[0, :7]
+
+
+_ENTRY: dict[str, Any] = {}
 
 
 @numba.njit(cache=True)
