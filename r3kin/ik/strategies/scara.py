@@ -41,9 +41,12 @@ from ...geometry._vec import add, m3, mm, mv, scale, v3
 from ...geometry._vec import rot as rot3
 from ...geometry.turn_split import turn_split_one
 from ...kernels.limits import wrap
-from ..dispatch import SolverOutput, Strategy, register
+from ...kernels.measure import measure_row
+from ..dispatch import SolverOutput, Strategy, quick_q0, register
 from ..names import Ball, ScaraElbow
 from ..options import Option
+from ..result import IKResult
+from ..verdict import quick_result, strategy_name
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
@@ -189,18 +192,68 @@ def run(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "pose",
     _scara_kernel(np.ascontiguousarray(targets, dtype=float), ref, *args,
                   _MODES.get(mode, 1), elbows, balls, q0 is not None, q, code, dist,
                   pick)  # type: ignore[call-arg]
-    reasons = [_REASONS[c] if c < 2 else
-               (f"target out of reach (wrist axis {dist[i]:.6g} m from the shoulder "
-                f"axis; the arms reach {reach[0]:.6g} to {reach[1]:.6g} m)")
-               for i, c in enumerate(code.tolist())]
-    labels = [("left" if e > 0 else "right") + (("/ball+" if bb > 0 else "/ball-")
-                                                  if with_ball else "")
-              for e, bb in pick.tolist()]
+    reasons = [_reason(c, d, reach) for c, d in zip(code.tolist(), dist.tolist())]
+    labels = [_label(e, bb, with_ball) for e, bb in pick.tolist()]
     return SolverOutput(q=q, iterations=np.zeros(n, dtype=int), reason=reasons,
                         info={"silhouette": labels})
 
 
 _REASONS = ("converged", "tool tilt out of the ball joint's reach")
+
+
+def _reason(code: int, dist: float, reach: tuple[float, float]) -> str:
+    """The reason of the kernel's failure ``code`` (0: none; ``dist``: wrist axis to
+    shoulder axis, m)."""
+    if code < 2:
+        return _REASONS[code]
+    return (f"target out of reach (wrist axis {dist:.6g} m from the shoulder axis; the "
+            f"arms reach {reach[0]:.6g} to {reach[1]:.6g} m)")
+
+
+def _label(elbow: float, ball: float, with_ball: bool) -> str:
+    return ("left" if elbow > 0 else "right") + (
+        ("/ball+" if ball > 0 else "/ball-") if with_ball else "")
+
+
+@njit(cache=True)
+def _quick_kernel(target, ref, args, elbows, balls, has_q0, model, limits, q, pick):
+    """:func:`_scara_kernel` of one pose ``target`` (4, 4) (mode ``pose``; ``ref`` (1, dof),
+    ``args``: :func:`_kernel_args`) into ``q`` (1, dof) and ``pick`` (1, 2), and the
+    verdict's measurement of that ``q`` (:func:`r3kin.kernels.measure.measure_row`):
+    (code, distance, position error, orientation error, within limits)."""
+    code = np.empty(1, dtype=np.int64)
+    dist = np.empty(1)
+    _scara_kernel(target.reshape((1, 4, 4)), ref, *args, 0, elbows, balls, has_q0, q, code,
+                  dist, pick)
+    pe, ae, within = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
+    return code[0], dist[0], pe, ae, within
+
+
+def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+           orientation_tol: float, name: str, fixed: str | None) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose (4, 4) in mode ``pose``, default
+    options (``elbow`` ``fixed`` by the strategy), ``q0`` None or (dof,): one compiled call
+    and the verdict, what ``run`` + the verdict give (a failure too: the dispatcher takes
+    it only when no other strategy follows). None for a ``q0`` that is not finite."""
+    if not quick_q0(q0, robot.dof):
+        return None
+    args, reach = _kernel_args(robot)
+    st = structure(robot)
+    assert st is not None
+    with_ball = st.ball_joints.size == 2
+    dof = robot.dof
+    ref = np.zeros((1, dof)) if q0 is None else q0.reshape(1, dof)
+    q = np.empty((1, dof))
+    pick = np.empty((1, 2))
+    code, dist, pe, ae, within = _quick_kernel(
+        target, ref, args, _ELBOWS[fixed], _BOTH if with_ball else _BALLS[True],
+        q0 is not None, robot.chain.model, robot.limits, q, pick)
+    e, bb = pick[0].tolist()
+    if not (math.isfinite(pe) and math.isfinite(ae)):
+        return None  # a non-finite q: the verdict's own case
+    return quick_result(q[0], pe, ae, within, 0, name, _reason(code, dist, reach),
+                        {"silhouette": _label(e, bb, with_ball)}, position_tol,
+                        orientation_tol)
 
 
 @njit(cache=True)
@@ -330,7 +383,7 @@ def _applies(robot: Robot) -> bool:
     return structure(robot) is not None
 
 
-def _make(fixed: str | None) -> tuple[Any, Any]:
+def _make(name: str, fixed: str | None) -> tuple[Any, Any, Any]:
     def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
         if fixed is not None:
             opts["elbow"] = fixed
@@ -340,7 +393,12 @@ def _make(fixed: str | None) -> tuple[Any, Any]:
         out = batch(robot, target[None], None if q0 is None else np.asarray(q0)[None], **opts)
         return SolverOutput(q=out.q[0], iterations=0, reason=out.reason[0],
                             info={"silhouette": out.info["silhouette"][0]})
-    return one, batch
+
+    def quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+              orientation_tol: float) -> IKResult | None:
+        return _quick(robot, target, q0, position_tol, orientation_tol, label, fixed)
+    label = strategy_name(name)
+    return one, batch, quick
 
 
 #: The options of ``scara`` (``left`` / ``right`` fix the elbow and take only ``ball``).
@@ -354,8 +412,8 @@ for _name, _fixed, _prio, _desc in (
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),
     ("right", "right", None, "SCARA closed form, elbow right of the shoulder-wrist line"),
 ):
-    _one, _batch = _make(_fixed)
+    _one, _batch, _quick_one = _make(_name, _fixed)
     register(Strategy(name=_name, solve=_one, applies=_applies, batch=_batch, priority=_prio,
-                      description=_desc, all_solutions=all_solutions,
+                      description=_desc, all_solutions=all_solutions, quick=_quick_one,
                       options=OPTIONS if _fixed is None else {"ball": OPTIONS["ball"]}))
 
