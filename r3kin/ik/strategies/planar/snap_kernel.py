@@ -22,6 +22,7 @@ from numba import njit
 from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
 from ....kernels.limits import wrap
+from ....kernels.measure import measure_row
 from .semi_kernel import semi_catch
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
@@ -326,3 +327,22 @@ def to_source_batch(thetas, refs, sign, offset, rotary, lo, hi, q_out):
     for i in range(thetas.shape[0]):
         to_source_row(thetas[i], refs[i], sign, offset, rotary, lo, hi, q_out[i])
 
+
+
+@njit(cache=True)
+def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model, limits,
+              q, pts, code, rho, bits):
+    """:func:`solve_batch` of one pose ``target`` (4, 4) (``ref`` (1, dof), its NVO values
+    formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof), ``pts``
+    (1, 4, 2), ``code``, ``rho``, ``bits`` (1,), and the verdict's measurement of that
+    ``q`` (:func:`r3kin.kernels.measure.measure_row`): (position error, orientation error,
+    within ``limits``)."""
+    dof = ref.shape[1]
+    sign, offset = args[23], args[24]
+    theta_ref = np.empty((1, dof))
+    for j in range(dof):
+        theta_ref[0, j] = ref[0, j] * sign[j] + offset[j]
+    solve_batch(target.reshape((1, 4, 4)), ref, theta_ref, combos, groups, g_mode, g_value,
+                has_q0, *args, q, np.empty((1, dof)), pts, code, rho,
+                np.empty(1, dtype=np.int64), bits)
+    return measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))

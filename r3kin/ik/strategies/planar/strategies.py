@@ -16,9 +16,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ....chain import Array, per_chain
-from ...dispatch import SolverOutput, Strategy, register
+from ...dispatch import SolverOutput, Strategy, quick_q0, register
 from ...names import ArmElbow, Base, Wrist
 from ...options import Option
+from ...result import IKResult
+from ...verdict import quick_result, strategy_name
 from . import snap_kernel as K
 from .labels import _ang, label_table, link_angles, silhouette
 from .semi_kernel import silhouette_changed
@@ -333,14 +335,64 @@ def _single(out: SolverOutput) -> SolverOutput:
                         info=info)
 
 
-def _make(strategy: str) -> tuple[Any, Any]:
+def _make(strategy: str) -> tuple[Any, Any, Any]:
     def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
         return run(robot, targets, q0, strategy, **opts)
 
     def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
         return _single(run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
                            strategy, **opts))
-    return one, batch
+
+    def quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+              orientation_tol: float) -> IKResult | None:
+        return _quick(robot, target, q0, position_tol, orientation_tol, strategy)
+    return one, batch, quick
+
+
+def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+           orientation_tol: float, strategy: str | None) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose (4, 4) in mode ``pose`` with default
+    options and ``q0`` None or (dof,): the snap of ``strategy`` (None: ``parallel-plane``)
+    and the verdict of its ``q`` in one compiled call (:func:`.snap_kernel.quick_one`),
+    what ``run`` / ``_auto_batch`` + the verdict give (a failure too: the dispatcher takes
+    it only when no other strategy follows). None for a non-finite ``q0`` and for
+    semi-automatic with ``q0`` (its silhouette check: the general path)."""
+    if not quick_q0(q0, robot.dof) or (q0 is not None and strategy == "semi-automatic"):
+        return None
+    st = structure(robot)
+    assert st is not None
+    dof = robot.dof
+    combos, bounds = _combos(st, (strategy,) if strategy else _auto_shapes(robot), None,
+                             None, None)
+    ref = np.zeros((1, dof)) if q0 is None else q0.reshape(1, dof)
+    g_mode, g_value = 0, _G_ZERO
+    if strategy in ("parallel", "telescope"):
+        if q0 is None:
+            g_mode = 1  # G/H along the line C -> H'
+        else:
+            g_value = _g_angle(st, _theta_ref(robot, ref))
+            g_mode = 2 if strategy == "telescope" else 0
+    q = np.empty((1, dof))
+    pts = np.empty((1, 4, 2))
+    code = np.empty(1, dtype=np.int64)
+    rho = np.empty(1)
+    bits = np.empty(1, dtype=np.int64)
+    pe, ae, within = K.quick_one(target, ref, combos, bounds, g_mode, g_value,
+                                 q0 is not None, kernel_args(robot), robot.chain.model,
+                                 robot.limits, q, pts, code, rho, bits)
+    if not (math.isfinite(pe) and math.isfinite(ae)):
+        return None  # a non-finite q: the verdict's own case
+    reason = "converged" if code[0] == 0 else _reasons(
+        st, code, rho, pts, bool(combos[0, 0] == K.SEMI))[0]
+    info: dict[str, Any] = {"silhouette": _label_table(robot)[int(bits[0])]}
+    if strategy is not None:
+        p = pts[0]
+        info["points"] = {"C": p[0], "D": p[1], "G": p[2], "H'": p[3]}
+    return quick_result(q[0], pe, ae, within, 0, strategy_name(strategy or "parallel-plane"),
+                        reason, info, position_tol, orientation_tol)
+
+
+_G_ZERO = np.zeros(1)
 
 
 def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array | None = None,
@@ -417,7 +469,7 @@ _OPTIONS_OF.update({
 })
 
 for _name, _desc in _DESCRIPTIONS.items():
-    _one, _batch = _make(_name)
+    _one, _batch, _quick_one = _make(_name)
     register(Strategy(
         name=_name,
         solve=_one,
@@ -427,6 +479,7 @@ for _name, _desc in _DESCRIPTIONS.items():
         description=_desc,
         all_solutions=all_solutions if _name == "convex" else None,
         options=_OPTIONS_OF[_name],
+        quick=_quick_one,
     ))
 
 
@@ -494,4 +547,5 @@ register(Strategy(
                 "when given)",
     all_solutions=all_solutions,
     options=_SHAPE_OPTIONS,
+    quick=lambda robot, target, q0, ptol, rtol: _quick(robot, target, q0, ptol, rtol, None),
 ))
