@@ -331,13 +331,16 @@ def to_source_batch(thetas, refs, sign, offset, rotary, lo, hi, q_out):
 
 @njit(cache=True)
 def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model, limits,
-              q, pts, code, rho, bits):
+              q, pts):
     """:func:`solve_batch` of one pose ``target`` (4, 4) (``ref`` (1, dof), its NVO values
-    formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof), ``pts``
-    (1, 4, 2), ``code``, ``rho``, ``bits`` (1,), and the verdict's measurement of that
-    ``q`` (:func:`r3kin.kernels.measure.measure_row`): (position error, orientation error,
-    within ``limits``)."""
+    formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof) and ``pts``
+    (1, 4, 2), and the verdict's measurement of that ``q``
+    (:func:`r3kin.kernels.measure.measure_row`): (position error, orientation error, within
+    ``limits``, failure code, rho, label bits)."""
     dof = ref.shape[1]
+    code = np.empty(1, dtype=np.int64)
+    rho = np.empty(1)
+    bits = np.empty(1, dtype=np.int64)
     sign, offset = args[23], args[24]
     theta_ref = np.empty((1, dof))
     for j in range(dof):
@@ -345,4 +348,5 @@ def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model,
     solve_batch(target.reshape((1, 4, 4)), ref, theta_ref, combos, groups, g_mode, g_value,
                 has_q0, *args, q, np.empty((1, dof)), pts, code, rho,
                 np.empty(1, dtype=np.int64), bits)
-    return measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
+    pe, ae, within = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
+    return pe, ae, within, code[0], rho[0], bits[0]

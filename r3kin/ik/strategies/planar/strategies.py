@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ....chain import Array, per_chain
+from ....kernels._jit import entry_point
 from ...dispatch import SolverOutput, Strategy, quick_q0, register
 from ...names import ArmElbow, Base, Wrist
 from ...options import Option
@@ -359,37 +360,64 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
     semi-automatic with ``q0`` (its silhouette check: the general path)."""
     if not quick_q0(q0, robot.dof) or (q0 is not None and strategy == "semi-automatic"):
         return None
-    st = structure(robot)
-    assert st is not None
+    ws = robot.chain.workspace
+    try:
+        qs: _QuickSetup = ws.peek(("planar.quick", strategy))
+    except KeyError:
+        qs = ws.get(("planar.quick", strategy), lambda: _quick_setup(robot, strategy))
     dof = robot.dof
-    combos, bounds = _combos(st, (strategy,) if strategy else _auto_shapes(robot), None,
-                             None, None)
-    ref = np.zeros((1, dof)) if q0 is None else q0.reshape(1, dof)
-    g_mode, g_value = 0, _G_ZERO
-    if strategy in ("parallel", "telescope"):
-        if q0 is None:
-            g_mode = 1  # G/H along the line C -> H'
-        else:
-            g_value = _g_angle(st, _theta_ref(robot, ref))
-            g_mode = 2 if strategy == "telescope" else 0
+    ref = qs.zero if q0 is None else q0.reshape(1, dof)
+    g_mode, g_value = qs.g_mode, _G_ZERO
+    if q0 is not None and g_mode >= 0:  # parallel / telescope: G/H from q0
+        g_value = _g_angle(qs.st, _theta_ref(robot, ref))
+        g_mode = 2 if strategy == "telescope" else 0
     q = np.empty((1, dof))
     pts = np.empty((1, 4, 2))
-    code = np.empty(1, dtype=np.int64)
-    rho = np.empty(1)
-    bits = np.empty(1, dtype=np.int64)
-    pe, ae, within = K.quick_one(target, ref, combos, bounds, g_mode, g_value,
-                                 q0 is not None, kernel_args(robot), robot.chain.model,
-                                 robot.limits, q, pts, code, rho, bits)
+    args = (target, ref, qs.combos, qs.bounds, max(g_mode, 0), g_value, q0 is not None,
+            qs.kargs, qs.model, qs.limits, q, pts)
+    run = qs.entry
+    if run is None:  # the compiled entry for this chain's argument types (fixed per chain)
+        run = qs.entry = entry_point(K.quick_one, *args)
+    pe, ae, within, code, rho, bits = run(*args)
     if not (math.isfinite(pe) and math.isfinite(ae)):
         return None  # a non-finite q: the verdict's own case
-    reason = "converged" if code[0] == 0 else _reasons(
-        st, code, rho, pts, bool(combos[0, 0] == K.SEMI))[0]
-    info: dict[str, Any] = {"silhouette": _label_table(robot)[int(bits[0])]}
+    reason = "converged" if code == 0 else _reasons(
+        qs.st, np.array([code]), np.array([rho]), pts, qs.semi)[0]
+    info: dict[str, Any] = {"silhouette": qs.labels[bits]}
     if strategy is not None:
         p = pts[0]
         info["points"] = {"C": p[0], "D": p[1], "G": p[2], "H'": p[3]}
-    return quick_result(q[0], pe, ae, within, 0, strategy_name(strategy or "parallel-plane"),
-                        reason, info, position_tol, orientation_tol)
+    return quick_result(q[0], pe, ae, within, 0, qs.name, reason, info, position_tol,
+                        orientation_tol)
+
+
+@dataclass(eq=False)
+class _QuickSetup:
+    """Per chain and strategy (None: ``parallel-plane``), what :func:`_quick` passes."""
+
+    st: PlanarStructure
+    combos: Array
+    bounds: NDArray[np.int64]
+    g_mode: int  # -1: no G/H angle; else without q0
+    semi: bool
+    labels: list[str]
+    name: str
+    kargs: tuple[Any, ...]
+    model: Array
+    limits: Array
+    zero: Array
+    entry: Any = None
+
+
+def _quick_setup(robot: Robot, strategy: str | None) -> _QuickSetup:
+    st = structure(robot)
+    assert st is not None
+    combos, bounds = _combos(st, (strategy,) if strategy else _auto_shapes(robot), None,
+                             None, None)
+    return _QuickSetup(st, combos, bounds, 1 if strategy in ("parallel", "telescope") else -1,
+                       bool(combos[0, 0] == K.SEMI), _label_table(robot),
+                       strategy_name(strategy or "parallel-plane"), kernel_args(robot),
+                       robot.chain.model, robot.limits, np.zeros((1, robot.dof)))
 
 
 _G_ZERO = np.zeros(1)
