@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from ik_compare import same_result as _same_result
 from pin_reference import PinocchioFK, pose_errors, robot, sample_q
 
 from r3kin import NvoTable, Robot, Row
@@ -12,7 +13,6 @@ from r3kin.ik.families import BRANCHES
 from r3kin.ik.families.structure import closed_form
 from r3kin.ik.families.structure import structure as family_structure
 from r3kin.ik.limits import wrap_into_limits
-from r3kin.ik.result import IKResult
 from r3kin.ik.strategies import analytic, numeric
 from r3kin.kinematics import cascade_reference
 
@@ -338,14 +338,6 @@ def test_single_target_quick_path_equals_the_general_path(name: str) -> None:
             b1 = rob.ik(t, strategy="analytic", polish_iterations=2, **opts)
             assert _same_result(a1, b1) and (a1.success or k < 10)
             assert type(a1.success) is type(b1.success) is bool
-
-
-def _same_result(x: IKResult, y: IKResult) -> bool:
-    """Equal q, errors, verdict, reason and info (but numeric's wall-clock ``time``)."""
-    def fields(r: IKResult) -> dict[str, object]:
-        return {**r.__dict__, "q": None,
-                "info": {k: v for k, v in r.info.items() if k != "time"}}
-    return bool(np.array_equal(x.q, y.q)) and fields(x) == fields(y)
 
 
 @pytest.mark.parametrize("call", ["ik", "ik_all"])

@@ -224,7 +224,7 @@ def _quick_kernel(target, ref, args, elbows, balls, has_q0, model, limits, q, pi
     code = np.empty(1, dtype=np.int64)
     dist = np.empty(1)
     _scara_kernel(target.reshape((1, 4, 4)), ref, *args, 0, elbows, balls, has_q0, q, code,
-                  dist, pick)
+                  dist, pick)  # type: ignore[call-arg]
     pe, ae, within = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
     return code[0], dist[0], pe, ae, within
 

@@ -347,6 +347,6 @@ def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model,
         theta_ref[0, j] = ref[0, j] * sign[j] + offset[j]
     solve_batch(target.reshape((1, 4, 4)), ref, theta_ref, combos, groups, g_mode, g_value,
                 has_q0, *args, q, np.empty((1, dof)), pts, code, rho,
-                np.empty(1, dtype=np.int64), bits)
+                np.empty(1, dtype=np.int64), bits)  # type: ignore[call-arg]
     pe, ae, within = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
     return pe, ae, within, code[0], rho[0], bits[0]

@@ -1,0 +1,90 @@
+"""The quick single-target paths (``Strategy.quick``: one compiled call that solves and
+measures) give exactly the general path's result — q bit for bit, verdict, errors,
+reason, strategy, info — and their errors are Pinocchio's FK errors of the q returned.
+
+The general path is forced by naming an option at its default value; the quick functions
+are also called directly, so a quick path that silently declines (None) for a target the
+strategy solves itself fails the test.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from ik_compare import same_result
+from pin_reference import PinocchioFK, pose_errors, robot, sample_q
+
+from r3kin.ik import dispatch
+from r3kin.ik.strategies.redundant_candidates import STEP
+
+#: (robot, strategy (None: auto), an option of it at its default value, with q0)
+CASES: list[tuple[str, str | None, dict[str, Any], bool]] = [
+    ("ur5", "numeric", {"restarts": 200}, False),
+    ("ur5", "convex", {"polish_steps": 0}, False),
+    ("ur5", "semi-automatic", {"polish_steps": 0}, False),
+    ("panda", None, {"step": STEP}, False),
+    ("panda", "numeric", {"restarts": 200}, False),
+    ("xarm7", "redundant", {"step": STEP}, False),
+    ("kinova", "numeric", {"library": 4096}, False),
+    ("brodtmann-fig2", None, {"base": None}, False),
+    ("brodtmann-fig2", None, {"base": None}, True),
+    ("brodtmann-fig2", "concave", {"polish_steps": 0}, False),
+    ("brodtmann-fig2", "zigzag-a", {"polish_steps": 0}, True),
+    ("brodtmann-fig2", "parallel", {"elbow": None}, False),
+    ("brodtmann-fig2", "parallel", {"elbow": None}, True),
+    ("brodtmann-fig2", "telescope", {"elbow": None}, True),
+    ("brodtmann-fig3-scara", None, {"ball": None}, False),
+    ("brodtmann-fig3-scara", "scara", {"ball": None}, True),
+    ("brodtmann-fig3-scara", "left", {"ball": None}, False),
+]
+
+
+@pytest.mark.parametrize(("name", "strategy", "default", "with_q0"), CASES)
+def test_quick_path_equals_the_general_path(name: str, strategy: str | None,
+                                            default: dict[str, Any], with_q0: bool,
+                                            tmp_path: Path) -> None:
+    rob = robot(name)
+    if name == "kinova":
+        from r3kin.ik.strategies import numeric
+        assert default["library"] == numeric.LIBRARY_SIZE
+    q = sample_q(rob, 8, seed=5)
+    if name == "brodtmann-fig2":
+        q[:, 5] = 0.0  # the held wrist pitch: the snap's workspace without q0
+    targets = rob.fk(q)
+    targets[6:, :3, 3] *= 4.0  # out of reach
+    q0s = np.clip(q + 0.02, rob.limits[:, 0], rob.limits[:, 1]) if with_q0 else [None] * 8
+    first = dispatch.quick_strategy(rob, strategy, "quick")
+    assert first is not None and first.quick is not None
+    alone = len(dispatch.chain_of(rob, strategy)) == 1
+    pin = PinocchioFK.of_export(rob, tmp_path) if name.startswith("brodtmann") \
+        else PinocchioFK(rob)
+    quick_count = 0
+    for k, (t, q0) in enumerate(zip(targets, q0s)):
+        general = rob.ik(t, strategy=strategy, q0=q0, **default)
+        direct = first.quick(rob, t, q0, 1e-9, 1e-9)
+        assert same_result(rob.ik(t, strategy=strategy, q0=q0), general)
+        own = general.strategy == first.name
+        if direct is not None and (direct.success or alone):  # what the dispatcher takes
+            quick_count += 1
+            assert same_result(direct, general)
+            pe, ae = pose_errors(pin(direct.q[None]), t[None])
+            assert abs(pe[0] - direct.position_error) < 1e-12
+            assert abs(ae[0] - direct.orientation_error) < 1e-12
+        elif own and (general.success or alone):
+            pytest.fail(f"the quick path declined target {k} that {first.name} solved")
+        assert type(general.success) is bool
+    assert quick_count >= 4 + 2 * alone
+
+
+def test_quick_path_declines_bad_requests() -> None:
+    """A non-finite q0 or a q0 of the wrong length leaves the request to the general path,
+    which names the error."""
+    fig2 = robot("brodtmann-fig2")
+    t = fig2.fk(np.zeros(8))
+    with pytest.raises(ValueError, match="finite `q0`"):
+        fig2.ik(t, strategy="parallel", q0=np.full(8, np.nan))
+    with pytest.raises(ValueError, match="shape"):
+        fig2.ik(t, strategy="parallel", q0=np.zeros(7))
