@@ -305,8 +305,8 @@ def quick_result(q: Array, p: float, a: float, inside: bool, iterations: int, na
     applied and the reason ``raw`` corrected as :func:`verdict` does (the same fields, bit
     for bit). The one result builder of every ``Strategy.quick``."""
     ok = p <= ptol and a <= rtol and inside
-    return new_result(q, ok, p, a, iterations, name,
-                      _reasons(raw, ok, p, a, inside, ptol, rtol), inside, info)
+    reason = raw if ok and raw else _reasons(raw, ok, p, a, inside, ptol, rtol)
+    return new_result(q, ok, p, a, iterations, name, reason, inside, info)
 
 
 def limit_lists(robot: Robot) -> tuple[list[float], list[float]]:
