@@ -63,9 +63,11 @@ def test_quick_path_equals_the_general_path(name: str, strategy: str | None,
         else PinocchioFK(rob)
     quick_count = 0
     for k, (t, q0) in enumerate(zip(targets, q0s)):
-        general = rob.ik(t, strategy=strategy, q0=q0, **default)
-        direct = first.quick(rob, t, q0, 1e-9, 1e-9)
-        assert same_result(rob.ik(t, strategy=strategy, q0=q0), general)
+        tol = 1e-9 if k % 2 else 1e-12
+        opts = dict(position_tol=tol, orientation_tol=tol)
+        general = rob.ik(t, strategy=strategy, q0=q0, **opts, **default)
+        direct = first.quick(rob, t, q0, tol, tol)
+        assert same_result(rob.ik(t, strategy=strategy, q0=q0, **opts), general)
         own = general.strategy == first.name
         if direct is not None and (direct.success or alone):  # what the dispatcher takes
             quick_count += 1
