@@ -25,6 +25,7 @@ CASES: list[tuple[str, str | None, dict[str, Any], bool]] = [
     ("ur5", "numeric", {"restarts": 200}, False),
     ("ur5", "convex", {"polish_steps": 0}, False),
     ("ur5", "semi-automatic", {"polish_steps": 0}, False),
+    ("ur5", "semi-automatic", {"polish_steps": 0}, True),
     ("panda", None, {"step": STEP}, False),
     ("panda", "numeric", {"restarts": 200}, False),
     ("xarm7", "redundant", {"step": STEP}, False),
@@ -36,6 +37,7 @@ CASES: list[tuple[str, str | None, dict[str, Any], bool]] = [
     ("brodtmann-fig2", "parallel", {"elbow": None}, False),
     ("brodtmann-fig2", "parallel", {"elbow": None}, True),
     ("brodtmann-fig2", "telescope", {"elbow": None}, True),
+    ("brodtmann-fig2", "semi-automatic", {"elbow": None}, True),
     ("brodtmann-fig3-scara", None, {"ball": None}, False),
     ("brodtmann-fig3-scara", "scara", {"ball": None}, True),
     ("brodtmann-fig3-scara", "left", {"ball": None}, False),
@@ -79,6 +81,26 @@ def test_quick_path_equals_the_general_path(name: str, strategy: str | None,
             pytest.fail(f"the quick path declined target {k} that {first.name} solved")
         assert type(general.success) is bool
     assert quick_count >= 4 + 2 * alone
+
+
+@pytest.mark.parametrize("name", ["ur5", "brodtmann-fig2"])
+def test_quick_semi_automatic_refusals_equal_the_general_path(name: str) -> None:
+    """Semi-automatic from a q0 of another silhouette refuses (returns q0): the quick path
+    refuses the same targets with the same result."""
+    rob = robot(name)
+    rng = np.random.default_rng(3)
+    q = sample_q(rob, 24, seed=9)
+    q0s = np.clip(q + rng.normal(0.0, 0.6, q.shape), *rob.limits.T)
+    semi = dispatch.STRATEGIES["semi-automatic"]
+    assert semi.quick is not None
+    refused = 0
+    for t, q0 in zip(rob.fk(q), q0s):
+        quick = semi.quick(rob, t, q0, 1e-9, 1e-9)
+        general = rob.ik(t, strategy="semi-automatic", q0=q0, wrist=None)
+        assert quick is not None and same_result(quick, general)
+        assert same_result(rob.ik(t, strategy="semi-automatic", q0=q0), general)
+        refused += "change q0's silhouette" in quick.reason
+    assert refused >= 3
 
 
 def test_quick_path_declines_bad_requests() -> None:

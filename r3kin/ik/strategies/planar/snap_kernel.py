@@ -23,7 +23,7 @@ from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
 from ....kernels.limits import wrap
 from ....kernels.measure import measure_row
-from .semi_kernel import semi_catch
+from .semi_kernel import semi_catch, silhouette_changed
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
 #: Rows of ``pts``: C, D, G, H'.
@@ -331,12 +331,15 @@ def to_source_batch(thetas, refs, sign, offset, rotary, lo, hi, q_out):
 
 @njit(cache=True)
 def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model, limits,
-              q, pts):
+              keep, wr0, q, pts):
     """:func:`solve_batch` of one pose ``target`` (4, 4) (``ref`` (1, dof), its NVO values
     formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof) and ``pts``
-    (1, 4, 2), and the verdict's measurement of that ``q``
-    (:func:`r3kin.kernels.measure.measure_row`): (position error, orientation error, within
-    ``limits``, failure code, rho, label bits)."""
+    (1, 4, 2); with ``keep`` (semi-automatic from ``q0`` = ``ref``) a closed solution whose
+    silhouette differs from ``ref``'s (:func:`.semi_kernel.silhouette_changed`, wrist
+    reference angle ``wr0``) is refused: ``q`` is ``ref``. Returns the verdict's
+    measurement of ``q`` (:func:`r3kin.kernels.measure.measure_row`) — position error,
+    orientation error, within ``limits`` — the failure code, rho, the label bits and
+    whether ``keep`` refused the solution."""
     dof = ref.shape[1]
     code = np.empty(1, dtype=np.int64)
     rho = np.empty(1)
@@ -348,5 +351,17 @@ def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model,
     solve_batch(target.reshape((1, 4, 4)), ref, theta_ref, combos, groups, g_mode, g_value,
                 has_q0, *args, q, np.empty((1, dof)), pts, code, rho,
                 np.empty(1, dtype=np.int64), bits)  # type: ignore[call-arg]
+    refused = False
+    if keep and code[0] == 0:
+        theta_q = np.empty((1, dof))
+        for j in range(dof):
+            theta_q[0, j] = q[0, j] * sign[j] + offset[j]
+        bad = np.empty(1, dtype=np.bool_)
+        silhouette_changed(theta_q, theta_ref, args[15], args[16], args[17], args[18],
+                           args[19], args[20], args[13], wr0, bad)
+        if bad[0]:
+            refused = True
+            for j in range(dof):
+                q[0, j] = ref[0, j]
     pe, ae, within = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
-    return pe, ae, within, code[0], rho[0], bits[0]
+    return pe, ae, within, code[0], rho[0], bits[0], refused

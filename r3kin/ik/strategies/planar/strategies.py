@@ -305,19 +305,27 @@ def _keep_silhouette(robot: Robot, st: PlanarStructure, q: Array, ok: BoolArray,
                      keep: Array) -> tuple[Array, BoolArray, list[str]]:
     """Semi-automatic: refuse (return ``q0``) a solution whose branch signs differ from
     those of ``keep`` (default ``q0``) wherever ``keep`` is not on a singular value."""
-    k = float(st.w1 @ st.w2)
-    wr0 = math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
-                     float(st.p @ st.w2) - k * float(st.p @ st.w1))
     bad = np.empty(q.shape[0], dtype=np.bool_)
     args = kernel_args(robot)
     silhouette_changed(_theta_ref(robot, q), _theta_ref(robot, keep), args[15], args[16],
-                       args[17], args[18], args[19], args[20], st.w1_joint, wr0, bad)
+                       args[17], args[18], args[19], args[20], st.w1_joint, _wrist_zero(st),
+                       bad)
     bad &= ok
     q = np.where(bad[:, None], ref, q)
     for i in np.flatnonzero(bad):
-        reasons[i] = "reaching the target would change q0's silhouette (a joint crosses a " \
-                     "singular value)"
+        reasons[i] = _REFUSED
     return q, ok & ~bad, reasons
+
+
+_REFUSED = ("reaching the target would change q0's silhouette (a joint crosses a singular "
+            "value)")
+
+
+def _wrist_zero(st: PlanarStructure) -> float:
+    """The wrist's reference angle of the silhouette test (rad)."""
+    k = float(st.w1 @ st.w2)
+    return math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
+                      float(st.p @ st.w2) - k * float(st.p @ st.w1))
 
 
 def _applies_shape(n_catch: tuple[int, ...]) -> Any:
@@ -356,9 +364,8 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
     options and ``q0`` None or (dof,): the snap of ``strategy`` (None: ``parallel-plane``)
     and the verdict of its ``q`` in one compiled call (:func:`.snap_kernel.quick_one`),
     what ``run`` / ``_auto_batch`` + the verdict give (a failure too: the dispatcher takes
-    it only when no other strategy follows). None for a non-finite ``q0`` and for
-    semi-automatic with ``q0`` (its silhouette check: the general path)."""
-    if not quick_q0(q0, robot.dof) or (q0 is not None and strategy == "semi-automatic"):
+    it only when no other strategy follows). None for a non-finite ``q0``."""
+    if not quick_q0(q0, robot.dof):
         return None
     ws = robot.chain.workspace
     try:
@@ -374,15 +381,18 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
     q = np.empty((1, dof))
     pts = np.empty((1, 4, 2))
     args = (target, ref, qs.combos, qs.bounds, max(g_mode, 0), g_value, q0 is not None,
-            qs.kargs, qs.model, qs.limits, q, pts)
+            qs.kargs, qs.model, qs.limits, qs.keep and q0 is not None, qs.wr0, q, pts)
     run = qs.entry
     if run is None:  # the compiled entry for this chain's argument types (fixed per chain)
         run = qs.entry = entry_point(K.quick_one, *args)
-    pe, ae, within, code, rho, bits = run(*args)
+    pe, ae, within, code, rho, bits, refused = run(*args)
     if not (math.isfinite(pe) and math.isfinite(ae)):
         return None  # a non-finite q: the verdict's own case
-    reason = "converged" if code == 0 else _reasons(
-        qs.st, np.array([code]), np.array([rho]), pts, qs.semi)[0]
+    if refused:
+        reason = _REFUSED
+    else:
+        reason = "converged" if code == 0 else _reasons(
+            qs.st, np.array([code]), np.array([rho]), pts, qs.semi)[0]
     info: dict[str, Any] = {"silhouette": qs.labels[bits]}
     if strategy is not None:
         p = pts[0]
@@ -399,7 +409,9 @@ class _QuickSetup:
     combos: Array
     bounds: NDArray[np.int64]
     g_mode: int  # -1: no G/H angle; else without q0
-    semi: bool
+    semi: bool  # the semi-automatic catch (its reasons' words)
+    keep: bool  # semi-automatic: the silhouette test from q0
+    wr0: float  # the wrist's reference angle of that test
     labels: list[str]
     name: str
     kargs: tuple[Any, ...]
@@ -415,7 +427,8 @@ def _quick_setup(robot: Robot, strategy: str | None) -> _QuickSetup:
     combos, bounds = _combos(st, (strategy,) if strategy else _auto_shapes(robot), None,
                              None, None)
     return _QuickSetup(st, combos, bounds, 1 if strategy in ("parallel", "telescope") else -1,
-                       bool(combos[0, 0] == K.SEMI), _label_table(robot),
+                       bool(combos[0, 0] == K.SEMI), strategy == "semi-automatic",
+                       _wrist_zero(st), _label_table(robot),
                        strategy_name(strategy or "parallel-plane"), kernel_args(robot),
                        robot.chain.model, robot.limits, np.zeros((1, robot.dof)))
 
