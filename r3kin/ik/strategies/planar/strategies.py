@@ -16,9 +16,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ....chain import Array, per_chain
-from ...dispatch import SolverOutput, Strategy, register
+from ....kernels._jit import entry_point
+from ...dispatch import SolverOutput, Strategy, quick_q0, register
 from ...names import ArmElbow, Base, Wrist
 from ...options import Option
+from ...result import IKResult
+from ...verdict import quick_result, strategy_name
 from . import snap_kernel as K
 from .labels import _ang, label_table, link_angles, silhouette
 from .semi_kernel import silhouette_changed
@@ -302,19 +305,27 @@ def _keep_silhouette(robot: Robot, st: PlanarStructure, q: Array, ok: BoolArray,
                      keep: Array) -> tuple[Array, BoolArray, list[str]]:
     """Semi-automatic: refuse (return ``q0``) a solution whose branch signs differ from
     those of ``keep`` (default ``q0``) wherever ``keep`` is not on a singular value."""
-    k = float(st.w1 @ st.w2)
-    wr0 = math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
-                     float(st.p @ st.w2) - k * float(st.p @ st.w1))
     bad = np.empty(q.shape[0], dtype=np.bool_)
     args = kernel_args(robot)
     silhouette_changed(_theta_ref(robot, q), _theta_ref(robot, keep), args[15], args[16],
-                       args[17], args[18], args[19], args[20], st.w1_joint, wr0, bad)
+                       args[17], args[18], args[19], args[20], st.w1_joint, _wrist_zero(st),
+                       bad)
     bad &= ok
     q = np.where(bad[:, None], ref, q)
     for i in np.flatnonzero(bad):
-        reasons[i] = "reaching the target would change q0's silhouette (a joint crosses a " \
-                     "singular value)"
+        reasons[i] = _REFUSED
     return q, ok & ~bad, reasons
+
+
+_REFUSED = ("reaching the target would change q0's silhouette (a joint crosses a singular "
+            "value)")
+
+
+def _wrist_zero(st: PlanarStructure) -> float:
+    """The wrist's reference angle of the silhouette test (rad)."""
+    k = float(st.w1 @ st.w2)
+    return math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
+                      float(st.p @ st.w2) - k * float(st.p @ st.w1))
 
 
 def _applies_shape(n_catch: tuple[int, ...]) -> Any:
@@ -333,14 +344,96 @@ def _single(out: SolverOutput) -> SolverOutput:
                         info=info)
 
 
-def _make(strategy: str) -> tuple[Any, Any]:
+def _make(strategy: str) -> tuple[Any, Any, Any]:
     def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
         return run(robot, targets, q0, strategy, **opts)
 
     def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
         return _single(run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
                            strategy, **opts))
-    return one, batch
+
+    def quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+              orientation_tol: float) -> IKResult | None:
+        return _quick(robot, target, q0, position_tol, orientation_tol, strategy)
+    return one, batch, quick
+
+
+def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+           orientation_tol: float, strategy: str | None) -> IKResult | None:
+    """``Robot.ik`` of one C-contiguous float pose (4, 4) in mode ``pose`` with default
+    options and ``q0`` None or (dof,): the snap of ``strategy`` (None: ``parallel-plane``)
+    and the verdict of its ``q`` in one compiled call (:func:`.snap_kernel.quick_one`),
+    what ``run`` / ``_auto_batch`` + the verdict give (a failure too: the dispatcher takes
+    it only when no other strategy follows). None for a non-finite ``q0``."""
+    if not quick_q0(q0, robot.dof):
+        return None
+    ws = robot.chain.workspace
+    try:
+        qs: _QuickSetup = ws.peek(("planar.quick", strategy))
+    except KeyError:
+        qs = ws.get(("planar.quick", strategy), lambda: _quick_setup(robot, strategy))
+    dof = robot.dof
+    ref = qs.zero if q0 is None else q0.reshape(1, dof)
+    g_mode, g_value = qs.g_mode, _G_ZERO
+    if q0 is not None and g_mode >= 0:  # parallel / telescope: G/H from q0
+        g_value = _g_angle(qs.st, _theta_ref(robot, ref))
+        g_mode = 2 if strategy == "telescope" else 0
+    q = np.empty((1, dof))
+    pts = np.empty((1, 4, 2))
+    args = (target, ref, qs.combos, qs.bounds, max(g_mode, 0), g_value, q0 is not None,
+            qs.kargs, qs.model, qs.limits, qs.keep and q0 is not None, qs.wr0, q, pts)
+    run = qs.entry
+    if run is None:  # the compiled entry for this chain's argument types (fixed per chain)
+        run = qs.entry = entry_point(K.quick_one, *args)
+    pe, ae, within, code, rho, bits, refused = run(*args)
+    if not (math.isfinite(pe) and math.isfinite(ae)):
+        return None  # a non-finite q: the verdict's own case
+    if refused:
+        reason = _REFUSED
+    else:
+        reason = "converged" if code == 0 else _reasons(
+            qs.st, np.array([code]), np.array([rho]), pts, qs.semi)[0]
+    info: dict[str, Any] = {"silhouette": qs.labels[bits]}
+    if strategy is not None:
+        p = pts[0]
+        info["points"] = {"C": p[0], "D": p[1], "G": p[2], "H'": p[3]}
+    return quick_result(q[0], pe, ae, within, 0, qs.name, reason, info, position_tol,
+                        orientation_tol)
+
+
+@dataclass(eq=False)
+class _QuickSetup:
+    """Per chain and strategy (None: ``parallel-plane``), what :func:`_quick` passes."""
+
+    st: PlanarStructure
+    combos: Array
+    bounds: NDArray[np.int64]
+    g_mode: int  # -1: no G/H angle; else without q0
+    semi: bool  # the semi-automatic catch (its reasons' words)
+    keep: bool  # semi-automatic: the silhouette test from q0
+    wr0: float  # the wrist's reference angle of that test
+    labels: list[str]
+    name: str
+    kargs: tuple[Any, ...]
+    model: Array
+    limits: Array
+    zero: Array
+    entry: Any = None
+
+
+def _quick_setup(robot: Robot, strategy: str | None) -> _QuickSetup:
+    st = structure(robot)
+    assert st is not None
+    combos, bounds = _combos(st, (strategy,) if strategy else _auto_shapes(robot), None,
+                             None, None)
+    return _QuickSetup(st, combos, bounds, 1 if strategy in ("parallel", "telescope") else -1,
+                       bool(combos[0, 0] == K.SEMI), strategy == "semi-automatic",
+                       _wrist_zero(st), _label_table(robot),
+                       strategy_name(strategy or "parallel-plane"), kernel_args(robot),
+                       robot.chain.model, robot.limits, np.zeros((1, robot.dof)))
+
+
+_G_ZERO = np.zeros(1)
 
 
 def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array | None = None,
@@ -417,7 +510,7 @@ _OPTIONS_OF.update({
 })
 
 for _name, _desc in _DESCRIPTIONS.items():
-    _one, _batch = _make(_name)
+    _one, _batch, _quick_one = _make(_name)
     register(Strategy(
         name=_name,
         solve=_one,
@@ -427,6 +520,7 @@ for _name, _desc in _DESCRIPTIONS.items():
         description=_desc,
         all_solutions=all_solutions if _name == "convex" else None,
         options=_OPTIONS_OF[_name],
+        quick=_quick_one,
     ))
 
 
@@ -494,4 +588,5 @@ register(Strategy(
                 "when given)",
     all_solutions=all_solutions,
     options=_SHAPE_OPTIONS,
+    quick=lambda robot, target, q0, ptol, rtol: _quick(robot, target, q0, ptol, rtol, None),
 ))
