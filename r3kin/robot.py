@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import kernels, kinematics
 from .chain import Array, Chain, compile_chain
-from .ik import IKResult, IKSolutions, solve, solve_all, solve_all_batch
+from .ik import IKResult, IKSolutions, IKSolutionSet, solve, solve_all, solve_all_batch
 from .table import NvoTable
 
 if TYPE_CHECKING:
@@ -277,18 +277,22 @@ class Robot:
         """
         return solve(self, target, **options)
 
-    def ik_all(self, target: ArrayLike, **options: Any) -> list[IKResult] | IKSolutions:
+    def ik_all(self, target: ArrayLike, **options: Any) -> IKSolutionSet | IKSolutions:
         """Every IK solution, each FK-checked and labelled by its silhouette; options as for
         :meth:`ik` plus the strategy's ``all_options``. The return type follows the target:
 
-        * one pose ``(4, 4)`` -> ``list[IKResult]``, the distinct solutions
-          (``info["silhouette"]``; solutions outside the limits with ``success=False``;
-          ``[]`` when none is found);
+        * one pose ``(4, 4)`` -> one :class:`~r3kin.ik.result.IKSolutionSet`, the distinct
+          solutions as arrays (``q`` ``(k, dof)``, ``success``, ``within_limits``, the
+          errors ``(k,)``, ``labels``) and an immutable sequence of
+          :class:`~r3kin.ik.result.IKResult` (``len(sols)``, ``sols[0].q``,
+          ``for s in sols``; solutions outside the limits with ``success=False``; empty,
+          and equal to ``[]``, when none is found);
         * a batch ``(N, 4, 4)`` -> one :class:`~r3kin.ik.result.IKSolutions` with ``q``
           ``(N, S, dof)`` in ``S`` slots (one per silhouette, ``labels``), masks ``valid``
           (converged, FK-checked, duplicates masked), ``within_limits`` and ``success``,
           and the errors ``(N, S)``; vectorized over the targets (strategies with
-          ``all_batch``, e.g. ``analytic``; others raise ``ValueError``).
+          ``all_batch``, e.g. ``analytic``; others raise ``ValueError``);
+          ``solution_set(i)`` gives target ``i``'s as an ``IKSolutionSet``.
         """
         if (target.ndim if type(target) is np.ndarray else np.ndim(target)) == 3:
             return solve_all_batch(self, target, **options)

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..chain import Array
 from ..errors import CommandError
+from ..ik.result import IKSolutionSet
 from ..robot import Robot, load
 from ._args import check_strategy
 from .path import parse_joints, parse_pose
@@ -126,7 +127,7 @@ def solve_one(robot: Robot, pose: Array, mode: str, args: argparse.Namespace,
             sols = robot.ik_all(pose, **options)
         except ValueError as exc:  # no strategy enumerates this robot's solutions
             raise CommandError(f"--all: {exc}") from None
-        assert isinstance(sols, list)  # one target gives a list of IKResult
+        assert isinstance(sols, IKSolutionSet)  # one target: its solution set
         docs = [_solution(robot, s) for s in sols]
         if not docs:  # nothing found: report the single best attempt and its reason
             docs = [_solution(robot, robot.ik(pose, **options))]

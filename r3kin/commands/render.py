@@ -12,6 +12,7 @@ import numpy as np
 
 from ..errors import CommandError
 from ..fileio import check_output, write_with
+from ..ik.result import IKSolutionSet
 from ..robot import load
 from ._args import finite_float, float_in, int_in, positive_float
 
@@ -136,7 +137,7 @@ def _ik_silhouettes(robot: Robot, q: np.ndarray) -> list[Silhouette]:
         sols = robot.ik_all(robot.fk(q))
     except ValueError as exc:  # no strategy enumerates this robot's solutions
         raise CommandError(f"--ik-all: {exc}") from None
-    assert isinstance(sols, list)  # one target gives a list of IKResult
+    assert isinstance(sols, IKSolutionSet)  # one target: its solution set
     good = [s for s in sols if bool(s.success)]
     if not good:
         raise CommandError(f"--ik-all: no IK solution found for robot {robot.name!r}")

@@ -42,7 +42,7 @@ from .names import (
     Wrist,
 )
 from .options import Option
-from .result import IKResult, IKSolutions
+from .result import IKResult, IKSolutions, IKSolutionSet
 from .solutions import solve_all, solve_all_batch
 
 __all__ = [
@@ -53,6 +53,7 @@ __all__ = [
     "Ball",
     "Base",
     "IKResult",
+    "IKSolutionSet",
     "IKSolutions",
     "Mode",
     "Option",

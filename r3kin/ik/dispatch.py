@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from . import options as _options
 from .names import StrategyName
 from .options import Option
-from .result import Array, IKResult
+from .result import Array, IKResult, IKSolutionSet
 from .strategies import REGISTRY
 from .verdict import (
     DEFAULT_ORIENTATION_TOL,
@@ -110,7 +110,8 @@ class Strategy:
         ``pose``, no ``q0``, no options) with its verdict — exactly what ``solve`` + the
         verdict would give — or None to take the general path (it then runs in full, so
         errors and fallbacks are the general path's).
-    quick_all : likewise for :meth:`Robot.ik_all` of one pose (``list[IKResult]``).
+    quick_all : likewise for :meth:`Robot.ik_all` of one pose (an
+        :class:`~r3kin.ik.result.IKSolutionSet`, or None).
     fallback : the strategy that solves what this one leaves (its output's ``unsolved``):
         the dispatcher runs it on those targets, marks them as its answers and accepts its
         options besides this strategy's own (:func:`register` merges them).
@@ -128,7 +129,7 @@ class Strategy:
     options: Mapping[str, Option] = field(default_factory=dict)
     all_options: Mapping[str, Option] = field(default_factory=dict)
     quick: Callable[..., IKResult | None] | None = None
-    quick_all: Callable[..., list[IKResult] | None] | None = None
+    quick_all: Callable[..., IKSolutionSet | None] | None = None
     fallback: str | None = None
 
 

@@ -1,9 +1,15 @@
-"""The verdict of an inverse-kinematics solve: :class:`IKResult` (no solver code here)."""
+"""The verdicts of inverse kinematics (no solver code here): :class:`IKResult` (one solve),
+:class:`IKSolutionSet` (every solution of one target) and :class:`IKSolutions` (every
+solution of a batch)."""
 
 from __future__ import annotations
 
+import dataclasses
+import operator
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from types import MappingProxyType
+from typing import Any, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -103,3 +109,314 @@ class IKSolutions:
     def solutions(self, i: int) -> list[tuple[str, Array]]:
         """The ``(label, q)`` of target ``i``'s valid slots, in slot order."""
         return [(self.labels[k], self.q[i, k]) for k in np.flatnonzero(self.valid[i])]
+
+    def solution_set(self, i: int) -> IKSolutionSet:
+        """Target ``i``'s valid slots as an :class:`IKSolutionSet`, in slot order: the
+        batch's labels, ``reasons`` ``"converged"`` (or :data:`CONVERGED_OUTSIDE_LIMITS`),
+        ``iterations`` 0, and each solution's ``info`` its ``"silhouette"``, ``"branch"``
+        (when the batch has ``branch``) and this batch's ``info``. For ``analytic`` that is
+        what :meth:`Robot.ik_all` of target ``i`` alone returns (``q`` to rounding)."""
+        i = operator.index(i)
+        k = np.flatnonzero(self.valid[i])
+        inside = np.asarray(self.within_limits[i, k], dtype=bool)
+        return IKSolutionSet(
+            self.q[i, k], np.asarray(self.success[i, k], dtype=bool), inside,
+            self.position_error[i, k], self.orientation_error[i, k],
+            labels=tuple(self.labels[j] for j in k.tolist()), strategy=self.strategy,
+            reasons=tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS
+                          for x in inside.tolist()),
+            info=self.info, branch=None if self.branch is None else np.asarray(self.branch)[k])
+
+
+#: The verdict's reason of a converged solution outside the joint limits.
+CONVERGED_OUTSIDE_LIMITS = "converged; solution outside joint limits"
+
+
+class IKSolutionSet(Sequence[IKResult]):
+    """Every distinct solution of one target (:meth:`Robot.ik_all` on a ``(4, 4)`` pose),
+    held as arrays; an immutable sequence of :class:`IKResult`, one per solution.
+
+    With ``k`` solutions (``k = 0`` when none is found; solutions outside the joint limits
+    are kept with ``success=False``), in the strategy's order (branch order for the closed
+    forms):
+
+    q : ``(k, dof)`` joint values (SI, the source's convention).
+    success : ``(k,)`` FK errors within the tolerances *and* ``q`` within the limits.
+    within_limits : ``(k,)`` ``q`` inside the joint limits.
+    position_error, orientation_error : ``(k,)`` FK-measured errors (m, rad) of ``q``.
+    iterations : ``(k,)`` solver iterations (0 for closed-form solutions).
+    labels : ``k`` silhouettes, e.g. ``"shoulder=+ elbow=- wrist=+"``
+        (``info["silhouette"]`` of each solution; ``""`` where the strategy names none).
+    reasons : ``k`` reasons, e.g. ``"converged"``.
+    branch : ``(k, 3)`` root signs (shoulder, elbow, wrist) of the closed forms, or None.
+    strategy : the solver that produced the solutions (``"none"`` for a table without
+        joints).
+    info : read-only extras every solution shares (e.g. ``"structure"``).
+
+    The arrays are read-only and attributes cannot be set. ``sols[i]`` (negative ``i``
+    counts from the end; ``IndexError`` past either end) and iteration build the
+    :class:`IKResult` of a solution on demand, its ``q`` a fresh copy and its fields
+    Python scalars, its ``info`` the solution's own (``"silhouette"``, ``"branch"``, and
+    the shared ``info``); a slice is again an :class:`IKSolutionSet`. ``len``, ``bool``
+    (False when empty), ``in``, ``index``, ``count`` and ``reversed`` behave as for a
+    tuple.
+
+    Equality: a set equals another set, a ``list`` or a ``tuple`` of the same length whose
+    items are equal solutions in the same order, field by field (``q`` exactly), so
+    ``sols == []`` holds for no solution and ``list(sols) == sols``. Sets are unhashable,
+    like lists. The ``repr`` names the strategy and lists one line per solution (label,
+    success, errors, ``q``).
+    """
+
+    q: Array
+    success: NDArray[np.bool_]
+    within_limits: NDArray[np.bool_]
+    position_error: Array
+    orientation_error: Array
+    iterations: NDArray[np.int64]
+    labels: tuple[str, ...]
+    reasons: tuple[str, ...]
+    branch: NDArray[np.int64] | None
+    strategy: str
+    info: Mapping[str, Any]
+    _item_info: tuple[Mapping[str, Any], ...] | None
+
+    def __init__(self, q: Any, success: Any, within_limits: Any, position_error: Any,
+                 orientation_error: Any, *, labels: Sequence[str], strategy: str,
+                 iterations: Any = None, reasons: Sequence[str] | None = None,
+                 info: Mapping[str, Any] | None = None, branch: Any = None,
+                 item_info: Sequence[Mapping[str, Any]] | None = None) -> None:
+        """The arrays are copied (read-only); ``q`` ``(k, dof)``, the others ``(k,)``
+        (``iterations`` default 0, ``reasons`` default ``"converged"`` / outside the
+        limits by ``within_limits``). ``item_info``: each solution's own ``info``
+        (default: its label, branch and the shared ``info``)."""
+        qa = np.array(q, dtype=float)
+        if qa.ndim != 2:
+            raise ValueError(f"Expected `q` of shape (k, dof), got {qa.shape}")
+        k = qa.shape[0]
+        ok, inside = (np.array(x, dtype=bool).reshape(-1) for x in (success, within_limits))
+        pe, ae = (np.array(x, dtype=float).reshape(-1) for x in (position_error,
+                                                                  orientation_error))
+        it = np.zeros(k, dtype=np.int64) if iterations is None else \
+            np.array(iterations, dtype=np.int64).reshape(-1)
+        labs = tuple(str(x) for x in labels)
+        why = tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside.tolist()) \
+            if reasons is None else tuple(str(x) for x in reasons)
+        br = None if branch is None else np.array(branch, dtype=np.int64).reshape(k, -1)
+        own = None if item_info is None else tuple(dict(x) for x in item_info)
+        for name, n in (("success", ok.size), ("within_limits", inside.size),
+                        ("position_error", pe.size), ("orientation_error", ae.size),
+                        ("iterations", it.size), ("labels", len(labs)),
+                        ("reasons", len(why)), ("item_info", k if own is None else len(own))):
+            if n != k:
+                raise ValueError(f"Expected {k} entries in `{name}` (one per row of `q`), "
+                                 f"got {n}")
+        self._init(_locked(qa), _locked(ok), _locked(inside), _locked(pe), _locked(ae),
+                   _locked(it), labs, why, None if br is None else _locked(br), strategy,
+                   MappingProxyType({} if info is None else dict(info)), own)
+
+    def _init(self, q: Array, ok: Any, inside: Any, pe: Array, ae: Array, it: Any,
+              labels: tuple[str, ...], reasons: tuple[str, ...], branch: Any, strategy: str,
+              info: Mapping[str, Any], item_info: tuple[Mapping[str, Any], ...] | None
+              ) -> None:
+        # one update of the instance dict, past the immutable __setattr__ (~0.5 us; one
+        # object.__setattr__ per field costs ~2 us on the one-target fast path)
+        self.__dict__.update(q=q, success=ok, within_limits=inside, position_error=pe,
+                             orientation_error=ae, iterations=it, labels=labels,
+                             reasons=reasons, branch=branch, strategy=strategy, info=info,
+                             _item_info=item_info)
+
+    @classmethod
+    def wrap(cls, q: Array, success: Any, within_limits: Any, position_error: Array,
+             orientation_error: Array, iterations: Any, labels: tuple[str, ...],
+             reasons: tuple[str, ...], branch: Any, strategy: str, info: Mapping[str, Any],
+             item_info: tuple[Mapping[str, Any], ...] | None = None) -> IKSolutionSet:
+        """A set around arrays a solver built, without copies or checks (the fast path of
+        one target): the arrays must be read-only already (e.g. views of an array whose
+        writeable flag the solver cleared) with the shapes and dtypes of the fields
+        (``q`` float ``(k, dof)``, ``success`` / ``within_limits`` bool, ``iterations``
+        int64, ``branch`` int64 ``(k, 3)`` or None), ``info`` a read-only mapping
+        (:class:`types.MappingProxyType`)."""
+        self = object.__new__(cls)
+        self._init(q, success, within_limits, position_error, orientation_error,
+                   iterations, labels, reasons, branch, strategy, info, item_info)
+        return self
+
+    @classmethod
+    def from_results(cls, results: Sequence[IKResult], *, dof: int,
+                     strategy: str) -> IKSolutionSet:
+        """The set of one-target :class:`IKResult` s (all of ``strategy``): indexing it
+        gives results equal to them, field by field."""
+        if any(r.strategy != strategy for r in results):
+            raise ValueError(f"Expected every result to come from {strategy!r}, got "
+                             f"{sorted({str(r.strategy) for r in results})}")
+        infos = tuple(r.info for r in results)
+        q = np.array([r.q for r in results], dtype=float).reshape(len(results), dof)
+        br = [i.get("branch") for i in infos]
+        branch = np.array(br, dtype=np.int64) if results and all(
+            isinstance(b, tuple) and len(b) == 3 for b in br) else None
+        shared = {k: v for k, v in infos[0].items() if k not in ("silhouette", "branch")
+                  and all(k in i and _same(i[k], v) for i in infos[1:])} if infos else {}
+        return cls(q, [r.success for r in results], [r.within_limits for r in results],
+                   [r.position_error for r in results], [r.orientation_error for r in results],
+                   labels=[str(i.get("silhouette", "")) for i in infos], strategy=strategy,
+                   iterations=[r.iterations for r in results],
+                   reasons=[str(r.reason) for r in results], info=shared, branch=branch,
+                   item_info=infos)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"IKSolutionSet is immutable: cannot set {name!r}")
+
+    def __delattr__(self, name: str) -> None:
+        raise AttributeError(f"IKSolutionSet is immutable: cannot delete {name!r}")
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (_rebuild, (self.q, self.success, self.within_limits, self.position_error,
+                           self.orientation_error, self.labels, self.strategy,
+                           self.iterations, self.reasons, dict(self.info), self.branch,
+                           self._item_info))
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    def __bool__(self) -> bool:
+        return len(self.labels) > 0
+
+    def _result(self, i: int, q: Array, ok: bool, inside: bool, pe: float, ae: float,
+                it: int) -> IKResult:
+        own = self._item_info
+        if own is not None:
+            info = dict(own[i])
+        elif self.branch is not None:
+            info = {"silhouette": self.labels[i], "branch": tuple(self.branch[i].tolist()),
+                    **self.info}
+        else:
+            info = {"silhouette": self.labels[i], **self.info}
+        res = object.__new__(IKResult)  # the frozen dataclass's fields without __setattr__
+        res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
+                            iterations=it, strategy=self.strategy, reason=self.reasons[i],
+                            within_limits=inside, info=info)
+        return res
+
+    @overload
+    def __getitem__(self, i: int) -> IKResult: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> IKSolutionSet: ...
+
+    def __getitem__(self, i: int | slice) -> IKResult | IKSolutionSet:
+        if isinstance(i, slice):
+            rows = range(len(self))[i]
+            k = np.arange(rows.start, rows.stop, rows.step, dtype=np.intp)
+            own = self._item_info
+            return IKSolutionSet.wrap(
+                _locked(self.q[k]), _locked(self.success[k]), _locked(self.within_limits[k]),
+                _locked(self.position_error[k]), _locked(self.orientation_error[k]),
+                _locked(self.iterations[k]),
+                tuple(self.labels[j] for j in rows), tuple(self.reasons[j] for j in rows),
+                None if self.branch is None else _locked(self.branch[k]), self.strategy,
+                self.info, None if own is None else tuple(own[j] for j in rows))
+        n = len(self)
+        j = operator.index(i)
+        if not -n <= j < n:
+            raise IndexError(f"solution index {j} out of range for {n} solution"
+                             f"{'' if n == 1 else 's'}")
+        j %= n
+        return self._result(j, self.q[j].copy(), bool(self.success[j]),
+                            bool(self.within_limits[j]), float(self.position_error[j]),
+                            float(self.orientation_error[j]), int(self.iterations[j]))
+
+    def __iter__(self) -> Iterator[IKResult]:
+        q = np.array(self.q)  # one writeable copy, a row per result
+        for j, (ok, inside, pe, ae, it) in enumerate(zip(
+                self.success.tolist(), self.within_limits.tolist(),
+                self.position_error.tolist(), self.orientation_error.tolist(),
+                self.iterations.tolist())):
+            yield self._result(j, q[j], ok, inside, pe, ae, it)
+
+    def __contains__(self, value: object) -> bool:
+        return any(_same_result(r, value) for r in self)
+
+    def index(self, value: Any, start: int = 0, stop: int | None = None) -> int:
+        """The first position of a solution equal to ``value`` (``ValueError`` if none)."""
+        for j in range(len(self))[start:stop]:
+            if _same_result(self[j], value):
+                return j
+        raise ValueError("solution not in the set")
+
+    def count(self, value: Any) -> int:
+        """How many solutions equal ``value``."""
+        return sum(_same_result(r, value) for r in self)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, IKSolutionSet | list | tuple):
+            return NotImplemented
+        return len(self) == len(other) and all(
+            _same_result(a, b) for a, b in zip(self, other))
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        n = len(self)
+        head = (f"IKSolutionSet({n} solution{'' if n == 1 else 's'} by "
+                f"{str(self.strategy)!r}, {int(self.success.sum())} successful")
+        if n == 0:
+            return head + ")"
+        lines = [
+            f"  {j}: {lab!r} success={bool(ok)} error={pe:.2g} m / {ae:.2g} rad "
+            f"q={np.array2string(q, precision=4, separator=', ')}"
+            for j, (lab, ok, pe, ae, q) in enumerate(zip(
+                self.labels, self.success, self.position_error, self.orientation_error,
+                self.q))]
+        return head + ":\n" + "\n".join(lines) + ")"
+
+
+def _rebuild(q: Array, success: Any, within_limits: Any, position_error: Array,
+             orientation_error: Array, labels: tuple[str, ...], strategy: str,
+             iterations: Any, reasons: tuple[str, ...], info: dict[str, Any], branch: Any,
+             item_info: tuple[Mapping[str, Any], ...] | None) -> IKSolutionSet:
+    """Unpickle an :class:`IKSolutionSet`."""
+    return IKSolutionSet(q, success, within_limits, position_error, orientation_error,
+                         labels=labels, strategy=strategy, iterations=iterations,
+                         reasons=reasons, info=info, branch=branch, item_info=item_info)
+
+
+def _locked(a: Any) -> Any:
+    """``a`` read-only for good: its writeable flag cleared and, for an array owning its
+    data, a view of it returned (the flag of a view of a read-only array cannot be set
+    again). A view is locked with the array it views (the set owns that too)."""
+    base = a.base
+    if base is None:
+        a.flags.writeable = False
+        return a.view()
+    if isinstance(base, np.ndarray) and base.flags.writeable:
+        base.flags.writeable = False
+    if a.flags.writeable:
+        a.flags.writeable = False
+    return a
+
+
+_FIELDS = tuple(f.name for f in dataclasses.fields(IKResult))
+
+
+def _same_result(a: object, b: object) -> bool:
+    """Two :class:`IKResult` s equal in every field (``q`` and array fields exactly)."""
+    if not (isinstance(a, IKResult) and isinstance(b, IKResult)):
+        return False
+    return all(_same(getattr(a, f), getattr(b, f)) for f in _FIELDS)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Value equality that also holds for arrays (exact, same shape) and containers."""
+    if a is b:
+        return True
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return bool(np.shape(a) == np.shape(b) and np.array_equal(a, b))
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list | tuple) and isinstance(b, list | tuple):
+        return type(a) is type(b) and len(a) == len(b) and all(map(_same, a, b))
+    try:
+        return bool(a == b)
+    except (TypeError, ValueError):
+        return False

@@ -1,5 +1,6 @@
-"""Every IK solution of a target (:meth:`Robot.ik_all`): one target -> ``list[IKResult]``,
-a batch ``(N, 4, 4)`` -> one :class:`IKSolutions`; each solution measured by FK."""
+"""Every IK solution of a target (:meth:`Robot.ik_all`): one target -> one
+:class:`IKSolutionSet`, a batch ``(N, 4, 4)`` -> one :class:`IKSolutions`; each solution
+measured by FK."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from numpy.typing import ArrayLike
 from . import options as _options
 from .dispatch import (
     STRATEGIES,
+    SolverOutput,
     Strategy,
     _pick,
     chain_of,
@@ -20,7 +22,7 @@ from .dispatch import (
     quick_strategy,
 )
 from .names import StrategyName
-from .result import IKResult, IKSolutions
+from .result import Array, IKResult, IKSolutions, IKSolutionSet
 from .verdict import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -44,12 +46,13 @@ def solve_all(
     position_tol: float = DEFAULT_POSITION_TOL,
     orientation_tol: float = DEFAULT_ORIENTATION_TOL,
     **options: Any,
-) -> list[IKResult]:
+) -> IKSolutionSet:
     """Every solution of one target ``(4, 4)``, each measured by FK; see :meth:`Robot.ik_all`.
 
     Uses the named strategy, or the first applicable one (by priority) that can enumerate
     solutions. Solutions outside the joint limits are kept with ``success=False``. Options:
-    the strategy's ``options`` and ``all_options`` (others raise ``TypeError``).
+    the strategy's ``options`` and ``all_options`` (others raise ``TypeError``). Returns
+    an :class:`IKSolutionSet` (empty when no solution is found).
     """
     if not options and q0 is None and quick_request(target, mode, position_tol,
                                                     orientation_tol):
@@ -61,20 +64,28 @@ def solve_all(
                 return got
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol, ndim=2)
-    mode, position_tol, orientation_tol = (common[k] for k in
-                                           ("mode", "position_tol", "orientation_tol"))
     if robot.dof == 0:  # one configuration: a solution if its pose is the target
         _check_all_options(robot, name, options)
         res = nothing_to_solve(robot, t, common)
-        return [res] if res is not None and res.success else []
+        found = [res] if res is not None and res.success else []
+        return IKSolutionSet.from_results(found, dof=0, strategy=StrategyName.NONE)
     strat = _pick_all(robot, name, "all_solutions")
     assert strat.all_solutions is not None
     opts = _options.check(options, [(strat.name, {**strat.options, **strat.all_options})])
     extra = opts[strat.name] if q0a is None else {**opts[strat.name], "q0": q0a}
     outs = strat.all_solutions(robot, t, **common, **extra)
+    name = strategy_name(strat.name)
+    return IKSolutionSet.from_results(_measured(robot, name, outs, t, common),
+                                      dof=robot.dof, strategy=name)
+
+
+def _measured(robot: Robot, name: str, outs: list[SolverOutput], t: Array,
+              common: dict[str, Any]) -> list[IKResult]:
+    """The FK verdict of each solution ``outs`` of the target ``t`` by strategy ``name``."""
+    mode, position_tol, orientation_tol = (common[k] for k in
+                                           ("mode", "position_tol", "orientation_tol"))
     if not outs:
         return []
-    name = strategy_name(strat.name)
     if mode == "pose" and all(o.measured is not None for o in outs):
         return [_verdict_measured(name, robot, o, position_tol, orientation_tol) for o in outs]
     # One batched FK verdict for all solutions (one call per solution cost ~30 us each).

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..catalog import robots
+from ..ik.result import IKSolutionSet
 from ..robot import Robot, load
 from .draw import (
     Scene,
@@ -48,8 +49,8 @@ def _solutions(robot: Robot, q: np.ndarray) -> list[np.ndarray]:
     """The successful ``Robot.ik_all`` solutions for the pose of ``q``, in a fixed order
     (by rounded joint values) so that the pictures do not depend on the solver's order."""
     found = robot.ik_all(robot.fk(q))
-    assert isinstance(found, list)  # one target gives a list of IKResult
-    sols = [np.asarray(s.q, dtype=float) for s in found if bool(s.success)]
+    assert isinstance(found, IKSolutionSet)  # one target: its solution set
+    sols = list(found.q[found.success])
     return sorted(sols, key=lambda v: [round(float(x), 6) for x in v])
 
 

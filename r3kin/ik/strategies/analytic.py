@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -53,7 +54,7 @@ from ..dispatch import (
 from ..families import BRANCHES, candidates
 from ..families.structure import DUPLICATE_TOL, Structure, family_of, structure
 from ..options import Option
-from ..result import IKResult
+from ..result import CONVERGED_OUTSIDE_LIMITS, IKResult, IKSolutionSet
 from ..verdict import MAX_COORDINATE, new_result, strategy_name
 
 if TYPE_CHECKING:
@@ -139,10 +140,11 @@ _ENTRY: dict[str, Callable[..., Any]] = {}
 
 
 def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
-              ) -> list[IKResult] | None:
+              ) -> IKSolutionSet | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: every solution and its verdict from one compiled call
-    (:func:`r3kin.ik.families.candidates.all_one`), the same results as
+    (:func:`r3kin.ik.families.candidates.all_one`), held as the arrays of an
+    :class:`IKSolutionSet` (no per-solution object is built here); the same results as
     :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None when the target is
     not a valid pose (the general path names the error)."""
     s = _setup(robot)
@@ -154,21 +156,63 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
         run = _ENTRY["all_one"] = entry_point(candidates.all_one, *args)
     if run(*args) < 0:
         return None
-    kind = s.st.kind
-    res = []
-    new = object.__new__
-    for b, (row, q) in enumerate(zip(out.tolist(), out[:, :dof])):
-        if row[dof + 3] > 0.5:  # kept: converged (within the tolerances), not a duplicate
-            inside = row[dof + 4] > 0.5
-            r = new(IKResult)  # new_result's fields, built inline (8 per call)
-            r.__dict__.update(q=q, success=inside, position_error=row[dof],
-                              orientation_error=row[dof + 1], iterations=0, strategy=_NAME,
-                              reason="converged" if inside else _OUTSIDE,
-                              within_limits=inside,
-                              info={"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b],
-                                    "structure": kind})
-            res.append(r)
-    return res
+    # Per slot kept (converged within the tolerances, first of its duplicates) and inside
+    # the limits (= success for a kept slot), 1.0 / 0.0 each: one of few patterns, each
+    # set up once (keyed by those 16 floats' bytes).
+    flags = out[:, dof + 3:].tobytes()
+    p = _PATTERNS.get(flags) or _pattern(flags)
+    sel = out if p.all_kept else out.take(p.rows, axis=0)
+    sel.flags.writeable = False  # q and the errors below are views of it
+    return IKSolutionSet.wrap(sel[:, :dof], p.success, p.success, sel[:, dof],
+                              sel[:, dof + 1], p.iterations, p.labels, p.reasons, p.branch,
+                              _NAME, _shared_info(s.st.kind))
+
+
+@dataclass(frozen=True, eq=False)
+class _Pattern:
+    """What a set of :func:`quick_all` takes from its slots' flags alone: the kept slots
+    ``rows``, their labels, reasons and read-only arrays (success, iterations, branch)."""
+
+    rows: tuple[int, ...]
+    all_kept: bool
+    labels: tuple[str, ...]
+    reasons: tuple[str, ...]
+    success: Array
+    iterations: Array
+    branch: Array
+
+
+def _pattern(flags: bytes) -> _Pattern:
+    """The :class:`_Pattern` of the slot flags ``flags`` (the bytes of (8, 2) floats: kept,
+    inside), memoised (at most 4**8 patterns; in practice a few per arm)."""
+    f = np.frombuffer(flags, dtype=np.float64).reshape(8, 2) > 0.5
+    rows = tuple(int(b) for b in np.flatnonzero(f[:, 0]))
+    inside = [bool(f[b, 1]) for b in rows]
+    ok, iters = np.array(inside, dtype=np.bool_), np.zeros(len(rows), dtype=np.int64)
+    branch = np.array(BRANCHES[list(rows)], dtype=np.int64).reshape(len(rows), 3)
+    for a in (ok, iters, branch):
+        a.flags.writeable = False
+    if len(_PATTERNS) > 4096:
+        _PATTERNS.clear()
+    p = _PATTERNS[flags] = _Pattern(
+        rows, len(rows) == 8, tuple(_LABELS[b] for b in rows),
+        tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside),
+        ok.view(), iters.view(), branch.view())
+    return p
+
+
+_PATTERNS: dict[bytes, _Pattern] = {}
+
+
+def _shared_info(kind: str) -> MappingProxyType[str, Any]:
+    """The read-only ``info`` of a closed-form solution set of the family ``kind``."""
+    hit = _INFO.get(kind)
+    if hit is None:
+        hit = _INFO[kind] = MappingProxyType({"structure": kind})
+    return hit
+
+
+_INFO: dict[str, MappingProxyType[str, Any]] = {}
 
 
 def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol: float
@@ -279,7 +323,6 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
 
 _LABELS = [_label(b) for b in BRANCHES]
 _NAME = strategy_name("analytic")
-_OUTSIDE = "converged; solution outside joint limits"  # the verdict's words
 _BRANCH_TUPLES = [tuple(int(s) for s in b) for b in BRANCHES]
 
 
