@@ -20,6 +20,7 @@ from r3kin.ik import (
     ArmElbow,
     IKResult,
     IKSolutions,
+    IKSolutionSet,
     ScaraElbow,
     Status,
     StrategyName,
@@ -208,11 +209,11 @@ def test_redundant_and_search_hand_off_to_numeric_and_say_so(name, opts):
 
 # -- return shapes --------------------------------------------------------------------
 
-def test_ik_all_returns_a_list_for_one_target_and_ik_solutions_for_a_batch():
+def test_ik_all_returns_a_solution_set_for_one_target_and_ik_solutions_for_a_batch():
     ur5 = r3kin.load("ur5")
     t = ur5.fk(ur5.zero() + 0.3)
     one = ur5.ik_all(t)
-    assert isinstance(one, list) and one and all(isinstance(s, IKResult) for s in one)
+    assert isinstance(one, IKSolutionSet) and one and all(isinstance(s, IKResult) for s in one)
     many = ur5.ik_all(np.stack([t, t]))
     assert isinstance(many, IKSolutions) and many.q.shape[0] == 2
     empty = ur5.ik_all(np.zeros((0, 4, 4)))

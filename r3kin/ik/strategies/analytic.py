@@ -189,7 +189,7 @@ def _pattern(flags: bytes) -> _Pattern:
     rows = tuple(int(b) for b in np.flatnonzero(f[:, 0]))
     inside = [bool(f[b, 1]) for b in rows]
     ok, iters = np.array(inside, dtype=np.bool_), np.zeros(len(rows), dtype=np.int64)
-    branch = np.array(BRANCHES[list(rows)], dtype=np.int64).reshape(len(rows), 3)
+    branch = np.array(BRANCHES[list(rows)].reshape(len(rows), 3), dtype=np.int64)
     for a in (ok, iters, branch):
         a.flags.writeable = False
     if len(_PATTERNS) > 4096:
