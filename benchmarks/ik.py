@@ -22,9 +22,9 @@ single-target ``Robot.ik(T, strategy="numeric")`` median and p95 in units of one
 ``forwardKinematics`` + ``updateFramePlacements`` call from Python (measured in the same
 run; goals <= 30x and <= 150x) and the batched targets/s (goal >= 50 k/s on 2 cores).
 Against EAIK the closed-form acceptance (issue 15) is printed: ``ik_all`` / ``ik``
-single-call times over EAIK's all-solutions call (with ``analytic`` and with no strategy),
-batched throughputs over EAIK's batched call, and the number of targets whose solution
-sets differ.
+single-call times over EAIK's all-solutions call (with ``analytic``, with no strategy, and
+with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), batched
+throughputs over EAIK's batched call, and the number of targets whose solution sets differ.
 """
 
 from __future__ import annotations
@@ -220,7 +220,7 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
                 sols = rob.ik_all(targets[i], strategy="analytic", **opts)
                 ts.append(time.perf_counter() - t0)
                 counts.append(len(sols))
-                qs = np.array([s.q for s in sols]).reshape(-1, rob.dof)
+                qs = np.array(sols.q)  # (k, dof): the IKSolutionSet's arrays
                 sets.append(qs)
                 d = np.where(rob.is_rotary, np.angle(np.exp(1j * (qs - q_true[i]))),
                              qs - q_true[i])
@@ -234,7 +234,11 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
                 lambda i: rob.ik(targets[i], **opts), range(n_single))
             row.extra["ik_all_auto_ms"] = 1e3 * median_time(
                 lambda i: rob.ik_all(targets[i], **opts), range(n_single))
-            row.extra["ik_all_auto_strategy"] = str(rob.ik_all(targets[0], **opts)[0].strategy)
+            row.extra["ik_all_auto_strategy"] = str(rob.ik_all(targets[0], **opts).strategy)
+            # ik_all and every solution as an IKResult object (what iterating the set costs)
+            row.extra["ik_all_items_ms"] = 1e3 * median_time(
+                lambda i: list(rob.ik_all(targets[i], strategy="analytic", **opts)),
+                range(n_single))
             row.extra["ik_auto_strategy"] = str(rob.ik(targets[0], **opts).strategy)
             # Every solution of every target in one vectorized, FK-checked call.
             best = float("inf")
@@ -494,7 +498,8 @@ def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot) -> None:
     e = peer.single_ms
     print(f"    vs EAIK ik_all (same run): ik_all single {mine.extra['ik_all_ms'] / e:.2f}x "
           f"(no strategy: {mine.extra['ik_all_auto_ms'] / e:.2f}x, "
-          f"{mine.extra['ik_all_auto_strategy']}); ik single (analytic) "
+          f"{mine.extra['ik_all_auto_strategy']}; with every IKResult built "
+          f"{mine.extra['ik_all_items_ms'] / e:.2f}x); ik single (analytic) "
           f"{mine.single_ms / e:.2f}x (no strategy: {mine.extra['ik_auto_ms'] / e:.2f}x, "
           f"{mine.extra['ik_auto_strategy']}); batched throughput ik "
           f"{mine.batch_per_s / peer.batch_per_s:.2f}x, ik_all "
