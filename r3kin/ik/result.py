@@ -179,7 +179,7 @@ class IKSolutionSet(Sequence[IKResult]):
     branch: NDArray[np.int64] | None
     strategy: str
     info: Mapping[str, Any]
-    _item_info: tuple[Mapping[str, Any], ...] | None
+    _item_info: tuple[dict[str, Any], ...]  # each solution's info, copied per IKResult
 
     def __init__(self, q: Any, success: Any, within_limits: Any, position_error: Any,
                  orientation_error: Any, *, labels: Sequence[str], strategy: str,
@@ -203,22 +203,28 @@ class IKSolutionSet(Sequence[IKResult]):
         why = tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside.tolist()) \
             if reasons is None else tuple(str(x) for x in reasons)
         br = None if branch is None else np.array(branch, dtype=np.int64).reshape(k, -1)
-        own = None if item_info is None else tuple(dict(x) for x in item_info)
+        shared = {} if info is None else dict(info)
+        if item_info is not None:
+            own = tuple(dict(x) for x in item_info)
+        elif br is not None and br.shape[1:] == (3,):
+            own = tuple({"silhouette": lab, "branch": tuple(b), **shared}
+                        for lab, b in zip(labs, br.tolist()))
+        else:
+            own = tuple({"silhouette": lab, **shared} for lab in labs)
         for name, n in (("success", ok.size), ("within_limits", inside.size),
                         ("position_error", pe.size), ("orientation_error", ae.size),
                         ("iterations", it.size), ("labels", len(labs)),
-                        ("reasons", len(why)), ("item_info", k if own is None else len(own))):
+                        ("reasons", len(why)), ("item_info", len(own))):
             if n != k:
                 raise ValueError(f"Expected {k} entries in `{name}` (one per row of `q`), "
                                  f"got {n}")
         self._init(_locked(qa), _locked(ok), _locked(inside), _locked(pe), _locked(ae),
                    _locked(it), labs, why, None if br is None else _locked(br), strategy,
-                   MappingProxyType({} if info is None else dict(info)), own)
+                   MappingProxyType(shared), own)
 
     def _init(self, q: Array, ok: Any, inside: Any, pe: Array, ae: Array, it: Any,
               labels: tuple[str, ...], reasons: tuple[str, ...], branch: Any, strategy: str,
-              info: Mapping[str, Any], item_info: tuple[Mapping[str, Any], ...] | None
-              ) -> None:
+              info: Mapping[str, Any], item_info: tuple[dict[str, Any], ...]) -> None:
         # one update of the instance dict, past the immutable __setattr__ (~0.5 us; one
         # object.__setattr__ per field costs ~2 us on the one-target fast path)
         self.__dict__.update(q=q, success=ok, within_limits=inside, position_error=pe,
@@ -230,13 +236,14 @@ class IKSolutionSet(Sequence[IKResult]):
     def wrap(cls, q: Array, success: Any, within_limits: Any, position_error: Array,
              orientation_error: Array, iterations: Any, labels: tuple[str, ...],
              reasons: tuple[str, ...], branch: Any, strategy: str, info: Mapping[str, Any],
-             item_info: tuple[Mapping[str, Any], ...] | None = None) -> IKSolutionSet:
+             item_info: tuple[dict[str, Any], ...]) -> IKSolutionSet:
         """A set around arrays a solver built, without copies or checks (the fast path of
         one target): the arrays must be read-only already (e.g. views of an array whose
         writeable flag the solver cleared) with the shapes and dtypes of the fields
         (``q`` float ``(k, dof)``, ``success`` / ``within_limits`` bool, ``iterations``
         int64, ``branch`` int64 ``(k, 3)`` or None), ``info`` a read-only mapping
-        (:class:`types.MappingProxyType`)."""
+        (:class:`types.MappingProxyType`), ``item_info`` each solution's ``info`` (the
+        set hands out copies, never these dicts)."""
         self = object.__new__(cls)
         self._init(q, success, within_limits, position_error, orientation_error,
                    iterations, labels, reasons, branch, strategy, info, item_info)
@@ -284,18 +291,10 @@ class IKSolutionSet(Sequence[IKResult]):
 
     def _result(self, i: int, q: Array, ok: bool, inside: bool, pe: float, ae: float,
                 it: int) -> IKResult:
-        own = self._item_info
-        if own is not None:
-            info = dict(own[i])
-        elif self.branch is not None:
-            info = {"silhouette": self.labels[i], "branch": tuple(self.branch[i].tolist()),
-                    **self.info}
-        else:
-            info = {"silhouette": self.labels[i], **self.info}
         res = object.__new__(IKResult)  # the frozen dataclass's fields without __setattr__
         res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
                             iterations=it, strategy=self.strategy, reason=self.reasons[i],
-                            within_limits=inside, info=info)
+                            within_limits=inside, info=self._item_info[i].copy())
         return res
 
     @overload
@@ -315,7 +314,7 @@ class IKSolutionSet(Sequence[IKResult]):
                 _locked(self.iterations[k]),
                 tuple(self.labels[j] for j in rows), tuple(self.reasons[j] for j in rows),
                 None if self.branch is None else _locked(self.branch[k]), self.strategy,
-                self.info, None if own is None else tuple(own[j] for j in rows))
+                self.info, tuple(own[j] for j in rows))
         n = len(self)
         j = operator.index(i)
         if not -n <= j < n:
@@ -374,7 +373,7 @@ class IKSolutionSet(Sequence[IKResult]):
 def _rebuild(q: Array, success: Any, within_limits: Any, position_error: Array,
              orientation_error: Array, labels: tuple[str, ...], strategy: str,
              iterations: Any, reasons: tuple[str, ...], info: dict[str, Any], branch: Any,
-             item_info: tuple[Mapping[str, Any], ...] | None) -> IKSolutionSet:
+             item_info: tuple[dict[str, Any], ...]) -> IKSolutionSet:
     """Unpickle an :class:`IKSolutionSet`."""
     return IKSolutionSet(q, success, within_limits, position_error, orientation_error,
                          labels=labels, strategy=strategy, iterations=iterations,

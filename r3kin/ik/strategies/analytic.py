@@ -31,7 +31,7 @@ polished by Newton steps (so the FK-measured error reaches the requested toleran
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
@@ -89,6 +89,8 @@ class _Setup:
     rotary: Array
     zero: Array  # the reference without q0 (1, dof)
     pack: Array  # everything above in one array (candidates.pack): the kernels' argument
+    info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
+    patterns: dict[bytes, _Pattern] = field(default_factory=dict)  # quick_all's, memoised
 
 
 @per_chain
@@ -105,7 +107,7 @@ def _setup(robot: Robot) -> _Setup:
     return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
                   np.zeros((1, robot.dof)),
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
-                                  MAX_COORDINATE))
+                                  MAX_COORDINATE), MappingProxyType({"structure": st.kind}))
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any],
@@ -160,18 +162,19 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     # the limits (= success for a kept slot), 1.0 / 0.0 each: one of few patterns, each
     # set up once (keyed by those 16 floats' bytes).
     flags = out[:, dof + 3:].tobytes()
-    p = _PATTERNS.get(flags) or _pattern(flags)
+    p = s.patterns.get(flags) or _pattern(s, flags)
     sel = out if p.all_kept else out.take(p.rows, axis=0)
     sel.flags.writeable = False  # q and the errors below are views of it
     return IKSolutionSet.wrap(sel[:, :dof], p.success, p.success, sel[:, dof],
                               sel[:, dof + 1], p.iterations, p.labels, p.reasons, p.branch,
-                              _NAME, _shared_info(s.st.kind))
+                              _NAME, s.info, p.infos)
 
 
 @dataclass(frozen=True, eq=False)
 class _Pattern:
     """What a set of :func:`quick_all` takes from its slots' flags alone: the kept slots
-    ``rows``, their labels, reasons and read-only arrays (success, iterations, branch)."""
+    ``rows``, their labels, reasons, each one's ``info`` and read-only arrays (success,
+    iterations, branch)."""
 
     rows: tuple[int, ...]
     all_kept: bool
@@ -180,11 +183,13 @@ class _Pattern:
     success: Array
     iterations: Array
     branch: Array
+    infos: tuple[dict[str, Any], ...]
 
 
-def _pattern(flags: bytes) -> _Pattern:
+def _pattern(s: _Setup, flags: bytes) -> _Pattern:
     """The :class:`_Pattern` of the slot flags ``flags`` (the bytes of (8, 2) floats: kept,
-    inside), memoised (at most 4**8 patterns; in practice a few per arm)."""
+    inside) on the chain of ``s``, memoised there (at most 4**8 patterns; in practice a few
+    per arm)."""
     f = np.frombuffer(flags, dtype=np.float64).reshape(8, 2) > 0.5
     rows = tuple(int(b) for b in np.flatnonzero(f[:, 0]))
     inside = [bool(f[b, 1]) for b in rows]
@@ -192,27 +197,15 @@ def _pattern(flags: bytes) -> _Pattern:
     branch = np.array(BRANCHES[list(rows)].reshape(len(rows), 3), dtype=np.int64)
     for a in (ok, iters, branch):
         a.flags.writeable = False
-    if len(_PATTERNS) > 4096:
-        _PATTERNS.clear()
-    p = _PATTERNS[flags] = _Pattern(
+    if len(s.patterns) > 4096:
+        s.patterns.clear()
+    p = s.patterns[flags] = _Pattern(
         rows, len(rows) == 8, tuple(_LABELS[b] for b in rows),
         tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside),
-        ok.view(), iters.view(), branch.view())
+        ok.view(), iters.view(), branch.view(),
+        tuple({"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b], **s.info}
+              for b in rows))
     return p
-
-
-_PATTERNS: dict[bytes, _Pattern] = {}
-
-
-def _shared_info(kind: str) -> MappingProxyType[str, Any]:
-    """The read-only ``info`` of a closed-form solution set of the family ``kind``."""
-    hit = _INFO.get(kind)
-    if hit is None:
-        hit = _INFO[kind] = MappingProxyType({"structure": kind})
-    return hit
-
-
-_INFO: dict[str, MappingProxyType[str, Any]] = {}
 
 
 def quick_one(robot: Robot, target: Array, position_tol: float, orientation_tol: float
