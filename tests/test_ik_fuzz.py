@@ -18,7 +18,7 @@ from search_arms import arm
 
 import r3kin
 from r3kin import NvoTable, Robot, Row
-from r3kin.ik import IKResult
+from r3kin.ik import IKResult, IKSolutionSet
 from r3kin.rotation import rotation_distance
 
 _junk = st.floats(allow_nan=True, allow_infinity=True, width=64)
@@ -162,9 +162,10 @@ def test_fuzzed_ik_all_requests_answer_correctly_or_raise_the_typed_error(name, 
     except (ValueError, TypeError):
         return
     ptol = opts.get("position_tol", 1e-9)
-    if isinstance(out, list):
+    if isinstance(out, IKSolutionSet):  # one target
         for res in out:
             _check(rob, target, res, opts)
+        assert [r.success for r in out] == out.success.tolist()
     else:
         for i, k in zip(*np.nonzero(out.success)):
             q = out.q[i, k]
