@@ -289,14 +289,6 @@ class IKSolutionSet(Sequence[IKResult]):
     def __bool__(self) -> bool:
         return len(self.labels) > 0
 
-    def _result(self, i: int, q: Array, ok: bool, inside: bool, pe: float, ae: float,
-                it: int) -> IKResult:
-        res = object.__new__(IKResult)  # the frozen dataclass's fields without __setattr__
-        res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
-                            iterations=it, strategy=self.strategy, reason=self.reasons[i],
-                            within_limits=inside, info=self._item_info[i].copy())
-        return res
-
     @overload
     def __getitem__(self, i: int) -> IKResult: ...
 
@@ -321,17 +313,24 @@ class IKSolutionSet(Sequence[IKResult]):
             raise IndexError(f"solution index {j} out of range for {n} solution"
                              f"{'' if n == 1 else 's'}")
         j %= n
-        return self._result(j, self.q[j].copy(), bool(self.success[j]),
-                            bool(self.within_limits[j]), float(self.position_error[j]),
-                            float(self.orientation_error[j]), int(self.iterations[j]))
+        return _result(self.q[j].copy(), bool(self.success[j]), float(self.position_error[j]),
+                       float(self.orientation_error[j]), int(self.iterations[j]),
+                       self.strategy, self.reasons[j], bool(self.within_limits[j]),
+                       self._item_info[j])
 
     def __iter__(self) -> Iterator[IKResult]:
-        q = np.array(self.q)  # one writeable copy, a row per result
-        for j, (ok, inside, pe, ae, it) in enumerate(zip(
-                self.success.tolist(), self.within_limits.tolist(),
-                self.position_error.tolist(), self.orientation_error.tolist(),
-                self.iterations.tolist())):
-            yield self._result(j, q[j], ok, inside, pe, ae, it)
+        # _result's body inline (iterating is the hot use: ~0.2 us a solution less)
+        strategy, new = self.strategy, object.__new__
+        for q, ok, pe, ae, it, why, inside, info in zip(
+                np.array(self.q),  # one writeable copy, a row per result
+                self.success.tolist(), self.position_error.tolist(),
+                self.orientation_error.tolist(), self.iterations.tolist(), self.reasons,
+                self.within_limits.tolist(), self._item_info):
+            res = new(IKResult)
+            res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
+                                iterations=it, strategy=strategy, reason=why,
+                                within_limits=inside, info=info.copy())
+            yield res
 
     def __contains__(self, value: object) -> bool:
         return any(_same_result(r, value) for r in self)
@@ -368,6 +367,17 @@ class IKSolutionSet(Sequence[IKResult]):
                 self.labels, self.success, self.position_error, self.orientation_error,
                 self.q))]
         return head + ":\n" + "\n".join(lines) + ")"
+
+
+def _result(q: Array, ok: bool, pe: float, ae: float, it: int, strategy: str, reason: str,
+            inside: bool, info: dict[str, Any]) -> IKResult:
+    """One solution's :class:`IKResult` (``info`` copied), built without the frozen
+    dataclass's per-field ``object.__setattr__``."""
+    res = object.__new__(IKResult)
+    res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
+                        iterations=it, strategy=strategy, reason=reason,
+                        within_limits=inside, info=info.copy())
+    return res
 
 
 def _rebuild(q: Array, success: Any, within_limits: Any, position_error: Array,
