@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike
 from . import options as _options
 from .names import StrategyName
 from .options import Option
-from .result import Array, IKResult
+from .result import Array, IKResult, IKSolutionSet
 from .strategies import REGISTRY
 from .verdict import (
     DEFAULT_ORIENTATION_TOL,
@@ -114,7 +114,8 @@ class Strategy:
         take the general path (it then runs in full, so errors and fallbacks are the
         general path's). A failed result is taken only when the strategy is the whole
         request (no later strategy of the auto order to try).
-    quick_all : likewise for :meth:`Robot.ik_all` of one pose (``list[IKResult]``).
+    quick_all : likewise for :meth:`Robot.ik_all` of one pose (an
+        :class:`~r3kin.ik.result.IKSolutionSet`, or None).
     fallback : the strategy that solves what this one leaves (its output's ``unsolved``):
         the dispatcher runs it on those targets, marks them as its answers and accepts its
         options besides this strategy's own (:func:`register` merges them).
@@ -132,7 +133,7 @@ class Strategy:
     options: Mapping[str, Option] = field(default_factory=dict)
     all_options: Mapping[str, Option] = field(default_factory=dict)
     quick: Callable[..., IKResult | None] | None = None
-    quick_all: Callable[..., list[IKResult] | None] | None = None
+    quick_all: Callable[..., IKSolutionSet | None] | None = None
     fallback: str | None = None
 
 
