@@ -8,6 +8,7 @@ import dataclasses
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -195,3 +196,83 @@ def test_cli_writes_the_motion_protocol(tmp_path: Path, fig2: r3kin.Robot) -> No
     assert main(["path", "brodtmann-fig2", "--from", "1,2", "--to", "1,2,3", "-o",
                  str(tmp_path / "x.csv")]) == 2
     assert not (tmp_path / "x.csv").exists()
+
+
+def ur5_line(rob: r3kin.Robot, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """A UR5 line (0.27 m, the tool turning 0.3 rad about z) from a non-singular q0."""
+    q0 = np.array([0.3, -1.2, 1.5, -1.5, -1.5, 0.2])
+    a = rob.fk(q0)
+    b = a.copy()
+    b[:3, 3] += [-0.15, 0.2, 0.1]
+    b[:3, :3] = rz(0.3) @ a[:3, :3]
+    return line(a, b, steps), q0
+
+
+def scara_line(rob: r3kin.Robot, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    q0 = rob.to_si([-30, 90, 60, 50, 10, -20])
+    return line(rob.fk(q0), rob.fk(rob.to_si([20, 40, 20, -50, -10, 10])), steps), q0
+
+
+def telescope_start(rob: r3kin.Robot, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    poses = telescope_path(steps)
+    return poses, rob.ik(poses[0], strategy="parallel", axis=math.radians(60.0)).q
+
+
+PATHS = [("brodtmann-fig2", s, fig2_line) for s in
+         (None, "convex", "concave", "zigzag-b", "parallel", "semi-automatic")]
+PATHS += [("widened", "telescope", telescope_start), ("brodtmann-fig3-scara", None, scara_line),
+          ("ur5", "convex", ur5_line), ("ur5", "semi-automatic", ur5_line)]
+
+
+@pytest.mark.parametrize(("name", "strategy", "path"), PATHS)
+def test_follow_steps_are_exact_and_continuous(name: str, strategy: str | None, path: Any,
+                                               fig2: r3kin.Robot,
+                                               tmp_path: Path) -> None:
+    """Every step of ``follow`` reaches its pose by Pinocchio's FK of the URDF export to
+    1e-12 (m, rad) inside the limits, and the joints move continuously: no step of 0.6 mm /
+    0.1 deg moves a joint by more than 2 deg, and with twice the steps (two thirds for
+    semi-automatic's iterated catch) every joint step halves."""
+    rob = widened(fig2) if name == "widened" else r3kin.load(name)
+    poses, q0 = path(rob, 301 if name == "widened" else 200)
+    motion = rob.follow(poses, strategy=strategy, q0=q0)
+    assert motion.ok, set(motion.reasons)
+    pin = PinocchioFK.of_export(rob, tmp_path)
+    reached = pin(motion.q)
+    assert np.linalg.norm(reached[:, :3, 3] - poses[:, :3, 3], axis=1).max() <= 1e-12
+    assert rotation_distance(reached[:, :3, :3], poses[:, :3, :3]).max() <= 1e-12
+    assert np.all(rob.within_limits(motion.q))
+    jumps = np.abs(np.diff(motion.q, axis=0)).max(axis=1)
+    np.testing.assert_array_equal(jumps, motion.joint_steps)
+    assert jumps.max() <= math.radians(2.0)
+    finer = rob.follow(line(poses[0], poses[-1], 2 * poses.shape[0] - 1), strategy=strategy,
+                       q0=q0)
+    assert finer.ok
+    assert finer.joint_steps.max() <= (0.67 if strategy == "semi-automatic" else 0.6) * \
+        jumps.max()
+
+
+def test_telescope_quick_step_equals_the_general_path(fig2: r3kin.Robot,
+                                                      tmp_path: Path) -> None:
+    """``follow``'s telescope step (:func:`planar.quick_axis`, the fixed axis on the quick
+    path) is ``Robot.ik(..., strategy="telescope", axis=...)`` field by field, its errors
+    Pinocchio's, on poses near and at the Fig. 6d fold and on unreachable ones."""
+    from ik_compare import same_result
+
+    rob = widened(fig2)
+    poses, q0 = telescope_start(rob, 61)
+    far = poses[:4].copy()
+    far[:, :3, 3] *= 4.0
+    axis = planar.telescope_axis(rob, poses[0], poses[-1], q0)
+    pin = PinocchioFK.of_export(rob, tmp_path)
+    rng = np.random.default_rng(1)
+    taken = 0
+    for t in np.concatenate([poses, far]):
+        guess = q0 + rng.normal(0.0, 0.05, q0.shape)
+        quick = planar.quick_axis(rob, t, guess, 1e-9, 1e-9, "telescope", axis)
+        general = rob.ik(t, strategy="telescope", q0=guess, axis=axis)
+        assert quick is not None and same_result(quick, general)
+        reached = pin(quick.q[None])[0]
+        assert abs(float(np.linalg.norm(reached[:3, 3] - t[:3, 3]))
+                   - quick.position_error) < 1e-12
+        taken += quick.success
+    assert 30 <= taken <= poses.shape[0]

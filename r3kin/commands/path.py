@@ -125,10 +125,14 @@ def protocol_rows(robot: Robot, q: Array, tcp: Array, deviation: Array,
     lscale = robot.table.units.length_scale
     header = ["step", "time", *[f"q:{n}" for n in robot.joint_names], "tcp_x", "tcp_y", "tcp_z",
               "deviation"]
-    qt = robot.from_si(q)
-    rows = [[float(k), k * dt, *qt[k].tolist(), *(tcp[k] / lscale).tolist(),
-             float(deviation[k] / lscale)] for k in range(q.shape[0])]
-    return header, rows
+    n = q.shape[0]
+    table = np.empty((n, len(header)))
+    table[:, 0] = np.arange(n)
+    table[:, 1] = table[:, 0] * dt
+    table[:, 2:-4] = robot.from_si(q)
+    table[:, -4:-1] = tcp / lscale
+    table[:, -1] = deviation / lscale
+    return header, table.tolist()
 
 
 def run(args: argparse.Namespace) -> int:
@@ -156,9 +160,8 @@ def run(args: argparse.Namespace) -> int:
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(header)
-        for r in rows:
-            w.writerow([int(r[0]), *(repr(v) for v in r[1:])])
-        text = buf.getvalue()
+        text = buf.getvalue() + "".join(f"{k},{','.join(map(repr, r[1:]))}\n"
+                                        for k, r in enumerate(rows))
     else:
         units = robot.table.units
         doc = {

@@ -22,6 +22,7 @@ describes ("the axes D/E and F/G (arm E/F) pass through the singularity point").
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -29,8 +30,19 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..chain import Array
-from .dispatch import check_q0, check_target, solve
+from ..kernels.path import continue_from, predict
+from .dispatch import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    chain_of,
+    check_q0,
+    check_target,
+    quick_request,
+    quick_strategy,
+    solve,
+)
 from .names import StrategyName
+from .result import IKResult
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
@@ -158,7 +170,9 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
 
     ``q0`` (dof,) selects the start branches and supplies the held joints; options are
     passed to the strategy (e.g. ``base``, ``wrist``, ``elbow``, ``axis``). Steps that fail
-    keep the previous ``q`` (the trajectory never contains NaN) and are marked.
+    keep the previous ``q`` (the trajectory never contains NaN) and are marked. Each step
+    is one :func:`~r3kin.ik.dispatch.solve` (its quick single-target path where the request
+    allows one; telescope's fixed axis too, :func:`~r3kin.ik.strategies.planar.quick_axis`).
     """
     targets = check_target(poses, mode)
     if targets.ndim == 2:
@@ -170,6 +184,8 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         from .strategies.planar import telescope_axis
 
         opts["axis"] = telescope_axis(robot, targets[0], targets[-1], prev)
+    step = _stepper(robot, strategy, mode, opts)
+    loop = _compiled_loop(robot, strategy, mode, opts)
     semi = strategy == "semi-automatic" and prev is not None
     qs = np.empty((n, robot.dof))
     dev = np.empty(n)
@@ -177,28 +193,35 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     ok = np.zeros(n, dtype=bool)
     reasons: list[str] = []
     solvers: list[str] = []
-    for k in range(n):
-        if semi:  # every step snaps from the hand pose itself: its silhouette holds
-            guess = prev
-        elif k >= 2:
-            guess = 2.0 * qs[k - 1] - qs[k - 2]
-        elif k == 1:
-            guess = qs[0]
-        else:
-            guess = prev
-        res = solve(robot, targets[k], q0=guess, strategy=strategy, mode=mode, **opts)
+    rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=np.bool_)
+    lo = np.ascontiguousarray(robot.limits[:, 0], dtype=float)
+    hi = np.ascontiguousarray(robot.limits[:, 1], dtype=float)
+    cand = np.empty(robot.dof)
+    hand = None if not semi else np.ascontiguousarray(prev, dtype=float)
+    flat = np.ascontiguousarray(targets, dtype=float)
+    k = 0
+    while k < n:
+        if loop is not None and k >= 1:  # the clean steps in one compiled call
+            stop, name = loop(flat, qs, dev, rot, k, hand)
+            ok[k:stop] = True
+            reasons.extend(["converged"] * (stop - k))
+            solvers.extend([name] * (stop - k))
+            k = stop
+            if k == n:
+                break
+        guess = prev
+        if k >= 1:  # semi-automatic: the hand pose (its silhouette holds), else linear
+            guess = np.empty(robot.dof)
+            predict(qs, k, semi, cand if hand is None else hand, guess)
+        res = step(targets[k], guess)
         solvers.append(res.strategy)
         q = np.asarray(res.q, dtype=float)
         success, reason = bool(res.success), str(res.reason)
         if k > 0:  # unwrap rotary joints to the previous step (continuous angles)
-            rotm = robot.chain.is_rotary
-            d = q[rotm] - qs[k - 1][rotm]
-            cand = q.copy()
-            cand[rotm] = qs[k - 1][rotm] + (d + math.pi) % (2 * math.pi) - math.pi
-            if bool(robot.within_limits(cand)):
+            bad = continue_from(q, qs[k - 1], rotary, lo, hi, cand)
+            if bad < 0:
                 q = cand
             elif success:  # the continuous value leaves the limits: a 2 pi jump, refused
-                bad = int(np.argmax(np.abs(q - cand)))
                 success = False
                 reason = (f"joint {robot.joint_names[bad]!r} would leave its limits here "
                           f"(continuing needs {cand[bad]:.6g}); refused instead of a jump")
@@ -209,6 +232,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         reasons.append(reason)
         dev[k] = float(res.position_error)
         rot[k] = float(res.orientation_error)
+        k += 1
     used = (StrategyName.NONE if not solvers else
             solvers[0] if len(set(solvers)) == 1 else StrategyName.MIXED)
     info: dict[str, Any] = {"axis": opts.get("axis")} if "axis" in opts else {}
@@ -226,6 +250,70 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     return Motion(q=qs, targets=targets, tcp=pose[:, :3, 3], deviation=dev,
                   orientation_error=rot, success=ok, reasons=reasons, joint_steps=steps,
                   lipschitz=lip, strategy=used, info=info)
+
+
+def _compiled_loop(robot: Robot, strategy: str | None, mode: str,
+                   opts: dict[str, Any]) -> Callable[..., tuple[int, str]] | None:
+    """``(targets, qs, pe, ae, start, hand) -> (stop, name)``: the steps from ``start`` on
+    that the quick path solves cleanly, in one compiled loop (``follow_steps`` of the
+    snap strategies, :mod:`~r3kin.ik.strategies.planar`, and of SCARA), for a request
+    whose steps would all take that quick path (mode ``pose``, default tolerances, no
+    options but a float ``axis`` for parallel / telescope); None otherwise."""
+    axis = opts.get("axis")
+    if mode != "pose" or set(opts) - {"axis"} or (axis is not None and not (
+            isinstance(axis, float) and math.isfinite(axis))):
+        return None
+    strat = quick_strategy(robot, strategy, "quick")
+    if strat is None:
+        return None
+    from .strategies import planar, scara
+
+    name, ptol, rtol = strat.name, DEFAULT_POSITION_TOL, DEFAULT_ORIENTATION_TOL
+    if name in scara.SCARA_QUICK and axis is None:
+        def scara_loop(targets: Array, qs: Array, pe: Array, ae: Array, start: int,
+                       hand: Array | None) -> tuple[int, str]:
+            return scara.follow_steps(robot, name, targets, qs, pe, ae, start, ptol, rtol)
+
+        return scara_loop
+    if name not in planar.SNAP_QUICK or (axis is not None and
+                                         name not in ("parallel", "telescope")):
+        return None
+    key = None if name == "parallel-plane" else name
+
+    def snap_loop(targets: Array, qs: Array, pe: Array, ae: Array, start: int,
+                  hand: Array | None) -> tuple[int, str]:
+        return planar.follow_steps(robot, key, targets, qs, pe, ae, start, hand, axis, ptol,
+                                   rtol)
+
+    return snap_loop
+
+
+def _stepper(robot: Robot, strategy: str | None, mode: str,
+             opts: dict[str, Any]) -> Callable[[Array, Array | None], IKResult]:
+    """One step of :func:`follow`: ``(target (4, 4), guess (dof,) or None) -> IKResult``,
+    what ``solve(robot, target, q0=guess, strategy=..., mode=..., **opts)`` returns."""
+    axis = opts.get("axis")
+    if (strategy == "telescope" and set(opts) == {"axis"} and isinstance(axis, float)
+            and math.isfinite(axis)):
+        from .strategies.planar import quick_axis
+
+        single = len(chain_of(robot, strategy)) == 1
+
+        def telescope(target: Array, guess: Array | None) -> IKResult:
+            if quick_request(target, mode, DEFAULT_POSITION_TOL, DEFAULT_ORIENTATION_TOL,
+                             guess):
+                res = quick_axis(robot, target, guess, DEFAULT_POSITION_TOL,
+                                 DEFAULT_ORIENTATION_TOL, "telescope", axis)
+                if res is not None and (res.success or single):
+                    return res
+            return solve(robot, target, q0=guess, strategy=strategy, mode=mode, **opts)
+
+        return telescope
+
+    def general(target: Array, guess: Array | None) -> IKResult:
+        return solve(robot, target, q0=guess, strategy=strategy, mode=mode, **opts)
+
+    return general
 
 
 def start_note(robot: Robot, q0: Array, q_first: Array, first: Array,

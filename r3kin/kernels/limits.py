@@ -48,3 +48,4 @@ def wrap_batch(q: np.ndarray, ref: np.ndarray, lo: np.ndarray, hi: np.ndarray,
         r = ref[min(i, ref.shape[0] - 1)]
         for j in range(q.shape[1]):
             out[i, j] = wrap(q[i, j], r[j], lo[j], hi[j]) if rotary[j] else q[i, j]
+

@@ -42,6 +42,7 @@ from ...geometry._vec import rot as rot3
 from ...geometry.turn_split import turn_split_one
 from ...kernels.limits import wrap
 from ...kernels.measure import measure_row
+from ...kernels.path import keep_step, predict
 from ..dispatch import SolverOutput, Strategy, quick_q0, register
 from ..names import Ball, ScaraElbow
 from ..options import Option
@@ -257,6 +258,47 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
 
 
 @njit(cache=True)
+def _follow_kernel(targets, qs, pe_out, ae_out, start, args, elbows, balls, model, limits,
+                   ptol, rtol, rotary):
+    """Steps ``start >= 1`` on of :func:`r3kin.ik.path.follow` (targets (N, 4, 4), ``qs``
+    (N, dof), rows before ``start`` filled), each :func:`_quick_kernel` from the path's
+    guess (:func:`r3kin.kernels.path.predict`); a step is kept
+    (:func:`r3kin.kernels.path.keep_step`) only when it is solved within the tolerances
+    and the limits, continued too. Returns the first step that is not (N when all are)."""
+    n, dof = qs.shape
+    ref = np.empty((1, dof))
+    q = np.empty((1, dof))
+    pick = np.empty((1, 2))
+    cand = np.empty(dof)
+    for k in range(start, n):
+        predict(qs, k, False, cand, ref[0])
+        code, _dist, pe, ae, within = _quick_kernel(targets[k], ref, args, elbows, balls,
+                                                    True, model, limits, q, pick)
+        clean = code == 0 and pe <= ptol and ae <= rtol and within
+        if not keep_step(clean, q[0], qs, k, pe, ae, rotary, limits, cand, pe_out, ae_out):
+            return k
+    return n
+
+
+def follow_steps(robot: Robot, name: str, targets: Array, qs: Array, pe: Array, ae: Array,
+                 start: int, position_tol: float, orientation_tol: float) -> tuple[int, str]:
+    """Steps ``start`` on of :func:`r3kin.ik.path.follow` with the quick path of the SCARA
+    strategy ``name`` (``scara``, ``left``, ``right``; default options) in one compiled
+    loop (:func:`_follow_kernel`), writing ``qs``, ``pe``, ``ae`` of the steps it keeps;
+    returns the first step left to the per-step path and the strategy's name."""
+    fixed = _FIXED[name]
+    args, _reach = _kernel_args(robot)
+    st = structure(robot)
+    assert st is not None
+    rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=np.bool_)
+    stop = _follow_kernel(targets, qs, pe, ae, start, args, _ELBOWS[fixed],
+                          _BOTH if st.ball_joints.size == 2 else _BALLS[True],
+                          robot.chain.model, robot.limits, position_tol, orientation_tol,
+                          rotary)
+    return int(stop), strategy_name(name)
+
+
+@njit(cache=True)
 def _tail(tail_len, tail_u, tail_rj, theta):
     """Ball rotation (M3) and tail vector (V3) in the frame before the yaw."""
     rot = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -407,6 +449,10 @@ OPTIONS: dict[str, Option] = {
                     ScaraElbow),
     "ball": Option("str", None, "ball joint branch (default: nearest q0)", Ball),
 }
+#: The elbow each SCARA strategy fixes (None: nearest q0); their quick paths are
+#: :func:`_quick` (``follow_steps`` runs them).
+_FIXED: dict[str, str | None] = {"scara": None, "left": "left", "right": "right"}
+SCARA_QUICK = frozenset(_FIXED)
 for _name, _fixed, _prio, _desc in (
     ("scara", None, 10, "SCARA closed form in top view; elbow nearest q0 (or elbow=...)"),
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),

@@ -61,9 +61,12 @@ from .strategies import (
     AUTO_ORDER,
     POLISH_TOL,
     SHAPES,
+    SNAP_QUICK,
     Snap,
     all_solutions,
+    follow_steps,
     polish,
+    quick_axis,
     run,
     snap,
     telescope_axis,
@@ -71,7 +74,8 @@ from .strategies import (
 )
 from .structure import PlanarStructure, structure
 
-__all__ = ["AUTO_ORDER", "POLISH_TOL", "SEMI_REFINE", "SEMI_SAMPLES", "SHAPES",
+__all__ = ["AUTO_ORDER", "POLISH_TOL", "SEMI_REFINE", "SEMI_SAMPLES", "SHAPES", "SNAP_QUICK",
            "WRIST_SINGULAR", "PlanarStructure", "Snap", "all_solutions", "arm_points",
-           "link_angles", "polish", "run", "signature", "silhouette", "snap", "structure",
-           "telescope_axis", "to_source"]
+           "follow_steps",
+           "link_angles", "polish", "quick_axis", "run", "signature", "silhouette", "snap",
+           "structure", "telescope_axis", "to_source"]

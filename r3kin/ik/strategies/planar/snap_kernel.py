@@ -23,6 +23,7 @@ from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
 from ....kernels.limits import wrap
 from ....kernels.measure import measure_row
+from ....kernels.path import keep_step, predict
 from .semi_kernel import semi_catch, silhouette_changed
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
@@ -330,13 +331,15 @@ def to_source_batch(thetas, refs, sign, offset, rotary, lo, hi, q_out):
 
 
 @njit(cache=True)
-def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model, limits,
-              keep, wr0, q, pts):
+def quick_one(target, ref, combos, groups, g_mode, g_value, g_ref, has_q0, args, model,
+              limits, keep, wr0, q, pts):
     """:func:`solve_batch` of one pose ``target`` (4, 4) (``ref`` (1, dof), its NVO values
     formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof) and ``pts``
-    (1, 4, 2); with ``keep`` (semi-automatic from ``q0`` = ``ref``) a closed solution whose
-    silhouette differs from ``ref``'s (:func:`.semi_kernel.silhouette_changed`, wrist
-    reference angle ``wr0``) is refused: ``q`` is ``ref``. Returns the verdict's
+    (1, 4, 2); ``g_ref``: the HELD angle is ``ref``'s G/H (the absolute in-plane angle of
+    the third arm, :func:`.strategies._g_angle`) instead of ``g_value`` (1,); with ``keep``
+    (semi-automatic from ``q0`` = ``ref``) a closed solution whose silhouette differs from
+    ``ref``'s (:func:`.semi_kernel.silhouette_changed`, wrist reference angle ``wr0``) is
+    refused: ``q`` is ``ref``. Returns the verdict's
     measurement of ``q`` (:func:`r3kin.kernels.measure.measure_row`) — position error,
     orientation error, within ``limits`` — the failure code, rho, the label bits and
     whether ``keep`` refused the solution."""
@@ -348,6 +351,12 @@ def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model,
     theta_ref = np.empty((1, dof))
     for j in range(dof):
         theta_ref[0, j] = ref[0, j] * sign[j] + offset[j]
+    if g_ref:
+        par_joints, par_sign, angs = args[15], args[16], args[18]
+        acc = 0.0
+        for k in range(3):
+            acc += theta_ref[0, par_joints[k]] * par_sign[k]
+        g_value = np.full(1, acc + angs[2])
     solve_batch(target.reshape((1, 4, 4)), ref, theta_ref, combos, groups, g_mode, g_value,
                 has_q0, *args, q, np.empty((1, dof)), pts, code, rho,
                 np.empty(1, dtype=np.int64), bits)  # type: ignore[call-arg]
@@ -365,3 +374,30 @@ def quick_one(target, ref, combos, groups, g_mode, g_value, has_q0, args, model,
                 q[0, j] = ref[0, j]
     pe, ae, within = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
     return pe, ae, within, code[0], rho[0], bits[0], refused
+
+
+@njit(cache=True)
+def follow_steps(targets, qs, pe_out, ae_out, start, semi, hand, combos, groups, g_mode,
+                 g_value, g_ref, args, model, limits, keep, wr0, ptol, rtol, rotary):
+    """Steps ``start >= 1`` on of :func:`r3kin.ik.path.follow` (targets (N, 4, 4), joint
+    values ``qs`` (N, dof), rows before ``start`` filled), each :func:`quick_one` from the
+    path's guess (:func:`r3kin.kernels.path.predict`; ``hand`` (dof,) with ``semi``), its
+    rotary joints continued from step ``k - 1`` (:func:`r3kin.kernels.path.keep_step`). A
+    step is kept (``qs[k]``, its errors in ``pe_out`` / ``ae_out``) only when it closed,
+    was not refused and its ``q`` meets the tolerances and the limits, continued too;
+    returns the first step that is not (N when
+    all are): that one is the per-step path's (failures, reasons, refusals)."""
+    n, dof = qs.shape
+    ref = np.empty((1, dof))
+    q = np.empty((1, dof))
+    pts = np.empty((1, 4, 2))
+    cand = np.empty(dof)
+    for k in range(start, n):
+        predict(qs, k, semi, hand, ref[0])
+        pe, ae, within, code, _rho, _bits, refused = quick_one(
+            targets[k], ref, combos, groups, g_mode, g_value, g_ref, True, args, model,
+            limits, keep, wr0, q, pts)
+        clean = code == 0 and not refused and pe <= ptol and ae <= rtol and within
+        if not keep_step(clean, q[0], qs, k, pe, ae, rotary, limits, cand, pe_out, ae_out):
+            return k
+    return n

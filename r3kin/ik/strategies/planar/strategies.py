@@ -359,12 +359,14 @@ def _make(strategy: str) -> tuple[Any, Any, Any]:
 
 
 def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
-           orientation_tol: float, strategy: str | None) -> IKResult | None:
+           orientation_tol: float, strategy: str | None,
+           axis: float | None = None) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose (4, 4) in mode ``pose`` with default
     options and ``q0`` None or (dof,): the snap of ``strategy`` (None: ``parallel-plane``)
     and the verdict of its ``q`` in one compiled call (:func:`.snap_kernel.quick_one`),
     what ``run`` / ``_auto_batch`` + the verdict give (a failure too: the dispatcher takes
-    it only when no other strategy follows). None for a non-finite ``q0``."""
+    it only when no other strategy follows). ``axis`` (parallel / telescope): the option
+    of that name, one float (rad). None for a non-finite ``q0``."""
     if not quick_q0(q0, robot.dof):
         return None
     ws = robot.chain.workspace
@@ -374,13 +376,10 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
         qs = ws.get(("planar.quick", strategy), lambda: _quick_setup(robot, strategy))
     dof = robot.dof
     ref = qs.zero if q0 is None else q0.reshape(1, dof)
-    g_mode, g_value = qs.g_mode, _G_ZERO
-    if q0 is not None and g_mode >= 0:  # parallel / telescope: G/H from q0
-        g_value = _g_angle(qs.st, _theta_ref(robot, ref))
-        g_mode = 2 if strategy == "telescope" else 0
+    g_mode, g_value, g_ref = _held(qs, strategy, axis, q0 is not None)
     q = np.empty((1, dof))
     pts = np.empty((1, 4, 2))
-    args = (target, ref, qs.combos, qs.bounds, max(g_mode, 0), g_value, q0 is not None,
+    args = (target, ref, qs.combos, qs.bounds, g_mode, g_value, g_ref, q0 is not None,
             qs.kargs, qs.model, qs.limits, qs.keep and q0 is not None, qs.wr0, q, pts)
     run = qs.entry
     if run is None:  # the compiled entry for this chain's argument types (fixed per chain)
@@ -399,6 +398,39 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
         info["points"] = {"C": p[0], "D": p[1], "G": p[2], "H'": p[3]}
     return quick_result(q[0], pe, ae, within, 0, qs.name, reason, info, position_tol,
                         orientation_tol)
+
+
+def _held(qs: _QuickSetup, strategy: str | None, axis: float | None,
+          has_q0: bool) -> tuple[int, Array, bool]:
+    """The G/H arguments of :func:`.snap_kernel.quick_one` (``g_mode``, ``g_value``,
+    ``g_ref``): ``axis`` given, else parallel / telescope from ``q0`` (in the kernel), else
+    the strategy's default."""
+    if qs.g_mode >= 0 and axis is not None:
+        return 0, np.full(1, axis), False
+    if qs.g_mode >= 0 and has_q0:
+        return (2 if strategy == "telescope" else 0), _G_ZERO, True
+    return max(qs.g_mode, 0), _G_ZERO, False
+
+
+def follow_steps(robot: Robot, strategy: str | None, targets: Array, qs: Array, pe: Array,
+                 ae: Array, start: int, hand: Array | None, axis: float | None,
+                 position_tol: float, orientation_tol: float) -> tuple[int, str]:
+    """Steps ``start`` on of :func:`r3kin.ik.path.follow` with ``strategy``'s quick path
+    (None: ``parallel-plane``) in one compiled loop (:func:`.snap_kernel.follow_steps`:
+    ``hand`` the semi-automatic hand pose that every step snaps from, or None), writing
+    ``qs``, ``pe``, ``ae`` of the steps it keeps; returns the first step left to the
+    per-step path and the strategy's name."""
+    ws = robot.chain.workspace
+    setup: _QuickSetup = ws.get(("planar.quick", strategy),
+                                lambda: _quick_setup(robot, strategy))
+    g_mode, g_value, g_ref = _held(setup, strategy, axis, True)
+    rotary = robot.chain.workspace.get(
+        ("planar.rotary",), lambda: np.ascontiguousarray(robot.chain.is_rotary, dtype=bool))
+    stop = K.follow_steps(targets, qs, pe, ae, start, hand is not None,
+                          setup.zero[0] if hand is None else hand, setup.combos, setup.bounds,
+                          g_mode, g_value, g_ref, setup.kargs, setup.model, setup.limits,
+                          setup.keep, setup.wr0, position_tol, orientation_tol, rotary)
+    return int(stop), setup.name
 
 
 @dataclass(eq=False)
@@ -484,6 +516,8 @@ _DESCRIPTIONS = {
                  "extension); C/D snaps alone",
     "semi-automatic": "iterative snap from a hand-posed q0 without changing its silhouette",
 }
+#: The strategies whose quick path is :func:`_quick` (``follow_steps`` runs them).
+SNAP_QUICK = frozenset((*_DESCRIPTIONS, "parallel-plane"))
 _PRIORITY: dict[str, int] = {}
 _APPLIES = {name: _applies_shape((2, 3)) for name in ("convex", "concave", "semi-automatic")}
 for _name in ("zigzag-a", "zigzag-b", "parallel", "telescope"):
@@ -522,6 +556,14 @@ for _name, _desc in _DESCRIPTIONS.items():
         options=_OPTIONS_OF[_name],
         quick=_quick_one,
     ))
+
+
+def quick_axis(robot: Robot, target: Array, q0: Array | None, position_tol: float,
+               orientation_tol: float, strategy: str, axis: float) -> IKResult | None:
+    """``Robot.ik(target, strategy=strategy, q0=q0, axis=axis)`` for ``parallel`` /
+    ``telescope`` with one float ``axis`` (rad) on the quick path (see :func:`_quick`:
+    the same layout conditions; None where the general path must run)."""
+    return _quick(robot, target, q0, position_tol, orientation_tol, strategy, axis)
 
 
 def telescope_axis(robot: Robot, pose_a: Array, pose_b: Array, q0: Array | None) -> float:
