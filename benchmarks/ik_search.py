@@ -1,12 +1,13 @@
 """1-D search IK (r3kin.ik.strategies.search) against EAIK and multi-start numeric, one run.
 
-    python benchmarks/ik_search.py [--n 300] [--numeric-n 20]
+    python benchmarks/ik_search.py [--n 300] [--single-n 50] [--numeric-n 20]
 
 On the synthetic 6-axis arms of tests/search_arms.py (no closed form; axes 5 and 6 meet,
 or 1 and 2): ``n`` random targets (FK of q uniform within the limits, fixed seed). For each
 solver: solutions per target, the share of targets whose solutions contain the generating
 q (modulo 2 pi), the largest FK error of a returned solution, and the time per target
-(batched for r3kin, one call per target for EAIK, which is C++). EAIK gets the same
+(r3kin batched, and one ``ik_all`` call per target on the first ``--single-n``; one call
+per target for EAIK, which is C++). EAIK gets the same
 geometry as an H/P robot (home axes and the offsets between points on them). Not a test.
 """
 
@@ -85,6 +86,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n", type=int, default=300)
     ap.add_argument("--numeric-n", type=int, default=20,
                     help="targets for numeric multi-start ik_all (slow)")
+    ap.add_argument("--single-n", type=int, default=50,
+                    help="targets solved one ik_all call each")
     ap.add_argument("--seed", type=int, default=2026)
     args = ap.parse_args(argv)
     tol = dict(position_tol=1e-12, orientation_tol=1e-12)
@@ -100,6 +103,12 @@ def main(argv: list[str] | None = None) -> int:
         seconds = time.perf_counter() - t0
         sols = [list(res.q[i, res.valid[i]]) for i in range(args.n)]
         report("r3kin search (batched)", sols, q, rob, targets, seconds)
+        m = min(args.single_n, args.n)
+        t0 = time.perf_counter()
+        single = [[s.q for s in rob.ik_all(targets[i], strategy="search", **tol)]
+                  for i in range(m)]
+        report("r3kin search (single)", single, q[:m], rob, targets[:m],
+               time.perf_counter() - t0, "[one ik_all per target]")
         e = eaik_rows(rob, targets)
         if e is not None and e[0]:
             report("EAIK (C++)", e[0], q, rob, targets, e[1], e[2])

@@ -171,8 +171,9 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     ``q0`` (dof,) selects the start branches and supplies the held joints; options are
     passed to the strategy (e.g. ``base``, ``wrist``, ``elbow``, ``axis``). Steps that fail
     keep the previous ``q`` (the trajectory never contains NaN) and are marked. Each step
-    is one :func:`~r3kin.ik.dispatch.solve` (its quick single-target path where the request
-    allows one; telescope's fixed axis too, :func:`~r3kin.ik.strategies.planar.quick_axis`).
+    is what one :func:`~r3kin.ik.dispatch.solve` gives (telescope's fixed axis on the quick
+    path too, :func:`~r3kin.ik.strategies.planar.quick_axis`); the steps a snap strategy's
+    or SCARA's quick kernel solves cleanly run in one compiled loop (:func:`_compiled_loop`).
     """
     targets = check_target(poses, mode)
     if targets.ndim == 2:
