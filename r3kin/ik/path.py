@@ -198,8 +198,8 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     lo = np.ascontiguousarray(robot.limits[:, 0], dtype=float)
     hi = np.ascontiguousarray(robot.limits[:, 1], dtype=float)
     cand = np.empty(robot.dof)
-    hand = None if not semi else np.ascontiguousarray(prev, dtype=float)
-    flat = np.ascontiguousarray(targets, dtype=float)
+    hand = None if not semi else np.array(prev, dtype=float)  # own, writeable copies:
+    flat = np.array(targets, dtype=float, order="C")  # the compiled loop's argument types
     k = 0
     while k < n:
         if loop is not None and k >= 1:  # the clean steps in one compiled call
