@@ -43,7 +43,8 @@ class Chain:
     frame_rot : (n_frames, 3, 3) home rotation of each named frame.
     model : (n + 4, 10) the kernels' view (see :mod:`r3kin.kernels.fk`): per row the home
         direction, length and the row-driven joint map (``rot_mul, rot_off, tel_mul,
-        tel_off, rot_drv, tel_drv``); then point A and the tool rotation.
+        tel_off, rot_drv, tel_drv``); then point A with ``dof`` (column 3) and the tool
+        rotation.
     """
 
     u: Array
@@ -185,6 +186,7 @@ def compile_chain(table: NvoTable) -> Chain:
     model[:n, 8] = rot_joint
     model[:n, 9] = tel_joint
     model[n, :3] = np.array(table.base, dtype=float) * units.length_scale
+    model[n, 3] = len(sign)
     model[n + 1:, :3] = tool
     return Chain(
         u=u,

@@ -11,6 +11,7 @@ batch, C-contiguous float64; :class:`r3kin.robot.Robot` handles shapes and check
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +73,24 @@ def tcp(chain: Chain, q: Array) -> Array:
     elif kernels.fk_tcp(q, chain.model, out):  # few arguments: the N = 1 path
         raise_not_finite(q)
     return out
+
+
+def _bind_one(*args: object) -> int:
+    """First call of :data:`tcp_one` / :data:`tcp_one_limited`: load the compiled entries
+    (:func:`r3kin.kernels.fk_one_entries`), put them in their place, and run."""
+    global tcp_one, tcp_one_limited
+    tcp_one, tcp_one_limited = kernels.fk_one_entries()
+    return (tcp_one if len(args) == 3 else tcp_one_limited)(*args)
+
+
+#: ``tcp_one(q, model, pose) -> status``: the TCP pose of one configuration ``q`` (dof,)
+#: (a float64 1-d ndarray — the caller checks that much — of any strides) into ``pose``
+#: (4, 4), or a non-zero status when ``q`` has the wrong size or a NaN/inf (``pose`` not
+#: written; :func:`r3kin.kernels.fk.one`). The compiled entry, no type resolution.
+tcp_one: Callable[..., int] = _bind_one
+#: ``tcp_one_limited(q, model, limits, pose) -> status``: :data:`tcp_one` with ``q``
+#: checked against ``limits`` (dof, 2) too.
+tcp_one_limited: Callable[..., int] = _bind_one
 
 
 def forward(chain: Chain, q: Array) -> ForwardResult:

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import kernels, kinematics
+from . import kinematics
 from .chain import Array, Chain, compile_chain
 from .ik import IKResult, IKSolutions, IKSolutionSet, solve, solve_all, solve_all_batch
 from .table import NvoTable
@@ -28,8 +28,9 @@ if TYPE_CHECKING:
 
 
 _F64 = np.dtype(np.float64)
-_STRIDE = (8,)  # one float64 after the other
+_ND = np.ndarray
 _POSE = (4, 4)
+_empty = np.empty
 
 
 class Robot:
@@ -46,7 +47,7 @@ class Robot:
         self.path = None if path is None else os.fspath(path)
         self.chain: Chain = compile_chain(table)
         self._dof = self.chain.dof
-        self._one = (self._dof,)
+        self._model = self.chain.model
 
     # -- description -------------------------------------------------------------------
     @property
@@ -192,13 +193,17 @@ class Robot:
     # -- kinematics --------------------------------------------------------------------
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
-        if (type(q) is np.ndarray and q.shape == self._one and q.dtype is _F64
-                and q.strides == _STRIDE and not check_limits):
-            # one contiguous configuration as the kernel wants it: no conversion at all
-            out = np.empty(_POSE)
-            if kernels.fk_tcp_one(q, self.chain.model, out):
+        if type(q) is _ND and q.dtype is _F64 and q.ndim == 1:
+            # one float64 configuration: the compiled kernel checks its size, finiteness
+            # and (check_limits) limits; on a non-zero status the general path below
+            # raises the ValueError that names what was expected
+            out = _empty(_POSE)
+            status = (kinematics.tcp_one_limited(q, self._model, self.limits, out)
+                      if check_limits else kinematics.tcp_one(q, self._model, out))
+            if not status:
+                return out
+            if status == 2:
                 kinematics.raise_not_finite(q)
-            return out
         flat, lead = self._q(q, check_limits)
         out = kinematics.tcp(self.chain, flat)
         return out[0] if not lead else out.reshape(*lead, 4, 4)

@@ -17,18 +17,23 @@ class KernelCompileError(RuntimeError):
 
 
 def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
-           inline: bool | tuple[str, ...] = False) -> Any:
+           inline: bool | tuple[str, ...] = False, nrt: bool = True) -> Any:
     """``numba.njit(cache=True)``: compiled on the first call, cached on disk after.
 
     ``inline``: True copies the function's body into every caller (numba IR inlining, for
     small helpers); a tuple of function names copies it only into the callers of those
     names (a large body inlined into the hot loops only: each copy costs compile time) and
-    calls it elsewhere."""
+    calls it elsewhere. ``nrt=False``: without numba's reference-counted runtime (its
+    private ``_nrt`` option), for a kernel that allocates nothing (views only): its array
+    arguments are read in place, ~35 ns less per array and call (no per-argument
+    MemInfo, no GIL round trip to release it)."""
     def wrap(f: Callable[..., Any]) -> Any:
         how: Any = "always" if inline is True else "never"
         if isinstance(inline, tuple):
             how = _into(frozenset(inline))
-        return numba.njit(cache=True, parallel=parallel, error_model="numpy", inline=how)(f)
+        extra: dict[str, Any] = {} if nrt else {"_nrt": False}
+        return numba.njit(cache=True, parallel=parallel, error_model="numpy", inline=how,
+                          **extra)(f)
 
     return wrap if fn is None else wrap(fn)
 

@@ -8,7 +8,8 @@ one array because every array argument costs ~0.2 us of dispatch):
   (-1: none): the row's angle is ``rot_mul * q[rot_drv] + rot_off`` (rad), its stroke
   ``tel_mul * q[tel_drv] + tel_off`` (m). A sign or offset of a converted joint and a
   coupled (mimic) row are the same three numbers.
-* row ``n``: point A (columns 0-2); rows ``n + 1 .. n + 3``: the TCP's home rotation.
+* row ``n``: point A (columns 0-2) and the number of joints ``dof`` (column 3); rows
+  ``n + 1 .. n + 3``: the TCP's home rotation.
 
 Product form (docs/conventions.md, "Kinematics"): ``d_k = R_{k-1} u_k``,
 ``P_k = P_{k-1} + L_k(q) d_k``, ``R_k = R_{k-1} R3(u_k, theta_k)``. The Jacobian column of
@@ -27,10 +28,10 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import mul, r3
+from .rotation import turn
 
 
-@kernel(inline=("batch", "batch_parallel", "tcp_one"))
+@kernel(inline=("batch", "batch_parallel", "tcp_one", "tcp_one_limited"))
 def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
                jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> None:
     """Configuration ``q[i]`` of ``q`` (M, dof) into entry ``o`` of each wanted output.
@@ -87,7 +88,7 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
         pz += length * dz
         if rj >= 0:
             th = model[k, 4] * q[i, rj] + model[k, 5]
-            r = mul(r, r3(ux, uy, uz, math.cos(th), math.sin(th)))
+            r = turn(r, ux, uy, uz, math.cos(th), math.sin(th))
         if want_pts:
             pts[o, k + 1, 0], pts[o, k + 1, 1], pts[o, k + 1, 2] = px, py, pz
         if want_rots:
@@ -154,12 +155,37 @@ def tcp(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
     return batch(q, model, pose, np.empty((1, 0, 0)), pts, np.empty((1, 0, 3, 3)), pts)
 
 
-@kernel
+@kernel(inline=True)
+def one(q: np.ndarray, model: np.ndarray, lim: np.ndarray, pose: np.ndarray) -> int:
+    """The TCP pose of one configuration ``q`` (dof,) (any strides) into ``pose`` (4, 4),
+    its checks first: returns 1 when ``q`` has not ``dof`` entries, 2 when one is NaN or
+    infinite, 3 when one is outside ``lim`` (dof, 2) (no rows: not checked) — ``pose`` is
+    then not written — else 0. The pass is :func:`chain_pass` on ``q`` viewed as a batch of
+    one (views, nothing allocated)."""
+    n = model.shape[0] - 4
+    if q.shape[0] != int(model[n, 3]):
+        return 1
+    q2 = q[None, :]
+    if not_finite(q2, 0):
+        return 2
+    for j in range(lim.shape[0]):
+        if not (lim[j, 0] <= q[j] <= lim[j, 1]):
+            return 3
+    p3 = pose.reshape((1, 4, 4))
+    none3 = p3[:, :0, :]  # the outputs not wanted: empty views of ``pose``
+    chain_pass(q2, 0, model, 0, p3, none3, none3, pose.reshape((1, 1, 4, 4))[:, :0], none3)
+    return 0
+
+
+@kernel(nrt=False)
 def tcp_one(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
-    """:func:`tcp` for one configuration ``q`` (dof,) into ``pose`` (4, 4): the same pass,
-    viewed as a batch of one inside the kernel (``Robot.fk``'s single-call path)."""
-    q2 = q.reshape((1, q.shape[0]))
-    pts = np.empty((1, 0, 3))
-    chain_pass(q2, 0, model, 0, pose.reshape((1, 4, 4)), np.empty((1, 0, 0)), pts,
-               np.empty((1, 0, 3, 3)), pts)
-    return not_finite(q2, 0)
+    """:func:`one` without the limits (``Robot.fk``'s single-call path: three arguments,
+    dispatch costs per argument; nothing allocated, so no reference-counted runtime)."""
+    return one(q, model, model[:0, :2], pose)
+
+
+@kernel(nrt=False)
+def tcp_one_limited(q: np.ndarray, model: np.ndarray, lim: np.ndarray, pose: np.ndarray
+                    ) -> int:
+    """:func:`one` with the joint limits ``lim`` (dof, 2) checked."""
+    return one(q, model, lim, pose)

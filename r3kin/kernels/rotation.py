@@ -40,6 +40,30 @@ def mul(a: Mat, b: Mat) -> Mat:
             a[6] * b[2] + a[7] * b[5] + a[8] * b[8])
 
 
+@kernel(inline=True)
+def turn(r: Mat, x: float, y: float, z: float, c: float, s: float) -> Mat:
+    """``r R3(u, a)`` (:func:`mul` of ``r`` and :func:`r3`) for the unit axis ``u = (x, y,
+    z)``, given ``c = cos a``, ``s = sin a``. A coordinate axis ``u = +-e_i`` (most NVO
+    rows) takes the same products with R3's zeros and ones left out: 12 multiplications
+    instead of 27 plus R3's 24, the exact diagonal 1 instead of ``(1 - c) + c``."""
+    if y == 0.0 and z == 0.0:  # +-e_x: R3 = [[1, 0, 0], [0, c, -s'], [0, s', c]]
+        s = x * s
+        return (r[0], r[1] * c + r[2] * s, r[2] * c - r[1] * s,
+                r[3], r[4] * c + r[5] * s, r[5] * c - r[4] * s,
+                r[6], r[7] * c + r[8] * s, r[8] * c - r[7] * s)
+    if x == 0.0 and z == 0.0:  # +-e_y: R3 = [[c, 0, s'], [0, 1, 0], [-s', 0, c]]
+        s = y * s
+        return (r[0] * c - r[2] * s, r[1], r[0] * s + r[2] * c,
+                r[3] * c - r[5] * s, r[4], r[3] * s + r[5] * c,
+                r[6] * c - r[8] * s, r[7], r[6] * s + r[8] * c)
+    if x == 0.0 and y == 0.0:  # +-e_z: R3 = [[c, -s', 0], [s', c, 0], [0, 0, 1]]
+        s = z * s
+        return (r[0] * c + r[1] * s, r[1] * c - r[0] * s, r[2],
+                r[3] * c + r[4] * s, r[4] * c - r[3] * s, r[5],
+                r[6] * c + r[7] * s, r[7] * c - r[6] * s, r[8])
+    return mul(r, r3(x, y, z, c, s))
+
+
 @kernel
 def log(m: Mat) -> tuple[float, float, float, float]:
     """Rotation vector (axis * angle, rad) and angle in [0, pi] of the rotation ``m``.
