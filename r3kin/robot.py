@@ -47,7 +47,6 @@ class Robot:
         self.path = None if path is None else os.fspath(path)
         self.chain: Chain = compile_chain(table)
         self._dof = self.chain.dof
-        self._model = self.chain.model
 
     # -- description -------------------------------------------------------------------
     @property
@@ -198,8 +197,8 @@ class Robot:
             # and (check_limits) limits; on a non-zero status the general path below
             # raises the ValueError that names what was expected
             out = _empty(_POSE)
-            status = (kinematics.tcp_one_limited(q, self._model, self.limits, out)
-                      if check_limits else kinematics.tcp_one(q, self._model, out))
+            status = (kinematics.tcp_one_limited(q, self.chain.model, self.limits, out)
+                      if check_limits else kinematics.tcp_one(q, self.chain.model, out))
             if not status:
                 return out
             if status == 2:
