@@ -171,9 +171,8 @@ def one(q: np.ndarray, model: np.ndarray, lim: np.ndarray, pose: np.ndarray) -> 
     for j in range(lim.shape[0]):
         if not (lim[j, 0] <= q[j] <= lim[j, 1]):
             return 3
-    p3 = pose.reshape((1, 4, 4))
-    none3 = p3[:, :0, :]  # the outputs not wanted: empty views of ``pose``
-    chain_pass(q2, 0, model, 0, p3, none3, none3, pose.reshape((1, 1, 4, 4))[:, :0], none3)
+    none3 = pose[None, :0, :]  # the outputs not wanted: empty views of ``pose``
+    chain_pass(q2, 0, model, 0, pose[None, :, :], none3, none3, pose[None, :0, None, :], none3)
     return 0
 
 
