@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import turn
+from .rotation import apply, turn
 
 
 @kernel(inline=("batch", "batch_parallel", "tcp_one", "tcp_one_limited"))
@@ -60,9 +60,7 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
             rots[o, 0, a // 3, a % 3] = r[a]
     for k in range(n):
         ux, uy, uz = model[k, 0], model[k, 1], model[k, 2]
-        dx = r[0] * ux + r[1] * uy + r[2] * uz
-        dy = r[3] * ux + r[4] * uy + r[5] * uz
-        dz = r[6] * ux + r[7] * uy + r[8] * uz
+        dx, dy, dz = apply(r, ux, uy, uz)
         if want_dirs:
             dirs[o, k, 0], dirs[o, k, 1], dirs[o, k, 2] = dx, dy, dz
         length = model[k, 3]
