@@ -1,6 +1,7 @@
 """Batch FK throughput and single-call latency: r3kin against Pinocchio, in one run.
 
     python benchmarks/fk.py [--robot ur5] [--n 100000] [--repeat 7] [--big 2000000]
+                            [--windows 300] [--single]
 
 The machines are shared and noisy, so the figures that matter are the *ratios* against the
 peers measured here in the same process: Pinocchio's ``forwardKinematics`` +
@@ -174,17 +175,63 @@ def pinocchio_loop(robot: r3kin.Robot
     return run, f"pinocchio {pin.__version__}", (model, data, fid, pin.neutral(model))
 
 
+def single_call(robot: r3kin.Robot, q1: np.ndarray, pin_args: Any, windows: int) -> None:
+    """Single-call latency of ``Robot.fk(q)`` (checks included, a fresh (4, 4)), with and
+    without ``check_limits``, and of Pinocchio's ``forwardKinematics`` +
+    ``updateFramePlacements``: ``windows`` rounds of 400 calls each, the candidates
+    interleaved round by round (the machine's load hits them alike); min and median of the
+    per-call times and their ratios."""
+    import timeit
+
+    fk = robot.fk
+    cands: dict[str, Callable[[], object]] = {
+        "Robot.fk(q)": lambda: fk(q1),
+        "Robot.fk(q, check_limits=True)": lambda: fk(q1, check_limits=True)}
+    if pin_args is not None:
+        import pinocchio as pin
+
+        model, data, _fid, x = pin_args
+        x = x.copy()  # the same configuration as r3kin's (sin/cos take their time by value)
+        x[[model.joints[model.getJointId(n)].idx_q for n in robot.joint_names]] = q1
+        fkin, update = pin.forwardKinematics, pin.updateFramePlacements
+        cands["Pinocchio forwardKinematics + updateFramePlacements"] = (
+            lambda: (fkin(model, data, x), update(model, data)))
+    times: dict[str, list[float]] = {k: [] for k in cands}
+    for fn in cands.values():
+        fn()
+    for _ in range(windows):
+        for k, fn in cands.items():
+            times[k].append(timeit.timeit(fn, number=400) / 400)
+    peer = times.get("Pinocchio forwardKinematics + updateFramePlacements")
+    print(f"\nsingle call, {windows} interleaved rounds of 400 calls")
+    print(f"{'':<54}{'min us':>9}{'median us':>11}{'ratio min':>11}{'ratio med':>11}")
+    for k, v in times.items():
+        lo, med = min(v), statistics.median(v)
+        rat = (f"{lo / min(peer):>10.2f}x{med / statistics.median(peer):>10.2f}x"
+               if peer else "")
+        print(f"{k:<54}{lo * 1e6:>9.3f}{med * 1e6:>11.3f}{rat}")
+    if peer:
+        print("ratio = against Pinocchio, same run")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="ur5")
     ap.add_argument("--n", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--big", type=int, default=0, help="configs for points/jacobian memory")
+    ap.add_argument("--windows", type=int, default=300, help="rounds of the single-call test")
+    ap.add_argument("--single", action="store_true", help="the single-call latency only")
     args = ap.parse_args()
     name = args.robot if args.robot in r3kin.robots() else "brodtmann-fig2"
     robot = r3kin.load(name)
     q = sample_q(robot, args.n)
     print(f"robot {name}: {robot.dof} joints, {robot.table.n_rows} rows; N = {args.n}")
+    if args.single:
+        pin_run = pinocchio_loop(robot)
+        single_call(robot, q[0], pin_run[2] if pin_run is not None else None, args.windows)
+        print(f"load: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cpus")
+        return
     rows: list[tuple[str, float]] = []
 
     robot.fk(q[:10])  # load the kernels (compiled once, cached on disk)
@@ -230,33 +277,7 @@ def main() -> None:
     if peer:
         print("ratio = against the Pinocchio loop that keeps the poses, same run")
 
-    # Single-call latency
-    q1 = q[0]
-    calls = 2000
-
-    def per_call(fn: Callable[[], object]) -> float:
-        """Best of 7 loops of ``calls`` calls (after a warm-up), seconds per call."""
-        fn()
-        best = float("inf")
-        for _ in range(7):
-            t0 = time.perf_counter()
-            for _ in range(calls):
-                fn()
-            best = min(best, (time.perf_counter() - t0) / calls)
-        return best
-
-    lat = per_call(lambda: robot.fk(q1))
-    print(f"\nsingle-call latency: r3kin Robot.fk {lat * 1e6:.2f} us", end="")
-    if pin_run is not None:
-        import pinocchio as pin
-
-        model, data, _fid, x = pin_run[2]
-        fkin, update = pin.forwardKinematics, pin.updateFramePlacements
-        pl = per_call(lambda: (fkin(model, data, x), update(model, data)))
-        print(f"; Pinocchio forwardKinematics + updateFramePlacements {pl * 1e6:.2f} us "
-              f"(r3kin / Pinocchio {lat / pl:.2f}x)")
-    else:
-        print()
+    single_call(robot, q[0], pin_run[2] if pin_run is not None else None, args.windows)
     print(f"load: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cpus")
     if args.big:
         big = sample_q(robot, args.big, seed=1)
