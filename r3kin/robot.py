@@ -29,7 +29,6 @@ if TYPE_CHECKING:
 
 _F64 = np.dtype(np.float64)
 _ND = np.ndarray
-_POSE = (4, 4)
 _empty = np.empty
 
 
@@ -196,9 +195,11 @@ class Robot:
             # one float64 configuration: the compiled kernel checks its size, finiteness
             # and (check_limits) limits; on a non-zero status the general path below
             # raises the ValueError that names what was expected
-            out = _empty(_POSE)
-            status = (kinematics.tcp_one_limited(q, self.chain.model, self.limits, out)
-                      if check_limits else kinematics.tcp_one(q, self.chain.model, out))
+            out = _empty((4, 4))
+            if check_limits:
+                status = kinematics.tcp_one_limited(q, self.chain.model, self.limits, out)
+            else:
+                status = kinematics.tcp_one(q, self.chain.model, out)
             if not status:
                 return out
             if status == 2:

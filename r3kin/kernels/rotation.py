@@ -58,7 +58,7 @@ def apply(r: Mat, x: float, y: float, z: float) -> tuple[float, float, float]:
 def turn(r: Mat, x: float, y: float, z: float, c: float, s: float) -> Mat:
     """``r R3(u, a)`` (:func:`mul` of ``r`` and :func:`r3`) for the unit axis ``u = (x, y,
     z)``, given ``c = cos a``, ``s = sin a``. A coordinate axis ``u = +-e_i`` (most NVO
-    rows) takes the same products with R3's zeros and ones left out: 12 multiplications
+    rows) takes the same products with R3's zeros and ones left out: 13 multiplications
     instead of 27 plus R3's 24, the exact diagonal 1 instead of ``(1 - c) + c``."""
     if y == 0.0 and z == 0.0:  # +-e_x: R3 = [[1, 0, 0], [0, c, -s'], [0, s', c]]
         s = x * s
