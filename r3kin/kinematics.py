@@ -75,22 +75,29 @@ def tcp(chain: Chain, q: Array) -> Array:
     return out
 
 
-def _bind_one(*args: object) -> int:
-    """First call of :data:`tcp_one` / :data:`tcp_one_limited`: load the compiled entries
-    (:func:`r3kin.kernels.fk_one_entries`), put them in their place, and run."""
-    global tcp_one, tcp_one_limited
-    tcp_one, tcp_one_limited = kernels.fk_one_entries()
-    return (tcp_one if len(args) == 3 else tcp_one_limited)(*args)
+def _bind_one(q: Array, model: Array, pose: Array) -> int:
+    """First call of :data:`tcp_one`: load its compiled entry, put it in place, run."""
+    global tcp_one
+    tcp_one = kernels.fk_one_entry()
+    return tcp_one(q, model, pose)
+
+
+def _bind_one_limited(q: Array, model: Array, limits: Array, pose: Array) -> int:
+    """First call of :data:`tcp_one_limited` (loaded only when first needed)."""
+    global tcp_one_limited
+    tcp_one_limited = kernels.fk_one_entry(limited=True)
+    return tcp_one_limited(q, model, limits, pose)
 
 
 #: ``tcp_one(q, model, pose) -> status``: the TCP pose of one configuration ``q`` (dof,)
 #: (a float64 1-d ndarray — the caller checks that much — of any strides) into ``pose``
-#: (4, 4), or a non-zero status when ``q`` has the wrong size or a NaN/inf (``pose`` not
-#: written; :func:`r3kin.kernels.fk.one`). The compiled entry, no type resolution.
+#: (4, 4), or a non-zero status (``pose`` not written) when ``q`` has the wrong size (1)
+#: or a NaN/inf (2); :func:`r3kin.kernels.fk.tcp_one`. The compiled entry, no type
+#: resolution.
 tcp_one: Callable[..., int] = _bind_one
 #: ``tcp_one_limited(q, model, limits, pose) -> status``: :data:`tcp_one` with ``q``
-#: checked against ``limits`` (dof, 2) too.
-tcp_one_limited: Callable[..., int] = _bind_one
+#: checked against ``limits`` (dof, 2) first (3: outside).
+tcp_one_limited: Callable[..., int] = _bind_one_limited
 
 
 def forward(chain: Chain, q: Array) -> ForwardResult:

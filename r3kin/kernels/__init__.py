@@ -42,24 +42,29 @@ measure_one = measure.measure_one
 pose_ok = measure.pose_ok
 
 guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_tcp_one", "fk_tcp_one_limited",
-                              "fk_batch_parallel", "r3_batch", "log_batch",
+                              "fk_batch_parallel",
+                              "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "nearest_seeds", "solve_batch",
                               "solve_batch_parallel", "sigma_batch",
                               "measure_batch", "measure_one", "pose_ok"))
 
 
-def fk_one_entries() -> tuple[Callable[..., int], Callable[..., int]]:
-    """The compiled entries of :func:`.fk.tcp_one` ``(q, model, pose)`` and
-    :func:`.fk.tcp_one_limited` ``(q, model, limits, pose)`` for ``q`` a float64 (dof,)
+def fk_one_entry(limited: bool = False) -> Callable[..., int]:
+    """The compiled entry of :func:`.fk.tcp_one` ``(q, model, pose)`` (``limited``:
+    :func:`.fk.tcp_one_limited` ``(q, model, limits, pose)``) for ``q`` a float64 (dof,)
     array of any strides, ``model`` and ``limits`` float64 2-d C arrays, ``pose`` a float64
     (4, 4) C array: called without numba's type resolution (~0.2 us). The caller checks
-    that ``q`` is a 1-d float64 ndarray (the entry reads it as one, unchecked); the
-    kernels check its size, finiteness and limits (a status code, see :func:`.fk.one`)."""
+    that ``q`` is a 1-d float64 ndarray (the entry reads it as one, unchecked); the kernel
+    checks its size, finiteness and limits (a status code)."""
     q = np.zeros(4)[::2]  # a strided (dof,) (size 1 would count as C-contiguous): layout "A"
-    model, lim, pose = np.zeros((4, 10)), np.zeros((1, 2)), np.empty((4, 4))
-    fk_tcp_one(q, model, pose)  # the guarded first calls: compile or load, one-line failure
-    fk_tcp_one_limited(q, model, lim, pose)
-    return (entry_point(fk.tcp_one, q, model, pose),
-            entry_point(fk.tcp_one_limited, q, model, lim, pose))
+    model, pose = np.zeros((4, 10)), np.empty((4, 4))
+    # the guarded first call compiles or loads the kernel (a failure: one line)
+    if limited:
+        lim = np.zeros((1, 2))
+        fk_tcp_one_limited(q, model, lim, pose)
+        return entry_point(fk.tcp_one_limited, q, model, lim, pose)
+    fk_tcp_one(q, model, pose)
+    return entry_point(fk.tcp_one, q, model, pose)
+
 
 __all__ = ["KernelCompileError"]

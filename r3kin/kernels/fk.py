@@ -28,10 +28,10 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import apply, turn
+from .rotation import turn
 
 
-@kernel(inline=("batch", "batch_parallel", "tcp_one", "tcp_one_limited"))
+@kernel(inline=("batch", "batch_parallel", "tcp_one"))
 def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
                jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> None:
     """Configuration ``q[i]`` of ``q`` (M, dof) into entry ``o`` of each wanted output.
@@ -60,7 +60,9 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
             rots[o, 0, a // 3, a % 3] = r[a]
     for k in range(n):
         ux, uy, uz = model[k, 0], model[k, 1], model[k, 2]
-        dx, dy, dz = apply(r, ux, uy, uz)
+        dx = r[0] * ux + r[1] * uy + r[2] * uz
+        dy = r[3] * ux + r[4] * uy + r[5] * uz
+        dz = r[6] * ux + r[7] * uy + r[8] * uz
         if want_dirs:
             dirs[o, k, 0], dirs[o, k, 1], dirs[o, k, 2] = dx, dy, dz
         length = model[k, 3]
@@ -153,36 +155,34 @@ def tcp(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
     return batch(q, model, pose, np.empty((1, 0, 0)), pts, np.empty((1, 0, 3, 3)), pts)
 
 
-@kernel(inline=True)
-def one(q: np.ndarray, model: np.ndarray, lim: np.ndarray, pose: np.ndarray) -> int:
+@kernel(nrt=False)
+def tcp_one(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
     """The TCP pose of one configuration ``q`` (dof,) (any strides) into ``pose`` (4, 4),
-    its checks first: returns 1 when ``q`` has not ``dof`` entries, 2 when one is NaN or
-    infinite, 3 when one is outside ``lim`` (dof, 2) (no rows: not checked) — ``pose`` is
-    then not written — else 0. The pass is :func:`chain_pass` on ``q`` viewed as a batch of
-    one (views, nothing allocated)."""
+    its checks first (``Robot.fk``'s single-call path): returns 1 when ``q`` has not
+    ``dof`` entries, 2 when one is NaN or infinite — ``pose`` is then not written — else
+    0. The pass is :func:`chain_pass` on ``q`` viewed as a batch of one. Nothing is
+    allocated (the outputs not wanted are empty views of ``pose``), hence no
+    reference-counted runtime: its array arguments cost least to pass."""
     n = model.shape[0] - 4
     if q.shape[0] != int(model[n, 3]):
         return 1
     q2 = q[None, :]
     if not_finite(q2, 0):
         return 2
-    for j in range(lim.shape[0]):
-        if not (lim[j, 0] <= q[j] <= lim[j, 1]):
-            return 3
     none3 = pose[None, :0, :]  # the outputs not wanted: empty views of ``pose``
     chain_pass(q2, 0, model, 0, pose[None, :, :], none3, none3, pose[None, :0, None, :], none3)
     return 0
 
 
 @kernel(nrt=False)
-def tcp_one(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
-    """:func:`one` without the limits (``Robot.fk``'s single-call path: three arguments,
-    dispatch costs per argument; nothing allocated, so no reference-counted runtime)."""
-    return one(q, model, model[:0, :2], pose)
-
-
-@kernel(nrt=False)
 def tcp_one_limited(q: np.ndarray, model: np.ndarray, lim: np.ndarray, pose: np.ndarray
                     ) -> int:
-    """:func:`one` with the joint limits ``lim`` (dof, 2) checked."""
-    return one(q, model, lim, pose)
+    """:func:`tcp_one` with ``q`` checked against ``lim`` (dof, 2) first: 3 when a value is
+    outside (or NaN), 1 for the wrong size. Calls the compiled :func:`tcp_one` (not a
+    second copy of the pass: this kernel compiles in a fraction of a second)."""
+    if q.shape[0] != lim.shape[0]:
+        return 1
+    for j in range(lim.shape[0]):
+        if not (lim[j, 0] <= q[j] <= lim[j, 1]):
+            return 3
+    return tcp_one(q, model, pose)

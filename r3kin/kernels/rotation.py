@@ -41,20 +41,6 @@ def mul(a: Mat, b: Mat) -> Mat:
 
 
 @kernel(inline=True)
-def apply(r: Mat, x: float, y: float, z: float) -> tuple[float, float, float]:
-    """``r u`` for a unit ``u = (x, y, z)``; a coordinate axis ``+-e_i`` takes column
-    ``i`` times its sign (the same values as the full product)."""
-    if y == 0.0 and z == 0.0:
-        return r[0] * x, r[3] * x, r[6] * x
-    if x == 0.0 and z == 0.0:
-        return r[1] * y, r[4] * y, r[7] * y
-    if x == 0.0 and y == 0.0:
-        return r[2] * z, r[5] * z, r[8] * z
-    return (r[0] * x + r[1] * y + r[2] * z, r[3] * x + r[4] * y + r[5] * z,
-            r[6] * x + r[7] * y + r[8] * z)
-
-
-@kernel(inline=True)
 def turn(r: Mat, x: float, y: float, z: float, c: float, s: float) -> Mat:
     """``r R3(u, a)`` (:func:`mul` of ``r`` and :func:`r3`) for the unit axis ``u = (x, y,
     z)``, given ``c = cos a``, ``s = sin a``. A coordinate axis ``u = +-e_i`` (most NVO
