@@ -268,6 +268,43 @@ def test_limit_check_on_request():
     assert robot.within_limits(robot.zero())
 
 
+@pytest.mark.parametrize("name", ["ur5", "panda", "brodtmann-fig3-scara"])
+def test_one_q_of_any_layout_equals_the_batch(name):
+    # Robot.fk's one-q kernel reads q with its strides: a column of a matrix, a reversed
+    # view, a read-only array and a list give the batch kernel's pose to the last bit.
+    robot = r3kin.load(name)
+    q = random_q(robot, np.random.default_rng(3), 4)
+    batch = robot.fk(q)
+    wide = np.zeros((robot.dof, 3))
+    wide[:, 1] = q[0]
+    ro = q[1].copy()
+    ro.setflags(write=False)
+    rev = q[2][::-1].copy()[::-1]
+    for one, ref in ((wide[:, 1], batch[0]), (ro, batch[1]), (rev, batch[2]),
+                     (q[3].tolist(), batch[3]), (wide[:, 1], batch[0])):
+        np.testing.assert_array_equal(robot.fk(one), ref)
+        np.testing.assert_array_equal(robot.fk(one, check_limits=True), ref)
+
+
+def test_one_q_checks_name_what_was_expected():
+    robot = r3kin.load("brodtmann-fig3-scara")
+    q = robot.zero().copy()
+    q[3] = 0.2  # stroke 200 mm > 150 mm limit
+    wide = np.zeros((robot.dof, 2))
+    wide[:, 0] = q
+    for one in (q, wide[:, 0]):
+        with pytest.raises(ValueError, match=r"joint 'E/F stroke' = 0.2 is outside its limits"):
+            robot.fk(one, check_limits=True)
+        for bad in (np.nan, np.inf):
+            nan = one.copy()
+            nan[1] = bad
+            for check in (False, True):
+                with pytest.raises(ValueError, match=r"Expected finite `q`, got .* index \(1,\)"):
+                    robot.fk(nan, check_limits=check)
+        with pytest.raises(ValueError, match=r"shape \(\.\.\., 6\)"):
+            robot.fk(wide[:3, 0], check_limits=True)
+
+
 def test_fast_kernel_is_exact_at_special_angles():
     # Robot.fk (TCP only) and forward() (every point) at angles where cos/sin are special.
     robot = r3kin.load("brodtmann-fig2")
