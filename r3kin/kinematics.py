@@ -11,6 +11,7 @@ batch, C-contiguous float64; :class:`r3kin.robot.Robot` handles shapes and check
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +73,31 @@ def tcp(chain: Chain, q: Array) -> Array:
     elif kernels.fk_tcp(q, chain.model, out):  # few arguments: the N = 1 path
         raise_not_finite(q)
     return out
+
+
+def _bind_one(q: Array, model: Array, pose: Array) -> int:
+    """First call of :data:`tcp_one`: load its compiled entry, put it in place, run."""
+    global tcp_one
+    tcp_one = kernels.fk_one_entry()
+    return tcp_one(q, model, pose)
+
+
+def _bind_one_limited(q: Array, model: Array, limits: Array, pose: Array) -> int:
+    """First call of :data:`tcp_one_limited` (loaded only when first needed)."""
+    global tcp_one_limited
+    tcp_one_limited = kernels.fk_one_entry(limited=True)
+    return tcp_one_limited(q, model, limits, pose)
+
+
+#: ``tcp_one(q, model, pose) -> status``: the TCP pose of one configuration ``q`` (dof,)
+#: (a float64 1-d ndarray — the caller checks that much — of any strides) into ``pose``
+#: (4, 4), or a non-zero status (``pose`` not written) when ``q`` has the wrong size (1)
+#: or a NaN/inf (2); :func:`r3kin.kernels.fk.tcp_one`. The compiled entry, no type
+#: resolution.
+tcp_one: Callable[..., int] = _bind_one
+#: ``tcp_one_limited(q, model, limits, pose) -> status``: :data:`tcp_one` with ``q``
+#: checked against ``limits`` (dof, 2) first (3: outside).
+tcp_one_limited: Callable[..., int] = _bind_one_limited
 
 
 def forward(chain: Chain, q: Array) -> ForwardResult:

@@ -8,7 +8,8 @@ one array because every array argument costs ~0.2 us of dispatch):
   (-1: none): the row's angle is ``rot_mul * q[rot_drv] + rot_off`` (rad), its stroke
   ``tel_mul * q[tel_drv] + tel_off`` (m). A sign or offset of a converted joint and a
   coupled (mimic) row are the same three numbers.
-* row ``n``: point A (columns 0-2); rows ``n + 1 .. n + 3``: the TCP's home rotation.
+* row ``n``: point A (columns 0-2) and the number of joints ``dof`` (column 3); rows
+  ``n + 1 .. n + 3``: the TCP's home rotation.
 
 Product form (docs/conventions.md, "Kinematics"): ``d_k = R_{k-1} u_k``,
 ``P_k = P_{k-1} + L_k(q) d_k``, ``R_k = R_{k-1} R3(u_k, theta_k)``. The Jacobian column of
@@ -27,7 +28,7 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import mul, r3
+from .rotation import turn
 
 
 @kernel(inline=("batch", "batch_parallel", "tcp_one"))
@@ -87,7 +88,7 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
         pz += length * dz
         if rj >= 0:
             th = model[k, 4] * q[i, rj] + model[k, 5]
-            r = mul(r, r3(ux, uy, uz, math.cos(th), math.sin(th)))
+            r = turn(r, ux, uy, uz, math.cos(th), math.sin(th))
         if want_pts:
             pts[o, k + 1, 0], pts[o, k + 1, 1], pts[o, k + 1, 2] = px, py, pz
         if want_rots:
@@ -154,12 +155,34 @@ def tcp(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
     return batch(q, model, pose, np.empty((1, 0, 0)), pts, np.empty((1, 0, 3, 3)), pts)
 
 
-@kernel
+@kernel(nrt=False)
 def tcp_one(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
-    """:func:`tcp` for one configuration ``q`` (dof,) into ``pose`` (4, 4): the same pass,
-    viewed as a batch of one inside the kernel (``Robot.fk``'s single-call path)."""
-    q2 = q.reshape((1, q.shape[0]))
-    pts = np.empty((1, 0, 3))
-    chain_pass(q2, 0, model, 0, pose.reshape((1, 4, 4)), np.empty((1, 0, 0)), pts,
-               np.empty((1, 0, 3, 3)), pts)
-    return not_finite(q2, 0)
+    """The TCP pose of one configuration ``q`` (dof,) (any strides) into ``pose`` (4, 4),
+    its checks first (``Robot.fk``'s single-call path): returns 1 when ``q`` has not
+    ``dof`` entries, 2 when one is NaN or infinite — ``pose`` is then not written — else
+    0. The pass is :func:`chain_pass` on ``q`` viewed as a batch of one. Nothing is
+    allocated (the outputs not wanted are empty views of ``pose``), hence no
+    reference-counted runtime: its array arguments cost least to pass."""
+    n = model.shape[0] - 4
+    if q.shape[0] != int(model[n, 3]):
+        return 1
+    q2 = q[None, :]
+    if not_finite(q2, 0):
+        return 2
+    none3 = pose[None, :0, :]  # the outputs not wanted: empty views of ``pose``
+    chain_pass(q2, 0, model, 0, pose[None, :, :], none3, none3, pose[None, :0, None, :], none3)
+    return 0
+
+
+@kernel(nrt=False)
+def tcp_one_limited(q: np.ndarray, model: np.ndarray, lim: np.ndarray, pose: np.ndarray
+                    ) -> int:
+    """:func:`tcp_one` with ``q`` checked against ``lim`` (dof, 2) first: 3 when a value is
+    outside (or NaN), 1 for the wrong size. Calls the compiled :func:`tcp_one` (not a
+    second copy of the pass: this kernel compiles in a fraction of a second)."""
+    if q.shape[0] != lim.shape[0]:
+        return 1
+    for j in range(lim.shape[0]):
+        if not (lim[j, 0] <= q[j] <= lim[j, 1]):
+            return 3
+    return tcp_one(q, model, pose)
