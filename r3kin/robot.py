@@ -137,7 +137,7 @@ class Robot:
         """``q`` as a flat C-contiguous float64 batch ``(M, dof)`` and its leading shape.
         Finiteness is checked by the kernels as they run (one pass), or here first when
         the limits are to be checked."""
-        if type(q) is np.ndarray and q.dtype is _F64:
+        if type(q) is np.ndarray and (q.dtype is _F64 or q.dtype == _F64):
             arr = q
         else:
             arr = np.asarray(q)
@@ -191,7 +191,7 @@ class Robot:
     # -- kinematics --------------------------------------------------------------------
     def fk(self, q: ArrayLike, *, check_limits: bool = False) -> Array:
         """TCP pose in the CCR: ``(4, 4)`` for ``q`` (dof,), ``(..., 4, 4)`` for a batch."""
-        if type(q) is _ND and q.dtype is _F64 and q.ndim == 1:
+        if type(q) is _ND and (q.dtype is _F64 or q.dtype == _F64) and q.ndim == 1:
             # one float64 configuration: the compiled kernel checks its size, finiteness
             # and (check_limits) limits; on a non-zero status the general path below
             # raises the ValueError that names what was expected

@@ -11,6 +11,15 @@ from typing import Any
 import numba
 from numba.core.errors import NumbaError
 
+# numba's private ``_nrt`` target option (present in numba 0.68); without it, kernel(nrt=False)
+# compiles with the runtime (a few ns slower per array argument, same results).
+try:
+    from numba.core.cpu import CPUTargetOptions
+
+    _HAS_NRT_OPTION = hasattr(CPUTargetOptions, "_nrt")
+except ImportError:  # numba internals moved
+    _HAS_NRT_OPTION = False
+
 
 class KernelCompileError(RuntimeError):
     """numba could not compile a kernel (unsupported platform or numba version)."""
@@ -31,7 +40,7 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
         how: Any = "always" if inline is True else "never"
         if isinstance(inline, tuple):
             how = _into(frozenset(inline))
-        extra: dict[str, Any] = {} if nrt else {"_nrt": False}
+        extra: dict[str, Any] = {} if nrt or not _HAS_NRT_OPTION else {"_nrt": False}
         return numba.njit(cache=True, parallel=parallel, error_model="numpy", inline=how,
                           **extra)(f)
 
