@@ -214,11 +214,9 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         own = float(np.mean(res.success)) * 100.0
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
-            counts, hits, ts, sets = [], [], [], []
+            counts, hits, sets = [], [], []
             for i in range(len(targets)):  # every target: the >= 99.9 % criterion
-                t0 = time.perf_counter()
                 sols = rob.ik_all(targets[i], strategy="analytic", **opts)
-                ts.append(time.perf_counter() - t0)
                 counts.append(len(sols))
                 qs = np.array(sols.q)  # (k, dof): the IKSolutionSet's arrays
                 sets.append(qs)
@@ -227,13 +225,21 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
                 hits.append(bool(len(qs)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
             row.sols = float(np.mean(counts))
             row.contains = 100.0 * float(np.mean(hits))
-            row.extra["ik_all_ms"] = 1e3 * statistics.median(ts)
             row.extra["sets"] = sets
-            # The defaults (no strategy): what ik / ik_all choose on this arm.
+            # ik_all with "analytic" and with the defaults (no strategy: what ik_all
+            # chooses on this arm), alternating target by target in one loop of calls
+            # alone (as EAIK's are timed): the two are measured alike.
+            runs: list[tuple[dict[str, Any], list[float]]] = [
+                (dict(opts, strategy="analytic"), []), (opts, [])]
+            for i in range(n_single):
+                for kw, ts in runs if i % 2 else runs[::-1]:
+                    t0 = time.perf_counter()
+                    rob.ik_all(targets[i], **kw)
+                    ts.append(time.perf_counter() - t0)
+            row.extra["ik_all_ms"] = 1e3 * statistics.median(runs[0][1])
+            row.extra["ik_all_auto_ms"] = 1e3 * statistics.median(runs[1][1])
             row.extra["ik_auto_ms"] = 1e3 * median_time(
                 lambda i: rob.ik(targets[i], **opts), range(n_single))
-            row.extra["ik_all_auto_ms"] = 1e3 * median_time(
-                lambda i: rob.ik_all(targets[i], **opts), range(n_single))
             row.extra["ik_all_auto_strategy"] = str(rob.ik_all(targets[0], **opts).strategy)
             # ik_all and every solution as an IKResult object (what iterating the set costs)
             row.extra["ik_all_items_ms"] = 1e3 * median_time(
@@ -433,9 +439,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
     qs, ts, counts, hits = [], [], [], []
     lo, hi = rob.limits[:, 0], rob.limits[:, 1]
     for i in range(n):
-        t0 = time.perf_counter()
         sol = bot.IK(poses[i])
-        ts.append(time.perf_counter() - t0)
         cand = [to_q(np.asarray(qq)) for qq, ls in zip(sol.Q, sol.is_LS) if not ls]
         counts.append(len(cand))
         row.extra.setdefault("sets", []).append(np.array(cand).reshape(-1, 6))
@@ -450,6 +454,10 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         d = np.angle(np.exp(1j * (cq - q_true[i])))
         hits.append(bool(len(cq)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
     verdict(ref, rob, np.array(qs), targets[:n], row)
+    for i in range(n):  # the calls alone (as r3kin's ik_all is timed)
+        t0 = time.perf_counter()
+        bot.IK(poses[i])
+        ts.append(time.perf_counter() - t0)
     row.single_ms = 1e3 * statistics.median(ts)
     best = float("inf")
     for _ in range(BATCH_REPEATS):

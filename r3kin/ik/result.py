@@ -8,6 +8,7 @@ import dataclasses
 import operator
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from itertools import repeat
 from types import MappingProxyType
 from typing import Any, overload
 
@@ -218,35 +219,42 @@ class IKSolutionSet(Sequence[IKResult]):
             if n != k:
                 raise ValueError(f"Expected {k} entries in `{name}` (one per row of `q`), "
                                  f"got {n}")
-        self._init(_locked(qa), _locked(ok), _locked(inside), _locked(pe), _locked(ae),
-                   _locked(it), labs, why, None if br is None else _locked(br), strategy,
-                   MappingProxyType(shared), own)
+        self._init(_locked(qa), _locked(pe), _locked(ae), self.fields(
+            _locked(ok), _locked(inside), _locked(it), labs, why,
+            None if br is None else _locked(br), strategy, MappingProxyType(shared), own))
 
-    def _init(self, q: Array, ok: Any, inside: Any, pe: Array, ae: Array, it: Any,
-              labels: tuple[str, ...], reasons: tuple[str, ...], branch: Any, strategy: str,
-              info: Mapping[str, Any], item_info: tuple[dict[str, Any], ...]) -> None:
-        # one update of the instance dict, past the immutable __setattr__ (~0.5 us; one
-        # object.__setattr__ per field costs ~2 us on the one-target fast path)
-        self.__dict__.update(q=q, success=ok, within_limits=inside, position_error=pe,
-                             orientation_error=ae, iterations=it, labels=labels,
-                             reasons=reasons, branch=branch, strategy=strategy, info=info,
-                             _item_info=item_info)
+    @staticmethod
+    def fields(success: Any, within_limits: Any, iterations: Any, labels: tuple[str, ...],
+               reasons: tuple[str, ...], branch: Any, strategy: str, info: Mapping[str, Any],
+               item_info: tuple[dict[str, Any], ...]) -> dict[str, Any]:
+        """The fields of a set besides ``q`` and the errors, as :meth:`wrap` takes them
+        (built once for the many sets that share them)."""
+        return dict(success=success, within_limits=within_limits, iterations=iterations,
+                    labels=labels, reasons=reasons, branch=branch, strategy=strategy,
+                    info=info, _item_info=item_info)
+
+    def _init(self, q: Array, pe: Array, ae: Array, fields: dict[str, Any]) -> None:
+        # updates of the instance dict, past the immutable __setattr__ (an update from a
+        # ready dict ~0.2 us; keyword arguments or object.__setattr__ per field cost more)
+        d = self.__dict__
+        d.update(fields)
+        d["q"] = q
+        d["position_error"] = pe
+        d["orientation_error"] = ae
 
     @classmethod
-    def wrap(cls, q: Array, success: Any, within_limits: Any, position_error: Array,
-             orientation_error: Array, iterations: Any, labels: tuple[str, ...],
-             reasons: tuple[str, ...], branch: Any, strategy: str, info: Mapping[str, Any],
-             item_info: tuple[dict[str, Any], ...]) -> IKSolutionSet:
+    def wrap(cls, q: Array, position_error: Array, orientation_error: Array,
+             fields: dict[str, Any]) -> IKSolutionSet:
         """A set around arrays a solver built, without copies or checks (the fast path of
         one target): the arrays must be read-only already (e.g. views of an array whose
         writeable flag the solver cleared) with the shapes and dtypes of the fields
-        (``q`` float ``(k, dof)``, ``success`` / ``within_limits`` bool, ``iterations``
-        int64, ``branch`` int64 ``(k, 3)`` or None), ``info`` a read-only mapping
-        (:class:`types.MappingProxyType`), ``item_info`` each solution's ``info`` (the
-        set hands out copies, never these dicts)."""
+        (``q`` float ``(k, dof)``, the errors ``(k,)``), ``fields`` the others by
+        :meth:`fields` (``success`` / ``within_limits`` bool, ``iterations`` int64,
+        ``branch`` int64 ``(k, 3)`` or None, read-only; ``info`` a read-only mapping
+        (:class:`types.MappingProxyType`), ``item_info`` each solution's ``info``: the set
+        hands out copies, never these dicts)."""
         self = object.__new__(cls)
-        self._init(q, success, within_limits, position_error, orientation_error,
-                   iterations, labels, reasons, branch, strategy, info, item_info)
+        self._init(q, position_error, orientation_error, fields)
         return self
 
     @classmethod
@@ -301,36 +309,31 @@ class IKSolutionSet(Sequence[IKResult]):
             k = np.arange(rows.start, rows.stop, rows.step, dtype=np.intp)
             own = self._item_info
             return IKSolutionSet.wrap(
-                _locked(self.q[k]), _locked(self.success[k]), _locked(self.within_limits[k]),
-                _locked(self.position_error[k]), _locked(self.orientation_error[k]),
-                _locked(self.iterations[k]),
-                tuple(self.labels[j] for j in rows), tuple(self.reasons[j] for j in rows),
-                None if self.branch is None else _locked(self.branch[k]), self.strategy,
-                self.info, tuple(own[j] for j in rows))
+                _locked(self.q[k]), _locked(self.position_error[k]),
+                _locked(self.orientation_error[k]), self.fields(
+                    _locked(self.success[k]), _locked(self.within_limits[k]),
+                    _locked(self.iterations[k]), tuple(self.labels[j] for j in rows),
+                    tuple(self.reasons[j] for j in rows),
+                    None if self.branch is None else _locked(self.branch[k]),
+                    self.strategy, self.info, tuple(own[j] for j in rows)))
         n = len(self)
         j = operator.index(i)
         if not -n <= j < n:
             raise IndexError(f"solution index {j} out of range for {n} solution"
                              f"{'' if n == 1 else 's'}")
         j %= n
-        return _result(self.q[j].copy(), bool(self.success[j]), float(self.position_error[j]),
-                       float(self.orientation_error[j]), int(self.iterations[j]),
-                       self.strategy, self.reasons[j], bool(self.within_limits[j]),
-                       self._item_info[j])
+        return new_result(self.q[j].copy(), bool(self.success[j]),
+                          float(self.position_error[j]), float(self.orientation_error[j]),
+                          int(self.iterations[j]), self.strategy, self.reasons[j],
+                          bool(self.within_limits[j]), self._item_info[j].copy())
 
     def __iter__(self) -> Iterator[IKResult]:
-        # _result's body inline (iterating is the hot use: ~0.2 us a solution less)
-        strategy, new = self.strategy, object.__new__
-        for q, ok, pe, ae, it, why, inside, info in zip(
-                np.array(self.q),  # one writeable copy, a row per result
-                self.success.tolist(), self.position_error.tolist(),
-                self.orientation_error.tolist(), self.iterations.tolist(), self.reasons,
-                self.within_limits.tolist(), self._item_info):
-            res = new(IKResult)
-            res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
-                                iterations=it, strategy=strategy, reason=why,
-                                within_limits=inside, info=info.copy())
-            yield res
+        strategy = self.strategy
+        return map(new_result, np.array(self.q),  # one writeable copy, a row per result
+                   self.success.tolist(), self.position_error.tolist(),
+                   self.orientation_error.tolist(), self.iterations.tolist(),
+                   repeat(strategy), self.reasons, self.within_limits.tolist(),
+                   [i.copy() for i in self._item_info])
 
     def __contains__(self, value: object) -> bool:
         return any(_same_result(r, value) for r in self)
@@ -369,14 +372,15 @@ class IKSolutionSet(Sequence[IKResult]):
         return head + ":\n" + "\n".join(lines) + ")"
 
 
-def _result(q: Array, ok: bool, pe: float, ae: float, it: int, strategy: str, reason: str,
-            inside: bool, info: dict[str, Any]) -> IKResult:
-    """One solution's :class:`IKResult` (``info`` copied), built without the frozen
-    dataclass's per-field ``object.__setattr__``."""
+def new_result(q: Array, ok: bool, pe: float, ae: float, iterations: int, strategy: str,
+               reason: str, inside: bool, info: dict[str, Any]) -> IKResult:
+    """``IKResult(...)`` of one target (``info`` taken as given, not copied), built without
+    the frozen dataclass's per-field ``object.__setattr__`` (~2 us): the same fields, in
+    declaration order. The one builder of the quick paths' and the sets' results."""
     res = object.__new__(IKResult)
     res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
-                        iterations=it, strategy=strategy, reason=reason,
-                        within_limits=inside, info=info.copy())
+                        iterations=iterations, strategy=strategy, reason=reason,
+                        within_limits=inside, info=info)
     return res
 
 

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from .. import kernels
 from ..rotation import rotation_distance
 from .names import StrategyName
-from .result import Array, IKResult
+from .result import Array, IKResult, new_result
 
 if TYPE_CHECKING:
     from .dispatch import SolverOutput
@@ -285,17 +285,6 @@ def _verdict_measured(name: str, robot: Robot, out: SolverOutput, ptol: float,
         reason = _reasons(out.reason, ok, p, a, inside, ptol, rtol)
     return new_result(q, ok, p, a, int(out.iterations), name, reason, inside,
                        out.info if info is None else info)
-
-
-def new_result(q: Array, ok: bool, p: float, a: float, iterations: int, name: str,
-                reason: str, inside: bool, info: dict[str, Any]) -> IKResult:
-    """``IKResult(...)`` of one target without the frozen dataclass's per-field
-    ``object.__setattr__`` (~2 us); the same fields, in declaration order."""
-    res = object.__new__(IKResult)
-    res.__dict__.update(q=q, success=ok, position_error=p, orientation_error=a,
-                        iterations=iterations, strategy=name, reason=reason,
-                        within_limits=inside, info=info)
-    return res
 
 
 def quick_result(q: Array, p: float, a: float, inside: bool, iterations: int, name: str,

@@ -211,7 +211,8 @@ def residual(x: np.ndarray, target: np.ndarray, mode: int, model: np.ndarray,
              ) -> tuple[float, float, float]:
     """Error ``e`` (m,), Jacobian ``jac`` (m, n_free) at the free values ``x``; returns the
     position (m) and orientation (rad) errors and the cost ``0.5 |e|^2``. ``qfull`` (1, dof)
-    holds the fixed joints' values; ``pose`` (1, 4, 4), ``j6`` (1, 6, dof) are scratch."""
+    holds the fixed joints' values; ``pose`` (1, 4, 4), ``j6`` (1, 6, dof) are scratch;
+    ``j6`` of shape (1, 0, 0): no Jacobian (``jac`` not written; FK alone)."""
     nf = free.shape[0]
     for i in range(nf):
         qfull[0, free[i]] = x[i]
@@ -220,6 +221,7 @@ def residual(x: np.ndarray, target: np.ndarray, mode: int, model: np.ndarray,
     chain_pass(qfull, 0, model, 0, pose3, j63, pts, rots, pts)
     pose = pose3[0]
     j6 = j63[0]
+    nf = nf if j63.shape[1] > 0 else 0  # no Jacobian wanted: its rows are not copied
     ex = target[0, 3] - pose[0, 3]
     ey = target[1, 3] - pose[1, 3]
     ez = target[2, 3] - pose[2, 3]
@@ -354,11 +356,19 @@ def lm_step(jac: np.ndarray, e: np.ndarray, x: np.ndarray, lam: float, lo: np.nd
 
 @kernel
 def polish_scratch(dof: int, nf: int) -> tuple[np.ndarray, ...]:
-    """Work arrays of :func:`polish` for ``dof`` joints of which ``nf`` move."""
-    return (np.empty((1, dof)), np.empty((1, 4, 4)), np.empty((1, 6, dof)), np.empty(6),
-            np.empty((6, nf)), np.empty(nf), np.full(nf, -np.inf), np.full(nf, np.inf),
-            np.empty((nf, nf)), np.empty(nf), np.empty((nf, nf)), np.empty(nf),
-            np.empty(nf), np.empty(dof))
+    """Work arrays of :func:`polish` for ``dof`` joints of which ``nf`` move: ``qfull``
+    (1, dof), ``pose`` (1, 4, 4), ``j6`` (1, 6, dof), ``e`` (6,), ``jac`` (6, nf), ``x``,
+    ``lo`` (-inf), ``hi`` (+inf) (nf,), ``h`` (nf, nf), ``g`` (nf,), ``a`` (nf, nf),
+    ``w``, ``dx`` (nf,), ``trial`` (dof,) — the vectors rows of one array and ``h``,
+    ``a`` the halves of another (views cost nothing, an allocation ~80 ns)."""
+    v = np.empty((8, max(6, dof)))
+    hh = np.empty((2, nf, nf))
+    lo, hi = v[2], v[3]
+    for c in range(v.shape[1]):
+        lo[c] = -np.inf
+        hi[c] = np.inf
+    return (np.empty((1, dof)), np.empty((1, 4, 4)), np.empty((1, 6, dof)), v[0],
+            np.empty((6, nf)), v[1], lo, hi, hh[0], v[4], hh[1], v[5], v[6], v[7])
 
 
 @kernel
@@ -381,13 +391,17 @@ def polish(model: np.ndarray, free: np.ndarray, target: np.ndarray, q: np.ndarra
         x[c] = q[free[c]]
     pe, ae, _ = residual(x, target, 0, model, free, qfull, pose, j6, e, jac)
     moved = False
-    for _ in range(steps):
+    nojac = np.empty((1, 0, 0))
+    for k in range(steps):
         if (pe <= stop_p and ae <= stop_r) or not (pe < window and ae < window):
             break
         lm_step(jac, e, x, 1e-14, lo, hi, 0.0, x, math.inf, h, g, a, w, dx)
         for c in range(nf):
             trial[c] = x[c] + dx[c]
-        pn, an, _ = residual(trial, target, 0, model, free, qfull, pose, j6, e, jac)
+        # the Jacobian at the trial only when another step may follow (the last one's
+        # FK alone: the errors of the q left)
+        pn, an, _ = residual(trial, target, 0, model, free, qfull, pose,
+                             j6 if k + 1 < steps else nojac, e, jac)
         if monotone and not pn + an < pe + ae:
             break  # rejected: the next step would be this one again
         for c in range(nf):

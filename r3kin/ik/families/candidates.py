@@ -7,8 +7,9 @@ Per target and slot (branch order of :data:`r3kin.ik.families.BRANCHES`):
    rotary one shifted by 2 pi into the limits nearest ``ref`` (:func:`r3kin.kernels.limits.wrap`);
 2. FK (:func:`r3kin.kernels.fk.chain_pass`) measures the position (m) and orientation (rad)
    errors;
-3. a near-solution (both errors below 1e-6) above half the tolerances takes one damped
-   Gauss-Newton step (kept only when it lowers the error); if still above half, it is
+3. a near-solution (both errors below 1e-6) above :data:`POLISH_ABOVE` of the tolerances
+   takes one damped Gauss-Newton step (kept only when it lowers the error); if still
+   above, it is
    re-solved by the closed form of its own branch for the compensated target
    ``T* F(q)^-1 T*`` (kept when it lowers the error and stays within 0.1 rad) and polished
    by up to ``iterations`` more Gauss-Newton steps; a polish that moved more than 0.1 rad
@@ -40,6 +41,14 @@ from .dispatch import solve_kernel as _family_solve
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 TWO_PI = 2.0 * math.pi
+
+#: A root whose FK errors exceed this fraction of the tolerances is refined (step 3); one
+#: within it is returned as the closed form gave it. The margin, 10 % of the tolerance
+#: (1e-13 at 1e-12), is ~250x the difference between this FK's errors and Pinocchio's
+#: (<= 4e-16 m / rad on the bundled arms' raw roots), so a root accepted here is within
+#: the tolerance by any FK; a table that deviates slightly from its family (Kinova: axes
+#: meeting within ~3e-12 m, roots off by ~7e-13 m) is refined only where it must be.
+POLISH_ABOVE = 0.9
 
 
 @kernel(inline=True)
@@ -102,6 +111,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     dof = q.shape[2]
     off, sign, lo, hi = joint[0], joint[1], joint[2], joint[3]
     ptol, rtol, dup = tol[0], tol[1], tol[2]
+    fine_p, fine_r = POLISH_ABOVE * ptol, POLISH_ABOVE * rtol
     ft = np.empty((n, 4, 4))  # the family's targets: R* R_home^T, p*
     for i in range(n):
         for a in range(4):
@@ -114,15 +124,12 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     theta = np.empty((n, 8, 6))
     exact = np.empty((n, 8), dtype=np.bool_)
     _family_solve(kind, h, p, ft, theta, exact)
-    one_t = np.zeros((1, 4, 4))
-    one_th = np.empty((1, 8, 6))
-    one_ok = np.empty((1, 8), dtype=np.bool_)
-    cur = np.empty((1, dof))
-    orig = np.empty((1, dof))
-    trial = np.empty((1, dof))
+    # (an allocation costs ~80 ns, a view nothing: a single target's call is short)
+    rows = np.empty((3, 1, dof))
+    cur, orig, trial = rows[0], rows[1], rows[2]
     pose = np.empty((1, 4, 4))
-    nojac = np.empty((1, 0, 0))
-    nopts = np.empty((1, 0, 3))
+    nopts = np.empty((1, 0, 3))  # FK outputs not wanted: the Jacobian, points, directions
+    nojac = nopts
     norots = np.empty((1, 0, 3, 3))
     free = np.arange(dof)
     sc = polish_scratch(dof, dof)
@@ -135,18 +142,21 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
             pe, ae = _measure(cur, model, targets, i, pose, nojac, nopts, norots)
             moved = False
             near = pe < 1e-6 and ae < 1e-6
-            if (pe > 0.5 * ptol or ae > 0.5 * rtol) and near and iterations > 0:
+            if (pe > fine_p or ae > fine_r) and near and iterations > 0:
                 # First one Gauss-Newton step: a root off by the float noise of the closed
                 # form or by the table's model mismatch (axes meeting within 1e-9 m, not
                 # exactly) converges quadratically, at the cost of one FK with Jacobian.
-                pe, ae, moved = polish(model, free, targets[i], cur[0], 1, 0.5 * ptol,
-                                       0.5 * rtol, np.inf, True, sc)
-                if pe > 0.5 * ptol or ae > 0.5 * rtol:
+                pe, ae, moved = polish(model, free, targets[i], cur[0], 1, fine_p, fine_r,
+                                       np.inf, True, sc)
+                if pe > fine_p or ae > fine_r:
                     # Still above (near a singular pose): the closed form of the branch
                     # for the compensated target T1 = A T*, A = R* R^T,
                     # p1 = A (p* - p) + p*, with (R, p) the FK of the original root.
                     _measure(orig, model, targets, i, pose, nojac, nopts, norots)
                     am = np.empty((3, 3))
+                    one_t = np.zeros((1, 4, 4))
+                    one_th = np.empty((1, 8, 6))
+                    one_ok = np.empty((1, 8), dtype=np.bool_)
                     for a in range(3):
                         for b in range(3):
                             am[a, b] = (targets[i, a, 0] * pose[0, b, 0]
@@ -173,7 +183,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                         pe, ae = pc, ac
                         moved = True
                     pe, ae, more = polish(model, free, targets[i], cur[0], iterations,
-                                          0.5 * ptol, 0.5 * rtol, np.inf, True, sc)
+                                          fine_p, fine_r, np.inf, True, sc)
                     moved = moved or more
             ok = True
             if moved:
@@ -316,10 +326,9 @@ def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: fl
     tol = np.empty(3)
     tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
     q = np.empty((1, 8, dof))
-    conv = np.empty((1, 8), dtype=np.bool_)
-    keep = np.empty((1, 8), dtype=np.bool_)
-    perr = np.empty((1, 8))
-    aerr = np.empty((1, 8))
+    flags = np.empty((2, 1, 8), dtype=np.bool_)
+    errs = np.empty((2, 1, 8))
+    conv, keep, perr, aerr = flags[0], flags[1], errs[0], errs[1]
     candidates(kind, h, p, home_t, tt, np.zeros((1, dof)), model, joint, rotary, tol,
                iterations, q, conv, perr, aerr, keep, first)
     return q, conv, perr, aerr, keep, joint, tt
@@ -328,31 +337,35 @@ def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: fl
 @kernel
 def all_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
             iterations: int, out: np.ndarray) -> int:
-    """Every solution of one target ``t`` (4, 4) (``Robot.ik_all`` of one pose) into
-    ``out`` (8, dof + 5): per slot ``q`` (dof), position and orientation errors (m, rad),
-    converged, kept (first of its duplicates) and within the limits (1.0 / 0.0). Returns
-    the number of kept slots, or -1 (``out`` not written) when ``t`` is not a valid pose
-    (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is wrong)."""
+    """Every solution of one target ``t`` (4, 4) (``Robot.ik_all`` of one pose): the kept
+    slots (converged, first of its duplicates), in slot order, into the first rows of
+    ``out`` (8, dof + 2): ``q`` (dof), position and orientation errors (m, rad). Returns
+    the slots' pattern ``sum(kept_s << s) + sum(inside_s << (8 + s))`` (``inside``: ``q``
+    within the limits, for a kept slot), or -1 (``out`` not written) when ``t`` is not a
+    valid pose (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is
+    wrong)."""
     if not pose_ok(t, pk[3]):
         return -1
-    q, conv, perr, aerr, keep, joint, _ = _one(pk, model, t, ptol, rtol, iterations,
-                                               False)
+    q, _, perr, aerr, keep, joint, _ = _one(pk, model, t, ptol, rtol, iterations, False)
     dof = joint.shape[1]
-    kept = 0
+    row = 0
+    code = 0
     for s in range(8):
+        if not keep[0, s]:
+            continue
         inside = True
         for j in range(dof):
             v = q[0, s, j]
-            out[s, j] = v
+            out[row, j] = v
             if not (joint[2, j] <= v <= joint[3, j]):
                 inside = False
-        out[s, dof] = perr[0, s]
-        out[s, dof + 1] = aerr[0, s]
-        out[s, dof + 2] = 1.0 if conv[0, s] else 0.0
-        out[s, dof + 3] = 1.0 if keep[0, s] else 0.0
-        out[s, dof + 4] = 1.0 if inside else 0.0
-        kept += keep[0, s]
-    return kept
+        out[row, dof] = perr[0, s]
+        out[row, dof + 1] = aerr[0, s]
+        code |= 1 << s
+        if inside:
+            code |= 1 << (8 + s)
+        row += 1
+    return code
 
 
 @kernel

@@ -90,7 +90,8 @@ class _Setup:
     zero: Array  # the reference without q0 (1, dof)
     pack: Array  # everything above in one array (candidates.pack): the kernels' argument
     info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
-    patterns: dict[bytes, _Pattern] = field(default_factory=dict)  # quick_all's, memoised
+    width: int  # the columns of quick_all's rows: q (dof), the two errors
+    patterns: dict[int, _Pattern] = field(default_factory=dict)  # quick_all's, memoised
 
 
 @per_chain
@@ -107,7 +108,8 @@ def _setup(robot: Robot) -> _Setup:
     return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
                   np.zeros((1, robot.dof)),
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
-                                  MAX_COORDINATE), MappingProxyType({"structure": st.kind}))
+                                  MAX_COORDINATE), MappingProxyType({"structure": st.kind}),
+                  robot.dof + 2)
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any],
@@ -145,66 +147,62 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
               ) -> IKSolutionSet | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: every solution and its verdict from one compiled call
-    (:func:`r3kin.ik.families.candidates.all_one`), held as the arrays of an
-    :class:`IKSolutionSet` (no per-solution object is built here); the same results as
-    :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None when the target is
-    not a valid pose (the general path names the error)."""
+    (:func:`r3kin.ik.families.candidates.all_one`: the kept rows and their pattern), held
+    as the arrays of an :class:`IKSolutionSet` (no per-solution object is built here); the
+    same results as :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None
+    when the target is not a valid pose (the general path names the error)."""
     s = _setup(robot)
-    dof = s.joint.shape[1]
-    out = np.empty((8, dof + 5))
-    args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)
+    out = np.empty((8, s.width))
     run = _ENTRY.get("all_one")
     if run is None:
-        run = _ENTRY["all_one"] = entry_point(candidates.all_one, *args)
-    if run(*args) < 0:
+        run = _ENTRY["all_one"] = entry_point(candidates.all_one, s.pack, s.model, target,
+                                              position_tol, orientation_tol, POLISH, out)
+    code = run(s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)
+    if code < 0:
         return None
-    # Per slot kept (converged within the tolerances, first of its duplicates) and inside
-    # the limits (= success for a kept slot), 1.0 / 0.0 each: one of few patterns, each
-    # set up once (keyed by those 16 floats' bytes).
-    flags = out[:, dof + 3:].tobytes()
-    p = s.patterns.get(flags) or _pattern(s, flags)
-    sel = out if p.all_kept else out.take(p.rows, axis=0)
-    sel.flags.writeable = False  # q and the errors below are views of it
-    return IKSolutionSet.wrap(sel[:, :dof], p.success, p.success, sel[:, dof],
-                              sel[:, dof + 1], p.iterations, p.labels, p.reasons, p.branch,
-                              _NAME, s.info, p.infos)
+    # The kept slots and which are inside the limits (= success for a kept slot): one of
+    # few patterns per arm, each set up once.
+    p = s.patterns.get(code) or _pattern(s, code)
+    out.flags.writeable = False  # q and the errors below are views of it
+    return IKSolutionSet.wrap(out[p.q], out[p.pe], out[p.ae], p.fields)
 
 
 @dataclass(frozen=True, eq=False)
 class _Pattern:
-    """What a set of :func:`quick_all` takes from its slots' flags alone: the kept slots
-    ``rows``, their labels, reasons, each one's ``info`` and read-only arrays (success,
-    iterations, branch)."""
+    """What a set of :func:`quick_all` takes from its slots' pattern alone: the index of
+    ``q`` and of the two errors in the kernel's rows, and the set's other fields
+    (:meth:`IKSolutionSet.fields`: success, labels, reasons, each solution's ``info``,
+    read-only arrays)."""
 
-    rows: tuple[int, ...]
-    all_kept: bool
-    labels: tuple[str, ...]
-    reasons: tuple[str, ...]
-    success: Array
-    iterations: Array
-    branch: Array
-    infos: tuple[dict[str, Any], ...]
+    q: tuple[slice, slice]
+    pe: tuple[slice, int]
+    ae: tuple[slice, int]
+    fields: dict[str, Any]
 
 
-def _pattern(s: _Setup, flags: bytes) -> _Pattern:
-    """The :class:`_Pattern` of the slot flags ``flags`` (the bytes of (8, 2) floats: kept,
-    inside) on the chain of ``s``, memoised there (at most 4**8 patterns; in practice a few
-    per arm)."""
-    f = np.frombuffer(flags, dtype=np.float64).reshape(8, 2) > 0.5
-    rows = tuple(int(b) for b in np.flatnonzero(f[:, 0]))
-    inside = [bool(f[b, 1]) for b in rows]
+def _pattern(s: _Setup, code: int) -> _Pattern:
+    """The :class:`_Pattern` of the slot pattern ``code`` of
+    :func:`r3kin.ik.families.candidates.all_one` (bit ``b``: slot ``b`` kept; bit
+    ``8 + b``: inside the limits) on the chain of ``s``, memoised there (at most 3**8
+    patterns; in practice a few per arm)."""
+    rows = tuple(b for b in range(8) if code >> b & 1)
+    inside = [bool(code >> (8 + b) & 1) for b in rows]
     ok, iters = np.array(inside, dtype=np.bool_), np.zeros(len(rows), dtype=np.int64)
     branch = np.array(BRANCHES[list(rows)].reshape(len(rows), 3), dtype=np.int64)
     for a in (ok, iters, branch):
         a.flags.writeable = False
     if len(s.patterns) > 4096:
         s.patterns.clear()
-    p = s.patterns[flags] = _Pattern(
-        rows, len(rows) == 8, tuple(_LABELS[b] for b in rows),
-        tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside),
-        ok.view(), iters.view(), branch.view(),
-        tuple({"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b], **s.info}
-              for b in rows))
+    k, dof = len(rows), s.width - 2
+    ok = ok.view()
+    p = s.patterns[code] = _Pattern(
+        (slice(0, k), slice(0, dof)), (slice(0, k), dof), (slice(0, k), dof + 1),
+        IKSolutionSet.fields(
+            ok, ok, iters.view(), tuple(_LABELS[b] for b in rows),
+            tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside),
+            branch.view(), _NAME, s.info,
+            tuple({"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b], **s.info}
+                  for b in rows)))
     return p
 
 
