@@ -23,8 +23,10 @@ single-target ``Robot.ik(T, strategy="numeric")`` median and p95 in units of one
 run; goals <= 30x and <= 150x) and the batched targets/s (goal >= 50 k/s on 2 cores).
 Against EAIK the closed-form acceptance (issue 15) is printed: ``ik_all`` / ``ik``
 single-call times over EAIK's all-solutions call (with ``analytic``, with no strategy, and
-with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), batched
-throughputs over EAIK's batched call, and the number of targets whose solution sets differ.
+with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), then the
+same calls and EAIK's alternating target by target in one loop (the figure to quote: the
+machine's load swings between the separate loops), batched throughputs over EAIK's batched
+call, and the number of targets whose solution sets differ.
 """
 
 from __future__ import annotations
@@ -468,6 +470,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
     row.sols = float(np.mean(counts))
     row.contains = 100.0 * float(np.mean(hits))
     row.note += "all solutions (time = ik_all); verdict on the first within limits"
+    row.extra["call"] = lambda i: bot.IK(poses[i])  # for the interleaved timing
     return row
 
 
@@ -496,10 +499,36 @@ def differing_sets(mine: list[np.ndarray], theirs: list[np.ndarray],
     return bad
 
 
-def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot) -> None:
+def interleaved(rob: r3kin.Robot, eaik: Callable[[int], Any], targets: np.ndarray,
+                n: int) -> dict[str, float]:
+    """Median single-call times (s) of EAIK's all-solutions call ``eaik(i)`` and of
+    r3kin's ``ik_all`` / ``ik`` calls on the first ``n`` targets, all taken target by
+    target in one loop (the order rotated per target): what the machine's load does to
+    one it does to all."""
+    opts: dict[str, Any] = dict(position_tol=TOL, orientation_tol=TOL)
+    an = dict(opts, strategy="analytic")
+    calls: list[tuple[str, Callable[[int], Any]]] = [
+        ("EAIK", eaik),
+        ("ik_all analytic", lambda i: rob.ik_all(targets[i], **an)),
+        ("ik_all no strategy", lambda i: rob.ik_all(targets[i], **opts)),
+        ("ik analytic", lambda i: rob.ik(targets[i], **an)),
+        ("ik no strategy", lambda i: rob.ik(targets[i], **opts)),
+    ]
+    ts: dict[str, list[float]] = {k: [] for k, _ in calls}
+    for i in range(n):
+        r = i % len(calls)
+        for k, f in calls[r:] + calls[:r]:
+            t0 = time.perf_counter()
+            f(i)
+            ts[k].append(time.perf_counter() - t0)
+    return {k: statistics.median(v) for k, v in ts.items()}
+
+
+def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot, targets: np.ndarray) -> None:
     """The closed-form acceptance (issue 15) against EAIK, same run: single-call times of
-    ``ik_all`` and ``ik`` over EAIK's all-solutions call, batched throughputs over its
-    batched call, and the targets whose solution sets differ."""
+    ``ik_all`` and ``ik`` over EAIK's all-solutions call (from the rows, then
+    :func:`interleaved`), batched throughputs over its batched call, and the targets
+    whose solution sets differ."""
     mine = next((r for r in rows if r.solver == "r3kin analytic"), None)
     if mine is None or "ik_all_ms" not in mine.extra:
         return
@@ -512,6 +541,11 @@ def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot) -> None:
           f"{mine.extra['ik_auto_strategy']}); batched throughput ik "
           f"{mine.batch_per_s / peer.batch_per_s:.2f}x, ik_all "
           f"{1e6 / mine.extra['all_batch_us'] / peer.batch_per_s:.2f}x", flush=True)
+    inter = interleaved(rob, peer.extra["call"], targets, len(peer.extra.get("sets", [])))
+    e = inter.pop("EAIK")
+    print("    interleaved with EAIK's call, target by target (medians; EAIK "
+          f"{e * 1e6:.1f} us): " + ", ".join(f"{k} {v / e:.2f}x" for k, v in inter.items()),
+          flush=True)
     theirs = peer.extra.get("sets", [])
     m = len(theirs)
     bad = differing_sets(mine.extra["sets"][:m], theirs, np.asarray(rob.is_rotary))
@@ -596,7 +630,7 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             print(fmt(peer), flush=True)
             if peer.solver.startswith("EAIK"):
-                eaik_ratios(rows, peer, rob)
+                eaik_ratios(rows, peer, rob, targets)
             if not np.isnan(peer.single_ms):
                 fast = max(rows, key=lambda r: r.batch_per_s)
                 print(f"    ratio vs {peer.solver}: single-call time r3kin "
