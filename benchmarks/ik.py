@@ -503,7 +503,7 @@ def interleaved(rob: r3kin.Robot, eaik: Callable[[int], Any], targets: np.ndarra
                 n: int) -> dict[str, float]:
     """Median single-call times (s) of EAIK's all-solutions call ``eaik(i)`` and of
     r3kin's ``ik_all`` / ``ik`` calls on the first ``n`` targets, all taken target by
-    target in one loop (the order rotated per target): what the machine's load does to
+    target in one loop (in a random order per target): what the machine's load does to
     one it does to all."""
     opts: dict[str, Any] = dict(position_tol=TOL, orientation_tol=TOL)
     an = dict(opts, strategy="analytic")
@@ -515,9 +515,12 @@ def interleaved(rob: r3kin.Robot, eaik: Callable[[int], Any], targets: np.ndarra
         ("ik no strategy", lambda i: rob.ik(targets[i], **opts)),
     ]
     ts: dict[str, list[float]] = {k: [] for k, _ in calls}
+    rng = np.random.default_rng(0)
     for i in range(n):
-        r = i % len(calls)
-        for k, f in calls[r:] + calls[:r]:
+        # a fresh order per target: a call right after EAIK's finds the caches cold (~+30 %
+        # measured), and a fixed cyclic order would always put the same one there
+        for c in rng.permutation(len(calls)).tolist():
+            k, f = calls[c]
             t0 = time.perf_counter()
             f(i)
             ts[k].append(time.perf_counter() - t0)

@@ -400,12 +400,12 @@ def _locked(a: Any) -> Any:
     again). A view is locked with the array it views (the set owns that too)."""
     base = a.base
     if base is None:
-        a.flags.writeable = False
+        a.setflags(write=False)
         return a.view()
     if isinstance(base, np.ndarray) and base.flags.writeable:
-        base.flags.writeable = False
+        base.setflags(write=False)
     if a.flags.writeable:
-        a.flags.writeable = False
+        a.setflags(write=False)
     return a
 
 

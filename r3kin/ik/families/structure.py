@@ -167,12 +167,28 @@ def family_of(st: Structure) -> Family:
     o = st.o.copy()
     o[4] = o[5] = st.w
     if st.kind == "spherical-wrist":
-        o[3] = st.w
+        o[3] = o[4] = o[5] = nearest_point(st.h[3:], st.o[3:])
     pts = np.vstack([o, st.m[:3, 3][None]])
     p = np.ascontiguousarray(np.diff(pts, axis=0, prepend=np.zeros((1, 3))))
     fam = Family(_FAMILY_KIND[(st.kind, st.case)], np.ascontiguousarray(st.h), p)
     object.__setattr__(st, "_family", fam)
     return fam
+
+
+def nearest_point(h: Array, o: Array) -> Array:
+    """The point (3,) nearest the lines through ``o`` (k, 3) along ``h`` (k, 3), not all
+    parallel: least squares, ``sum_j (I - h_j h_j^T) (x - o_j) = 0``. The wrist centre of a
+    spherical wrist: the meet of its three axes, and where they meet only within
+    :data:`GEOMETRY_TOL` (Kinova's URDF: axis 6 passes 5e-13 m from the meet of axes 4 and
+    5) the point that splits the gap, which halves the model's miss there (about 12 % of
+    Kinova's roots then need the refinement at 1e-12, not 31 %)."""
+    a = np.zeros((3, 3))
+    b = np.zeros(3)
+    for hj, oj in zip(h, o):
+        m = np.eye(3) - np.outer(hj, hj) / float(hj @ hj)
+        a += m
+        b += m @ oj
+    return np.asarray(np.linalg.solve(a, b), dtype=float)
 
 
 def closed_form_angles(st: Structure, targets: Array) -> tuple[Array, Array]:

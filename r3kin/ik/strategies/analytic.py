@@ -163,7 +163,8 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     # The kept slots and which are inside the limits (= success for a kept slot): one of
     # few patterns per arm, each set up once.
     p = s.patterns.get(code) or _pattern(s, code)
-    out.flags.writeable = False  # q and the errors below are views of it
+    out.setflags(write=False)  # q and the errors below are views of it (setflags: ~2x
+    # quicker than the flags attribute)
     return IKSolutionSet.wrap(out[p.q], out[p.pe], out[p.ae], p.fields)
 
 
