@@ -247,3 +247,27 @@ def test_late_families_unreachable_target(kind: str) -> None:
     assert not ok.any() and np.isfinite(q).all()
     res = robot_of(h, p).ik(far, strategy="analytic")
     assert not res.success and res.reason and np.isfinite(res.q).all()
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_wrist_centre_nearest_the_three_axes(seed: int) -> None:
+    """``nearest_point``: three random lines through one point give that point; lines moved
+    off it by up to 1e-3 give the least-squares point (no nearby point has a smaller sum of
+    squared distances; the distances by the cross product, independently)."""
+    from r3kin.ik.families.structure import nearest_point
+
+    rng = np.random.default_rng(seed)
+    c = rng.normal(size=3)
+    h = rng.normal(size=(3, 3))
+    h /= np.linalg.norm(h, axis=1, keepdims=True)
+    o = c + rng.normal(size=(3, 1)) * h  # a point on each line through c
+    assert np.allclose(nearest_point(h, o), c, atol=1e-12)
+    o2 = o + rng.uniform(-1e-3, 1e-3, size=(3, 3))
+
+    def cost(x: np.ndarray) -> float:
+        return float(sum(np.sum(np.cross(x - oj, hj) ** 2) for hj, oj in zip(h, o2)))
+
+    x = nearest_point(h, o2)
+    for d in rng.normal(size=(20, 3)) * 1e-4:
+        assert cost(x) <= cost(x + d)
