@@ -23,8 +23,10 @@ single-target ``Robot.ik(T, strategy="numeric")`` median and p95 in units of one
 run; goals <= 30x and <= 150x) and the batched targets/s (goal >= 50 k/s on 2 cores).
 Against EAIK the closed-form acceptance (issue 15) is printed: ``ik_all`` / ``ik``
 single-call times over EAIK's all-solutions call (with ``analytic``, with no strategy, and
-with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), batched
-throughputs over EAIK's batched call, and the number of targets whose solution sets differ.
+with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), then the
+same calls and EAIK's alternating target by target in one loop (the figure to quote: the
+machine's load swings between the separate loops), batched throughputs over EAIK's batched
+call, and the number of targets whose solution sets differ.
 """
 
 from __future__ import annotations
@@ -214,11 +216,9 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         own = float(np.mean(res.success)) * 100.0
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
-            counts, hits, ts, sets = [], [], [], []
+            counts, hits, sets = [], [], []
             for i in range(len(targets)):  # every target: the >= 99.9 % criterion
-                t0 = time.perf_counter()
                 sols = rob.ik_all(targets[i], strategy="analytic", **opts)
-                ts.append(time.perf_counter() - t0)
                 counts.append(len(sols))
                 qs = np.array(sols.q)  # (k, dof): the IKSolutionSet's arrays
                 sets.append(qs)
@@ -227,13 +227,21 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
                 hits.append(bool(len(qs)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
             row.sols = float(np.mean(counts))
             row.contains = 100.0 * float(np.mean(hits))
-            row.extra["ik_all_ms"] = 1e3 * statistics.median(ts)
             row.extra["sets"] = sets
-            # The defaults (no strategy): what ik / ik_all choose on this arm.
+            # ik_all with "analytic" and with the defaults (no strategy: what ik_all
+            # chooses on this arm), alternating target by target in one loop of calls
+            # alone (as EAIK's are timed): the two are measured alike.
+            runs: list[tuple[dict[str, Any], list[float]]] = [
+                (dict(opts, strategy="analytic"), []), (opts, [])]
+            for i in range(n_single):
+                for kw, ts in runs if i % 2 else runs[::-1]:
+                    t0 = time.perf_counter()
+                    rob.ik_all(targets[i], **kw)
+                    ts.append(time.perf_counter() - t0)
+            row.extra["ik_all_ms"] = 1e3 * statistics.median(runs[0][1])
+            row.extra["ik_all_auto_ms"] = 1e3 * statistics.median(runs[1][1])
             row.extra["ik_auto_ms"] = 1e3 * median_time(
                 lambda i: rob.ik(targets[i], **opts), range(n_single))
-            row.extra["ik_all_auto_ms"] = 1e3 * median_time(
-                lambda i: rob.ik_all(targets[i], **opts), range(n_single))
             row.extra["ik_all_auto_strategy"] = str(rob.ik_all(targets[0], **opts).strategy)
             # ik_all and every solution as an IKResult object (what iterating the set costs)
             row.extra["ik_all_items_ms"] = 1e3 * median_time(
@@ -433,9 +441,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
     qs, ts, counts, hits = [], [], [], []
     lo, hi = rob.limits[:, 0], rob.limits[:, 1]
     for i in range(n):
-        t0 = time.perf_counter()
         sol = bot.IK(poses[i])
-        ts.append(time.perf_counter() - t0)
         cand = [to_q(np.asarray(qq)) for qq, ls in zip(sol.Q, sol.is_LS) if not ls]
         counts.append(len(cand))
         row.extra.setdefault("sets", []).append(np.array(cand).reshape(-1, 6))
@@ -450,6 +456,10 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
         d = np.angle(np.exp(1j * (cq - q_true[i])))
         hits.append(bool(len(cq)) and float(np.min(np.max(np.abs(d), axis=1))) < 1e-6)
     verdict(ref, rob, np.array(qs), targets[:n], row)
+    for i in range(n):  # the calls alone (as r3kin's ik_all is timed)
+        t0 = time.perf_counter()
+        bot.IK(poses[i])
+        ts.append(time.perf_counter() - t0)
     row.single_ms = 1e3 * statistics.median(ts)
     best = float("inf")
     for _ in range(BATCH_REPEATS):
@@ -460,6 +470,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
     row.sols = float(np.mean(counts))
     row.contains = 100.0 * float(np.mean(hits))
     row.note += "all solutions (time = ik_all); verdict on the first within limits"
+    row.extra["call"] = lambda i: bot.IK(poses[i])  # for the interleaved timing
     return row
 
 
@@ -488,10 +499,39 @@ def differing_sets(mine: list[np.ndarray], theirs: list[np.ndarray],
     return bad
 
 
-def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot) -> None:
+def interleaved(rob: r3kin.Robot, eaik: Callable[[int], Any], targets: np.ndarray,
+                n: int) -> dict[str, float]:
+    """Median single-call times (s) of EAIK's all-solutions call ``eaik(i)`` and of
+    r3kin's ``ik_all`` / ``ik`` calls on the first ``n`` targets, all taken target by
+    target in one loop (in a random order per target): what the machine's load does to
+    one it does to all."""
+    opts: dict[str, Any] = dict(position_tol=TOL, orientation_tol=TOL)
+    an = dict(opts, strategy="analytic")
+    calls: list[tuple[str, Callable[[int], Any]]] = [
+        ("EAIK", eaik),
+        ("ik_all analytic", lambda i: rob.ik_all(targets[i], **an)),
+        ("ik_all no strategy", lambda i: rob.ik_all(targets[i], **opts)),
+        ("ik analytic", lambda i: rob.ik(targets[i], **an)),
+        ("ik no strategy", lambda i: rob.ik(targets[i], **opts)),
+    ]
+    ts: dict[str, list[float]] = {k: [] for k, _ in calls}
+    rng = np.random.default_rng(0)
+    for i in range(n):
+        # a fresh order per target: a call right after EAIK's finds the caches cold (~+30 %
+        # measured), and a fixed cyclic order would always put the same one there
+        for c in rng.permutation(len(calls)).tolist():
+            k, f = calls[c]
+            t0 = time.perf_counter()
+            f(i)
+            ts[k].append(time.perf_counter() - t0)
+    return {k: statistics.median(v) for k, v in ts.items()}
+
+
+def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot, targets: np.ndarray) -> None:
     """The closed-form acceptance (issue 15) against EAIK, same run: single-call times of
-    ``ik_all`` and ``ik`` over EAIK's all-solutions call, batched throughputs over its
-    batched call, and the targets whose solution sets differ."""
+    ``ik_all`` and ``ik`` over EAIK's all-solutions call (from the rows, then
+    :func:`interleaved`), batched throughputs over its batched call, and the targets
+    whose solution sets differ."""
     mine = next((r for r in rows if r.solver == "r3kin analytic"), None)
     if mine is None or "ik_all_ms" not in mine.extra:
         return
@@ -504,6 +544,11 @@ def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot) -> None:
           f"{mine.extra['ik_auto_strategy']}); batched throughput ik "
           f"{mine.batch_per_s / peer.batch_per_s:.2f}x, ik_all "
           f"{1e6 / mine.extra['all_batch_us'] / peer.batch_per_s:.2f}x", flush=True)
+    inter = interleaved(rob, peer.extra["call"], targets, len(peer.extra.get("sets", [])))
+    e = inter.pop("EAIK")
+    print("    interleaved with EAIK's call, target by target (medians; EAIK "
+          f"{e * 1e6:.1f} us): " + ", ".join(f"{k} {v / e:.2f}x" for k, v in inter.items()),
+          flush=True)
     theirs = peer.extra.get("sets", [])
     m = len(theirs)
     bad = differing_sets(mine.extra["sets"][:m], theirs, np.asarray(rob.is_rotary))
@@ -588,7 +633,7 @@ def main(argv: list[str] | None = None) -> int:
                 continue
             print(fmt(peer), flush=True)
             if peer.solver.startswith("EAIK"):
-                eaik_ratios(rows, peer, rob)
+                eaik_ratios(rows, peer, rob, targets)
             if not np.isnan(peer.single_ms):
                 fast = max(rows, key=lambda r: r.batch_per_s)
                 print(f"    ratio vs {peer.solver}: single-call time r3kin "
