@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ..kernels._jit import njit
 from ..kernels.rotation import r3
 
 

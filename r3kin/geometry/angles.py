@@ -14,8 +14,7 @@ Least squares where no exact split exists: the closest SP2 / SP1 angles, flagged
 
 from __future__ import annotations
 
-from numba import njit
-
+from ..kernels._jit import njit
 from ._vec import cross, mtv, mv, norm, rot, rotv, scale
 from .subproblems import EXACT_TOL, sp1_one, sp2_one
 

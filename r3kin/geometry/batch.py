@@ -12,9 +12,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from ..kernels._jit import njit
 from ._vec import m3, v3
 from .angles import davenport2_one, davenport3_one
 from .lines import common_normal_one
@@ -65,7 +65,7 @@ def _sp34(three, h, k, p, d, a, ok):
 def _sp5(p0, p1, p2, p3, k1, k2, k3, a, n):
     for i in range(p0.shape[0]):
         n[i] = sp5_one(v3(p0, i), v3(p1, i), v3(p2, i), v3(p3, i), v3(k1, i), v3(k2, i),
-                       v3(k3, i), a[i, :, 0], a[i, :, 1], a[i, :, 2])
+                       v3(k3, i), a[i, 0], a[i, 1], a[i, 2])
 
 
 @njit(cache=True)
@@ -74,7 +74,7 @@ def _sp6(h, k, p, d, a, n):
         hh, kk, pp = h[i], k[i], p[i]
         n[i] = sp6_one(v3(hh, 0), v3(kk, 0), v3(pp, 0), v3(hh, 1), v3(kk, 1), v3(pp, 1),
                        v3(hh, 2), v3(kk, 2), v3(pp, 2), v3(hh, 3), v3(kk, 3), v3(pp, 3),
-                       d[i, 0], d[i, 1], a[i, :, 0], a[i, :, 1])
+                       d[i, 0], d[i, 1], a[i, 0], a[i, 1])
 
 
 @njit(cache=True)
@@ -138,9 +138,9 @@ def sp5(p0: Any, p1: Any, p2: Any, p3: Any, k1: Any, k2: Any, k3: Any
     ``(N, 4, 3)`` (``[i, j] = (a1, a2, a3)``, first ``count[i]`` valid), count ``(N,)``."""
     rows = _rows(p0, p1, p2, p3, k1, k2, k3)
     n = rows[0].shape[0]
-    a, cnt = np.zeros((n, 4, 3)), np.zeros(n, dtype=np.int64)
+    a, cnt = np.zeros((n, 3, 4)), np.zeros(n, dtype=np.int64)  # C rows for the kernel
     _sp5(*rows, a, cnt)  # type: ignore[call-arg]
-    return a, cnt
+    return np.ascontiguousarray(a.transpose(0, 2, 1)), cnt
 
 
 def sp6(h: Any, k: Any, p: Any, d: Any) -> tuple[Array, Array]:
@@ -149,9 +149,9 @@ def sp6(h: Any, k: Any, p: Any, d: Any) -> tuple[Array, Array]:
     h, k, p = _rows(h, k, p, width=(4, 3))
     n = h.shape[0]
     dd = np.ascontiguousarray(np.broadcast_to(np.asarray(d, dtype=float), (n, 2)))
-    a, cnt = np.zeros((n, 4, 2)), np.zeros(n, dtype=np.int64)
+    a, cnt = np.zeros((n, 2, 4)), np.zeros(n, dtype=np.int64)  # C rows for the kernel
     _sp6(h, k, p, dd, a, cnt)
-    return a, cnt
+    return np.ascontiguousarray(a.transpose(0, 2, 1)), cnt
 
 
 def common_normal(o1: Any, h1: Any, o2: Any, h2: Any, tol: float = 1e-9

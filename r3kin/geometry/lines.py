@@ -9,8 +9,7 @@ have no unique normal: ``c1 = o1`` and ``c2`` is its foot on line 2.
 
 from __future__ import annotations
 
-from numba import njit
-
+from ..kernels._jit import njit
 from ._vec import add, cross, dot, norm, scale, sub
 
 

@@ -26,8 +26,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ..kernels._jit import njit
 from ._vec import add, cross, dot, rotv
 from .subproblems import sp1_one
 

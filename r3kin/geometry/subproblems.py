@@ -27,8 +27,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ..kernels._jit import njit
 from ._vec import cross, dot, norm, rotv, scale, sub
 
 #: Residual (m, or unitless for directions) below which a subproblem counts as exact.

@@ -12,8 +12,7 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from ..kernels._jit import njit
 from ._vec import cross, dot, mv, norm, rotv, scale
 
 #: Below this (unit-vector) distance from ``p``'s line the split is singular.

@@ -8,12 +8,12 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from ..chain import per_chain
 from ..coupling import has_coupling
 from ..geometry import line_meet
+from ..kernels._jit import njit
 from ..kernels.limits import distance
 from . import families
 from .families.structure import DUPLICATE_TOL, home_axes, home_pose

@@ -155,7 +155,8 @@ def _evaluate_compiled(robot: Robot, q: Array, target: Array, mode: str, positio
             for d in lead:
                 m *= d
             flat = np.ascontiguousarray(q.reshape(m, robot.dof))
-            ts = np.ascontiguousarray(np.broadcast_to(target, (*lead, 4, 4)).reshape(m, 4, 4))
+            ts = np.require(np.broadcast_to(target, (*lead, 4, 4)).reshape(m, 4, 4),
+                            requirements=("C", "W"))  # one kernel type: writeable C
             out = np.empty((flat.shape[0], 3))
             if kernels.measure_batch(flat, ts, robot.chain.model, robot.limits,
                                      _MODE_CODE[mode], out) == 0:

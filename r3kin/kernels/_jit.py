@@ -1,4 +1,5 @@
-"""The one place r3kin meets numba: ``kernel`` (``@njit(cache=True)``) and the first-call
+"""The one place r3kin meets numba: ``kernel`` / ``njit`` (``@njit(cache=True)``, one
+compiled specialisation per argument *type*, never per constant value) and the first-call
 guard that reports a cold compile and turns a compile failure into one line."""
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numba
+from numba.core import types
 from numba.core.errors import NumbaError
 
 
@@ -28,9 +30,40 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
         how: Any = "always" if inline is True else "never"
         if isinstance(inline, tuple):
             how = _into(frozenset(inline))
-        return numba.njit(cache=True, parallel=parallel, error_model="numpy", inline=how)(f)
+        return _by_type(numba.njit(cache=True, parallel=parallel, error_model="numpy",
+                                   inline=how)(f))
 
     return wrap if fn is None else wrap(fn)
+
+
+def njit(fn: Callable[..., Any] | None = None, *, cache: bool = True,
+         parallel: bool = False) -> Any:
+    """``numba.njit(cache=True)`` (numba's default error model) with the one-type rule of
+    :func:`kernel`: for the modules whose kernels keep Python's division semantics."""
+    def wrap(f: Callable[..., Any]) -> Any:
+        return _by_type(numba.njit(cache=cache, parallel=parallel)(f))
+
+    return wrap if fn is None else wrap(fn)
+
+
+def _by_type(disp: Any) -> Any:
+    """Make compiled callers of ``disp`` pick its specialisation by the arguments' types,
+    not their constant values: numba types a constant argument (``f(x, 0)``, ``f(x, True)``)
+    as a literal and compiles the callee once more for each literal value met, each a full
+    compile of the callee and of everything linked into it (a third of the cold compile of
+    the kernel set was such copies). Literal arguments become their plain types (int64,
+    bool, float64) before the callee is looked up or compiled; none of r3kin's kernels
+    needs a literal argument."""
+    orig = getattr(disp, "get_call_template", None)
+    if orig is None:  # numba internals moved: one compile per literal again, still correct
+        return disp
+
+    def get_call_template(args: Any, kws: Any) -> Any:
+        return orig(tuple(types.unliteral(a) for a in args),
+                    {k: types.unliteral(v) for k, v in kws.items()})
+
+    disp.get_call_template = get_call_template
+    return disp
 
 
 def _into(callers: frozenset[str]) -> Callable[[Any, Any, Any], bool]:

@@ -6,12 +6,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ...geometry._vec import add, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
 from ...geometry.angles import davenport3_one
 from ...geometry.sp56 import sp5_one
 from ...geometry.subproblems import EXACT_TOL
+from ...kernels._jit import njit
 
 
 @njit(cache=True)

@@ -9,8 +9,7 @@ over the targets.
 
 from __future__ import annotations
 
-from numba import njit
-
+from ...kernels._jit import njit
 from . import (
     first_three_parallel,
     mirrored,

@@ -13,11 +13,10 @@ Then ``y = p16 - R(h1, q123) (p34 + R4 p45) = R1 (p12 + R2 p23)``: SP3 for ``q2`
 
 from __future__ import annotations
 
-from numba import njit
-
 from ...geometry._vec import add, dot, mm, mtm, mtv, mv, norm, rot, rotv, scale, sub, v3
 from ...geometry.angles import normal_to
 from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ...kernels._jit import njit
 from ._wrist import put, target
 
 

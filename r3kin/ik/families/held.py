@@ -11,9 +11,9 @@ axis (middle hold, ``mode`` 4), solves the family (:data:`r3kin.ik.families.KIND
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
+from ...kernels._jit import njit
 from . import spherical_shoulder
 from .dispatch import solve_one as _family_solve
 

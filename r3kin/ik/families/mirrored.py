@@ -14,8 +14,8 @@ family's for the reversed arm). ``code`` names the forward family: :data:`FORWAR
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ...kernels._jit import njit
 from . import first_three_parallel, three_inner_parallel, three_parallel
 
 #: The forward family of each ``code``.

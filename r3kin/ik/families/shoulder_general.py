@@ -15,10 +15,10 @@ Davenport angles (2 roots). A slot without a root holds zeros for joints 4-6
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ...geometry._vec import m3, mm, mtv, rot, scale, sub, v3
 from ...geometry.angles import davenport3_one
+from ...kernels._jit import njit
 from ._wrist import put, sp5_sorted
 
 

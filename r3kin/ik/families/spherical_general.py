@@ -12,9 +12,9 @@ and ``4 s + 2 e + 1``); the wrist ``R4 R5 R6 = (R1 R2 R3)^T R06`` by Davenport a
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ...geometry._vec import scale, v3
+from ...kernels._jit import njit
 from ._wrist import sp5_sorted, spherical_wrist, target
 
 

@@ -8,10 +8,9 @@ SP2 (elbow, 2 roots); the wrist by Davenport angles (2 roots).
 
 from __future__ import annotations
 
-from numba import njit
-
 from ...geometry._vec import mtv, norm, rot, sub, v3
 from ...geometry.subproblems import sp2_one, sp3_one
+from ...kernels._jit import njit
 from ._wrist import spherical_wrist, target
 
 

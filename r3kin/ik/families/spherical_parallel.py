@@ -10,10 +10,9 @@ by Davenport angles (wrist, 2 roots).
 
 from __future__ import annotations
 
-from numba import njit
-
 from ...geometry._vec import add, dot, mtv, norm, rot, rotv, scale, sub, v3
 from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ...kernels._jit import njit
 from ._wrist import spherical_wrist, target
 
 

@@ -8,17 +8,18 @@ Geometry (canonical ``P``: ``p01`` to the meet ``C`` of axes 1 and 2, ``p12 = 0`
 
 from __future__ import annotations
 
-from numba import njit
+import numpy as np
 
 from ...geometry._vec import add, norm, rotv, scale, v3
 from ...geometry.subproblems import sp2_one, sp3_one
-from ._wrist import ANY, admits, skip, spherical_wrist, target
+from ...kernels._jit import njit
+from ._wrist import admits, skip, spherical_wrist, target
 
 
 @njit(cache=True)
 def solve_one(h, p, t, i, q, ok):
     """Row ``i`` of ``q`` (N, 8, 6) rad and ``ok`` (N, 8) for the target ``t[i]``."""
-    solve_within(h, p, t, i, q, ok, ANY)
+    solve_within(h, p, t, i, q, ok, np.empty((0, 5)))  # (ANY, writeable: one signature)
 
 
 @njit(cache=True)

@@ -19,11 +19,11 @@ root hold zeros for ``q1``, ``q5`` (``valid = False``).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ...geometry._vec import add, dot, mv, rotv, scale, v3
 from ...geometry.sp56 import sp6_one
 from ...geometry.subproblems import EXACT_TOL
+from ...kernels._jit import njit
 from ._wrist import target
 from .three_parallel import finish
 

@@ -13,11 +13,10 @@ keep the component along ``h2``: ``h2 . R1^T p16 = h2 . (p12 + p23 + p34 + p45)`
 
 from __future__ import annotations
 
-from numba import njit
-
 from ...geometry._vec import add, dot, mm, mtm, mtv, mv, norm, rot, rotv, scale, sub, v3
 from ...geometry.angles import normal_to
 from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ...kernels._jit import njit
 from ._wrist import put, target
 
 

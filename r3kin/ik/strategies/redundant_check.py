@@ -14,8 +14,8 @@ and of the ``"nearest"`` / ``"ratio"`` modes.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from ...kernels._jit import njit
 from ...kernels.limits import wrap
 from ...kernels.lm import polish, polish_scratch
 

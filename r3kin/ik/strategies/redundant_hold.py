@@ -32,12 +32,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...chain import per_chain
-from ...kernels._jit import entry_point
+from ...kernels._jit import entry_point, njit
 from ...kernels.lm import polish_scratch
 from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
 from .. import families, seed_library
-from ..families._wrist import ANY
 from ..families.held import held_row
 from ..families.held import scratch as held_scratch
 from ..reduction import Reduction, reduction
@@ -102,7 +101,7 @@ def _pack(robot: Robot) -> tuple[Array, Array]:
     return np.ascontiguousarray(geo), np.ascontiguousarray(ints, dtype=np.int64)
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _views(geo, ints):
     """The named views of :func:`_pack`'s arrays."""
     n_flat, n_lib, n_model = ints[9], ints[10], ints[11]
@@ -119,7 +118,7 @@ def _views(geo, ints):
             lib, lib, lib_q, geo[106:136].reshape((6, 5)), model)
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q, out_e):
     """One try: the usable candidate of least ``|q - ref|^2 + pen`` over the held values
     ``vals[:cnt]`` (references ``refs``, costs ``pen``); returns its branch (-1: none),
@@ -173,7 +172,7 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
     return branch
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
@@ -255,12 +254,12 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
                 break
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _serial(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
     _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, 0, targets.shape[0], out)
 
 
-@numba.njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True)
 def _parallel(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
     n = targets.shape[0]
     tasks = (n + TASK - 1) // TASK
@@ -289,7 +288,7 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
 _NO_Q0 = np.empty((0, 7))
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _quick(geo, ints, target, step, ptol, rtol, limits, out):
     """:func:`hold` of one target (4, 4) without ``q0`` into ``out`` (1, 8) and the
     verdict's measurement of the ``q`` found: (branch (-1: none), position error (m),
@@ -324,13 +323,13 @@ def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
 _ENTRY: dict[str, Any] = {}
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def _closed_form(geo, ints, targets, held, within, q, ok):
     v = _views(geo, ints)
     sc = held_scratch(v[1])
     for i in range(targets.shape[0]):
         held_row(ints[0], ints[1], v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
-                 v[6], v[7], targets[i], held[i], q, ok, i, sc, v[17] if within else ANY)
+                 v[6], v[7], targets[i], held[i], q, ok, i, sc, v[17] if within else v[17][:0])
 
 
 def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False

@@ -32,7 +32,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
 from ...chain import Array, per_chain
@@ -40,6 +39,7 @@ from ...coupling import has_coupling
 from ...geometry._vec import add, m3, mm, mv, scale, v3
 from ...geometry._vec import rot as rot3
 from ...geometry.turn_split import turn_split_one
+from ...kernels._jit import njit
 from ...kernels.limits import wrap
 from ...kernels.measure import measure_row
 from ..dispatch import SolverOutput, Strategy, quick_q0, register

@@ -18,11 +18,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ...geometry._vec import add, cross, dot, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
 from ...geometry.angles import normal_to
 from ...geometry.subproblems import sp1_one, sp2_one, sp3_one, sp4_one
+from ...kernels._jit import njit
 
 #: Roots kept per position branch (solution slots: 4 branches x this).
 ROOTS = 6

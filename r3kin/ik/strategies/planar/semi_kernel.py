@@ -14,7 +14,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from ....kernels._jit import njit
 
 SEMI_SAMPLES = 240
 SEMI_REFINE = 7

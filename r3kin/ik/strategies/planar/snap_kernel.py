@@ -17,10 +17,10 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
+from ....kernels._jit import njit
 from ....kernels.limits import wrap
 from ....kernels.measure import measure_row
 from .semi_kernel import semi_catch, silhouette_changed
