@@ -38,35 +38,26 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # ---------------------------------------------------------------------------- child side
 
-def _first_calls(robot_name: str) -> dict[str, float]:
-    """Seconds of each first call, in one process (the child)."""
-    out: dict[str, float] = {}
-    t0 = time.perf_counter()
+def _first_calls(robot_name: str) -> dict[str, tuple[float, float]]:
+    """(wall, CPU) seconds of each first call, in one process (the child)."""
+    out: dict[str, tuple[float, float]] = {}
+
+    def timed(label: str, fn: Any) -> Any:
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = fn()
+        out[label] = (time.perf_counter() - t0, time.process_time() - c0)
+        return res
+
+    timed("import r3kin", lambda: __import__("r3kin"))
     import numpy as np
 
     import r3kin
-    out["import r3kin"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    robot = r3kin.load(robot_name)
-    out[f"r3kin.load({robot_name!r})"] = time.perf_counter() - t0
+    robot = timed(f"r3kin.load({robot_name!r})", lambda: r3kin.load(robot_name))
     q = np.linspace(-0.5, 0.7, robot.dof)
-
-    t0 = time.perf_counter()
-    pose = robot.fk(q)
-    out[".fk(q)"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    robot.ik(pose)
-    out[".ik(T)"] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    robot.ik(pose, strategy="numeric")
-    out['.ik(T, strategy="numeric")'] = time.perf_counter() - t0
-
-    t0 = time.perf_counter()
-    robot.ik_all(pose)
-    out[".ik_all(T)"] = time.perf_counter() - t0
+    pose = timed(".fk(q)", lambda: robot.fk(q))
+    timed(".ik(T)", lambda: robot.ik(pose))
+    timed('.ik(T, strategy="numeric")', lambda: robot.ik(pose, strategy="numeric"))
+    timed(".ik_all(T)", lambda: robot.ik_all(pose))
     return out
 
 
@@ -183,12 +174,13 @@ def first_call_table(trees: list[Path], robot: str) -> None:
         with tempfile.TemporaryDirectory(prefix="r3kin-numba-") as cache:
             cold = run(tree, cache, "first", robot, 0)
             warm = run(tree, cache, "first", robot, 0)
-        print(f"\nfirst calls, {tree} (seconds; fresh NUMBA_CACHE_DIR)")
-        print(f"{'call':34s} {'cold':>8s} {'warm':>8s}")
+        print(f"\nfirst calls, {tree} (seconds; fresh NUMBA_CACHE_DIR; CPU: this process's)")
+        print(f"{'call':34s} {'cold':>8s} {'cold CPU':>8s} {'warm':>8s}")
         for key in cold:
             if key != "process":
-                print(f"{key:34s} {cold[key]:8.2f} {warm[key]:8.3f}")
-        print(f"{'whole process':34s} {cold['process']:8.2f} {warm['process']:8.2f}")
+                (w, c), (ww, _) = cold[key], warm[key]
+                print(f"{key:34s} {w:8.2f} {c:8.2f} {ww:8.3f}")
+        print(f"{'whole process':34s} {cold['process']:8.2f} {'':8s} {warm['process']:8.2f}")
 
 
 def validate_table(trees: list[Path], samples: int, top: int) -> None:

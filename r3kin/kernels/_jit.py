@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar, overload
 
 import numba
 from numba.core import types
@@ -25,25 +25,40 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
     ``inline``: True copies the function's body into every caller (numba IR inlining, for
     small helpers); a tuple of function names copies it only into the callers of those
     names (a large body inlined into the hot loops only: each copy costs compile time) and
-    calls it elsewhere."""
+    calls it elsewhere. Inline also a thin kernel over a deep one (a dispatch, a loop over
+    the targets): every compiled kernel links the code of all the kernels it calls, and
+    LLVM optimises that whole tree again in it, so each kernel between a caller and a
+    large callee costs one more optimisation of the callee."""
     def wrap(f: Callable[..., Any]) -> Any:
-        how: Any = "always" if inline is True else "never"
-        if isinstance(inline, tuple):
-            how = _into(frozenset(inline))
         return _by_type(numba.njit(cache=True, parallel=parallel, error_model="numpy",
-                                   inline=how)(f))
+                                   inline=_how(inline))(f))
 
     return wrap if fn is None else wrap(fn)
 
 
-def njit(fn: Callable[..., Any] | None = None, *, cache: bool = True,
-         parallel: bool = False) -> Any:
-    """``numba.njit(cache=True)`` (numba's default error model) with the one-type rule of
-    :func:`kernel`: for the modules whose kernels keep Python's division semantics."""
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+@overload
+def njit(fn: F) -> F: ...
+@overload
+def njit(*, cache: bool = ..., parallel: bool = ...,
+         inline: bool | tuple[str, ...] = ...) -> Callable[[F], F]: ...
+def njit(fn: Callable[..., Any] | None = None, *, cache: bool = True, parallel: bool = False,
+         inline: bool | tuple[str, ...] = False) -> Any:
+    """``numba.njit(cache=True)`` (numba's default error model) with the one-type rule and
+    the ``inline`` of :func:`kernel`: for the modules whose kernels keep Python's division
+    semantics."""
     def wrap(f: Callable[..., Any]) -> Any:
-        return _by_type(numba.njit(cache=cache, parallel=parallel)(f))
+        return _by_type(numba.njit(cache=cache, parallel=parallel, inline=_how(inline))(f))
 
     return wrap if fn is None else wrap(fn)
+
+
+def _how(inline: bool | tuple[str, ...]) -> Any:
+    if isinstance(inline, tuple):
+        return _into(frozenset(inline))
+    return "always" if inline else "never"
 
 
 def _by_type(disp: Any) -> Any:

@@ -331,7 +331,7 @@ def _finish(qfull: np.ndarray, q0: np.ndarray, has_q0: bool, max_jump: float,
     out[t, dof + O_JUMP] = jump
 
 
-@kernel
+@kernel(inline=("solve_one",))  # (solve_one: no second copy of solve_target's tree)
 def solve_batch(targets: np.ndarray, q0: np.ndarray, model: np.ndarray, plan: np.ndarray,
                 lib: np.ndarray, out: np.ndarray) -> None:
     """:func:`solve_target` for each of ``targets`` (N, 4, 4), one thread; ``q0`` (N, dof)

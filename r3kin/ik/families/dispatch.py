@@ -28,7 +28,7 @@ KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "sphe
          "first-three-parallel", *("mirrored-" + k for k in mirrored.FORWARD))
 
 
-@njit(cache=True)
+@njit(cache=True, inline=True)
 def solve_one(kind, h, p, t, i, q, ok):
     """Row ``i`` of ``q`` and ``ok`` for ``t[i]`` by the family ``KINDS[kind]``."""
     if kind == 0:
@@ -51,7 +51,7 @@ def solve_one(kind, h, p, t, i, q, ok):
         mirrored.solve_one(kind - 8, h, p, t, i, q, ok)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=True)
 def solve_kernel(kind, h, p, t, q, ok):
     """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4)."""
     for i in range(t.shape[0]):

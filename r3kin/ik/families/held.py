@@ -18,7 +18,7 @@ from . import spherical_shoulder
 from .dispatch import solve_one as _family_solve
 
 
-@njit(cache=True)
+@njit(cache=True, inline=True)
 def _solve(kind, h, p, x, i, q, ok, box):
     """:func:`r3kin.ik.families.dispatch.solve_one`; the spherical shoulder (kind 3) skips
     the branches ``box`` rules out (:func:`r3kin.ik.families._wrist.admits`)."""
@@ -68,7 +68,7 @@ def scratch(P):
             P.copy(), pts)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=True)
 def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
              q, ok, r, sc, box):
     """The 8 candidates of ``target`` (4, 4) with joint ``j`` held at source value

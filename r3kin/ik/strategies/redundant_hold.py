@@ -254,11 +254,6 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
                 break
 
 
-@njit(cache=True)
-def _serial(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
-    _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, 0, targets.shape[0], out)
-
-
 @njit(cache=True, parallel=True)
 def _parallel(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
     n = targets.shape[0]
@@ -279,9 +274,12 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
     n = t.shape[0]
     refs = _NO_Q0 if q0 is None else np.ascontiguousarray(np.reshape(q0, (-1, 7)), dtype=float)
     out = np.empty((n, 8))
-    kernel: Any = _parallel if n >= PARALLEL_FROM else _serial  # compiled dispatchers
-    kernel(geo, ints, t, refs, math.nan if held is None else held,
-           -1 if want is None else want, step, ptol, rtol, out)
+    args = (geo, ints, t, refs, math.nan if held is None else float(held),  # one signature
+            -1 if want is None else int(want), float(step), float(ptol), float(rtol))
+    if n >= PARALLEL_FROM:
+        _parallel(*args, out)
+    else:  # (no serial wrapper kernel: each one compiles all of _rows' callees again)
+        _rows(*args, 0, n, out)
     return out
 
 
