@@ -112,3 +112,18 @@ def test_quick_path_declines_bad_requests() -> None:
         fig2.ik(t, strategy="parallel", q0=np.full(8, np.nan))
     with pytest.raises(ValueError, match="shape"):
         fig2.ik(t, strategy="parallel", q0=np.zeros(7))
+
+
+def test_arrays_from_pickle_take_the_quick_path() -> None:
+    """An array that went through pickle (multiprocessing) carries a float64 dtype object of
+    its own, equal to numpy's: it is admitted like any other, and Robot.fk's single-call
+    path gives the same pose as for the original array."""
+    import pickle
+
+    r = robot("ur5")
+    q = sample_q(r, 1, seed=3)[0]
+    target = r.fk(q)
+    t2, q2 = pickle.loads(pickle.dumps(target)), pickle.loads(pickle.dumps(q))
+    assert dispatch.quick_request(t2, "pose", 1e-12, 1e-12, q2)
+    assert not dispatch.quick_request(t2.astype(">f8"), "pose", 1e-12, 1e-12)
+    np.testing.assert_array_equal(r.fk(q2), target)

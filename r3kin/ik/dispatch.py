@@ -169,7 +169,7 @@ def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: An
     mode ``pose``, two float tolerances >= 0 (what the general checks accept at once) and
     ``q0`` None or a float64 array ``(k,)`` of the same layout (its length and values are
     the quick path's to check)."""
-    if not (type(target) is np.ndarray and target.shape == (4, 4) and target.dtype is _F64
+    if not (type(target) is np.ndarray and target.shape == (4, 4) and _is_f64(target)
             and isinstance(mode, str) and mode == "pose"
             and type(position_tol) is float and position_tol >= 0.0
             and type(orientation_tol) is float and orientation_tol >= 0.0):
@@ -179,7 +179,7 @@ def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: An
         return False
     if q0 is None:
         return True
-    if not (type(q0) is np.ndarray and q0.ndim == 1 and q0.dtype is _F64):
+    if not (type(q0) is np.ndarray and q0.ndim == 1 and _is_f64(q0)):
         return False
     flags = q0.flags
     return bool(flags.c_contiguous and flags.writeable and flags.aligned)
@@ -192,6 +192,12 @@ def quick_q0(q0: Array | None, dof: int) -> bool:
 
 
 _F64 = np.dtype(np.float64)
+
+
+def _is_f64(a: Array) -> bool:
+    """``a.dtype`` is native float64: numpy's own dtype object, or an equal one (an array
+    from pickle, e.g. through multiprocessing, carries its own)."""
+    return a.dtype is _F64 or a.dtype == _F64
 
 
 def quick_strategy(robot: Robot, strategy: Any, attr: str) -> Strategy | None:

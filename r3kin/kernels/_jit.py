@@ -1,4 +1,5 @@
-"""The one place r3kin meets numba: ``kernel`` (``@njit(cache=True)``) and the first-call
+"""The one place r3kin meets numba: ``kernel`` / ``njit`` (``@njit(cache=True)``, one
+compiled specialisation per argument *type*, never per constant value) and the first-call
 guard that reports a cold compile and turns a compile failure into one line."""
 
 from __future__ import annotations
@@ -6,9 +7,10 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar, overload
 
 import numba
+from numba.core import types
 from numba.core.errors import NumbaError
 
 # numba's private ``_nrt`` target option (present in numba 0.68); without it, kernel(nrt=False)
@@ -32,19 +34,64 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
     ``inline``: True copies the function's body into every caller (numba IR inlining, for
     small helpers); a tuple of function names copies it only into the callers of those
     names (a large body inlined into the hot loops only: each copy costs compile time) and
-    calls it elsewhere. ``nrt=False``: without numba's reference-counted runtime (its
-    private ``_nrt`` option), for a kernel that allocates nothing (views only): its array
-    arguments are read in place, ~35 ns less per array and call (no per-argument
-    MemInfo, no GIL round trip to release it)."""
+    calls it elsewhere. Inline also a thin kernel over a deep one (a dispatch, a loop over
+    the targets): every compiled kernel links the code of all the kernels it calls, and
+    LLVM optimises that whole tree again in it, so each kernel between a caller and a
+    large callee costs one more optimisation of the callee. ``nrt=False``: without numba's
+    reference-counted runtime (its private ``_nrt`` option), for a kernel that allocates
+    nothing (views only): its array arguments are read in place, ~35 ns less per array and
+    call (no per-argument MemInfo, no GIL round trip to release it)."""
     def wrap(f: Callable[..., Any]) -> Any:
-        how: Any = "always" if inline is True else "never"
-        if isinstance(inline, tuple):
-            how = _into(frozenset(inline))
         extra: dict[str, Any] = {} if nrt or not _HAS_NRT_OPTION else {"_nrt": False}
-        return numba.njit(cache=True, parallel=parallel, error_model="numpy", inline=how,
-                          **extra)(f)
+        return _by_type(numba.njit(cache=True, parallel=parallel, error_model="numpy",
+                                   inline=_how(inline), **extra)(f))
 
     return wrap if fn is None else wrap(fn)
+
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+@overload
+def njit(fn: F) -> F: ...
+@overload
+def njit(*, cache: bool = ..., parallel: bool = ...,
+         inline: bool | tuple[str, ...] = ...) -> Callable[[F], F]: ...
+def njit(fn: Callable[..., Any] | None = None, *, cache: bool = True, parallel: bool = False,
+         inline: bool | tuple[str, ...] = False) -> Any:
+    """``numba.njit(cache=True)`` (numba's default error model) with the one-type rule and
+    the ``inline`` of :func:`kernel`: for the modules whose kernels keep Python's division
+    semantics."""
+    def wrap(f: Callable[..., Any]) -> Any:
+        return _by_type(numba.njit(cache=cache, parallel=parallel, inline=_how(inline))(f))
+
+    return wrap if fn is None else wrap(fn)
+
+
+def _how(inline: bool | tuple[str, ...]) -> Any:
+    if isinstance(inline, tuple):
+        return _into(frozenset(inline))
+    return "always" if inline else "never"
+
+
+def _by_type(disp: Any) -> Any:
+    """Make compiled callers of ``disp`` pick its specialisation by the arguments' types,
+    not their constant values: numba types a constant argument (``f(x, 0)``, ``f(x, True)``)
+    as a literal and compiles the callee once more for each literal value met, each a full
+    compile of the callee and of everything linked into it (a third of the cold compile of
+    the kernel set was such copies). Literal arguments become their plain types (int64,
+    bool, float64) before the callee is looked up or compiled; none of r3kin's kernels
+    needs a literal argument."""
+    orig = getattr(disp, "get_call_template", None)
+    if orig is None:  # numba internals moved: one compile per literal again, still correct
+        return disp
+
+    def get_call_template(args: Any, kws: Any) -> Any:
+        return orig(tuple(types.unliteral(a) for a in args),
+                    {k: types.unliteral(v) for k, v in kws.items()})
+
+    disp.get_call_template = get_call_template
+    return disp
 
 
 def _into(callers: frozenset[str]) -> Callable[[Any, Any, Any], bool]:
