@@ -81,6 +81,15 @@ def eaik_rows(rob: r3kin.Robot, targets: np.ndarray) -> tuple[list[list[np.ndarr
     return out, seconds, f"[{bot.getKinematicFamily()}]"
 
 
+def per_target(rob: Any, targets: np.ndarray, strategy: str, tol: dict[str, float]
+               ) -> tuple[list[list[np.ndarray]], float]:
+    """One ``ik_all`` call per target with ``strategy``: each target's solutions and the
+    total time (s)."""
+    t0 = time.perf_counter()
+    sols = [[s.q for s in rob.ik_all(t, strategy=strategy, **tol)] for t in targets]
+    return sols, time.perf_counter() - t0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=300)
@@ -104,22 +113,18 @@ def main(argv: list[str] | None = None) -> int:
         sols = [list(res.q[i, res.valid[i]]) for i in range(args.n)]
         report("r3kin search (batched)", sols, q, rob, targets, seconds)
         m = min(args.single_n, args.n)
-        t0 = time.perf_counter()
-        single = [[s.q for s in rob.ik_all(targets[i], strategy="search", **tol)]
-                  for i in range(m)]
-        report("r3kin search (single)", single, q[:m], rob, targets[:m],
-               time.perf_counter() - t0, "[one ik_all per target]")
+        single, seconds = per_target(rob, targets[:m], "search", tol)
+        report("r3kin search (single)", single, q[:m], rob, targets[:m], seconds,
+               "[one ik_all per target]")
         e = eaik_rows(rob, targets)
         if e is not None and e[0]:
             report("EAIK (C++)", e[0], q, rob, targets, e[1], e[2])
         elif e is not None:
             print(f"  {'EAIK (C++)':24s} not applicable {e[2]}", flush=True)
         m = min(args.numeric_n, args.n)
-        t0 = time.perf_counter()
-        multi = [[s.q for s in rob.ik_all(targets[i], strategy="numeric", **tol)]
-                 for i in range(m)]
-        report("r3kin numeric multi-start", multi, q[:m], rob, targets[:m],
-               time.perf_counter() - t0, "[64 starts]")
+        multi, seconds = per_target(rob, targets[:m], "numeric", tol)
+        report("r3kin numeric multi-start", multi, q[:m], rob, targets[:m], seconds,
+               "[64 starts]")
     return 0
 
 

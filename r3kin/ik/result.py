@@ -124,13 +124,17 @@ class IKSolutions:
             self.q[i, k], np.asarray(self.success[i, k], dtype=bool), inside,
             self.position_error[i, k], self.orientation_error[i, k],
             labels=tuple(self.labels[j] for j in k.tolist()), strategy=self.strategy,
-            reasons=tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS
-                          for x in inside.tolist()),
             info=self.info, branch=None if self.branch is None else np.asarray(self.branch)[k])
 
 
 #: The verdict's reason of a converged solution outside the joint limits.
 CONVERGED_OUTSIDE_LIMITS = "converged; solution outside joint limits"
+
+
+def converged_reasons(inside: Sequence[bool]) -> tuple[str, ...]:
+    """The verdict's reasons of converged solutions, one per entry of ``inside`` (within
+    the joint limits or not)."""
+    return tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside)
 
 
 class IKSolutionSet(Sequence[IKResult]):
@@ -201,8 +205,8 @@ class IKSolutionSet(Sequence[IKResult]):
         it = np.zeros(k, dtype=np.int64) if iterations is None else \
             np.array(iterations, dtype=np.int64).reshape(-1)
         labs = tuple(str(x) for x in labels)
-        why = tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside.tolist()) \
-            if reasons is None else tuple(str(x) for x in reasons)
+        why = converged_reasons(inside.tolist()) if reasons is None else \
+            tuple(str(x) for x in reasons)
         br = None if branch is None else np.array(branch, dtype=np.int64).reshape(k, -1)
         shared = {} if info is None else dict(info)
         if item_info is not None:

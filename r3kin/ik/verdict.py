@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from .. import kernels
 from ..rotation import rotation_distance
 from .names import StrategyName
-from .result import Array, IKResult, new_result
+from .result import CONVERGED_OUTSIDE_LIMITS, Array, IKResult, new_result
 
 if TYPE_CHECKING:
     from .dispatch import SolverOutput
@@ -281,7 +281,7 @@ def _verdict_measured(name: str, robot: Robot, out: SolverOutput, ptol: float,
     if ok:
         reason = out.reason or "converged"
     elif not inside and out.reason == "converged":  # _reasons' text, formed at once
-        reason = "converged; solution outside joint limits"
+        reason = CONVERGED_OUTSIDE_LIMITS
     else:
         reason = _reasons(out.reason, ok, p, a, inside, ptol, rtol)
     return new_result(q, ok, p, a, int(out.iterations), name, reason, inside,

@@ -54,7 +54,7 @@ from ..dispatch import (
 from ..families import BRANCHES, candidates
 from ..families.structure import DUPLICATE_TOL, Structure, family_of, structure
 from ..options import Option
-from ..result import CONVERGED_OUTSIDE_LIMITS, IKResult, IKSolutionSet
+from ..result import IKResult, IKSolutionSet, converged_reasons
 from ..verdict import MAX_COORDINATE, quick_result, strategy_name
 
 if TYPE_CHECKING:
@@ -200,7 +200,7 @@ def _pattern(s: _Setup, code: int) -> _Pattern:
         (slice(0, k), slice(0, dof)), (slice(0, k), dof), (slice(0, k), dof + 1),
         IKSolutionSet.fields(
             ok, ok, iters.view(), tuple(_LABELS[b] for b in rows),
-            tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside),
+            converged_reasons(inside),
             branch.view(), _NAME, s.info,
             tuple({"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b], **s.info}
                   for b in rows)))

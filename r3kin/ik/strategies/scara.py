@@ -239,22 +239,29 @@ def _quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
     if not quick_q0(q0, robot.dof):
         return None
     args, reach = _kernel_args(robot)
-    st = structure(robot)
-    assert st is not None
-    with_ball = st.ball_joints.size == 2
+    balls, with_ball = _default_balls(robot)
     dof = robot.dof
     ref = np.zeros((1, dof)) if q0 is None else q0.reshape(1, dof)
     q = np.empty((1, dof))
     pick = np.empty((1, 2))
     code, dist, pe, ae, within = _quick_kernel(
-        target, ref, args, _ELBOWS[fixed], _BOTH if with_ball else _BALLS[True],
-        q0 is not None, robot.chain.model, robot.limits, q, pick)
+        target, ref, args, _ELBOWS[fixed], balls, q0 is not None, robot.chain.model,
+        robot.limits, q, pick)
     e, bb = pick[0].tolist()
     if not (math.isfinite(pe) and math.isfinite(ae)):
         return None  # a non-finite q: the verdict's own case
     return quick_result(q[0], pe, ae, within, 0, name, _reason(code, dist, reach),
                         {"silhouette": _label(e, bb, with_ball)}, position_tol,
                         orientation_tol)
+
+
+def _default_balls(robot: Robot) -> tuple[Array, bool]:
+    """The ball branches the default options try (both, nearest ``q0``, for a ball
+    joint; else the one) and whether the arm has a ball joint."""
+    st = structure(robot)
+    assert st is not None
+    with_ball = st.ball_joints.size == 2
+    return (_BOTH if with_ball else _BALLS[True]), with_ball
 
 
 @njit(cache=True)
@@ -288,13 +295,10 @@ def follow_steps(robot: Robot, name: str, targets: Array, qs: Array, pe: Array, 
     returns the first step left to the per-step path and the strategy's name."""
     fixed = _FIXED[name]
     args, _reach = _kernel_args(robot)
-    st = structure(robot)
-    assert st is not None
     rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=np.bool_)
     stop = _follow_kernel(targets, qs, pe, ae, start, args, _ELBOWS[fixed],
-                          _BOTH if st.ball_joints.size == 2 else _BALLS[True],
-                          robot.chain.model, robot.limits, position_tol, orientation_tol,
-                          rotary)
+                          _default_balls(robot)[0], robot.chain.model, robot.limits,
+                          position_tol, orientation_tol, rotary)
     return int(stop), strategy_name(name)
 
 
@@ -436,10 +440,11 @@ def _make(name: str, fixed: str | None) -> tuple[Any, Any, Any]:
         return SolverOutput(q=out.q[0], iterations=0, reason=out.reason[0],
                             info={"silhouette": out.info["silhouette"][0]})
 
+    label = strategy_name(name)
+
     def quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
               orientation_tol: float) -> IKResult | None:
         return _quick(robot, target, q0, position_tol, orientation_tol, label, fixed)
-    label = strategy_name(name)
     return one, batch, quick
 
 
