@@ -317,6 +317,34 @@ def test_library_grid_search_finds_the_nearest_poses(name: str) -> None:
             assert len(set(idx.tolist())) == k
 
 
+def test_restart_seeds_spread_in_joint_space() -> None:
+    """The library poses after a failed first start are reordered greedily for joint-space
+    spread (``seeds.spread``): a permutation of the k nearest that keeps the first, each
+    next one the farthest from all before it (max-min squared distance over the free
+    joints; ties: the nearer pose) — checked against the rule written out in numpy."""
+    from r3kin.kernels import seeds
+
+    rob = robot("panda")
+    lib = numeric._library(rob, 1024)
+    free = np.array([0, 1, 2, 4, 5, 6], dtype=np.int64)  # joint 3 held
+    for t in rob.fk(sample_q(rob, 12, seed=21)):
+        k = 16
+        idx = np.empty(k, dtype=np.int64)
+        seeds.nearest(lib.flat, np.ascontiguousarray(t), k, idx, np.empty(k))
+        near = idx.copy()
+        seeds.spread(lib.flat, idx, k, free, np.empty(k))
+        qs = lib.q[:, free]
+        want = [int(near[0])]
+        rest = [int(i) for i in near[1:]]
+        while rest:
+            dmin = [min(float(np.sum((qs[c] - qs[w]) ** 2)) for w in want) for c in rest]
+            pick = rest[int(np.argmax(dmin))]  # argmax: the first (nearest) of equal ones
+            want.append(pick)
+            rest.remove(pick)
+        assert idx.tolist() == want
+        assert sorted(idx.tolist()) == sorted(near.tolist())
+
+
 @pytest.mark.parametrize("name", ["panda", "ur5", "so100", "tiago-torso-arm"])
 def test_smallest_singular_value_against_numpy(name: str) -> None:
     """``info["sigma_min"]``'s kernel (the Gram matrix's smallest eigenvalue, Jacobi on J

@@ -216,9 +216,8 @@ def residual(x: np.ndarray, target: np.ndarray, mode: int, model: np.ndarray,
     nf = free.shape[0]
     for i in range(nf):
         qfull[0, free[i]] = x[i]
-    pts = np.empty((1, 0, 3))
-    rots = np.empty((1, 0, 3, 3))
-    chain_pass(qfull, 0, model, 0, pose3, j63, pts, rots, pts)
+    none3 = pose3[:, :0, :3]  # the outputs not wanted: empty views (no allocation)
+    chain_pass(qfull, 0, model, 0, pose3, j63, none3, pose3[:, :0, None, :3], none3)
     pose = pose3[0]
     j6 = j63[0]
     nf = nf if j63.shape[1] > 0 else 0  # no Jacobian wanted: its rows are not copied

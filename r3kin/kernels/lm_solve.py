@@ -38,7 +38,7 @@ from ._jit import kernel
 from .fk import chain_pass
 from .lm import LAMBDA0, LAMBDA_MAX, LAMBDA_MIN, lm_step, residual, sigma_min
 from .measure import finite_rows, measure_row
-from .seeds import lib_value, nearest, target_key, uniforms
+from .seeds import lib_value, nearest, spread, target_key, uniforms
 
 STALL_WINDOW = 5
 STALL_FACTOR = 0.5
@@ -61,8 +61,9 @@ def start(a: int, target: np.ndarray, key: np.uint64, seed: np.uint64, q0: np.nd
           lib_best: np.ndarray, free: np.ndarray, box: np.ndarray, hop: float,
           around: np.ndarray, has_around: bool, u: np.ndarray, x: np.ndarray) -> None:
     """Start ``x`` (n_free,) of attempt ``a``: attempt 0 is ``q0`` (clipped) when given;
-    else attempts ``< n_lib`` are the nearest library poses (nearest first; ``lib_idx``
-    (n_lib,) filled when first needed); later ones are counter-based random: odd ones hop
+    else attempts ``< n_lib`` are the nearest library poses: the nearest first, the
+    others (``lib_idx`` (n_lib,), filled when first needed) spread in joint space
+    (:func:`.seeds.spread`); later ones are counter-based random: odd ones hop
     from the best point so far (``around``, a normal step of ``hop`` times the box), even
     ones uniform in the sampling box. ``box`` rows: limits lo, hi and sampling box slo,
     shi of the free joints; ``u`` (2 n_free,), ``lib_best`` (n_lib,) scratch."""
@@ -72,8 +73,9 @@ def start(a: int, target: np.ndarray, key: np.uint64, seed: np.uint64, q0: np.nd
             x[i] = min(max(q0[free[i]], box[0, i]), box[1, i])
         return
     if not has_q0 and a < n_lib:
-        if lib_idx[a] < 0:  # the nearest beyond the first: found when first needed
-            nearest(lib, target, n_lib, lib_idx, lib_best)
+        if lib_idx[a] < 0:  # the nearest beyond the first: found when first needed,
+            nearest(lib, target, n_lib, lib_idx, lib_best)  # spread in joint space
+            spread(lib, lib_idx, n_lib, free, lib_best)
         for i in range(nf):
             x[i] = lib_value(lib, lib_idx[a], free[i])
         return
@@ -96,12 +98,13 @@ def workspace(plan: np.ndarray, lib: np.ndarray) -> tuple:
     mode = int(plan[5])
     m = 6 if mode == 0 else (3 if mode == 1 else 4)
     cap = int(plan[7]) + 1
-    lanes = np.empty((cap, 2 * nf + m + m * nf + 5))
+    lanes = np.empty((cap, 2 * nf + m + 5))
+    jacs = np.empty((cap, m, nf))
     flags = np.empty((cap, 3), dtype=np.int64)
     small = np.empty(6 * nf + 2 * nf * nf + m + m * nf + 2 * cap + 16 + 4 * 4 + 6 * dof + dof)
     lib_idx = np.empty(max(cap, 1), dtype=np.int64)
     free = plan[PLAN + 4 * nf:PLAN + 5 * nf].astype(np.int64)
-    return lanes, flags, small, lib_idx, free
+    return lanes, jacs, flags, small, lib_idx, free
 
 
 @kernel
@@ -110,7 +113,7 @@ def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
                  ws: tuple) -> None:
     """Multi-start LM for ``targets[t]`` (see the module docstring) into ``out[t]``;
     ``q0`` (dof,) (ignored unless ``has_q0``); ``ws`` from :func:`workspace`."""
-    lanes, flags, small, lib_idx, free = ws
+    lanes, jacs, flags, small, lib_idx, free = ws
     target = targets[t]
     ptol, rtol, gain, max_step, hop = plan[0], plan[1], plan[2], plan[3], plan[4]
     mode, max_it, restarts = int(plan[5]), int(plan[6]), int(plan[7])
@@ -124,8 +127,8 @@ def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
     m = 6 if mode == 0 else (3 if mode == 1 else 4)
     cap = restarts + 1
     n_lib = max(1, min(int(lib[0]), cap, lib_starts)) if not has_q0 and lib[0] > 0 else 0
-    # lane state, one row per attempt: x, ref, e, J, then f, pe, ae, lam, fref
-    ox, oref, oe, oj, of = 0, nf, 2 * nf, 2 * nf + m, 2 * nf + m + m * nf
+    # lane state, one row per attempt: x, ref, e, then f, pe, ae, lam, fref; J in jacs
+    ox, oref, oe, of = 0, nf, 2 * nf, 2 * nf + m
     # scratch
     p = 0
     qfull = small[p:p + dof].reshape((1, dof))
@@ -209,7 +212,7 @@ def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
             if flags[s, 2] == 1:
                 flags[s, 2] = 0
                 pe, ae, f = residual(ls[ox:ox + nf], target, mode, model, free, qfull, pose,
-                                     j6, ls[oe:oe + m], ls[oj:oj + m * nf].reshape((m, nf)))
+                                     j6, ls[oe:oe + m], jacs[s])
                 ls[of], ls[of + 1], ls[of + 2] = f, pe, ae
                 ls[of + 3] = LAMBDA0
                 flags[s, 0] = 0
@@ -220,7 +223,7 @@ def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
                 stalled = False
             else:
                 geff = gain if ls[of] > 0.5e-12 else 0.0
-                lm_step(ls[oj:oj + m * nf].reshape((m, nf)), ls[oe:oe + m], ls[ox:ox + nf],
+                lm_step(jacs[s], ls[oe:oe + m], ls[ox:ox + nf],
                         ls[of + 3], lo, hi, geff, ls[oref:oref + nf], max_step, h, g, a_, w,
                         dx)
                 for i in range(nf):
@@ -234,7 +237,7 @@ def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
                     for r in range(m):
                         ls[oe + r] = en[r]
                         for i in range(nf):
-                            ls[oj + r * nf + i] = jn[r, i]
+                            jacs[s, r, i] = jn[r, i]
                     ls[of], ls[of + 1], ls[of + 2] = fn, pn, an
                     ls[of + 3] = max(ls[of + 3] * 0.1, LAMBDA_MIN)
                 else:
@@ -317,8 +320,8 @@ def _finish(qfull: np.ndarray, q0: np.ndarray, has_q0: bool, max_jump: float,
             for i in range(dof):
                 qfull[0, i] = q0[i]
             status = 2.0
-    pts = np.empty((1, 0, 3))
-    chain_pass(qfull, 0, model, 0, pose, j6, pts, np.empty((1, 0, 3, 3)), pts)
+    none3 = pose[:, :0, :3]  # (as in lm.residual: the same compiled pass)
+    chain_pass(qfull, 0, model, 0, pose, j6, none3, pose[:, :0, None, :3], none3)
     for i in range(dof):
         out[t, i] = qfull[0, i]
     out[t, dof + O_SCORE] = score

@@ -190,6 +190,33 @@ def nearest_batch(lib: np.ndarray, targets: np.ndarray, k: int, out: np.ndarray)
 
 
 @kernel
+def spread(lib: np.ndarray, idx: np.ndarray, n: int, free: np.ndarray, d: np.ndarray
+           ) -> None:
+    """Reorder the library poses ``idx[1:n]`` (nearest first, as :func:`nearest` leaves
+    them) for the restarts after a failed first start ``idx[0]``: greedily, each next one
+    is the pose farthest in joint space (the free joints ``free``, squared distance) from
+    all before it — a second start in the same basin as the first tends to fail alike.
+    Ties keep the nearer pose first. ``d`` (>= n,) scratch."""
+    for j in range(1, n):
+        d[j] = math.inf
+    for j in range(1, n):
+        far, at = -1.0, j
+        for c in range(j, n):
+            s = 0.0
+            for f in free:
+                v = lib_value(lib, idx[c], f) - lib_value(lib, idx[j - 1], f)
+                s += v * v
+            d[c] = min(d[c], s)
+            if d[c] > far:
+                far, at = d[c], c
+        pick, dp = idx[at], d[at]  # moved to j, the ones between shifted (order kept)
+        for c in range(at, j, -1):
+            idx[c] = idx[c - 1]
+            d[c] = d[c - 1]
+        idx[j], d[j] = pick, dp
+
+
+@kernel
 def lib_value(lib: np.ndarray, i: int, j: int) -> float:
     """Joint ``j`` of library configuration ``i``."""
     n_lib, dof = int(lib[0]), int(lib[1])

@@ -64,6 +64,9 @@ NEAR_PATIENCE = _ls.NEAR_PATIENCE  # ... and may run this many times max_iterati
 NEAR_STALL_FACTOR = _ls.NEAR_STALL_FACTOR  # ... unless its cost fell by less in a window
 HOP = 0.1  # std of a basin hop from the best point, as a fraction of each joint's box
 RESTARTS = 200
+#: Starts of the first restart round: one (a second start from a spread library pose
+#: mostly succeeds; 4 in lock step cost 10-20 % more iterations on the acceptance arms).
+BURST = 1
 MAX_BURST = _ls.MAX_BURST  # starts launched together by one restart round
 ROUND_LOOPS = _ls.ROUND_LOOPS  # loops after which an unconverged target's next round starts
 TIMEOUT_SINGLE = 0.5  # s for one target
@@ -157,7 +160,7 @@ _DEFAULTS: dict[str, Any] = dict(
     mode="pose", position_tol=DEFAULT_POSITION_TOL, orientation_tol=DEFAULT_ORIENTATION_TOL,
     max_iterations=MAX_ITERATIONS, restarts=RESTARTS, timeout=None, seed=0, seeds=None,
     library=LIBRARY_SIZE, fixed=None, nullspace_gain=NULLSPACE_GAIN, max_step=None,
-    continuity=False, max_jump=None, burst=4, scalar=True)
+    continuity=False, max_jump=None, burst=BURST, scalar=True)
 
 
 #: Plans kept per chain (a loop over many option sets, e.g. seeds, starts over).
@@ -517,7 +520,7 @@ OPTIONS: dict[str, Option] = {
                          "max_step 0.2 and max_jump 0.5 unless given"),
     "max_jump": Option("float", None, "refuse solutions farther than this from q0 "
                        "(infinity norm, rad or m)"),
-    "burst": Option("int", 4, "lanes started at once per restart"),
+    "burst": Option("int", BURST, "lanes started at once per restart"),
     "scalar": Option("bool", True, "kept for compatibility (ignored: one target and a "
                      "batch run the same compiled code)"),
 }
