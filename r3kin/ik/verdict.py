@@ -228,7 +228,8 @@ def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
         names = solver_names(strategy, out, q.shape[0])
         if any(n != strategy for n in names):
             info = {**info, "requested": strategy_name(strategy)}
-        info = {**info, "strategy": [strategy_name(n) for n in names]}
+        members = {n: strategy_name(n) for n in set(names)}
+        info = {**info, "strategy": [members[n] for n in names]}
         name = strategy_name(names[0]) if len(set(names)) == 1 else StrategyName.MIXED
         finite = bool(np.isfinite(q).all())
     if finite:
@@ -330,5 +331,7 @@ def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
     if np.ndim(ok) == 0:
         return one(str(raw), bool(ok), float(pos), float(rot), bool(inside))
     raws = raw if isinstance(raw, list) else [raw] * len(ok)
-    return [one(str(r), bool(o), float(p), float(a), bool(i))
-            for r, o, p, a, i in zip(raws, ok, pos, rot, inside)]
+    out = [r if r else "converged" for r in map(str, raws)]  # one(...) of a success
+    for k in np.flatnonzero(~np.asarray(ok, dtype=bool)).tolist():
+        out[k] = one(str(raws[k]), False, float(pos[k]), float(rot[k]), bool(inside[k]))
+    return out

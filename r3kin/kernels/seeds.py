@@ -137,6 +137,7 @@ def nearest(lib: np.ndarray, target: np.ndarray, k: int, idx: np.ndarray,
     far2 = (max(abs(px - ox), abs(ox + nx * cell - px)) ** 2
             + max(abs(py - oy), abs(oy + ny * cell - py)) ** 2
             + max(abs(pz - oz), abs(oz + nz * cell - pz)) ** 2)
+    feat = lib[f0:f0 + FEAT * int(lib[0])].reshape((int(lib[0]), FEAT))
     while True:
         for j in range(k):
             best[j] = -math.inf
@@ -163,13 +164,15 @@ def nearest(lib: np.ndarray, target: np.ndarray, k: int, idx: np.ndarray,
                 row = s0 + (iz * ny + iy) * nx
                 x0 = _cell(px - w, ox, cell, nx)
                 x1 = _cell(px + w, ox, cell, nx)
-                for i in range(int(lib[row + x0]), int(lib[row + x1 + 1])):
-                    b = f0 + FEAT * i
+                # (unsigned: no negative-index wrap on the loads)
+                for ui in range(np.uint64(lib[row + x0]), np.uint64(lib[row + x1 + 1])):
+                    i = np.int64(ui)
+                    f = feat[ui]
                     # (four independent partial sums: the additions overlap)
-                    s = ((lib[b + 12] + px * lib[b] + py * lib[b + 1] + pz * lib[b + 2])
-                         + (r0 * lib[b + 3] + r1 * lib[b + 4] + r2 * lib[b + 5])
-                         + (r3 * lib[b + 6] + r4 * lib[b + 7] + r5 * lib[b + 8])
-                         + (r6 * lib[b + 9] + r7 * lib[b + 10] + r8 * lib[b + 11]))
+                    s = ((f[12] + px * f[0] + py * f[1] + pz * f[2])
+                         + (r0 * f[3] + r1 * f[4] + r2 * f[5])
+                         + (r3 * f[6] + r4 * f[7] + r5 * f[8])
+                         + (r6 * f[9] + r7 * f[10] + r8 * f[11]))
                     if s > best[k - 1] or (s == best[k - 1] and i < idx[k - 1]):
                         _insert(s, i, k, best, idx)
                         if idx[k - 1] >= 0:

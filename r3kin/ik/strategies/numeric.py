@@ -78,8 +78,10 @@ LAMBDA_MIN = _lm.LAMBDA_MIN
 LAMBDA_MAX = _lm.LAMBDA_MAX
 NULLSPACE_GAIN = 0.0
 SINGULAR_SIGMA = 1e-5  # smallest singular value of J below which a pose counts as singular
-#: Targets per kernel call of a batch: the time budget is checked between chunks.
-CHUNK = 512
+#: Targets per kernel call of a batch: the time budget is checked between chunks (each
+#: call ends when its slowest thread does: 2048 targets of UR5 ran 7-14 % faster in one
+#: call than in four).
+CHUNK = 4096
 #: Targets from which a batch is spread over numba's threads: the first threaded call of a
 #: process loads the threaded kernel and starts the thread pool (~0.1-0.5 s), more than
 #: the serial loop takes for a few hundred targets (as redundant's hold).
