@@ -98,7 +98,8 @@ class Strategy:
     all_batch : optional ``(robot, targets, q0, **options) -> SolverOutput``, every solution
         of ``N`` targets at once in fixed slots: ``q`` ``(N, S, dof)``, ``info["candidate"]``
         ``(N, S)`` (the slot holds a distinct solution of its branch), ``info["labels"]``
-        ``(S,)`` and optionally ``info["branch"]`` and ``measured`` (errors ``(N, S)``);
+        ``(S,)`` and optionally ``info["branch"]``, ``info["within_limits"]`` ``(N, S)``
+        (the limit test of ``q``) and ``measured`` (errors ``(N, S)``);
         used by :func:`solve_all_batch` (:meth:`Robot.ik_all` on ``(N, 4, 4)``).
     all_priority : the order of ``ik_all`` without a strategy when it differs from
         ``priority`` (a complete enumeration that is too slow to be the default ``ik``).

@@ -165,8 +165,10 @@ def solve_all_batch(
                                     orientation_tol=orientation_tol)
     valid = np.asarray(out.info["candidate"], dtype=bool) & (perr <= position_tol) & \
         (aerr <= orientation_tol)
-    inside = np.asarray(robot.within_limits(q), dtype=bool)
-    info = {k: v for k, v in out.info.items() if k not in ("candidate", "labels", "branch")}
+    inside = out.info.get("within_limits")  # the strategy's limit test of exactly q
+    inside = np.asarray(robot.within_limits(q) if inside is None else inside, dtype=bool)
+    info = {k: v for k, v in out.info.items()
+            if k not in ("candidate", "within_limits", "labels", "branch")}
     return IKSolutions(q, valid, inside, valid & inside, perr, aerr,
                        tuple(out.info["labels"]), out.info.get("branch"),
                        strategy_name(strat.name), info)

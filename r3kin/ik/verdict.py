@@ -68,6 +68,9 @@ def check_target(target: ArrayLike, mode: str = "pose") -> Array:
     t = np.asarray(target, dtype=float)
     if t.shape == (4, 4) and mode != "position" and kernels.pose_ok(t, MAX_COORDINATE):
         return t  # one valid pose, checked in one compiled call (the checks below)
+    if (t.ndim == 3 and t.shape[1:] == (4, 4) and mode != "position" and t.flags.c_contiguous
+            and kernels.poses_ok(t, MAX_COORDINATE)):
+        return t  # valid poses, likewise
     if mode == "position" and t.shape[-1:] == (3,) and t.ndim in (1, 2):
         pose = np.broadcast_to(np.eye(4), (*t.shape[:-1], 4, 4)).copy()
         pose[..., :3, 3] = t
@@ -224,6 +227,10 @@ def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
         if name != strategy:
             info = {**info, "requested": strategy_name(strategy)}
         finite = all(map(math.isfinite, q.tolist()))
+    elif out.solver is None:  # the strategy itself solved every target
+        name = strategy_name(strategy)
+        info = {**info, "strategy": [name] * q.shape[0]}
+        finite = bool(np.isfinite(q).all())
     else:
         names = solver_names(strategy, out, q.shape[0])
         if any(n != strategy for n in names):
@@ -248,7 +255,14 @@ def verdict(strategy: str, robot: Robot, out: SolverOutput, t: Array,
             return new_result(q, m_ok, mp, ma, int(out.iterations), name,
                                _reasons(out.reason, m_ok, mp, ma, m_in, ptol, rtol), m_in,
                                info)
-    ok, pos_err, rot_err, inside = evaluate(robot, q if bad is None else q_fk, t, **common)
+    if q.ndim == 2 and bad is None and out.measured is not None and mode == "pose":
+        # the errors the strategy measured of exactly these q (no second FK)
+        pos_err, rot_err = (np.asarray(x, dtype=float) for x in out.measured)
+        inside = np.asarray(robot.within_limits(q), dtype=bool)
+        ok = (pos_err <= ptol) & (rot_err <= rtol) & inside
+    else:
+        ok, pos_err, rot_err, inside = evaluate(robot, q if bad is None else q_fk, t,
+                                                **common)
     reason = _reasons(out.reason, ok, pos_err, rot_err, inside, ptol, rtol)
     if bad is not None:
         ok, inside = np.where(bad, False, ok), np.where(bad, False, inside)
@@ -330,5 +344,7 @@ def _reasons(raw: Any, ok: Any, pos: Any, rot: Any, inside: Any, ptol: float,
     if np.ndim(ok) == 0:
         return one(str(raw), bool(ok), float(pos), float(rot), bool(inside))
     raws = raw if isinstance(raw, list) else [raw] * len(ok)
+    if np.all(ok):  # every target a success: the solver's reasons (one() of each)
+        return [r if r else "converged" for r in map(str, raws)]
     return [one(str(r), bool(o), float(p), float(a), bool(i))
             for r, o, p, a, i in zip(raws, ok, pos, rot, inside)]

@@ -40,13 +40,14 @@ sigma_batch = lm.sigma_batch
 measure_batch = measure.measure
 measure_one = measure.measure_one
 pose_ok = measure.pose_ok
+poses_ok = measure.poses_ok
 
 guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_tcp_one", "fk_tcp_one_limited",
                               "fk_batch_parallel",
                               "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "nearest_seeds", "solve_batch",
                               "solve_batch_parallel", "sigma_batch",
-                              "measure_batch", "measure_one", "pose_ok"))
+                              "measure_batch", "measure_one", "pose_ok", "poses_ok"))
 
 
 def fk_one_entry(limited: bool = False) -> Callable[..., int]:

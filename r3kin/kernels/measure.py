@@ -2,8 +2,9 @@
 
 :func:`measure` is the FK-measured error of configurations against their targets plus the
 joint-limit test (the verdict of :mod:`r3kin.ik.verdict`); :func:`pose_ok` is the validity
-check of one target pose. One target and a batch run the same loop, so their numbers agree
-bit for bit. FK is :func:`r3kin.kernels.fk.chain_pass` (not written again here).
+check of one target pose (:func:`poses_ok` of a batch). One target and a batch run the same
+loop, so their numbers agree bit for bit. FK is :func:`r3kin.kernels.fk.chain_pass` (not
+written again here).
 """
 
 from __future__ import annotations
@@ -122,3 +123,12 @@ def pose_ok(t: np.ndarray, max_coordinate: float) -> bool:
            - t[0, 1] * (t[1, 0] * t[2, 2] - t[1, 2] * t[2, 0])
            + t[0, 2] * (t[1, 0] * t[2, 1] - t[1, 1] * t[2, 0]))
     return abs(det - 1.0) <= 1e-6
+
+
+@kernel
+def poses_ok(t: np.ndarray, max_coordinate: float) -> bool:
+    """Whether every target ``t[i]`` of ``t`` (N, 4, 4) is a valid pose (:func:`pose_ok`)."""
+    for i in range(t.shape[0]):
+        if not pose_ok(t[i], max_coordinate):
+            return False
+    return True

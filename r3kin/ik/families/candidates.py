@@ -32,7 +32,7 @@ from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass
 from ...kernels.limits import wrap
 from ...kernels.lm import polish, polish_scratch
-from ...kernels.measure import measure_row, pose_ok
+from ...kernels.measure import pose_ok
 from ...kernels.rotation import Mat, log
 from .dispatch import KINDS
 from .dispatch import solve_kernel as _family_solve
@@ -96,12 +96,13 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                targets: np.ndarray, ref: np.ndarray, model: np.ndarray, joint: np.ndarray,
                rotary: np.ndarray, tol: np.ndarray, iterations: int, q: np.ndarray,
                conv: np.ndarray, perr: np.ndarray, aerr: np.ndarray,
-               keep: np.ndarray, first: bool) -> None:
+               keep: np.ndarray, inside: np.ndarray, first: bool) -> None:
     """The checked candidates of ``targets`` (N, 4, 4) (TCP poses, m) into ``q``
-    (N, 8, dof) source values, ``conv`` / ``keep`` (N, 8) and the FK errors ``perr`` (m) /
-    ``aerr`` (rad) (N, 8) of exactly the ``q`` written (see the module docstring).
-    ``first``: a target's slots after its first converged one within the limits are not
-    worked out (``conv`` / ``keep`` False; what :func:`choose` without a reference needs).
+    (N, 8, dof) source values, ``conv`` / ``keep`` / ``inside`` (``q`` within the limits)
+    (N, 8) and the FK errors ``perr`` (m) / ``aerr`` (rad) (N, 8) of exactly the ``q``
+    written (see the module docstring). ``first``: a target's slots after its first
+    converged one within the limits are not worked out (``conv`` / ``keep`` / ``inside``
+    False; what :func:`choose` without a reference needs).
 
     ``kind``: :data:`KIND_CODES`; ``h`` (6, 3), ``p`` (7, 3): the family's axes and
     offsets; ``home_t`` (3, 3): the TCP's home rotation transposed; ``ref`` (N or 1, dof);
@@ -205,17 +206,18 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
             perr[i, s] = pe
             aerr[i, s] = ae
             conv[i, s] = ok and pe <= ptol and ae <= rtol
-            if first and conv[i, s]:
-                inside = True
-                for j in range(dof):
-                    if not (lo[j] <= cur[0, j] <= hi[j]):
-                        inside = False
-                if inside:
-                    for r in range(s + 1, 8):
-                        conv[i, r] = False
-                        perr[i, r] = np.inf
-                        aerr[i, r] = np.inf
-                    break
+            within = True
+            for j in range(dof):
+                if not (lo[j] <= cur[0, j] <= hi[j]):
+                    within = False
+            inside[i, s] = within
+            if first and conv[i, s] and within:
+                for r in range(s + 1, 8):
+                    conv[i, r] = False
+                    inside[i, r] = False
+                    perr[i, r] = np.inf
+                    aerr[i, r] = np.inf
+                break
         # Duplicates: slots in order, each compared with the earlier kept ones.
         for s in range(8):
             keep[i, s] = conv[i, s]
@@ -314,9 +316,9 @@ def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np
 @kernel(inline=True)
 def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
          iterations: int, first: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                   np.ndarray, np.ndarray, np.ndarray]:
+                                                 np.ndarray, np.ndarray, np.ndarray]:
     """:func:`candidates` of one target ``t`` (4, 4), reference 0: ``(q, conv, perr, aerr,
-    keep, joint, target)`` with a leading axis of 1."""
+    keep, inside, joint)`` with a leading axis of 1."""
     kind, h, p, home_t, joint, rotary = _unpack(pk)
     dof = joint.shape[1]
     tt = np.empty((1, 4, 4))
@@ -326,12 +328,12 @@ def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: fl
     tol = np.empty(3)
     tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
     q = np.empty((1, 8, dof))
-    flags = np.empty((2, 1, 8), dtype=np.bool_)
+    flags = np.empty((3, 1, 8), dtype=np.bool_)
     errs = np.empty((2, 1, 8))
-    conv, keep, perr, aerr = flags[0], flags[1], errs[0], errs[1]
+    conv, keep, inside, perr, aerr = flags[0], flags[1], flags[2], errs[0], errs[1]
     candidates(kind, h, p, home_t, tt, np.zeros((1, dof)), model, joint, rotary, tol,
-               iterations, q, conv, perr, aerr, keep, first)
-    return q, conv, perr, aerr, keep, joint, tt
+               iterations, q, conv, perr, aerr, keep, inside, first)
+    return q, conv, perr, aerr, keep, inside, joint
 
 
 @kernel
@@ -346,23 +348,19 @@ def all_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol:
     wrong)."""
     if not pose_ok(t, pk[3]):
         return -1
-    q, _, perr, aerr, keep, joint, _ = _one(pk, model, t, ptol, rtol, iterations, False)
+    q, _, perr, aerr, keep, inside, joint = _one(pk, model, t, ptol, rtol, iterations, False)
     dof = joint.shape[1]
     row = 0
     code = 0
     for s in range(8):
         if not keep[0, s]:
             continue
-        inside = True
         for j in range(dof):
-            v = q[0, s, j]
-            out[row, j] = v
-            if not (joint[2, j] <= v <= joint[3, j]):
-                inside = False
+            out[row, j] = q[0, s, j]
         out[row, dof] = perr[0, s]
         out[row, dof + 1] = aerr[0, s]
         code |= 1 << s
-        if inside:
+        if inside[0, s]:
             code |= 1 << (8 + s)
         row += 1
     return code
@@ -373,33 +371,32 @@ def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rto
               iterations: int, qout: np.ndarray) -> tuple[int, float, float, bool]:
     """The first converged slot within the limits of one target ``t`` (4, 4) (``Robot.ik``
     without ``q0``, :func:`choose`) into ``qout`` (dof,), and the verdict of exactly that
-    ``q``: ``(slot, position error, orientation error, within limits)`` by
-    :func:`r3kin.kernels.measure.measure_row` (the verdict's own kernel). ``slot`` -1:
-    ``t`` is not a valid pose; -2: no slot qualifies (``qout`` not written)."""
+    ``q``: ``(slot, position error, orientation error, within limits)`` (its FK errors as
+    measured by :func:`candidates`). ``slot`` -1: ``t`` is not a valid pose; -2: no slot
+    qualifies (``qout`` not written)."""
     if not pose_ok(t, pk[3]):
         return -1, 0.0, 0.0, False
-    q, conv, _, _, _, joint, tt = _one(pk, model, t, ptol, rtol, iterations, True)
+    q, conv, perr, aerr, _, inside, joint = _one(pk, model, t, ptol, rtol, iterations, True)
     dof = joint.shape[1]
     pick = np.empty(1, dtype=np.int64)
     chosen = np.empty((1, dof))
     if choose(q, conv, joint, -1, np.zeros((1, dof)), False, pick, chosen):
         return -2, 0.0, 0.0, False
-    lim = np.empty((dof, 2))
     for j in range(dof):
         qout[j] = chosen[0, j]
-        lim[j, 0], lim[j, 1] = joint[2, j], joint[3, j]
-    pe, ae, inside = measure_row(chosen, 0, tt[0], model, lim, 0, np.empty((1, 4, 4)))
-    return pick[0], pe, ae, inside
+    s = pick[0]
+    return s, perr[0, s], aerr[0, s], inside[0, s]
 
 
 @kernel
 def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
           tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, first: bool) -> None:
+          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, inside: np.ndarray,
+          first: bool) -> None:
     """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``tol`` (2,):
     position and orientation tolerances; ``first`` as for :func:`candidates`."""
     kind, h, p, home_t, joint, rotary = _unpack(pk)
     t3 = np.empty(3)
     t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
     candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, t3, iterations, q,
-               conv, perr, aerr, keep, first)
+               conv, perr, aerr, keep, inside, first)

@@ -113,12 +113,13 @@ def _setup(robot: Robot) -> _Setup:
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any],
-                first: bool = False) -> tuple[Array, Array, Array, Array, Array]:
+                first: bool = False) -> tuple[Array, Array, Array, Array, Array, Array]:
     """Checked candidates ``(N, 8, dof)`` of targets ``(N, 4, 4)``, converged flags
     ``(N, 8)``, the FK position / orientation errors ``(N, 8)`` of exactly the ``q``
-    returned and the first-of-its-duplicates flags ``(N, 8)``: one compiled loop over the
-    targets (:func:`r3kin.ik.families.candidates.candidates`; ``first``: only up to each
-    target's first converged slot within the limits)."""
+    returned, the first-of-its-duplicates flags and the within-limits flags ``(N, 8)``:
+    one compiled loop over the targets
+    (:func:`r3kin.ik.families.candidates.candidates`; ``first``: only up to each target's
+    first converged slot within the limits)."""
     s = _setup(robot)
     t = np.ascontiguousarray(targets, dtype=float)
     n, dof = t.shape[0], robot.dof
@@ -127,15 +128,13 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     tol = np.array([opts.get("position_tol", DEFAULT_POSITION_TOL),
                     opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)])
     q = np.empty((n, 8, dof))
-    conv = np.empty((n, 8), dtype=np.bool_)
-    keep = np.empty((n, 8), dtype=np.bool_)
-    perr = np.empty((n, 8))
-    aerr = np.empty((n, 8))
+    conv, keep, inside = np.empty((3, n, 8), dtype=np.bool_)
+    perr, aerr = np.empty((2, n, 8))
     # One thread: on the shared 2-core machine numba's threads (OpenMP) made this loop 1-10x
     # slower than the serial one at every load measured (docs/ik-general.md).
     candidates.batch(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)),
-                     q, conv, perr, aerr, keep, first)
-    return q, conv, perr, aerr, keep
+                     q, conv, perr, aerr, keep, inside, first)
+    return q, conv, perr, aerr, keep, inside
 
 
 #: The compiled entries of the quick paths, called directly (their argument types are
@@ -210,7 +209,7 @@ def _pattern(s: _Setup, code: int) -> _Pattern:
 def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float,
               orientation_tol: float) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
-    without ``q0``: the first converged branch within the limits and its FK verdict in one
+    without ``q0``: the first converged branch within the limits and its FK errors in one
     compiled call (:func:`r3kin.ik.families.candidates.first_one`), the result
     :func:`solve_one` + the verdict give. None when the general path must run (no branch
     qualifies: the numeric fallback; an invalid target, a ``q0``: the general path)."""
@@ -233,12 +232,15 @@ def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
                         **options: Any) -> SolverOutput:
     """Every solution of ``N`` targets ``(N, 4, 4)`` in 8 slots (branch order of
     :data:`BRANCHES`): ``q`` ``(N, 8, dof)``, ``info["candidate"]`` ``(N, 8)`` (exact root,
-    converged, first of its duplicates), ``measured`` the FK errors of ``q``; one compiled
-    loop over the targets. The verdict is :func:`r3kin.ik.solutions.solve_all_batch`'s."""
-    qp, _, perr, aerr, keep = _candidates(robot, np.asarray(targets, float), q0, options)
+    converged, first of its duplicates), ``info["within_limits"]`` ``(N, 8)``, ``measured``
+    the FK errors of ``q``; one compiled loop over the targets. The verdict is
+    :func:`r3kin.ik.solutions.solve_all_batch`'s."""
+    qp, _, perr, aerr, keep, inside = _candidates(robot, np.asarray(targets, float), q0,
+                                                  options)
     return SolverOutput(q=qp, iterations=0, reason="converged",
-                        info={"candidate": keep, "labels": tuple(_LABELS),
-                              "branch": BRANCHES.copy(), "structure": _setup(robot).st.kind},
+                        info={"candidate": keep, "within_limits": inside,
+                              "labels": tuple(_LABELS), "branch": BRANCHES.copy(),
+                              "structure": _setup(robot).st.kind},
                         measured=(perr, aerr))
 
 
@@ -248,7 +250,7 @@ def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,
     batch's compiled loop with N = 1 (``scalar`` is accepted for compatibility; both
     values take that one path)."""
     t = np.asarray(target, dtype=float)
-    qp, _, perr, aerr, keep = _candidates(robot, t[None], q0, options)
+    qp, _, perr, aerr, keep, _ = _candidates(robot, t[None], q0, options)
     kind = _setup(robot).st.kind
     pe, ae = perr[0].tolist(), aerr[0].tolist()
     # The errors are FK's of exactly the q returned: solve_all's verdict uses them.
@@ -264,8 +266,8 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
     want = _silhouette_index(silhouette)
     # Without q0 and silhouette the first converged slot within the limits is taken: the
     # slots after it need not be worked out.
-    qp, conv, _, _, _ = _candidates(robot, targets, q0, opts,
-                                    first=q0 is None and want is None)
+    qp, conv, perr, aerr, _, _ = _candidates(robot, targets, q0, opts,
+                                             first=q0 is None and want is None)
     s = _setup(robot)
     ref = s.zero if q0 is None else np.ascontiguousarray(
         np.asarray(q0, dtype=float).reshape(-1, robot.dof))
@@ -286,7 +288,9 @@ def _select(robot: Robot, targets: Array, q0: Array | None, silhouette: str | No
             for t in miss:
                 reasons[t] = f"silhouette {silhouette!r} has no solution within limits"
     sil = [_LABELS[p] if p >= 0 else "" for p in pick.tolist()]
-    out = SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil})
+    rows, slot = np.arange(n), np.maximum(pick, 0)  # the errors of the q returned
+    out = SolverOutput(q=q, iterations=iters, reason=reasons, info={"silhouette": sil},
+                       measured=(perr[rows, slot], aerr[rows, slot]))
     return hand_over(out, miss) if silhouette is None else out
 
 
@@ -308,11 +312,13 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, *,
     out = solve_batch(robot, np.asarray(target, float)[None],
                       None if q0 is None else np.asarray(q0, float)[None],
                       silhouette=silhouette, mode=mode, scalar=scalar, **options)
+    m = out.measured
     return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
                         reason=out.reason[0],
                         info={k: v[0] if isinstance(v, list | np.ndarray) else v
                               for k, v in out.info.items()}, solver=solver_of(out, 0),
-                        unsolved=unsolved_of(out, 0))
+                        unsolved=unsolved_of(out, 0),
+                        measured=None if m is None else (float(m[0][0]), float(m[1][0])))
 
 
 _LABELS = [_label(b) for b in BRANCHES]
