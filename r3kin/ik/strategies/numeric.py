@@ -362,9 +362,14 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, **options
         info["jump"] = out[:, dof + _ls.O_JUMP].copy()
     info["sigma_min"] = sig
     info["near_singular"] = sig < SINGULAR_SIGMA
+    # The kernel's FK-measured errors of each q returned (all tried, none refused or out of
+    # reach) go to the verdict as they go for one target: no second FK.
+    measured = None
+    if plan.mode == "pose" and n_tried == n_t and bool(np.all((status == 0.0) | (status == 1.0))):
+        measured = (out[:, dof + _ls.O_PE].copy(), out[:, dof + _ls.O_AE].copy())
     return SolverOutput(q=np.ascontiguousarray(out[:, :dof]),
                         iterations=out[:, dof + _I].astype(np.int64), reason=reasons,
-                        info=info)
+                        info=info, measured=measured)
 
 
 def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
