@@ -19,8 +19,11 @@ Gauss-Newton with ``pin.log6``, from Python), roboticstoolbox ``ik_LM`` (C++), i
 
 Issue 14's numeric acceptance is printed per robot as one line ``ACCEPT numeric``: the
 single-target ``Robot.ik(T, strategy="numeric")`` median and p95 in units of one Pinocchio
-``forwardKinematics`` + ``updateFramePlacements`` call from Python (measured in the same
-run; goals <= 30x and <= 150x) and the batched targets/s (goal >= 50 k/s on 2 cores).
+``forwardKinematics`` + ``updateFramePlacements`` call from Python (goals <= 30x and
+<= 150x) and the batched targets/s (goal >= 50 k/s on 2 cores). The unit quoted is the
+median Pinocchio call of a block of calls timed right after each IK call (the same
+statistic for both, side by side: the shared machine's speed drifts 2x within a run); the
+ratio against the best Pinocchio call of separate loops is printed beside it.
 Against EAIK the closed-form acceptance (issue 15) is printed: ``ik_all`` / ``ik``
 single-call times over EAIK's all-solutions call (with ``analytic``, with no strategy, and
 with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), then the
@@ -162,6 +165,33 @@ def call_times(fn: Callable[[int], Any], idx: range) -> tuple[float, float]:
     return statistics.median(ts), float(np.percentile(ts, 95))
 
 
+#: Pinocchio FK calls timed after each single IK call (interleaved unit).
+PIN_BLOCK = 10
+
+
+def call_ratios(fn: Callable[[int], Any], idx: range, ref: Reference
+                ) -> tuple[float, float, float]:
+    """``fn(i)`` over ``idx``, each call followed by ``PIN_BLOCK`` Pinocchio
+    ``forwardKinematics`` + ``updateFramePlacements`` calls timed as one block: the median
+    and 95th percentile of the IK times in units of the median Pinocchio call of the same
+    loop (one statistic for both, measured side by side: a shared machine's speed drifts
+    within a run), and that unit (s)."""
+    pin, model, data = ref.pin, ref.model, ref.data
+    x = pin.neutral(model)
+    ts, us = [], []
+    for i in idx:
+        t0 = time.perf_counter()
+        fn(i)
+        t1 = time.perf_counter()
+        for _ in range(PIN_BLOCK):
+            pin.forwardKinematics(model, data, x)
+            pin.updateFramePlacements(model, data)
+        us.append((time.perf_counter() - t1) / PIN_BLOCK)
+        ts.append(t1 - t0)
+    unit = statistics.median(us)
+    return statistics.median(ts) / unit, float(np.percentile(ts, 95)) / unit, unit
+
+
 def pin_fk_call(ref: Reference, calls: int = 5000) -> float:
     """Median-free best estimate (s) of one Pinocchio ``forwardKinematics`` +
     ``updateFramePlacements`` call from Python on the arm's model: the unit of the
@@ -213,6 +243,7 @@ def r3kin_rows(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: np
         med, p95 = call_times(one, range(n_single))
         row.single_ms = 1e3 * med
         row.extra["p95_ms"] = 1e3 * p95
+        row.extra["interleaved"] = call_ratios(one, range(n_single), ref)
         own = float(np.mean(res.success)) * 100.0
         row.note = f"own verdict {own:.1f}%"
         if strat == "analytic":
@@ -605,13 +636,18 @@ def main(argv: list[str] | None = None) -> int:
         for r in rows:
             print(fmt(r), flush=True)
             if "p95_ms" in r.extra:
+                im, ip, iu = r.extra["interleaved"]
                 print(f"    single median {1e-3 * r.single_ms / unit:.1f}x, p95 "
-                      f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x one Pinocchio FK call "
-                      f"({unit * 1e6:.2f} us, same run)", flush=True)
+                      f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x the best Pinocchio FK call "
+                      f"({unit * 1e6:.2f} us, same run); interleaved with Pinocchio calls: "
+                      f"median {im:.1f}x, p95 {ip:.1f}x its median call ({iu * 1e6:.2f} us)",
+                      flush=True)
             if r.solver == "r3kin numeric":
-                print(f"  ACCEPT numeric {name}: single median "
-                      f"{1e-3 * r.single_ms / unit:.1f}x (goal <= 30x), p95 "
-                      f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x (goal <= 150x), batched "
+                im, ip, _ = r.extra["interleaved"]
+                print(f"  ACCEPT numeric {name}: single median {im:.1f}x (goal <= 30x), "
+                      f"p95 {ip:.1f}x (goal <= 150x) interleaved (against the best "
+                      f"Pinocchio call: {1e-3 * r.single_ms / unit:.1f}x / "
+                      f"{1e-3 * r.extra['p95_ms'] / unit:.1f}x), batched "
                       f"{r.batch_per_s:.0f} targets/s (goal >= 50000), success "
                       f"{r.success:.2f}% at {TOL:g}, in limits {r.inside:.2f}%", flush=True)
         if args.no_peers:
