@@ -358,3 +358,33 @@ def test_single_target_bad_input_still_named(call: str) -> None:
         assert not got.success and np.isfinite(got.q).all()
     else:
         assert got == []
+
+
+@pytest.mark.parametrize("name", ["ur5", "kinova"])
+def test_batch_split_over_threads_gives_the_one_thread_answers(
+        name: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A large batch runs the closed-form kernel on parts of it in threads
+    (``r3kin.kernels.threads.split``): every field of ``ik_all`` and ``ik`` equals the
+    one-thread answer exactly (three uneven parts forced, whatever the machine's cores),
+    and the solutions reach Pinocchio's FK of the targets."""
+    import numba
+
+    from r3kin.kernels import threads
+
+    rob = robot(name)
+    targets = rob.fk(sample_q(rob, 301, seed=31))
+    monkeypatch.setattr(threads, "MIN_ROWS", 10**9)  # one part: the caller's thread
+    one_all = rob.ik_all(targets, strategy="analytic", **TOL)
+    one = rob.ik(targets, strategy="analytic", **TOL)
+    monkeypatch.setattr(threads, "MIN_ROWS", 16)
+    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 3)
+    many_all = rob.ik_all(targets, strategy="analytic", **TOL)
+    many = rob.ik(targets, strategy="analytic", **TOL)
+    for f in ("q", "valid", "within_limits", "success", "position_error",
+              "orientation_error"):
+        assert np.array_equal(getattr(one_all, f), getattr(many_all, f), equal_nan=True), f
+    assert _same_result(one, many)
+    assert one.success.all()
+    pin = PinocchioFK(rob)
+    perr, aerr = pose_errors(pin(one.q), targets)
+    assert perr.max() <= 1e-12 and aerr.max() <= 1e-12

@@ -28,7 +28,8 @@ class KernelCompileError(RuntimeError):
 
 
 def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
-           inline: bool | tuple[str, ...] = False, nrt: bool = True) -> Any:
+           inline: bool | tuple[str, ...] = False, nrt: bool = True,
+           nogil: bool = False) -> Any:
     """``numba.njit(cache=True)``: compiled on the first call, cached on disk after.
 
     ``inline``: True copies the function's body into every caller (numba IR inlining, for
@@ -40,11 +41,13 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
     large callee costs one more optimisation of the callee. ``nrt=False``: without numba's
     reference-counted runtime (its private ``_nrt`` option), for a kernel that allocates
     nothing (views only): its array arguments are read in place, ~35 ns less per array and
-    call (no per-argument MemInfo, no GIL round trip to release it)."""
+    call (no per-argument MemInfo, no GIL round trip to release it). ``nogil=True``: the
+    kernel releases the GIL, so that :func:`r3kin.kernels.threads.split` can run it on
+    parts of a batch in Python threads (no second compiled copy, unlike ``parallel``)."""
     def wrap(f: Callable[..., Any]) -> Any:
         extra: dict[str, Any] = {} if nrt or not _HAS_NRT_OPTION else {"_nrt": False}
         return _by_type(numba.njit(cache=True, parallel=parallel, error_model="numpy",
-                                   inline=_how(inline), **extra)(f))
+                                   inline=_how(inline), nogil=nogil, **extra)(f))
 
     return wrap if fn is None else wrap(fn)
 

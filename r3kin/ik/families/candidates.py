@@ -388,7 +388,7 @@ def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rto
     return s, perr[0, s], aerr[0, s], inside[0, s]
 
 
-@kernel
+@kernel(nogil=True)
 def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
           tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
           perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, inside: np.ndarray,

@@ -39,6 +39,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ...chain import per_chain
+from ...kernels import threads
 from ...kernels._jit import entry_point
 from ..dispatch import (
     DEFAULT_ORIENTATION_TOL,
@@ -130,10 +131,18 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     q = np.empty((n, 8, dof))
     conv, keep, inside = np.empty((3, n, 8), dtype=np.bool_)
     perr, aerr = np.empty((2, n, 8))
-    # One thread: on the shared 2-core machine numba's threads (OpenMP) made this loop 1-10x
-    # slower than the serial one at every load measured (docs/ik-general.md).
-    candidates.batch(s.pack, s.model, t, ref, tol, int(opts.get("polish_iterations", POLISH)),
-                     q, conv, perr, aerr, keep, inside, first)
+    # Python threads over parts of the batch (the kernel drops the GIL): numba's own
+    # (OpenMP) threads made this loop 1-10x slower than the serial one on the shared 2-core
+    # machine and compile the closed forms' tree once more (docs/ik-general.md).
+    polish = int(opts.get("polish_iterations", POLISH))
+    many = ref.shape[0] > 1
+
+    def run(lo: int, hi: int) -> None:
+        candidates.batch(s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, tol,
+                         polish, q[lo:hi], conv[lo:hi], perr[lo:hi], aerr[lo:hi],
+                         keep[lo:hi], inside[lo:hi], first)
+
+    threads.split(n, run)
     return q, conv, perr, aerr, keep, inside
 
 
