@@ -388,3 +388,21 @@ def test_batch_split_over_threads_gives_the_one_thread_answers(
     pin = PinocchioFK(rob)
     perr, aerr = pose_errors(pin(one.q), targets)
     assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
+
+
+def test_batch_threads_work_in_a_forked_child() -> None:
+    """The thread pool of a split batch does not survive ``fork``: a child process starts
+    its own (a copied pool would accept the parts and never run them: a hang)."""
+    import multiprocessing as mp
+
+    rob = robot("ur5")
+    targets = rob.fk(sample_q(rob, 400, seed=4))
+    want = rob.ik(targets, strategy="analytic", **TOL).q  # the parent's pool exists now
+    ctx = mp.get_context("fork")
+    with ctx.Pool(1) as pool:
+        got = pool.apply_async(_child_ik, (targets,)).get(timeout=120)
+    assert np.array_equal(got, want)
+
+
+def _child_ik(targets: np.ndarray) -> np.ndarray:
+    return np.asarray(robot("ur5").ik(targets, strategy="analytic", **TOL).q)
