@@ -65,7 +65,7 @@ NEAR_STALL_FACTOR = _ls.NEAR_STALL_FACTOR  # ... unless its cost fell by less in
 HOP = 0.1  # std of a basin hop from the best point, as a fraction of each joint's box
 RESTARTS = 200
 #: Starts of the first restart round: one (a second start from a spread library pose
-#: mostly succeeds; 4 in lock step cost 10-20 % more iterations on the acceptance arms).
+#: mostly succeeds; 4 in lock step cost 6-16 % more iterations on the acceptance arms).
 BURST = 1
 MAX_BURST = _ls.MAX_BURST  # starts launched together by one restart round
 ROUND_LOOPS = _ls.ROUND_LOOPS  # loops after which an unconverged target's next round starts
