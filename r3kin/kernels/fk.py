@@ -113,6 +113,14 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
 
 
 @kernel(inline=True)
+def unwanted(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Empty views of the 3-d array ``a``, to pass as the 3-d and 4-d outputs of
+    :func:`chain_pass` not wanted: nothing is allocated, and every caller passes the same
+    types (one compiled specialisation of the pass)."""
+    return a[:, :0, :0], a[:, :0, None, :0]
+
+
+@kernel(inline=True)
 def not_finite(q: np.ndarray, i: int) -> int:
     """1 if ``q[i]`` holds a NaN or an infinity, else 0 (``x * 0`` is 0 for every finite
     ``x``, NaN otherwise: one multiply-add per value, no branch)."""

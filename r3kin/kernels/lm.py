@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
-from .fk import chain_pass
+from .fk import chain_pass, unwanted
 from .rotation import log
 
 LAMBDA0 = 1e-3
@@ -194,8 +194,7 @@ def sigma_batch(q: np.ndarray, model: np.ndarray, out: np.ndarray) -> None:
     dof = q.shape[1]
     j6 = np.empty((1, 6, dof))
     pose = np.empty((1, 0, 4))
-    pts = np.empty((1, 0, 3))
-    rots = np.empty((1, 0, 3, 3))
+    pts, rots = unwanted(j6)
     for i in range(q.shape[0]):
         chain_pass(q, i, model, 0, pose, j6, pts, rots, pts)
         out[i] = sigma_min(j6[0])
@@ -216,8 +215,8 @@ def residual(x: np.ndarray, target: np.ndarray, mode: int, model: np.ndarray,
     nf = free.shape[0]
     for i in range(nf):
         qfull[0, free[i]] = x[i]
-    none3 = pose3[:, :0, :3]  # the outputs not wanted: empty views (no allocation)
-    chain_pass(qfull, 0, model, 0, pose3, j63, none3, pose3[:, :0, None, :3], none3)
+    none3, none4 = unwanted(pose3)
+    chain_pass(qfull, 0, model, 0, pose3, j63, none3, none4, none3)
     pose = pose3[0]
     j6 = j63[0]
     nf = nf if j63.shape[1] > 0 else 0  # no Jacobian wanted: its rows are not copied

@@ -35,7 +35,7 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .fk import chain_pass
+from .fk import chain_pass, unwanted
 from .lm import LAMBDA0, LAMBDA_MAX, LAMBDA_MIN, lm_step, residual, sigma_min
 from .measure import finite_rows, measure_row
 from .seeds import lib_value, nearest, spread, target_key, uniforms
@@ -320,8 +320,8 @@ def _finish(qfull: np.ndarray, q0: np.ndarray, has_q0: bool, max_jump: float,
             for i in range(dof):
                 qfull[0, i] = q0[i]
             status = 2.0
-    none3 = pose[:, :0, :3]  # (as in lm.residual: the same compiled pass)
-    chain_pass(qfull, 0, model, 0, pose, j6, none3, pose[:, :0, None, :3], none3)
+    none3, none4 = unwanted(pose)
+    chain_pass(qfull, 0, model, 0, pose, j6, none3, none4, none3)
     for i in range(dof):
         out[t, i] = qfull[0, i]
     out[t, dof + O_SCORE] = score
@@ -378,7 +378,8 @@ def solve_one(target: np.ndarray, model: np.ndarray, plan: np.ndarray, lib: np.n
     if finite_rows(q):
         return False, False
     if out[0, dof + O_STATUS] == -1.0:
-        pe, ae, inside = measure_row(q, 0, target, model, limits, 0, np.empty((1, 4, 4)))
+        pe, ae, inside = measure_row(np.ascontiguousarray(q), 0, target, model, limits, 0,
+                                     np.empty((1, 4, 4)))
         out[0, dof + O_PE] = pe
         out[0, dof + O_AE] = ae
         return inside, True

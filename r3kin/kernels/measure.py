@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
-from .fk import chain_pass
+from .fk import chain_pass, unwanted
 
 
 @kernel
@@ -24,8 +24,8 @@ def measure_row(q: np.ndarray, i: int, t: np.ndarray, model: np.ndarray, limits:
     ``mode`` 0, pose; 0 for 1, position; the yaw between the projected TCP x axes for 2,
     position+yaw) and the limit test (``limits`` (dof, 2)) of ``q[i]`` against ``t``
     (4, 4); ``pose`` (1, 4, 4) is scratch."""
-    none = np.empty((1, 0, 3))
-    chain_pass(q, i, model, 0, pose, np.empty((1, 0, 0)), none, np.empty((1, 0, 3, 3)), none)
+    none, none4 = unwanted(pose)
+    chain_pass(q, i, model, 0, pose, np.empty((1, 0, 0)), none, none4, none)
     p = pose[0]
     dx = p[0, 3] - t[0, 3]
     dy = p[1, 3] - t[1, 3]
@@ -95,7 +95,9 @@ def measure_one(q: np.ndarray, t: np.ndarray, model: np.ndarray, limits: np.ndar
     """:func:`measure` of one ``q`` (dof,) against ``t`` (4, 4), without output arrays:
     ``(position error, orientation error, within limits, finite)`` (the first three
     meaningless when not finite)."""
-    q2 = q.reshape(1, q.shape[0])
+    q2 = np.empty((1, q.shape[0]))  # a C row whatever q's strides (one compiled FK pass)
+    for j in range(q.shape[0]):
+        q2[0, j] = q[j]
     if finite_rows(q2):
         return 0.0, 0.0, False, False
     p, a, inside = measure_row(q2, 0, t, model, limits, mode, np.empty((1, 4, 4)))

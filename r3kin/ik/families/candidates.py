@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from ...kernels._jit import kernel
-from ...kernels.fk import chain_pass
+from ...kernels.fk import chain_pass, unwanted
 from ...kernels.limits import wrap
 from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import pose_ok
@@ -129,9 +129,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     rows = np.empty((3, 1, dof))
     cur, orig, trial = rows[0], rows[1], rows[2]
     pose = np.empty((1, 4, 4))
-    nopts = np.empty((1, 0, 3))  # FK outputs not wanted: the Jacobian, points, directions
-    nojac = nopts
-    norots = np.empty((1, 0, 3, 3))
+    nojac = np.empty((1, 0, 3))  # FK outputs not wanted: the Jacobian, points, rotations
+    nopts, norots = unwanted(pose)
     free = np.arange(dof)
     sc = polish_scratch(dof, dof)
     for i in range(n):

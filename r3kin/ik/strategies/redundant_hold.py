@@ -297,8 +297,8 @@ def _quick(geo, ints, target, step, ptol, rtol, limits, out):
     branch = int(out[0, 7])
     if branch < 0:
         return branch, 0.0, 0.0, False
-    pe, ae, within = measure_row(out[:, :7], 0, target, _views(geo, ints)[18], limits, 0,
-                                 np.empty((1, 4, 4)))
+    pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, target,
+                                 _views(geo, ints)[18], limits, 0, np.empty((1, 4, 4)))
     return branch, pe, ae, within
 
 
