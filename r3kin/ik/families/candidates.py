@@ -18,13 +18,16 @@ Per target and slot (branch order of :data:`r3kin.ik.families.BRANCHES`):
 4. ``conv``: errors within the tolerances; ``keep``: converged and not within
    ``dup_tol`` (rotary joints modulo 2 pi) of an earlier kept slot.
 
-The entry points (:func:`all_one`, :func:`first_one`, :func:`batch`) take the per-chain
-constants packed in one array (:func:`pack`): numba's dispatch costs per argument.
+The entry points (:data:`ENTRIES`: per family code ``all_one``, ``first_one``, ``batch``)
+are compiled per family, on the first call for that family: a process compiles the
+closed forms of the arms it meets, not all eleven. They take the per-chain constants
+packed in one array (:func:`pack`): numba's dispatch costs per argument.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -34,8 +37,7 @@ from ...kernels.limits import wrap
 from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import pose_ok
 from ...kernels.rotation import Mat, log
-from .dispatch import KINDS
-from .dispatch import solve_kernel as _family_solve
+from .dispatch import KINDS, solve_family
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
@@ -91,7 +93,7 @@ def _to_source(theta: np.ndarray, i: int, s: int, ref: np.ndarray, ri: int, off:
         out[0, j] = wrap(v, ref[ri, j], lo[j], hi[j]) if rotary[j] else v
 
 
-@kernel
+@kernel(literal=("kind",))  # (one compile per family met: its tree holds that family only)
 def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                targets: np.ndarray, ref: np.ndarray, model: np.ndarray, joint: np.ndarray,
                rotary: np.ndarray, tol: np.ndarray, iterations: int, q: np.ndarray,
@@ -124,7 +126,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                                + targets[i, a, 2] * home_t[2, b])
     theta = np.empty((n, 8, 6))
     exact = np.empty((n, 8), dtype=np.bool_)
-    _family_solve(kind, h, p, ft, theta, exact)
+    solve_family(kind, h, p, ft, theta, exact)
     # (an allocation costs ~80 ns, a view nothing: a single target's call is short)
     rows = np.empty((3, 1, dof))
     cur, orig, trial = rows[0], rows[1], rows[2]
@@ -171,7 +173,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                                           + am[a, 2] * (targets[i, 2, 3] - pose[0, 2, 3])
                                           + targets[i, a, 3])
                     one_t[0, 3, 3] = 1.0
-                    _family_solve(kind, h, p, one_t, one_th, one_ok)
+                    solve_family(kind, h, p, one_t, one_th, one_ok)
                     _to_source(one_th, 0, s, ref, ri, off, sign, lo, hi, rotary, trial)
                     pc, ac = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
                     far = 0.0
@@ -289,8 +291,7 @@ HEAD = 4
 def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.ndarray,
          rotary: np.ndarray, dup: float, max_coordinate: float) -> np.ndarray:
     """The constants of :func:`candidates` for one chain as one float array (see
-    :data:`HEAD`), the first argument of :func:`all_one`, :func:`first_one` and
-    :func:`batch`."""
+    :data:`HEAD`), the first argument of the :data:`ENTRIES` kernels."""
     dof = joint.shape[1]
     return np.ascontiguousarray(np.concatenate([
         [float(kind), float(dof), dup, max_coordinate], np.ravel(h), np.ravel(p),
@@ -313,12 +314,13 @@ def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np
 
 
 @kernel(inline=True)
-def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
-         iterations: int, first: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                                 np.ndarray, np.ndarray, np.ndarray]:
+def _one(kind: int, pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float,
+         rtol: float, iterations: int, first: bool
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                    np.ndarray]:
     """:func:`candidates` of one target ``t`` (4, 4), reference 0: ``(q, conv, perr, aerr,
     keep, inside, joint)`` with a leading axis of 1."""
-    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    _, h, p, home_t, joint, rotary = _unpack(pk)
     dof = joint.shape[1]
     tt = np.empty((1, 4, 4))
     for a in range(4):
@@ -335,67 +337,87 @@ def _one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: fl
     return q, conv, perr, aerr, keep, inside, joint
 
 
-@kernel
-def all_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
-            iterations: int, out: np.ndarray) -> int:
-    """Every solution of one target ``t`` (4, 4) (``Robot.ik_all`` of one pose): the kept
-    slots (converged, first of its duplicates), in slot order, into the first rows of
-    ``out`` (8, dof + 2): ``q`` (dof), position and orientation errors (m, rad). Returns
-    the slots' pattern ``sum(kept_s << s) + sum(inside_s << (8 + s))`` (``inside``: ``q``
-    within the limits, for a kept slot), or -1 (``out`` not written) when ``t`` is not a
-    valid pose (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is
-    wrong)."""
-    if not pose_ok(t, pk[3]):
-        return -1
-    q, _, perr, aerr, keep, inside, joint = _one(pk, model, t, ptol, rtol, iterations, False)
-    dof = joint.shape[1]
-    row = 0
-    code = 0
-    for s in range(8):
-        if not keep[0, s]:
-            continue
+class Entries(NamedTuple):
+    """The compiled entry points of one family (:data:`ENTRIES`)."""
+
+    all_one: Any
+    first_one: Any
+    batch: Any
+
+
+def _entries(kind: int) -> Entries:
+    """The entry points of the family ``kind`` (:data:`KIND_CODES`): kernels that hold
+    ``kind`` as a constant, so :func:`candidates` is compiled for that family alone."""
+
+    @kernel
+    def all_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
+                iterations: int, out: np.ndarray) -> int:
+        """Every solution of one target ``t`` (4, 4) (``Robot.ik_all`` of one pose): the
+        kept slots (converged, first of its duplicates), in slot order, into the first rows
+        of ``out`` (8, dof + 2): ``q`` (dof), position and orientation errors (m, rad).
+        Returns the slots' pattern ``sum(kept_s << s) + sum(inside_s << (8 + s))``
+        (``inside``: ``q`` within the limits, for a kept slot), or -1 (``out`` not
+        written) when ``t`` is not a valid pose (:func:`r3kin.kernels.measure.pose_ok`;
+        the caller's checks name what is wrong)."""
+        if not pose_ok(t, pk[3]):
+            return -1
+        q, _, perr, aerr, keep, inside, joint = _one(kind, pk, model, t, ptol, rtol,
+                                                     iterations, False)
+        dof = joint.shape[1]
+        row = 0
+        code = 0
+        for s in range(8):
+            if not keep[0, s]:
+                continue
+            for j in range(dof):
+                out[row, j] = q[0, s, j]
+            out[row, dof] = perr[0, s]
+            out[row, dof + 1] = aerr[0, s]
+            code |= 1 << s
+            if inside[0, s]:
+                code |= 1 << (8 + s)
+            row += 1
+        return code
+
+    @kernel
+    def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float,
+                  rtol: float, iterations: int, qout: np.ndarray
+                  ) -> tuple[int, float, float, bool]:
+        """The first converged slot within the limits of one target ``t`` (4, 4)
+        (``Robot.ik`` without ``q0``, :func:`choose`) into ``qout`` (dof,), and the verdict
+        of exactly that ``q``: ``(slot, position error, orientation error, within
+        limits)`` (its FK errors as measured by :func:`candidates`). ``slot`` -1: ``t`` is
+        not a valid pose; -2: no slot qualifies (``qout`` not written)."""
+        if not pose_ok(t, pk[3]):
+            return -1, 0.0, 0.0, False
+        q, conv, perr, aerr, _, inside, joint = _one(kind, pk, model, t, ptol, rtol,
+                                                     iterations, True)
+        dof = joint.shape[1]
+        pick = np.empty(1, dtype=np.int64)
+        chosen = np.empty((1, dof))
+        if choose(q, conv, joint, -1, np.zeros((1, dof)), False, pick, chosen):
+            return -2, 0.0, 0.0, False
         for j in range(dof):
-            out[row, j] = q[0, s, j]
-        out[row, dof] = perr[0, s]
-        out[row, dof + 1] = aerr[0, s]
-        code |= 1 << s
-        if inside[0, s]:
-            code |= 1 << (8 + s)
-        row += 1
-    return code
+            qout[j] = chosen[0, j]
+        s = pick[0]
+        return s, perr[0, s], aerr[0, s], inside[0, s]
+
+    @kernel(nogil=True)
+    def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
+              tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
+              perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, inside: np.ndarray,
+              first: bool) -> None:
+        """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``tol`` (2,):
+        position and orientation tolerances; ``first`` as for :func:`candidates`."""
+        _, h, p, home_t, joint, rotary = _unpack(pk)
+        t3 = np.empty(3)
+        t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
+        candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, t3, iterations,
+                   q, conv, perr, aerr, keep, inside, first)
+
+    return Entries(all_one, first_one, batch)
 
 
-@kernel
-def first_one(pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
-              iterations: int, qout: np.ndarray) -> tuple[int, float, float, bool]:
-    """The first converged slot within the limits of one target ``t`` (4, 4) (``Robot.ik``
-    without ``q0``, :func:`choose`) into ``qout`` (dof,), and the verdict of exactly that
-    ``q``: ``(slot, position error, orientation error, within limits)`` (its FK errors as
-    measured by :func:`candidates`). ``slot`` -1: ``t`` is not a valid pose; -2: no slot
-    qualifies (``qout`` not written)."""
-    if not pose_ok(t, pk[3]):
-        return -1, 0.0, 0.0, False
-    q, conv, perr, aerr, _, inside, joint = _one(pk, model, t, ptol, rtol, iterations, True)
-    dof = joint.shape[1]
-    pick = np.empty(1, dtype=np.int64)
-    chosen = np.empty((1, dof))
-    if choose(q, conv, joint, -1, np.zeros((1, dof)), False, pick, chosen):
-        return -2, 0.0, 0.0, False
-    for j in range(dof):
-        qout[j] = chosen[0, j]
-    s = pick[0]
-    return s, perr[0, s], aerr[0, s], inside[0, s]
-
-
-@kernel(nogil=True)
-def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
-          tol: np.ndarray, iterations: int, q: np.ndarray, conv: np.ndarray,
-          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, inside: np.ndarray,
-          first: bool) -> None:
-    """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``tol`` (2,):
-    position and orientation tolerances; ``first`` as for :func:`candidates`."""
-    kind, h, p, home_t, joint, rotary = _unpack(pk)
-    t3 = np.empty(3)
-    t3[0], t3[1], t3[2] = tol[0], tol[1], pk[2]
-    candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, t3, iterations, q,
-               conv, perr, aerr, keep, inside, first)
+#: Per family code (:data:`KIND_CODES`), its entry points; each compiles (or loads from
+#: the disk cache) on its first call, with that family's closed form only.
+ENTRIES = tuple(_entries(k) for k in range(len(KINDS)))

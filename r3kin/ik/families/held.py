@@ -15,17 +15,18 @@ import numpy as np
 from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
 from ...kernels._jit import njit
 from . import spherical_shoulder
-from .dispatch import solve_one as _family_solve
+from .dispatch import solve_family
 
 
 @njit(cache=True, inline=True)
-def _solve(kind, h, p, x, i, q, ok, box):
-    """:func:`r3kin.ik.families.dispatch.solve_one`; the spherical shoulder (kind 3) skips
+def _solve(kind, h, p, x, q, ok, box):
+    """:func:`r3kin.ik.families.dispatch.solve_family` of the one target ``x`` (1, 4, 4)
+    (one family's code for a constant ``kind``); the spherical shoulder (kind 3) skips
     the branches ``box`` rules out (:func:`r3kin.ik.families._wrist.admits`)."""
     if kind == 3:
-        spherical_shoulder.solve_within(h, p, x, i, q, ok, box)
+        spherical_shoulder.solve_within(h, p, x, 0, q, ok, box)
     else:
-        _family_solve(kind, h, p, x, i, q, ok)
+        solve_family(kind, h, p, x, q, ok)
 
 
 @njit(cache=True)
@@ -124,7 +125,7 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
         for b in range(3):
             x[0, a, b] = xr[a][b]
         x[0, a, 3] = xp[a]
-    _solve(kind, hs, pp if mode == 4 else P, x, 0, six, good, box)
+    _solve(kind, hs, pp if mode == 4 else P, x, six, good, box)
     for s in range(8):
         fin = True
         for c in range(6):

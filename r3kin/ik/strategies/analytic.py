@@ -90,6 +90,7 @@ class _Setup:
     rotary: Array
     zero: Array  # the reference without q0 (1, dof)
     pack: Array  # everything above in one array (candidates.pack): the kernels' argument
+    entries: candidates.Entries  # the family's compiled entry points
     info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
     width: int  # the columns of quick_all's rows: q (dof), the two errors
     patterns: dict[int, _Pattern] = field(default_factory=dict)  # quick_all's, memoised
@@ -109,7 +110,8 @@ def _setup(robot: Robot) -> _Setup:
     return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
                   np.zeros((1, robot.dof)),
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
-                                  MAX_COORDINATE), MappingProxyType({"structure": st.kind}),
+                                  MAX_COORDINATE), candidates.ENTRIES[kind],
+                  MappingProxyType({"structure": st.kind}),
                   robot.dof + 2)
 
 
@@ -138,7 +140,7 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     many = ref.shape[0] > 1
 
     def run(lo: int, hi: int) -> None:
-        candidates.batch(s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, tol,
+        s.entries.batch(s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, tol,
                          polish, q[lo:hi], conv[lo:hi], perr[lo:hi], aerr[lo:hi],
                          keep[lo:hi], inside[lo:hi], first)
 
@@ -148,7 +150,7 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
 
 #: The compiled entries of the quick paths, called directly (their argument types are
 #: fixed: :func:`r3kin.ik.dispatch.quick_request` and the per-chain setup).
-_ENTRY: dict[str, Callable[..., Any]] = {}
+_ENTRY: dict[tuple[str, int], Callable[..., Any]] = {}
 
 
 def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
@@ -161,10 +163,11 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     when the target is not a valid pose (the general path names the error)."""
     s = _setup(robot)
     out = np.empty((8, s.width))
-    run = _ENTRY.get("all_one")
+    run = _ENTRY.get(("all_one", s.kind))
     if run is None:
-        run = _ENTRY["all_one"] = entry_point(candidates.all_one, s.pack, s.model, target,
-                                              position_tol, orientation_tol, POLISH, out)
+        run = _ENTRY["all_one", s.kind] = entry_point(s.entries.all_one, s.pack, s.model,
+                                                      target, position_tol,
+                                                      orientation_tol, POLISH, out)
     code = run(s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)
     if code < 0:
         return None
@@ -227,9 +230,9 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
     s = _setup(robot)
     q = np.empty(s.joint.shape[1])
     args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, q)
-    run = _ENTRY.get("first_one")
+    run = _ENTRY.get(("first_one", s.kind))
     if run is None:
-        run = _ENTRY["first_one"] = entry_point(candidates.first_one, *args)
+        run = _ENTRY["first_one", s.kind] = entry_point(s.entries.first_one, *args)
     slot, pe, ae, inside = run(*args)
     if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
         return None

@@ -25,7 +25,7 @@ one by one; otherwise two levels at a time, which gives the same answers.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numba
 import numpy as np
@@ -118,13 +118,15 @@ def _views(geo, ints):
             lib, lib, lib_q, geo[106:136].reshape((6, 5)), model)
 
 
-@njit(cache=True)
-def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q, out_e):
+@njit(cache=True, literal=("kind",))  # (one compile per family: that family's code only)
+def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q,
+         out_e):
     """One try: the usable candidate of least ``|q - ref|^2 + pen`` over the held values
     ``vals[:cnt]`` (references ``refs``, costs ``pen``); returns its branch (-1: none),
-    its values in ``out_q`` (7,), its errors in ``out_e`` (2,)."""
+    its values in ``out_q`` (7,), its errors in ``out_e`` (2,). ``kind``: the six's
+    family code (``ints[1]``), a constant of the entry kernels (:func:`_entries`)."""
     H, P, hj, oj, m, home_r, offset, sign, lo, hi, rotary = v[:11]
-    mode, kind, j = ints[0], ints[1], ints[2]
+    mode, j = ints[0], ints[2]
     order = ints[3:9]
     free, sc, hsc, q8, ok8, cost, qn = ws
     for a in range(cnt):
@@ -172,8 +174,8 @@ def _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out
     return branch
 
 
-@njit(cache=True)
-def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
+@njit(cache=True, inline=True)  # (into the entries: no kernel level between them and _try)
+def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
     model = v[18]
@@ -210,7 +212,8 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
                     seeds[s] = lib_q[near[s]]
             vals[0], pen[0] = seeds[r, j], 0.0
             refs[0] = seeds[r]
-            b = _try(v, ints, model, target, vals, refs, pen, 1, want, ptol, rtol, ws, q, err)
+            b = _try(kind, v, ints, model, target, vals, refs, pen, 1, want, ptol, rtol, ws,
+                     q, err)
             if b >= 0:
                 out[i, :7], out[i, 7] = q, b
                 break
@@ -247,21 +250,71 @@ def _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out
                     cnt += 1
             if cnt == 0:
                 continue
-            b = _try(v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, q,
-                     err)
+            b = _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol,
+                     ws, q, err)
             if b >= 0:
                 out[i, :7], out[i, 7] = q, b
                 break
 
 
-@njit(cache=True, parallel=True)
-def _parallel(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
-    n = targets.shape[0]
-    tasks = (n + TASK - 1) // TASK
-    for t in numba.prange(tasks):
-        first = np.int64(t) * TASK
-        _rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first,
-              min(n, first + TASK), out)
+class _Entries(NamedTuple):
+    """The compiled entry points of one family (:data:`_ENTRIES`)."""
+
+    rows: Any
+    parallel: Any
+    quick: Any
+    closed_form: Any
+
+
+def _entries(kind: int) -> _Entries:
+    """The entry kernels of the six's family ``kind``: ``kind`` is their constant, so each
+    compiles (or loads from the disk cache) that family's closed form only."""
+
+    @njit(cache=True)
+    def rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
+        """:func:`_rows`, one thread."""
+        _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
+
+    @njit(cache=True, parallel=True)
+    def parallel(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
+        """:func:`_rows` in tasks of :data:`TASK` targets over numba's threads."""
+        n = targets.shape[0]
+        tasks = (n + TASK - 1) // TASK
+        for t in numba.prange(tasks):
+            first = np.int64(t) * TASK
+            _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first,
+                  min(n, first + TASK), out)
+
+    @njit(cache=True)
+    def quick(geo, ints, target, step, ptol, rtol, limits, out):
+        """:func:`hold` of one target (4, 4) without ``q0`` into ``out`` (1, 8) and the
+        verdict's measurement of the ``q`` found: (branch (-1: none), position error (m),
+        orientation error (rad), within ``limits`` (dof, 2)) —
+        :func:`r3kin.kernels.measure.measure_row`, the verdict's own."""
+        _rows(kind, geo, ints, target.reshape((1, 4, 4)), np.empty((0, 7)), math.nan, -1,
+              step, ptol, rtol, 0, 1, out)
+        branch = int(out[0, 7])
+        if branch < 0:
+            return branch, 0.0, 0.0, False
+        pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, target,
+                                     _views(geo, ints)[18], limits, 0, np.empty((1, 4, 4)))
+        return branch, pe, ae, within
+
+    @njit(cache=True)
+    def closed_form(geo, ints, targets, held, within, q, ok):
+        """:func:`held_row` of each target with its held value (see :func:`closed_form`)."""
+        v = _views(geo, ints)
+        sc = held_scratch(v[1])
+        for i in range(targets.shape[0]):
+            held_row(ints[0], kind, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
+                     v[6], v[7], targets[i], held[i], q, ok, i, sc,
+                     v[17] if within else v[17][:0])
+
+    return _Entries(rows, parallel, quick, closed_form)
+
+
+#: Per family code (:data:`r3kin.ik.families.KINDS`), its entry kernels.
+_ENTRIES = tuple(_entries(k) for k in range(len(families.KINDS)))
 
 
 def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
@@ -276,30 +329,15 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
     out = np.empty((n, 8))
     args = (geo, ints, t, refs, math.nan if held is None else float(held),  # one signature
             -1 if want is None else int(want), float(step), float(ptol), float(rtol))
+    entries = _ENTRIES[ints[1]]
     if n >= PARALLEL_FROM:
-        _parallel(*args, out)
-    else:  # (no serial wrapper kernel: each one compiles all of _rows' callees again)
-        _rows(*args, 0, n, out)
+        entries.parallel(*args, out)
+    else:
+        entries.rows(*args, 0, n, out)
     return out
 
 
 _NO_Q0 = np.empty((0, 7))
-
-
-@njit(cache=True)
-def _quick(geo, ints, target, step, ptol, rtol, limits, out):
-    """:func:`hold` of one target (4, 4) without ``q0`` into ``out`` (1, 8) and the
-    verdict's measurement of the ``q`` found: (branch (-1: none), position error (m),
-    orientation error (rad), within ``limits`` (dof, 2)) —
-    :func:`r3kin.kernels.measure.measure_row`, the verdict's own."""
-    _rows(geo, ints, target.reshape((1, 4, 4)), np.empty((0, 7)), math.nan, -1, step, ptol,
-          rtol, 0, 1, out)
-    branch = int(out[0, 7])
-    if branch < 0:
-        return branch, 0.0, 0.0, False
-    pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, target,
-                                 _views(geo, ints)[18], limits, 0, np.empty((1, 4, 4)))
-    return branch, pe, ae, within
 
 
 def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
@@ -310,24 +348,16 @@ def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
     geo, ints = _pack(robot)
     out = np.empty((1, 8))
     limits = robot.limits
-    run = _ENTRY.get("quick")
+    kind = int(ints[1])
+    run = _ENTRY.get(kind)
     if run is None:
-        run = _ENTRY["quick"] = entry_point(_quick, geo, ints, target, step, ptol, rtol,
-                                            limits, out)
+        run = _ENTRY[kind] = entry_point(_ENTRIES[kind].quick, geo, ints, target, step,
+                                         ptol, rtol, limits, out)
     b, pe, ae, within = run(geo, ints, target, step, ptol, rtol, limits, out)
     return b, pe, ae, within, out[0, :7]
 
 
-_ENTRY: dict[str, Any] = {}
-
-
-@njit(cache=True)
-def _closed_form(geo, ints, targets, held, within, q, ok):
-    v = _views(geo, ints)
-    sc = held_scratch(v[1])
-    for i in range(targets.shape[0]):
-        held_row(ints[0], ints[1], v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
-                 v[6], v[7], targets[i], held[i], q, ok, i, sc, v[17] if within else v[17][:0])
+_ENTRY: dict[int, Any] = {}  # the quick entry per family, called directly
 
 
 def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
@@ -344,7 +374,6 @@ def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
     k = t.shape[0]
     q = np.empty((k, 8, 7))
     ok = np.empty((k, 8), dtype=np.bool_)
-    kernel: Any = _closed_form  # a compiled dispatcher
-    kernel(geo, ints, t, np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float),
-           bool(within), q, ok)
+    values = np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float)
+    _ENTRIES[ints[1]].closed_form(geo, ints, t, values, bool(within), q, ok)
     return q, ok
