@@ -20,7 +20,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import kinematics
 from .chain import Array, Chain, compile_chain
-from .ik import IKResult, IKSolutions, IKSolutionSet, solve, solve_all, solve_all_batch
+from .ik import (
+    DEFAULT_ORIENTATION_TOL,
+    DEFAULT_POSITION_TOL,
+    IKResult,
+    IKSolutions,
+    IKSolutionSet,
+    solve,
+    solve_all,
+    solve_all_batch,
+)
 from .table import NvoTable
 
 if TYPE_CHECKING:
@@ -268,7 +277,11 @@ class Robot:
                              f"{self.dof} joints {list(self.joint_names)}, got {arr.shape}")
         return arr
 
-    def ik(self, target: ArrayLike, **options: Any) -> IKResult:
+    # The common keywords are named (typed Any, as the options a caller passes in one
+    # ``**dict``; dispatch checks them): the calls below need no ``**``.
+    def ik(self, target: ArrayLike, *, strategy: Any = None,
+           position_tol: Any = DEFAULT_POSITION_TOL,
+           orientation_tol: Any = DEFAULT_ORIENTATION_TOL, **options: Any) -> IKResult:
         """Inverse kinematics for a pose ``(4, 4)`` or a batch ``(N, 4, 4)`` in the CCR.
 
         Keyword options: ``q0``, ``strategy`` (a :class:`~r3kin.ik.StrategyName` or its
@@ -280,9 +293,18 @@ class Robot:
         the closest ``q`` and a ``reason``, never an exception. ``strategy`` of the result
         is the solver that produced ``q`` (``info["requested"]`` when that differs).
         """
-        return solve(self, target, **options)
+        # without ``**`` when there is nothing else: the cheaper call (~1 us of the
+        # single-target quick path)
+        if options:
+            return solve(self, target, strategy=strategy, position_tol=position_tol,
+                         orientation_tol=orientation_tol, **options)
+        return solve(self, target, strategy=strategy, position_tol=position_tol,
+                     orientation_tol=orientation_tol)
 
-    def ik_all(self, target: ArrayLike, **options: Any) -> IKSolutionSet | IKSolutions:
+    def ik_all(self, target: ArrayLike, *, strategy: Any = None,
+               position_tol: Any = DEFAULT_POSITION_TOL,
+               orientation_tol: Any = DEFAULT_ORIENTATION_TOL,
+               **options: Any) -> IKSolutionSet | IKSolutions:
         """Every IK solution, each FK-checked and labelled by its silhouette; options as for
         :meth:`ik` plus the strategy's ``all_options``. The return type follows the target:
 
@@ -299,9 +321,14 @@ class Robot:
           ``all_batch``, e.g. ``analytic``; others raise ``ValueError``);
           ``solution_set(i)`` gives target ``i``'s as an ``IKSolutionSet``.
         """
-        if (target.ndim if type(target) is np.ndarray else np.ndim(target)) == 3:
-            return solve_all_batch(self, target, **options)
-        return solve_all(self, target, **options)
+        if (target.ndim if type(target) is _ND else np.ndim(target)) == 3:
+            return solve_all_batch(self, target, strategy=strategy, position_tol=position_tol,
+                                   orientation_tol=orientation_tol, **options)
+        if options:  # as in ik: the keywords by name
+            return solve_all(self, target, strategy=strategy, position_tol=position_tol,
+                             orientation_tol=orientation_tol, **options)
+        return solve_all(self, target, strategy=strategy, position_tol=position_tol,
+                         orientation_tol=orientation_tol)
 
     def follow(self, poses: ArrayLike, **options: Any) -> Motion:
         """Joint trajectory through ``poses`` ``(N, 4, 4)`` with one strategy, each step

@@ -38,7 +38,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ...chain import per_chain
 from ...kernels import threads
 from ...kernels._jit import entry_point
 from ..dispatch import (
@@ -91,12 +90,28 @@ class _Setup:
     zero: Array  # the reference without q0 (1, dof)
     pack: Array  # everything above in one array (candidates.pack): the kernels' argument
     info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
-    width: int  # the columns of quick_all's rows: q (dof), the two errors
+    rows: tuple[int, int]  # the shape of quick_all's rows: 8 slots, q (dof) + two errors
+    dof: int
     patterns: dict[int, _Pattern] = field(default_factory=dict)  # quick_all's, memoised
+    #: the compiled single-target entries (:func:`_entry`), filled on first use
+    entries: dict[str, Callable[..., Any]] = field(default_factory=dict)
 
 
-@per_chain
+#: The Workspace key of :func:`_setup` (read directly by the quick paths).
+_KEY = ("analytic.setup",)
+
+
 def _setup(robot: Robot) -> _Setup:
+    """The chain's :class:`_Setup`, built on first use."""
+    ws = robot.chain.workspace
+    try:
+        s: _Setup = ws.peek(_KEY)
+    except KeyError:
+        s = ws.get(_KEY, lambda: _build_setup(robot))
+    return s
+
+
+def _build_setup(robot: Robot) -> _Setup:
     st = structure(robot)
     assert st is not None
     fam = family_of(st)
@@ -110,7 +125,21 @@ def _setup(robot: Robot) -> _Setup:
                   np.zeros((1, robot.dof)),
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
                                   MAX_COORDINATE), MappingProxyType({"structure": st.kind}),
-                  robot.dof + 2)
+                  (8, robot.dof + 2), robot.dof)
+
+
+def _entry(s: _Setup, name: str) -> Callable[..., Any]:
+    """The compiled entry ``name`` (``"all_one"`` / ``"first_one"`` of
+    :mod:`r3kin.ik.families.candidates`) for the chain of ``s``, called directly by the
+    quick paths with ``(pack, model, target, ptol, rtol, iterations, out)`` (fixed types:
+    :func:`r3kin.ik.dispatch.quick_request` and the setup), memoised in ``s``. The one
+    place the single-target kernels are named."""
+    run = s.entries.get(name)
+    if run is None:
+        out = np.empty(s.rows) if name == "all_one" else np.empty(s.dof)
+        run = s.entries[name] = entry_point(getattr(candidates, name), s.pack, s.model,
+                                            np.eye(4), 1.0, 1.0, POLISH, out)
+    return run
 
 
 def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, Any],
@@ -146,11 +175,6 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     return q, conv, perr, aerr, keep, inside
 
 
-#: The compiled entries of the quick paths, called directly (their argument types are
-#: fixed: :func:`r3kin.ik.dispatch.quick_request` and the per-chain setup).
-_ENTRY: dict[str, Callable[..., Any]] = {}
-
-
 def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
               ) -> IKSolutionSet | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
@@ -159,12 +183,12 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     as the arrays of an :class:`IKSolutionSet` (no per-solution object is built here); the
     same results as :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None
     when the target is not a valid pose (the general path names the error)."""
-    s = _setup(robot)
-    out = np.empty((8, s.width))
-    run = _ENTRY.get("all_one")
-    if run is None:
-        run = _ENTRY["all_one"] = entry_point(candidates.all_one, s.pack, s.model, target,
-                                              position_tol, orientation_tol, POLISH, out)
+    try:  # _setup inlined: this is the single-target hot path
+        s: _Setup = robot.chain.workspace.peek(_KEY)
+    except KeyError:
+        s = _setup(robot)
+    out = _empty(s.rows)
+    run = s.entries.get("all_one") or _entry(s, "all_one")
     code = run(s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)
     if code < 0:
         return None
@@ -173,7 +197,11 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     p = s.patterns.get(code) or _pattern(s, code)
     out.setflags(write=False)  # q and the errors below are views of it (setflags: ~2x
     # quicker than the flags attribute)
-    return IKSolutionSet.wrap(out[p.q], out[p.pe], out[p.ae], p.fields)
+    return _wrap(out[p.q], out[p.pe], out[p.ae], p.fields)
+
+
+_empty = np.empty
+_wrap = IKSolutionSet.wrap
 
 
 @dataclass(frozen=True, eq=False)
@@ -202,7 +230,7 @@ def _pattern(s: _Setup, code: int) -> _Pattern:
         a.flags.writeable = False
     if len(s.patterns) > 4096:
         s.patterns.clear()
-    k, dof = len(rows), s.width - 2
+    k, dof = len(rows), s.dof
     ok = ok.view()
     p = s.patterns[code] = _Pattern(
         (slice(0, k), slice(0, dof)), (slice(0, k), dof), (slice(0, k), dof + 1),
@@ -224,13 +252,14 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
     qualifies: the numeric fallback; an invalid target, a ``q0``: the general path)."""
     if q0 is not None:
         return None
-    s = _setup(robot)
-    q = np.empty(s.joint.shape[1])
-    args = (s.pack, s.model, target, position_tol, orientation_tol, POLISH, q)
-    run = _ENTRY.get("first_one")
-    if run is None:
-        run = _ENTRY["first_one"] = entry_point(candidates.first_one, *args)
-    slot, pe, ae, inside = run(*args)
+    try:  # as in quick_all
+        s: _Setup = robot.chain.workspace.peek(_KEY)
+    except KeyError:
+        s = _setup(robot)
+    q = _empty(s.dof)
+    run = s.entries.get("first_one") or _entry(s, "first_one")
+    slot, pe, ae, inside = run(s.pack, s.model, target, position_tol, orientation_tol,
+                               POLISH, q)
     if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
         return None
     return quick_result(q, pe, ae, True, 0, _NAME, "converged",
