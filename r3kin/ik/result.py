@@ -381,11 +381,17 @@ def new_result(q: Array, ok: bool, pe: float, ae: float, iterations: int, strate
     """``IKResult(...)`` of one target (``info`` taken as given, not copied), built without
     the frozen dataclass's per-field ``object.__setattr__`` (~2 us): the same fields, in
     declaration order. The one builder of the quick paths' and the sets' results."""
-    res = object.__new__(IKResult)
-    res.__dict__.update(q=q, success=ok, position_error=pe, orientation_error=ae,
-                        iterations=iterations, strategy=strategy, reason=reason,
-                        within_limits=inside, info=info)
+    res = _new(IKResult)
+    # the instance dict given whole (half the time of an update from keywords)
+    _set(res, "__dict__", {"q": q, "success": ok, "position_error": pe,
+                           "orientation_error": ae, "iterations": iterations,
+                           "strategy": strategy, "reason": reason, "within_limits": inside,
+                           "info": info})
     return res
+
+
+_new = object.__new__
+_set = object.__setattr__
 
 
 def _rebuild(q: Array, success: Any, within_limits: Any, position_error: Array,

@@ -260,10 +260,11 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
     run = s.entries.get("first_one") or _entry(s, "first_one")
     slot, pe, ae, inside = run(s.pack, s.model, target, position_tol, orientation_tol,
                                POLISH, q)
-    if slot < 0 or not (pe <= position_tol and ae <= orientation_tol and inside):
+    if slot < 0:
         return None
-    return quick_result(q, pe, ae, True, 0, _NAME, "converged",
-                        {"silhouette": _LABELS[slot]}, position_tol, orientation_tol)
+    res = quick_result(q, pe, ae, inside, 0, _NAME, "converged",
+                       {"silhouette": _LABELS[slot]}, position_tol, orientation_tol)
+    return res if res.success else None
 
 
 def all_solutions_batch(robot: Robot, targets: Array, q0: Array | None = None,
