@@ -35,7 +35,6 @@ wrap_batch = limits.wrap_batch
 uniforms = seeds.uniforms_batch
 nearest_seeds = seeds.nearest_batch
 solve_batch = lm_solve.solve_batch
-solve_batch_parallel = lm_solve.solve_batch_parallel
 sigma_batch = lm.sigma_batch
 measure_batch = measure.measure
 measure_one = measure.measure_one
@@ -46,7 +45,7 @@ guard(sys.modules[__name__], ("fk_batch", "fk_tcp", "fk_tcp_one", "fk_tcp_one_li
                               "fk_batch_parallel",
                               "r3_batch", "log_batch",
                               "wrap_batch", "uniforms", "nearest_seeds", "solve_batch",
-                              "solve_batch_parallel", "sigma_batch",
+                              "sigma_batch",
                               "measure_batch", "measure_one", "pose_ok", "poses_ok"))
 
 

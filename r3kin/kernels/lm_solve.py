@@ -1,6 +1,6 @@
 """Numeric IK: the whole multi-start solve of one target (restarts, seed library,
 counter-based random starts) — compiled; a batch is a loop over targets of the same code
-(:func:`solve_batch`, threaded: :func:`solve_batch_parallel`).
+(:func:`solve_batch`; threads run it on parts of a batch); one target is N = 1.
 
 Lanes (one start of one target) advance in lock step, in order of their attempt number;
 restart rounds add ``burst`` lanes (doubling up to ``MAX_BURST``) when every lane died or a
@@ -20,18 +20,18 @@ reach (m, inf: none), reach slack (m), max_jump (inf: none); then the free joint
 (n_free,); the fixed joints' values (dof,); the configuration returned for a target out
 of reach (dof,).
 
-``out`` (N, dof + 8): ``q``, then score (-1: within half the tolerances, -0.5: within
+``out`` (N, dof + OUT): ``q``, then score (-1: within half the tolerances, -0.5: within
 them, else the cost ``0.5 |e|^2``), position error (m) and orientation error (rad) of ``q``,
 smallest singular value of J at ``q``, status (1 converged, 0 not, -1 out of reach: not
 tried, 2 converged farther than max_jump from ``q0``: ``q`` is ``q0``), iterations,
-attempts, the largest joint distance of the solution from ``q0`` (0 without ``q0``).
+attempts, the largest joint distance of the solution from ``q0`` (0 without ``q0``), the
+limit test of ``q`` (1 within, 0 not, -1 not finite; :func:`_verdict`).
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from ._jit import kernel
@@ -49,10 +49,8 @@ MAX_BURST = 32
 ROUND_LOOPS = 10
 PLAN = 18  # header length of ``plan``
 #: Columns of ``out`` after the ``dof`` joint values.
-O_SCORE, O_PE, O_AE, O_SIGMA, O_STATUS, O_ITER, O_ATT, O_JUMP = range(8)
-OUT = 8
-#: Shares of a threaded batch (each one workspace; numba splits them among its threads).
-SHARES = 64
+O_SCORE, O_PE, O_AE, O_SIGMA, O_STATUS, O_ITER, O_ATT, O_JUMP, O_LIMITS = range(9)
+OUT = 9
 
 
 @kernel
@@ -334,56 +332,44 @@ def _finish(qfull: np.ndarray, q0: np.ndarray, has_q0: bool, max_jump: float,
     out[t, dof + O_JUMP] = jump
 
 
-@kernel(inline=("solve_one",))  # (solve_one: no second copy of solve_target's tree)
+@kernel(inline=True)
+def _verdict(out: np.ndarray, t: int, target: np.ndarray, model: np.ndarray,
+             limits: np.ndarray, mode: int, q1: np.ndarray, pose: np.ndarray) -> None:
+    """Column ``O_LIMITS`` of ``out[t]``: 1 when its ``q`` is within ``limits`` (dof, 2),
+    0 when not, -1 when not finite; for a target out of reach (status -1, not tried) its
+    errors become FK's of that ``q`` (:func:`r3kin.kernels.measure.measure_row`, the
+    verdict's own measurement). ``q1`` (1, dof), ``pose`` (1, 4, 4): scratch."""
+    dof = q1.shape[1]
+    for i in range(dof):
+        q1[0, i] = out[t, i]
+    if finite_rows(q1):
+        out[t, dof + O_LIMITS] = -1.0
+        return
+    if out[t, dof + O_STATUS] == -1.0:
+        pe, ae, inside = measure_row(q1, 0, target, model, limits, mode, pose)
+        out[t, dof + O_PE] = pe
+        out[t, dof + O_AE] = ae
+    else:
+        inside = True
+        for j in range(dof):
+            if not (limits[j, 0] <= q1[0, j] <= limits[j, 1]):
+                inside = False
+    out[t, dof + O_LIMITS] = 1.0 if inside else 0.0
+
+
+@kernel(nogil=True)
 def solve_batch(targets: np.ndarray, q0: np.ndarray, model: np.ndarray, plan: np.ndarray,
-                lib: np.ndarray, out: np.ndarray) -> None:
-    """:func:`solve_target` for each of ``targets`` (N, 4, 4), one thread; ``q0`` (N, dof)
-    or (1, 0) for none; ``out`` (N, dof + 8)."""
+                lib: np.ndarray, limits: np.ndarray, out: np.ndarray) -> None:
+    """:func:`solve_target` for each of ``targets`` (N, 4, 4), one thread, and the
+    verdict's measurements of each answer (:func:`_verdict`); ``q0`` (N, dof) or (1, 0)
+    for none; ``limits`` (dof, 2); ``out`` (N, dof + OUT). One target is N = 1; a large
+    batch runs on parts in Python threads (:func:`r3kin.kernels.threads.split`: the
+    kernel drops the GIL)."""
     ws = workspace(plan, lib)
     has_q0 = q0.shape[1] > 0
+    q1 = np.empty((1, out.shape[1] - OUT))
+    pose = np.empty((1, 4, 4))
     for t in range(targets.shape[0]):
         solve_target(targets, t, q0[min(t, q0.shape[0] - 1)], has_q0, model, plan, lib,
                      out, ws)
-
-
-@kernel(parallel=True)
-def solve_batch_parallel(targets: np.ndarray, q0: np.ndarray, model: np.ndarray,
-                         plan: np.ndarray, lib: np.ndarray, out: np.ndarray) -> None:
-    """:func:`solve_batch` with the targets spread over numba's threads: each thread's
-    share is every ``SHARES``-th target (hard targets are spread evenly), with one
-    workspace per share; the shares are split among the threads."""
-    n = targets.shape[0]
-    shares = min(n, SHARES)
-    has_q0 = q0.shape[1] > 0
-    for p in numba.prange(shares):
-        c = np.int64(p)  # (prange's index is unsigned)
-        ws = workspace(plan, lib)
-        for t in range(c, n, shares):
-            solve_target(targets, t, q0[min(t, q0.shape[0] - 1)], has_q0, model, plan,
-                         lib, out, ws)
-
-
-@kernel
-def solve_one(target: np.ndarray, model: np.ndarray, plan: np.ndarray, lib: np.ndarray,
-              limits: np.ndarray, out: np.ndarray) -> tuple[bool, bool]:
-    """:func:`solve_batch` of one target ``t`` (4, 4) without ``q0`` into ``out``
-    (1, dof + 8), with the verdict's measurements of the ``q`` returned: whether it is
-    within ``limits`` (dof, 2) and finite. For a target out of reach (status -1, not
-    tried) the position and orientation errors in ``out`` are FK's of that ``q``
-    (:func:`r3kin.kernels.measure.measure_row`, the verdict's own measurement)."""
-    targets = target.reshape((1, 4, 4))
-    solve_batch(targets, np.empty((1, 0)), model, plan, lib, out)
-    dof = out.shape[1] - OUT
-    q = out[:, :dof]
-    if finite_rows(q):
-        return False, False
-    if out[0, dof + O_STATUS] == -1.0:
-        pe, ae, inside = measure_row(np.ascontiguousarray(q), 0, target, model, limits, 0,
-                                     np.empty((1, 4, 4)))
-        out[0, dof + O_PE] = pe
-        out[0, dof + O_AE] = ae
-        return inside, True
-    for j in range(dof):
-        if not (limits[j, 0] <= q[0, j] <= limits[j, 1]):
-            return False, True
-    return True, True
+        _verdict(out, t, targets[t], model, limits, int(plan[5]), q1, pose)

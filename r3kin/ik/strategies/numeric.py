@@ -35,6 +35,7 @@ from numpy.typing import NDArray
 from ... import kernels, kinematics
 from ...kernels import lm as _lm
 from ...kernels import lm_solve as _ls
+from ...kernels import threads
 from ...kernels._jit import entry_point
 from .. import seed_library
 from ..dispatch import (
@@ -78,14 +79,11 @@ LAMBDA_MIN = _lm.LAMBDA_MIN
 LAMBDA_MAX = _lm.LAMBDA_MAX
 NULLSPACE_GAIN = 0.0
 SINGULAR_SIGMA = 1e-5  # smallest singular value of J below which a pose counts as singular
-#: Targets per kernel call of a batch: the time budget is checked between chunks (each
-#: call ends when its slowest thread does: 2048 targets of UR5 ran 7-14 % faster in one
-#: call than in four).
+#: Targets per kernel round of a batch, split over threads
+#: (:func:`r3kin.kernels.threads.split`): the time budget is checked between rounds (each
+#: round ends when its slowest thread does: 2048 targets of UR5 ran 7-14 % faster in one
+#: round than in four).
 CHUNK = 4096
-#: Targets from which a batch is spread over numba's threads: the first threaded call of a
-#: process loads the threaded kernel and starts the thread pool (~0.1-0.5 s), more than
-#: the serial loop takes for a few hundred targets (as redundant's hold).
-PARALLEL_FROM = 256
 _MODES = {"pose": 0, "position": 1, "position+yaw": 2}
 
 # The seed library lives in :mod:`.seed_library`.
@@ -248,15 +246,15 @@ def singular_values(robot: Robot, q: Array) -> Array:
 def _run(robot: Robot, targets: Array, q0: Array | None, plan: _Plan
          ) -> tuple[Array, int, float]:
     """The compiled solve of ``targets`` (N, 4, 4) (``q0`` (N, dof) or None): the kernel's
-    answers (N, dof + 8) (:mod:`r3kin.kernels.lm_solve`), the number of targets tried
+    answers (N, dof + OUT) (:mod:`r3kin.kernels.lm_solve`), the number of targets tried
     within the time budget (a prefix) and the budget (s)."""
     n_t = targets.shape[0]
-    fn = kernels.solve_batch_parallel if n_t >= PARALLEL_FROM else kernels.solve_batch
+    fn = kernels.solve_batch
     q0k = _NO_Q0 if q0 is None else q0
-    model = robot.chain.model
+    model, limits = robot.chain.model, robot.limits
     if fn not in _READY:  # compile / load the kernel outside the time budget
         fn(np.empty((0, 4, 4)), q0k[:0] if q0 is not None else q0k, model, plan.par,
-           plan.lib, np.empty((0, plan.dof + _ls.OUT)))
+           plan.lib, limits, np.empty((0, plan.dof + _ls.OUT)))
         _READY.add(fn)
     # The budget covers the solve, not the one-time setup (seed library, compilation).
     t0 = time.perf_counter()
@@ -267,11 +265,13 @@ def _run(robot: Robot, targets: Array, q0: Array | None, plan: _Plan
     for lo in range(0, n_t, CHUNK):
         if time.perf_counter() - t0 > timeout:
             return out, lo, timeout
-        if n_t <= CHUNK:
-            fn(targets, q0k, model, plan.par, plan.lib, out)
-        else:
-            fn(targets[lo:lo + CHUNK], q0k if q0 is None else q0k[lo:lo + CHUNK], model,
-               plan.par, plan.lib, out[lo:lo + CHUNK])
+        hi = min(n_t, lo + CHUNK)
+
+        def part(a: int, b: int, lo: int = lo) -> None:
+            fn(targets[lo + a:lo + b], q0k if q0 is None else q0k[lo + a:lo + b], model,
+               plan.par, plan.lib, limits, out[lo + a:lo + b])
+
+        threads.split(hi - lo, part)  # (the kernel drops the GIL: parts in threads)
     return out, n_t, timeout
 
 
@@ -387,7 +387,7 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     if n_tried == 0:
         _untried(robot, out, q0a, plan)
     row = out[0]
-    _, pe, ae, sig, status, iters, attempts, jump = row[dof:].tolist()
+    _, pe, ae, sig, status, iters, attempts, jump, _ = row[dof:].tolist()
     info: dict[str, Any] = {"attempts": int(attempts), "time": time.perf_counter() - t_start}
     if plan.max_jump is not None and q0a is not None:
         info["jump"] = jump
@@ -406,7 +406,7 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
               orientation_tol: float) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4) with ``strategy=
     "numeric"`` (or auto, numeric first), default options, no ``q0``: one compiled call
-    (:func:`r3kin.kernels.lm_solve.solve_one`: the solve with N = 1 and the verdict's
+    (:func:`r3kin.kernels.lm_solve.solve_batch` with N = 1: the solve and the verdict's
     measurements of the ``q`` returned) and the verdict — what :func:`solve_one` + the
     verdict give. None for a ``q0`` or a non-finite answer (the general path)."""
     if q0 is not None:
@@ -422,20 +422,21 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
     dof = plan.dof
     model, limits = robot.chain.model, robot.limits
     out = np.empty((1, dof + _ls.OUT))
+    targets = target[None]
     run = _ENTRY.get("solve")
     if run is None:
-        run = _ENTRY["solve"] = entry_point(_ls.solve_one, target, model, plan.par,
-                                            plan.lib, limits, out)
-    inside, finite = run(target, model, plan.par, plan.lib, limits, out)
-    if not finite:
-        return None  # the verdict's own case
+        run = _ENTRY["solve"] = entry_point(_ls.solve_batch, targets, _NO_Q0, model,
+                                            plan.par, plan.lib, limits, out)
+    run(targets, _NO_Q0, model, plan.par, plan.lib, limits, out)
     row = out[0]
-    pe, ae, sig, status, iters, attempts = row[dof + 1:dof + 7].tolist()
+    pe, ae, sig, status, iters, attempts, _, limit = row[dof + 1:].tolist()
+    if limit < 0.0:
+        return None  # not finite: the verdict's own case
     reason = "converged" if status == 1.0 else _reason(
         robot, row, True, plan, TIMEOUT_SINGLE + TIMEOUT_PER_TARGET, target)
     info: dict[str, Any] = {"attempts": int(attempts), "time": time.perf_counter() - t_start,
                             "sigma_min": sig, "near_singular": sig < SINGULAR_SIGMA}
-    return quick_result(row[:dof], pe, ae, inside, int(iters), _NAME, reason, info,
+    return quick_result(row[:dof], pe, ae, limit > 0.0, int(iters), _NAME, reason, info,
                         position_tol, orientation_tol)
 
 
