@@ -49,24 +49,24 @@ by the strategy's silhouette rule. Gantry strokes (rows before the yaw) are held
 
 Modules: :mod:`.structure` (detection from the table), :mod:`.snap_kernel` (the compiled
 snap), :mod:`.semi_kernel` (the semi-automatic catch), :mod:`.labels` (silhouettes,
-signatures), :mod:`.strategies` (options, branch choice, registration).
+signatures), :mod:`.branches` (the branch combinations each strategy tries, failure
+reasons), :mod:`.quick` (one target and ``follow``'s steps, snap and verdict compiled as one
+call), :mod:`.strategies` (the batch path, options, registration).
 """
 
 from __future__ import annotations
 
 from ....geometry.turn_split import SINGULAR as WRIST_SINGULAR
+from .branches import AUTO_ORDER, SHAPES
 from .labels import arm_points, link_angles, signature, silhouette
+from .quick import follow_steps, quick_axis
 from .semi_kernel import SEMI_REFINE, SEMI_SAMPLES
 from .strategies import (
-    AUTO_ORDER,
     POLISH_TOL,
-    SHAPES,
     SNAP_QUICK,
     Snap,
     all_solutions,
-    follow_steps,
     polish,
-    quick_axis,
     run,
     snap,
     telescope_axis,

@@ -329,14 +329,13 @@ def to_source_batch(thetas, refs, sign, offset, rotary, lo, hi, q_out):
         to_source_row(thetas[i], refs[i], sign, offset, rotary, lo, hi, q_out[i])
 
 
-
 @njit(cache=True)
 def quick_one(target, ref, combos, groups, g_mode, g_value, g_ref, has_q0, args, model,
               limits, keep, wr0, q, pts):
     """:func:`solve_batch` of one pose ``target`` (4, 4) (``ref`` (1, dof), its NVO values
     formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof) and ``pts``
     (1, 4, 2); ``g_ref``: the HELD angle is ``ref``'s G/H (the absolute in-plane angle of
-    the third arm, :func:`.strategies._g_angle`) instead of ``g_value`` (1,); with ``keep``
+    the third arm, :func:`.branches.g_angle`) instead of ``g_value`` (1,); with ``keep``
     (semi-automatic from ``q0`` = ``ref``) a closed solution whose silhouette differs from
     ``ref``'s (:func:`.semi_kernel.silhouette_changed`, wrist reference angle ``wr0``) is
     refused: ``q`` is ``ref``. Returns the verdict's
