@@ -46,8 +46,10 @@ __all__ = [
     "auto_strategies",
     "check_target",
     "evaluate",
+    "first_row",
     "hand_over",
     "left_to_fallback",
+    "one_target",
     "register",
     "run_fallback",
     "solve",
@@ -337,12 +339,6 @@ def solve(
     return _solve_single(chain, robot, t, q0a, common, per)
 
 
-def nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult | None:
-    """The result of a request no solver needs to run for (an empty batch, a table
-    without joints), else None."""
-    if robot.dof == 0 or (t.ndim == 3 and t.shape[0] == 0):
-        return _nothing_to_solve(robot, t, common)
-    return None
 
 
 def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:
@@ -366,8 +362,11 @@ def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:
     return chain
 
 
-def _nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult:
-    """An empty batch, or a table without joints (its one pose measured against ``t``)."""
+def nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult | None:
+    """The result of a request no solver needs to run for: an empty batch, or a table
+    without joints (its one pose measured against ``t``); else None."""
+    if not (robot.dof == 0 or (t.ndim == 3 and t.shape[0] == 0)):
+        return None
     none = StrategyName.NONE
     if t.ndim == 3 and t.shape[0] == 0:
         z = np.zeros(0)
@@ -416,6 +415,33 @@ def solver_of(out: SolverOutput, i: int) -> str | None:
     """The solver of target ``i`` of a batch output (None: the strategy itself)."""
     s = out.solver
     return s if s is None or isinstance(s, str) else s[i]
+
+
+def first_row(out: SolverOutput) -> SolverOutput:
+    """A one-target batch output as one target's: row 0 of ``q``, ``iterations``,
+    ``reason``, ``measured`` and of the per-target entries of ``info`` (lists and arrays,
+    also inside a mapping; anything else is kept as it is)."""
+    def row(v: Any) -> Any:
+        if isinstance(v, Mapping):
+            return {k: row(x) for k, x in v.items()}
+        return v[0] if isinstance(v, list | np.ndarray) else v
+
+    m = out.measured
+    return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
+                        reason=out.reason[0], info=row(out.info), solver=solver_of(out, 0),
+                        unsolved=unsolved_of(out, 0),
+                        measured=None if m is None else (float(m[0][0]), float(m[1][0])))
+
+
+def one_target(batch: Callable[..., SolverOutput]) -> Callable[..., SolverOutput]:
+    """The one-target ``solve`` of a strategy's ``batch``: ``target`` (4, 4) and ``q0``
+    (dof,) as a batch of one, its :func:`first_row` returned."""
+    def solve(robot: Robot, target: Array, q0: Array | None = None,
+              **options: Any) -> SolverOutput:
+        return first_row(batch(robot, np.asarray(target, dtype=float)[None],
+                               None if q0 is None else np.asarray(q0, dtype=float)[None],
+                               **options))
+    return solve
 
 
 def hand_over(out: SolverOutput, rows: Any = True) -> SolverOutput:

@@ -4,7 +4,7 @@ table at mechanical zero), and two helpers the 1-D searches share; see
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -67,12 +67,9 @@ class Reduction:
     home: Array
     branches: Array
     approximate: bool = False
-
-    minv: Array = field(default_factory=lambda: np.eye(4))  # (4, 4) inverse of m
     labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "minv", np.linalg.inv(self.m))
         object.__setattr__(self, "labels", tuple(_label(b) for b in self.branches))
 
     @property

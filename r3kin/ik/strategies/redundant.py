@@ -50,12 +50,10 @@ above a quarter of the tolerances); targets no branch solves within the limits g
 :mod:`r3kin.ik.strategies.numeric`. See ``docs/ik-redundant.md``.
 
 Modules: :mod:`r3kin.ik.reduction` (detection), :mod:`r3kin.ik.families.held` (the closed
-form per held value), :mod:`r3kin.ik.strategies.redundant_check` (the compiled candidate check),
-:mod:`r3kin.ik.strategies.redundant_hold` (``"hold"``, one compiled loop over targets),
-:mod:`r3kin.ik.strategies.redundant_candidates` / :mod:`r3kin.ik.strategies.redundant_modes`
-(``"nearest"``,
-``"ratio"``), :mod:`r3kin.ik.strategies.redundant_all` (``ik_all``); this module registers the
-strategy.
+form per held value), :mod:`.redundant_check` (the compiled candidate check),
+:mod:`.redundant_hold` (``"hold"``, one compiled loop over targets),
+:mod:`.redundant_candidates` / :mod:`.redundant_modes` (``"nearest"``, ``"ratio"``),
+:mod:`.redundant_all` (``ik_all``); this module registers the strategy.
 """
 
 from __future__ import annotations
@@ -73,11 +71,10 @@ from ..dispatch import (
     DEFAULT_POSITION_TOL,
     SolverOutput,
     Strategy,
+    first_row,
     hand_over,
     left_to_fallback,
     register,
-    solver_of,
-    unsolved_of,
 )
 from ..names import Redundancy
 from ..options import Option
@@ -138,9 +135,8 @@ def _step(step: Any) -> float:
 
 def _hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
           want: int | None, step: float, opts: dict[str, Any]) -> Array:
-    """:func:`r3kin.ik.strategies.redundant_hold.hold` with the tolerances of ``opts``: (N, 8),
-    ``q``
-    and the branch (-1: none)."""
+    """:func:`.redundant_hold.hold` with the tolerances of ``opts``: (N, 8), ``q`` and the
+    branch (-1: none)."""
     return hold(robot, targets, q0, held, want, step,
                 float(opts.get("position_tol", DEFAULT_POSITION_TOL)),
                 float(opts.get("orientation_tol", DEFAULT_ORIENTATION_TOL)))
@@ -237,14 +233,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
             return SolverOutput(q=got[0, :7], iterations=0, reason="converged",
                                 info={"silhouette": red.labels[int(got[0, 7])],
                                       "held": name})
-    out = solve_batch(robot, target[None], None if q0 is None else
-                      np.asarray(q0, float)[None], **options)
-    sil = out.info.get("silhouette")  # absent when numeric solved the target
-    info = {"silhouette": "" if sil is None else sil[0]}
-    if "held" in out.info:
-        info["held"] = out.info["held"]
-    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info=info, solver=solver_of(out, 0), unsolved=unsolved_of(out, 0))
+    return first_row(solve_batch(robot, target[None], None if q0 is None else
+                                 np.asarray(q0, float)[None], **options))
 
 
 def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float,

@@ -1,11 +1,9 @@
 """``ik_all`` of :mod:`r3kin.ik.strategies.redundant`: the self-motion sampled at ``step``.
 
-Every held value of the grid over the held joint's range
-(:func:`r3kin.ik.strategies.redundant_candidates.grid`, plus ``q0``'s value for one target)
-times the
-8 branches of the six, each FK-checked (:func:`r3kin.ik.strategies.redundant_candidates.candidates`,
-within limits or not), branches that coincide kept once
-(:func:`r3kin.ik.reduction.distinct_slots`).
+Every held value of the grid over the held joint's range (:func:`.redundant_candidates.grid`,
+plus ``q0``'s value for one target) times the 8 branches of the six, each FK-checked
+(:func:`.redundant_candidates.candidates`, within limits or not), branches that coincide
+kept once (:func:`r3kin.ik.reduction.distinct_slots`).
 """
 
 from __future__ import annotations
@@ -24,7 +22,6 @@ if TYPE_CHECKING:
 
 #: Arrays of any dtype (float values, int indices, bool masks).
 Array = NDArray[Any]
-
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,

@@ -39,11 +39,9 @@ BLOCK = 64
 
 
 def newton(robot: Robot, q: Array, targets: Array) -> Array:
-    """Up to :data:`r3kin.ik.strategies.redundant_check.NEWTON_STEPS` Gauss-Newton steps on the
-    six free
-    joints of the rows of ``q`` (M, dof) whose error is within 1e-3 of their targets
-    (M, 4, 4); the held joint keeps its value
-    (:func:`r3kin.kernels.lm.polish_rows`)."""
+    """Up to :data:`.redundant_check.NEWTON_STEPS` Gauss-Newton steps on the six free joints
+    of the rows of ``q`` (M, dof) whose error is within 1e-3 of their targets (M, 4, 4);
+    the held joint keeps its value (:func:`r3kin.kernels.lm.polish_rows`)."""
     red = reduction(robot)
     assert red is not None
     f64 = np.ascontiguousarray
@@ -107,17 +105,6 @@ def grid(robot: Robot, step: float = STEP) -> Array:
     return np.linspace(lo, hi, count)
 
 
-
-def _pick(q: Array, usable: Array, cost: Array) -> tuple[Array, Array, Array]:
-    """Per target the usable candidate of least cost among (G, 8): q (N, dof), the flat
-    index over (G, 8) and whether one was found (N,)."""
-    n = q.shape[0]
-    c = np.where(usable, cost, np.inf).reshape(n, -1)
-    best = np.argmin(c, axis=1)
-    found = np.isfinite(c[np.arange(n), best])
-    return q.reshape(n, -1, q.shape[-1])[np.arange(n), best], best, found
-
-
 def only(usable: Array, want: int | None) -> Array:
     """``usable`` (..., 8) restricted to branch ``want`` (all branches for None)."""
     if want is None:
@@ -144,10 +131,15 @@ class Picked:
         return cls(np.zeros((n, dof)), np.zeros(n, dtype=np.intp), np.zeros(n, dtype=bool))
 
     def take(self, rows: Array, q: Array, usable: Array, cost: Array) -> None:
-        """Fill the targets ``rows`` that have a usable candidate (least ``cost``)."""
-        qs, ix, fs = _pick(q, usable, np.broadcast_to(cost, usable.shape))
+        """Fill the targets ``rows`` that have a usable candidate among ``q``
+        (N, G, 8, dof): the one of least ``cost`` (N, G, 8)."""
+        n = q.shape[0]
+        c = np.where(usable, cost, np.inf).reshape(n, -1)
+        best = np.argmin(c, axis=1)
+        fs = np.isfinite(c[np.arange(n), best])
+        qs = q.reshape(n, -1, q.shape[-1])[np.arange(n), best]
         sel = rows[fs]
-        self.q[sel], self.branch[sel], self.found[sel] = qs[fs], ix[fs] % 8, True
+        self.q[sel], self.branch[sel], self.found[sel] = qs[fs], best[fs] % 8, True
 
 
 def checked(robot: Robot, q: Array, ok: Array, targets: Array, ref: Array | None,

@@ -43,7 +43,7 @@ BISECTIONS = 60
 
 
 def nearest_mode(robot: Robot, red: Reduction, targets: Array, ref: Array, want: int | None,
-             step: float, opts: dict[str, Any]) -> Picked:
+                 step: float, opts: dict[str, Any]) -> Picked:
     """Redundancy ``"nearest"``: the grid value of least ``|q - ref|``, refined twice by
     a local grid of 9 values at an eighth of the spacing, on the same branch."""
     n, j = targets.shape[0], red.joint
@@ -69,7 +69,7 @@ def nearest_mode(robot: Robot, red: Reduction, targets: Array, ref: Array, want:
 
 
 def ratio_mode(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: float,
-           want: int | None, step: float, opts: dict[str, Any]) -> Picked:
+               want: int | None, step: float, opts: dict[str, Any]) -> Picked:
     """Redundancy ``"ratio"``: per branch the roots of ``f(v) = (v - h0) - ratio (o(v) -
     o0)`` over the held value ``v`` (``o(v)``: the joint at the other end on that branch,
     ``h0``, ``o0``: their values in ``ref``), by sign changes on a grid and bisection;

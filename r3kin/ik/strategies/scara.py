@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -43,7 +44,7 @@ from ...kernels._jit import njit
 from ...kernels.limits import wrap
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
-from ..dispatch import SolverOutput, Strategy, quick_q0, register
+from ..dispatch import SolverOutput, Strategy, one_target, quick_q0, register
 from ..names import Ball, ScaraElbow
 from ..options import Option
 from ..result import IKResult
@@ -80,17 +81,13 @@ class ScaraStructure:
     tail_rows: IntArray
 
 
-@per_chain
-def structure(robot: Robot) -> ScaraStructure | None:
-    """The SCARA structure of ``robot``'s chain, or None."""
-    return _detect(robot)
-
-
 def _vertical(u: Array) -> float:
     return float(np.sign(u[2])) if abs(abs(u[2]) - 1.0) < 1e-12 else 0.0
 
 
-def _detect(robot: Robot) -> ScaraStructure | None:
+@per_chain
+def structure(robot: Robot) -> ScaraStructure | None:
+    """The SCARA structure of ``robot``'s chain, or None."""
     ch = robot.chain
     if has_coupling(ch):  # closed forms read one free joint per moving row
         return None
@@ -429,25 +426,6 @@ def _applies(robot: Robot) -> bool:
     return structure(robot) is not None
 
 
-def _make(name: str, fixed: str | None) -> tuple[Any, Any, Any]:
-    def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        if fixed is not None:
-            opts["elbow"] = fixed
-        return run(robot, targets, q0, **opts)
-
-    def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        out = batch(robot, target[None], None if q0 is None else np.asarray(q0)[None], **opts)
-        return SolverOutput(q=out.q[0], iterations=0, reason=out.reason[0],
-                            info={"silhouette": out.info["silhouette"][0]})
-
-    label = strategy_name(name)
-
-    def quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
-              orientation_tol: float) -> IKResult | None:
-        return _quick(robot, target, q0, position_tol, orientation_tol, label, fixed)
-    return one, batch, quick
-
-
 #: The options of ``scara`` (``left`` / ``right`` fix the elbow and take only ``ball``).
 OPTIONS: dict[str, Option] = {
     "elbow": Option("str", None, "elbow side seen from above (default: nearest q0)",
@@ -463,8 +441,9 @@ for _name, _fixed, _prio, _desc in (
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),
     ("right", "right", None, "SCARA closed form, elbow right of the shoulder-wrist line"),
 ):
-    _one, _batch, _quick_one = _make(_name, _fixed)
-    register(Strategy(name=_name, solve=_one, applies=_applies, batch=_batch, priority=_prio,
-                      description=_desc, all_solutions=all_solutions, quick=_quick_one,
+    _batch = run if _fixed is None else partial(run, elbow=_fixed)
+    register(Strategy(name=_name, solve=one_target(_batch), applies=_applies, batch=_batch,
+                      priority=_prio, description=_desc, all_solutions=all_solutions,
+                      quick=partial(_quick, name=strategy_name(_name), fixed=_fixed),
                       options=OPTIONS if _fixed is None else {"ball": OPTIONS["ball"]}))
 

@@ -44,9 +44,8 @@ from ..dispatch import (
     Strategy,
     hand_over,
     left_to_fallback,
+    one_target,
     register,
-    solver_of,
-    unsolved_of,
 )
 from ..families.structure import GEOMETRY_TOL, home_axes, home_pose, structure
 from ..limits import wrap_into_limits
@@ -252,15 +251,8 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, *,
     return hand_over(out, miss) if silhouette is None else out
 
 
-def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: Any
-              ) -> SolverOutput:
-    """One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``."""
-    out = solve_batch(robot, np.asarray(target, float)[None],
-                      None if q0 is None else np.asarray(q0, float)[None], **options)
-    sil = out.info.get("silhouette")  # absent when numeric solved the target
-    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info={"silhouette": "" if sil is None else sil[0]},
-                        solver=solver_of(out, 0), unsolved=unsolved_of(out, 0))
+#: One target ``(4, 4)``: :func:`solve_batch` with ``N = 1``.
+solve_one = one_target(solve_batch)
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,

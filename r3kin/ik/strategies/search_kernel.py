@@ -1,7 +1,6 @@
-"""The compiled root search of :mod:`r3kin.ik.strategies.search`: joints 2-4 per joint-1 angle,
-``f``,
-brackets and roots, one loop over targets x position branches (subproblems of
-:mod:`r3kin.geometry`).
+"""The compiled root search of :mod:`r3kin.ik.strategies.search`: joints 2-4 per joint-1
+angle, ``f``, brackets and roots, one loop over targets x position branches (subproblems
+of :mod:`r3kin.geometry`).
 
 For one target (rotation ``g`` of the six NVO rotations, point ``p*`` where the meet ``P``
 of axes 5 and 6 must go) and a joint-1 angle ``t``, :func:`branch_at` places ``P`` by two

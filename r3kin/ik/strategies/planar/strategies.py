@@ -10,16 +10,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ....chain import Array
-from ...dispatch import SolverOutput, Strategy, register
+from ...dispatch import SolverOutput, Strategy, one_target, register
 from ...names import ArmElbow, Base, Wrist
 from ...options import Option
-from ...result import IKResult
 from . import snap_kernel as K
 from .branches import (
     REFUSED,
@@ -213,29 +213,6 @@ def _applies_shape(n_catch: tuple[int, ...]) -> Any:
     return applies
 
 
-def _single(out: SolverOutput) -> SolverOutput:
-    """Row 0 of a one-target batch output."""
-    info = {"silhouette": out.info["silhouette"][0]}
-    if "points" in out.info:
-        info["points"] = {k: v[0] for k, v in out.info["points"].items()}
-    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
-                        info=info)
-
-
-def _make(strategy: str) -> tuple[Any, Any, Any]:
-    def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        return run(robot, targets, q0, strategy, **opts)
-
-    def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        return _single(run(robot, target[None], None if q0 is None else np.asarray(q0)[None],
-                           strategy, **opts))
-
-    def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float,
-                  orientation_tol: float) -> IKResult | None:
-        return quick(robot, target, q0, position_tol, orientation_tol, strategy)
-    return one, batch, quick_one
-
-
 def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array | None = None,
                   **opts: Any) -> list[SolverOutput]:
     """Every branch combination: base front/back x wrist +/- x silhouette (convex, concave,
@@ -309,16 +286,16 @@ _OPTIONS_OF.update({
 })
 
 for _name, _desc in _DESCRIPTIONS.items():
-    _one, _batch, _quick_one = _make(_name)
+    _batch = partial(run, strategy=_name)
     register(Strategy(
         name=_name,
-        solve=_one,
+        solve=one_target(_batch),
         applies=_APPLIES[_name],
         batch=_batch,
         description=_desc,
         all_solutions=all_solutions if _name == "convex" else None,
         options=_OPTIONS_OF[_name],
-        quick=_quick_one,
+        quick=partial(quick, strategy=_name),
     ))
 
 
@@ -358,14 +335,9 @@ def _auto_batch(robot: Robot, targets: Array, q0: Array | None, *, mode: str = "
                         info={"silhouette": labels})
 
 
-def _auto_one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-    return _single(_auto_batch(robot, target[None],
-                               None if q0 is None else np.asarray(q0)[None], **opts))
-
-
 register(Strategy(
     name="parallel-plane",
-    solve=_auto_one,
+    solve=one_target(_auto_batch),
     applies=_applies_shape((2, 3)),
     batch=_auto_batch,
     priority=20,
@@ -374,5 +346,5 @@ register(Strategy(
                 "when given)",
     all_solutions=all_solutions,
     options=_SHAPE_OPTIONS,
-    quick=lambda robot, target, q0, ptol, rtol: quick(robot, target, q0, ptol, rtol, None),
+    quick=partial(quick, strategy=None),
 ))

@@ -1,8 +1,7 @@
 """Which chains the parallel-plane snap applies to, read from the NVO table.
 
 The structure (see :mod:`r3kin.ik.strategies.planar`): a base yaw along +-z (telescope rows
-before it
-held), m >= 3 swivel joints parallel to one horizontal axis ``p``, then a two-axis wrist.
+before it held), m >= 3 swivel joints parallel to one horizontal axis ``p``, then a two-axis wrist.
 :func:`kernel_args` packs it as the arrays the compiled snap takes.
 """
 
@@ -62,19 +61,15 @@ class PlanarStructure:
     held: IntArray
 
 
-@per_chain
-def structure(robot: Robot) -> PlanarStructure | None:
-    """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
-    return _detect(robot)
-
-
 def _parallel(a: Array, b: Array) -> float:
     """+1 / -1 when unit vectors ``a`` and ``b`` are (anti)parallel, else 0."""
     d = float(a @ b)
     return float(np.sign(d)) if abs(abs(d) - 1.0) < 1e-12 else 0.0
 
 
-def _detect(robot: Robot) -> PlanarStructure | None:
+@per_chain
+def structure(robot: Robot) -> PlanarStructure | None:
+    """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
     ch = robot.chain
     if has_coupling(ch):  # closed forms read one free joint per moving row
         return None
