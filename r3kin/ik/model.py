@@ -17,6 +17,9 @@ if TYPE_CHECKING:
 
     from ..chain import Chain
 
+#: Arrays of any dtype (float values, int indices, bool masks), for the IK layer's hints.
+Array = NDArray[Any]
+
 
 class RobotModel(Protocol):
     """A serial chain as the IK strategies use it (source joint values ``q`` in SI)."""

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..chain import per_chain
 from ..coupling import has_coupling
@@ -19,10 +18,9 @@ from . import families
 from .families.structure import DUPLICATE_TOL, home_axes, home_pose
 
 if TYPE_CHECKING:
+    from .model import Array
     from .model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
 GEOMETRY_TOL = families.GEOMETRY_TOL

@@ -11,18 +11,17 @@ of targets, for the strategies that seed from the library themselves).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .. import kernels, kinematics
 from ..kernels.seeds import FEAT, HEADER
 
 if TYPE_CHECKING:
+    from .model import Array
     from .model import RobotModel as Robot
 
-Array = NDArray[Any]
 
 # Library configurations are drawn this fraction of each joint's range inside the limits: a
 # start away from the limits reaches a solution near them more often than the reverse

@@ -1,57 +1,29 @@
-"""Closed-form IK of 7-axis arms: one joint held, the other six in closed form.
+"""Closed-form IK of 7-axis arms: one joint held, the other six in closed form
+(``docs/ik-redundant.md`` has the derivations, formulas and figures).
 
-The 3-D catch of a redundant arm has one free parameter (the self-motion). Where the
-geometry allows it — read from the NVO table at mechanical zero, never from a robot's name —
-r3kin reduces the catch to a closed-form 6R family of :mod:`r3kin.ik.families` and a 1-D
-search over that parameter:
+The self-motion's one free parameter becomes a held joint value; where the table allows it
+(read at mechanical zero, never from a robot's name) the other six form a closed-form 6R
+family of :mod:`r3kin.ik.families`, solved per held value:
 
-* **end-joint hold**: with the last joint (or the first) held at a value, the other six,
-  read from the base or backwards from the tool, form a 6R family (three parallel axes, or
-  a spherical wrist with a solvable shoulder). Panda- and xArm7-type arms (shoulder axes
-  1-3 through one point, axes 5 and 6 meeting) qualify with joint 7 held and the six read
-  backwards: their shoulder is then the "spherical wrist" of the reversed chain.
-* **middle-joint hold** (iiwa-type): axes 1 and 2 meet and axes 5, 6, 7 meet; with joint 3
-  held at ``t`` the six others are a spherical-shoulder arm whose axes 4-7 are turned by
-  ``E3(t)`` (the rotation about joint 3's home axis line): ``E3(t) E4(q4) = E4'(q4) E3(t)``,
-  so ``T* = E1 E2 E4' ... E7' (E3(t) M)``. The elbow (joint 4) by SP3, the shoulder by SP2,
-  the wrist by Davenport angles; an arm per held value (:mod:`r3kin.ik.families.held`).
+* **end-joint hold**: the last (or first) joint held, the six read from the base or
+  backwards from the tool (Panda / xArm7: joint 7 held, their shoulder is then the
+  spherical wrist of the reversed chain);
+* **middle-joint hold** (iiwa-type: axes 1, 2 meet and axes 5, 6, 7 meet): joint 3 held,
+  the six a spherical-shoulder arm turned by it (:mod:`r3kin.ik.families.held`).
 
-With an end joint held at NVO angle ``t`` (``E(t)``: the rotation about its home axis line,
-``M``: the home tool pose) the six-axis target ``X`` is, for ``T* = E1 ... E7 M``::
+Redundancy (option ``redundancy``): ``"hold"`` (default) keeps the held joint at ``q0``'s
+value (without ``q0``: the nearest seed-library pose's, then the next three's), then tries
+values ``step`` (rad) apart ever farther from it, or exactly ``fixed={held joint: value}``;
+``"nearest"`` takes the self-motion value nearest ``q0`` (grid at ``step``, refined to
+``step / 64``); ``"ratio"`` the paper's catch with a ratio of angular velocities,
+``t_h - t_h0 = ratio * (t_o - t_o0)`` (``o``: the joint at the other end; joint 1 for a
+middle hold), the root nearest ``q0`` within limits. ``ik_all`` samples the self-motion at
+``step`` (up to 8 solutions per held value, ``info["held"]`` = (joint, value)). Every answer
+is FK-checked (Newton on the six free joints first where its error is above a quarter of
+the tolerances); targets no branch solves within the limits go to ``numeric``.
 
-    last held, forwards:   X = T* M^-1 E7(-t)        (X = E1 ... E6)
-    last held, backwards:  X = E7(t) M T*^-1         (X = E6(-t6) ... E1(-t1))
-    first held, forwards:  X = E1(-t) T*             (X = E2 ... E7 M)
-    first held, backwards: X = M T*^-1 E1(t)         (X = E7(-t7) ... E2(-t2))
-
-Redundancy (option ``redundancy``):
-
-* ``"hold"`` (default): the held joint keeps its value in ``q0`` (without ``q0``: its value
-  in the seed-library configuration whose pose is nearest the target, which also picks
-  the branch), then the next three nearest seeds'. When no branch at that value is within
-  the limits and FK-exact, values ``step`` (rad, default 5 deg) apart ever farther from it
-  are tried over the joint's range (one turn about it where the limits span more), the
-  nearest usable one wins. ``fixed={held joint: value}`` holds it at exactly that value
-  (no search).
-* ``"nearest"``: the self-motion value minimising ``|q - q0|`` (grid at ``step``, then two
-  local grids refine it to ``step / 64``).
-* ``"ratio"``: the paper's catch with a ratio of angular velocities: the held joint and the
-  ``other`` joint (the one at the other end of the chain; joint 1 for a middle hold) move
-  away from ``q0`` at the ratio ``ratio`` (held : other),
-  ``t_h - t_h0 = ratio * (t_o - t_o0)``; solved per branch by brackets on a grid (within
-  two steps of ``t_h0`` first, then the whole range) and Illinois false position, the
-  root nearest ``q0`` within limits is taken.
-
-``ik_all`` samples the self-motion at ``step``: every held value of the grid (and the
-value in ``q0`` when given), up to 8 solutions each, labelled by the silhouette of the six
-(shoulder / elbow / wrist, in the arm's own order) and ``info["held"]`` (joint, value).
-Every answer is FK-checked (Newton steps on the six free joints first where its error is
-above a quarter of the tolerances); targets no branch solves within the limits go to
-:mod:`r3kin.ik.strategies.numeric`. See ``docs/ik-redundant.md``.
-
-Modules: :mod:`r3kin.ik.reduction` (detection), :mod:`r3kin.ik.families.held` (the closed
-form per held value), :mod:`.redundant_check` (the compiled candidate check),
-:mod:`.redundant_hold` (``"hold"``, one compiled loop over targets),
+Modules: :mod:`r3kin.ik.reduction` (detection), :mod:`.redundant_check` (the compiled
+candidate check), :mod:`.redundant_hold` (``"hold"``, one compiled loop over targets),
 :mod:`.redundant_candidates` / :mod:`.redundant_modes` (``"nearest"``, ``"ratio"``),
 :mod:`.redundant_all` (``ik_all``); this module registers the strategy.
 """
@@ -62,7 +34,6 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ...chain import per_chain
 from .. import seed_library
@@ -93,10 +64,9 @@ from .redundant_hold import quick as hold_quick
 from .redundant_modes import nearest_mode, ratio_mode
 
 if TYPE_CHECKING:
+    from ..model import Array
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 REDUNDANCY = ("hold", "nearest", "ratio")
 

@@ -11,17 +11,14 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..dispatch import SolverOutput
 from ..reduction import distinct_slots, reduction
 from .redundant_candidates import BLOCK, STEP, candidates, grid
 
 if TYPE_CHECKING:
+    from ..model import Array
     from ..model import RobotModel as Robot
-
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 
 def all_solutions(robot: Robot, target: Array, q0: Array | None = None, *,

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ... import kernels
 from ...chain import per_chain
@@ -27,10 +26,9 @@ from .redundant_check import NEWTON_STEPS, verify_batch
 from .redundant_hold import closed_form
 
 if TYPE_CHECKING:
+    from ..model import Array
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 #: Default resolution (rad) of the self-motion grid.
 STEP = math.radians(5.0)

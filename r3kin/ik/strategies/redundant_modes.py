@@ -15,7 +15,6 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..reduction import Reduction
 from .redundant_candidates import (
@@ -33,10 +32,9 @@ from .redundant_candidates import (
 from .redundant_hold import closed_form
 
 if TYPE_CHECKING:
+    from ..model import Array
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60

@@ -1,4 +1,5 @@
-"""SCARA inverse kinematics: closed-form top-view trigonometry (paper, "Special Case SCARA").
+"""SCARA inverse kinematics: closed-form top-view trigonometry (paper, "Special Case SCARA";
+docs/ik-strategies.md, "SCARA").
 
 Applies to chains of the form (read from the NVO table)::
 
@@ -6,23 +7,13 @@ Applies to chains of the form (read from the NVO table)::
     chain order) and one telescope (the stroke), any fixed rows (the horizontal arms)
     then optionally a ball joint: two rotary rows with non-vertical axes, fixed rows after
 
-— the Fig. 3 SCARA (A/B shoulder, C/D elbow, E/F roll + stroke, F/G + G/H ball joint,
-H/I ... L/M end effector) and the plain 4-axis SCARA. All rotations of the vertical block
-are about z, so the arm is a 2-D problem in top view; no snapping is needed.
-
-Modes (``mode=`` of :meth:`Robot.ik`):
-
-``pose`` (default) — with a ball joint, the full 6-D pose: ``R = Rz(yaw) R3(b1, t1)
-    R3(b2, t2)`` is split into the yaw and the two ball angles (two ball branches; the
-    limits usually leave one). Without a ball joint only vertical-axis tool rotations are
-    reachable.
-``position+yaw`` — the classic 4-axis task: position and the heading of the TCP x axis in
-    top view; the ball joint is held at ``q0`` (default 0).
-``position`` — position only; roll and ball held at ``q0``.
-
-Elbow: ``elbow="left"`` / ``"right"`` (the elbow point left / right of the line from the
-shoulder axis to the wrist axis, seen from above), or nearest to ``q0`` (``"right"``
-without ``q0``). Strategies ``scara`` (auto), ``left`` and ``right``.
+— the Fig. 3 SCARA and the plain 4-axis SCARA: a 2-D problem in top view, no snapping.
+Modes: ``pose`` (with a ball joint the full pose, ``R = Rz(yaw) R3(b1, t1) R3(b2, t2)``
+split into yaw and two ball branches; without one only vertical-axis tool rotations),
+``position+yaw`` (position and the TCP x axis' heading; ball held at ``q0``), ``position``
+(roll and ball held at ``q0``). Elbow ``"left"`` / ``"right"`` of the line shoulder -> roll
+axis seen from above, or nearest ``q0`` (``"right"`` without it). Strategies ``scara``
+(auto), ``left`` and ``right``.
 """
 
 from __future__ import annotations

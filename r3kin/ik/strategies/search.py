@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ... import kernels
 from ...chain import per_chain
@@ -54,10 +53,9 @@ from ..reduction import distinct_slots, inverse_poses
 from . import search_kernel
 
 if TYPE_CHECKING:
+    from ..model import Array
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 STEP = math.radians(2.0)
 ROOTS = search_kernel.ROOTS
