@@ -1,22 +1,15 @@
-"""Continuous path control: a straight-line helper and :func:`follow` (pure numpy, no I/O).
+"""Continuous path control: a straight-line helper and :func:`follow` (pure numpy, no I/O;
+docs/ik-strategies.md, "Paths").
 
-``follow`` solves the poses in order, each from the previous solution: held joints (the Fig.
-2 wrist pitch, the parallel strategy's ``G/H`` direction, gantry strokes) stay where they
-were, and every branch the strategy leaves open (front/back, wrist, elbow of a two-arm catch)
-is the one nearest the *linear prediction* ``2 q[k-1] - q[k-2]``. Semi-automatic snaps every
-step from the hand pose ``q0`` itself, so its silhouette holds for the whole path (a step
-that would change it is refused). With one strategy the
-silhouette therefore stays and the joints move continuously: for a Cartesian step ``dx`` the
-joint step is first order in ``dx`` (``|dq| <= L |dx|`` with ``L`` the largest norm of the
-strategy's inverse along the path, reported as :attr:`Motion.lipschitz`; halving the steps
-halves the largest joint step — see tests/test_ik_path.py).
-
-Telescope strategy (paper Fig. 5c-f, 6d): the telescope axis (``G/H``'s direction) is fixed
-once for the whole path, along the motion of the target arm's point ``H'`` from the first to
-the last pose. Where ``C/D`` and ``E/F`` pass through the stretched singularity (the arm
-``E/F`` collinear with ``C/D``, Fig. 6d), the prediction picks the branch that passes
-*through* it — the elbow changes side smoothly instead of bouncing back — as the paper
-describes ("the axes D/E and F/G (arm E/F) pass through the singularity point").
+``follow`` solves the poses in order, each from the previous solution: held joints stay,
+and every branch the strategy leaves open is the one nearest the *linear prediction*
+``2 q[k-1] - q[k-2]`` (semi-automatic snaps every step from the hand pose ``q0``, so its
+silhouette holds). With one strategy the silhouette stays and the joints move
+continuously: ``|dq| <= L |dx|`` with ``L`` the largest norm of the strategy's inverse
+along the path (:attr:`Motion.lipschitz`; halving the steps halves the largest joint step).
+Telescope (paper Fig. 5c-f, 6d) fixes ``G/H``'s direction once, along the motion of ``H'``
+from the first to the last pose; through the stretched singularity (``E/F`` collinear with
+``C/D``) the prediction picks the branch that passes *through* it, as the paper describes.
 """
 
 from __future__ import annotations

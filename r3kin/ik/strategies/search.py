@@ -1,26 +1,17 @@
-"""Every IK solution of 6-axis arms without a closed form, by a 1-D search over joint 1.
+"""Every IK solution of 6-axis arms without a closed form, by a 1-D search over joint 1
+(docs/ik-search.md has the method step by step and what it guarantees).
 
 For a 6R chain whose axes 5 and 6 meet in a point ``P`` (or, read backwards from the tool,
 whose axes 1 and 2 meet) but which has neither three parallel axes nor a spherical wrist,
-the target fixes where ``P`` must be: ``p* = T* M^-1 P``. With joint 1 at a trial angle
-``t``, joints 2-4 place ``P`` there in closed form when two of their axes are parallel or
-meet (``"parallel-23"``, ``"intersect-12"``, ``"intersect-23"``, 1-based among joints
-2-4: two roots each of two subproblems, 4 *position branches*). Joints 5 and 6 then have
-to turn the remaining rotation ``G(t)``; they can only when the tool axis keeps its angle to
-axis 5::
-
-    f(t) = h5 . G(t) h6 - h5 . h6 = 0
-
-so the solutions are the roots of ``f`` on each branch over one turn of joint 1: bracketed
-on a grid of ``step`` (default 2 deg), near branch ends, narrow windows and near-double
-roots, and refined by false position (one compiled kernel over targets x branches,
-:mod:`r3kin.ik.strategies.search_kernel`), then joints 5 and 6 by two rotation subproblems and a
-Newton step (FK-checked, like every r3kin answer). Up to 16 solutions (4 branches x roots),
-labelled ``"shoulder=± elbow=± root=k"``.
-
-Not a proof of completeness: two roots closer than the refinements resolve (a
-near-tangency) can merge; the tests compare with the generating configuration and with
-multi-start ``numeric``. See ``docs/ik-search.md``.
+the target fixes ``p* = T* M^-1 P``. With joint 1 at a trial angle ``t``, joints 2-4 place
+``P`` there in closed form (``"parallel-23"``, ``"intersect-12"``, ``"intersect-23"``: two
+subproblems with two roots each, 4 *position branches*); joints 5 and 6 then reach the
+remaining rotation ``G(t)`` only where ``f(t) = h5 . G(t) h6 - h5 . h6 = 0``. The roots of
+``f`` per branch over one turn of joint 1 (grid of ``step``, default 2 deg, plus branch
+ends, narrow windows and near-double roots; one compiled kernel,
+:mod:`.search_kernel`), then joints 5 and 6 by two rotation subproblems and a Newton step,
+FK-checked. Up to 16 solutions, labelled ``"shoulder=± elbow=± root=k"``. Not a proof of
+completeness: two roots closer than the refinements resolve can merge.
 """
 
 from __future__ import annotations

@@ -27,8 +27,8 @@ IntArray = NDArray[np.intp]
 class PlanarStructure:
     """A parallel-plane chain, as the snap process sees it (SI; planar coords are (x, z)).
 
-    pre_joints : joints of rows before the yaw row (telescopes; held at ``q0``).
-    yaw_row, yaw_joint, yaw_sign : the base yaw row, its joint, +1 for +z, -1 for -z.
+    pre_joints, pre_rows : the joints (telescopes; held at ``q0``) and rows before the yaw.
+    yaw_joint, yaw_sign : the base yaw's joint, +1 for +z, -1 for -z.
     p, ex, ez : swivel axis (home), outward direction ``p x z`` and up ``z``.
     par_joints, par_sign : the m parallel joints and the sign of their axis along ``p``.
     links : (m, 2) in-plane home vector of the arm after each parallel joint.
@@ -41,7 +41,6 @@ class PlanarStructure:
 
     pre_joints: IntArray
     pre_rows: IntArray
-    yaw_row: int
     yaw_joint: int
     yaw_sign: float
     p: Array
@@ -125,7 +124,6 @@ def structure(robot: Robot) -> PlanarStructure | None:
     return PlanarStructure(
         pre_joints=pre_joints,
         pre_rows=pre_rows.astype(np.intp),
-        yaw_row=yaw,
         yaw_joint=int(ch.rot_joint[yaw]),
         yaw_sign=yaw_sign,
         p=p.copy(),
