@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -19,7 +18,7 @@ from numpy.typing import ArrayLike
 
 from . import options as _options
 from .names import StrategyName
-from .options import Option
+from .options import Option, check_q0, common_options, word
 from .result import Array, IKResult, IKSolutionSet
 from .strategies import REGISTRY
 from .verdict import (
@@ -240,49 +239,16 @@ def _load_strategies() -> None:
     global _loaded
     if _loaded:
         return
-    if not all(f"r3kin.ik.strategies.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
-        for mod in _STRATEGY_MODULES:
-            try:
-                importlib.import_module(f"r3kin.ik.strategies.{mod}")
-            except ModuleNotFoundError as exc:
-                if exc.name != f"r3kin.ik.strategies.{mod}":
-                    raise
+    for mod in _STRATEGY_MODULES:
+        try:
+            importlib.import_module(f"r3kin.ik.strategies.{mod}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"r3kin.ik.strategies.{mod}":
+                raise
     _loaded = True  # every module imported (and registered): no look-up per request
 
 
 _loaded = False
-
-
-def word(value: Any, what: str) -> str:
-    """``strategy=`` / ``mode=`` as a plain string (an enum member or a str)."""
-    if not isinstance(value, str):
-        raise TypeError(f"Expected `{what}` to be a string, got {type(value).__name__} "
-                        f"{value!r}")
-    return str.__str__(value)
-
-
-def check_q0(robot: Robot, q0: ArrayLike | None, n: int | None) -> Array | None:
-    """``q0`` as ``(dof,)`` or, for ``n`` targets, ``(n, dof)``; finite."""
-    if q0 is None:
-        return None
-    arr = np.asarray(q0)
-    if arr.dtype.kind == "c":
-        raise ValueError("Expected a real `q0`, got complex values")
-    arr = np.asarray(arr, dtype=float)
-    want = (robot.dof,) if n is None else (n, robot.dof)
-    if arr.shape not in (want, (robot.dof,)):
-        raise ValueError(f"Expected `q0` to have shape {want} or ({robot.dof},), got "
-                         f"{arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError("Expected a finite `q0`")
-    return arr
-
-
-def common_options(mode: Any, position_tol: Any, orientation_tol: Any) -> dict[str, Any]:
-    """The keywords every strategy receives, checked: mode and the two tolerances."""
-    return dict(mode=word(mode, "mode"),
-                position_tol=_options.check_tolerance("position_tol", position_tol),
-                orientation_tol=_options.check_tolerance("orientation_tol", orientation_tol))
 
 
 def prepare(robot: Robot, target: ArrayLike, q0: ArrayLike | None, strategy: Any, mode: Any,

@@ -5,7 +5,8 @@ A strategy declares its keyword options as ``{name: Option(kind, default, doc)}`
 of the request declares (``TypeError`` naming the valid ones, with a "did you mean") and a
 value of the wrong kind (``TypeError``); the solvers then receive only their own declared
 options. The common keywords of :meth:`Robot.ik` (``q0``, ``strategy``, ``mode``,
-``position_tol``, ``orientation_tol``) are not options.
+``position_tol``, ``orientation_tol``) are not options; their checks are here too
+(:func:`word`, :func:`check_tolerance`, :func:`check_q0`, :func:`common_options`).
 """
 
 from __future__ import annotations
@@ -15,9 +16,14 @@ import math
 import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    from .model import RobotModel as Robot
+    from .result import Array
 
 #: Option kinds: a Python type, or one of these names.
 KINDS = ("int", "float", "bool", "str", "mapping", "joint_values", "array", "joint", "any")
@@ -129,6 +135,38 @@ def check_tolerance(name: str, value: Any) -> float:
     if math.isnan(v) or v < 0.0:
         raise ValueError(f"Expected `{name}` to be >= 0 (m or rad), got {v!r}")
     return v
+
+
+def word(value: Any, what: str) -> str:
+    """``strategy=`` / ``mode=`` as a plain string (an enum member or a str)."""
+    if not isinstance(value, str):
+        raise TypeError(f"Expected `{what}` to be a string, got {type(value).__name__} "
+                        f"{value!r}")
+    return str.__str__(value)
+
+
+def check_q0(robot: Robot, q0: ArrayLike | None, n: int | None) -> Array | None:
+    """``q0`` as ``(dof,)`` or, for ``n`` targets, ``(n, dof)``; finite."""
+    if q0 is None:
+        return None
+    arr = np.asarray(q0)
+    if arr.dtype.kind == "c":
+        raise ValueError("Expected a real `q0`, got complex values")
+    arr = np.asarray(arr, dtype=float)
+    want = (robot.dof,) if n is None else (n, robot.dof)
+    if arr.shape not in (want, (robot.dof,)):
+        raise ValueError(f"Expected `q0` to have shape {want} or ({robot.dof},), got "
+                         f"{arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("Expected a finite `q0`")
+    return arr
+
+
+def common_options(mode: Any, position_tol: Any, orientation_tol: Any) -> dict[str, Any]:
+    """The keywords every strategy receives, checked: mode and the two tolerances."""
+    return dict(mode=word(mode, "mode"),
+                position_tol=check_tolerance("position_tol", position_tol),
+                orientation_tol=check_tolerance("orientation_tol", orientation_tol))
 
 
 def describe(opts: Mapping[str, Option]) -> list[str]:

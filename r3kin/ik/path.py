@@ -28,13 +28,13 @@ from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
     chain_of,
-    check_q0,
     check_target,
     quick_request,
     quick_strategy,
     solve,
 )
 from .names import StrategyName
+from .options import check_q0
 from .result import IKResult
 
 if TYPE_CHECKING:
