@@ -177,24 +177,34 @@ def _changes(case, h, o, c, p, g, ps, b, ts, fs, oks, m, near, br, n):
 
 
 @njit(cache=True)
-def _branch_end(case, h, o, c, p, g, ps, b, inner, outer):
-    """Where the branch ends between ``inner`` (exact) and ``outer`` (not), to ~1e-12 rad:
-    the zero of its slack (linear in the angle there; Illinois false position, ~6 steps)
-    on the side where the slack is not negative (the subproblem's root is then tangent,
-    its two roots one)."""
-    a, bb = inner, outer
-    fa = _eval(case, h, o, c, p, g, ps, a, b)[2]
-    fb = _eval(case, h, o, c, p, g, ps, bb, b)[2]
-    for _ in range(BISECT):
-        if abs(bb - a) <= 1e-12 or fb == 0.0:
+def _false_position(case, h, o, c, p, g, ps, b, a, bb, fa, fb, slack, tol, steps):
+    """Illinois false position on ``[a, bb]`` (``fa``, ``fb`` of opposite signs) for the
+    zero of ``f`` or, with ``slack``, of branch ``b``'s slack, until the bracket is within
+    ``tol`` (rad) or a value is exactly 0: the last bracket ``(a, bb)`` and ``f(bb)``."""
+    for _ in range(steps):
+        if not abs(bb - a) > tol or fb == 0.0:
             break
         mid = bb - fb * (bb - a) / (fb - fa) if fb != fa else 0.5 * (a + bb)
-        fm = _eval(case, h, o, c, p, g, ps, mid, b)[2]
+        fv, _, sl = _eval(case, h, o, c, p, g, ps, mid, b)
+        fm = sl if slack else fv
         if _sgn(fm) == _sgn(fb):
             fa *= 0.5
         else:
             a, fa = bb, fb
         bb, fb = mid, fm
+    return a, bb, fb
+
+
+@njit(cache=True)
+def _branch_end(case, h, o, c, p, g, ps, b, inner, outer):
+    """Where the branch ends between ``inner`` (exact) and ``outer`` (not), to ~1e-12 rad:
+    the zero of its slack (linear in the angle there; ~6 false-position steps) on the side
+    where the slack is not negative (the subproblem's root is then tangent, its two roots
+    one)."""
+    fa = _eval(case, h, o, c, p, g, ps, inner, b)[2]
+    fb = _eval(case, h, o, c, p, g, ps, outer, b)[2]
+    a, bb, fb = _false_position(case, h, o, c, p, g, ps, b, inner, outer, fa, fb, True,
+                                1e-12, BISECT)
     return bb if fb >= 0.0 else a
 
 
@@ -224,19 +234,9 @@ def _brackets(case, h, o, c, p, g, ps, b, ts, fs, oks, m, near, br, n, te, fe, o
 def _refine(case, h, o, c, p, g, ps, b, a, bb, fa, fb):
     """The root of ``[a, bb]`` (``f(a)``, ``f(bb)`` of opposite signs): Illinois false
     position."""
-    for _ in range(REFINE):
-        if not abs(bb - a) > 1e-15:
-            break
-        mid = bb - fb * (bb - a) / (fb - fa) if fb != fa else 0.5 * (a + bb)
-        fm = _eval(case, h, o, c, p, g, ps, mid, b)[0]
-        if _sgn(fm) == _sgn(fb):
-            fa = 0.5 * fa
-        else:
-            a, fa = bb, fb
-        bb, fb = mid, fm
-        if fm == 0.0:
-            a = mid
-    return 0.5 * (a + bb)
+    a, bb, fb = _false_position(case, h, o, c, p, g, ps, b, a, bb, fa, fb, False, 1e-15,
+                                REFINE)
+    return bb if fb == 0.0 else 0.5 * (a + bb)
 
 
 @njit(cache=True)
