@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from ....geometry.turn_split import SINGULAR as WRIST_SINGULAR
 from .branches import AUTO_ORDER, SHAPES
-from .labels import arm_points, link_angles, signature, silhouette
+from .labels import arm_points, link_angles, signature
 from .quick import follow_steps, quick_axis
 from .semi_kernel import SEMI_REFINE, SEMI_SAMPLES
 from .strategies import (
@@ -53,5 +53,5 @@ from .structure import PlanarStructure, structure
 __all__ = ["AUTO_ORDER", "POLISH_TOL", "SEMI_REFINE", "SEMI_SAMPLES", "SHAPES", "SNAP_QUICK",
            "WRIST_SINGULAR", "PlanarStructure", "Snap", "all_solutions", "arm_points",
            "follow_steps",
-           "link_angles", "polish", "quick_axis", "run", "signature", "silhouette", "snap",
+           "link_angles", "polish", "quick_axis", "run", "signature", "snap",
            "structure", "telescope_axis", "to_source"]

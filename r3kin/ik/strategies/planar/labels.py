@@ -1,4 +1,5 @@
-"""Silhouette labels and branch signatures of parallel-plane configurations (numpy).
+"""Silhouette labels and branch signatures of parallel-plane configurations (numpy; the
+labels are measured in the compiled snap, :func:`.snap_kernel.label_bits`).
 
 A silhouette names the branch a snap took: ``front|back`` (the yaw), the catching arms'
 shape (``convex`` / ``concave`` / ``zigzag-a`` / ``zigzag-b``, or ``elbow-up`` /
@@ -59,26 +60,6 @@ def signature(st: PlanarStructure, theta: Array) -> Array:
 
 _SHAPE = {(True, True): "convex", (False, False): "concave", (True, False): "zigzag-a",
           (False, True): "zigzag-b"}
-
-
-def silhouette(st: PlanarStructure, pts: Array, base: Array, wrist: Array) -> list[str]:
-    """Labels ``front|back / convex|concave|zigzag-a|zigzag-b / wrist+|wrist-`` per row of
-    ``pts`` (N, 4, 2: C, D, G, H'); the shape is measured from the solution's points: the
-    sides of D and G w.r.t. the line C -> H' (elbow-up / elbow-down with two catching
-    arms). ``base``, ``wrist`` (N,) +-1."""
-    c = pts[:, 0]
-    d = pts[:, 3] - c
-    n = np.linalg.norm(d, axis=1)
-    d = np.where((n > 1e-15)[:, None], d / np.where(n > 1e-15, n, 1.0)[:, None], [1.0, 0.0])
-    nrm = np.stack([-d[:, 1], d[:, 0]], axis=1) * base[:, None]  # back mirrors the plane
-    sd = (np.sum((pts[:, 1] - c) * nrm, axis=1) >= 0).tolist()
-    sg = (np.sum((pts[:, 2] - c) * nrm, axis=1) >= 0).tolist()
-    out = []
-    for i, (b, w) in enumerate(zip(base.tolist(), wrist.tolist())):
-        shape = ("elbow-up" if sd[i] else "elbow-down") if st.n_catch == 2 else \
-            _SHAPE[sd[i], sg[i]]
-        out.append(f"{'front' if b > 0 else 'back'}/{shape}/{'wrist+' if w > 0 else 'wrist-'}")
-    return out
 
 
 def label_table(n_catch: int) -> list[str]:

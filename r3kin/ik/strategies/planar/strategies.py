@@ -34,7 +34,7 @@ from .branches import (
     theta_ref,
     wrist_zero,
 )
-from .labels import _ang, silhouette
+from .labels import _ang
 from .quick import quick
 from .semi_kernel import silhouette_changed
 from .structure import PlanarStructure, kernel_args, structure
@@ -225,6 +225,7 @@ def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array 
     combos = np.array([(b, w) for b in (1.0, -1.0) for w in (1.0, -1.0)])
     tt = np.repeat(targets, 4, axis=0)
     rr = np.repeat(ref, 4, axis=0)
+    table = chain_labels(robot)
     outs: list[SolverOutput] = []
     seen: list[Array] = []
     for name in (SHAPES if st.n_catch == 3 else ("convex", "concave")):
@@ -236,14 +237,13 @@ def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array 
         sn = snap(robot, st, tt, rr, shape=shape, base=combos[:, 0], wrist=combos[:, 1],
                   elbow=sides)
         qs = to_source(robot, sn.theta, rr)
-        labels = silhouette(st, np.stack([sn.c, sn.d, sn.g, sn.h], axis=1), combos[:, 0],
-                            combos[:, 1])
+        pts = np.stack([sn.c, sn.d, sn.g, sn.h], axis=1)
         for i in np.flatnonzero(sn.ok):
             if any(np.max(np.abs(qs[i] - s)) < 1e-9 for s in seen):
                 continue
             seen.append(qs[i])
-            outs.append(SolverOutput(q=qs[i], reason="converged",
-                                     info={"silhouette": labels[i]}))
+            label = table[K.label_bits(pts[i], combos[i, 0], combos[i, 1])]
+            outs.append(SolverOutput(q=qs[i], reason="converged", info={"silhouette": label}))
     return outs
 
 
