@@ -4,7 +4,6 @@ helpers the batch path (:mod:`.strategies`) and the quick path (:mod:`.quick`) s
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -69,13 +68,6 @@ def prepare(robot: Robot, targets: Array, q0: Array | None, mode: str) -> tuple[
 def g_angle(st: PlanarStructure, theta: Array) -> Array:
     """Absolute in-plane angle (rad, from +z towards +x) of the third arm G/H."""
     return link_angles(st, theta)[:, 2] + _ang(st.links[2])
-
-
-def wrist_zero(st: PlanarStructure) -> float:
-    """The wrist's reference angle of the semi-automatic silhouette test (rad)."""
-    k = float(st.w1 @ st.w2)
-    return math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
-                      float(st.p @ st.w2) - k * float(st.p @ st.w1))
 
 
 def failure_reasons(st: PlanarStructure, code: NDArray[np.int64], rho: Array, pts: Array,

@@ -41,6 +41,13 @@ def arm_points(st: PlanarStructure, theta: Array) -> Array:
     return np.cumsum(pts, axis=1)
 
 
+def wrist_zero(st: PlanarStructure) -> float:
+    """The wrist's reference angle of the silhouette signature (rad)."""
+    k = float(st.w1 @ st.w2)
+    return math.atan2(float(st.p @ np.cross(st.w1, st.w2)),
+                      float(st.p @ st.w2) - k * float(st.p @ st.w1))
+
+
 def signature(st: PlanarStructure, theta: Array) -> Array:
     """Branch signs (N, k) of NVO values: front/back (in-plane x of ``W``), the turn of every
     swivel arm relative to the previous one, and the wrist. ``0`` marks a configuration on a
@@ -49,10 +56,7 @@ def signature(st: PlanarStructure, theta: Array) -> Array:
     nz = np.linalg.norm(st.links, axis=1) > 1e-12
     psi = (phis + _ang(st.links))[:, nz]
     turns = np.sin(np.diff(psi, axis=1))
-    k = float(st.w1 @ st.w2)
-    a = float(st.p @ st.w2) - k * float(st.p @ st.w1)
-    b = float(st.p @ np.cross(st.w1, st.w2))
-    wr = np.sin(theta[:, st.w1_joint] - math.atan2(b, a))
+    wr = np.sin(theta[:, st.w1_joint] - wrist_zero(st))
     x = arm_points(st, theta)[:, -1, 0]
     raw = np.concatenate([x[:, None], turns, wr[:, None]], axis=1)
     return np.where(np.abs(raw) < 1e-9, 0.0, np.sign(raw))

@@ -23,8 +23,8 @@ from .branches import (
     branch_combos,
     chain_labels,
     failure_reasons,
-    wrist_zero,
 )
+from .labels import wrist_zero
 from .structure import PlanarStructure, kernel_args, structure
 
 if TYPE_CHECKING:

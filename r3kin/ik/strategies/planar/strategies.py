@@ -32,9 +32,8 @@ from .branches import (
     g_angle,
     prepare,
     theta_ref,
-    wrist_zero,
 )
-from .labels import _ang
+from .labels import _ang, wrist_zero
 from .quick import quick
 from .semi_kernel import silhouette_changed
 from .structure import PlanarStructure, kernel_args, structure
