@@ -27,7 +27,8 @@ def _sign(x):
 
 
 @njit(cache=True)
-def _wrap(x):
+def wrap_pi(x):
+    """``x`` (rad) wrapped into ``[-pi, pi)``."""
     two_pi = 2.0 * math.pi
     return (x + math.pi) % two_pi - math.pi
 
@@ -56,13 +57,13 @@ def _evaluate(psi1, cx, cz, hx, hz, a, b, cc, side0, want1, want2, want4, has4, 
     ok = ok and (want2 == 0 or _sign(t2) == want2) and abs(t2) > 1e-9
     if not ok:
         return np.inf, dx, dz, gx, gz
-    cost = 0.0 + _wrap(psi1 - psi0[0]) ** 2
-    cost += _wrap((psi2 - psi1) - (psi0[1] - psi0[0])) ** 2
-    cost += _wrap((psi3 - psi2) - (psi0[2] - psi0[1])) ** 2
+    cost = 0.0 + wrap_pi(psi1 - psi0[0]) ** 2
+    cost += wrap_pi((psi2 - psi1) - (psi0[1] - psi0[0])) ** 2
+    cost += wrap_pi((psi3 - psi2) - (psi0[2] - psi0[1])) ** 2
     if has4:
         t3 = math.sin(psi4 - psi3)
         ok = ok and (want4 == 0 or _sign(t3) == want4) and abs(t3) > 1e-9
-        cost += _wrap((psi4 - psi3) - (psi0[3] - psi0[2])) ** 2
+        cost += wrap_pi((psi4 - psi3) - (psi0[3] - psi0[2])) ** 2
     return (cost if ok else np.inf), dx, dz, gx, gz
 
 

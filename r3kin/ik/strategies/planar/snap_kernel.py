@@ -24,7 +24,7 @@ from ....kernels._jit import njit
 from ....kernels.limits import wrap
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
-from .semi_kernel import semi_catch, silhouette_changed
+from .semi_kernel import semi_catch, silhouette_changed, wrap_pi
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
 #: Rows of ``pts``: C, D, G, H'.
@@ -240,12 +240,10 @@ def snap_batch(targets, thetas, shape, base, wrist, side_d, side_g, g_mode, g_va
 
 @njit(cache=True)
 def _wrapdist(q, ref, rotary):
-    two_pi = 2.0 * math.pi
+    """Squared distance of ``q`` to ``ref`` (dof,), rotary joints modulo 2 pi."""
     out = 0.0
     for j in range(q.shape[0]):
-        d = q[j] - ref[j]
-        if rotary[j]:
-            d = (d + math.pi) % two_pi - math.pi
+        d = wrap_pi(q[j] - ref[j]) if rotary[j] else q[j] - ref[j]
         out += d * d
     return out
 
