@@ -53,10 +53,9 @@ class Snap:
     theta: Array  # (N, dof)
     ok: BoolArray  # (N,) the geometry closed (no clamping)
     reason: list[str]
-    c: Array  # (N, 2) first swivel point C (in-plane, relative to the yaw point)
-    d: Array  # (N, 2) end of the first catching arm (D)
-    g: Array  # (N, 2) start of the last catching arm (G)
-    h: Array  # (N, 2) the target arm's point H'
+    #: (N, 4, 2) in-plane points relative to the yaw point: the first swivel point C, the
+    #: end D of the first catching arm, the start G of the last one, the target arm's H'.
+    pts: Array
 
 
 def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, shape: str,
@@ -84,8 +83,7 @@ def snap(robot: Robot, st: PlanarStructure, targets: Array, q_hold: Array, *, sh
                  np.asarray(wrist, dtype=float), np.ascontiguousarray(el[:, 0]),
                  np.ascontiguousarray(el[:, 1]), 0, g, *kernel_args(robot)[:23], theta, pts,
                  code, rho)  # type: ignore[call-arg]
-    why = failure_reasons(st, code, rho, pts, shape == "semi")
-    return Snap(theta, code == 0, why, pts[:, 0], pts[:, 1], pts[:, 2], pts[:, 3])
+    return Snap(theta, code == 0, failure_reasons(st, code, rho, pts, shape == "semi"), pts)
 
 
 def to_source(robot: Robot, theta: Array, ref: Array) -> Array:
@@ -236,12 +234,11 @@ def all_solutions(robot: Robot, target: Array, *, mode: str = "pose", q0: Array 
         sn = snap(robot, st, tt, rr, shape=shape, base=combos[:, 0], wrist=combos[:, 1],
                   elbow=sides)
         qs = to_source(robot, sn.theta, rr)
-        pts = np.stack([sn.c, sn.d, sn.g, sn.h], axis=1)
         for i in np.flatnonzero(sn.ok):
             if any(np.max(np.abs(qs[i] - s)) < 1e-9 for s in seen):
                 continue
             seen.append(qs[i])
-            label = table[K.label_bits(pts[i], combos[i, 0], combos[i, 1])]
+            label = table[K.label_bits(sn.pts[i], combos[i, 0], combos[i, 1])]
             outs.append(SolverOutput(q=qs[i], reason="converged", info={"silhouette": label}))
     return outs
 
