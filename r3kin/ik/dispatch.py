@@ -386,17 +386,23 @@ def solver_of(out: SolverOutput, i: int) -> str | None:
 def first_row(out: SolverOutput) -> SolverOutput:
     """A one-target batch output as one target's: row 0 of ``q``, ``iterations``,
     ``reason``, ``measured`` and of the per-target entries of ``info`` (lists and arrays,
-    also inside a mapping; anything else is kept as it is)."""
-    def row(v: Any) -> Any:
-        if isinstance(v, Mapping):
-            return {k: row(x) for k, x in v.items()}
-        return v[0] if isinstance(v, list | np.ndarray) else v
-
+    also inside a dict; anything else is kept as it is)."""
     m = out.measured
-    return SolverOutput(q=out.q[0], iterations=int(np.asarray(out.iterations)[0]),
-                        reason=out.reason[0], info=row(out.info), solver=solver_of(out, 0),
+    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
+                        info=_row0(out.info), solver=solver_of(out, 0),
                         unsolved=unsolved_of(out, 0),
                         measured=None if m is None else (float(m[0][0]), float(m[1][0])))
+
+
+_PER_TARGET = (list, np.ndarray)
+
+
+def _row0(v: Any) -> Any:
+    if isinstance(v, _PER_TARGET):
+        return v[0]
+    if isinstance(v, dict):
+        return {k: _row0(x) for k, x in v.items()}
+    return v
 
 
 def one_target(batch: Callable[..., SolverOutput]) -> Callable[..., SolverOutput]:
