@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import importlib
 import math
-import sys
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
@@ -19,7 +18,7 @@ from numpy.typing import ArrayLike
 
 from . import options as _options
 from .names import StrategyName
-from .options import Option
+from .options import Option, check_q0, common_options, word
 from .result import Array, IKResult, IKSolutionSet
 from .strategies import REGISTRY
 from .verdict import (
@@ -46,8 +45,10 @@ __all__ = [
     "auto_strategies",
     "check_target",
     "evaluate",
+    "first_row",
     "hand_over",
     "left_to_fallback",
+    "one_target",
     "register",
     "run_fallback",
     "solve",
@@ -238,49 +239,16 @@ def _load_strategies() -> None:
     global _loaded
     if _loaded:
         return
-    if not all(f"r3kin.ik.strategies.{mod}" in sys.modules for mod in _STRATEGY_MODULES):
-        for mod in _STRATEGY_MODULES:
-            try:
-                importlib.import_module(f"r3kin.ik.strategies.{mod}")
-            except ModuleNotFoundError as exc:
-                if exc.name != f"r3kin.ik.strategies.{mod}":
-                    raise
+    for mod in _STRATEGY_MODULES:
+        try:
+            importlib.import_module(f"r3kin.ik.strategies.{mod}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"r3kin.ik.strategies.{mod}":
+                raise
     _loaded = True  # every module imported (and registered): no look-up per request
 
 
 _loaded = False
-
-
-def word(value: Any, what: str) -> str:
-    """``strategy=`` / ``mode=`` as a plain string (an enum member or a str)."""
-    if not isinstance(value, str):
-        raise TypeError(f"Expected `{what}` to be a string, got {type(value).__name__} "
-                        f"{value!r}")
-    return str.__str__(value)
-
-
-def check_q0(robot: Robot, q0: ArrayLike | None, n: int | None) -> Array | None:
-    """``q0`` as ``(dof,)`` or, for ``n`` targets, ``(n, dof)``; finite."""
-    if q0 is None:
-        return None
-    arr = np.asarray(q0)
-    if arr.dtype.kind == "c":
-        raise ValueError("Expected a real `q0`, got complex values")
-    arr = np.asarray(arr, dtype=float)
-    want = (robot.dof,) if n is None else (n, robot.dof)
-    if arr.shape not in (want, (robot.dof,)):
-        raise ValueError(f"Expected `q0` to have shape {want} or ({robot.dof},), got "
-                         f"{arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ValueError("Expected a finite `q0`")
-    return arr
-
-
-def common_options(mode: Any, position_tol: Any, orientation_tol: Any) -> dict[str, Any]:
-    """The keywords every strategy receives, checked: mode and the two tolerances."""
-    return dict(mode=word(mode, "mode"),
-                position_tol=_options.check_tolerance("position_tol", position_tol),
-                orientation_tol=_options.check_tolerance("orientation_tol", orientation_tol))
 
 
 def prepare(robot: Robot, target: ArrayLike, q0: ArrayLike | None, strategy: Any, mode: Any,
@@ -337,12 +305,6 @@ def solve(
     return _solve_single(chain, robot, t, q0a, common, per)
 
 
-def nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult | None:
-    """The result of a request no solver needs to run for (an empty batch, a table
-    without joints), else None."""
-    if robot.dof == 0 or (t.ndim == 3 and t.shape[0] == 0):
-        return _nothing_to_solve(robot, t, common)
-    return None
 
 
 def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:
@@ -366,8 +328,11 @@ def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:
     return chain
 
 
-def _nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult:
-    """An empty batch, or a table without joints (its one pose measured against ``t``)."""
+def nothing_to_solve(robot: Robot, t: Array, common: dict[str, Any]) -> IKResult | None:
+    """The result of a request no solver needs to run for: an empty batch, or a table
+    without joints (its one pose measured against ``t``); else None."""
+    if not (robot.dof == 0 or (t.ndim == 3 and t.shape[0] == 0)):
+        return None
     none = StrategyName.NONE
     if t.ndim == 3 and t.shape[0] == 0:
         z = np.zeros(0)
@@ -416,6 +381,39 @@ def solver_of(out: SolverOutput, i: int) -> str | None:
     """The solver of target ``i`` of a batch output (None: the strategy itself)."""
     s = out.solver
     return s if s is None or isinstance(s, str) else s[i]
+
+
+def first_row(out: SolverOutput) -> SolverOutput:
+    """A one-target batch output as one target's: row 0 of ``q``, ``iterations``,
+    ``reason``, ``measured`` and of the per-target entries of ``info`` (lists and arrays,
+    also inside a dict; anything else is kept as it is)."""
+    m = out.measured
+    return SolverOutput(q=out.q[0], iterations=int(out.iterations[0]), reason=out.reason[0],
+                        info=_row0(out.info), solver=solver_of(out, 0),
+                        unsolved=unsolved_of(out, 0),
+                        measured=None if m is None else (float(m[0][0]), float(m[1][0])))
+
+
+_PER_TARGET = (list, np.ndarray)
+
+
+def _row0(v: Any) -> Any:
+    if isinstance(v, _PER_TARGET):
+        return v[0]
+    if isinstance(v, dict):
+        return {k: _row0(x) for k, x in v.items()}
+    return v
+
+
+def one_target(batch: Callable[..., SolverOutput]) -> Callable[..., SolverOutput]:
+    """The one-target ``solve`` of a strategy's ``batch``: ``target`` (4, 4) and ``q0``
+    (dof,) as a batch of one, its :func:`first_row` returned."""
+    def solve(robot: Robot, target: Array, q0: Array | None = None,
+              **options: Any) -> SolverOutput:
+        return first_row(batch(robot, np.asarray(target, dtype=float)[None],
+                               None if q0 is None else np.asarray(q0, dtype=float)[None],
+                               **options))
+    return solve
 
 
 def hand_over(out: SolverOutput, rows: Any = True) -> SolverOutput:

@@ -4,11 +4,10 @@ table at mechanical zero), and two helpers the 1-D searches share; see
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..chain import per_chain
 from ..coupling import has_coupling
@@ -19,10 +18,9 @@ from . import families
 from .families.structure import DUPLICATE_TOL, home_axes, home_pose
 
 if TYPE_CHECKING:
+    from .model import Array
     from .model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
 GEOMETRY_TOL = families.GEOMETRY_TOL
@@ -67,12 +65,9 @@ class Reduction:
     home: Array
     branches: Array
     approximate: bool = False
-
-    minv: Array = field(default_factory=lambda: np.eye(4))  # (4, 4) inverse of m
     labels: tuple[str, ...] = ()  # silhouette labels of the 8 branches
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "minv", np.linalg.inv(self.m))
         object.__setattr__(self, "labels", tuple(_label(b) for b in self.branches))
 
     @property

@@ -15,7 +15,6 @@ import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ..reduction import Reduction
 from .redundant_candidates import (
@@ -33,17 +32,16 @@ from .redundant_candidates import (
 from .redundant_hold import closed_form
 
 if TYPE_CHECKING:
+    from ..model import Array
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 #: Largest number of false-position steps of the ratio root search (usually < 12).
 BISECTIONS = 60
 
 
 def nearest_mode(robot: Robot, red: Reduction, targets: Array, ref: Array, want: int | None,
-             step: float, opts: dict[str, Any]) -> Picked:
+                 step: float, opts: dict[str, Any]) -> Picked:
     """Redundancy ``"nearest"``: the grid value of least ``|q - ref|``, refined twice by
     a local grid of 9 values at an eighth of the spacing, on the same branch."""
     n, j = targets.shape[0], red.joint
@@ -69,7 +67,7 @@ def nearest_mode(robot: Robot, red: Reduction, targets: Array, ref: Array, want:
 
 
 def ratio_mode(robot: Robot, red: Reduction, targets: Array, ref: Array, ratio: float,
-           want: int | None, step: float, opts: dict[str, Any]) -> Picked:
+               want: int | None, step: float, opts: dict[str, Any]) -> Picked:
     """Redundancy ``"ratio"``: per branch the roots of ``f(v) = (v - h0) - ratio (o(v) -
     o0)`` over the held value ``v`` (``o(v)``: the joint at the other end on that branch,
     ``h0``, ``o0``: their values in ``ref``), by sign changes on a grid and bisection;

@@ -1,4 +1,5 @@
-"""SCARA inverse kinematics: closed-form top-view trigonometry (paper, "Special Case SCARA").
+"""SCARA inverse kinematics: closed-form top-view trigonometry (paper, "Special Case SCARA";
+docs/ik-strategies.md, "SCARA").
 
 Applies to chains of the form (read from the NVO table)::
 
@@ -6,29 +7,20 @@ Applies to chains of the form (read from the NVO table)::
     chain order) and one telescope (the stroke), any fixed rows (the horizontal arms)
     then optionally a ball joint: two rotary rows with non-vertical axes, fixed rows after
 
-— the Fig. 3 SCARA (A/B shoulder, C/D elbow, E/F roll + stroke, F/G + G/H ball joint,
-H/I ... L/M end effector) and the plain 4-axis SCARA. All rotations of the vertical block
-are about z, so the arm is a 2-D problem in top view; no snapping is needed.
-
-Modes (``mode=`` of :meth:`Robot.ik`):
-
-``pose`` (default) — with a ball joint, the full 6-D pose: ``R = Rz(yaw) R3(b1, t1)
-    R3(b2, t2)`` is split into the yaw and the two ball angles (two ball branches; the
-    limits usually leave one). Without a ball joint only vertical-axis tool rotations are
-    reachable.
-``position+yaw`` — the classic 4-axis task: position and the heading of the TCP x axis in
-    top view; the ball joint is held at ``q0`` (default 0).
-``position`` — position only; roll and ball held at ``q0``.
-
-Elbow: ``elbow="left"`` / ``"right"`` (the elbow point left / right of the line from the
-shoulder axis to the wrist axis, seen from above), or nearest to ``q0`` (``"right"``
-without ``q0``). Strategies ``scara`` (auto), ``left`` and ``right``.
+— the Fig. 3 SCARA and the plain 4-axis SCARA: a 2-D problem in top view, no snapping.
+Modes: ``pose`` (with a ball joint the full pose, ``R = Rz(yaw) R3(b1, t1) R3(b2, t2)``
+split into yaw and two ball branches; without one only vertical-axis tool rotations),
+``position+yaw`` (position and the TCP x axis' heading; ball held at ``q0``), ``position``
+(roll and ball held at ``q0``). Elbow ``"left"`` / ``"right"`` of the line shoulder -> roll
+axis seen from above, or nearest ``q0`` (``"right"`` without it). Strategies ``scara``
+(auto), ``left`` and ``right``.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -43,7 +35,7 @@ from ...kernels._jit import njit
 from ...kernels.limits import wrap
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
-from ..dispatch import SolverOutput, Strategy, quick_q0, register
+from ..dispatch import SolverOutput, Strategy, one_target, quick_q0, register
 from ..names import Ball, ScaraElbow
 from ..options import Option
 from ..result import IKResult
@@ -80,17 +72,13 @@ class ScaraStructure:
     tail_rows: IntArray
 
 
-@per_chain
-def structure(robot: Robot) -> ScaraStructure | None:
-    """The SCARA structure of ``robot``'s chain, or None."""
-    return _detect(robot)
-
-
 def _vertical(u: Array) -> float:
     return float(np.sign(u[2])) if abs(abs(u[2]) - 1.0) < 1e-12 else 0.0
 
 
-def _detect(robot: Robot) -> ScaraStructure | None:
+@per_chain
+def structure(robot: Robot) -> ScaraStructure | None:
+    """The SCARA structure of ``robot``'s chain, or None."""
     ch = robot.chain
     if has_coupling(ch):  # closed forms read one free joint per moving row
         return None
@@ -429,25 +417,6 @@ def _applies(robot: Robot) -> bool:
     return structure(robot) is not None
 
 
-def _make(name: str, fixed: str | None) -> tuple[Any, Any, Any]:
-    def batch(robot: Robot, targets: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        if fixed is not None:
-            opts["elbow"] = fixed
-        return run(robot, targets, q0, **opts)
-
-    def one(robot: Robot, target: Array, q0: Array | None, **opts: Any) -> SolverOutput:
-        out = batch(robot, target[None], None if q0 is None else np.asarray(q0)[None], **opts)
-        return SolverOutput(q=out.q[0], iterations=0, reason=out.reason[0],
-                            info={"silhouette": out.info["silhouette"][0]})
-
-    label = strategy_name(name)
-
-    def quick(robot: Robot, target: Array, q0: Array | None, position_tol: float,
-              orientation_tol: float) -> IKResult | None:
-        return _quick(robot, target, q0, position_tol, orientation_tol, label, fixed)
-    return one, batch, quick
-
-
 #: The options of ``scara`` (``left`` / ``right`` fix the elbow and take only ``ball``).
 OPTIONS: dict[str, Option] = {
     "elbow": Option("str", None, "elbow side seen from above (default: nearest q0)",
@@ -463,8 +432,9 @@ for _name, _fixed, _prio, _desc in (
     ("left", "left", None, "SCARA closed form, elbow left of the shoulder-wrist line"),
     ("right", "right", None, "SCARA closed form, elbow right of the shoulder-wrist line"),
 ):
-    _one, _batch, _quick_one = _make(_name, _fixed)
-    register(Strategy(name=_name, solve=_one, applies=_applies, batch=_batch, priority=_prio,
-                      description=_desc, all_solutions=all_solutions, quick=_quick_one,
+    _batch = run if _fixed is None else partial(run, elbow=_fixed)
+    register(Strategy(name=_name, solve=one_target(_batch), applies=_applies, batch=_batch,
+                      priority=_prio, description=_desc, all_solutions=all_solutions,
+                      quick=partial(_quick, name=strategy_name(_name), fixed=_fixed),
                       options=OPTIONS if _fixed is None else {"ball": OPTIONS["ball"]}))
 

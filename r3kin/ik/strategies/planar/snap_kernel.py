@@ -24,7 +24,7 @@ from ....kernels._jit import njit
 from ....kernels.limits import wrap
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
-from .semi_kernel import semi_catch, silhouette_changed
+from .semi_kernel import semi_catch, silhouette_changed, wrap_pi
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
 #: Rows of ``pts``: C, D, G, H'.
@@ -240,12 +240,10 @@ def snap_batch(targets, thetas, shape, base, wrist, side_d, side_g, g_mode, g_va
 
 @njit(cache=True)
 def _wrapdist(q, ref, rotary):
-    two_pi = 2.0 * math.pi
+    """Squared distance of ``q`` to ``ref`` (dof,), rotary joints modulo 2 pi."""
     out = 0.0
     for j in range(q.shape[0]):
-        d = q[j] - ref[j]
-        if rotary[j]:
-            d = (d + math.pi) % two_pi - math.pi
+        d = wrap_pi(q[j] - ref[j]) if rotary[j] else q[j] - ref[j]
         out += d * d
     return out
 
@@ -329,14 +327,13 @@ def to_source_batch(thetas, refs, sign, offset, rotary, lo, hi, q_out):
         to_source_row(thetas[i], refs[i], sign, offset, rotary, lo, hi, q_out[i])
 
 
-
 @njit(cache=True)
 def quick_one(target, ref, combos, groups, g_mode, g_value, g_ref, has_q0, args, model,
               limits, keep, wr0, q, pts):
     """:func:`solve_batch` of one pose ``target`` (4, 4) (``ref`` (1, dof), its NVO values
     formed here; ``args``: :func:`.structure.kernel_args`) into ``q`` (1, dof) and ``pts``
     (1, 4, 2); ``g_ref``: the HELD angle is ``ref``'s G/H (the absolute in-plane angle of
-    the third arm, :func:`.strategies._g_angle`) instead of ``g_value`` (1,); with ``keep``
+    the third arm, :func:`.branches.g_angle`) instead of ``g_value`` (1,); with ``keep``
     (semi-automatic from ``q0`` = ``ref``) a closed solution whose silhouette differs from
     ``ref``'s (:func:`.semi_kernel.silhouette_changed`, wrist reference angle ``wr0``) is
     refused: ``q`` is ``ref``. Returns the verdict's

@@ -1,8 +1,7 @@
 """Which chains the parallel-plane snap applies to, read from the NVO table.
 
 The structure (see :mod:`r3kin.ik.strategies.planar`): a base yaw along +-z (telescope rows
-before it
-held), m >= 3 swivel joints parallel to one horizontal axis ``p``, then a two-axis wrist.
+before it held), m >= 3 swivel joints parallel to one horizontal axis ``p``, then a two-axis wrist.
 :func:`kernel_args` packs it as the arrays the compiled snap takes.
 """
 
@@ -28,8 +27,8 @@ IntArray = NDArray[np.intp]
 class PlanarStructure:
     """A parallel-plane chain, as the snap process sees it (SI; planar coords are (x, z)).
 
-    pre_joints : joints of rows before the yaw row (telescopes; held at ``q0``).
-    yaw_row, yaw_joint, yaw_sign : the base yaw row, its joint, +1 for +z, -1 for -z.
+    pre_joints, pre_rows : the joints (telescopes; held at ``q0``) and rows before the yaw.
+    yaw_joint, yaw_sign : the base yaw's joint, +1 for +z, -1 for -z.
     p, ex, ez : swivel axis (home), outward direction ``p x z`` and up ``z``.
     par_joints, par_sign : the m parallel joints and the sign of their axis along ``p``.
     links : (m, 2) in-plane home vector of the arm after each parallel joint.
@@ -42,7 +41,6 @@ class PlanarStructure:
 
     pre_joints: IntArray
     pre_rows: IntArray
-    yaw_row: int
     yaw_joint: int
     yaw_sign: float
     p: Array
@@ -62,19 +60,15 @@ class PlanarStructure:
     held: IntArray
 
 
-@per_chain
-def structure(robot: Robot) -> PlanarStructure | None:
-    """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
-    return _detect(robot)
-
-
 def _parallel(a: Array, b: Array) -> float:
     """+1 / -1 when unit vectors ``a`` and ``b`` are (anti)parallel, else 0."""
     d = float(a @ b)
     return float(np.sign(d)) if abs(abs(d) - 1.0) < 1e-12 else 0.0
 
 
-def _detect(robot: Robot) -> PlanarStructure | None:
+@per_chain
+def structure(robot: Robot) -> PlanarStructure | None:
+    """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
     ch = robot.chain
     if has_coupling(ch):  # closed forms read one free joint per moving row
         return None
@@ -130,7 +124,6 @@ def _detect(robot: Robot) -> PlanarStructure | None:
     return PlanarStructure(
         pre_joints=pre_joints,
         pre_rows=pre_rows.astype(np.intp),
-        yaw_row=yaw,
         yaw_joint=int(ch.rot_joint[yaw]),
         yaw_sign=yaw_sign,
         p=p.copy(),
