@@ -30,6 +30,7 @@ from .ik import (
     solve_all,
     solve_all_batch,
 )
+from .ik.solutions import quick_all
 from .table import NvoTable
 
 if TYPE_CHECKING:
@@ -321,6 +322,10 @@ class Robot:
           ``all_batch``, e.g. ``analytic``; others raise ``ValueError``);
           ``solution_set(i)`` gives target ``i``'s as an ``IKSolutionSet``.
         """
+        if not options:  # one C-contiguous float pose: the strategy's quick_all, if any
+            got = quick_all(self, target, strategy, position_tol, orientation_tol)
+            if got is not None:
+                return got
         if (target.ndim if type(target) is _ND else np.ndim(target)) == 3:
             return solve_all_batch(self, target, strategy=strategy, position_tol=position_tol,
                                    orientation_tol=orientation_tol, **options)

@@ -127,3 +127,47 @@ def test_arrays_from_pickle_take_the_quick_path() -> None:
     assert dispatch.quick_request(t2, "pose", 1e-12, 1e-12, q2)
     assert not dispatch.quick_request(t2.astype(">f8"), "pose", 1e-12, 1e-12)
     np.testing.assert_array_equal(r.fk(q2), target)
+
+
+def test_ik_all_quick_path_declines_what_the_general_path_refuses_or_converts() -> None:
+    """``Robot.ik_all`` of one pose: a request the quick path does not take (a read-only,
+    non-contiguous or integer target, a tolerance given as an int, a strategy of another
+    type) gets the general path's answer or error; a strategy registered later is used
+    (the memo of the quick path follows the registry)."""
+    from dataclasses import replace
+
+    from r3kin.ik.solutions import quick_all
+
+    rob = robot("kinova")
+    t = rob.fk(sample_q(rob, 1, seed=11)[0])
+    quick = rob.ik_all(t, strategy="analytic")
+    assert quick_all(rob, t, "analytic", 1e-10, 1e-10) is not None
+    frozen = t.copy()
+    frozen.flags.writeable = False
+    wide = np.zeros((4, 8))
+    wide[:, ::2] = t
+    for other in (frozen, wide[:, ::2], t.tolist()):
+        assert quick_all(rob, other, "analytic", 1e-10, 1e-10) is None
+        assert rob.ik_all(other, strategy="analytic") == quick
+    assert quick_all(rob, t, "analytic", 1, 1e-10) is None
+    assert rob.ik_all(t, strategy="analytic", position_tol=1, orientation_tol=1.0) == \
+        rob.ik_all(t, strategy="analytic", position_tol=1.0, orientation_tol=1.0)
+    for bad, err in ((["analytic"], TypeError), ("nope", ValueError), ("scara", ValueError)):
+        with pytest.raises(err):
+            rob.ik_all(t, strategy=bad)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="tol"):
+        rob.ik_all(t, strategy="analytic", position_tol=-1.0)
+    analytic = dispatch.STRATEGIES["analytic"]
+    seen: list[int] = []
+
+    def counting(*args: Any) -> Any:
+        seen.append(1)
+        assert analytic.quick_all is not None
+        return analytic.quick_all(*args)
+
+    try:
+        dispatch.register(replace(analytic, quick_all=counting))
+        assert rob.ik_all(t, strategy="analytic") == quick and seen == [1]
+    finally:
+        dispatch.register(analytic)
+    assert rob.ik_all(t, strategy="analytic") == quick and seen == [1]

@@ -49,6 +49,7 @@ __all__ = [
     "hand_over",
     "left_to_fallback",
     "one_target",
+    "quick_all_of",
     "register",
     "run_fallback",
     "solve",
@@ -140,8 +141,11 @@ class Strategy:
 
 
 STRATEGIES: dict[str, Strategy] = {}
-#: Bumped by :func:`register`: the per-chain memo of :func:`quick_strategy` keys on it.
+#: Bumped by :func:`register`: the per-chain memos of :func:`quick_strategy` and
+#: :func:`quick_of` key on it.
 _generation = 0
+#: The Workspace key of :func:`quick_of`'s memo (a new one per registry generation).
+QUICK_ALL_KEY: tuple[str, int] = ("dispatch.quick_all", 0)
 
 #: Modules that register strategies on import: the registry table's
 #: (:data:`r3kin.ik.strategies.REGISTRY`; missing ones are skipped).
@@ -159,8 +163,10 @@ def register(strategy: Strategy) -> Strategy:
                     importlib.import_module(f"r3kin.ik.strategies.{mod}")
             fb = STRATEGIES[strategy.fallback]
         strategy = replace(strategy, options={**fb.options, **strategy.options})
+    global QUICK_ALL_KEY
     STRATEGIES[strategy.name] = strategy
     _generation += 1
+    QUICK_ALL_KEY = ("dispatch.quick_all", _generation)
     return strategy
 
 
@@ -218,6 +224,24 @@ def quick_strategy(robot: Robot, strategy: Any, attr: str) -> Strategy | None:
         return ws.peek(key)
     except KeyError:
         return ws.get(key, lambda: _quick_strategy(robot, key[2], attr))
+
+
+def quick_all_of(robot: Robot, strategy: Any) -> Callable[..., IKSolutionSet | None] | None:
+    """The ``quick_all`` of the strategy serving ``Robot.ik_all(target, strategy=strategy)``
+    (:func:`quick_strategy`), or None, memoised in the chain's workspace under
+    :data:`QUICK_ALL_KEY` as ``{strategy: quick_all}`` (the hot path reads that dict
+    itself: :func:`r3kin.ik.solutions.quick_all`)."""
+    if not _loaded:
+        _load_strategies()  # registers: a new key
+    strat = quick_strategy(robot, strategy, "quick_all")
+    run = None if strat is None else strat.quick_all
+    if strategy is None or type(strategy) in _MEMO_TYPES:  # hashable as they compare
+        memo: dict[Any, Any] = robot.chain.workspace.get(QUICK_ALL_KEY, dict)
+        memo[strategy] = run
+    return run
+
+
+_MEMO_TYPES = (str, StrategyName)
 
 
 def _quick_strategy(robot: Robot, strategy: str | None, attr: str) -> Strategy | None:

@@ -137,6 +137,34 @@ def converged_reasons(inside: Sequence[bool]) -> tuple[str, ...]:
     return tuple("converged" if x else CONVERGED_OUTSIDE_LIMITS for x in inside)
 
 
+class _Rows:
+    """``q`` / ``position_error`` / ``orientation_error`` of a set of
+    :meth:`IKSolutionSet.of_rows`: on first access all three, as read-only views of the
+    solver's rows, go into the instance dict (where later look-ups find them first: a
+    non-data descriptor)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    @overload
+    def __get__(self, obj: None, cls: type | None = None) -> _Rows: ...
+
+    @overload
+    def __get__(self, obj: IKSolutionSet, cls: type | None = None) -> Array: ...
+
+    def __get__(self, obj: IKSolutionSet | None, cls: type | None = None) -> Any:
+        if obj is None:
+            return self
+        d = obj.__dict__
+        out = d["_out"]
+        k, dof = d["_rows"]
+        out.setflags(write=False)  # it owns its data: its views cannot be made writeable
+        d["q"] = out[:k, :dof]
+        d["position_error"] = out[:k, dof]
+        d["orientation_error"] = out[:k, dof + 1]
+        return d[self.name]
+
+
 class IKSolutionSet(Sequence[IKResult]):
     """Every distinct solution of one target (:meth:`Robot.ik_all` on a ``(4, 4)`` pose),
     held as arrays; an immutable sequence of :class:`IKResult`, one per solution.
@@ -173,11 +201,13 @@ class IKSolutionSet(Sequence[IKResult]):
     success, errors, ``q``).
     """
 
-    q: Array
+    # q and the errors: in the instance dict, or (a set of :meth:`of_rows`) views of the
+    # solver's rows made on first access (:class:`_Rows`)
+    q = _Rows()
     success: NDArray[np.bool_]
     within_limits: NDArray[np.bool_]
-    position_error: Array
-    orientation_error: Array
+    position_error = _Rows()
+    orientation_error = _Rows()
     iterations: NDArray[np.int64]
     labels: tuple[str, ...]
     reasons: tuple[str, ...]
@@ -230,12 +260,17 @@ class IKSolutionSet(Sequence[IKResult]):
     @staticmethod
     def fields(success: Any, within_limits: Any, iterations: Any, labels: tuple[str, ...],
                reasons: tuple[str, ...], branch: Any, strategy: str, info: Mapping[str, Any],
-               item_info: tuple[dict[str, Any], ...]) -> dict[str, Any]:
+               item_info: tuple[dict[str, Any], ...], dof: int | None = None
+               ) -> dict[str, Any]:
         """The fields of a set besides ``q`` and the errors, as :meth:`wrap` takes them
-        (built once for the many sets that share them)."""
-        return dict(success=success, within_limits=within_limits, iterations=iterations,
-                    labels=labels, reasons=reasons, branch=branch, strategy=strategy,
-                    info=info, _item_info=item_info)
+        (built once for the many sets that share them); with ``dof``: as :meth:`of_rows`
+        takes them."""
+        d = dict(success=success, within_limits=within_limits, iterations=iterations,
+                 labels=labels, reasons=reasons, branch=branch, strategy=strategy,
+                 info=info, _item_info=item_info)
+        if dof is not None:
+            d["_rows"] = (len(labels), dof)
+        return d
 
     def _init(self, q: Array, pe: Array, ae: Array, fields: dict[str, Any]) -> None:
         # updates of the instance dict, past the immutable __setattr__ (an update from a
@@ -259,6 +294,20 @@ class IKSolutionSet(Sequence[IKResult]):
         hands out copies, never these dicts)."""
         self = object.__new__(cls)
         self._init(q, position_error, orientation_error, fields)
+        return self
+
+    @classmethod
+    def of_rows(cls, rows: Array, fields: dict[str, Any]) -> IKSolutionSet:
+        """A set around a solver's output ``rows`` ``(S, dof + 2)``, float, of which the
+        first ``k`` hold the solutions' ``q`` and their two errors, without copies or
+        checks (the fast path of one target): ``fields`` by :meth:`fields` with ``dof``.
+        ``q`` and the errors are views of ``rows`` made on first access, when the set
+        also clears ``rows``' writeable flag: the set takes ``rows`` over (no one else may
+        hold it)."""
+        self = _new(cls)
+        d = fields.copy()
+        d["_out"] = rows
+        _set(self, "__dict__", d)  # the instance dict given whole (as in new_result)
         return self
 
     @classmethod

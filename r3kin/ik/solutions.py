@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from . import dispatch as _dispatch
 from . import options as _options
 from .dispatch import (
     STRATEGIES,
@@ -18,8 +19,7 @@ from .dispatch import (
     chain_of,
     nothing_to_solve,
     prepare,
-    quick_request,
-    quick_strategy,
+    quick_all_of,
 )
 from .names import StrategyName
 from .result import Array, IKResult, IKSolutions, IKSolutionSet
@@ -54,14 +54,10 @@ def solve_all(
     the strategy's ``options`` and ``all_options`` (others raise ``TypeError``). Returns
     an :class:`IKSolutionSet` (empty when no solution is found).
     """
-    if not options and q0 is None and quick_request(target, mode, position_tol,
-                                                    orientation_tol):
-        quick = quick_strategy(robot, strategy, "quick_all")
-        if quick is not None:
-            assert quick.quick_all is not None
-            got = quick.quick_all(robot, target, position_tol, orientation_tol)
-            if got is not None:
-                return got
+    if not options and q0 is None and isinstance(mode, str) and mode == "pose":
+        got = quick_all(robot, target, strategy, position_tol, orientation_tol)
+        if got is not None:
+            return got
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol, ndim=2)
     if robot.dof == 0:  # one configuration: a solution if its pose is the target
@@ -77,6 +73,29 @@ def solve_all(
     name = strategy_name(strat.name)
     return IKSolutionSet.from_results(_measured(robot, name, outs, t, common),
                                       dof=robot.dof, strategy=name)
+
+
+def quick_all(robot: Robot, target: Any, strategy: Any, position_tol: Any,
+              orientation_tol: Any) -> IKSolutionSet | None:
+    """:func:`solve_all` of a request without options (mode ``pose``, no ``q0``) by the
+    strategy's ``quick_all``, or None for the general path: the checks of
+    :func:`r3kin.ik.dispatch.quick_request` inline (one C-contiguous, writeable, aligned
+    float64 pose ``(4, 4)``, float tolerances >= 0) and the strategy's ``quick_all`` read
+    from the chain's memo (:func:`r3kin.ik.dispatch.quick_all_of`)."""
+    if not (type(target) is _ND and type(position_tol) is float and position_tol >= 0.0
+            and type(orientation_tol) is float and orientation_tol >= 0.0
+            and target.shape == (4, 4) and (target.dtype is _F64 or target.dtype == _F64)
+            and target.flags.carray):  # C-contiguous, aligned, writeable
+        return None
+    try:
+        run = robot.chain.workspace.peek(_dispatch.QUICK_ALL_KEY)[strategy]
+    except (KeyError, TypeError):  # not memoised yet; an unhashable strategy
+        run = quick_all_of(robot, strategy)
+    return None if run is None else run(robot, target, position_tol, orientation_tol)
+
+
+_ND = np.ndarray
+_F64 = np.dtype(np.float64)
 
 
 def _measured(robot: Robot, name: str, outs: list[SolverOutput], t: Array,

@@ -93,7 +93,7 @@ class _Setup:
     info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
     rows: tuple[int, int]  # the shape of quick_all's rows: 8 slots, q (dof) + two errors
     dof: int
-    patterns: dict[int, _Pattern] = field(default_factory=dict)  # quick_all's, memoised
+    patterns: dict[int, dict[str, Any]] = field(default_factory=dict)  # quick_all's
     #: the compiled single-target entries (:func:`_entry`), filled on first use
     entries: dict[str, Callable[..., Any]] = field(default_factory=dict)
 
@@ -195,34 +195,21 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
         return None
     # The kept slots and which are inside the limits (= success for a kept slot): one of
     # few patterns per arm, each set up once.
-    p = s.patterns.get(code) or _pattern(s, code)
-    out.setflags(write=False)  # q and the errors below are views of it (setflags: ~2x
-    # quicker than the flags attribute)
-    return _wrap(out[p.q], out[p.pe], out[p.ae], p.fields)
+    # The set keeps the rows and makes q and the errors on first access (views of them).
+    return _of_rows(out, s.patterns.get(code) or _pattern(s, code))
 
 
 _empty = np.empty
-_wrap = IKSolutionSet.wrap
+_of_rows = IKSolutionSet.of_rows
 
 
-@dataclass(frozen=True, eq=False)
-class _Pattern:
-    """What a set of :func:`quick_all` takes from its slots' pattern alone: the index of
-    ``q`` and of the two errors in the kernel's rows, and the set's other fields
-    (:meth:`IKSolutionSet.fields`: success, labels, reasons, each solution's ``info``,
-    read-only arrays)."""
-
-    q: tuple[slice, slice]
-    pe: tuple[slice, int]
-    ae: tuple[slice, int]
-    fields: dict[str, Any]
-
-
-def _pattern(s: _Setup, code: int) -> _Pattern:
-    """The :class:`_Pattern` of the slot pattern ``code`` of
-    :func:`r3kin.ik.families.candidates.all_one` (bit ``b``: slot ``b`` kept; bit
-    ``8 + b``: inside the limits) on the chain of ``s``, memoised there (at most 3**8
-    patterns; in practice a few per arm)."""
+def _pattern(s: _Setup, code: int) -> dict[str, Any]:
+    """What a set of :func:`quick_all` takes from its slots' pattern ``code`` of
+    :func:`r3kin.ik.families.candidates.all_one` alone (bit ``b``: slot ``b`` kept; bit
+    ``8 + b``: inside the limits) on the chain of ``s``: the fields of
+    :meth:`IKSolutionSet.of_rows` (success, labels, reasons, each solution's ``info``,
+    read-only arrays), memoised there (at most 3**8 patterns; in practice a few per
+    arm)."""
     rows = tuple(b for b in range(8) if code >> b & 1)
     inside = [bool(code >> (8 + b) & 1) for b in rows]
     ok, iters = np.array(inside, dtype=np.bool_), np.zeros(len(rows), dtype=np.int64)
@@ -231,16 +218,12 @@ def _pattern(s: _Setup, code: int) -> _Pattern:
         a.flags.writeable = False
     if len(s.patterns) > 4096:
         s.patterns.clear()
-    k, dof = len(rows), s.dof
     ok = ok.view()
-    p = s.patterns[code] = _Pattern(
-        (slice(0, k), slice(0, dof)), (slice(0, k), dof), (slice(0, k), dof + 1),
-        IKSolutionSet.fields(
-            ok, ok, iters.view(), tuple(_LABELS[b] for b in rows),
-            converged_reasons(inside),
-            branch.view(), _NAME, s.info,
-            tuple({"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b], **s.info}
-                  for b in rows)))
+    p = s.patterns[code] = IKSolutionSet.fields(
+        ok, ok, iters.view(), tuple(_LABELS[b] for b in rows), converged_reasons(inside),
+        branch.view(), _NAME, s.info,
+        tuple({"silhouette": _LABELS[b], "branch": _BRANCH_TUPLES[b], **s.info}
+              for b in rows), dof=s.dof)
     return p
 
 
