@@ -30,7 +30,8 @@ from .ik import (
     solve_all,
     solve_all_batch,
 )
-from .ik.solutions import quick_all
+from .ik.dispatch import quick_ik, solve_general
+from .ik.solutions import quick_all, solve_all_general
 from .table import NvoTable
 
 if TYPE_CHECKING:
@@ -299,8 +300,12 @@ class Robot:
         if options:
             return solve(self, target, strategy=strategy, position_tol=position_tol,
                          orientation_tol=orientation_tol, **options)
-        return solve(self, target, strategy=strategy, position_tol=position_tol,
-                     orientation_tol=orientation_tol)
+        # one C-contiguous float pose: the strategy's quick path, if any
+        got = quick_ik(self, target, None, strategy, position_tol, orientation_tol)
+        if got is not None:
+            return got
+        return solve_general(self, target, None, strategy, "pose", position_tol,
+                             orientation_tol, {})
 
     def ik_all(self, target: ArrayLike, *, strategy: Any = None,
                position_tol: Any = DEFAULT_POSITION_TOL,
@@ -332,8 +337,8 @@ class Robot:
         if options:  # as in ik: the keywords by name
             return solve_all(self, target, strategy=strategy, position_tol=position_tol,
                              orientation_tol=orientation_tol, **options)
-        return solve_all(self, target, strategy=strategy, position_tol=position_tol,
-                         orientation_tol=orientation_tol)
+        return solve_all_general(self, target, None, strategy, "pose", position_tol,
+                                 orientation_tol, {})
 
     def follow(self, poses: ArrayLike, **options: Any) -> Motion:
         """Joint trajectory through ``poses`` ``(N, 4, 4)`` with one strategy, each step

@@ -171,3 +171,27 @@ def test_ik_all_quick_path_declines_what_the_general_path_refuses_or_converts() 
     finally:
         dispatch.register(analytic)
     assert rob.ik_all(t, strategy="analytic") == quick and seen == [1]
+
+
+@pytest.mark.parametrize(("name", "strategy", "default"),
+                         [("kinova", "analytic", {"polish_iterations": 2}),
+                          ("kinova", None, {"polish_iterations": 2}),
+                          ("ur5", "numeric", {"restarts": 200}),
+                          ("brodtmann-fig2", "parallel", {"elbow": None})])
+def test_robot_ik_without_options_equals_the_general_path(name: str, strategy: str | None,
+                                                          default: dict[str, Any]) -> None:
+    """``Robot.ik(target)`` with no keyword besides the strategy and the tolerances (its own
+    quick path, ``dispatch.quick_ik``): the general path's result, also out of reach and
+    where a later strategy of the auto order answers."""
+    rob = robot(name)
+    q = sample_q(rob, 6, seed=21)
+    if name == "brodtmann-fig2":
+        q[:, 5] = 0.0
+    targets = rob.fk(q)
+    targets[4:, :3, 3] *= 4.0  # out of reach
+    for t in targets:
+        for tol in (1e-12, 1e-9):
+            general = rob.ik(t, strategy=strategy, position_tol=tol, orientation_tol=tol,
+                             **default)
+            assert same_result(rob.ik(t, strategy=strategy, position_tol=tol,
+                                      orientation_tol=tol), general)

@@ -50,9 +50,13 @@ __all__ = [
     "left_to_fallback",
     "one_target",
     "quick_all_of",
+    "quick_ik",
+    "quick_of",
+    "quick_pose",
     "register",
     "run_fallback",
     "solve",
+    "solve_general",
     "solver_of",
     "unsolved_of",
 ]
@@ -144,7 +148,9 @@ STRATEGIES: dict[str, Strategy] = {}
 #: Bumped by :func:`register`: the per-chain memos of :func:`quick_strategy` and
 #: :func:`quick_of` key on it.
 _generation = 0
-#: The Workspace key of :func:`quick_of`'s memo (a new one per registry generation).
+#: The Workspace keys of the memos of :func:`quick_of` / :func:`quick_all_of` (new ones
+#: per registry generation).
+QUICK_KEY: tuple[str, int] = ("dispatch.quick", 0)
 QUICK_ALL_KEY: tuple[str, int] = ("dispatch.quick_all", 0)
 
 #: Modules that register strategies on import: the registry table's
@@ -163,34 +169,37 @@ def register(strategy: Strategy) -> Strategy:
                     importlib.import_module(f"r3kin.ik.strategies.{mod}")
             fb = STRATEGIES[strategy.fallback]
         strategy = replace(strategy, options={**fb.options, **strategy.options})
-    global QUICK_ALL_KEY
+    global QUICK_KEY, QUICK_ALL_KEY
     STRATEGIES[strategy.name] = strategy
     _generation += 1
-    QUICK_ALL_KEY = ("dispatch.quick_all", _generation)
+    QUICK_KEY, QUICK_ALL_KEY = ("dispatch.quick", _generation), \
+        ("dispatch.quick_all", _generation)
     return strategy
 
 
 def quick_request(target: Any, mode: Any, position_tol: Any, orientation_tol: Any,
                   q0: Any = None) -> bool:
-    """Whether a request may take a strategy's ``quick`` path: one C-contiguous, writeable,
-    aligned float64 pose array ``(4, 4)`` (its values are checked by the compiled path),
-    mode ``pose``, two float tolerances >= 0 (what the general checks accept at once) and
-    ``q0`` None or a float64 array ``(k,)`` of the same layout (its length and values are
-    the quick path's to check)."""
-    if not (type(target) is np.ndarray and target.shape == (4, 4) and _is_f64(target)
-            and isinstance(mode, str) and mode == "pose"
-            and type(position_tol) is float and position_tol >= 0.0
-            and type(orientation_tol) is float and orientation_tol >= 0.0):
+    """Whether a request may take a strategy's ``quick`` path: a pose :func:`quick_pose`
+    admits, mode ``pose`` and ``q0`` None or a float64 array ``(k,)`` of the same layout
+    (its length and values are the quick path's to check)."""
+    if not (isinstance(mode, str) and mode == "pose"
+            and quick_pose(target, position_tol, orientation_tol)):
         return False
-    flags = target.flags  # the layout compiled quick paths are called with directly
-    if not (flags.c_contiguous and flags.writeable and flags.aligned):
-        return False
-    if q0 is None:
-        return True
-    if not (type(q0) is np.ndarray and q0.ndim == 1 and _is_f64(q0)):
-        return False
-    flags = q0.flags
-    return bool(flags.c_contiguous and flags.writeable and flags.aligned)
+    return q0 is None or _quick_q0_layout(q0)
+
+
+def quick_pose(target: Any, position_tol: Any, orientation_tol: Any) -> bool:
+    """One C-contiguous, writeable, aligned float64 pose array ``(4, 4)`` (the layout
+    compiled quick paths are called with directly; its values are checked by the compiled
+    path) and two float tolerances >= 0 (what the general checks accept at once)."""
+    return (type(target) is _ND and type(position_tol) is float and position_tol >= 0.0
+            and type(orientation_tol) is float and orientation_tol >= 0.0
+            and target.shape == (4, 4) and (target.dtype is _F64 or target.dtype == _F64)
+            and target.flags.carray)  # carray: C-contiguous, aligned and writeable
+
+
+def _quick_q0_layout(q0: Any) -> bool:
+    return bool(type(q0) is _ND and q0.ndim == 1 and _is_f64(q0) and q0.flags.carray)
 
 
 def quick_q0(q0: Array | None, dof: int) -> bool:
@@ -200,6 +209,7 @@ def quick_q0(q0: Array | None, dof: int) -> bool:
 
 
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
 
 
 def _is_f64(a: Array) -> bool:
@@ -242,6 +252,42 @@ def quick_all_of(robot: Robot, strategy: Any) -> Callable[..., IKSolutionSet | N
 
 
 _MEMO_TYPES = (str, StrategyName)
+
+
+def quick_ik(robot: Robot, target: Any, q0: Any, strategy: Any, position_tol: Any,
+             orientation_tol: Any) -> IKResult | None:
+    """:func:`solve` of a request without options (mode ``pose``) by the strategy's
+    ``quick``, or None for the general path: the checks of :func:`quick_request` and the
+    strategy's ``quick`` with whether it is the whole request (a failure is then the
+    answer) from the chain's memo under :data:`QUICK_KEY` (:func:`quick_of`)."""
+    if not (quick_pose(target, position_tol, orientation_tol)
+            and (q0 is None or _quick_q0_layout(q0))):
+        return None
+    try:
+        run, alone = robot.chain.workspace.peek(QUICK_KEY)[strategy]
+    except (KeyError, TypeError):  # not memoised yet; an unhashable strategy
+        run, alone = quick_of(robot, strategy)
+    if run is None:
+        return None
+    res: IKResult | None = run(robot, target, q0, position_tol, orientation_tol)
+    # a failure is the answer only when no later strategy would be tried
+    return res if res is not None and (res.success or alone) else None
+
+
+def quick_of(robot: Robot, strategy: Any) -> tuple[Callable[..., IKResult | None] | None,
+                                                   bool]:
+    """The ``quick`` of the strategy serving ``Robot.ik(target, strategy=strategy)``
+    (:func:`quick_strategy`; None: none) and whether it is the whole request, memoised
+    like :func:`quick_all_of` under :data:`QUICK_KEY`."""
+    if not _loaded:
+        _load_strategies()
+    strat = quick_strategy(robot, strategy, "quick")
+    got = (None, False) if strat is None else \
+        (strat.quick, len(chain_of(robot, strategy)) == 1)
+    if strategy is None or type(strategy) in _MEMO_TYPES:
+        memo: dict[Any, Any] = robot.chain.workspace.get(QUICK_KEY, dict)
+        memo[strategy] = got
+    return got
 
 
 def _quick_strategy(robot: Robot, strategy: str | None, attr: str) -> Strategy | None:
@@ -309,14 +355,18 @@ def solve(
     strategy name. An empty batch ``(0, 4, 4)`` gives an empty result; a table without
     joints gives the verdict of its one fixed pose (strategy ``"none"``).
     """
-    if not options and quick_request(target, mode, position_tol, orientation_tol, q0):
-        strat = quick_strategy(robot, strategy, "quick")
-        if strat is not None:
-            assert strat.quick is not None
-            res = strat.quick(robot, target, q0, position_tol, orientation_tol)
-            # a failure is the answer only when no later strategy would be tried
-            if res is not None and (res.success or len(chain_of(robot, strategy)) == 1):
-                return res
+    if not options and isinstance(mode, str) and mode == "pose":
+        res = quick_ik(robot, target, q0, strategy, position_tol, orientation_tol)
+        if res is not None:
+            return res
+    return solve_general(robot, target, q0, strategy, mode, position_tol, orientation_tol,
+                         options)
+
+
+def solve_general(robot: Robot, target: ArrayLike, q0: ArrayLike | None, strategy: Any,
+                  mode: Any, position_tol: Any, orientation_tol: Any,
+                  options: dict[str, Any]) -> IKResult:
+    """:func:`solve` without its quick path (:meth:`Robot.ik` after :func:`quick_ik`)."""
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol)
     chain = chain_of(robot, name)
@@ -327,8 +377,6 @@ def solve(
     if t.ndim == 3:
         return _solve_batch(chain, robot, t, q0a, common, per)
     return _solve_single(chain, robot, t, q0a, common, per)
-
-
 
 
 def chain_of(robot: Robot, strategy: str | None) -> list[Strategy]:

@@ -20,6 +20,7 @@ from .dispatch import (
     nothing_to_solve,
     prepare,
     quick_all_of,
+    quick_pose,
 )
 from .names import StrategyName
 from .result import Array, IKResult, IKSolutions, IKSolutionSet
@@ -58,6 +59,15 @@ def solve_all(
         got = quick_all(robot, target, strategy, position_tol, orientation_tol)
         if got is not None:
             return got
+    return solve_all_general(robot, target, q0, strategy, mode, position_tol,
+                             orientation_tol, options)
+
+
+def solve_all_general(robot: Robot, target: ArrayLike, q0: ArrayLike | None, strategy: Any,
+                      mode: Any, position_tol: Any, orientation_tol: Any,
+                      options: dict[str, Any]) -> IKSolutionSet:
+    """:func:`solve_all` without its quick path (:meth:`Robot.ik_all` after
+    :func:`quick_all`)."""
     common, name, t, q0a = prepare(robot, target, q0, strategy, mode, position_tol,
                                    orientation_tol, ndim=2)
     if robot.dof == 0:  # one configuration: a solution if its pose is the target
@@ -79,23 +89,15 @@ def quick_all(robot: Robot, target: Any, strategy: Any, position_tol: Any,
               orientation_tol: Any) -> IKSolutionSet | None:
     """:func:`solve_all` of a request without options (mode ``pose``, no ``q0``) by the
     strategy's ``quick_all``, or None for the general path: the checks of
-    :func:`r3kin.ik.dispatch.quick_request` inline (one C-contiguous, writeable, aligned
-    float64 pose ``(4, 4)``, float tolerances >= 0) and the strategy's ``quick_all`` read
-    from the chain's memo (:func:`r3kin.ik.dispatch.quick_all_of`)."""
-    if not (type(target) is _ND and type(position_tol) is float and position_tol >= 0.0
-            and type(orientation_tol) is float and orientation_tol >= 0.0
-            and target.shape == (4, 4) and (target.dtype is _F64 or target.dtype == _F64)
-            and target.flags.carray):  # C-contiguous, aligned, writeable
+    :func:`r3kin.ik.dispatch.quick_pose` and the strategy's ``quick_all`` read from the
+    chain's memo (:func:`r3kin.ik.dispatch.quick_all_of`)."""
+    if not quick_pose(target, position_tol, orientation_tol):
         return None
     try:
         run = robot.chain.workspace.peek(_dispatch.QUICK_ALL_KEY)[strategy]
     except (KeyError, TypeError):  # not memoised yet; an unhashable strategy
         run = quick_all_of(robot, strategy)
     return None if run is None else run(robot, target, position_tol, orientation_tol)
-
-
-_ND = np.ndarray
-_F64 = np.dtype(np.float64)
 
 
 def _measured(robot: Robot, name: str, outs: list[SolverOutput], t: Array,
