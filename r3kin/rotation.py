@@ -107,3 +107,45 @@ def is_rotation(rot: ArrayLike, tol: float = 1e-9) -> bool:
     return bool(
         np.max(np.abs(r.T @ r - np.eye(3))) <= tol and abs(np.linalg.det(r) - 1.0) <= tol
     )
+
+
+def quaternion(rot: ArrayLike) -> Array:
+    """Unit quaternions ``(..., 4)`` ``(w, x, y, z)``, ``w >= 0``, of rotations ``(..., 3, 3)``
+    (Shepperd's method: from the largest of ``1 + tr``, ``1 + r_ii - r_jj - r_kk``, accurate
+    for every angle)."""
+    r = np.asarray(rot, dtype=float)
+    m00, m11, m22 = r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]
+    tr = m00 + m11 + m22
+    k = np.argmax(np.stack([tr, m00, m11, m22], axis=-1), axis=-1)[..., None]
+    a21, a02, a10 = (r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0],
+                     r[..., 1, 0] - r[..., 0, 1])
+    b01, b02, b12 = (r[..., 0, 1] + r[..., 1, 0], r[..., 0, 2] + r[..., 2, 0],
+                     r[..., 1, 2] + r[..., 2, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):  # the branches not taken
+        s0 = np.sqrt(np.maximum(1.0 + tr, 0.0)) * 2.0
+        s1 = np.sqrt(np.maximum(1.0 + m00 - m11 - m22, 0.0)) * 2.0
+        s2 = np.sqrt(np.maximum(1.0 + m11 - m00 - m22, 0.0)) * 2.0
+        s3 = np.sqrt(np.maximum(1.0 + m22 - m00 - m11, 0.0)) * 2.0
+        q = np.where(k == 0, np.stack([0.25 * s0, a21 / s0, a02 / s0, a10 / s0], -1),
+                     np.where(k == 1, np.stack([a21 / s1, 0.25 * s1, b01 / s1, b02 / s1], -1),
+                              np.where(k == 2,
+                                       np.stack([a02 / s2, b01 / s2, 0.25 * s2, b12 / s2], -1),
+                                       np.stack([a10 / s3, b02 / s3, b12 / s3, 0.25 * s3], -1))))
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    return np.where(q[..., :1] < 0.0, -q, q)
+
+
+def quaternion_matrix(q: Array) -> Array:
+    """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)`` ``(w, x, y, z)``."""
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    out = np.empty((*q.shape[:-1], 3, 3))
+    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
+    out[..., 0, 1] = 2 * (x * y - w * z)
+    out[..., 0, 2] = 2 * (x * z + w * y)
+    out[..., 1, 0] = 2 * (x * y + w * z)
+    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
+    out[..., 1, 2] = 2 * (y * z - w * x)
+    out[..., 2, 0] = 2 * (x * z - w * y)
+    out[..., 2, 1] = 2 * (y * z + w * x)
+    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
+    return out

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..rotation import Array, r3_unchecked
+from ..rotation import Array, quaternion, quaternion_matrix, r3_unchecked
 
 
 def exp_so3(w: ArrayLike) -> Array:
@@ -20,42 +20,15 @@ def exp_so3(w: ArrayLike) -> Array:
     return r3_unchecked(axis, angle)
 
 
-def quat_from_matrix(rot: ArrayLike) -> Array:
-    """Unit quaternions ``(..., 4)`` as (w, x, y, z), ``w >= 0``, of rotations ``(..., 3, 3)``
-    (Shepperd's method: accurate for every angle)."""
-    r = np.asarray(rot, dtype=float)
-    tr = np.trace(r, axis1=-2, axis2=-1)
-    diag = np.stack([r[..., 0, 0], r[..., 1, 1], r[..., 2, 2]], axis=-1)
-    cand = np.stack([tr, diag[..., 0], diag[..., 1], diag[..., 2]], axis=-1)
-    k = np.argmax(cand, axis=-1)
-    q = np.empty((*r.shape[:-2], 4))
-    r21, r12 = r[..., 2, 1], r[..., 1, 2]
-    r02, r20 = r[..., 0, 2], r[..., 2, 0]
-    r10, r01 = r[..., 1, 0], r[..., 0, 1]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s0 = np.sqrt(np.maximum(1.0 + tr, 0.0)) * 2
-        s1 = np.sqrt(np.maximum(1.0 + 2 * diag[..., 0] - tr, 0.0)) * 2
-        s2 = np.sqrt(np.maximum(1.0 + 2 * diag[..., 1] - tr, 0.0)) * 2
-        s3 = np.sqrt(np.maximum(1.0 + 2 * diag[..., 2] - tr, 0.0)) * 2
-        options = [
-            np.stack([s0 / 4, (r21 - r12) / s0, (r02 - r20) / s0, (r10 - r01) / s0], -1),
-            np.stack([(r21 - r12) / s1, s1 / 4, (r01 + r10) / s1, (r02 + r20) / s1], -1),
-            np.stack([(r02 - r20) / s2, (r01 + r10) / s2, s2 / 4, (r12 + r21) / s2], -1),
-            np.stack([(r10 - r01) / s3, (r02 + r20) / s3, (r12 + r21) / s3, s3 / 4], -1),
-        ]
-    for i, opt in enumerate(options):
-        q = np.where((k == i)[..., None], opt, q)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    return np.where(q[..., :1] < 0, -q, q)
+#: Unit quaternions ``(..., 4)`` (w, x, y, z), ``w >= 0``, of rotations ``(..., 3, 3)``.
+quat_from_matrix = quaternion
 
 
 def matrix_from_quat(quat: ArrayLike) -> Array:
     """Rotation matrices ``(..., 3, 3)`` of quaternions (w, x, y, z) ``(..., 4)`` (normalised
     here; the caller checks that they were close to unit)."""
-    from ..ik.path import rotation_from_quaternion
-
     q = np.asarray(quat, dtype=float)
-    return rotation_from_quaternion(q / np.linalg.norm(q, axis=-1, keepdims=True))
+    return quaternion_matrix(q / np.linalg.norm(q, axis=-1, keepdims=True))
 
 
 def log_so3(rot: ArrayLike) -> Array:

@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..chain import Array
 from ..kernels.path import continue_from, predict
+from ..rotation import quaternion, quaternion_matrix
 from .dispatch import (
     DEFAULT_ORIENTATION_TOL,
     DEFAULT_POSITION_TOL,
@@ -87,44 +88,6 @@ class Motion:
 # ---------------------------------------------------------------------------------------
 
 
-def quaternion(rot: Array) -> Array:
-    """Unit quaternion ``(w, x, y, z)`` of a rotation matrix (3, 3) (Shepperd's method)."""
-    m = rot
-    tr = m[0, 0] + m[1, 1] + m[2, 2]
-    cands = np.array([tr, m[0, 0], m[1, 1], m[2, 2]])
-    i = int(np.argmax(cands))
-    if i == 0:
-        s = math.sqrt(1.0 + tr) * 2.0
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    elif i == 1:
-        s = math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2.0
-        q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-    elif i == 2:
-        s = math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2.0
-        q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
-    else:
-        s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2.0
-        q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-    out = np.array(q)
-    return out / np.linalg.norm(out)
-
-
-def rotation_from_quaternion(q: Array) -> Array:
-    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) ``(w, x, y, z)``."""
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    out = np.empty((*q.shape[:-1], 3, 3))
-    out[..., 0, 0] = 1 - 2 * (y * y + z * z)
-    out[..., 0, 1] = 2 * (x * y - w * z)
-    out[..., 0, 2] = 2 * (x * z + w * y)
-    out[..., 1, 0] = 2 * (x * y + w * z)
-    out[..., 1, 1] = 1 - 2 * (x * x + z * z)
-    out[..., 1, 2] = 2 * (y * z - w * x)
-    out[..., 2, 0] = 2 * (x * z - w * y)
-    out[..., 2, 1] = 2 * (y * z + w * x)
-    out[..., 2, 2] = 1 - 2 * (x * x + y * y)
-    return out
-
-
 def line(pose_a: ArrayLike, pose_b: ArrayLike, steps: int) -> Array:
     """``steps`` poses (steps, 4, 4) from ``pose_a`` to ``pose_b`` inclusive: position linear,
     orientation by spherical linear interpolation (the shorter way), both at the same rate."""
@@ -135,7 +98,7 @@ def line(pose_a: ArrayLike, pose_b: ArrayLike, steps: int) -> Array:
     if int(steps) != steps or steps < 2:
         raise ValueError(f"Expected `steps` to be an integer >= 2, got {steps!r}")
     t = np.linspace(0.0, 1.0, int(steps))
-    qa, qb = quaternion(a[:3, :3]), quaternion(b[:3, :3])
+    qa, qb = quaternion(a[:3, :3]), quaternion(b[:3, :3])  # w >= 0; the sign is free
     dot = float(qa @ qb)
     if dot < 0.0:
         qb, dot = -qb, -dot
@@ -146,7 +109,7 @@ def line(pose_a: ArrayLike, pose_b: ArrayLike, steps: int) -> Array:
         quat = (np.sin((1.0 - t) * om)[:, None] * qa + np.sin(t * om)[:, None] * qb) / math.sin(om)
     quat /= np.linalg.norm(quat, axis=1, keepdims=True)
     out = np.zeros((int(steps), 4, 4))
-    out[:, :3, :3] = rotation_from_quaternion(quat)
+    out[:, :3, :3] = quaternion_matrix(quat)
     out[:, :3, 3] = a[:3, 3] + t[:, None] * (b[:3, 3] - a[:3, 3])
     out[:, 3, 3] = 1.0
     return out
