@@ -39,6 +39,12 @@ def scale(s, a):
 
 
 @njit(cache=True)
+def sgn(x):
+    """The sign of the float ``x``: 1.0, -1.0 or 0.0."""
+    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
+
+
+@njit(cache=True)
 def norm(a):
     return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
@@ -83,6 +89,20 @@ def mm(a, b):
     return ((dot(a[0], c0), dot(a[0], c1), dot(a[0], c2)),
             (dot(a[1], c0), dot(a[1], c1), dot(a[1], c2)),
             (dot(a[2], c0), dot(a[2], c1), dot(a[2], c2)))
+
+
+@njit(cache=True)
+def transpose(m):
+    """``m^T``."""
+    return col(m, 0), col(m, 1), col(m, 2)
+
+
+@njit(cache=True)
+def mmt(a, b):
+    """``a b^T``."""
+    return ((dot(a[0], b[0]), dot(a[0], b[1]), dot(a[0], b[2])),
+            (dot(a[1], b[0]), dot(a[1], b[1]), dot(a[1], b[2])),
+            (dot(a[2], b[0]), dot(a[2], b[1]), dot(a[2], b[2])))
 
 
 @njit(cache=True)

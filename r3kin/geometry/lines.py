@@ -9,6 +9,8 @@ have no unique normal: ``c1 = o1`` and ``c2`` is its foot on line 2.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..kernels._jit import njit
 from ._vec import add, cross, dot, norm, scale, sub
 
@@ -28,3 +30,10 @@ def common_normal_one(o1, h1, o2, h2, tol):
     c1 = add(o1, scale(t1, h1))
     c2 = add(o2, scale(t2, h2))
     return c1, c2, norm(sub(c2, c1)), False
+
+
+def parallel_sign(a: np.ndarray, b: np.ndarray) -> float:
+    """+1 / -1 when the unit vectors ``a`` and ``b`` (3,) are (anti)parallel to 1e-12, else
+    0 (structure detection on a chain's axes; plain numpy)."""
+    d = float(a @ b)
+    return float(np.sign(d)) if abs(abs(d) - 1.0) < 1e-12 else 0.0

@@ -3,17 +3,15 @@ arithmetic is :func:`r3kin.kernels.limits.wrap`)."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .. import kernels
+from .model import Array
 
 if TYPE_CHECKING:
     from .model import RobotModel as Robot
-
-Array = NDArray[Any]
 
 
 def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:

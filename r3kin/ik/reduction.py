@@ -13,7 +13,7 @@ from ..chain import per_chain
 from ..coupling import has_coupling
 from ..geometry import line_meet
 from ..kernels._jit import njit
-from ..kernels.limits import distance
+from ..kernels.limits import keep_distinct
 from . import families
 from .families.structure import DUPLICATE_TOL, home_axes, home_pose
 
@@ -153,14 +153,7 @@ def inverse_poses(t: Array) -> Array:
 @njit(cache=True)
 def _distinct_kernel(q, conv, rotary, tol, keep):
     for i in range(q.shape[0]):
-        for a in range(q.shape[1]):
-            keep[i, a] = conv[i, a]
-            if not keep[i, a]:
-                continue
-            for b in range(a):
-                if keep[i, b] and distance(q[i, a], q[i, b], rotary) <= tol:
-                    keep[i, a] = False
-                    break
+        keep_distinct(q[i], conv[i], rotary, tol, keep[i])
 
 
 def distinct_slots(q: Array, conv: Array, rotary: Array) -> Array:

@@ -1,4 +1,4 @@
-"""Joint limits modulo 2 pi and joint-space distance."""
+"""Joint limits modulo 2 pi and joint-space distances."""
 
 from __future__ import annotations
 
@@ -28,6 +28,23 @@ def wrap(v: float, ref: float, lo: float, hi: float) -> float:
 
 
 @kernel
+def wrap_pi(x: float) -> float:
+    """``x`` (rad) wrapped into ``[-pi, pi)``: ``(x + pi) % 2 pi - pi``."""
+    return (x + math.pi) % TWO_PI - math.pi
+
+
+@kernel
+def sq_distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
+    """Squared distance ``sum (a - b)^2`` of two joint vectors (dof,), rotary differences
+    wrapped into ``[-pi, pi)`` (:func:`wrap_pi`)."""
+    out = 0.0
+    for j in range(a.shape[0]):
+        d = wrap_pi(a[j] - b[j]) if rotary[j] else a[j] - b[j]
+        out += d * d
+    return out
+
+
+@kernel
 def distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
     """Largest joint difference ``|a - b|`` (rad / m), rotary joints modulo 2 pi."""
     worst = 0.0
@@ -37,6 +54,21 @@ def distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
             d = d - TWO_PI * np.rint(d / TWO_PI)
         worst = max(worst, abs(d))
     return worst
+
+
+@kernel
+def keep_distinct(q: np.ndarray, conv: np.ndarray, rotary: np.ndarray, tol: float,
+                  keep: np.ndarray) -> None:
+    """``keep`` (S,): the slots of ``q`` (S, dof) that converged (``conv`` (S,)) and are not
+    within ``tol`` (:func:`distance`) of an earlier kept slot."""
+    for a in range(q.shape[0]):
+        keep[a] = conv[a]
+        if not keep[a]:
+            continue
+        for b in range(a):
+            if keep[b] and distance(q[a], q[b], rotary) <= tol:
+                keep[a] = False
+                break
 
 
 @kernel

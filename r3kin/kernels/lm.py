@@ -411,20 +411,26 @@ def polish(model: np.ndarray, free: np.ndarray, target: np.ndarray, q: np.ndarra
 
 
 @kernel
+def free_joints(dof: int, held: int) -> np.ndarray:
+    """The joints ``0 .. dof - 1`` other than ``held`` (-1: none), in order (int64)."""
+    free = np.empty(dof - (1 if 0 <= held < dof else 0), dtype=np.int64)
+    c = 0
+    for k in range(dof):
+        if k != held:
+            free[c] = k
+            c += 1
+    return free
+
+
+@kernel
 def polish_rows(model: np.ndarray, held: int, q: np.ndarray, targets: np.ndarray,
                 steps: int, window: float, out: np.ndarray) -> None:
     """:func:`polish` of each row of ``q`` (M, dof) against ``targets`` (M, 4, 4) into
     ``out`` (M, dof): every joint but ``held`` (-1: none) moves, up to ``steps`` steps
     while both errors are within ``window`` and either is above 1e-16."""
     dof = q.shape[1]
-    nf = dof - (1 if 0 <= held < dof else 0)
-    free = np.empty(nf, dtype=np.int64)
-    c = 0
-    for k in range(dof):
-        if k != held:
-            free[c] = k
-            c += 1
-    sc = polish_scratch(dof, nf)
+    free = free_joints(dof, held)
+    sc = polish_scratch(dof, free.shape[0])
     for i in range(q.shape[0]):
         for k in range(dof):
             out[i, k] = q[i, k]

@@ -40,13 +40,11 @@ from functools import partial
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ...geometry.batch import common_normal
+from ..model import Array
 from . import dispatch, mirrored
 from .dispatch import KINDS
-
-Array = NDArray[Any]
 
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
 GEOMETRY_TOL = 1e-9
@@ -152,8 +150,6 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     KERNELS[family.kind](family.H, family.P, t, q, ok)
     ok &= np.isfinite(q).all(axis=2)
     return q, ok
-
-
 
 
 def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:

@@ -33,7 +33,7 @@ import numpy as np
 
 from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass, unwanted
-from ...kernels.limits import wrap
+from ...kernels.limits import keep_distinct, wrap
 from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import pose_ok
 from ...kernels.rotation import Mat, log
@@ -41,8 +41,6 @@ from .dispatch import KINDS, solve_family
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
-
-TWO_PI = 2.0 * math.pi
 
 #: A root whose FK errors exceed this fraction of the tolerances is refined (step 3); one
 #: within it is returned as the closed form gave it. The margin, 10 % of the tolerance
@@ -219,25 +217,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                     perr[i, r] = np.inf
                     aerr[i, r] = np.inf
                 break
-        # Duplicates: slots in order, each compared with the earlier kept ones.
-        for s in range(8):
-            keep[i, s] = conv[i, s]
-            if not conv[i, s]:
-                continue
-            for r in range(s):
-                if not keep[i, r]:
-                    continue
-                same = True
-                for j in range(dof):
-                    d = q[i, s, j] - q[i, r, j]
-                    if rotary[j]:
-                        d = d - TWO_PI * np.rint(d / TWO_PI)
-                    if abs(d) > dup:
-                        same = False
-                        break
-                if same:
-                    keep[i, s] = False
-                    break
+        keep_distinct(q[i], conv[i], rotary, dup, keep[i])  # duplicates: slots in order
 
 
 @kernel

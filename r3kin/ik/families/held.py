@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...geometry._vec import add, mm, mtv, mv, rot, sub, v3
+from ...geometry._vec import add, mm, mmt, mtv, mv, rot, sub, transpose, v3
 from ...kernels._jit import njit
 from . import spherical_shoulder
 from .dispatch import solve_family
@@ -43,14 +43,8 @@ def _compose(ra, pa, rb, pb):
 
 
 @njit(cache=True)
-def _t(r):
-    return ((r[0][0], r[1][0], r[2][0]), (r[0][1], r[1][1], r[2][1]),
-            (r[0][2], r[1][2], r[2][2]))
-
-
-@njit(cache=True)
 def _inverse(r, p):
-    return _t(r), mtv(r, (-p[0], -p[1], -p[2]))
+    return transpose(r), mtv(r, (-p[0], -p[1], -p[2]))
 
 
 @njit(cache=True)
@@ -101,7 +95,7 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
             pp[a, 0], pp[a, 1], pp[a, 2] = sub(pt, prev)
             prev = pt
         hs = hh
-        xr, xp = mm(tr, _t(mm(e, mr))), tp  # T*_R (E M_R)^T
+        xr, xp = mmt(tr, mm(e, mr)), tp  # T*_R (E M_R)^T
     else:
         sgn = -1.0 if mode == 0 or mode == 2 else 1.0
         er = rot(h, sgn * t)
@@ -120,7 +114,7 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
             ir, ip = _inverse(tr, tp)
             ar, ap = _compose(mr, mp, ir, ip)
             xr, xp = _compose(ar, ap, er, ep)
-        xr = mm(xr, _t(_m4(home_r)[0]))  # the product of the six rotations
+        xr = mmt(xr, _m4(home_r)[0])  # the product of the six rotations
     for a in range(3):
         for b in range(3):
             x[0, a, b] = xr[a][b]

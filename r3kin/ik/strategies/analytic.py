@@ -36,7 +36,6 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ...kernels import threads
 from ...kernels._jit import entry_point
@@ -53,6 +52,7 @@ from ..dispatch import (
 )
 from ..families import BRANCHES, candidates
 from ..families.structure import DUPLICATE_TOL, Structure, family_of, structure
+from ..model import Array
 from ..options import Option
 from ..result import IKResult, IKSolutionSet, converged_reasons
 from ..verdict import MAX_COORDINATE, quick_result, strategy_name
@@ -60,8 +60,6 @@ from ..verdict import MAX_COORDINATE, quick_result, strategy_name
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, bool masks).
-Array = NDArray[Any]
 
 #: Newton polish steps of a closed-form root (the default of ``polish_iterations``).
 POLISH = 2

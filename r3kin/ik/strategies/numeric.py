@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ... import kernels, kinematics
 from ...kernels import lm as _lm
@@ -45,6 +44,7 @@ from ..dispatch import (
     Strategy,
     register,
 )
+from ..model import Array
 from ..options import Option
 from ..result import IKResult
 from ..seed_library import LIBRARY_INSET as LIBRARY_INSET
@@ -53,8 +53,6 @@ from ..verdict import quick_result, strategy_name
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, int indices, bool masks).
-Array = NDArray[Any]
 
 #: Defaults (documented in docs/ik-general.md).
 MAX_ITERATIONS = 40

@@ -17,7 +17,7 @@ import numpy as np
 
 from ...kernels._jit import njit
 from ...kernels.limits import wrap
-from ...kernels.lm import polish, polish_scratch
+from ...kernels.lm import free_joints, polish, polish_scratch
 
 NEWTON_STEPS = 3
 
@@ -55,18 +55,6 @@ def verified(model, free, target, q, ref, lo, hi, rotary, j, ptol, rtol, sc, qn)
         if wrap_free(qn, ref, lo, hi, rotary, j):
             pe, ae, _ = polish(model, free, target, qn, 0, 0.0, 0.0, 0.0, False, sc)
     return pe <= ptol and ae <= rtol, pe, ae
-
-
-@njit(cache=True)
-def free_joints(dof, j):
-    """The joints other than ``j`` (dof - 1,)."""
-    free = np.empty(dof - 1, dtype=np.int64)
-    c = 0
-    for k in range(dof):
-        if k != j:
-            free[c] = k
-            c += 1
-    return free
 
 
 @njit(cache=True)

@@ -29,23 +29,22 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numba
 import numpy as np
-from numpy.typing import NDArray
 
 from ...chain import per_chain
 from ...kernels._jit import entry_point, njit
-from ...kernels.lm import polish_scratch
+from ...kernels.lm import free_joints, polish_scratch
 from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
 from .. import families, seed_library
 from ..families.held import held_row
 from ..families.held import scratch as held_scratch
+from ..model import Array
 from ..reduction import Reduction, reduction
-from .redundant_check import free_joints, inside, verified, wrap_free
+from .redundant_check import inside, verified, wrap_free
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
 
-Array = NDArray[Any]
 
 #: Seed-library references tried before the search over held values (nearest first).
 SEEDS = 4

@@ -24,15 +24,15 @@ from functools import partial
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ...chain import Array, per_chain
+from ...chain import Array, IntArray, per_chain
 from ...coupling import has_coupling
-from ...geometry._vec import add, m3, mm, mv, scale, v3
+from ...geometry._vec import add, col, m3, mm, mmt, mv, scale, v3
 from ...geometry._vec import rot as rot3
+from ...geometry.lines import parallel_sign
 from ...geometry.turn_split import turn_split_one
 from ...kernels._jit import njit
-from ...kernels.limits import wrap
+from ...kernels.limits import sq_distance, wrap
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
 from ..dispatch import SolverOutput, Strategy, one_target, quick_q0, register
@@ -43,8 +43,6 @@ from ..verdict import quick_result, strategy_name
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
-
-IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,8 +70,7 @@ class ScaraStructure:
     tail_rows: IntArray
 
 
-def _vertical(u: Array) -> float:
-    return float(np.sign(u[2])) if abs(abs(u[2]) - 1.0) < 1e-12 else 0.0
+_Z = np.array([0.0, 0.0, 1.0])
 
 
 @per_chain
@@ -85,12 +82,12 @@ def structure(robot: Robot) -> ScaraStructure | None:
     n = ch.n_rows
     kb = n  # first row of the tail
     for k in range(n):
-        if ch.rot_joint[k] >= 0 and _vertical(ch.u[k]) == 0.0:
+        if ch.rot_joint[k] >= 0 and parallel_sign(ch.u[k], _Z) == 0.0:
             kb = k
             break
     z_rows = [k for k in range(kb) if ch.rot_joint[k] >= 0]
     t_rows = [k for k in range(kb) if ch.tel_joint[k] >= 0]
-    if len(z_rows) != 3 or len(t_rows) != 1 or _vertical(ch.u[t_rows[0]]) == 0.0:
+    if len(z_rows) != 3 or len(t_rows) != 1 or parallel_sign(ch.u[t_rows[0]], _Z) == 0.0:
         return None
     tail = list(range(kb, n))
     if any(ch.tel_joint[k] >= 0 for k in tail):
@@ -107,9 +104,9 @@ def structure(robot: Robot) -> ScaraStructure | None:
         return None
     return ScaraStructure(
         z_joints=np.array([ch.rot_joint[k] for k in z_rows], dtype=np.intp),
-        z_sign=np.array([_vertical(ch.u[k]) for k in z_rows]),
+        z_sign=np.array([parallel_sign(ch.u[k], _Z) for k in z_rows]),
         stroke=int(ch.tel_joint[t_rows[0]]),
-        stroke_dir=_vertical(ch.u[t_rows[0]]),
+        stroke_dir=parallel_sign(ch.u[t_rows[0]], _Z),
         shoulder=ch.base[:2] + hz[:r1 + 1].sum(axis=0),
         links=links,
         z0=float(ch.base[2] + vec[:kb, 2].sum()),
@@ -322,11 +319,8 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
     tool_m = m3(tool.reshape(1, 3, 3), 0)
     theta = np.empty(dof)
     q = np.empty(dof)
-    two_pi = 2.0 * math.pi
     for i in range(n):
-        rn = mm(m3(targets, i), ((tool_m[0][0], tool_m[1][0], tool_m[2][0]),
-                                 (tool_m[0][1], tool_m[1][1], tool_m[2][1]),
-                                 (tool_m[0][2], tool_m[1][2], tool_m[2][2])))
+        rn = mmt(m3(targets, i), tool_m)
         zsum = 0.0
         for m in range(3):
             zsum += (ref[i, z_joints[m]] * sign[z_joints[m]] + offset[z_joints[m]]) * z_sign[m]
@@ -346,7 +340,7 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
                     code = 1
             brot, tail = _tail(tail_len, tail_u, tail_rj, theta)
             if not with_ball and mode != 2:  # heading of the TCP x axis in top view
-                xh = mv(brot, (tool_m[0][0], tool_m[1][0], tool_m[2][0]))
+                xh = mv(brot, col(tool_m, 0))
                 yaw = (math.atan2(targets[i, 1, 0], targets[i, 0, 0])
                        - math.atan2(xh[1], xh[0]))
             cy, sy = math.cos(yaw), math.sin(yaw)
@@ -372,9 +366,6 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
             theta[z_joints[1]] = z_sign[1] * (phi2 - phi1)
             theta[z_joints[2]] = z_sign[2] * (yaw - phi2)
             inside = True
-            score = float(c)
-            if has_q0:
-                score = 0.0
             for j in range(dof):
                 v = (theta[j] - offset[j]) * sign[j]
                 if rotary[j]:  # wrapped by 2 pi into the limits, nearest to ref
@@ -382,11 +373,7 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
                 q[j] = v
                 if not lo[j] <= v <= hi[j]:
                     inside = False
-                if has_q0:
-                    d = v - ref[i, j]
-                    if rotary[j]:
-                        d = (d + math.pi) % two_pi - math.pi
-                    score += d * d
+            score = sq_distance(q, ref[i], rotary) if has_q0 else float(c)
             score += (1e12 if code != 0 else 0.0) + (0.0 if inside else 1e6)
             if score < best:
                 best = score

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ...geometry._vec import add, cross, dot, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
+from ...geometry._vec import add, cross, dot, m3, mm, mmt, mtm, mv, norm, rot, rotv, sgn, sub, v3
 from ...geometry.angles import normal_to
 from ...geometry.subproblems import sp1_one, sp2_one, sp3_one, sp4_one
 from ...kernels._jit import njit
@@ -139,11 +139,6 @@ def _eval(case, h, o, c, p, g, ps, t, b):
 
 
 @njit(cache=True)
-def _sgn(x):
-    return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else 0.0)
-
-
-@njit(cache=True)
 def _push(br, n, a, b, fa, fb):
     if n < br.shape[0]:
         br[n, 0], br[n, 1], br[n, 2], br[n, 3] = a, b, fa, fb
@@ -159,18 +154,18 @@ def _changes(case, h, o, c, p, g, ps, b, ts, fs, oks, m, near, br, n):
     of ``|f|`` between two exact samples of its sign, where the extremum of ``f`` between
     them (golden section) crosses zero: two brackets, one each side of it."""
     for j in range(m - 1):
-        if oks[j] and oks[j + 1] and _sgn(fs[j]) != _sgn(fs[j + 1]):
+        if oks[j] and oks[j + 1] and sgn(fs[j]) != sgn(fs[j + 1]):
             n = _push(br, n, ts[j], ts[j + 1], fs[j], fs[j + 1])
     for j in range(1, m - 1):
         if not (oks[j - 1] and oks[j] and oks[j + 1]):
             continue
         af = abs(fs[j])
-        sj = _sgn(fs[j])
+        sj = sgn(fs[j])
         if (af < near and af <= abs(fs[j - 1]) and af <= abs(fs[j + 1])
-                and _sgn(fs[j - 1]) == sj and _sgn(fs[j + 1]) == sj and sj != 0.0):
+                and sgn(fs[j - 1]) == sj and sgn(fs[j + 1]) == sj and sj != 0.0):
             te = _golden(case, h, o, c, p, g, ps, b, ts[j - 1], ts[j + 1], -sj)
             fe, oke, _ = _eval(case, h, o, c, p, g, ps, te, b)
-            if oke and _sgn(fe) != sj:
+            if oke and sgn(fe) != sj:
                 n = _push(br, n, ts[j - 1], te, fs[j - 1], fe)
                 n = _push(br, n, te, ts[j + 1], fe, fs[j + 1])
     return n
@@ -187,7 +182,7 @@ def _false_position(case, h, o, c, p, g, ps, b, a, bb, fa, fb, slack, tol, steps
         mid = bb - fb * (bb - a) / (fb - fa) if fb != fa else 0.5 * (a + bb)
         fv, _, sl = _eval(case, h, o, c, p, g, ps, mid, b)
         fm = sl if slack else fv
-        if _sgn(fm) == _sgn(fb):
+        if sgn(fm) == sgn(fb):
             fa *= 0.5
         else:
             a, fa = bb, fb
@@ -328,9 +323,7 @@ def solve_kernel(case, h, o, c, p, m, x, grid, out, have):
             for r in range(ROOTS):
                 have[i, s, r] = False
         xr = m3(x, i)
-        g = ((dot(xr[0], mr[0]), dot(xr[0], mr[1]), dot(xr[0], mr[2])),
-             (dot(xr[1], mr[0]), dot(xr[1], mr[1]), dot(xr[1], mr[2])),
-             (dot(xr[2], mr[0]), dot(xr[2], mr[1]), dot(xr[2], mr[2])))  # x_R m_R^T
+        g = mmt(xr, mr)  # x_R m_R^T
         ps = add(mv(g, sub(p, mp)), (x[i, 0, 3], x[i, 1, 3], x[i, 2, 3]))
         for b in range(4):
             for k in range(ng):

@@ -15,22 +15,12 @@ import math
 
 import numpy as np
 
+from ....geometry._vec import sgn
 from ....kernels._jit import njit
+from ....kernels.limits import wrap_pi
 
 SEMI_SAMPLES = 240
 SEMI_REFINE = 7
-
-
-@njit(cache=True)
-def _sign(x):
-    return 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)
-
-
-@njit(cache=True)
-def wrap_pi(x):
-    """``x`` (rad) wrapped into ``[-pi, pi)``."""
-    two_pi = 2.0 * math.pi
-    return (x + math.pi) % two_pi - math.pi
 
 
 @njit(cache=True)
@@ -53,8 +43,8 @@ def _evaluate(psi1, cx, cz, hx, hz, a, b, cc, side0, want1, want2, want4, has4, 
     psi2 = math.atan2(gx - dx, gz - dz)
     psi3 = math.atan2(hx - gx, hz - gz)
     t1, t2 = math.sin(psi2 - psi1), math.sin(psi3 - psi2)
-    ok = (want1 == 0 or _sign(t1) == want1) and abs(t1) > 1e-9
-    ok = ok and (want2 == 0 or _sign(t2) == want2) and abs(t2) > 1e-9
+    ok = (want1 == 0 or sgn(t1) == want1) and abs(t1) > 1e-9
+    ok = ok and (want2 == 0 or sgn(t2) == want2) and abs(t2) > 1e-9
     if not ok:
         return np.inf, dx, dz, gx, gz
     cost = 0.0 + wrap_pi(psi1 - psi0[0]) ** 2
@@ -62,7 +52,7 @@ def _evaluate(psi1, cx, cz, hx, hz, a, b, cc, side0, want1, want2, want4, has4, 
     cost += wrap_pi((psi3 - psi2) - (psi0[2] - psi0[1])) ** 2
     if has4:
         t3 = math.sin(psi4 - psi3)
-        ok = ok and (want4 == 0 or _sign(t3) == want4) and abs(t3) > 1e-9
+        ok = ok and (want4 == 0 or sgn(t3) == want4) and abs(t3) > 1e-9
         cost += wrap_pi((psi4 - psi3) - (psi0[3] - psi0[2])) ** 2
     return (cost if ok else np.inf), dx, dz, gx, gz
 
@@ -82,15 +72,15 @@ def semi_catch(th, par_joints, par_sign, links, angs, lens, cx, cz, hx, hz, phis
         psi0[k] = acc + angs[k]
     tq1 = math.sin(psi0[1] - psi0[0])
     tq2 = math.sin(psi0[2] - psi0[1])
-    want1 = 0.0 if abs(tq1) < 1e-9 else _sign(tq1)
-    want2 = 0.0 if abs(tq2) < 1e-9 else _sign(tq2)
+    want1 = 0.0 if abs(tq1) < 1e-9 else sgn(tq1)
+    want2 = 0.0 if abs(tq2) < 1e-9 else sgn(tq2)
     d0x = cx + a * math.sin(psi0[0])
     d0z = cz + a * math.cos(psi0[0])
     g0x = d0x + b * math.sin(psi0[1])
     g0z = d0z + b * math.cos(psi0[1])
     h0x = g0x + cc * math.sin(psi0[2])
     h0z = g0z + cc * math.cos(psi0[2])
-    side0 = _sign((h0x - d0x) * (g0z - d0z) - (h0z - d0z) * (g0x - d0x))
+    side0 = sgn((h0x - d0x) * (g0z - d0z) - (h0z - d0z) * (g0x - d0x))
     if side0 == 0:
         side0 = 1.0
     has4 = m > 3 and lens[3] > 1e-12
@@ -98,7 +88,7 @@ def semi_catch(th, par_joints, par_sign, links, angs, lens, cx, cz, hx, hz, phis
     want4 = 0.0
     if has4:
         w4 = math.sin(psi0[3] - psi0[2])
-        want4 = 0.0 if abs(w4) < 1e-9 else _sign(w4)
+        want4 = 0.0 if abs(w4) < 1e-9 else sgn(w4)
     step = (math.pi - (-math.pi)) / SEMI_SAMPLES
     best_c = np.inf
     best_x = psi0[0] + (-math.pi)
@@ -165,7 +155,7 @@ def _signature_row(theta, par_joints, par_sign, links, angs, lens, start, w1_joi
     k += 1
     out[k] = math.sin(theta[w1_joint] - wr0)
     for j in range(k + 1):
-        out[j] = 0.0 if abs(out[j]) < 1e-9 else _sign(out[j])
+        out[j] = 0.0 if abs(out[j]) < 1e-9 else sgn(out[j])
     return k + 1
 
 

@@ -21,10 +21,10 @@ import numpy as np
 from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
 from ....kernels._jit import njit
-from ....kernels.limits import wrap
+from ....kernels.limits import sq_distance, wrap
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
-from .semi_kernel import semi_catch, silhouette_changed, wrap_pi
+from .semi_kernel import semi_catch, silhouette_changed
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
 #: Rows of ``pts``: C, D, G, H'.
@@ -239,16 +239,6 @@ def snap_batch(targets, thetas, shape, base, wrist, side_d, side_g, g_mode, g_va
 
 
 @njit(cache=True)
-def _wrapdist(q, ref, rotary):
-    """Squared distance of ``q`` to ``ref`` (dof,), rotary joints modulo 2 pi."""
-    out = 0.0
-    for j in range(q.shape[0]):
-        d = wrap_pi(q[j] - ref[j]) if rotary[j] else q[j] - ref[j]
-        out += d * d
-    return out
-
-
-@njit(cache=True)
 def solve_batch(targets, refs, thetas, combos, groups, g_mode, g_value, has_q0,
                 y_base, pre_len, pre_u, pre_tj, tool, tail, ex, p, lateral, yaw_joint,
                 yaw_sign, w1, w2, w1_joint, w2_joint, par_joints, par_sign, links, angs, lens,
@@ -282,7 +272,7 @@ def solve_batch(targets, refs, thetas, combos, groups, g_mode, g_value, has_q0,
                     w2_joint, par_joints, par_sign, links, angs, lens, start, n_catch, held,
                     theta, phis, pts)
                 inside = to_source_row(theta, refs[i], sign, offset, rotary, lo, hi, q)
-                score = _wrapdist(q, refs[i], rotary) if has_q0 else float(c - groups[k])
+                score = sq_distance(q, refs[i], rotary) if has_q0 else float(c - groups[k])
                 score += (0.0 if code == 0 else 1e12) + (0.0 if inside else 1e6)
                 if score < best:
                     best = score
@@ -293,7 +283,7 @@ def solve_batch(targets, refs, thetas, combos, groups, g_mode, g_value, has_q0,
                 if not has_q0 and code == 0 and inside:
                     break  # without q0 the first good branch wins
             good = gcode == 0 and ginside
-            score = _wrapdist(gq, refs[i], rotary) if has_q0 else float(k)
+            score = sq_distance(gq, refs[i], rotary) if has_q0 else float(k)
             score += 0.0 if good else 1e12
             if score < best_all:
                 best_all = score

@@ -12,15 +12,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from ....chain import Array, per_chain
+from ....chain import Array, IntArray, per_chain
 from ....coupling import has_coupling
+from ....geometry.lines import parallel_sign
 
 if TYPE_CHECKING:
     from ...model import RobotModel as Robot
-
-IntArray = NDArray[np.intp]
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,12 +58,6 @@ class PlanarStructure:
     held: IntArray
 
 
-def _parallel(a: Array, b: Array) -> float:
-    """+1 / -1 when unit vectors ``a`` and ``b`` are (anti)parallel, else 0."""
-    d = float(a @ b)
-    return float(np.sign(d)) if abs(abs(d) - 1.0) < 1e-12 else 0.0
-
-
 @per_chain
 def structure(robot: Robot) -> PlanarStructure | None:
     """The parallel-plane structure of ``robot``'s chain, or None when it has none."""
@@ -78,7 +70,7 @@ def structure(robot: Robot) -> PlanarStructure | None:
         return None
     yaw = rot_rows[0]
     z = np.array([0.0, 0.0, 1.0])
-    yaw_sign = _parallel(ch.u[yaw], z)
+    yaw_sign = parallel_sign(ch.u[yaw], z)
     if yaw_sign == 0.0 or ch.tel_joint[yaw] >= 0:
         return None
     if any(ch.tel_joint[k] >= 0 for k in range(yaw, n)):
@@ -88,7 +80,7 @@ def structure(robot: Robot) -> PlanarStructure | None:
         return None
     par = [rot_rows[1]]
     for k in rot_rows[2:]:
-        if _parallel(ch.u[k], p) != 0.0:
+        if parallel_sign(ch.u[k], p) != 0.0:
             par.append(k)
         else:
             break
@@ -96,7 +88,7 @@ def structure(robot: Robot) -> PlanarStructure | None:
     if len(par) < 3 or len(rest) != 2:
         return None
     w1_row, w2_row = rest
-    if _parallel(ch.u[w1_row], p) != 0.0:
+    if parallel_sign(ch.u[w1_row], p) != 0.0:
         return None
     if np.any(ch.length[w1_row + 1:w2_row] != 0.0):
         return None  # arm lengths between the two wrist rotations are not supported
@@ -130,7 +122,7 @@ def structure(robot: Robot) -> PlanarStructure | None:
         ex=ex,
         ez=z,
         par_joints=np.array([ch.rot_joint[k] for k in par], dtype=np.intp),
-        par_sign=np.array([_parallel(ch.u[k], p) for k in par]),
+        par_sign=np.array([parallel_sign(ch.u[k], p) for k in par]),
         links=links,
         start=planar(start3),
         lateral=lateral,
