@@ -6,6 +6,8 @@
   normal to ``k3``: ``R(k3, a3) u = (R1 R2)^T R u``. Two solutions; one of them is not
   distinct when ``k2`` carries ``k3`` onto ``k1``'s line (gimbal lock: ``a1 + a3`` or
   ``a1 - a3`` fixed, the split is arbitrary and ``exact`` says whether it is consistent).
+* **One axis** ``R = R(k, a)``: ``a`` by SP1 on a vector normal to ``k``; ``exact`` when
+  ``R`` keeps ``k`` (``|k . R k - 1| <= 1e-9``).
 * **Two axes** ``R = R(k1, a1) R(k2, a2)``: ``R k2 = R(k1, a1) k2`` gives ``a1`` by SP1,
   then ``R(k2, a2) u = R1^T R u`` for ``u`` normal to ``k2``. One solution (``k1`` not
   parallel to ``k2``); ``exact`` says whether ``R`` is such a product.
@@ -15,7 +17,7 @@ Least squares where no exact split exists: the closest SP2 / SP1 angles, flagged
 from __future__ import annotations
 
 from ..kernels._jit import njit
-from ._vec import cross, mtv, mv, norm, rot, rotv, scale
+from ._vec import cross, dot, mtv, mv, norm, rot, rotv, scale
 from .subproblems import EXACT_TOL, sp1_one, sp2_one
 
 
@@ -25,6 +27,14 @@ def normal_to(k):
     a = (1.0, 0.0, 0.0) if abs(k[0]) < 0.6 else (0.0, 1.0, 0.0)
     v = cross(k, a)
     return scale(1.0 / norm(v), v)
+
+
+@njit(cache=True)
+def angle_about(k, r):
+    """``(a, exact)``: the angle (rad) of ``r`` (an M3) as ``R(k, a)``."""
+    u = normal_to(k)
+    a, e = sp1_one(k, u, mv(r, u))
+    return a, e and abs(dot(mv(r, k), k) - 1.0) <= 1e-9
 
 
 @njit(cache=True)

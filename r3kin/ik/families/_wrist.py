@@ -1,5 +1,5 @@
-"""The pieces every family shares: reading a target, writing a branch, SP5's roots in
-a fixed order (compiled)."""
+"""The pieces every family shares: reading a target, writing a branch, the two-link elbow
+(SP3 + SP1), SP5's roots in a fixed order (compiled)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 
-from ...geometry._vec import add, m3, mm, mtm, mv, norm, rot, rotv, sub, v3
+from ...geometry._vec import add, m3, mm, mtm, mv, norm, rot, rotv, scale, sub, v3
 from ...geometry.angles import davenport3_one
 from ...geometry.sp56 import sp5_one
-from ...geometry.subproblems import EXACT_TOL
+from ...geometry.subproblems import EXACT_TOL, sp1_one, sp3_one
 from ...kernels._jit import njit
 
 
@@ -31,6 +31,16 @@ def spherical_wrist(h, r06, t1, t2, t3, q, ok, i, slot, exact):
     a4, a5, a6, b4, b5, b6, ew = davenport3_one(v3(h, 3), v3(h, 4), v3(h, 5), mtm(r03, r06))
     put(q, ok, i, slot, t1, t2, t3, a4, a5, a6, exact and ew)
     put(q, ok, i, slot + 1, t1, t2, t3, b4, b5, b6, exact and ew)
+
+
+@njit(cache=True)
+def elbow(ka, kb, pa, pb, y):
+    """The two ``(ta, tb, exact)`` (rad) of ``R(ka, ta) (pa + R(kb, tb) pb) = y`` (m): SP3
+    for ``tb`` (``|R(kb, tb) pb + pa| = |y|``, elbow ``+`` first), then SP1 for ``ta``."""
+    ba, bb, eb = sp3_one(kb, pb, scale(-1.0, pa), norm(y))
+    ta, ea = sp1_one(ka, add(pa, rotv(kb, ba, pb)), y)
+    tb, eb2 = sp1_one(ka, add(pa, rotv(kb, bb, pb)), y)
+    return (ta, ba, eb and ea), (tb, bb, eb and eb2)
 
 
 @njit(cache=True)

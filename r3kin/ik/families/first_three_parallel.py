@@ -13,11 +13,11 @@ Then ``y = p16 - R(h1, q123) (p34 + R4 p45) = R1 (p12 + R2 p23)``: SP3 for ``q2`
 
 from __future__ import annotations
 
-from ...geometry._vec import add, dot, mm, mtm, mtv, mv, norm, rot, rotv, scale, sub, v3
-from ...geometry.angles import normal_to
-from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ...geometry._vec import add, dot, mm, mtm, mtv, mv, rot, rotv, sub, v3
+from ...geometry.angles import angle_about
+from ...geometry.subproblems import sp1_one, sp4_one
 from ...kernels._jit import njit
-from ._wrist import put, target
+from ._wrist import elbow, put, target
 
 
 @njit(cache=True)
@@ -26,8 +26,6 @@ def solve_one(h, p, t, i, q, ok):
     h1, h2, h3, h4, h5, h6 = v3(h, 0), v3(h, 1), v3(h, 2), v3(h, 3), v3(h, 4), v3(h, 5)
     p0, p1, p2, p3, p4, p6 = v3(p, 0), v3(p, 1), v3(p, 2), v3(p, 3), v3(p, 4), v3(p, 6)
     s2, s3 = dot(h2, h1), dot(h3, h1)
-    m1 = scale(-1.0, p1)
-    u6 = normal_to(h6)
     r06, p16 = target(t, i, p6, p0)
     r6h6 = mv(r06, h6)
     s4a, s4b, e4 = sp4_one(h1, h4, p4, dot(h1, p16) - dot(h1, add(add(p1, p2), p3)))
@@ -40,14 +38,11 @@ def solve_one(h, p, t, i, q, ok):
             a45 = mm(r4, rot(h5, t5))
             t123, _ = sp1_one(h1, mv(a45, h6), r6h6)
             r6 = mtm(mm(rot(h1, t123), a45), r06)
-            t6, e6 = sp1_one(h6, u6, mv(r6, u6))
-            e6 = e6 and abs(dot(mv(r6, h6), h6) - 1.0) <= 1e-9
-            y = sub(p16, rotv(h1, t123, add(p3, mv(r4, p4))))
-            s2a, s2b, e2 = sp3_one(h2, p2, m1, norm(y))
+            t6, e6 = angle_about(h6, r6)
+            roots = elbow(h1, h2, p1, p2, sub(p16, rotv(h1, t123, add(p3, mv(r4, p4)))))
             for ei in range(2):
-                t2 = s2a if ei == 0 else s2b
-                t1, e1 = sp1_one(h1, add(p1, rotv(h2, t2, p2)), y)
+                t1, t2, e12 = roots[ei]
                 t3 = s3 * (t123 - t1 - s2 * t2)
                 put(q, ok, i, 4 * si + 2 * ei + wi, t1, t2, t3, t4, t5, t6,
-                    e4 and e5 and e6 and e2 and e1)
+                    e4 and e5 and e6 and e12)
 

@@ -10,10 +10,10 @@ by Davenport angles (wrist, 2 roots).
 
 from __future__ import annotations
 
-from ...geometry._vec import add, dot, mtv, norm, rot, rotv, scale, sub, v3
-from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ...geometry._vec import add, dot, mtv, rot, sub, v3
+from ...geometry.subproblems import sp4_one
 from ...kernels._jit import njit
-from ._wrist import spherical_wrist, target
+from ._wrist import elbow, spherical_wrist, target
 
 
 @njit(cache=True)
@@ -22,16 +22,13 @@ def solve_one(h, p, t, i, q, ok):
     h1, h2, h3 = v3(h, 0), v3(h, 1), v3(h, 2)
     p0, p1, p2, p3, p6 = v3(p, 0), v3(p, 1), v3(p, 2), v3(p, 3), v3(p, 6)
     d1 = dot(h2, add(add(p1, p2), p3))
-    m2 = scale(-1.0, p2)
     r06, p16 = target(t, i, p6, p0)
     s1a, s1b, e1 = sp4_one(p16, h1, h2, d1)
     for si in range(2):
         t1 = s1a if si == 0 else s1b
         y = sub(mtv(rot(h1, t1), p16), p1)
-        s3a, s3b, e3 = sp3_one(h3, p3, m2, norm(y))
+        roots = elbow(h2, h3, p2, p3, y)
         for ei in range(2):
-            t3 = s3a if ei == 0 else s3b
-            t2, e2 = sp1_one(h2, add(p2, rotv(h3, t3, p3)), y)
-            spherical_wrist(h, r06, t1, t2, t3, q, ok, i, 4 * si + 2 * ei,
-                            e1 and e3 and e2)
+            t2, t3, e23 = roots[ei]
+            spherical_wrist(h, r06, t1, t2, t3, q, ok, i, 4 * si + 2 * ei, e1 and e23)
 

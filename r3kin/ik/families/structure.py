@@ -18,19 +18,17 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
 from ... import kinematics
 from ...chain import per_chain
 from ...coupling import has_coupling
 from ...kinematics import forward
+from ..model import Array
 from . import Family, detect_family, solve
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
 
-#: Arrays of any dtype (float values, bool masks).
-Array = NDArray[Any]
 
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "intersecting" axes.
 GEOMETRY_TOL = 1e-9
@@ -85,9 +83,15 @@ def structure(robot: Robot) -> Structure | None:
     return _structure_cached(robot.chain)
 
 
+def six_rotary(chain: Any) -> bool:
+    """Whether ``chain`` has six rotary joints and no coupling (the closed forms' and the
+    search's domain)."""
+    return chain.dof == 6 and bool(np.all(chain.is_rotary)) and not has_coupling(chain)
+
+
 @per_chain
 def _structure_cached(chain: Any) -> Structure | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
+    if not six_rotary(chain):
         return None
     h, o = home_axes(chain)
     return detect(h, o, home_pose(chain))
@@ -154,8 +158,6 @@ _FAMILY_KIND = {("three-parallel", ""): "three-parallel",
                 ("spherical-wrist", "parallel-23"): "spherical-parallel",
                 ("spherical-wrist", "intersect-12"): "spherical-shoulder",
                 ("spherical-wrist", "intersect-23"): "spherical-intersecting"}
-
-
 
 
 def family_of(st: Structure) -> Family:

@@ -13,11 +13,11 @@ keep the component along ``h2``: ``h2 . R1^T p16 = h2 . (p12 + p23 + p34 + p45)`
 
 from __future__ import annotations
 
-from ...geometry._vec import add, dot, mm, mtm, mtv, mv, norm, rot, rotv, scale, sub, v3
-from ...geometry.angles import normal_to
-from ...geometry.subproblems import sp1_one, sp3_one, sp4_one
+from ...geometry._vec import add, dot, mm, mtm, mtv, mv, rot, rotv, sub, v3
+from ...geometry.angles import angle_about
+from ...geometry.subproblems import sp1_one, sp4_one
 from ...kernels._jit import njit
-from ._wrist import put, target
+from ._wrist import elbow, put, target
 
 
 @njit(cache=True)
@@ -54,14 +54,10 @@ def finish(h, p, r06, p16, t1, t5, exact, q, ok, i, slot):
     t234, _ = sp1_one(h2, rotv(h5, t5, h6), mv(g, h6))
     r234 = rot(h2, t234)
     r6 = mtm(mm(r234, rot(h5, t5)), g)
-    u6 = normal_to(h6)
-    t6, e6 = sp1_one(h6, u6, mv(r6, u6))
-    e6 = e6 and abs(dot(mv(r6, h6), h6) - 1.0) <= 1e-9
-    y = sub(x, mv(r234, add(p4, rotv(h5, t5, p5))))
-    s3a, s3b, e3 = sp3_one(h3, p3, scale(-1.0, p2), norm(y))
+    t6, e6 = angle_about(h6, r6)
+    roots = elbow(h2, h3, p2, p3, sub(x, mv(r234, add(p4, rotv(h5, t5, p5)))))
     for ei in range(2):
-        t3 = s3a if ei == 0 else s3b
-        t2, e2 = sp1_one(h2, add(p2, rotv(h3, t3, p3)), y)
+        t2, t3, e23 = roots[ei]
         t4 = s4 * (t234 - t2 - s3 * t3)
-        put(q, ok, i, slot + 2 * ei, t1, t2, t3, t4, t5, t6, exact and e6 and e3 and e2)
+        put(q, ok, i, slot + 2 * ei, t1, t2, t3, t4, t5, t6, exact and e6 and e23)
 

@@ -24,7 +24,6 @@ import numpy as np
 
 from ... import kernels
 from ...chain import per_chain
-from ...coupling import has_coupling
 from ...geometry import common_normal, line_meet
 from ...kernels.lm import polish_rows
 from ..dispatch import (
@@ -37,7 +36,7 @@ from ..dispatch import (
     one_target,
     register,
 )
-from ..families.structure import GEOMETRY_TOL, home_axes, home_pose, structure
+from ..families.structure import GEOMETRY_TOL, home_axes, home_pose, six_rotary, structure
 from ..limits import wrap_into_limits
 from ..options import Option
 from ..reduction import distinct_slots, inverse_poses
@@ -79,7 +78,7 @@ def searchable(robot: Robot) -> Searchable | None:
 
 @per_chain
 def _searchable(chain: Any) -> Searchable | None:
-    if chain.dof != 6 or not np.all(chain.is_rotary) or has_coupling(chain):
+    if not six_rotary(chain):
         return None
     h, o = home_axes(chain)
     m = home_pose(chain)
