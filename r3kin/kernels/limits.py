@@ -28,6 +28,37 @@ def wrap(v: float, ref: float, lo: float, hi: float) -> float:
 
 
 @kernel
+def to_source_row(theta: np.ndarray, ref: np.ndarray, sign: np.ndarray, offset: np.ndarray,
+                  rotary: np.ndarray, lo: np.ndarray, hi: np.ndarray, q: np.ndarray) -> bool:
+    """Source values ``q`` (dof,) of NVO values ``theta`` (dof,), ``(theta - offset) * sign``,
+    rotary joints wrapped by 2 pi into their limits nearest ``ref`` (:func:`wrap`). Returns
+    whether every joint is inside its limits."""
+    inside = True
+    for j in range(theta.shape[0]):
+        v = (theta[j] - offset[j]) * sign[j]
+        if rotary[j]:
+            v = wrap(v, ref[j], lo[j], hi[j])
+        q[j] = v
+        if not lo[j] <= v <= hi[j]:
+            inside = False
+    return inside
+
+
+@kernel
+def wrap_row(q: np.ndarray, ref: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+             rotary: np.ndarray, held: int) -> bool:
+    """Every rotary entry of ``q`` (dof,) but ``held`` (-1: none) wrapped in place nearest
+    ``ref`` (:func:`wrap`); whether a value changed."""
+    shifted = False
+    for k in range(q.shape[0]):
+        if k != held and rotary[k]:
+            v = wrap(q[k], ref[k], lo[k], hi[k])
+            shifted = shifted or v != q[k]
+            q[k] = v
+    return shifted
+
+
+@kernel
 def wrap_pi(x: float) -> float:
     """``x`` (rad) wrapped into ``[-pi, pi)``: ``(x + pi) % 2 pi - pi``."""
     return (x + math.pi) % TWO_PI - math.pi

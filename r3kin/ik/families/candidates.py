@@ -33,7 +33,7 @@ import numpy as np
 
 from ...kernels._jit import kernel
 from ...kernels.fk import chain_pass, unwanted
-from ...kernels.limits import keep_distinct, wrap
+from ...kernels.limits import keep_distinct, to_source_row, wrap_row
 from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import pose_ok
 from ...kernels.rotation import Mat, log
@@ -82,15 +82,6 @@ def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.n
     return _errors(pose, t, i)
 
 
-@kernel
-def _to_source(theta: np.ndarray, i: int, s: int, ref: np.ndarray, ri: int, off: np.ndarray,
-               sign: np.ndarray, lo: np.ndarray, hi: np.ndarray, rotary: np.ndarray,
-               out: np.ndarray) -> None:
-    for j in range(out.shape[1]):
-        v = (theta[i, s, j] - off[j]) * sign[j]
-        out[0, j] = wrap(v, ref[ri, j], lo[j], hi[j]) if rotary[j] else v
-
-
 @kernel(literal=("kind",))  # (one compile per family met: its tree holds that family only)
 def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                targets: np.ndarray, ref: np.ndarray, model: np.ndarray, joint: np.ndarray,
@@ -136,7 +127,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     for i in range(n):
         ri = min(i, ref.shape[0] - 1)
         for s in range(8):
-            _to_source(theta, i, s, ref, ri, off, sign, lo, hi, rotary, orig)
+            to_source_row(theta[i, s], ref[ri], sign, off, rotary, lo, hi, orig[0])
             for j in range(dof):
                 cur[0, j] = orig[0, j]
             pe, ae = _measure(cur, model, targets, i, pose, nojac, nopts, norots)
@@ -172,7 +163,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                                           + targets[i, a, 3])
                     one_t[0, 3, 3] = 1.0
                     solve_family(kind, h, p, one_t, one_th, one_ok)
-                    _to_source(one_th, 0, s, ref, ri, off, sign, lo, hi, rotary, trial)
+                    to_source_row(one_th[0, s], ref[ri], sign, off, rotary, lo, hi, trial[0])
                     pc, ac = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
                     far = 0.0
                     for j in range(dof):
@@ -191,14 +182,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                 for j in range(dof):
                     far = max(far, abs(cur[0, j] - orig[0, j]))
                 ok = far <= 0.1  # a move of more than 0.1 rad left the branch
-                shifted = False
-                for j in range(dof):
-                    if rotary[j]:
-                        w = wrap(cur[0, j], ref[ri, j], lo[j], hi[j])
-                        if w != cur[0, j]:
-                            cur[0, j] = w
-                            shifted = True
-                if shifted:  # the errors are those of the q written
+                if wrap_row(cur[0], ref[ri], lo, hi, rotary, -1):  # errors of the q written
                     pe, ae = _measure(cur, model, targets, i, pose, nojac, nopts, norots)
             for j in range(dof):
                 q[i, s, j] = cur[0, j]

@@ -16,23 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 from ...kernels._jit import njit
-from ...kernels.limits import wrap
+from ...kernels.limits import wrap_row
 from ...kernels.lm import free_joints, polish, polish_scratch
 
 NEWTON_STEPS = 3
-
-
-@njit(cache=True)
-def wrap_free(q, ref, lo, hi, rotary, j):
-    """``q`` (7,) shifted by 2 pi into ``[lo, hi]`` nearest ``ref``
-    (:func:`r3kin.kernels.limits.wrap`), joint ``j`` kept; whether a value changed."""
-    shifted = False
-    for k in range(q.shape[0]):
-        if k != j and rotary[k]:
-            v = wrap(q[k], ref[k], lo[k], hi[k])
-            shifted = shifted or v != q[k]
-            q[k] = v
-    return shifted
 
 
 @njit(cache=True)
@@ -50,9 +37,9 @@ def verified(model, free, target, q, ref, lo, hi, rotary, j, ptol, rtol, sc, qn)
         pe, ae, _ = polish(model, free, target, qn, NEWTON_STEPS, 1e-16, 1e-16, 1e-3,
                            False, sc)
         if np.max(np.abs(qn - q)) > 0.1:
-            wrap_free(qn, ref, lo, hi, rotary, j)
+            wrap_row(qn, ref, lo, hi, rotary, j)
             return False, p0, a0  # Newton left the branch: the candidate's own errors
-        if wrap_free(qn, ref, lo, hi, rotary, j):
+        if wrap_row(qn, ref, lo, hi, rotary, j):
             pe, ae, _ = polish(model, free, target, qn, 0, 0.0, 0.0, 0.0, False, sc)
     return pe <= ptol and ae <= rtol, pe, ae
 

@@ -32,6 +32,7 @@ import numpy as np
 
 from ...chain import per_chain
 from ...kernels._jit import entry_point, njit
+from ...kernels.limits import wrap_row
 from ...kernels.lm import free_joints, polish_scratch
 from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
@@ -40,7 +41,7 @@ from ..families.held import held_row
 from ..families.held import scratch as held_scratch
 from ..model import Array
 from ..reduction import Reduction, reduction
-from .redundant_check import inside, verified, wrap_free
+from .redundant_check import inside, verified
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
@@ -139,7 +140,7 @@ def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, w
         if not ok8[a, s] or (want >= 0 and s != want):
             continue
         q = q8[a, s]
-        wrap_free(q, refs[a], lo, hi, rotary, j)
+        wrap_row(q, refs[a], lo, hi, rotary, j)
         if inside(q, lo, hi, SLACK):
             d = 0.0
             for k in range(7):

@@ -32,7 +32,7 @@ from ...geometry._vec import rot as rot3
 from ...geometry.lines import parallel_sign
 from ...geometry.turn_split import turn_split_one
 from ...kernels._jit import njit
-from ...kernels.limits import sq_distance, wrap
+from ...kernels.limits import sq_distance, to_source_row
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
 from ..dispatch import SolverOutput, Strategy, one_target, quick_q0, register
@@ -365,14 +365,7 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
             theta[z_joints[0]] = z_sign[0] * phi1
             theta[z_joints[1]] = z_sign[1] * (phi2 - phi1)
             theta[z_joints[2]] = z_sign[2] * (yaw - phi2)
-            inside = True
-            for j in range(dof):
-                v = (theta[j] - offset[j]) * sign[j]
-                if rotary[j]:  # wrapped by 2 pi into the limits, nearest to ref
-                    v = wrap(v, ref[i, j], lo[j], hi[j])
-                q[j] = v
-                if not lo[j] <= v <= hi[j]:
-                    inside = False
+            inside = to_source_row(theta, ref[i], sign, offset, rotary, lo, hi, q)
             score = sq_distance(q, ref[i], rotary) if has_q0 else float(c)
             score += (1e12 if code != 0 else 0.0) + (0.0 if inside else 1e6)
             if score < best:

@@ -21,7 +21,7 @@ import numpy as np
 from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
 from ....kernels._jit import njit
-from ....kernels.limits import sq_distance, wrap
+from ....kernels.limits import sq_distance, to_source_row
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
 from .semi_kernel import semi_catch, silhouette_changed
@@ -206,21 +206,6 @@ def snap_row(target, th, shape, base, wrist, side_d, side_g, g_mode, g_value,
     pts[G, 0], pts[G, 1] = gx, gz
     pts[H, 0], pts[H, 1] = hx, hz
     return code, rho
-
-
-@njit(cache=True)
-def to_source_row(theta, ref, sign, offset, rotary, lo, hi, q):
-    """Source values ``q`` of NVO values ``theta``: rotary joints wrapped by 2 pi into
-    their limits, nearest ``ref``. Returns whether every joint is inside its limits."""
-    inside = True
-    for j in range(theta.shape[0]):
-        v = (theta[j] - offset[j]) * sign[j]
-        if rotary[j]:
-            v = wrap(v, ref[j], lo[j], hi[j])
-        q[j] = v
-        if not lo[j] <= v <= hi[j]:
-            inside = False
-    return inside
 
 
 @njit(cache=True)
