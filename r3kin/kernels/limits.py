@@ -1,4 +1,4 @@
-"""Joint limits modulo 2 pi and joint-space distance."""
+"""Joint limits modulo 2 pi and joint-space distances."""
 
 from __future__ import annotations
 
@@ -28,6 +28,54 @@ def wrap(v: float, ref: float, lo: float, hi: float) -> float:
 
 
 @kernel
+def to_source_row(theta: np.ndarray, ref: np.ndarray, sign: np.ndarray, offset: np.ndarray,
+                  rotary: np.ndarray, lo: np.ndarray, hi: np.ndarray, q: np.ndarray) -> bool:
+    """Source values ``q`` (dof,) of NVO values ``theta`` (dof,), ``(theta - offset) * sign``,
+    rotary joints wrapped by 2 pi into their limits nearest ``ref`` (:func:`wrap`). Returns
+    whether every joint is inside its limits."""
+    inside = True
+    for j in range(theta.shape[0]):
+        v = (theta[j] - offset[j]) * sign[j]
+        if rotary[j]:
+            v = wrap(v, ref[j], lo[j], hi[j])
+        q[j] = v
+        if not lo[j] <= v <= hi[j]:
+            inside = False
+    return inside
+
+
+@kernel
+def wrap_row(q: np.ndarray, ref: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+             rotary: np.ndarray, held: int) -> bool:
+    """Every rotary entry of ``q`` (dof,) but ``held`` (-1: none) wrapped in place nearest
+    ``ref`` (:func:`wrap`); whether a value changed."""
+    shifted = False
+    for k in range(q.shape[0]):
+        if k != held and rotary[k]:
+            v = wrap(q[k], ref[k], lo[k], hi[k])
+            shifted = shifted or v != q[k]
+            q[k] = v
+    return shifted
+
+
+@kernel
+def wrap_pi(x: float) -> float:
+    """``x`` (rad) wrapped into ``[-pi, pi)``: ``(x + pi) % 2 pi - pi``."""
+    return (x + math.pi) % TWO_PI - math.pi
+
+
+@kernel
+def sq_distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
+    """Squared distance ``sum (a - b)^2`` of two joint vectors (dof,), rotary differences
+    wrapped into ``[-pi, pi)`` (:func:`wrap_pi`)."""
+    out = 0.0
+    for j in range(a.shape[0]):
+        d = wrap_pi(a[j] - b[j]) if rotary[j] else a[j] - b[j]
+        out += d * d
+    return out
+
+
+@kernel
 def distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
     """Largest joint difference ``|a - b|`` (rad / m), rotary joints modulo 2 pi."""
     worst = 0.0
@@ -37,6 +85,21 @@ def distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
             d = d - TWO_PI * np.rint(d / TWO_PI)
         worst = max(worst, abs(d))
     return worst
+
+
+@kernel
+def keep_distinct(q: np.ndarray, conv: np.ndarray, rotary: np.ndarray, tol: float,
+                  keep: np.ndarray) -> None:
+    """``keep`` (S,): the slots of ``q`` (S, dof) that converged (``conv`` (S,)) and are not
+    within ``tol`` (:func:`distance`) of an earlier kept slot."""
+    for a in range(q.shape[0]):
+        keep[a] = conv[a]
+        if not keep[a]:
+            continue
+        for b in range(a):
+            if keep[b] and distance(q[a], q[b], rotary) <= tol:
+                keep[a] = False
+                break
 
 
 @kernel

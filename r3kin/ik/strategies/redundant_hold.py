@@ -29,23 +29,23 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numba
 import numpy as np
-from numpy.typing import NDArray
 
 from ...chain import per_chain
 from ...kernels._jit import entry_point, njit
-from ...kernels.lm import polish_scratch
+from ...kernels.limits import wrap_row
+from ...kernels.lm import free_joints, polish_scratch
 from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
 from .. import families, seed_library
 from ..families.held import held_row
 from ..families.held import scratch as held_scratch
+from ..model import Array
 from ..reduction import Reduction, reduction
-from .redundant_check import free_joints, inside, verified, wrap_free
+from .redundant_check import inside, verified
 
 if TYPE_CHECKING:
     from ..model import RobotModel as Robot
 
-Array = NDArray[Any]
 
 #: Seed-library references tried before the search over held values (nearest first).
 SEEDS = 4
@@ -140,7 +140,7 @@ def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, w
         if not ok8[a, s] or (want >= 0 and s != want):
             continue
         q = q8[a, s]
-        wrap_free(q, refs[a], lo, hi, rotary, j)
+        wrap_row(q, refs[a], lo, hi, rotary, j)
         if inside(q, lo, hi, SLACK):
             d = 0.0
             for k in range(7):
