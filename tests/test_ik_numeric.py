@@ -42,6 +42,36 @@ def test_batch_equals_single() -> None:
         np.testing.assert_array_equal(one.q, batch.q[i])
 
 
+def test_batch_split_over_threads_gives_the_one_thread_answers(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A large batch runs the compiled solve on parts of it in threads
+    (``r3kin.kernels.threads.split``): the answers equal the one-thread ones bit for bit
+    (three uneven parts forced, whatever the machine's cores) and reach Pinocchio's FK of
+    the targets; with a ``q0`` per target too."""
+    import numba
+
+    from r3kin.kernels import threads
+
+    rob = robot("ur5")
+    q = sample_q(rob, 67, seed=41)
+    targets = rob.fk(q)
+    q0 = np.clip(q + 0.05, rob.limits[:, 0], rob.limits[:, 1])
+    monkeypatch.setattr(threads, "MIN_ROWS", 10**9)  # one part: the caller's thread
+    one = rob.ik(targets, strategy="numeric", **TOL)
+    one_q0 = rob.ik(targets, q0=q0, strategy="numeric", **TOL)
+    monkeypatch.setattr(threads, "MIN_ROWS", 16)
+    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 3)
+    many = rob.ik(targets, strategy="numeric", **TOL)
+    many_q0 = rob.ik(targets, q0=q0, strategy="numeric", **TOL)
+    for a, b in ((one, many), (one_q0, many_q0)):
+        np.testing.assert_array_equal(a.q, b.q)
+        np.testing.assert_array_equal(a.success, b.success)
+        np.testing.assert_array_equal(a.iterations, b.iterations)
+        assert a.success.all()
+    perr, aerr = pose_errors(PinocchioFK(rob)(many.q), targets)
+    assert perr.max() <= 1e-12 and aerr.max() <= 1e-12
+
+
 def test_q0_shapes_and_warm_start_stays_near_q0() -> None:
     rob = robot("xarm7")
     q = sample_q(rob, 10, seed=11)
