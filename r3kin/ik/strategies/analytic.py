@@ -177,9 +177,10 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
 def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
               ) -> IKSolutionSet | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
-    without ``q0``: every solution and its verdict from one compiled call
-    (:func:`r3kin.ik.families.candidates.all_one`: the kept rows and their pattern), held
-    as the arrays of an :class:`IKSolutionSet` (no per-solution object is built here); the
+    without ``q0``: every solution and its verdict from one compiled call (the family's
+    ``all_one``, :data:`r3kin.ik.families.candidates.ENTRIES`: the kept rows and their
+    pattern), held as the arrays of an :class:`IKSolutionSet` (no per-solution object is
+    built here); the
     same results as :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None
     when the target is not a valid pose (the general path names the error)."""
     try:  # _setup inlined: this is the single-target hot path
@@ -202,9 +203,9 @@ _of_rows = IKSolutionSet.of_rows
 
 
 def _pattern(s: _Setup, code: int) -> dict[str, Any]:
-    """What a set of :func:`quick_all` takes from its slots' pattern ``code`` of
-    :func:`r3kin.ik.families.candidates.all_one` alone (bit ``b``: slot ``b`` kept; bit
-    ``8 + b``: inside the limits) on the chain of ``s``: the fields of
+    """What a set of :func:`quick_all` takes from its slots' pattern ``code`` of the
+    family's ``all_one`` (:data:`r3kin.ik.families.candidates.ENTRIES`) alone (bit ``b``:
+    slot ``b`` kept; bit ``8 + b``: inside the limits) on the chain of ``s``: the fields of
     :meth:`IKSolutionSet.of_rows` (success, labels, reasons, each solution's ``info``,
     read-only arrays), memoised there (at most 3**8 patterns; in practice a few per
     arm)."""
@@ -229,8 +230,9 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
               orientation_tol: float) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: the first converged branch within the limits and its FK errors in one
-    compiled call (:func:`r3kin.ik.families.candidates.first_one`), the result
-    :func:`solve_one` + the verdict give. None when the general path must run (no branch
+    compiled call (the family's ``first_one``,
+    :data:`r3kin.ik.families.candidates.ENTRIES`), the result :func:`solve_one` + the
+    verdict give. None when the general path must run (no branch
     qualifies: the numeric fallback; an invalid target, a ``q0``: the general path)."""
     if q0 is not None:
         return None
