@@ -227,14 +227,18 @@ def quick_all_of(robot: Robot, strategy: Any) -> Callable[..., IKSolutionSet | N
     if not _loaded:
         _load_strategies()  # registers: a new key
     strat = quick_strategy(robot, strategy, "quick_all")
-    run = None if strat is None else strat.quick_all
-    if strategy is None or type(strategy) in _MEMO_TYPES:  # hashable as they compare
-        memo: dict[Any, Any] = robot.chain.workspace.get(QUICK_ALL_KEY, dict)
-        memo[strategy] = run
-    return run
+    return _remember(robot, QUICK_ALL_KEY, strategy, None if strat is None else strat.quick_all)
 
 
 _MEMO_TYPES = (str, StrategyName)
+
+
+def _remember(robot: Robot, key: tuple[str, int], strategy: Any, value: Any) -> Any:
+    """``value``, kept for ``strategy`` in the chain's dict under ``key`` when ``strategy``
+    is None, a ``str`` or a :class:`StrategyName` (hashable as they compare)."""
+    if strategy is None or type(strategy) in _MEMO_TYPES:
+        robot.chain.workspace.get(key, dict)[strategy] = value
+    return value
 
 
 def quick_ik(robot: Robot, target: Any, q0: Any, strategy: Any, position_tol: Any,
@@ -265,12 +269,8 @@ def quick_of(robot: Robot, strategy: Any) -> tuple[Callable[..., IKResult | None
     if not _loaded:
         _load_strategies()
     strat = quick_strategy(robot, strategy, "quick")
-    got = (None, False) if strat is None else \
-        (strat.quick, len(chain_of(robot, strategy)) == 1)
-    if strategy is None or type(strategy) in _MEMO_TYPES:
-        memo: dict[Any, Any] = robot.chain.workspace.get(QUICK_KEY, dict)
-        memo[strategy] = got
-    return got
+    return _remember(robot, QUICK_KEY, strategy, (None, False) if strat is None else
+                     (strat.quick, len(chain_of(robot, strategy)) == 1))
 
 
 def _quick_strategy(robot: Robot, strategy: str | None, attr: str) -> Strategy | None:

@@ -131,7 +131,7 @@ def _entry(s: _Setup, name: str) -> Callable[..., Any]:
     """The compiled entry ``name`` (``"all_one"`` / ``"first_one"`` of the family's
     :data:`r3kin.ik.families.candidates.ENTRIES`) for the chain of ``s``, called directly by the
     quick paths with ``(pack, model, target, ptol, rtol, iterations, out)`` (fixed types:
-    :func:`r3kin.ik.dispatch.quick_request` and the setup), memoised in ``s``. The one
+    :func:`r3kin.ik.dispatch.quick_pose` and the setup), memoised in ``s``. The one
     place the single-target kernels are named."""
     run = s.entries.get(name)
     if run is None:
