@@ -76,28 +76,29 @@ def sq_distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
 
 
 @kernel
-def distance(a: np.ndarray, b: np.ndarray, rotary: np.ndarray) -> float:
-    """Largest joint difference ``|a - b|`` (rad / m), rotary joints modulo 2 pi."""
-    worst = 0.0
+def within(a: np.ndarray, b: np.ndarray, rotary: np.ndarray, tol: float) -> bool:
+    """Whether every joint difference ``|a - b|`` (rad / m; rotary joints modulo 2 pi) is
+    at most ``tol``; stops at the first that is not (a NaN difference counts as within)."""
     for j in range(a.shape[0]):
         d = a[j] - b[j]
         if rotary[j]:
             d = d - TWO_PI * np.rint(d / TWO_PI)
-        worst = max(worst, abs(d))
-    return worst
+        if abs(d) > tol:
+            return False
+    return True
 
 
 @kernel
 def keep_distinct(q: np.ndarray, conv: np.ndarray, rotary: np.ndarray, tol: float,
                   keep: np.ndarray) -> None:
     """``keep`` (S,): the slots of ``q`` (S, dof) that converged (``conv`` (S,)) and are not
-    within ``tol`` (:func:`distance`) of an earlier kept slot."""
+    :func:`within` ``tol`` of an earlier kept slot."""
     for a in range(q.shape[0]):
         keep[a] = conv[a]
         if not keep[a]:
             continue
         for b in range(a):
-            if keep[b] and distance(q[a], q[b], rotary) <= tol:
+            if keep[b] and within(q[a], q[b], rotary, tol):
                 keep[a] = False
                 break
 
