@@ -29,10 +29,11 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class JobReport:
-    """One robot's job: its name, wall seconds, the kernels compiled (not loaded from the
-    cache) and the calls skipped because they do not apply (``"ik_all/analytic: ..."``)."""
+    """One job: its name (the robot, or ``"family NAME"``), wall seconds, the kernels
+    compiled (not loaded from the cache) and the calls skipped because they do not apply
+    (``"ik_all batch/scara: ..."``)."""
 
-    robot: str
+    job: str
     seconds: float
     compiled: int
     skipped: tuple[str, ...] = field(default=())
@@ -99,35 +100,92 @@ def _first_line(exc: BaseException) -> str:
     return (str(exc).splitlines() or [type(exc).__name__])[0][:100]
 
 
+#: The bundled arms whose closed-form entry points give the signatures of every family's
+#: (:func:`compile_family`): the analytic strategy's and the redundant hold's.
+FAMILY_SOURCES = ("ur5", "panda")
+
+
+def compile_family(kind: int) -> tuple[int, tuple[str, ...]]:
+    """Compile the closed-form entry points of family ``kind``
+    (:data:`r3kin.ik.families.KINDS`): the analytic strategy's
+    (:data:`r3kin.ik.families.candidates.ENTRIES`) and the redundant hold's
+    (:data:`r3kin.ik.strategies.redundant_hold.ENTRIES`), for the argument types that
+    :func:`exercise` of :data:`FAMILY_SOURCES` compiled for their own families. So an arm
+    of that family that is not bundled finds its kernels cached. Returns the number of
+    kernels compiled in this process and the calls skipped."""
+    from numba.core import event
+    from numba.core.errors import NumbaError
+
+    from .ik.families import KINDS, candidates
+    from .ik.strategies import redundant_hold
+
+    skipped: list[str] = []
+    with event.install_recorder("numba:compile") as rec:
+        for name in FAMILY_SOURCES:
+            skipped += exercise(name)[1]
+        for table in (candidates.ENTRIES, redundant_hold.ENTRIES):
+            for entry in table[kind]._fields:
+                disp = getattr(table[kind], entry)
+                for sig in {s for entries in table for s in getattr(entries, entry).signatures}:
+                    try:
+                        disp.compile(sig)
+                    except NumbaError as exc:
+                        raise KernelCompileError(
+                            f"numba could not compile the {KINDS[kind]} family's {entry!r}: "
+                            f"{_first_line(exc)}") from None
+    compiled = sum(1 for _, ev in rec.buffer if ev.is_start)
+    return compiled, tuple(skipped)
+
+
 def _job(name: str) -> JobReport:
     t0 = time.perf_counter()
+    if name.startswith("family:"):
+        from .ik.families import KINDS
+
+        label = f"family {KINDS[int(name.split(':')[1])]}"
+    else:
+        label = name
     try:
-        compiled, skipped = exercise(name)
+        compiled, skipped = (compile_family(int(name.split(":")[1]))
+                             if name.startswith("family:") else exercise(name))
     except KernelCompileError as exc:
-        return JobReport(name, time.perf_counter() - t0, 0, (), str(exc))
+        return JobReport(label, time.perf_counter() - t0, 0, (), str(exc))
     except (OSError, ValueError) as exc:  # the table does not load
-        return JobReport(name, time.perf_counter() - t0, 0, (), f"{type(exc).__name__}: {exc}")
-    return JobReport(name, time.perf_counter() - t0, compiled, skipped)
+        return JobReport(label, time.perf_counter() - t0, 0, (), f"{type(exc).__name__}: {exc}")
+    return JobReport(label, time.perf_counter() - t0, compiled, skipped)
+
+
+def family_jobs() -> list[str]:
+    """The job names of :func:`compile_family`, one per family: ``"family:K"``."""
+    from .ik.families import KINDS
+
+    return [f"family:{k}" for k in range(len(KINDS))]
 
 
 def precompile(robots: Sequence[str], jobs: int | None = None,
-               on_done: Callable[[JobReport, int, int], None] | None = None
-               ) -> list[JobReport]:
+               on_done: Callable[[JobReport, int, int], None] | None = None,
+               families: bool = False) -> list[JobReport]:
     """Run :func:`exercise` for each of ``robots`` in ``jobs`` processes (default: the
-    number of CPUs this process may use), largest first in the given order; ``on_done(report,
-    finished, total)`` after each. Returns the reports in the order of ``robots``."""
+    number of CPUs this process may use), in the given order; with ``families``, then
+    :func:`compile_family` of every family (after the robots: it loads their kernels).
+    ``on_done(report, finished, total)`` after each job. Returns the reports, robots
+    first, in order."""
+    robots = list(robots)
+    phases = [robots] + ([family_jobs()] if families else [])
+    total = sum(len(p) for p in phases)
     if jobs is None:
         jobs = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                 else os.cpu_count() or 1)
     reports: dict[str, JobReport] = {}
     # ``spawn``: a fresh interpreter per worker (numba's threads do not survive a fork)
     ctx = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(robots)),
+    with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, min(jobs, total)),
                                                 mp_context=ctx) as pool:
-        futures = {pool.submit(_job, name): name for name in robots}
-        for fut in concurrent.futures.as_completed(futures):
-            rep = fut.result()
-            reports[futures[fut]] = rep
-            if on_done is not None:
-                on_done(rep, len(reports), len(robots))
-    return [reports[name] for name in robots]
+        for phase in phases:
+            futures = {pool.submit(_job, name): name for name in phase}
+            for fut in concurrent.futures.as_completed(futures):
+                rep = fut.result()
+                reports[futures[fut]] = rep
+                if on_done is not None:
+                    on_done(rep, len(reports), total)
+    return [reports[name] for phase in phases for name in phase]

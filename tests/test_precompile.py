@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 from test_cli_contract import usage_error
 
@@ -22,7 +23,7 @@ def test_after_compile_a_new_process_compiles_nothing():
                           "--json"], capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stderr
     (report,) = json.loads(run.stdout)
-    assert report["robot"] == ROBOT and report["error"] is None
+    assert report["job"] == ROBOT and report["error"] is None
     assert f"[1/1] {ROBOT}:" in run.stderr
     # a call that does not apply to the robot is skipped and named ("call/strategy: why")
     assert all("/" in s and ": " in s for s in report["skipped"]), report["skipped"]
@@ -31,3 +32,41 @@ def test_after_compile_a_new_process_compiles_nothing():
                            text=True, timeout=900)
     assert again.returncode == 0, again.stderr
     assert again.stdout.strip() == "0", again.stdout  # every kernel loaded from the cache
+
+
+FAMILY = "spherical-general"  # no bundled robot is of this family
+
+
+def test_a_family_job_caches_that_family_for_an_arm_not_bundled():
+    tests = str(Path(__file__).resolve().parent)
+    job = (
+        "from r3kin.precompile import compile_family\n"
+        "from r3kin.ik.families import KINDS, candidates\n"
+        "from r3kin.ik.strategies import redundant_hold\n"
+        f"k = KINDS.index({FAMILY!r})\n"
+        "compile_family(k)\n"
+        "for table in (candidates.ENTRIES, redundant_hold.ENTRIES):\n"
+        "    for field in table[k]._fields:\n"
+        "        mine = set(getattr(table[k], field).signatures)\n"
+        "        for other in table:\n"
+        "            assert set(getattr(other, field).signatures) <= mine, field\n")
+    run = subprocess.run([sys.executable, "-c", job], capture_output=True, text=True,
+                         timeout=900)
+    assert run.returncode == 0, run.stderr
+    use = (
+        f"import sys; sys.path.insert(0, {tests!r})\n"
+        "import numpy as np\n"
+        "from numba.core import event\n"
+        "from families_arms import random_arm, robot_of\n"
+        f"rob = robot_of(*random_arm({FAMILY!r}, np.random.default_rng(5)))\n"
+        "q = np.random.default_rng(6).uniform(-1, 1, (3, 6))\n"
+        "targets = rob.fk(q)\n"
+        "with event.install_recorder('numba:compile') as rec:\n"
+        "    sols = rob.ik_all(targets[0])\n"
+        "    rob.ik_all(targets, strategy='analytic'); rob.ik(targets[0]); rob.ik(targets)\n"
+        "assert sols and sols[0].strategy == 'analytic', sols\n"
+        "print(sorted({str(e.data['dispatcher']) for _, e in rec.buffer if e.is_start}))\n")
+    again = subprocess.run([sys.executable, "-c", use], capture_output=True, text=True,
+                           timeout=900)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.strip() == "[]", again.stdout  # nothing compiled: all from the cache

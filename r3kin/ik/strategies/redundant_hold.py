@@ -257,8 +257,8 @@ def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, las
                 break
 
 
-class _Entries(NamedTuple):
-    """The compiled entry points of one family (:data:`_ENTRIES`)."""
+class Entries(NamedTuple):
+    """The compiled entry points of one family (:data:`ENTRIES`)."""
 
     rows: Any
     parallel: Any
@@ -266,7 +266,7 @@ class _Entries(NamedTuple):
     closed_form: Any
 
 
-def _entries(kind: int) -> _Entries:
+def _entries(kind: int) -> Entries:
     """The entry kernels of the six's family ``kind``: ``kind`` is their constant, so each
     compiles (or loads from the disk cache) that family's closed form only."""
 
@@ -310,11 +310,11 @@ def _entries(kind: int) -> _Entries:
                      v[6], v[7], targets[i], held[i], q, ok, i, sc,
                      v[17] if within else v[17][:0])
 
-    return _Entries(rows, parallel, quick, closed_form)
+    return Entries(rows, parallel, quick, closed_form)
 
 
 #: Per family code (:data:`r3kin.ik.families.KINDS`), its entry kernels.
-_ENTRIES = tuple(_entries(k) for k in range(len(families.KINDS)))
+ENTRIES = tuple(_entries(k) for k in range(len(families.KINDS)))
 
 
 def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
@@ -329,7 +329,7 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
     out = np.empty((n, 8))
     args = (geo, ints, t, refs, math.nan if held is None else float(held),  # one signature
             -1 if want is None else int(want), float(step), float(ptol), float(rtol))
-    entries = _ENTRIES[ints[1]]
+    entries = ENTRIES[ints[1]]
     if n >= PARALLEL_FROM:
         entries.parallel(*args, out)
     else:
@@ -351,7 +351,7 @@ def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
     kind = int(ints[1])
     run = _ENTRY.get(kind)
     if run is None:
-        run = _ENTRY[kind] = entry_point(_ENTRIES[kind].quick, geo, ints, target, step,
+        run = _ENTRY[kind] = entry_point(ENTRIES[kind].quick, geo, ints, target, step,
                                          ptol, rtol, limits, out)
     b, pe, ae, within = run(geo, ints, target, step, ptol, rtol, limits, out)
     return b, pe, ae, within, out[0, :7]
@@ -375,5 +375,5 @@ def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
     q = np.empty((k, 8, 7))
     ok = np.empty((k, 8), dtype=np.bool_)
     values = np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float)
-    _ENTRIES[ints[1]].closed_form(geo, ints, t, values, bool(within), q, ok)
+    ENTRIES[ints[1]].closed_form(geo, ints, t, values, bool(within), q, ok)
     return q, ok
