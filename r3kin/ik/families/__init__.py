@@ -36,7 +36,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import partial
 from typing import Any
 
 import numpy as np
@@ -49,9 +48,9 @@ from .dispatch import KINDS
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
 GEOMETRY_TOL = 1e-9
 
-#: The kernel of each family: ``kernel(H, P, targets, q_out, valid_out)``.
-KERNELS: dict[str, Callable[..., None]] = {
-    k: partial(dispatch.solve_kernel, c) for c, k in enumerate(KINDS)}
+#: The kernel of each family: ``kernel(H, P, targets, q_out, valid_out)`` (compiled for
+#: that family alone, on its first call).
+KERNELS: dict[str, Callable[..., None]] = dict(zip(KINDS, dispatch.KERNELS))
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
 BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1)])
