@@ -53,45 +53,47 @@ def _configurations(robot: Robot, count: int) -> np.ndarray:
 _NOT_APPLICABLE = (ValueError, TypeError, NotImplementedError)
 
 
-def exercise(name: str) -> tuple[int, tuple[str, ...]]:
+def exercise(name: str, strategies: tuple[str, ...] | None = None
+             ) -> tuple[int, tuple[str, ...]]:
     """Make the public calls of robot ``name`` (bundled name or table file) that compile
     kernels: FK, points, frames and the Jacobian for one configuration and a batch, and
     ``ik`` / ``ik_all`` of every applicable strategy (and ``numeric``) for one target, a
-    batch and with ``q0``, and ``follow``. Returns the number of kernels compiled in this
-    process and the calls skipped. Raises :class:`KernelCompileError` when a kernel fails."""
+    batch and with ``q0``, and ``follow``; with ``strategies``, only ``ik`` / ``ik_all`` of
+    those. Returns the number of kernels compiled in this process and the calls skipped.
+    Raises :class:`KernelCompileError` when a kernel fails."""
     from numba.core import event
 
     from .ik.dispatch import auto_strategies
     from .robot import load
 
     skipped: list[str] = []
+
+    def attempt(what: str, call: Callable[..., object], *args: object, **kw: object) -> None:
+        try:
+            call(*args, **kw)
+        except KernelCompileError:
+            raise
+        except _NOT_APPLICABLE as exc:
+            skipped.append(f"{what}: {_first_line(exc)}")
+
     with event.install_recorder("numba:compile") as rec:
         robot = load(name)
         qs = _configurations(robot, 3)
         q = qs[1]
-        for fk_call in (robot.fk, robot.points, robot.frames, robot.jacobian):
-            fk_call(q)
-            fk_call(qs)
         target, targets = robot.fk(q), robot.fk(qs)
-        for strategy in dict.fromkeys((None, *auto_strategies(robot), "numeric")):
-            calls: list[tuple[str, Callable[..., object], np.ndarray, dict[str, object]]] = [
-                ("ik", robot.ik, target, {}), ("ik batch", robot.ik, targets, {}),
-                ("ik q0", robot.ik, target, {"q0": qs[0]}),
-                ("ik_all", robot.ik_all, target, {}),
-                ("ik_all batch", robot.ik_all, targets, {})]
-            for what, call, pose, extra in calls:
-                try:
-                    call(pose, strategy=strategy, **extra)
-                except KernelCompileError:
-                    raise
-                except _NOT_APPLICABLE as exc:
-                    skipped.append(f"{what}/{strategy or 'default'}: {_first_line(exc)}")
-        try:
-            robot.follow(targets)
-        except KernelCompileError:
-            raise
-        except _NOT_APPLICABLE as exc:
-            skipped.append(f"follow/default: {_first_line(exc)}")
+        if strategies is None:
+            for fk_call in (robot.fk, robot.points, robot.frames, robot.jacobian):
+                fk_call(q)
+                fk_call(qs)
+            attempt("follow/default", robot.follow, targets)
+        for strategy in strategies or dict.fromkeys((None, *auto_strategies(robot),
+                                                     "numeric")):
+            label = strategy or "default"
+            attempt(f"ik/{label}", robot.ik, target, strategy=strategy)
+            attempt(f"ik batch/{label}", robot.ik, targets, strategy=strategy)
+            attempt(f"ik q0/{label}", robot.ik, target, q0=qs[0], strategy=strategy)
+            attempt(f"ik_all/{label}", robot.ik_all, target, strategy=strategy)
+            attempt(f"ik_all batch/{label}", robot.ik_all, targets, strategy=strategy)
     compiled = sum(1 for _, ev in rec.buffer if ev.is_start)
     return compiled, tuple(skipped)
 
@@ -100,9 +102,9 @@ def _first_line(exc: BaseException) -> str:
     return (str(exc).splitlines() or [type(exc).__name__])[0][:100]
 
 
-#: The bundled arms whose closed-form entry points give the signatures of every family's
-#: (:func:`compile_family`): the analytic strategy's and the redundant hold's.
-FAMILY_SOURCES = ("ur5", "panda")
+#: The bundled arms and strategies whose closed-form entry points give the argument types
+#: of every family's (:func:`compile_family`): the analytic strategy's, the redundant hold's.
+FAMILY_SOURCES = (("ur5", "analytic"), ("panda", "redundant"))
 
 
 def compile_family(kind: int) -> tuple[int, tuple[str, ...]]:
@@ -121,8 +123,8 @@ def compile_family(kind: int) -> tuple[int, tuple[str, ...]]:
 
     skipped: list[str] = []
     with event.install_recorder("numba:compile") as rec:
-        for name in FAMILY_SOURCES:
-            skipped += exercise(name)[1]
+        for name, strategy in FAMILY_SOURCES:
+            skipped += exercise(name, (strategy,))[1]
         for table in (candidates.ENTRIES, redundant_hold.ENTRIES):
             for entry in table[kind]._fields:
                 disp = getattr(table[kind], entry)

@@ -268,9 +268,6 @@ class RobotReport:
     error: str = ""
     seconds: float = 0.0
 
-    def fk_checks(self, unit: str | None = None) -> list[CheckResult]:
-        return [c for c in self.checks if unit is None or c.unit == unit]
-
     @property
     def failures(self) -> list[str]:
         """One line per failed check (empty when the robot passes)."""

@@ -10,7 +10,6 @@ second, independent form where Pinocchio accepts the file (it refuses a mimic of
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -72,11 +71,6 @@ def joint_map(free: Sequence[str], mimics: Mimics, present: Sequence[str]) -> Li
     a = np.array([rows[n][0] for n in names]).reshape(len(names), dof)
     b = np.array([rows[n][1] for n in names], dtype=float)
     return LinearMap(tuple(names), a, b)
-
-
-def finite_mimics(mimics: Mimics) -> bool:
-    """True when every multiplier and offset is finite."""
-    return all(math.isfinite(m) and math.isfinite(o) for _, m, o in mimics.values())
 
 
 def add_pinocchio_mimic(case: Any, robot: Any, text: str, tip: str) -> None:
