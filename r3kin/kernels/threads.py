@@ -1,5 +1,5 @@
 """A batch over threads without a second compiled copy: a ``nogil`` kernel run on
-contiguous parts of the batch in Python threads (``threading`` releases nothing itself:
+contiguous pieces of the batch in Python threads (``threading`` releases nothing itself:
 the kernel drops the GIL while it runs). numba's ``parallel=True`` instead compiles (and
 optimises) the whole kernel tree once more, tens of seconds for the closed forms, and its
 OpenMP workers spin at a barrier on a loaded machine.
@@ -14,13 +14,17 @@ from __future__ import annotations
 import os
 import threading
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
 
-#: Fewest rows per thread: below it the batch runs in the caller's thread (a thread
-#: hand-off costs ~50 us, a closed-form target ~10 us).
+#: Fewest rows per thread and per piece: below it the batch runs in the caller's thread
+#: (a thread hand-off costs ~50 us, a closed-form target ~10 us).
 MIN_ROWS = 128
+#: Pieces per thread (:func:`split`): the numeric solve's cost per target varies 100-fold
+#: (restarts), so equal halves left one thread idle while the other finished (UR5: two
+#: threads 1.17x one thread's throughput).
+PIECES = 8
 
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
@@ -50,15 +54,32 @@ def _executor(k: int) -> ThreadPoolExecutor:
 
 
 def split(n: int, run: Callable[[int, int], None]) -> None:
-    """``run(lo, hi)`` over ``[0, n)`` in contiguous parts, one per thread (the last part in
-    the caller's thread); ``run`` must write only its own rows. Exceptions propagate."""
+    """``run(lo, hi)`` over ``[0, n)`` in contiguous pieces on the threads (the caller's
+    among them); ``run`` must write only its own rows. Each thread takes the next piece
+    when it is done with one (:data:`PIECES` per thread, of at least :data:`MIN_ROWS`
+    rows), so a thread that met the hard targets does not hold up the others. Exceptions
+    propagate (after every thread has stopped)."""
     k = max(1, min(int(getattr(numba.config, "NUMBA_NUM_THREADS", 1)), n // MIN_ROWS))
     if k == 1:
         run(0, n)
         return
-    bounds = [n * i // k for i in range(k + 1)]
+    size = max(MIN_ROWS, -(-n // (k * PIECES)))
+    starts = iter(range(0, n, size))
+    taking = threading.Lock()
+
+    def work() -> None:
+        while True:
+            with taking:
+                lo = next(starts, None)
+            if lo is None:
+                return
+            run(lo, min(n, lo + size))
+
     pool = _executor(k - 1)
-    futures = [pool.submit(run, bounds[i], bounds[i + 1]) for i in range(k - 1)]
-    run(bounds[k - 1], bounds[k])
+    futures = [pool.submit(work) for _ in range(k - 1)]
+    try:
+        work()
+    finally:
+        wait(futures)
     for f in futures:
         f.result()
