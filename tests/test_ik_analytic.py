@@ -365,7 +365,7 @@ def test_batch_split_over_threads_gives_the_one_thread_answers(
         name: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """A large batch runs the closed-form kernel on parts of it in threads
     (``r3kin.kernels.threads.split``): every field of ``ik_all`` and ``ik`` equals the
-    one-thread answer exactly (pieces of 16 rows, the last one short, over three threads,
+    one-thread answer exactly (uneven pieces over three threads,
     whatever the machine's cores),
     and the solutions reach Pinocchio's FK of the targets."""
     import numba

@@ -46,7 +46,7 @@ def test_batch_split_over_threads_gives_the_one_thread_answers(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """A large batch runs the compiled solve on parts of it in threads
     (``r3kin.kernels.threads.split``): the answers equal the one-thread ones bit for bit
-    (pieces of 16 rows, the last one short, over three threads, whatever the machine's
+    (uneven pieces over three threads, whatever the machine's
     cores) and reach Pinocchio's FK of
     the targets; with a ``q0`` per target too."""
     import numba

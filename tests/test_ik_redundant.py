@@ -18,8 +18,8 @@ from strategies import unit_vectors
 from r3kin import NvoTable, Robot, Row
 from r3kin.ik import seed_library
 from r3kin.ik.path import line
-from r3kin.ik.strategies import redundant, redundant_hold
-from r3kin.kernels import seeds
+from r3kin.ik.strategies import redundant
+from r3kin.kernels import seeds, threads
 
 TOL = dict(position_tol=1e-12, orientation_tol=1e-12)
 ARMS = ("panda", "xarm7")
@@ -85,7 +85,7 @@ def test_hold_solves_every_target_within_limits(name: str) -> None:
 @pytest.mark.parametrize("name", [*ARMS, "iiwa14"])
 def test_single_compiled_path_equals_the_batch(name: str) -> None:
     rob = iiwa14() if name == "iiwa14" else robot(name)
-    n = redundant_hold.PARALLEL_FROM  # the batch runs on numba's threads
+    n = 2 * threads.MIN_ROWS  # the batch runs in pieces on threads (threads.split)
     targets = rob.fk(sample_q(rob, n, seed=5))
     q0 = sample_q(rob, n, seed=6)
     for start in (None, q0):

@@ -25,8 +25,11 @@ def test_split_covers_every_row_once_in_pieces(monkeypatch: pytest.MonkeyPatch) 
     pieces = sorted(seen)
     assert pieces[0][0] == 0 and pieces[-1][1] == 203
     assert all(a[1] == b[0] for a, b in itertools.pairwise(pieces))  # contiguous, no overlap
-    assert len(pieces) == -(-203 // 9)  # 3 threads x PIECES: pieces of ceil(203 / 24) = 9
-    assert all(hi - lo >= 8 for lo, hi in pieces[:-1])
+    sizes = [hi - lo for lo, hi in pieces]
+    # guided: the first piece 1 / (GUIDE k) of the rows, then smaller, never below PIECE_ROWS
+    assert sizes[0] == -(-203 // (threads.GUIDE * 3))
+    assert sizes == sorted(sizes, reverse=True)
+    assert all(s >= threads.PIECE_ROWS for s in sizes[:-1])
 
 
 def test_split_below_min_rows_runs_in_the_callers_thread(
@@ -40,6 +43,8 @@ def test_split_below_min_rows_runs_in_the_callers_thread(
 
 def test_split_raises_after_every_thread_stopped(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(threads, "MIN_ROWS", 4)
+    monkeypatch.setattr(threads, "PIECE_ROWS", 4)
+    monkeypatch.setattr(threads, "GUIDE", 10**6)  # pieces of PIECE_ROWS rows
     monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 2)
     done: list[int] = []
 

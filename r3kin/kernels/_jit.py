@@ -64,15 +64,16 @@ F = TypeVar("F", bound=Callable[..., Any])
 def njit(fn: F) -> F: ...
 @overload
 def njit(*, cache: bool = ..., parallel: bool = ..., inline: bool | tuple[str, ...] = ...,
-         literal: tuple[str, ...] = ...) -> Callable[[F], F]: ...
+         literal: tuple[str, ...] = ..., nogil: bool = ...) -> Callable[[F], F]: ...
 def njit(fn: Callable[..., Any] | None = None, *, cache: bool = True, parallel: bool = False,
-         inline: bool | tuple[str, ...] = False, literal: tuple[str, ...] = ()) -> Any:
+         inline: bool | tuple[str, ...] = False, literal: tuple[str, ...] = (),
+         nogil: bool = False) -> Any:
     """``numba.njit(cache=True)`` (numba's default error model) with the one-type rule and
-    the ``inline`` and ``literal`` of :func:`kernel`: for the modules whose kernels keep
-    Python's division semantics."""
+    the ``inline``, ``literal`` and ``nogil`` of :func:`kernel`: for the modules whose
+    kernels keep Python's division semantics."""
     def wrap(f: Callable[..., Any]) -> Any:
-        return _by_type(numba.njit(cache=cache, parallel=parallel, inline=_how(inline))(f),
-                        _positions(f, literal))
+        return _by_type(numba.njit(cache=cache, parallel=parallel, inline=_how(inline),
+                                   nogil=nogil)(f), _positions(f, literal))
 
     return wrap if fn is None else wrap(fn)
 

@@ -21,10 +21,14 @@ import numba
 #: Fewest rows per thread and per piece: below it the batch runs in the caller's thread
 #: (a thread hand-off costs ~50 us, a closed-form target ~10 us).
 MIN_ROWS = 128
-#: Pieces per thread (:func:`split`): the numeric solve's cost per target varies 100-fold
-#: (restarts), so equal halves left one thread idle while the other finished (UR5: two
-#: threads 1.17x one thread's throughput).
-PIECES = 8
+#: A piece is ``1 / (GUIDE k)`` of the rows left (:func:`split`, ``k`` threads; guided
+#: scheduling): the numeric solve's cost per target varies 100-fold (restarts), so equal
+#: parts left one thread idle while the other finished (UR5: two threads 1.17x one
+#: thread's throughput).
+GUIDE = 2
+#: Fewest rows per piece (the last pieces: ~0.2-0.5 ms of work for the closed forms and
+#: the redundant hold, against ~10 us to hand one over).
+PIECE_ROWS = 16
 
 _lock = threading.Lock()
 _pool: ThreadPoolExecutor | None = None
@@ -55,25 +59,27 @@ def _executor(k: int) -> ThreadPoolExecutor:
 
 def split(n: int, run: Callable[[int, int], None]) -> None:
     """``run(lo, hi)`` over ``[0, n)`` in contiguous pieces on the threads (the caller's
-    among them); ``run`` must write only its own rows. Each thread takes the next piece
-    when it is done with one (:data:`PIECES` per thread, of at least :data:`MIN_ROWS`
-    rows), so a thread that met the hard targets does not hold up the others. Exceptions
-    propagate (after every thread has stopped)."""
+    among them); ``run`` must write only its own rows. A thread done with its piece takes
+    the next one, sized ``1 / (GUIDE k)`` of the rows left (``k`` threads; at least
+    :data:`PIECE_ROWS`): big pieces first, small ones at the end, so that a thread that
+    met the hard targets does not hold up the others. Exceptions propagate (after every
+    thread has stopped)."""
     k = max(1, min(int(getattr(numba.config, "NUMBA_NUM_THREADS", 1)), n // MIN_ROWS))
     if k == 1:
         run(0, n)
         return
-    size = max(MIN_ROWS, -(-n // (k * PIECES)))
-    starts = iter(range(0, n, size))
     taking = threading.Lock()
+    start = [0]
 
     def work() -> None:
         while True:
             with taking:
-                lo = next(starts, None)
-            if lo is None:
+                lo = start[0]
+                hi = min(n, lo + max(PIECE_ROWS, -(-(n - lo) // (GUIDE * k))))
+                start[0] = hi
+            if lo >= n:
                 return
-            run(lo, min(n, lo + size))
+            run(lo, hi)
 
     pool = _executor(k - 1)
     futures = [pool.submit(work) for _ in range(k - 1)]

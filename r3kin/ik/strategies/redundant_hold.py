@@ -1,8 +1,8 @@
 """Redundancy ``"hold"`` of :mod:`r3kin.ik.strategies.redundant`: one compiled loop over the
 targets.
 
-Per target, in one kernel call (one target is N = 1; a batch of :data:`PARALLEL_FROM` or
-more spreads the targets over numba's threads):
+Per target, in one kernel call (one target is N = 1; a large batch runs in pieces on
+Python threads, :func:`r3kin.kernels.threads.split`: the kernel drops the GIL):
 
 1. the references: ``q0`` when given, else the 4 seed-library configurations whose poses
    are nearest the target (:func:`r3kin.kernels.seeds.nearest`, numeric's search; the next three
@@ -27,10 +27,10 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any, NamedTuple
 
-import numba
 import numpy as np
 
 from ...chain import per_chain
+from ...kernels import threads
 from ...kernels._jit import entry_point, njit
 from ...kernels.limits import wrap_row
 from ...kernels.lm import free_joints, polish_scratch
@@ -51,13 +51,6 @@ if TYPE_CHECKING:
 SEEDS = 4
 #: Cost added per radian of held-value offset from the first reference.
 OFFSET_COST = 1e4
-#: Targets from which a batch is spread over numba's threads: a threaded call waits for
-#: its slowest thread, and on a busy machine that was 10-15 ms (a scheduler slice), more
-#: than the serial loop takes for ~250 targets (and the first threaded call of a process
-#: starts the thread pool, ~80 ms).
-PARALLEL_FROM = 256
-#: Targets per thread task of a parallel batch.
-TASK = 8
 _N_CONST = 136  # floats of :func:`_pack` before the library
 #: Slack (rad) of the limit test before a candidate is checked (what Newton may move it).
 SLACK = 1e-3
@@ -261,7 +254,6 @@ class Entries(NamedTuple):
     """The compiled entry points of one family (:data:`ENTRIES`)."""
 
     rows: Any
-    parallel: Any
     quick: Any
     closed_form: Any
 
@@ -270,20 +262,10 @@ def _entries(kind: int) -> Entries:
     """The entry kernels of the six's family ``kind``: ``kind`` is their constant, so each
     compiles (or loads from the disk cache) that family's closed form only."""
 
-    @njit(cache=True)
+    @njit(cache=True, nogil=True)
     def rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
-        """:func:`_rows`, one thread."""
+        """:func:`_rows` (the GIL released: :func:`hold` runs pieces in threads)."""
         _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
-
-    @njit(cache=True, parallel=True)
-    def parallel(geo, ints, targets, q0, held, want, step, ptol, rtol, out):
-        """:func:`_rows` in tasks of :data:`TASK` targets over numba's threads."""
-        n = targets.shape[0]
-        tasks = (n + TASK - 1) // TASK
-        for t in numba.prange(tasks):
-            first = np.int64(t) * TASK
-            _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first,
-                  min(n, first + TASK), out)
 
     @njit(cache=True)
     def quick(geo, ints, target, step, ptol, rtol, limits, out):
@@ -310,7 +292,7 @@ def _entries(kind: int) -> Entries:
                      v[6], v[7], targets[i], held[i], q, ok, i, sc,
                      v[17] if within else v[17][:0])
 
-    return Entries(rows, parallel, quick, closed_form)
+    return Entries(rows, quick, closed_form)
 
 
 #: Per family code (:data:`r3kin.ik.families.KINDS`), its entry kernels.
@@ -329,11 +311,8 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
     out = np.empty((n, 8))
     args = (geo, ints, t, refs, math.nan if held is None else float(held),  # one signature
             -1 if want is None else int(want), float(step), float(ptol), float(rtol))
-    entries = ENTRIES[ints[1]]
-    if n >= PARALLEL_FROM:
-        entries.parallel(*args, out)
-    else:
-        entries.rows(*args, 0, n, out)
+    rows = ENTRIES[ints[1]].rows
+    threads.split(n, lambda lo, hi: rows(*args, lo, hi, out))  # (in the caller when small)
     return out
 
 
