@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -70,3 +71,28 @@ def test_a_family_job_caches_that_family_for_an_arm_not_bundled():
                            timeout=900)
     assert again.returncode == 0, again.stderr
     assert again.stdout.strip() == "[]", again.stdout  # nothing compiled: all from the cache
+
+
+def test_a_cold_process_compiles_only_the_family_of_its_arm(tmp_path):
+    """With an empty cache, the PUMA 560's first ``ik_all`` compiles the
+    spherical-parallel family's solver and no other family's (the entries are made per
+    family, ``candidates.ENTRIES``; ``families.dispatch.solve_family`` holds one)."""
+    code = (
+        "import numpy as np\n"
+        "from numba.core import event\n"
+        "import r3kin\n"
+        "r = r3kin.load('puma560')\n"
+        "T = r.fk(np.linspace(-0.5, 0.7, 6))\n"
+        "with event.install_recorder('numba:compile') as rec:\n"
+        "    assert r.ik_all(T, strategy='analytic')\n"
+        "f = [e.data['dispatcher'].py_func for _, e in rec.buffer if e.is_start]\n"
+        "print('\\n'.join(sorted({x.__module__ + '.' + x.__qualname__ for x in f})))\n")
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=900, env=env)
+    assert run.returncode == 0, run.stderr
+    compiled = run.stdout.split()
+    solvers = {n for n in compiled if n.startswith("r3kin.ik.families.")
+               and n.endswith(".solve_one")}
+    assert solvers == {"r3kin.ik.families.spherical_parallel.solve_one"}, solvers
+    assert "r3kin.ik.families.candidates.candidates" in compiled  # it did compile cold
