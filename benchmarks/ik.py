@@ -29,7 +29,8 @@ single-call times over EAIK's all-solutions call (with ``analytic``, with no str
 with every solution of the returned ``IKSolutionSet`` built as an ``IKResult``), then the
 same calls and EAIK's alternating target by target in one loop (the figure to quote: the
 machine's load swings between the separate loops), batched throughputs over EAIK's batched
-call, and the number of targets whose solution sets differ.
+call (separate best-of loops, then alternated round by round on every target: the batched
+figure to quote), and the number of targets whose solution sets differ.
 """
 
 from __future__ import annotations
@@ -502,6 +503,7 @@ def eaik_solver(rob: r3kin.Robot, ref: Reference, targets: np.ndarray, q_true: n
     row.contains = 100.0 * float(np.mean(hits))
     row.note += "all solutions (time = ik_all); verdict on the first within limits"
     row.extra["call"] = lambda i: bot.IK(poses[i])  # for the interleaved timing
+    row.extra["batch_call"] = lambda: bot.IK_batched(poses, num_worker_threads=2)
     return row
 
 
@@ -558,6 +560,32 @@ def interleaved(rob: r3kin.Robot, eaik: Callable[[int], Any], targets: np.ndarra
     return {k: statistics.median(v) for k, v in ts.items()}
 
 
+#: Rounds of :func:`interleaved_batches`.
+BATCH_ROUNDS = 9
+
+
+def interleaved_batches(rob: r3kin.Robot, eaik: Callable[[], Any], targets: np.ndarray
+                        ) -> dict[str, float]:
+    """Median throughputs (targets/s) of EAIK's batched call ``eaik()`` and of r3kin's
+    batched ``ik_all`` / ``ik`` (analytic) on ``targets``, the three taken one after the
+    other in each of :data:`BATCH_ROUNDS` rounds (a random order per round): the batched
+    figure to quote on a shared machine, where the separate best-of loops above meet
+    different loads."""
+    an: dict[str, Any] = dict(position_tol=TOL, orientation_tol=TOL, strategy="analytic")
+    calls: list[tuple[str, Callable[[], Any]]] = [
+        ("EAIK", eaik), ("ik_all", lambda: rob.ik_all(targets, **an)),
+        ("ik", lambda: rob.ik(targets, **an))]
+    rates: dict[str, list[float]] = {k: [] for k, _ in calls}
+    rng = np.random.default_rng(1)
+    for _ in range(BATCH_ROUNDS):
+        for c in rng.permutation(len(calls)).tolist():
+            k, f = calls[c]
+            t0 = time.perf_counter()
+            f()
+            rates[k].append(len(targets) / (time.perf_counter() - t0))
+    return {k: statistics.median(v) for k, v in rates.items()}
+
+
 def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot, targets: np.ndarray) -> None:
     """The closed-form acceptance (issue 15) against EAIK, same run: single-call times of
     ``ik_all`` and ``ik`` over EAIK's all-solutions call (from the rows, then
@@ -580,6 +608,11 @@ def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot, targets: np.ndarra
     print("    interleaved with EAIK's call, target by target (medians; EAIK "
           f"{e * 1e6:.1f} us): " + ", ".join(f"{k} {v / e:.2f}x" for k, v in inter.items()),
           flush=True)
+    rates = interleaved_batches(rob, peer.extra["batch_call"], targets)
+    e = rates.pop("EAIK")
+    print(f"    interleaved with EAIK's two-thread batch ({len(targets)} targets, "
+          f"{BATCH_ROUNDS} rounds, median throughputs; EAIK {e:.0f}/s): "
+          + ", ".join(f"{k} {v / e:.2f}x" for k, v in rates.items()), flush=True)
     theirs = peer.extra.get("sets", [])
     m = len(theirs)
     bad = differing_sets(mine.extra["sets"][:m], theirs, np.asarray(rob.is_rotary))
