@@ -547,17 +547,24 @@ def interleaved(rob: r3kin.Robot, eaik: Callable[[int], Any], targets: np.ndarra
         ("ik analytic", lambda i: rob.ik(targets[i], **an)),
         ("ik no strategy", lambda i: rob.ik(targets[i], **opts)),
     ]
+    return {k: statistics.median(v) for k, v in alternated(calls, range(n)).items()}
+
+
+def alternated(calls: list[tuple[str, Callable[[int], Any]]], rounds: Any
+               ) -> dict[str, list[float]]:
+    """Per call, its times (s) of ``f(i)`` for each ``i`` of ``rounds``, the calls taken one
+    after the other in a fresh random order per round: a call right after EAIK's finds the
+    caches cold (~+30 % measured), and a fixed cyclic order would always put the same one
+    there."""
     ts: dict[str, list[float]] = {k: [] for k, _ in calls}
     rng = np.random.default_rng(0)
-    for i in range(n):
-        # a fresh order per target: a call right after EAIK's finds the caches cold (~+30 %
-        # measured), and a fixed cyclic order would always put the same one there
+    for i in rounds:
         for c in rng.permutation(len(calls)).tolist():
             k, f = calls[c]
             t0 = time.perf_counter()
             f(i)
             ts[k].append(time.perf_counter() - t0)
-    return {k: statistics.median(v) for k, v in ts.items()}
+    return ts
 
 
 #: Rounds of :func:`interleaved_batches`.
@@ -572,18 +579,11 @@ def interleaved_batches(rob: r3kin.Robot, eaik: Callable[[], Any], targets: np.n
     figure to quote on a shared machine, where the separate best-of loops above meet
     different loads."""
     an: dict[str, Any] = dict(position_tol=TOL, orientation_tol=TOL, strategy="analytic")
-    calls: list[tuple[str, Callable[[], Any]]] = [
-        ("EAIK", eaik), ("ik_all", lambda: rob.ik_all(targets, **an)),
-        ("ik", lambda: rob.ik(targets, **an))]
-    rates: dict[str, list[float]] = {k: [] for k, _ in calls}
-    rng = np.random.default_rng(1)
-    for _ in range(BATCH_ROUNDS):
-        for c in rng.permutation(len(calls)).tolist():
-            k, f = calls[c]
-            t0 = time.perf_counter()
-            f()
-            rates[k].append(len(targets) / (time.perf_counter() - t0))
-    return {k: statistics.median(v) for k, v in rates.items()}
+    calls: list[tuple[str, Callable[[int], Any]]] = [
+        ("EAIK", lambda _: eaik()), ("ik_all", lambda _: rob.ik_all(targets, **an)),
+        ("ik", lambda _: rob.ik(targets, **an))]
+    ts = alternated(calls, range(BATCH_ROUNDS))
+    return {k: len(targets) / statistics.median(v) for k, v in ts.items()}
 
 
 def eaik_ratios(rows: list[Row], peer: Row, rob: r3kin.Robot, targets: np.ndarray) -> None:

@@ -141,15 +141,15 @@ def compile_family(kind: int) -> tuple[int, tuple[str, ...]]:
 
 def _job(name: str) -> JobReport:
     t0 = time.perf_counter()
-    if name.startswith("family:"):
+    kind = int(name.split(":")[1]) if name.startswith("family:") else None
+    if kind is not None:
         from .ik.families import KINDS
 
-        label = f"family {KINDS[int(name.split(':')[1])]}"
+        label = f"family {KINDS[kind]}"
     else:
         label = name
     try:
-        compiled, skipped = (compile_family(int(name.split(":")[1]))
-                             if name.startswith("family:") else exercise(name))
+        compiled, skipped = exercise(name) if kind is None else compile_family(kind)
     except KernelCompileError as exc:
         return JobReport(label, time.perf_counter() - t0, 0, (), str(exc))
     except (OSError, ValueError) as exc:  # the table does not load

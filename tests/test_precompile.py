@@ -13,6 +13,14 @@ from test_cli_contract import usage_error
 ROBOT = "brodtmann-fig3-scara"
 
 
+def _python(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    """``python ARGS`` in a new process (its own numba dispatchers), which must succeed."""
+    run = subprocess.run([sys.executable, *args], capture_output=True, text=True,
+                         timeout=900, env=env)
+    assert run.returncode == 0, run.stderr
+    return run
+
+
 def test_compile_refuses_no_robot_a_bad_robot_and_zero_jobs(capsys):
     assert "ROBOT" in usage_error(capsys, "compile")
     assert "no-such-robot" in usage_error(capsys, "compile", "no-such-robot")
@@ -20,18 +28,14 @@ def test_compile_refuses_no_robot_a_bad_robot_and_zero_jobs(capsys):
 
 
 def test_after_compile_a_new_process_compiles_nothing():
-    run = subprocess.run([sys.executable, "-m", "r3kin", "compile", ROBOT, "--jobs", "1",
-                          "--json"], capture_output=True, text=True, timeout=900)
-    assert run.returncode == 0, run.stderr
+    run = _python("-m", "r3kin", "compile", ROBOT, "--jobs", "1", "--json")
     (report,) = json.loads(run.stdout)
     assert report["job"] == ROBOT and report["error"] is None
     assert f"[1/1] {ROBOT}:" in run.stderr
     # a call that does not apply to the robot is skipped and named ("call/strategy: why")
     assert all("/" in s and ": " in s for s in report["skipped"]), report["skipped"]
-    again = subprocess.run([sys.executable, "-c", "from r3kin.precompile import exercise; "
-                            f"print(exercise({ROBOT!r})[0])"], capture_output=True,
-                           text=True, timeout=900)
-    assert again.returncode == 0, again.stderr
+    again = _python("-c", "from r3kin.precompile import exercise; "
+                    f"print(exercise({ROBOT!r})[0])")
     assert again.stdout.strip() == "0", again.stdout  # every kernel loaded from the cache
 
 
@@ -51,9 +55,7 @@ def test_a_family_job_caches_that_family_for_an_arm_not_bundled():
         "        mine = set(getattr(table[k], field).signatures)\n"
         "        for other in table:\n"
         "            assert set(getattr(other, field).signatures) <= mine, field\n")
-    run = subprocess.run([sys.executable, "-c", job], capture_output=True, text=True,
-                         timeout=900)
-    assert run.returncode == 0, run.stderr
+    _python("-c", job)
     use = (
         f"import sys; sys.path.insert(0, {tests!r})\n"
         "import numpy as np\n"
@@ -67,9 +69,7 @@ def test_a_family_job_caches_that_family_for_an_arm_not_bundled():
         "    rob.ik_all(targets, strategy='analytic'); rob.ik(targets[0]); rob.ik(targets)\n"
         "assert sols and sols[0].strategy == 'analytic', sols\n"
         "print(sorted({str(e.data['dispatcher']) for _, e in rec.buffer if e.is_start}))\n")
-    again = subprocess.run([sys.executable, "-c", use], capture_output=True, text=True,
-                           timeout=900)
-    assert again.returncode == 0, again.stderr
+    again = _python("-c", use)
     assert again.stdout.strip() == "[]", again.stdout  # nothing compiled: all from the cache
 
 
@@ -87,11 +87,8 @@ def test_a_cold_process_compiles_only_the_family_of_its_arm(tmp_path):
         "    assert r.ik_all(T, strategy='analytic')\n"
         "f = [e.data['dispatcher'].py_func for _, e in rec.buffer if e.is_start]\n"
         "print('\\n'.join(sorted({x.__module__ + '.' + x.__qualname__ for x in f})))\n")
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         timeout=900, env=env)
-    assert run.returncode == 0, run.stderr
-    compiled = run.stdout.split()
+    compiled = _python("-c", code, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+                       ).stdout.split()
     solvers = {n for n in compiled if n.startswith("r3kin.ik.families.")
                and n.endswith(".solve_one")}
     assert solvers == {"r3kin.ik.families.spherical_parallel.solve_one"}, solvers

@@ -43,7 +43,6 @@ class SolverOutput:
     unsolved: Any = None
 
 
-
 def solver_of(out: SolverOutput, i: int) -> str | None:
     """The solver of target ``i`` of a batch output (None: the strategy itself)."""
     s = out.solver
