@@ -13,6 +13,7 @@ from strategies import nvo_tables
 
 import r3kin
 from r3kin import NvoTable, Robot, Row, Units
+from r3kin.kernels import fk
 from r3kin.kinematics import cascade_reference
 from r3kin.rotation import r3
 
@@ -342,6 +343,38 @@ def test_one_configuration_equals_a_batch_of_ten_thousand(name):
         np.testing.assert_array_equal(robot.jacobian(q[i]), jac[i])
         np.testing.assert_array_equal(robot.forward(q[i]).rotations, fwd.rotations[i])
     np.testing.assert_array_equal(fwd.points, pts)
+
+
+@given(nvo_tables(), st.integers(0, 2**32 - 1))
+def test_a_pass_resumed_at_a_row_equals_the_whole_pass(table, seed):
+    """chain_pass's ``start``: after a pass of ``qa``, the pass of ``qb`` (``qa`` with the
+    joints from ``j`` on changed) resumed at the first row those joints drive gives the
+    points, rotations and pose of a whole pass of ``qb``, to the last bit."""
+    robot = Robot(table)
+    model = robot.chain.model
+    n, dof = model.shape[0] - 4, robot.dof
+    rng = np.random.default_rng(seed)
+    qa = rng.uniform(-4, 4, size=(1, dof))
+    j = int(rng.integers(dof + 1))  # (dof: nothing changed, the pass resumes at the end)
+    qb = qa.copy()
+    qb[0, j:] = rng.uniform(-4, 4, size=dof - j)
+    drivers = model[:n, 8:10]
+    start = min([k for k in range(n) if drivers[k].max() >= j], default=n)
+    assert list(fk.first_rows(model, dof)) == [
+        min([k for k in range(n) if c in drivers[k]], default=n) for c in range(dof)]
+    none = np.empty((1, 0, 3))
+
+    def run(q, first):
+        fk.chain_pass(q, 0, model, 0, pose, none, pts, rots, none, first)
+        return pose.copy(), pts.copy(), rots.copy()
+    pose, pts, rots = np.empty((1, 4, 4)), np.empty((1, n + 1, 3)), np.empty((1, n + 1, 3, 3))
+    whole = run(qb, 0)
+    run(qa, 0)
+    for a, b in zip(run(qb, start), whole):
+        np.testing.assert_array_equal(a, b)
+    ref_points, ref_pose = cascade_reference(robot.chain, qb[0])  # the paper's cascade
+    np.testing.assert_allclose(whole[0][0], ref_pose, atol=1e-12)
+    np.testing.assert_allclose(whole[1][0], ref_points, atol=1e-12)
 
 
 @settings(max_examples=25, deadline=None)

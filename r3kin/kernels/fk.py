@@ -33,13 +33,19 @@ from .rotation import turn
 
 @kernel(inline=("batch", "batch_parallel", "tcp_one"))
 def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
-               jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray) -> None:
+               jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray,
+               start: int) -> None:
     """Configuration ``q[i]`` of ``q`` (M, dof) into entry ``o`` of each wanted output.
 
     pose (M, 4, 4) TCP pose | jac (M, 6, dof) Jacobian in source values | pts (M, n + 1, 3)
     kink points | rots (M, n + 1, 3, 3) cumulative rotations (index 0: I) | dirs (M, n, 3)
     the row directions ``d_k``. An output not wanted is passed with shape (1, 0, ...).
     Entries are addressed by index, never by views (a view costs a reference count).
+
+    ``start``: the first row worked out (0: all). With ``start = k > 0`` the pass resumes
+    from ``pts[o, k]`` and ``rots[o, k]`` as a previous pass left them (both wanted, the
+    Jacobian not): that pass's joints driving rows ``< k`` must equal ``q[i]``'s, and the
+    outputs are then bit for bit those of a whole pass.
     """
     n = model.shape[0] - 4
     want_pose = pose.shape[1] > 0
@@ -47,18 +53,24 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
     want_pts = pts.shape[1] > 0
     want_rots = rots.shape[1] > 0
     want_dirs = dirs.shape[1] > 0
-    r = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-    px, py, pz = model[n, 0], model[n, 1], model[n, 2]
+    if start > 0:
+        r = (rots[o, start, 0, 0], rots[o, start, 0, 1], rots[o, start, 0, 2],
+             rots[o, start, 1, 0], rots[o, start, 1, 1], rots[o, start, 1, 2],
+             rots[o, start, 2, 0], rots[o, start, 2, 1], rots[o, start, 2, 2])
+        px, py, pz = pts[o, start, 0], pts[o, start, 1], pts[o, start, 2]
+    else:
+        r = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+        px, py, pz = model[n, 0], model[n, 1], model[n, 2]
+        if want_pts:
+            pts[o, 0, 0], pts[o, 0, 1], pts[o, 0, 2] = px, py, pz
+        if want_rots:
+            for a in range(9):
+                rots[o, 0, a // 3, a % 3] = r[a]
     if want_jac:
         for a in range(6):
             for j in range(jac.shape[2]):
                 jac[o, a, j] = 0.0
-    if want_pts:
-        pts[o, 0, 0], pts[o, 0, 1], pts[o, 0, 2] = px, py, pz
-    if want_rots:
-        for a in range(9):
-            rots[o, 0, a // 3, a % 3] = r[a]
-    for k in range(n):
+    for k in range(start, n):
         ux, uy, uz = model[k, 0], model[k, 1], model[k, 2]
         dx = r[0] * ux + r[1] * uy + r[2] * uz
         dy = r[3] * ux + r[4] * uy + r[5] * uz
@@ -112,6 +124,20 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
         pose[o, 3, 3] = 1.0
 
 
+@kernel
+def first_rows(model: np.ndarray, dof: int) -> np.ndarray:
+    """Per joint (dof,), the first row of ``model`` it drives (the row count when none): a
+    pass resumed there (:func:`chain_pass`'s ``start``) redoes every row the joint moves."""
+    n = model.shape[0] - 4
+    out = np.full(dof, n, dtype=np.int64)
+    for k in range(n - 1, -1, -1):
+        for c in (8, 9):
+            j = int(model[k, c])
+            if j >= 0:
+                out[j] = k
+    return out
+
+
 @kernel(inline=True)
 def unwanted(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Empty views of the 3-d array ``a``, to pass as the 3-d and 4-d outputs of
@@ -139,7 +165,7 @@ def batch(q: np.ndarray, model: np.ndarray, pose: np.ndarray, jac: np.ndarray,
     bad = 0
     for i in range(q.shape[0]):
         bad += not_finite(q, i)
-        chain_pass(q, i, model, i, pose, jac, pts, rots, dirs)
+        chain_pass(q, i, model, i, pose, jac, pts, rots, dirs, 0)
     return bad
 
 
@@ -151,7 +177,7 @@ def batch_parallel(q: np.ndarray, model: np.ndarray, pose: np.ndarray, jac: np.n
     for p in numba.prange(q.shape[0]):
         i = np.int64(p)  # (prange's index is unsigned; chain_pass takes one signature)
         bad += not_finite(q, i)
-        chain_pass(q, i, model, i, pose, jac, pts, rots, dirs)
+        chain_pass(q, i, model, i, pose, jac, pts, rots, dirs, 0)
     return bad
 
 
@@ -178,7 +204,8 @@ def tcp_one(q: np.ndarray, model: np.ndarray, pose: np.ndarray) -> int:
     if not_finite(q2, 0):
         return 2
     none3 = pose[None, :0, :]  # the outputs not wanted: empty views of ``pose``
-    chain_pass(q2, 0, model, 0, pose[None, :, :], none3, none3, pose[None, :0, None, :], none3)
+    chain_pass(q2, 0, model, 0, pose[None, :, :], none3, none3, pose[None, :0, None, :], none3,
+               0)
     return 0
 
 

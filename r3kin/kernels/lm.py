@@ -196,7 +196,7 @@ def sigma_batch(q: np.ndarray, model: np.ndarray, out: np.ndarray) -> None:
     pose = np.empty((1, 0, 4))
     pts, rots = unwanted(j6)
     for i in range(q.shape[0]):
-        chain_pass(q, i, model, 0, pose, j6, pts, rots, pts)
+        chain_pass(q, i, model, 0, pose, j6, pts, rots, pts, 0)
         out[i] = sigma_min(j6[0])
 
 
@@ -216,7 +216,7 @@ def residual(x: np.ndarray, target: np.ndarray, mode: int, model: np.ndarray,
     for i in range(nf):
         qfull[0, free[i]] = x[i]
     none3, none4 = unwanted(pose3)
-    chain_pass(qfull, 0, model, 0, pose3, j63, none3, none4, none3)
+    chain_pass(qfull, 0, model, 0, pose3, j63, none3, none4, none3, 0)
     pose = pose3[0]
     j6 = j63[0]
     nf = nf if j63.shape[1] > 0 else 0  # no Jacobian wanted: its rows are not copied

@@ -319,7 +319,7 @@ def _finish(qfull: np.ndarray, q0: np.ndarray, has_q0: bool, max_jump: float,
                 qfull[0, i] = q0[i]
             status = 2.0
     none3, none4 = unwanted(pose)
-    chain_pass(qfull, 0, model, 0, pose, j6, none3, none4, none3)
+    chain_pass(qfull, 0, model, 0, pose, j6, none3, none4, none3, 0)
     for i in range(dof):
         out[t, i] = qfull[0, i]
     out[t, dof + O_SCORE] = score

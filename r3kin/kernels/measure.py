@@ -25,7 +25,7 @@ def measure_row(q: np.ndarray, i: int, t: np.ndarray, model: np.ndarray, limits:
     position+yaw) and the limit test (``limits`` (dof, 2)) of ``q[i]`` against ``t``
     (4, 4); ``pose`` (1, 4, 4) is scratch."""
     none, none4 = unwanted(pose)
-    chain_pass(q, i, model, 0, pose, np.empty((1, 0, 0)), none, none4, none)
+    chain_pass(q, i, model, 0, pose, np.empty((1, 0, 0)), none, none4, none, 0)
     p = pose[0]
     dx = p[0, 3] - t[0, 3]
     dy = p[1, 3] - t[1, 3]

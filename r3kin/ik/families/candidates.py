@@ -6,7 +6,8 @@ Per target and slot (branch order of :data:`r3kin.ik.families.BRANCHES`):
 1. the family's angles ``theta`` become source values ``(theta - offset) * sign``, each
    rotary one shifted by 2 pi into the limits nearest ``ref`` (:func:`r3kin.kernels.limits.wrap`);
 2. FK (:func:`r3kin.kernels.fk.chain_pass`) measures the position (m) and orientation (rad)
-   errors;
+   errors, the pass resumed after the rows the slot's joints share with the previous
+   pass (a wrist root after its twin: the wrist rows only; bit for bit a whole pass);
 3. a near-solution (both errors below 1e-6) above :data:`POLISH_ABOVE` of the tolerances
    takes one damped Gauss-Newton step (kept only when it lowers the error); if still
    above, it is
@@ -32,7 +33,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ...kernels._jit import kernel
-from ...kernels.fk import chain_pass, unwanted
+from ...kernels.fk import chain_pass, first_rows
 from ...kernels.limits import keep_distinct, to_source_row, wrap_row
 from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import pose_ok
@@ -43,12 +44,13 @@ from .dispatch import KINDS, solve_family
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 #: A root whose FK errors exceed this fraction of the tolerances is refined (step 3); one
-#: within it is returned as the closed form gave it. The margin, 10 % of the tolerance
-#: (1e-13 at 1e-12), is ~250x the difference between this FK's errors and Pinocchio's
+#: within it is returned as the closed form gave it. The margin, 1 % of the tolerance
+#: (1e-14 at 1e-12), is ~25x the difference between this FK's errors and Pinocchio's
 #: (<= 4e-16 m / rad on the bundled arms' raw roots), so a root accepted here is within
 #: the tolerance by any FK; a table that deviates slightly from its family (Kinova: axes
-#: meeting within ~3e-12 m, roots off by ~7e-13 m) is refined only where it must be.
-POLISH_ABOVE = 0.9
+#: meeting within ~3e-12 m, raw roots off by up to 1.1e-12 m) is refined only where it
+#: must be (3 % of the Kinova arm's roots at 1e-12; a 10 % margin refined 10 %).
+POLISH_ABOVE = 0.99
 
 
 @kernel(inline=True)
@@ -77,8 +79,21 @@ def _errors(pose: np.ndarray, t: np.ndarray, i: int) -> tuple[float, float]:
 
 @kernel
 def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.ndarray,
-             jac: np.ndarray, pts: np.ndarray, rots: np.ndarray) -> tuple[float, float]:
-    chain_pass(q, 0, model, 0, pose, jac, pts, rots, pts)
+             pts: np.ndarray, rots: np.ndarray, none: np.ndarray, last: np.ndarray,
+             first: np.ndarray) -> tuple[float, float]:
+    """FK errors of ``q`` (1, dof) against ``t[i]``. The pass resumes after the rows that
+    ``q`` shares with ``last`` (dof,), the configuration whose pass ``pts`` / ``rots`` hold
+    (NaN: none), at the first row (``first``, :func:`~r3kin.kernels.fk.first_rows`) of a
+    joint that differs:
+    a wrist root after its twin recomputes the wrist rows only. ``last`` becomes ``q``.
+    ``none`` (1, 0, 3): the Jacobian and directions, not wanted."""
+    start = model.shape[0] - 4
+    for j in range(q.shape[1]):
+        v = q[0, j]
+        if v != last[j]:
+            start = 0 if last[j] != last[j] else min(start, first[j])
+            last[j] = v
+    chain_pass(q, 0, model, 0, pose, none, pts, rots, none, start)
     return _errors(pose, t, i)
 
 
@@ -120,8 +135,12 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     rows = np.empty((3, 1, dof))
     cur, orig, trial = rows[0], rows[1], rows[2]
     pose = np.empty((1, 4, 4))
-    nojac = np.empty((1, 0, 3))  # FK outputs not wanted: the Jacobian, points, rotations
-    nopts, norots = unwanted(pose)
+    nrow = model.shape[0] - 3
+    pts = np.empty((1, nrow, 3))  # the last pass's rows (:func:`_measure`)
+    rots = np.empty((1, nrow, 3, 3))
+    none = np.empty((1, 0, 3))
+    last = np.full(dof, np.nan)
+    first_row = first_rows(model, dof)
     free = np.arange(dof)
     sc = polish_scratch(dof, dof)
     for i in range(n):
@@ -130,7 +149,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
             to_source_row(theta[i, s], ref[ri], sign, off, rotary, lo, hi, orig[0])
             for j in range(dof):
                 cur[0, j] = orig[0, j]
-            pe, ae = _measure(cur, model, targets, i, pose, nojac, nopts, norots)
+            pe, ae = _measure(cur, model, targets, i, pose, pts, rots, none, last, first_row)
             moved = False
             near = pe < 1e-6 and ae < 1e-6
             if (pe > fine_p or ae > fine_r) and near and iterations > 0:
@@ -143,7 +162,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                     # Still above (near a singular pose): the closed form of the branch
                     # for the compensated target T1 = A T*, A = R* R^T,
                     # p1 = A (p* - p) + p*, with (R, p) the FK of the original root.
-                    _measure(orig, model, targets, i, pose, nojac, nopts, norots)
+                    _measure(orig, model, targets, i, pose, pts, rots, none, last, first_row)
                     am = np.empty((3, 3))
                     one_t = np.zeros((1, 4, 4))
                     one_th = np.empty((1, 8, 6))
@@ -164,7 +183,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                     one_t[0, 3, 3] = 1.0
                     solve_family(kind, h, p, one_t, one_th, one_ok)
                     to_source_row(one_th[0, s], ref[ri], sign, off, rotary, lo, hi, trial[0])
-                    pc, ac = _measure(trial, model, targets, i, pose, nojac, nopts, norots)
+                    pc, ac = _measure(trial, model, targets, i, pose, pts, rots, none,
+                                      last, first_row)
                     far = 0.0
                     for j in range(dof):
                         far = max(far, abs(trial[0, j] - orig[0, j]))
@@ -183,7 +203,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                     far = max(far, abs(cur[0, j] - orig[0, j]))
                 ok = far <= 0.1  # a move of more than 0.1 rad left the branch
                 if wrap_row(cur[0], ref[ri], lo, hi, rotary, -1):  # errors of the q written
-                    pe, ae = _measure(cur, model, targets, i, pose, nojac, nopts, norots)
+                    pe, ae = _measure(cur, model, targets, i, pose, pts, rots, none, last,
+                                      first_row)
             for j in range(dof):
                 q[i, s, j] = cur[0, j]
             perr[i, s] = pe
