@@ -10,7 +10,7 @@ from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 from strategies import angles, rotations, unit_vectors
 
-from r3kin.rotation import r3, rotation_angle, rotation_distance, skew
+from r3kin.rotation import r3, rotation_angle, rotation_distance, rotation_log, skew
 
 BATCH_SHAPES = [(), (1,), (3, 1, 2)]
 
@@ -83,3 +83,16 @@ def test_rotation_distance_recovers_angle(r, u, a):
 
 def test_rotation_angle_small_angles_keep_precision():
     assert rotation_angle(r3([1, 0, 0], 1e-9)) == pytest.approx(1e-9, rel=1e-6)
+
+
+@given(unit_vectors(axis_aligned_bias=False))
+def test_rotation_log_matches_scipy_at_every_magnitude(u):
+    # Rotations built by expm (not r3kin's Rodrigues), 48 angles from 1e-15 to 3.1 rad: the
+    # vector and the angle to ~1e-13 of the angle against scipy's quaternion route, on both
+    # sides of the small-angle series (below 1e-4 rad) and the atan2 form.
+    for a in np.logspace(-15.0, np.log10(3.1), 48):  # (at pi, -w is as right as w)
+        m = expm(skew(np.asarray(u) * a))
+        w, ang = rotation_log(m)
+        ref = Rotation.from_matrix(m).as_rotvec()
+        assert abs(ang - a) <= 1e-13 * a + 4e-16, a
+        assert np.abs(w - ref).max() <= 1e-13 * a + 4e-16, a

@@ -68,16 +68,23 @@ def turn(r: Mat, x: float, y: float, z: float, c: float, s: float) -> Mat:
 def log(m: Mat) -> tuple[float, float, float, float]:
     """Rotation vector (axis * angle, rad) and angle in [0, pi] of the rotation ``m``.
 
-    ``atan2(|vee(m - m^T)| / 2, (tr m - 1) / 2)`` keeps full precision near 0, where the
-    quotient angle / (2 sin angle) takes its series; near pi the axis comes from the
-    symmetric part (the skew part vanishes there).
+    ``atan2(|vee(m - m^T)| / 2, (tr m - 1) / 2)`` keeps full precision near 0 (below
+    1e-4 rad asin's series of the first, equal to rounding), where the quotient
+    angle / (2 sin angle) takes its series; near pi the axis comes from the symmetric part
+    (the skew part vanishes there).
     """
     vx = m[7] - m[5]
     vy = m[2] - m[6]
     vz = m[3] - m[1]
     s2 = math.sqrt(vx * vx + vy * vy + vz * vz)  # 2 sin(angle)
     c = 0.5 * (m[0] + m[4] + m[8] - 1.0)
-    ang = math.atan2(0.5 * s2, c)
+    if c > 0.0 and s2 < 2e-4:
+        # asin's series: sin a = h < 1e-4 gives a = h + h^3 / 6 within 3 h^5 / 40 < 1e-20
+        # of it (the pose errors' usual case, without atan2's ~30 ns)
+        h = 0.5 * s2
+        ang = h + h * h * h / 6.0
+    else:
+        ang = math.atan2(0.5 * s2, c)
     if c < 0.0 and s2 < 1e-5:
         # 0.5 (m + m^T + I) ~ a a^T (1 - cos) / 2 + ...: its largest diagonal column is a.
         d0, d1, d2 = m[0] + 1.0, m[4] + 1.0, m[8] + 1.0
