@@ -17,7 +17,7 @@ Least squares where no exact split exists: the closest SP2 / SP1 angles, flagged
 from __future__ import annotations
 
 from ..kernels._jit import njit
-from ._vec import cross, dot, mtv, mv, norm, rot, rotv, scale
+from ._vec import cross, dot, mtv, mv, norm, rot, scale
 from .subproblems import EXACT_TOL, sp1_one, sp2_one
 
 
@@ -41,10 +41,10 @@ def angle_about(k, r):
 def _last(k1, k2, k3, r, a1, a2):
     """``a3`` and the residual of ``R(k3, a3) = (R1 R2)^T R`` on ``k3``."""
     u = normal_to(k3)
-    # (R1 R2)^T R u = R2^T R1^T R u
-    w = rotv(k2, -a2, rotv(k1, -a1, mv(r, u)))
-    a3, _ = sp1_one(k3, u, w)
-    z = rotv(k2, -a2, rotv(k1, -a1, mv(r, k3)))
+    # (R1 R2)^T R u = R2^T R1^T R u (each rotation once: its cos and sin serve both vectors)
+    r1, r2 = rot(k1, a1), rot(k2, a2)
+    a3, _ = sp1_one(k3, u, mtv(r2, mtv(r1, mv(r, u))))
+    z = mtv(r2, mtv(r1, mv(r, k3)))
     return a3, norm((z[0] - k3[0], z[1] - k3[1], z[2] - k3[2]))
 
 

@@ -9,6 +9,9 @@ import numpy as np
 from ._jit import kernel
 
 TWO_PI = 2.0 * math.pi
+#: ``1 / (2 pi)``: turns counted by a multiply, not a division (a rounding case moves a
+#: value by one turn at most where both representatives are equally near).
+PER_TURN = 1.0 / TWO_PI
 
 
 @kernel
@@ -16,14 +19,14 @@ def wrap(v: float, ref: float, lo: float, hi: float) -> float:
     """A rotary value ``v`` shifted by a multiple of 2 pi: the representative nearest
     ``ref``, stepped into ``[lo, hi]`` when that one is outside and another is inside
     (else the nearest one, outside)."""
-    near = v + TWO_PI * np.rint((ref - v) / TWO_PI)
+    near = v + TWO_PI * np.rint((ref - v) * PER_TURN)
     if lo <= near <= hi:
         return near
     x = near
     if x < lo:
-        x = x + TWO_PI * math.ceil((lo - x) / TWO_PI)
+        x = x + TWO_PI * math.ceil((lo - x) * PER_TURN)
     if x > hi:
-        x = x - TWO_PI * math.ceil((x - hi) / TWO_PI)
+        x = x - TWO_PI * math.ceil((x - hi) * PER_TURN)
     return x if lo <= x <= hi else near
 
 
@@ -82,7 +85,7 @@ def within(a: np.ndarray, b: np.ndarray, rotary: np.ndarray, tol: float) -> bool
     for j in range(a.shape[0]):
         d = a[j] - b[j]
         if rotary[j]:
-            d = d - TWO_PI * np.rint(d / TWO_PI)
+            d = d - TWO_PI * np.rint(d * PER_TURN)
         if abs(d) > tol:
             return False
     return True
