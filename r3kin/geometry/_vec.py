@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
-from ..kernels.rotation import r3
+from ..kernels.rotation import cos_sin, r3
 
 
 @njit(cache=True)
@@ -53,7 +53,8 @@ def norm(a):
 def rot(k, a):
     """The rotation matrix ``R(k, a)`` (rows): the package's one Rodrigues formula,
     :func:`r3kin.kernels.rotation.r3`, as three row tuples."""
-    m = r3(k[0], k[1], k[2], math.cos(a), math.sin(a))
+    c, s = cos_sin(a)
+    m = r3(k[0], k[1], k[2], c, s)
     return ((m[0], m[1], m[2]), (m[3], m[4], m[5]), (m[6], m[7], m[8]))
 
 

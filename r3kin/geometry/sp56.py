@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
+from ..kernels.rotation import cos_sin
 from ._vec import add, cross, dot, rotv
 from .subproblems import sp1_one
 
@@ -67,7 +68,7 @@ def trig_quadratic_roots(a0, a1, b1, a2, b2, out):
         if v > best:
             best = v
             s = si
-    cs, ss, c2, s2 = math.cos(s), math.sin(s), math.cos(2.0 * s), math.sin(2.0 * s)
+    (cs, ss), (c2, s2) = cos_sin(s), cos_sin(2.0 * s)
     x1, y1 = a1 * cs + b1 * ss, b1 * cs - a1 * ss
     x2, y2 = a2 * c2 + b2 * s2, b2 * c2 - a2 * s2
     # f(t) (1 + t^2)^2 with t = tan(phi / 2), phi = a - s: coefficients t^4 .. t^0.
@@ -164,7 +165,7 @@ def sp6_one(h1, k1, p1, h2, k2, p2, h3, k3, p3, h4, k4, p4, d1, d2,
                              -2.0 * w1, 0.5 * (s00 - s11), s01, free)
     other = out1 if swap else out2
     for i in range(n):
-        c, s = math.cos(free[i]), math.sin(free[i])
+        c, s = cos_sin(free[i])
         other[i] = math.atan2(g1 - q10 * c - q11 * s, g0 - q00 * c - q01 * s)
         out1[i], out2[i] = _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1,
                                     out1[i], out2[i])
@@ -176,7 +177,7 @@ def _newton2(f00, f01, f10, f11, g00, g01, g10, g11, e0, e1, a, b):
     """Newton steps on both equations ``F u(a) + G u(b) = e`` at once (the root of the
     eliminated form leaves the other angle's ``|u| = 1`` only approximately)."""
     for _ in range(3):
-        ca, sa, cb, sb = math.cos(a), math.sin(a), math.cos(b), math.sin(b)
+        (ca, sa), (cb, sb) = cos_sin(a), cos_sin(b)
         r0 = f00 * ca + f01 * sa + g00 * cb + g01 * sb - e0
         r1 = f10 * ca + f11 * sa + g10 * cb + g11 * sb - e1
         j00, j01 = -f00 * sa + f01 * ca, -g00 * sb + g01 * cb

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
+from ..kernels.rotation import cos_sin
 from ._vec import cross, dot, mv, norm, rotv, scale
 
 #: Below this (unit-vector) distance from ``p``'s line the split is singular.
@@ -34,7 +35,7 @@ def turn_split_one(m, p, w1, w2, branch, phi_pref):
     x = (lhs - c0) / r if r > 0 else 0.0
     feasible = abs(x) <= 1.0 + 1e-12
     t1 = math.atan2(b, a) + branch * math.acos(max(-1.0, min(1.0, x)))
-    c1, s1 = math.cos(t1), math.sin(t1)
+    c1, s1 = cos_sin(t1)
     v = (w2[0] * c1 + w12[0] * s1 + k * w1[0] * (1 - c1),
          w2[1] * c1 + w12[1] * s1 + k * w1[1] * (1 - c1),
          w2[2] * c1 + w12[2] * s1 + k * w1[2] * (1 - c1))

@@ -22,13 +22,11 @@ Every kernel takes *source* joint values ``q`` (M, dof), a flat batch; one row i
 
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import turn
+from .rotation import cos_sin, turn
 
 
 @kernel(inline=("batch", "batch_parallel", "tcp_one"))
@@ -100,7 +98,8 @@ def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarra
         pz += length * dz
         if rj >= 0:
             th = model[k, 4] * q[i, rj] + model[k, 5]
-            r = turn(r, ux, uy, uz, math.cos(th), math.sin(th))
+            c, s = cos_sin(th)
+            r = turn(r, ux, uy, uz, c, s)
         if want_pts:
             pts[o, k + 1, 0], pts[o, k + 1, 1], pts[o, k + 1, 2] = px, py, pz
         if want_rots:

@@ -35,6 +35,7 @@ from ...kernels._jit import njit
 from ...kernels.limits import sq_distance, to_source_row
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
+from ...kernels.rotation import cos_sin
 from ..dispatch import SolverOutput, Strategy, one_target, quick_q0, register
 from ..names import Ball, ScaraElbow
 from ..options import Option
@@ -343,7 +344,7 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
                 xh = mv(brot, col(tool_m, 0))
                 yaw = (math.atan2(targets[i, 1, 0], targets[i, 0, 0])
                        - math.atan2(xh[1], xh[0]))
-            cy, sy = math.cos(yaw), math.sin(yaw)
+            cy, sy = cos_sin(yaw)
             f0 = targets[i, 0, 3] - (cy * tail[0] - sy * tail[1])
             f1 = targets[i, 1, 3] - (sy * tail[0] + cy * tail[1])
             f2 = targets[i, 2, 3] - tail[2]

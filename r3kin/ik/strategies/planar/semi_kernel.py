@@ -18,6 +18,7 @@ import numpy as np
 from ....geometry._vec import sgn
 from ....kernels._jit import njit
 from ....kernels.limits import wrap_pi
+from ....kernels.rotation import cos_sin
 
 SEMI_SAMPLES = 240
 SEMI_REFINE = 7
@@ -142,7 +143,7 @@ def _signature_row(theta, par_joints, par_sign, links, angs, lens, start, w1_joi
     first = True
     for i in range(par_joints.shape[0]):
         acc += theta[par_joints[i]] * par_sign[i]
-        c, s = math.cos(acc), math.sin(acc)
+        c, s = cos_sin(acc)
         x += links[i, 0] * c + links[i, 1] * s
         if lens[i] > 1e-12:
             psi = acc + angs[i]

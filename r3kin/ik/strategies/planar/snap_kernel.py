@@ -24,6 +24,7 @@ from ....kernels._jit import njit
 from ....kernels.limits import sq_distance, to_source_row
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
+from ....kernels.rotation import cos_sin
 from .semi_kernel import semi_catch, silhouette_changed
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
@@ -40,7 +41,7 @@ def ang(x, z):
 @njit(cache=True)
 def rot2(phi, x, z):
     """The swivel rotation of the in-plane vector (x, z) by ``phi``."""
-    c, s = math.cos(phi), math.sin(phi)
+    c, s = cos_sin(phi)
     return x * c + z * s, -x * s + z * c
 
 
@@ -136,7 +137,7 @@ def snap_row(target, th, shape, base, wrist, side_d, side_g, g_mode, g_value,
     if inside:
         code = 1
     # wrist split of Rz(alpha)^T R_n
-    ca, sa = math.cos(alpha), math.sin(alpha)
+    ca, sa = cos_sin(alpha)
     mz = ((ca * rn[0][0] + sa * rn[1][0], ca * rn[0][1] + sa * rn[1][1],
            ca * rn[0][2] + sa * rn[1][2]),
           (-sa * rn[0][0] + ca * rn[1][0], -sa * rn[0][1] + ca * rn[1][1],
