@@ -29,7 +29,7 @@ from ._jit import kernel
 from .rotation import cos_sin, turn
 
 
-@kernel(inline=("batch", "batch_parallel", "tcp_one"))
+@kernel(inline=("batch", "batch_parallel", "tcp_one"), nrt=False)  # (allocates nothing)
 def chain_pass(q: np.ndarray, i: int, model: np.ndarray, o: int, pose: np.ndarray,
                jac: np.ndarray, pts: np.ndarray, rots: np.ndarray, dirs: np.ndarray,
                start: int) -> None:

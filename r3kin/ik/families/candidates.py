@@ -77,7 +77,7 @@ def _errors(pose: np.ndarray, t: np.ndarray, i: int) -> tuple[float, float]:
     return math.sqrt(ex * ex + ey * ey + ez * ez), log(_relative(pose, t, i))[3]
 
 
-@kernel
+@kernel(nrt=False)  # (allocates nothing: no reference counts per call, ~3 % of a batch)
 def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.ndarray,
              pts: np.ndarray, rots: np.ndarray, none: np.ndarray, last: np.ndarray,
              first: np.ndarray) -> tuple[float, float]:
