@@ -55,7 +55,7 @@ def sp4_one(h, k, p, d):
     c0 = hk * kp
     x = dot(h, p) - c0
     y = dot(h, cross(k, p))
-    r = math.hypot(x, y)
+    r = math.sqrt(x * x + y * y)  # (not hypot: no overflow at lengths in m, and quicker)
     if r <= 1e-14:
         return 0.0, 0.0, abs(d - c0) <= EXACT_TOL
     phi = math.atan2(y, x)
