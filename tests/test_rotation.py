@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given
@@ -12,7 +10,6 @@ from scipy.linalg import expm
 from scipy.spatial.transform import Rotation
 from strategies import angles, rotations, unit_vectors
 
-from r3kin.kernels import rotation as kernel_rotation
 from r3kin.rotation import r3, rotation_angle, rotation_distance, rotation_log, skew
 
 BATCH_SHAPES = [(), (1,), (3, 1, 2)]
@@ -99,20 +96,3 @@ def test_rotation_log_matches_scipy_at_every_magnitude(u):
         ref = Rotation.from_matrix(m).as_rotvec()
         assert abs(ang - a) <= 1e-13 * a + 4e-16, a
         assert np.abs(w - ref).max() <= 1e-13 * a + 4e-16, a
-
-
-def test_cos_and_sin_within_one_ulp_of_libm():
-    # The kernels' cos_sin (R3's cos and sin: r3 about e_z holds them exactly) against
-    # Python's math.cos / math.sin: uniform angles, huge ones (libm's fallback), multiples
-    # of pi/2 and their neighbours (where the reduction cancels), tiny and special values.
-    rng = np.random.default_rng(7)
-    k = np.pi / 2 * np.arange(-4000, 4001)
-    a = np.concatenate([rng.uniform(-12, 12, 100_000), rng.uniform(-2e6, 2e6, 5_000), k,
-                        np.nextafter(k, np.inf), np.nextafter(k, -np.inf),
-                        [0.0, -0.0, 1e-300, 5e-324, -1e-9, 999_999.9, 1e6, 1e300]])
-    m = r3([0.0, 0.0, 1.0], a)
-    for got, f in ((m[:, 0, 0], math.cos), (m[:, 1, 0], math.sin)):
-        ref = np.array([f(x) for x in a])
-        assert np.all(np.abs(got - ref) <= np.spacing(np.abs(ref))), f.__name__
-    assert all(math.isnan(v) for v in kernel_rotation.cos_sin(math.nan))
-    assert all(math.isnan(v) for v in kernel_rotation.cos_sin(-math.inf))

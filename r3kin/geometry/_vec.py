@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
-from ..kernels.rotation import cos_sin, r3
+from ..kernels.rotation import r3
+from ..kernels.trig import cos_sin
 
 
 @njit(cache=True)

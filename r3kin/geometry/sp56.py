@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
-from ..kernels.rotation import cos_sin
+from ..kernels.trig import cos_sin
 from ._vec import add, cross, dot, rotv
 from .subproblems import sp1_one
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
+from ..kernels.trig import atan2
 from ._vec import cross, dot, norm, rotv, scale, sub
 
 #: Residual (m, or unitless for directions) below which a subproblem counts as exact.
@@ -39,7 +40,7 @@ def sp1_one(k, p, q):
     """SP1: ``(a, exact)`` with ``R(k, a) p`` closest to ``q`` (rad)."""
     kp = dot(k, p)
     kq = dot(k, q)
-    a = math.atan2(dot(k, cross(p, q)), dot(p, q) - kp * kq)
+    a = atan2(dot(k, cross(p, q)), dot(p, q) - kp * kq)
     exact = abs(norm(p) - norm(q)) <= EXACT_TOL and abs(kp - kq) <= EXACT_TOL
     return a, exact
 
@@ -58,7 +59,7 @@ def sp4_one(h, k, p, d):
     r = math.sqrt(x * x + y * y)  # (not hypot: no overflow at lengths in m, and quicker)
     if r <= 1e-14:
         return 0.0, 0.0, abs(d - c0) <= EXACT_TOL
-    phi = math.atan2(y, x)
+    phi = atan2(y, x)
     c = (d - c0) / r
     exact = abs(d - c0) <= r + EXACT_TOL
     if c >= 1.0:

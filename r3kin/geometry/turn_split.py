@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 
 from ..kernels._jit import njit
-from ..kernels.rotation import cos_sin
+from ..kernels.trig import cos_sin
 from ._vec import cross, dot, mv, norm, rotv, scale
 
 #: Below this (unit-vector) distance from ``p``'s line the split is singular.

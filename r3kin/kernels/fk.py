@@ -26,7 +26,8 @@ import numba
 import numpy as np
 
 from ._jit import kernel
-from .rotation import cos_sin, turn
+from .rotation import turn
+from .trig import cos_sin
 
 
 @kernel(inline=("batch", "batch_parallel", "tcp_one"), nrt=False)  # (allocates nothing)

@@ -11,60 +11,9 @@ import math
 import numpy as np
 
 from ._jit import kernel
+from .trig import atan2, cos_sin
 
 Mat = tuple[float, float, float, float, float, float, float, float, float]
-
-# cos_sin: fdlibm's method and minimax coefficients (e_rem_pio2.c, k_sin.c, k_cos.c of
-# FreeBSD's msun). Their notice: "Copyright (C) 1993 by Sun Microsystems, Inc. All rights
-# reserved. Developed at SunPro, a Sun Microsystems, Inc. business. Permission to use,
-# copy, modify, and distribute this software is freely granted, provided that this notice
-# is preserved."
-_INV_PIO2 = 6.36619772367581382433e-01
-_PIO2_1 = 1.57079632673412561417e+00  # the first 33 bits of pi / 2
-_PIO2_2 = 6.07710050630396597660e-11  # the next 33 bits
-_PIO2_3 = 2.02226624871116645580e-21  # the next 33 bits
-_PIO2_3T = 8.47842766036889956997e-32  # pi / 2 - _PIO2_1 - _PIO2_2 - _PIO2_3
-_S1, _S2, _S3, _S4, _S5, _S6 = (
-    -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04,
-    2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10)
-_C1, _C2, _C3, _C4, _C5, _C6 = (
-    4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05,
-    -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
-
-
-@kernel(inline=True)
-def cos_sin(x: float) -> tuple[float, float]:
-    """``(cos x, sin x)`` within 1 ulp of libm's, in ~60 % of its time: ``x`` reduced to
-    ``y0 + y1`` in [-pi/4, pi/4] by three 33-bit parts of pi/2 (exact to ~150 bits for
-    |x| < 1e6, x near a multiple of pi/2 included), then fdlibm's polynomials, inlined
-    (no call, one reduction for both). |x| >= 1e6, inf and NaN: libm's."""
-    if not abs(x) < 1e6:
-        return math.cos(x), math.sin(x)
-    fn = np.rint(x * _INV_PIO2)
-    t = x - fn * _PIO2_1  # exact: a product of <= 53 bits, then Sterbenz
-    r = t - fn * _PIO2_2
-    w = fn * _PIO2_3
-    t, r = r, r - w
-    w = fn * _PIO2_3T - ((t - r) - w)
-    y0 = r - w
-    y1 = (r - y0) - w
-    z = y0 * y0
-    v = z * y0
-    ps = _S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))
-    s = y0 - ((z * (0.5 * y1 - v * ps) - y1) - v * _S1)
-    pc = z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
-    hz = 0.5 * z
-    wc = 1.0 - hz
-    c = wc + (((1.0 - wc) - hz) + (z * pc - y0 * y1))
-    # quadrant k = fn mod 4: (c, s), (-s, c), (-c, -s), (s, -c) — selects and exact sign
-    # factors, no branch (a branch on k mispredicts on random angles)
-    k = int(fn)
-    odd = (k & 1) == 1
-    cb = s if odd else c
-    sb = c if odd else s
-    return cb * (1.0 - float((k + 1) & 2)), sb * (1.0 - float(k & 2))
-
-
 
 @kernel(inline=True)
 def r3(x: float, y: float, z: float, c: float, s: float) -> Mat:
@@ -135,7 +84,7 @@ def log(m: Mat) -> tuple[float, float, float, float]:
         h = 0.5 * s2
         ang = h + h * h * h / 6.0
     else:
-        ang = math.atan2(0.5 * s2, c)
+        ang = atan2(0.5 * s2, c)
     if c < 0.0 and s2 < 1e-5:
         # 0.5 (m + m^T + I) ~ a a^T (1 - cos) / 2 + ...: its largest diagonal column is a.
         d0, d1, d2 = m[0] + 1.0, m[4] + 1.0, m[8] + 1.0

@@ -35,7 +35,7 @@ from ...kernels._jit import njit
 from ...kernels.limits import sq_distance, to_source_row
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
-from ...kernels.rotation import cos_sin
+from ...kernels.trig import cos_sin
 from ..dispatch import SolverOutput, Strategy, one_target, quick_q0, register
 from ..names import Ball, ScaraElbow
 from ..options import Option

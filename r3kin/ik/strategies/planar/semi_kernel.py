@@ -18,7 +18,7 @@ import numpy as np
 from ....geometry._vec import sgn
 from ....kernels._jit import njit
 from ....kernels.limits import wrap_pi
-from ....kernels.rotation import cos_sin
+from ....kernels.trig import cos_sin
 
 SEMI_SAMPLES = 240
 SEMI_REFINE = 7

@@ -24,7 +24,7 @@ from ....kernels._jit import njit
 from ....kernels.limits import sq_distance, to_source_row
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
-from ....kernels.rotation import cos_sin
+from ....kernels.trig import cos_sin
 from .semi_kernel import semi_catch, silhouette_changed
 
 SAME, ZIG, TWO, HELD, SEMI = 0, 1, 2, 3, 4
