@@ -1,8 +1,8 @@
-"""cos / sin of one angle and atan2, inlined into the kernels that call them.
+"""cos / sin of one angle and atan2 for the kernels, quicker than libm's.
 
 libm's ``sin``, ``cos`` and ``atan2`` are calls of ~25 ns each; a closed-form batch makes
 ~70 cos/sin pairs and ~27 atan2 per target and an FK pass one pair per rotary row. These
-are fdlibm's algorithms, within 1 ulp of libm's results (tests/test_rotation.py),
+are fdlibm's algorithms, within 1 ulp of libm's results (tests/test_trig.py),
 branch-free where the branch would depend on the angle, and libm's own functions for
 arguments outside their range (huge, infinite, NaN, both zero).
 """
@@ -33,12 +33,12 @@ _C1, _C2, _C3, _C4, _C5, _C6 = (
     -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11)
 
 
-@kernel(inline=True)
+@kernel
 def cos_sin(x: float) -> tuple[float, float]:
     """``(cos x, sin x)`` within 1 ulp of libm's, in ~60 % of its time: ``x`` reduced to
     ``y0 + y1`` in [-pi/4, pi/4] by three 33-bit parts of pi/2 (exact to ~150 bits for
-    |x| < 1e6, x near a multiple of pi/2 included), then fdlibm's polynomials, inlined
-    (no call, one reduction for both). |x| >= 1e6, inf and NaN: libm's."""
+    |x| < 1e6, x near a multiple of pi/2 included), then fdlibm's polynomials (one
+    reduction for both). |x| >= 1e6, inf and NaN: libm's."""
     if not abs(x) < 1e6:
         return math.cos(x), math.sin(x)
     fn = np.rint(x * _INV_PIO2)
@@ -83,7 +83,7 @@ _PI = 3.1415926535897931160e+00
 _PI_LO = 1.2246467991473531772e-16  # pi - _PI
 
 
-@kernel(inline=True)
+@kernel
 def atan2(y: float, x: float) -> float:
     """``atan2(y, x)`` (rad) within 1 ulp of libm's: ``atan |y / x|`` by fdlibm's reduction
     (the interval picked by index, not by branch) and polynomial, then the quadrant. x = 0,
