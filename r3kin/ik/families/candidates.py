@@ -84,9 +84,8 @@ def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.n
     """FK errors of ``q`` (1, dof) against ``t[i]``. The pass resumes after the rows that
     ``q`` shares with ``last`` (dof,), the configuration whose pass ``pts`` / ``rots`` hold
     (NaN: none), at the first row (``first``, :func:`~r3kin.kernels.fk.first_rows`) of a
-    joint that differs:
-    a wrist root after its twin recomputes the wrist rows only. ``last`` becomes ``q``.
-    ``none`` (1, 0, 3): the Jacobian and directions, not wanted."""
+    joint that differs: a wrist root after its twin recomputes the wrist rows only.
+    ``last`` becomes ``q``. ``none`` (1, 0, 3): the Jacobian and directions, not wanted."""
     start = model.shape[0] - 4
     for j in range(q.shape[1]):
         v = q[0, j]
