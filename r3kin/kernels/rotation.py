@@ -15,6 +15,7 @@ from .trig import atan2, cos_sin
 
 Mat = tuple[float, float, float, float, float, float, float, float, float]
 
+
 @kernel(inline=True)
 def r3(x: float, y: float, z: float, c: float, s: float) -> Mat:
     """``R3(u, a) = cos a I + sin a [u]x + (1 - cos a) u u^T`` for the unit axis
