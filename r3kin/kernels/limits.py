@@ -14,6 +14,14 @@ TWO_PI = 2.0 * math.pi
 PER_TURN = 1.0 / TWO_PI
 
 
+@kernel(inline=True)
+def copy_row(src: np.ndarray, dst: np.ndarray) -> None:
+    """``dst[:] = src`` for joint vectors (n,) by a loop: numpy's slice assignment in a
+    kernel brings the formatted shape-mismatch error, ~2.5 s of each cold compile."""
+    for j in range(src.shape[0]):
+        dst[j] = src[j]
+
+
 @kernel
 def wrap(v: float, ref: float, lo: float, hi: float) -> float:
     """A rotary value ``v`` shifted by a multiple of 2 pi: the representative nearest

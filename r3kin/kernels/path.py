@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
+from .limits import copy_row
 
 TWO_PI = 2.0 * math.pi
 
@@ -61,7 +62,7 @@ def keep_step(clean: bool, q: np.ndarray, qs: np.ndarray, k: int, pe: float, ae:
     if not clean or continue_from(q, qs[k - 1], rotary, limits[:, 0], limits[:, 1],
                                   cand) >= 0:
         return False
-    qs[k] = cand
+    copy_row(cand, qs[k])
     pe_out[k] = pe
     ae_out[k] = ae
     return True

@@ -344,8 +344,9 @@ def solve_batch(robot: Robot, targets: Array, q0: Array | None = None, **options
     targets = np.ascontiguousarray(targets, dtype=float)
     n_t = targets.shape[0]
     dof = robot.dof
-    q0a = None if q0 is None else np.ascontiguousarray(
-        np.broadcast_to(np.asarray(q0, float), (n_t, dof)))
+    # (writeable: a read-only q0 is another numba type, a second compile of the solve)
+    q0a = None if q0 is None else np.require(
+        np.broadcast_to(np.asarray(q0, float), (n_t, dof)), requirements=("C", "W"))
     out, n_tried, timeout = _run(robot, targets, q0a, plan)
     if n_tried < n_t:
         _untried(robot, out[n_tried:], None if q0a is None else q0a[n_tried:], plan)

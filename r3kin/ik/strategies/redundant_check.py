@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...kernels._jit import njit
-from ...kernels.limits import wrap_row
+from ...kernels.limits import copy_row, wrap_row
 from ...kernels.lm import free_joints, polish, polish_scratch
 
 NEWTON_STEPS = 3
@@ -30,7 +30,7 @@ def verified(model, free, target, q, ref, lo, hi, rotary, j, ptol, rtol, sc, qn)
     and within 1e-3, then wrapped nearest ``ref`` again — and FK-checked against
     ``target`` (4, 4): returns (within the tolerances and not moved off the branch by more
     than 0.1, position error (m), orientation error (rad))."""
-    qn[:] = q
+    copy_row(q, qn)
     p0, a0, _ = polish(model, free, target, qn, 0, 0.0, 0.0, 0.0, False, sc)  # measure
     pe, ae = p0, a0
     if (pe > 0.25 * ptol or ae > 0.25 * rtol) and pe < 1e-3 and ae < 1e-3:

@@ -32,7 +32,7 @@ import numpy as np
 from ...chain import per_chain
 from ...kernels import threads
 from ...kernels._jit import entry_point, njit
-from ...kernels.limits import wrap_row
+from ...kernels.limits import copy_row, wrap_row
 from ...kernels.lm import free_joints, polish_scratch
 from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
@@ -111,17 +111,17 @@ def _views(geo, ints):
             lib, lib, lib_q, geo[106:136].reshape((6, 5)), model)
 
 
-@njit(cache=True, literal=("kind",))  # (one compile per family: that family's code only)
+@njit(cache=True, inline=True)  # (into the family's entry: its one call site)
 def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q,
          out_e):
     """One try: the usable candidate of least ``|q - ref|^2 + pen`` over the held values
     ``vals[:cnt]`` (references ``refs``, costs ``pen``); returns its branch (-1: none),
     its values in ``out_q`` (7,), its errors in ``out_e`` (2,). ``kind``: the six's
-    family code (``ints[1]``), a constant of the entry kernels (:func:`_entries`)."""
+    family code (``ints[1]``), a constant of the entry kernel (:func:`_entries`)."""
     H, P, hj, oj, m, home_r, offset, sign, lo, hi, rotary = v[:11]
     mode, j = ints[0], ints[2]
     order = ints[3:9]
-    free, sc, hsc, q8, ok8, cost, qn = ws
+    free, sc, hsc, q8, ok8, cost, by_cost, qn = ws
     for a in range(cnt):
         held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target,
                  vals[a], q8, ok8, a, hsc, v[17])
@@ -142,7 +142,13 @@ def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, w
             live += 1
     if live == 0:
         return -1
-    idx = np.argsort(cost[:nc])
+    idx = by_cost[:nc]  # the candidates by cost: insertion sort (nc <= 32; numpy's argsort
+    for c in range(nc):  # of a small array is one too, and costs ~1.5 s to compile)
+        x, m = cost[c], c
+        while m > 0 and cost[idx[m - 1]] > x:
+            idx[m] = idx[m - 1]
+            m -= 1
+        idx[m] = c
     best = np.inf
     branch = -1
     bound = 0.1 * math.sqrt(6.0) + 1e-9  # largest move of an accepted Newton
@@ -162,12 +168,12 @@ def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, w
             dd += (qn[k] - refs[a, k]) ** 2
         if dd < best:
             best, branch = dd, s
-            out_q[:] = qn
+            copy_row(qn, out_q)
             out_e[0], out_e[1] = pe, ae
     return branch
 
 
-@njit(cache=True, inline=True)  # (into the entries: no kernel level between them and _try)
+@njit(cache=True, inline=True)  # (into the family's entry)
 def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
@@ -175,7 +181,8 @@ def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, las
     lo, hi, lib, lib_q = v[8], v[9], v[12], v[16]
     j = ints[2]
     ws = (free_joints(7, j), polish_scratch(7, 6), held_scratch(v[1]), np.empty((4, 8, 7)),
-          np.empty((4, 8), dtype=np.bool_), np.empty(32), np.empty(7))
+          np.empty((4, 8), dtype=np.bool_), np.empty(32), np.empty(32, dtype=np.int64),
+          np.empty(7))
     seeds = np.empty((SEEDS, 7))
     nbest = np.empty(SEEDS)
     near = np.empty(SEEDS, dtype=np.int64)
@@ -184,118 +191,132 @@ def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, las
     pen = np.empty(4)
     q = np.empty(7)
     err = np.empty(2)
+    fixed = not np.isnan(held)
     for i in range(first, last):
         target = targets[i]
         out[i, 7] = -1.0
-        fixed = not np.isnan(held)
         if q0.shape[0] > 0:
-            seeds[0] = q0[min(i, q0.shape[0] - 1)]
+            copy_row(q0[min(i, q0.shape[0] - 1)], seeds[0])
             ns = 1
         else:  # the nearest seed first: the next three only when it fails (same order)
             nearest(lib, target, 1, near, nbest)
-            seeds[0] = lib_q[near[0]]
+            copy_row(lib_q[near[0]], seeds[0])
             ns = 1 if fixed else SEEDS
         if fixed:
             seeds[0, j] = held
         h0 = seeds[0, j]
-        for r in range(ns):  # each reference's own held value
-            if r == 1:
-                nearest(lib, target, SEEDS, near, nbest)
-                for s in range(1, SEEDS):
-                    seeds[s] = lib_q[near[s]]
-            vals[0], pen[0] = seeds[r, j], 0.0
-            refs[0] = seeds[r]
-            b = _try(kind, v, ints, model, target, vals, refs, pen, 1, want, ptol, rtol, ws,
-                     q, err)
-            if b >= 0:
-                out[i, :7], out[i, 7] = q, b
-                break
-        if out[i, 7] >= 0 or fixed:
-            continue
+        # The tries, in order: each reference's own held value (r < ns), then (not with
+        # ``held``) the levels k = 1, 1 + per, ... of held values about h0.
+        r, k, levels, per = 0, 1, 0, 1
         wlo, whi = lo[j], hi[j]
-        if whi - wlo > 2.0 * math.pi:  # one turn about h0
-            wlo, whi = max(wlo, h0 - math.pi), min(whi, h0 + math.pi)
-        rings = math.ceil(max(whi - h0, h0 - wlo) / step)
-        levels = 2 * ((rings + 1) // 2)
-        # every |q - ref|^2 of a candidate within the limits (+ SLACK) is below `spread`
-        spread = 0.0
-        for k in range(7):
-            a = max(hi[k] + SLACK, seeds[0, k]) - min(lo[k] - SLACK, seeds[0, k])
-            spread += a * a
-        per = 1 if OFFSET_COST * step > spread else 2  # levels per try
-        for a in range(4):
-            refs[a] = seeds[0]
         prev_up, prev_down = h0, h0  # values tried already (their candidates failed)
-        for k in range(1, levels + 1, per):
+        while True:
             cnt = 0
-            for lv in range(k, k + per):
-                for sgn in (1.0, -1.0):
-                    off = step * lv * sgn
-                    val = min(max(h0 + off, wlo), whi)
-                    if per == 1:  # a clipped value tried before failed before
-                        if val == (prev_up if sgn > 0 else prev_down):
-                            continue
-                        if sgn > 0:
-                            prev_up = val
-                        else:
-                            prev_down = val
-                    vals[cnt], pen[cnt] = val, OFFSET_COST * abs(off)
-                    cnt += 1
+            if r < ns:
+                if r == 1:
+                    nearest(lib, target, SEEDS, near, nbest)
+                    for a in range(1, SEEDS):
+                        copy_row(lib_q[near[a]], seeds[a])
+                vals[0], pen[0] = seeds[r, j], 0.0
+                copy_row(seeds[r], refs[0])
+                cnt = 1
+            elif fixed:
+                break
+            else:
+                if r == ns:  # the levels' window, count and stride
+                    if whi - wlo > 2.0 * math.pi:  # one turn about h0
+                        wlo, whi = max(wlo, h0 - math.pi), min(whi, h0 + math.pi)
+                    levels = 2 * ((math.ceil(max(whi - h0, h0 - wlo) / step) + 1) // 2)
+                    # every |q - ref|^2 of a candidate within the limits (+ SLACK) is
+                    # below `spread`
+                    spread = 0.0
+                    for a in range(7):
+                        d = max(hi[a] + SLACK, seeds[0, a]) - min(lo[a] - SLACK, seeds[0, a])
+                        spread += d * d
+                    per = 1 if OFFSET_COST * step > spread else 2  # levels per try
+                    for a in range(4):
+                        copy_row(seeds[0], refs[a])
+                if k > levels:
+                    break
+                for lv in range(k, k + per):
+                    for sgn in (1.0, -1.0):
+                        off = step * lv * sgn
+                        val = min(max(h0 + off, wlo), whi)
+                        if per == 1:  # a clipped value tried before failed before
+                            if val == (prev_up if sgn > 0 else prev_down):
+                                continue
+                            if sgn > 0:
+                                prev_up = val
+                            else:
+                                prev_down = val
+                        vals[cnt], pen[cnt] = val, OFFSET_COST * abs(off)
+                        cnt += 1
+                k += per
+            r += 1
             if cnt == 0:
                 continue
             b = _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol,
                      ws, q, err)
             if b >= 0:
-                out[i, :7], out[i, 7] = q, b
+                copy_row(q, out[i, :7])
+                out[i, 7] = b
                 break
 
 
-class Entries(NamedTuple):
-    """The compiled entry points of one family (:data:`ENTRIES`)."""
+#: The operations of a family's entry (:func:`_entries`): the hold of a range of targets,
+#: the hold of one target with its verdict, the raw candidates (all branches, or
+#: ``WITHIN``: those that can be within the limits).
+HOLD, QUICK, RAW, WITHIN = 0, 1, 2, 3
 
-    rows: Any
-    quick: Any
-    closed_form: Any
+
+class Entries(NamedTuple):
+    """The compiled entry point of one family (:data:`ENTRIES`)."""
+
+    run: Any
 
 
 def _entries(kind: int) -> Entries:
-    """The entry kernels of the six's family ``kind``: ``kind`` is their constant, so each
-    compiles (or loads from the disk cache) that family's closed form only."""
+    """The entry kernel of the six's family ``kind``: ``kind`` is its constant, so it
+    compiles (or loads from the disk cache) that family's closed form only. One kernel for
+    every use: each kernel re-optimises the whole tree it links (one entry compiles in
+    about a third of the time of the three it replaces)."""
 
     @njit(cache=True, nogil=True)
-    def rows(geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
-        """:func:`_rows` (the GIL released: :func:`hold` runs pieces in threads)."""
-        _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
+    def run(op, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out,
+            limits, values, q, ok):
+        """By ``op`` (the GIL released: :func:`hold` runs pieces in threads):
 
-    @njit(cache=True)
-    def quick(geo, ints, target, step, ptol, rtol, limits, out):
-        """:func:`hold` of one target (4, 4) without ``q0`` into ``out`` (1, 8) and the
-        verdict's measurement of the ``q`` found: (branch (-1: none), position error (m),
-        orientation error (rad), within ``limits`` (dof, 2)) —
-        :func:`r3kin.kernels.measure.measure_row`, the verdict's own."""
-        _rows(kind, geo, ints, target.reshape((1, 4, 4)), np.empty((0, 7)), math.nan, -1,
-              step, ptol, rtol, 0, 1, out)
+        - ``HOLD``: :func:`_rows` of ``targets[first:last]`` into ``out`` (N, 8);
+          returns zeros;
+        - ``QUICK``: :func:`hold` of ``targets[0]`` (``q0`` (0, 7), ``held`` NaN, ``want``
+          -1) into ``out`` (1, 8) and the verdict's measurement of the ``q`` found:
+          (branch (-1: none), position error (m), orientation error (rad), within
+          ``limits`` (dof, 2)) — :func:`r3kin.kernels.measure.measure_row`, the verdict's;
+        - ``RAW`` / ``WITHIN``: :func:`held_row` of each target with its held value
+          ``values`` (K,) into ``q`` (K, 8, 7) and ``ok`` (K, 8) (see
+          :func:`closed_form`); returns zeros."""
+        if op >= RAW:
+            v = _views(geo, ints)
+            sc = held_scratch(v[1])
+            for i in range(targets.shape[0]):
+                held_row(ints[0], kind, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9],
+                         ints[2], v[6], v[7], targets[i], values[i], q, ok, i, sc,
+                         v[17] if op == WITHIN else v[17][:0])
+            return 0, 0.0, 0.0, False
+        _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
+        if op == HOLD:
+            return 0, 0.0, 0.0, False
         branch = int(out[0, 7])
         if branch < 0:
             return branch, 0.0, 0.0, False
-        pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, target,
+        pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, targets[0],
                                      _views(geo, ints)[18], limits, 0, np.empty((1, 4, 4)))
         return branch, pe, ae, within
 
-    @njit(cache=True)
-    def closed_form(geo, ints, targets, held, within, q, ok):
-        """:func:`held_row` of each target with its held value (see :func:`closed_form`)."""
-        v = _views(geo, ints)
-        sc = held_scratch(v[1])
-        for i in range(targets.shape[0]):
-            held_row(ints[0], kind, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
-                     v[6], v[7], targets[i], held[i], q, ok, i, sc,
-                     v[17] if within else v[17][:0])
-
-    return Entries(rows, quick, closed_form)
+    return Entries(run)
 
 
-#: Per family code (:data:`r3kin.ik.families.KINDS`), its entry kernels.
+#: Per family code (:data:`r3kin.ik.families.KINDS`), its entry kernel.
 ENTRIES = tuple(_entries(k) for k in range(len(families.KINDS)))
 
 
@@ -309,14 +330,17 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
     n = t.shape[0]
     refs = _NO_Q0 if q0 is None else np.ascontiguousarray(np.reshape(q0, (-1, 7)), dtype=float)
     out = np.empty((n, 8))
-    args = (geo, ints, t, refs, math.nan if held is None else float(held),  # one signature
+    args = (HOLD, geo, ints, t, refs, math.nan if held is None else float(held),  # one type
             -1 if want is None else int(want), float(step), float(ptol), float(rtol))
-    rows = ENTRIES[ints[1]].rows
-    threads.split(n, lambda lo, hi: rows(*args, lo, hi, out))  # (in the caller when small)
+    limits = robot.limits
+    run = ENTRIES[ints[1]].run
+    # (in the caller when small)
+    threads.split(n, lambda lo, hi: run(*args, lo, hi, out, limits, *_NO_RAW))
     return out
 
 
 _NO_Q0 = np.empty((0, 7))
+_NO_RAW = (np.empty(0), np.empty((0, 8, 7)), np.empty((0, 8), dtype=np.bool_))  # unused
 
 
 def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
@@ -326,17 +350,17 @@ def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
     orientation error (rad), within the limits, ``q`` (7,))."""
     geo, ints = _pack(robot)
     out = np.empty((1, 8))
-    limits = robot.limits
+    args = (QUICK, geo, ints, target.reshape((1, 4, 4)), _NO_Q0, math.nan, -1, step, ptol,
+            rtol, 0, 1, out, robot.limits, *_NO_RAW)
     kind = int(ints[1])
     run = _ENTRY.get(kind)
     if run is None:
-        run = _ENTRY[kind] = entry_point(ENTRIES[kind].quick, geo, ints, target, step,
-                                         ptol, rtol, limits, out)
-    b, pe, ae, within = run(geo, ints, target, step, ptol, rtol, limits, out)
+        run = _ENTRY[kind] = entry_point(ENTRIES[kind].run, *args)
+    b, pe, ae, within = run(*args)
     return b, pe, ae, within, out[0, :7]
 
 
-_ENTRY: dict[int, Any] = {}  # the quick entry per family, called directly
+_ENTRY: dict[int, Any] = {}  # the family's entry, called directly by quick
 
 
 def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
@@ -353,6 +377,10 @@ def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
     k = t.shape[0]
     q = np.empty((k, 8, 7))
     ok = np.empty((k, 8), dtype=np.bool_)
-    values = np.ascontiguousarray(np.broadcast_to(held, (k,)), dtype=float)
-    ENTRIES[ints[1]].closed_form(geo, ints, t, values, bool(within), q, ok)
+    values = np.require(np.broadcast_to(held, (k,)), dtype=float, requirements=("C", "W"))
+    ENTRIES[ints[1]].run(WITHIN if within else RAW, geo, ints, t, _NO_Q0, math.nan, -1, 0.0,
+                         0.0, 0.0, 0, 0, _NO_OUT, robot.limits, values, q, ok)
     return q, ok
+
+
+_NO_OUT = np.empty((0, 8))

@@ -21,7 +21,7 @@ import numpy as np
 from ....geometry._vec import mv
 from ....geometry.turn_split import turn_split_one
 from ....kernels._jit import njit
-from ....kernels.limits import sq_distance, to_source_row
+from ....kernels.limits import copy_row, sq_distance, to_source_row
 from ....kernels.measure import measure_row
 from ....kernels.path import keep_step, predict
 from ....kernels.trig import cos_sin
@@ -262,9 +262,10 @@ def solve_batch(targets, refs, thetas, combos, groups, g_mode, g_value, has_q0,
                 score += (0.0 if code == 0 else 1e12) + (0.0 if inside else 1e6)
                 if score < best:
                     best = score
-                    gq[:] = q
-                    gtheta[:] = theta
-                    gpts[:] = pts
+                    copy_row(q, gq)
+                    copy_row(theta, gtheta)
+                    for r in range(4):
+                        copy_row(pts[r], gpts[r])
                     gcode, grho, gpick, ginside = code, rho, c, inside
                 if not has_q0 and code == 0 and inside:
                     break  # without q0 the first good branch wins
@@ -273,9 +274,10 @@ def solve_batch(targets, refs, thetas, combos, groups, g_mode, g_value, has_q0,
             score += 0.0 if good else 1e12
             if score < best_all:
                 best_all = score
-                q_out[i] = gq
-                theta_out[i] = gtheta
-                pts_out[i] = gpts
+                copy_row(gq, q_out[i])
+                copy_row(gtheta, theta_out[i])
+                for r in range(4):
+                    copy_row(gpts[r], pts_out[i, r])
                 code_out[i] = gcode
                 rho_out[i] = grho
                 pick_out[i] = gpick
