@@ -92,4 +92,4 @@ def test_a_cold_process_compiles_only_the_family_of_its_arm(tmp_path):
     solvers = {n for n in compiled if n.startswith("r3kin.ik.families.")
                and n.endswith(".solve_one")}
     assert solvers == {"r3kin.ik.families.spherical_parallel.solve_one"}, solvers
-    assert "r3kin.ik.families.candidates._entries.<locals>.run" in compiled  # compiled cold
+    assert "r3kin.ik.families.candidates._entries.<locals>.one" in compiled  # compiled cold

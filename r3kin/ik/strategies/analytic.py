@@ -91,7 +91,6 @@ class _Setup:
     info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
     rows: tuple[int, int]  # the shape of quick_all's rows: 8 slots, q (dof) + two errors
     one_row: tuple[int, int]  # quick_one's: (1, dof + 2)
-    unused: tuple[Array, ...]  # the batch outputs of a single target's entry call (empty)
     dof: int
     patterns: dict[int, dict[str, Any]] = field(default_factory=dict)  # quick_all's
     #: the compiled single-target entries (:func:`_entry`), filled on first use
@@ -127,25 +126,18 @@ def _build_setup(robot: Robot) -> _Setup:
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
                                   MAX_COORDINATE), candidates.ENTRIES[kind],
                   MappingProxyType({"structure": st.kind}), (8, robot.dof + 2),
-                  (1, robot.dof + 2), _unused(robot.dof), robot.dof)
-
-
-def _unused(dof: int) -> tuple[Array, ...]:
-    """Empty ``q``, ``conv``, ``perr``, ``aerr``, ``keep``, ``inside`` of the family entry's
-    batch types, passed (not read) with a single target."""
-    flags, errs = np.empty((3, 0, 8), dtype=np.bool_), np.empty((2, 0, 8))
-    return np.empty((0, 8, dof)), flags[0], errs[0], errs[1], flags[1], flags[2]
+                  (1, robot.dof + 2), robot.dof)
 
 
 def _entry(s: _Setup) -> Callable[..., Any]:
-    """The family's compiled entry (:data:`r3kin.ik.families.candidates.ENTRIES`) for the
-    chain of ``s``, called directly by the quick paths with one target (1, 4, 4) (fixed
+    """The family's compiled single-target entry (``one`` of
+    :data:`r3kin.ik.families.candidates.ENTRIES`) for the chain of ``s``, called directly by
+    the quick paths with ``(op, pack, model, target, ptol, rtol, iterations, out)`` (fixed
     types: :func:`r3kin.ik.dispatch.quick_pose` and the setup), memoised in ``s``."""
-    run = s.entries.get("run")
+    run = s.entries.get("one")
     if run is None:
-        run = s.entries["run"] = entry_point(s.family.run, _ALL, s.pack, s.model,
-                                             np.eye(4).reshape(_ONE_TARGET), s.zero, 1.0,
-                                             1.0, POLISH, *s.unused, np.empty(s.rows))
+        run = s.entries["one"] = entry_point(s.family.one, _ALL, s.pack, s.model, np.eye(4),
+                                             1.0, 1.0, POLISH, np.empty(s.rows))
     return run
 
 
@@ -173,12 +165,10 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     polish = int(opts.get("polish_iterations", POLISH))
     many = ref.shape[0] > 1
 
-    op = candidates.FIRST if first else candidates.BATCH
-
     def run(lo: int, hi: int) -> None:
-        s.family.run(op, s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, ptol, rtol,
-                     polish, q[lo:hi], conv[lo:hi], perr[lo:hi], aerr[lo:hi], keep[lo:hi],
-                     inside[lo:hi], _NO_OUT)
+        s.family.batch(s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, ptol, rtol,
+                       polish, q[lo:hi], conv[lo:hi], perr[lo:hi], aerr[lo:hi], keep[lo:hi],
+                       inside[lo:hi], first)
 
     threads.split(n, run)
     return q, conv, perr, aerr, keep, inside
@@ -188,7 +178,7 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
               ) -> IKSolutionSet | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: every solution and its verdict from one compiled call (the family's
-    entry with ``ALL``, :data:`r3kin.ik.families.candidates.ENTRIES`: the kept rows and their
+    ``one`` with ``ALL``, :data:`r3kin.ik.families.candidates.ENTRIES`: the kept rows and their
     pattern), held as the arrays of an :class:`IKSolutionSet` (no per-solution object is
     built here); the
     same results as :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None
@@ -198,9 +188,8 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
     except KeyError:
         s = _setup(robot)
     out = _empty(s.rows)
-    run = s.entries.get("run") or _entry(s)
-    code = run(_ALL, s.pack, s.model, target.reshape(_ONE_TARGET), s.zero, position_tol,
-               orientation_tol, POLISH, *s.unused, out)[0]
+    run = s.entries.get("one") or _entry(s)
+    code = run(_ALL, s.pack, s.model, target, position_tol, orientation_tol, POLISH, out)[0]
     if code < 0:
         return None
     # The kept slots and which are inside the limits (= success for a kept slot): one of
@@ -211,13 +200,12 @@ def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol:
 
 _empty = np.empty
 _of_rows = IKSolutionSet.of_rows
-_ALL, _ONE, _ONE_TARGET = candidates.ALL, candidates.ONE, (1, 4, 4)
-_NO_OUT = np.empty((0, 0))  # the batch's unused ``out``
+_ALL, _ONE = candidates.ALL, candidates.ONE
 
 
 def _pattern(s: _Setup, code: int) -> dict[str, Any]:
     """What a set of :func:`quick_all` takes from its slots' pattern ``code`` of the
-    family's entry with ``ALL`` (:data:`r3kin.ik.families.candidates.ENTRIES`) alone (bit ``b``:
+    family's ``one`` with ``ALL`` (:data:`r3kin.ik.families.candidates.ENTRIES`) alone (bit ``b``:
     slot ``b`` kept; bit ``8 + b``: inside the limits) on the chain of ``s``: the fields of
     :meth:`IKSolutionSet.of_rows` (success, labels, reasons, each solution's ``info``,
     read-only arrays), memoised there (at most 3**8 patterns; in practice a few per
@@ -243,7 +231,7 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
               orientation_tol: float) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: the first converged branch within the limits and its FK errors in one
-    compiled call (the family's entry with ``ONE``,
+    compiled call (the family's ``one`` with ``ONE``,
     :data:`r3kin.ik.families.candidates.ENTRIES`), the result :func:`solve_one` + the
     verdict give. None when the general path must run (no branch
     qualifies: the numeric fallback; an invalid target, a ``q0``: the general path)."""
@@ -254,9 +242,9 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
     except KeyError:
         s = _setup(robot)
     out = _empty(s.one_row)
-    run = s.entries.get("run") or _entry(s)
-    slot, pe, ae, inside = run(_ONE, s.pack, s.model, target.reshape(_ONE_TARGET), s.zero,
-                               position_tol, orientation_tol, POLISH, *s.unused, out)
+    run = s.entries.get("one") or _entry(s)
+    slot, pe, ae, inside = run(_ONE, s.pack, s.model, target, position_tol, orientation_tol,
+                               POLISH, out)
     if slot < 0:
         return None
     res = quick_result(out[0, :s.dof], pe, ae, inside, 0, _NAME, "converged",
