@@ -63,7 +63,7 @@ def scratch(P):
             P.copy(), pts)
 
 
-@njit(cache=True, literal=("kind",))
+@njit(cache=True, inline=True)
 def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
              q, ok, r, sc, box):
     """The 8 candidates of ``target`` (4, 4) with joint ``j`` held at source value
