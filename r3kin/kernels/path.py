@@ -8,9 +8,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
-from .limits import copy_row
-
-TWO_PI = 2.0 * math.pi
+from .limits import TWO_PI, copy_row
 
 
 @kernel

@@ -311,11 +311,10 @@ class Entries(NamedTuple):
 
 def _entries(kind: int) -> Entries:
     """The entry points of the family ``kind`` (:data:`KIND_CODES`): kernels that hold
-    ``kind`` as a constant, so :func:`candidates` is compiled for that family alone. Two
-    kernels, one target and a batch (few arguments for one target, which numba's dispatch
-    charges per argument): each kernel optimises the whole tree it links again, so two
-    compile in about half the time of the four before (three entries over a
-    :func:`candidates` kernel)."""
+    ``kind`` as a constant, so :func:`candidates` (inlined into both) is compiled for that
+    family alone. Two kernels, one target and a batch (few arguments for one target, which
+    numba's dispatch charges per argument): each kernel optimises the whole tree it links
+    again, so they are as few as the single target's speed allows (docs/kernels.md)."""
 
     @kernel
     def one(op: int, pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float,

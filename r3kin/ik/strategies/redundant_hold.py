@@ -278,8 +278,8 @@ class Entries(NamedTuple):
 def _entries(kind: int) -> Entries:
     """The entry kernel of the six's family ``kind``: ``kind`` is its constant, so it
     compiles (or loads from the disk cache) that family's closed form only. One kernel for
-    every use: each kernel re-optimises the whole tree it links (one entry compiles in
-    about a third of the time of the three it replaces)."""
+    every use: each kernel re-optimises the whole tree it links (one entry, ~13 s a family
+    cold, replaced four kernels, ~19 s; docs/kernels.md)."""
 
     @njit(cache=True, nogil=True)
     def run(op, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out,
