@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class JobReport:
-    """One job: its name (the robot, or ``"family NAME"``), wall seconds, the kernels
+    """One job: its name (the robot), wall seconds, the kernels
     compiled (not loaded from the cache) and the calls skipped because they do not apply
     (``"ik_all batch/scara: ..."``)."""
 
@@ -53,13 +53,12 @@ def _configurations(robot: Robot, count: int) -> np.ndarray:
 _NOT_APPLICABLE = (ValueError, TypeError, NotImplementedError)
 
 
-def exercise(name: str, strategies: tuple[str, ...] | None = None
-             ) -> tuple[int, tuple[str, ...]]:
+def exercise(name: str) -> tuple[int, tuple[str, ...]]:
     """Make the public calls of robot ``name`` (bundled name or table file) that compile
     kernels: FK, points, frames and the Jacobian for one configuration and a batch, and
     ``ik`` / ``ik_all`` of every applicable strategy (and ``numeric``) for one target, a
-    batch and with ``q0``, and ``follow``; with ``strategies``, only ``ik`` / ``ik_all`` of
-    those. Returns the number of kernels compiled in this process and the calls skipped.
+    batch and with ``q0``, and ``follow``. Returns the number of kernels compiled in this
+    process and the calls skipped.
     Raises :class:`KernelCompileError` when a kernel fails."""
     from numba.core import event
 
@@ -81,13 +80,11 @@ def exercise(name: str, strategies: tuple[str, ...] | None = None
         qs = _configurations(robot, 3)
         q = qs[1]
         target, targets = robot.fk(q), robot.fk(qs)
-        if strategies is None:
-            for fk_call in (robot.fk, robot.points, robot.frames, robot.jacobian):
-                fk_call(q)
-                fk_call(qs)
-            attempt("follow/default", robot.follow, targets)
-        for strategy in strategies or dict.fromkeys((None, *auto_strategies(robot),
-                                                     "numeric")):
+        for fk_call in (robot.fk, robot.points, robot.frames, robot.jacobian):
+            fk_call(q)
+            fk_call(qs)
+        attempt("follow/default", robot.follow, targets)
+        for strategy in dict.fromkeys((None, *auto_strategies(robot), "numeric")):
             label = strategy or "default"
             attempt(f"ik/{label}", robot.ik, target, strategy=strategy)
             attempt(f"ik batch/{label}", robot.ik, targets, strategy=strategy)
@@ -102,92 +99,36 @@ def _first_line(exc: BaseException) -> str:
     return (str(exc).splitlines() or [type(exc).__name__])[0][:100]
 
 
-#: The bundled arms and strategies whose closed-form entry points give the argument types
-#: of every family's (:func:`compile_family`): the analytic strategy's, the redundant hold's.
-FAMILY_SOURCES = (("ur5", "analytic"), ("panda", "redundant"))
-
-
-def compile_family(kind: int) -> tuple[int, tuple[str, ...]]:
-    """Compile the closed-form entry points of family ``kind``
-    (:data:`r3kin.ik.families.KINDS`): the analytic strategy's
-    (:data:`r3kin.ik.families.candidates.ENTRIES`) and the redundant hold's
-    (:data:`r3kin.ik.strategies.redundant_hold.ENTRIES`), for the argument types that
-    :func:`exercise` of :data:`FAMILY_SOURCES` compiled for their own families. So an arm
-    of that family that is not bundled finds its kernels cached. Returns the number of
-    kernels compiled in this process and the calls skipped."""
-    from numba.core import event
-    from numba.core.errors import NumbaError
-
-    from .ik.families import KINDS, candidates
-    from .ik.strategies import redundant_hold
-
-    skipped: list[str] = []
-    with event.install_recorder("numba:compile") as rec:
-        for name, strategy in FAMILY_SOURCES:
-            skipped += exercise(name, (strategy,))[1]
-        for table in (candidates.ENTRIES, redundant_hold.ENTRIES):
-            for entry in table[kind]._fields:
-                disp = getattr(table[kind], entry)
-                for sig in {s for entries in table for s in getattr(entries, entry).signatures}:
-                    try:
-                        disp.compile(sig)
-                    except NumbaError as exc:
-                        raise KernelCompileError(
-                            f"numba could not compile the {KINDS[kind]} family's {entry!r}: "
-                            f"{_first_line(exc)}") from None
-    compiled = sum(1 for _, ev in rec.buffer if ev.is_start)
-    return compiled, tuple(skipped)
-
-
 def _job(name: str) -> JobReport:
     t0 = time.perf_counter()
-    kind = int(name.split(":")[1]) if name.startswith("family:") else None
-    if kind is not None:
-        from .ik.families import KINDS
-
-        label = f"family {KINDS[kind]}"
-    else:
-        label = name
     try:
-        compiled, skipped = exercise(name) if kind is None else compile_family(kind)
+        compiled, skipped = exercise(name)
     except KernelCompileError as exc:
-        return JobReport(label, time.perf_counter() - t0, 0, (), str(exc))
+        return JobReport(name, time.perf_counter() - t0, 0, (), str(exc))
     except (OSError, ValueError) as exc:  # the table does not load
-        return JobReport(label, time.perf_counter() - t0, 0, (), f"{type(exc).__name__}: {exc}")
-    return JobReport(label, time.perf_counter() - t0, compiled, skipped)
-
-
-def family_jobs() -> list[str]:
-    """The job names of :func:`compile_family`, one per family: ``"family:K"``."""
-    from .ik.families import KINDS
-
-    return [f"family:{k}" for k in range(len(KINDS))]
+        return JobReport(name, time.perf_counter() - t0, 0, (), f"{type(exc).__name__}: {exc}")
+    return JobReport(name, time.perf_counter() - t0, compiled, skipped)
 
 
 def precompile(robots: Sequence[str], jobs: int | None = None,
-               on_done: Callable[[JobReport, int, int], None] | None = None,
-               families: bool = False) -> list[JobReport]:
+               on_done: Callable[[JobReport, int, int], None] | None = None
+               ) -> list[JobReport]:
     """Run :func:`exercise` for each of ``robots`` in ``jobs`` processes (default: the
-    number of CPUs this process may use), in the given order; with ``families``, then
-    :func:`compile_family` of every family (after the robots: it loads their kernels).
-    ``on_done(report, finished, total)`` after each job. Returns the reports, robots
-    first, in order."""
+    number of CPUs this process may use), in the given order. ``on_done(report, finished,
+    total)`` after each job. Returns the reports in order."""
     robots = list(robots)
-    phases = [robots] + ([family_jobs()] if families else [])
-    total = sum(len(p) for p in phases)
     if jobs is None:
         jobs = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                 else os.cpu_count() or 1)
     reports: dict[str, JobReport] = {}
     # ``spawn``: a fresh interpreter per worker (numba's threads do not survive a fork)
     ctx = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, min(jobs, total)),
+    with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, min(jobs, len(robots))),
                                                 mp_context=ctx) as pool:
-        for phase in phases:
-            futures = {pool.submit(_job, name): name for name in phase}
-            for fut in concurrent.futures.as_completed(futures):
-                rep = fut.result()
-                reports[futures[fut]] = rep
-                if on_done is not None:
-                    on_done(rep, len(reports), total)
-    return [reports[name] for phase in phases for name in phase]
+        futures = {pool.submit(_job, name): name for name in robots}
+        for fut in concurrent.futures.as_completed(futures):
+            rep = fut.result()
+            reports[futures[fut]] = rep
+            if on_done is not None:
+                on_done(rep, len(reports), len(robots))
+    return [reports[name] for name in robots]

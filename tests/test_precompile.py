@@ -41,55 +41,38 @@ def test_after_compile_a_new_process_compiles_nothing():
 
 FAMILY = "spherical-general"  # no bundled robot is of this family
 
+_CALLS = (  # the closed-form calls of `rob` on three targets, compiles recorded
+    "q = np.random.default_rng(6).uniform(-1, 1, (3, 6))\n"
+    "targets = rob.fk(q)\n"
+    "with event.install_recorder('numba:compile') as rec:\n"
+    "    sols = rob.ik_all(targets[0], strategy='analytic')\n"
+    "    rob.ik_all(targets, strategy='analytic'); rob.ik(targets[0], strategy='analytic')\n"
+    "    rob.ik(targets, strategy='analytic')\n"
+    "assert sols and sols[0].strategy == 'analytic', sols\n"
+    "f = [e.data['dispatcher'].py_func for _, e in rec.buffer if e.is_start]\n"
+    "print('\\n'.join(sorted({x.__module__ + '.' + x.__qualname__ for x in f})))\n")
 
-def test_a_family_job_caches_that_family_for_an_arm_not_bundled():
+
+def test_one_family_compiled_cold_leaves_nothing_to_compile_for_another(tmp_path):
+    """With an empty cache, the PUMA 560's closed-form calls compile the candidate entries
+    with every family's solver in them (the family code is a run-time value,
+    ``families.dispatch.solve_family``); a new process then solves an arm of a family
+    no bundled robot has, drawn at random, compiling nothing of the IK (only the
+    detection's common normals, ``r3kin.geometry``, which the PUMA's structure skips)."""
     tests = str(Path(__file__).resolve().parent)
-    job = (
-        "from r3kin.precompile import compile_family\n"
-        "from r3kin.ik.families import KINDS, candidates\n"
-        "from r3kin.ik.strategies import redundant_hold\n"
-        f"k = KINDS.index({FAMILY!r})\n"
-        "compile_family(k)\n"
-        "for table in (candidates.ENTRIES, redundant_hold.ENTRIES):\n"
-        "    for field in table[k]._fields:\n"
-        "        mine = set(getattr(table[k], field).signatures)\n"
-        "        for other in table:\n"
-        "            assert set(getattr(other, field).signatures) <= mine, field\n")
-    _python("-c", job)
-    use = (
-        f"import sys; sys.path.insert(0, {tests!r})\n"
-        "import numpy as np\n"
-        "from numba.core import event\n"
-        "from families_arms import random_arm, robot_of\n"
-        f"rob = robot_of(*random_arm({FAMILY!r}, np.random.default_rng(5)))\n"
-        "q = np.random.default_rng(6).uniform(-1, 1, (3, 6))\n"
-        "targets = rob.fk(q)\n"
-        "with event.install_recorder('numba:compile') as rec:\n"
-        "    sols = rob.ik_all(targets[0])\n"
-        "    rob.ik_all(targets, strategy='analytic'); rob.ik(targets[0]); rob.ik(targets)\n"
-        "assert sols and sols[0].strategy == 'analytic', sols\n"
-        "print(sorted({str(e.data['dispatcher']) for _, e in rec.buffer if e.is_start}))\n")
-    again = _python("-c", use)
-    assert again.stdout.strip() == "[]", again.stdout  # nothing compiled: all from the cache
-
-
-def test_a_cold_process_compiles_only_the_family_of_its_arm(tmp_path):
-    """With an empty cache, the PUMA 560's first ``ik_all`` compiles the
-    spherical-parallel family's solver and no other family's (the entries are made per
-    family, ``candidates.ENTRIES``; ``families.dispatch.solve_family`` holds one)."""
-    code = (
-        "import numpy as np\n"
-        "from numba.core import event\n"
-        "import r3kin\n"
-        "r = r3kin.load('puma560')\n"
-        "T = r.fk(np.linspace(-0.5, 0.7, 6))\n"
-        "with event.install_recorder('numba:compile') as rec:\n"
-        "    assert r.ik_all(T, strategy='analytic')\n"
-        "f = [e.data['dispatcher'].py_func for _, e in rec.buffer if e.is_start]\n"
-        "print('\\n'.join(sorted({x.__module__ + '.' + x.__qualname__ for x in f})))\n")
-    compiled = _python("-c", code, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-                       ).stdout.split()
-    solvers = {n for n in compiled if n.startswith("r3kin.ik.families.")
-               and n.endswith(".solve_one")}
-    assert solvers == {"r3kin.ik.families.spherical_parallel.solve_one"}, solvers
-    assert "r3kin.ik.families.candidates._entries.<locals>.one" in compiled  # compiled cold
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    head = ("import sys\n"
+            f"sys.path.insert(0, {tests!r})\n"
+            "import numpy as np\n"
+            "from numba.core import event\n"
+            "import r3kin\n")
+    cold = _python("-c", head + "rob = r3kin.load('puma560')\n" + _CALLS, env=env
+                   ).stdout.split()
+    assert "r3kin.ik.families.candidates.one" in cold, cold  # compiled, not loaded
+    solvers = {n for n in cold if n.startswith("r3kin.ik.families.") and n.endswith("solve_one")}
+    assert "r3kin.ik.families.spherical_general.solve_one" in solvers, solvers
+    other = _python("-c", head + "from families_arms import random_arm, robot_of\n"
+                    f"rob = robot_of(*random_arm({FAMILY!r}, np.random.default_rng(5)))\n"
+                    + _CALLS, env=env).stdout.split()
+    ik = [n for n in other if not n.startswith("r3kin.geometry.")]
+    assert ik == [], other  # nothing compiled: all from the cache

@@ -17,17 +17,15 @@ ORDER = 70
 _EPILOG = """\
 examples:
   r3kin compile --all            (every bundled robot; once after installing r3kin)
-  r3kin compile --all --families (and every closed-form family, for arms not bundled)
   r3kin compile ur5 panda --jobs 2
   r3kin compile my_robot.toml
 
 Each robot is one job in its own process: FK, points, frames, the Jacobian and ik / ik_all /
 follow of every IK strategy that applies, so that their kernels are compiled and cached
 (docs/kernels.md, "First call"). Later processes load them from the cache in well under a
-second each. --families adds one job per closed-form family (the analytic strategy's and
-the redundant hold's kernels, for the argument types UR5's and Panda's calls use), after
-the robots. Exit status: 0 when every job ran, 1 when a kernel did not compile or a robot
-did not load, 2 on usage errors.
+second each; the closed-form entry points hold every family, so an arm that is not bundled
+finds its kernels cached too. Exit status: 0 when every job ran, 1 when a kernel did not
+compile or a robot did not load, 2 on usage errors.
 """
 
 
@@ -39,8 +37,6 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "compile.", epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("robots", nargs="*", metavar="ROBOT", help="table files or bundled names")
     p.add_argument("--all", action="store_true", help="every bundled robot")
-    p.add_argument("--families", action="store_true",
-                   help="also every closed-form family's kernels (for arms not bundled)")
     p.add_argument("--jobs", type=int_in(1, 256), default=None, metavar="N",
                    help="processes (default: the CPUs this process may use)")
     p.add_argument("--json", action="store_true", help="the job reports as JSON on stdout")
@@ -51,8 +47,8 @@ def run(args: argparse.Namespace) -> int:
     from ..precompile import JobReport, precompile
 
     names = list(args.robots) + (robots() if args.all else [])
-    if not names and not args.families:
-        raise CommandError("name at least one ROBOT, or give --all or --families")
+    if not names:
+        raise CommandError("name at least one ROBOT, or give --all")
     names = list(dict.fromkeys(names))
     for name in names:  # a bad name or table is a usage error before any job starts
         load(name)
@@ -63,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"[{done}/{total}] {rep.job}: {rep.seconds:.1f} s, {state}", file=sys.stderr,
               flush=True)
 
-    reports = precompile(names, args.jobs, progress, families=args.families)
+    reports = precompile(names, args.jobs, progress)
     failed = [r for r in reports if r.error]
     if args.json:
         print(json.dumps([{"job": r.job, "seconds": round(r.seconds, 3),

@@ -4,7 +4,6 @@ guard that reports a cold compile and turns a compile failure into one line."""
 
 from __future__ import annotations
 
-import inspect
 import os
 import sys
 from collections.abc import Callable
@@ -30,7 +29,7 @@ class KernelCompileError(RuntimeError):
 
 def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
            inline: bool | tuple[str, ...] = False, nrt: bool = True,
-           nogil: bool = False, literal: tuple[str, ...] = ()) -> Any:
+           nogil: bool = False) -> Any:
     """``numba.njit(cache=True)``: compiled on the first call, cached on disk after.
 
     ``inline``: True copies the function's body into every caller (numba IR inlining, for
@@ -44,15 +43,11 @@ def kernel(fn: Callable[..., Any] | None = None, *, parallel: bool = False,
     nothing (views only): its array arguments are read in place, ~35 ns less per array and
     call (no per-argument MemInfo, no GIL round trip to release it). ``nogil=True``: the
     kernel releases the GIL, so that :func:`r3kin.kernels.threads.split` can run it on
-    parts of a batch in Python threads (no second compiled copy, unlike ``parallel``).
-    ``literal``: the parameters a compiled caller's constant specialises the kernel on
-    (one compile per value met, see :func:`_by_type`): a family code, so that the
-    kernel's tree holds that family only."""
+    parts of a batch in Python threads (no second compiled copy, unlike ``parallel``)."""
     def wrap(f: Callable[..., Any]) -> Any:
         extra: dict[str, Any] = {} if nrt or not _HAS_NRT_OPTION else {"_nrt": False}
         return _by_type(numba.njit(cache=True, parallel=parallel, error_model="numpy",
-                                   inline=_how(inline), nogil=nogil, **extra)(f),
-                        _positions(f, literal))
+                                   inline=_how(inline), nogil=nogil, **extra)(f))
 
     return wrap if fn is None else wrap(fn)
 
@@ -64,24 +59,17 @@ F = TypeVar("F", bound=Callable[..., Any])
 def njit(fn: F) -> F: ...
 @overload
 def njit(*, cache: bool = ..., parallel: bool = ..., inline: bool | tuple[str, ...] = ...,
-         literal: tuple[str, ...] = ..., nogil: bool = ...) -> Callable[[F], F]: ...
+         nogil: bool = ...) -> Callable[[F], F]: ...
 def njit(fn: Callable[..., Any] | None = None, *, cache: bool = True, parallel: bool = False,
-         inline: bool | tuple[str, ...] = False, literal: tuple[str, ...] = (),
-         nogil: bool = False) -> Any:
+         inline: bool | tuple[str, ...] = False, nogil: bool = False) -> Any:
     """``numba.njit(cache=True)`` (numba's default error model) with the one-type rule and
-    the ``inline``, ``literal`` and ``nogil`` of :func:`kernel`: for the modules whose
+    the ``inline`` and ``nogil`` of :func:`kernel`: for the modules whose
     kernels keep Python's division semantics."""
     def wrap(f: Callable[..., Any]) -> Any:
         return _by_type(numba.njit(cache=cache, parallel=parallel, inline=_how(inline),
-                                   nogil=nogil)(f), _positions(f, literal))
+                                   nogil=nogil)(f))
 
     return wrap if fn is None else wrap(fn)
-
-
-def _positions(f: Callable[..., Any], names: tuple[str, ...]) -> frozenset[int]:
-    """The positions of the parameters ``names`` of ``f``."""
-    params = tuple(inspect.signature(f).parameters)
-    return frozenset(params.index(name) for name in names)
 
 
 def _how(inline: bool | tuple[str, ...]) -> Any:
@@ -90,21 +78,19 @@ def _how(inline: bool | tuple[str, ...]) -> Any:
     return "always" if inline else "never"
 
 
-def _by_type(disp: Any, literal: frozenset[int] = frozenset()) -> Any:
+def _by_type(disp: Any) -> Any:
     """Make compiled callers of ``disp`` pick its specialisation by the arguments' types,
     not their constant values: numba types a constant argument (``f(x, 0)``, ``f(x, True)``)
     as a literal and compiles the callee once more for each literal value met, each a full
     compile of the callee and of everything linked into it (a third of the cold compile of
     the kernel set was such copies). Literal arguments become their plain types (int64,
-    bool, float64) before the callee is looked up or compiled, except the positional
-    arguments ``literal`` (a kernel specialised per value, by design)."""
+    bool, float64) before the callee is looked up or compiled."""
     orig = getattr(disp, "get_call_template", None)
     if orig is None:  # numba internals moved: one compile per literal again, still correct
         return disp
 
     def get_call_template(args: Any, kws: Any) -> Any:
-        return orig(tuple(a if i in literal else types.unliteral(a)
-                          for i, a in enumerate(args)),
+        return orig(tuple(types.unliteral(a) for a in args),
                     {k: types.unliteral(v) for k, v in kws.items()})
 
     disp.get_call_template = get_call_template

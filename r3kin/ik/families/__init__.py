@@ -34,7 +34,6 @@ These come last (``general``): an arm that also fits one of the others gets that
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -42,15 +41,11 @@ import numpy as np
 
 from ...geometry.batch import common_normal
 from ..model import Array
-from . import dispatch, mirrored
-from .dispatch import KINDS
+from . import mirrored
+from .dispatch import KINDS, solve_family
 
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
 GEOMETRY_TOL = 1e-9
-
-#: The kernel of each family: ``kernel(H, P, targets, q_out, valid_out)`` (compiled for
-#: that family alone, on its first call).
-KERNELS: dict[str, Callable[..., None]] = dict(zip(KINDS, dispatch.KERNELS))
 
 #: Branch signs (shoulder, elbow, wrist) of the 8 slots: +1 the ``+`` root, -1 the other.
 BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1)])
@@ -58,7 +53,7 @@ BRANCHES = np.array([[s, e, w] for s in (1, -1) for e in (1, -1) for w in (1, -1
 
 @dataclass(frozen=True, eq=False)
 class Family:
-    """A detected family: ``kind`` (a key of :data:`KERNELS`), axes ``H`` (6, 3) and the
+    """A detected family: ``kind`` (one of :data:`KINDS`), axes ``H`` (6, 3) and the
     canonical offsets ``P`` (7, 3) (m) its kernel expects (points moved to the meets)."""
 
     kind: str
@@ -146,7 +141,7 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     t = np.ascontiguousarray(t)
     q = np.empty((t.shape[0], 8, 6))
     ok = np.empty((t.shape[0], 8), dtype=np.bool_)
-    KERNELS[family.kind](family.H, family.P, t, q, ok)
+    solve_family(KINDS.index(family.kind), family.H, family.P, t, q, ok)
     ok &= np.isfinite(q).all(axis=2)
     return q, ok
 
@@ -165,5 +160,5 @@ def arrays_of_chain(chain: Any) -> tuple[Array, Array, Array]:
             np.asarray(fwd.rotations[0, -1] @ chain.tool, dtype=float))
 
 
-__all__ = ["BRANCHES", "GEOMETRY_TOL", "KERNELS", "KINDS", "Family", "arrays_of_chain",
+__all__ = ["BRANCHES", "GEOMETRY_TOL", "KINDS", "Family", "arrays_of_chain",
            "detect_family", "solve"]

@@ -19,16 +19,15 @@ Per target and slot (branch order of :data:`r3kin.ik.families.BRANCHES`):
 4. ``conv``: errors within the tolerances; ``keep``: converged and not within
    ``dup_tol`` (rotary joints modulo 2 pi) of an earlier kept slot.
 
-The entry points (:data:`ENTRIES`: per family code ``one`` for one target, ``batch``) are
-compiled per family, on the first call for that family: a process compiles the closed
-forms of the arms it meets, not all eleven. They take the per-chain constants
-packed in one array (:func:`pack`): numba's dispatch costs per argument.
+The entry points, :func:`one` for one target and :func:`batch`, hold every family (the
+family code is a value of the packed setup): compiled once, not once per family. They take
+the per-chain constants packed in one array (:func:`pack`): numba's dispatch costs per
+argument.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -96,7 +95,7 @@ def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.n
     return _errors(pose, t, i)
 
 
-@kernel(inline=True)  # (into the family's entry: one compile of the tree per family)
+@kernel(inline=True)  # (into both entries)
 def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                targets: np.ndarray, ref: np.ndarray, model: np.ndarray, joint: np.ndarray,
                rotary: np.ndarray, tol: np.ndarray, iterations: int, q: np.ndarray,
@@ -275,7 +274,7 @@ HEAD = 4
 def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.ndarray,
          rotary: np.ndarray, dup: float, max_coordinate: float) -> np.ndarray:
     """The constants of :func:`candidates` for one chain as one float array (see
-    :data:`HEAD`), the first argument of the :data:`ENTRIES` kernels."""
+    :data:`HEAD`), the first argument of :func:`one` and :func:`batch`."""
     dof = joint.shape[1]
     return np.ascontiguousarray(np.concatenate([
         [float(kind), float(dof), dup, max_coordinate], np.ravel(h), np.ravel(p),
@@ -297,97 +296,79 @@ def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np
     return int(pk[0]), h, p, home_t, joint, rotary
 
 
-#: The operations of a family's single-target entry (:func:`_entries`): every solution of
-#: one target (``ALL``), its first converged slot within the limits (``ONE``).
+#: The operations of the single-target entry :func:`one`: every solution of one target
+#: (``ALL``), its first converged slot within the limits (``ONE``).
 ALL, ONE = 0, 1
 
 
-class Entries(NamedTuple):
-    """The compiled entry points of one family (:data:`ENTRIES`)."""
+@kernel
+def one(op: int, pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, rtol: float,
+        iterations: int, out: np.ndarray) -> tuple[int, float, float, bool]:
+    """:func:`candidates` of one target ``t`` (4, 4) (tolerances ``ptol`` (m) / ``rtol``
+    (rad), reference 0) for the packed setup ``pk`` (:func:`pack`), by ``op``:
 
-    one: Any
-    batch: Any
+    - ``ALL`` (``Robot.ik_all`` of one pose): the kept slots (converged, first of its
+      duplicates), in slot order, into the first rows of ``out`` (8, dof + 2): ``q``
+      (dof), position and orientation errors (m, rad). Returns ``(pattern, 0, 0,
+      False)``, the slots' pattern ``sum(kept_s << s) + sum(inside_s << (8 + s))``
+      (``inside``: ``q`` within the limits);
+    - ``ONE`` (``Robot.ik`` without ``q0``, :func:`choose`): the first converged slot
+      within the limits into ``out[0, :dof]`` (``out`` (1, dof + 2)) and the verdict of
+      exactly that ``q``: ``(slot, position error, orientation error, within
+      limits)``; slot -2: none qualifies (``out`` not written).
 
-
-def _entries(kind: int) -> Entries:
-    """The entry points of the family ``kind`` (:data:`KIND_CODES`): kernels that hold
-    ``kind`` as a constant, so :func:`candidates` (inlined into both) is compiled for that
-    family alone. Two kernels, one target and a batch (few arguments for one target, which
-    numba's dispatch charges per argument): each kernel optimises the whole tree it links
-    again, so they are as few as the single target's speed allows (docs/kernels.md)."""
-
-    @kernel
-    def one(op: int, pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float,
-            rtol: float, iterations: int, out: np.ndarray) -> tuple[int, float, float, bool]:
-        """:func:`candidates` of one target ``t`` (4, 4) (tolerances ``ptol`` (m) / ``rtol``
-        (rad), reference 0), by ``op``:
-
-        - ``ALL`` (``Robot.ik_all`` of one pose): the kept slots (converged, first of its
-          duplicates), in slot order, into the first rows of ``out`` (8, dof + 2): ``q``
-          (dof), position and orientation errors (m, rad). Returns ``(pattern, 0, 0,
-          False)``, the slots' pattern ``sum(kept_s << s) + sum(inside_s << (8 + s))``
-          (``inside``: ``q`` within the limits);
-        - ``ONE`` (``Robot.ik`` without ``q0``, :func:`choose`): the first converged slot
-          within the limits into ``out[0, :dof]`` (``out`` (1, dof + 2)) and the verdict of
-          exactly that ``q``: ``(slot, position error, orientation error, within
-          limits)``; slot -2: none qualifies (``out`` not written).
-
-        Slot -1 (``out`` not written): ``t`` is not a valid pose
-        (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is wrong)."""
-        if not pose_ok(t, pk[3]):
-            return -1, 0.0, 0.0, False
-        _, h, p, home_t, joint, rotary = _unpack(pk)
-        dof = joint.shape[1]
-        tt = np.empty((1, 4, 4))
-        for a in range(4):
-            for b in range(4):
-                tt[0, a, b] = t[a, b]
-        tol = np.empty(3)
-        tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
-        q = np.empty((1, 8, dof))
-        flags = np.empty((3, 1, 8), dtype=np.bool_)
-        errs = np.empty((2, 1, 8))
-        conv, keep, inside, perr, aerr = flags[0], flags[1], flags[2], errs[0], errs[1]
-        zero = np.zeros((1, dof))
-        candidates(kind, h, p, home_t, tt, zero, model, joint, rotary, tol, iterations, q,
-                   conv, perr, aerr, keep, inside, op == ONE)
-        if op == ONE:
-            pick = np.empty(1, dtype=np.int64)
-            if choose(q, conv, joint, -1, zero, False, pick, out):
-                return -2, 0.0, 0.0, False
-            s = pick[0]
-            return s, perr[0, s], aerr[0, s], inside[0, s]
-        row = 0
-        code = 0
-        for s in range(8):
-            if not keep[0, s]:
-                continue
-            for j in range(dof):
-                out[row, j] = q[0, s, j]
-            out[row, dof] = perr[0, s]
-            out[row, dof + 1] = aerr[0, s]
-            code |= 1 << s
-            if inside[0, s]:
-                code |= 1 << (8 + s)
-            row += 1
-        return code, 0.0, 0.0, False
-
-    @kernel(nogil=True)
-    def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
-              ptol: float, rtol: float, iterations: int, q: np.ndarray, conv: np.ndarray,
-              perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, inside: np.ndarray,
-              first: bool) -> None:
-        """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup; ``ptol`` (m) /
-        ``rtol`` (rad) the tolerances; ``first`` as for :func:`candidates`."""
-        _, h, p, home_t, joint, rotary = _unpack(pk)
-        tol = np.empty(3)
-        tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
-        candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, tol, iterations,
-                   q, conv, perr, aerr, keep, inside, first)
-
-    return Entries(one, batch)
+    Slot -1 (``out`` not written): ``t`` is not a valid pose
+    (:func:`r3kin.kernels.measure.pose_ok`; the caller's checks name what is wrong).
+    A kernel of its own beside :func:`batch` (eight arguments, not fourteen: numba's
+    dispatch charges per argument, docs/kernels.md)."""
+    if not pose_ok(t, pk[3]):
+        return -1, 0.0, 0.0, False
+    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    dof = joint.shape[1]
+    tt = np.empty((1, 4, 4))
+    for a in range(4):
+        for b in range(4):
+            tt[0, a, b] = t[a, b]
+    tol = np.empty(3)
+    tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
+    q = np.empty((1, 8, dof))
+    flags = np.empty((3, 1, 8), dtype=np.bool_)
+    errs = np.empty((2, 1, 8))
+    conv, keep, inside, perr, aerr = flags[0], flags[1], flags[2], errs[0], errs[1]
+    zero = np.zeros((1, dof))
+    candidates(kind, h, p, home_t, tt, zero, model, joint, rotary, tol, iterations, q,
+               conv, perr, aerr, keep, inside, op == ONE)
+    if op == ONE:
+        pick = np.empty(1, dtype=np.int64)
+        if choose(q, conv, joint, -1, zero, False, pick, out):
+            return -2, 0.0, 0.0, False
+        s = pick[0]
+        return s, perr[0, s], aerr[0, s], inside[0, s]
+    row = 0
+    code = 0
+    for s in range(8):
+        if not keep[0, s]:
+            continue
+        for j in range(dof):
+            out[row, j] = q[0, s, j]
+        out[row, dof] = perr[0, s]
+        out[row, dof + 1] = aerr[0, s]
+        code |= 1 << s
+        if inside[0, s]:
+            code |= 1 << (8 + s)
+        row += 1
+    return code, 0.0, 0.0, False
 
 
-#: Per family code (:data:`KIND_CODES`), its entry points; each compiles (or loads from
-#: the disk cache) on its first call, with that family's closed form only.
-ENTRIES = tuple(_entries(k) for k in range(len(KINDS)))
+@kernel(nogil=True)
+def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarray,
+          ptol: float, rtol: float, iterations: int, q: np.ndarray, conv: np.ndarray,
+          perr: np.ndarray, aerr: np.ndarray, keep: np.ndarray, inside: np.ndarray,
+          first: bool) -> None:
+    """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup ``pk``; ``ptol`` (m)
+    / ``rtol`` (rad) the tolerances; ``first`` as for :func:`candidates`."""
+    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    tol = np.empty(3)
+    tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
+    candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, tol, iterations,
+               q, conv, perr, aerr, keep, inside, first)

@@ -20,8 +20,8 @@ from .dispatch import solve_family
 
 @njit(cache=True, inline=True)
 def _solve(kind, h, p, x, q, ok, box):
-    """:func:`r3kin.ik.families.dispatch.solve_family` of the one target ``x`` (1, 4, 4)
-    (one family's code for a constant ``kind``); the spherical shoulder (kind 3) skips
+    """:func:`r3kin.ik.families.dispatch.solve_family` of the one target ``x`` (1, 4, 4);
+    the spherical shoulder (kind 3) skips
     the branches ``box`` rules out (:func:`r3kin.ik.families._wrist.admits`)."""
     if kind == 3:
         spherical_shoulder.solve_within(h, p, x, 0, q, ok, box)

@@ -16,8 +16,8 @@ The structure is read from the chain at mechanical zero (home axes ``h_j`` and a
   ``"three-inner-parallel"`` (subproblem 6) and the mirrored three-parallel ones.
 
 The steps are the subproblem chains of :mod:`r3kin.ik.families` (Paden–Kahan / IK-Geo
-subproblems of :mod:`r3kin.geometry`, one compiled kernel per family looping over the
-targets; N = 1 for a single target). The candidate handling is one compiled loop as well
+subproblems of :mod:`r3kin.geometry`, compiled, looping over the targets; N = 1 for a
+single target). The candidate handling is one compiled loop as well
 (:mod:`r3kin.ik.families.candidates`, single target and batch the same code): each
 candidate is checked by FK; one above half the
 tolerances is re-solved for the target compensated by its FK error and, if still above,
@@ -87,7 +87,6 @@ class _Setup:
     rotary: Array
     zero: Array  # the reference without q0 (1, dof)
     pack: Array  # everything above in one array (candidates.pack): the kernels' argument
-    family: candidates.Entries  # the family's compiled kernels (one family's code)
     info: MappingProxyType[str, Any]  # the shared info of quick_all's sets
     rows: tuple[int, int]  # the shape of quick_all's rows: 8 slots, q (dof) + two errors
     one_row: tuple[int, int]  # quick_one's: (1, dof + 2)
@@ -124,19 +123,19 @@ def _build_setup(robot: Robot) -> _Setup:
     return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
                   np.zeros((1, robot.dof)),
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,
-                                  MAX_COORDINATE), candidates.ENTRIES[kind],
+                                  MAX_COORDINATE),
                   MappingProxyType({"structure": st.kind}), (8, robot.dof + 2),
                   (1, robot.dof + 2), robot.dof)
 
 
 def _entry(s: _Setup) -> Callable[..., Any]:
-    """The family's compiled single-target entry (``one`` of
-    :data:`r3kin.ik.families.candidates.ENTRIES`) for the chain of ``s``, called directly by
+    """The compiled single-target entry (:func:`r3kin.ik.families.candidates.one`) for the
+    chain of ``s``, called directly by
     the quick paths with ``(op, pack, model, target, ptol, rtol, iterations, out)`` (fixed
     types: :func:`r3kin.ik.dispatch.quick_pose` and the setup), memoised in ``s``."""
     run = s.entries.get("one")
     if run is None:
-        run = s.entries["one"] = entry_point(s.family.one, _ALL, s.pack, s.model, np.eye(4),
+        run = s.entries["one"] = entry_point(candidates.one, _ALL, s.pack, s.model, np.eye(4),
                                              1.0, 1.0, POLISH, np.empty(s.rows))
     return run
 
@@ -166,7 +165,7 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
     many = ref.shape[0] > 1
 
     def run(lo: int, hi: int) -> None:
-        s.family.batch(s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, ptol, rtol,
+        candidates.batch(s.pack, s.model, t[lo:hi], ref[lo:hi] if many else ref, ptol, rtol,
                        polish, q[lo:hi], conv[lo:hi], perr[lo:hi], aerr[lo:hi], keep[lo:hi],
                        inside[lo:hi], first)
 
@@ -177,11 +176,11 @@ def _candidates(robot: Robot, targets: Array, q0: Array | None, opts: dict[str, 
 def quick_all(robot: Robot, target: Array, position_tol: float, orientation_tol: float
               ) -> IKSolutionSet | None:
     """``Robot.ik_all`` of one C-contiguous float pose ``target`` (4, 4), default options,
-    without ``q0``: every solution and its verdict from one compiled call (the family's
-    ``one`` with ``ALL``, :data:`r3kin.ik.families.candidates.ENTRIES`: the kept rows and their
+    without ``q0``: every solution and its verdict from one compiled call
+    (:func:`r3kin.ik.families.candidates.one` with ``ALL``: the kept rows and their
     pattern), held as the arrays of an :class:`IKSolutionSet` (no per-solution object is
-    built here); the
-    same results as :func:`all_solutions` + :func:`r3kin.ik.solutions.solve_all`. None
+    built here); the same results as :func:`all_solutions` +
+    :func:`r3kin.ik.solutions.solve_all`. None
     when the target is not a valid pose (the general path names the error)."""
     try:  # _setup inlined: this is the single-target hot path
         s: _Setup = robot.chain.workspace.peek(_KEY)
@@ -205,7 +204,7 @@ _ALL, _ONE = candidates.ALL, candidates.ONE
 
 def _pattern(s: _Setup, code: int) -> dict[str, Any]:
     """What a set of :func:`quick_all` takes from its slots' pattern ``code`` of the
-    family's ``one`` with ``ALL`` (:data:`r3kin.ik.families.candidates.ENTRIES`) alone (bit ``b``:
+    :func:`r3kin.ik.families.candidates.one` with ``ALL`` alone (bit ``b``:
     slot ``b`` kept; bit ``8 + b``: inside the limits) on the chain of ``s``: the fields of
     :meth:`IKSolutionSet.of_rows` (success, labels, reasons, each solution's ``info``,
     read-only arrays), memoised there (at most 3**8 patterns; in practice a few per
@@ -231,8 +230,8 @@ def quick_one(robot: Robot, target: Array, q0: Array | None, position_tol: float
               orientation_tol: float) -> IKResult | None:
     """``Robot.ik`` of one C-contiguous float pose ``target`` (4, 4), default options,
     without ``q0``: the first converged branch within the limits and its FK errors in one
-    compiled call (the family's ``one`` with ``ONE``,
-    :data:`r3kin.ik.families.candidates.ENTRIES`), the result :func:`solve_one` + the
+    compiled call (:func:`r3kin.ik.families.candidates.one` with ``ONE``), the result
+    :func:`solve_one` + the
     verdict give. None when the general path must run (no branch
     qualifies: the numeric fallback; an invalid target, a ``q0``: the general path)."""
     if q0 is not None:

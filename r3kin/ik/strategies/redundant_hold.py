@@ -25,7 +25,7 @@ one by one; otherwise two levels at a time, which gives the same answers.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -111,13 +111,13 @@ def _views(geo, ints):
             lib, lib, lib_q, geo[106:136].reshape((6, 5)), model)
 
 
-@njit(cache=True, inline=True)  # (into the family's entry: its one call site)
+@njit(cache=True, inline=True)  # (into the entry: its one call site)
 def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q,
          out_e):
     """One try: the usable candidate of least ``|q - ref|^2 + pen`` over the held values
     ``vals[:cnt]`` (references ``refs``, costs ``pen``); returns its branch (-1: none),
     its values in ``out_q`` (7,), its errors in ``out_e`` (2,). ``kind``: the six's
-    family code (``ints[1]``), a constant of the entry kernel (:func:`_entries`)."""
+    family code (``ints[1]``)."""
     H, P, hj, oj, m, home_r, offset, sign, lo, hi, rotary = v[:11]
     mode, j = ints[0], ints[2]
     order = ints[3:9]
@@ -173,7 +173,7 @@ def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, w
     return branch
 
 
-@njit(cache=True, inline=True)  # (into the family's entry)
+@njit(cache=True, inline=True)  # (into the entry)
 def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
@@ -263,61 +263,46 @@ def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, las
                 break
 
 
-#: The operations of a family's entry (:func:`_entries`): the hold of a range of targets,
-#: the hold of one target with its verdict, the raw candidates (all branches, or
-#: ``WITHIN``: those that can be within the limits).
+#: The operations of :func:`run`: the hold of a range of targets, the hold of one target
+#: with its verdict, the raw candidates (all branches, or ``WITHIN``: those that can be
+#: within the limits).
 HOLD, QUICK, RAW, WITHIN = 0, 1, 2, 3
 
 
-class Entries(NamedTuple):
-    """The compiled entry point of one family (:data:`ENTRIES`)."""
+@njit(cache=True, nogil=True)
+def run(op, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out, limits,
+        values, q, ok):
+    """The hold's one compiled entry, for every family (the six's code ``ints[1]``; one
+    kernel for every use: each kernel re-optimises the whole tree it links,
+    docs/kernels.md). By ``op`` (the GIL released: :func:`hold` runs pieces in threads):
 
-    run: Any
-
-
-def _entries(kind: int) -> Entries:
-    """The entry kernel of the six's family ``kind``: ``kind`` is its constant, so it
-    compiles (or loads from the disk cache) that family's closed form only. One kernel for
-    every use: each kernel re-optimises the whole tree it links (one entry, ~13 s a family
-    cold, replaced four kernels, ~19 s; docs/kernels.md)."""
-
-    @njit(cache=True, nogil=True)
-    def run(op, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out,
-            limits, values, q, ok):
-        """By ``op`` (the GIL released: :func:`hold` runs pieces in threads):
-
-        - ``HOLD``: :func:`_rows` of ``targets[first:last]`` into ``out`` (N, 8);
-          returns zeros;
-        - ``QUICK``: :func:`hold` of ``targets[0]`` (``q0`` (0, 7), ``held`` NaN, ``want``
-          -1) into ``out`` (1, 8) and the verdict's measurement of the ``q`` found:
-          (branch (-1: none), position error (m), orientation error (rad), within
-          ``limits`` (dof, 2)) — :func:`r3kin.kernels.measure.measure_row`, the verdict's;
-        - ``RAW`` / ``WITHIN``: :func:`held_row` of each target with its held value
-          ``values`` (K,) into ``q`` (K, 8, 7) and ``ok`` (K, 8) (see
-          :func:`closed_form`); returns zeros."""
-        if op >= RAW:
-            v = _views(geo, ints)
-            sc = held_scratch(v[1])
-            for i in range(targets.shape[0]):
-                held_row(ints[0], kind, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9],
-                         ints[2], v[6], v[7], targets[i], values[i], q, ok, i, sc,
-                         v[17] if op == WITHIN else v[17][:0])
-            return 0, 0.0, 0.0, False
-        _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
-        if op == HOLD:
-            return 0, 0.0, 0.0, False
-        branch = int(out[0, 7])
-        if branch < 0:
-            return branch, 0.0, 0.0, False
-        pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, targets[0],
-                                     _views(geo, ints)[18], limits, 0, np.empty((1, 4, 4)))
-        return branch, pe, ae, within
-
-    return Entries(run)
-
-
-#: Per family code (:data:`r3kin.ik.families.KINDS`), its entry kernel.
-ENTRIES = tuple(_entries(k) for k in range(len(families.KINDS)))
+    - ``HOLD``: :func:`_rows` of ``targets[first:last]`` into ``out`` (N, 8); returns
+      zeros;
+    - ``QUICK``: :func:`hold` of ``targets[0]`` (``q0`` (0, 7), ``held`` NaN, ``want`` -1)
+      into ``out`` (1, 8) and the verdict's measurement of the ``q`` found: (branch (-1:
+      none), position error (m), orientation error (rad), within ``limits`` (dof, 2)) —
+      :func:`r3kin.kernels.measure.measure_row`, the verdict's;
+    - ``RAW`` / ``WITHIN``: :func:`held_row` of each target with its held value ``values``
+      (K,) into ``q`` (K, 8, 7) and ``ok`` (K, 8) (see :func:`closed_form`); returns
+      zeros."""
+    kind = ints[1]
+    if op >= RAW:
+        v = _views(geo, ints)
+        sc = held_scratch(v[1])
+        for i in range(targets.shape[0]):
+            held_row(ints[0], kind, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
+                     v[6], v[7], targets[i], values[i], q, ok, i, sc,
+                     v[17] if op == WITHIN else v[17][:0])
+        return 0, 0.0, 0.0, False
+    _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
+    if op == HOLD:
+        return 0, 0.0, 0.0, False
+    branch = int(out[0, 7])
+    if branch < 0:
+        return branch, 0.0, 0.0, False
+    pe, ae, within = measure_row(np.ascontiguousarray(out[:, :7]), 0, targets[0],
+                                 _views(geo, ints)[18], limits, 0, np.empty((1, 4, 4)))
+    return branch, pe, ae, within
 
 
 def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
@@ -333,7 +318,6 @@ def hold(robot: Robot, targets: Array, q0: Array | None, held: float | None,
     args = (HOLD, geo, ints, t, refs, math.nan if held is None else float(held),  # one type
             -1 if want is None else int(want), float(step), float(ptol), float(rtol))
     limits = robot.limits
-    run = ENTRIES[ints[1]].run
     # (in the caller when small)
     threads.split(n, lambda lo, hi: run(*args, lo, hi, out, limits, *_NO_RAW))
     return out
@@ -352,15 +336,14 @@ def quick(robot: Robot, target: Array, step: float, ptol: float, rtol: float
     out = np.empty((1, 8))
     args = (QUICK, geo, ints, target.reshape((1, 4, 4)), _NO_Q0, math.nan, -1, step, ptol,
             rtol, 0, 1, out, robot.limits, *_NO_RAW)
-    kind = int(ints[1])
-    run = _ENTRY.get(kind)
-    if run is None:
-        run = _ENTRY[kind] = entry_point(ENTRIES[kind].run, *args)
-    b, pe, ae, within = run(*args)
+    call = _ENTRY.get("run")
+    if call is None:
+        call = _ENTRY["run"] = entry_point(run, *args)
+    b, pe, ae, within = call(*args)
     return b, pe, ae, within, out[0, :7]
 
 
-_ENTRY: dict[int, Any] = {}  # the family's entry, called directly by quick
+_ENTRY: dict[str, Any] = {}  # the entry's machine code, called directly by quick
 
 
 def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
@@ -378,8 +361,8 @@ def closed_form(robot: Robot, targets: Array, held: Array, within: bool = False
     q = np.empty((k, 8, 7))
     ok = np.empty((k, 8), dtype=np.bool_)
     values = np.require(np.broadcast_to(held, (k,)), dtype=float, requirements=("C", "W"))
-    ENTRIES[ints[1]].run(WITHIN if within else RAW, geo, ints, t, _NO_Q0, math.nan, -1, 0.0,
-                         0.0, 0.0, 0, 0, _NO_OUT, robot.limits, values, q, ok)
+    run(WITHIN if within else RAW, geo, ints, t, _NO_Q0, math.nan, -1, 0.0, 0.0, 0.0, 0, 0,
+        _NO_OUT, robot.limits, values, q, ok)
     return q, ok
 
 
