@@ -57,20 +57,22 @@ def put(q, ok, i, s, a, b, c, d, e, f, exact):
 @njit(cache=True)
 def sp5_sorted(p0, p1, p2, p3, k1, k2, k3, a):
     """SP5 ``p0 + R(k1, a1) p1 = R(k2, a2) (p2 + R(k3, a3) p3)``
-    (:func:`r3kin.geometry.sp56.sp5_one`): its ``n`` (returned, 0-4) solutions into rows
-    of ``a`` (4, 4) as ``(a1, a2, a3, exact)`` (rad; exact 1.0 when the equation's residual
-    is within :data:`~r3kin.geometry.subproblems.EXACT_TOL` m, else 0.0), in ascending
-    order of ``a1`` (so a slot's root does not depend on the root finder's order)."""
-    n = sp5_one(p0, p1, p2, p3, k1, k2, k3, a[:, 0], a[:, 1], a[:, 2])
+    (:func:`r3kin.geometry.sp56.sp5_one`): its ``n`` (returned, 0-4) solutions into the
+    columns of ``a`` (4, 4): rows ``a1, a2, a3`` (rad) and ``exact`` (1.0 when the
+    equation's residual is within :data:`~r3kin.geometry.subproblems.EXACT_TOL` m, else
+    0.0), in ascending order of ``a1`` (so a slot's root does not depend on the root
+    finder's order). (Rows, not columns, of ``a`` go to SP5: C-contiguous like every other
+    caller's, one compiled specialisation of SP5 / SP6.)"""
+    n = sp5_one(p0, p1, p2, p3, k1, k2, k3, a[0], a[1], a[2])
     for j in range(n):
-        v1 = add(p0, rotv(k1, a[j, 0], p1))
-        v3 = rotv(k2, a[j, 1], add(p2, rotv(k3, a[j, 2], p3)))
-        a[j, 3] = 1.0 if norm(sub(v1, v3)) <= EXACT_TOL else 0.0
-    for j in range(1, n):  # insertion sort of at most 4 rows by a1
+        v1 = add(p0, rotv(k1, a[0, j], p1))
+        v3 = rotv(k2, a[1, j], add(p2, rotv(k3, a[2, j], p3)))
+        a[3, j] = 1.0 if norm(sub(v1, v3)) <= EXACT_TOL else 0.0
+    for j in range(1, n):  # insertion sort of at most 4 columns by a1
         k = j
-        while k > 0 and a[k, 0] < a[k - 1, 0]:
+        while k > 0 and a[0, k] < a[0, k - 1]:
             for c in range(4):
-                a[k, c], a[k - 1, c] = a[k - 1, c], a[k, c]
+                a[c, k], a[c, k - 1] = a[c, k - 1], a[c, k]
             k -= 1
     return n
 

@@ -84,14 +84,15 @@ def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.n
     ``q`` shares with ``last`` (dof,), the configuration whose pass ``pts`` / ``rots`` hold
     (NaN: none), at the first row (``first``, :func:`~r3kin.kernels.fk.first_rows`) of a
     joint that differs: a wrist root after its twin recomputes the wrist rows only.
-    ``last`` becomes ``q``. ``none`` (1, 0, 3): the Jacobian and directions, not wanted."""
+    ``last`` becomes ``q``. ``none`` (1, 0, 3): the Jacobian, not wanted (nor the
+    directions: an empty view of ``pts``)."""
     start = model.shape[0] - 4
     for j in range(q.shape[1]):
         v = q[0, j]
         if v != last[j]:
             start = 0 if last[j] != last[j] else min(start, first[j])
             last[j] = v
-    chain_pass(q, 0, model, 0, pose, none, pts, rots, none, start)
+    chain_pass(q, 0, model, 0, pose, none, pts, rots, pts[:, :0], start)
     return _errors(pose, t, i)
 
 
@@ -134,9 +135,11 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     cur, orig, trial = rows[0], rows[1], rows[2]
     pose = np.empty((1, 4, 4))
     nrow = model.shape[0] - 3
-    pts = np.empty((1, nrow, 3))  # the last pass's rows (:func:`_measure`)
-    rots = np.empty((1, nrow, 3, 3))
+    # The last pass's rows (:func:`_measure`), as views: the pass then has the argument
+    # types of every other caller's (:func:`r3kin.kernels.fk.unwanted`), one compile.
     none = np.empty((1, 0, 3))
+    pts = np.empty((1, nrow, 3))[:, :]
+    rots = np.empty((1, nrow, 3, 3))[:, :]
     last = np.full(dof, np.nan)
     first_row = first_rows(model, dof)
     free = np.arange(dof)

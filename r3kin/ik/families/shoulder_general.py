@@ -32,11 +32,11 @@ def solve_one(h, p, t, i, q, ok):
     roots = np.zeros((4, 4))
     sp5_sorted(scale(-1.0, p5), sub(x, p6), p4, p3, h6, scale(-1.0, h5), scale(-1.0, h4),
                roots)
-    for j in range(4):  # rows past the roots are zeros with exact = 0
-        t6, t5, t4 = roots[j, 0], roots[j, 1], roots[j, 2]
+    for j in range(4):  # columns past the roots are zeros with exact = 0
+        t6, t5, t4 = roots[0, j], roots[1, j], roots[2, j]
         r03 = mm(mm(mm(r06, rot(h6, -t6)), rot(h5, -t5)), rot(h4, -t4))
         a1, a2, a3, b1, b2, b3, ew = davenport3_one(h1, h2, h3, r03)
-        exact = roots[j, 3] > 0.5 and ew
+        exact = roots[3, j] > 0.5 and ew
         put(q, ok, i, 2 * j, a1, a2, a3, t4, t5, t6, exact)
         put(q, ok, i, 2 * j + 1, b1, b2, b3, t4, t5, t6, exact)
 

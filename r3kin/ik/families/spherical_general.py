@@ -26,7 +26,7 @@ def solve_one(h, p, t, i, q, ok):
     r06, p16 = target(t, i, p6, p0)
     roots = np.zeros((4, 4))
     sp5_sorted(scale(-1.0, p1), p16, p2, p3, scale(-1.0, h1), h2, h3, roots)
-    for j in range(4):  # rows past the roots are zeros with exact = 0
-        spherical_wrist(h, r06, roots[j, 0], roots[j, 1], roots[j, 2], q, ok, i, 2 * j,
-                        roots[j, 3] > 0.5)
+    for j in range(4):  # columns past the roots are zeros with exact = 0
+        spherical_wrist(h, r06, roots[0, j], roots[1, j], roots[2, j], q, ok, i, 2 * j,
+                        roots[3, j] > 0.5)
 
