@@ -265,7 +265,7 @@ def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: n
 
 # ---------------------------------------------------------------------------------------
 # Entry points with few arguments: numba's dispatch costs ~0.2 us per array argument, so
-# the per-family constants travel in one packed array built once per chain (:func:`pack`).
+# the per-chain constants travel in one packed array built once per chain (:func:`pack`).
 # ---------------------------------------------------------------------------------------
 
 #: Header of a packed setup: kind code, dof, duplicate tolerance (rad), largest accepted
