@@ -25,6 +25,8 @@ def test_compile_refuses_no_robot_a_bad_robot_and_zero_jobs(capsys):
     assert "ROBOT" in usage_error(capsys, "compile")
     assert "no-such-robot" in usage_error(capsys, "compile", "no-such-robot")
     assert "--jobs" in usage_error(capsys, "compile", ROBOT, "--jobs", "0")
+    old = usage_error(capsys, "compile", "--families")  # the old option alone: no robot
+    assert "--families is no longer needed" in old and "ROBOT" in old
 
 
 def test_after_compile_a_new_process_compiles_nothing():

@@ -37,6 +37,8 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         "compile.", epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("robots", nargs="*", metavar="ROBOT", help="table files or bundled names")
     p.add_argument("--all", action="store_true", help="every bundled robot")
+    # (an older option: the closed forms were compiled per family; accepted, with a note)
+    p.add_argument("--families", action="store_true", help=argparse.SUPPRESS)
     p.add_argument("--jobs", type=int_in(1, 256), default=None, metavar="N",
                    help="processes (default: the CPUs this process may use)")
     p.add_argument("--json", action="store_true", help="the job reports as JSON on stdout")
@@ -47,6 +49,9 @@ def run(args: argparse.Namespace) -> int:
     from ..precompile import JobReport, precompile
 
     names = list(args.robots) + (robots() if args.all else [])
+    if args.families:
+        print("r3kin: --families is no longer needed (the closed-form kernels hold every "
+              "family and compile with the robots); ignored", file=sys.stderr)
     if not names:
         raise CommandError("name at least one ROBOT, or give --all")
     names = list(dict.fromkeys(names))
