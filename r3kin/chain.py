@@ -112,6 +112,11 @@ class Workspace:
         """The entries built so far."""
         return list(self._entries)
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        """A pickled or copied workspace comes back empty, rebuilt on use: its entries
+        belong to this process (compiled solvers' addresses, among others)."""
+        return (Workspace, ())
+
 
 def orthonormalize(m: Array) -> Array:
     """Nearest rotation to ``m`` (3, 3); returned unchanged when already orthonormal."""

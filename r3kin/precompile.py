@@ -99,10 +99,33 @@ def _first_line(exc: BaseException) -> str:
     return (str(exc).splitlines() or [type(exc).__name__])[0][:100]
 
 
+#: The job of :func:`compile_families` (after the robots'), by its name in the reports.
+FAMILIES = "closed-form families"
+
+
+def compile_families() -> tuple[int, tuple[str, ...]]:
+    """Compile (or load) every closed-form family's solver
+    (:func:`r3kin.ik.families.dispatch.address`), so that an arm of a family no bundled
+    robot has finds it cached. Returns the number of kernels compiled and ``()``."""
+    from numba.core import event
+    from numba.core.errors import NumbaError
+
+    from .ik.families.dispatch import KINDS, address
+
+    with event.install_recorder("numba:compile") as rec:
+        for kind, name in enumerate(KINDS):
+            try:
+                address(kind)
+            except NumbaError as exc:
+                raise KernelCompileError(f"numba could not compile the {name} family's "
+                                         f"solver: {_first_line(exc)}") from None
+    return sum(1 for _, ev in rec.buffer if ev.is_start), ()
+
+
 def _job(name: str) -> JobReport:
     t0 = time.perf_counter()
     try:
-        compiled, skipped = exercise(name)
+        compiled, skipped = compile_families() if name == FAMILIES else exercise(name)
     except KernelCompileError as exc:
         return JobReport(name, time.perf_counter() - t0, 0, (), str(exc))
     except (OSError, ValueError) as exc:  # the table does not load
@@ -111,12 +134,13 @@ def _job(name: str) -> JobReport:
 
 
 def precompile(robots: Sequence[str], jobs: int | None = None,
-               on_done: Callable[[JobReport, int, int], None] | None = None
-               ) -> list[JobReport]:
+               on_done: Callable[[JobReport, int, int], None] | None = None,
+               families: bool = True) -> list[JobReport]:
     """Run :func:`exercise` for each of ``robots`` in ``jobs`` processes (default: the
-    number of CPUs this process may use), in the given order. ``on_done(report, finished,
+    number of CPUs this process may use), in the given order, then (``families``)
+    :func:`compile_families` (job :data:`FAMILIES`). ``on_done(report, finished,
     total)`` after each job. Returns the reports in order."""
-    robots = list(robots)
+    robots = list(robots) + ([FAMILIES] if families else [])
     if jobs is None:
         jobs = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                 else os.cpu_count() or 1)

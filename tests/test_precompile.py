@@ -25,8 +25,6 @@ def test_compile_refuses_no_robot_a_bad_robot_and_zero_jobs(capsys):
     assert "ROBOT" in usage_error(capsys, "compile")
     assert "no-such-robot" in usage_error(capsys, "compile", "no-such-robot")
     assert "--jobs" in usage_error(capsys, "compile", ROBOT, "--jobs", "0")
-    old = usage_error(capsys, "compile", "--families")  # the old option alone: no robot
-    assert "--families is no longer needed" in old and "ROBOT" in old
 
 
 def test_after_compile_a_new_process_compiles_nothing():
@@ -55,26 +53,44 @@ _CALLS = (  # the closed-form calls of `rob` on three targets, compiles recorded
     "print('\\n'.join(sorted({x.__module__ + '.' + x.__qualname__ for x in f})))\n")
 
 
-def test_one_family_compiled_cold_leaves_nothing_to_compile_for_another(tmp_path):
-    """With an empty cache, the PUMA 560's closed-form calls compile the candidate entries
-    with every family's solver in them (the family code is a run-time value,
-    ``families.dispatch.solve_family``); a new process then solves an arm of a family
-    no bundled robot has, drawn at random, compiling nothing of the IK (only the
-    detection's common normals, ``r3kin.geometry``, which the PUMA's structure skips)."""
+def _head(tmp_path: Path | None = None) -> tuple[str, dict[str, str] | None]:
     tests = str(Path(__file__).resolve().parent)
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
-    head = ("import sys\n"
+    env = None if tmp_path is None else {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    return ("import sys\n"
             f"sys.path.insert(0, {tests!r})\n"
             "import numpy as np\n"
             "from numba.core import event\n"
-            "import r3kin\n")
+            "import r3kin\n"
+            "from families_arms import random_arm, robot_of\n"), env
+
+
+_ARM = f"rob = robot_of(*random_arm({FAMILY!r}, np.random.default_rng(5)))\n"
+
+
+def test_a_cold_process_compiles_the_entries_once_and_a_family_on_first_use(tmp_path):
+    """With an empty cache, the PUMA 560's closed-form calls compile the candidate entries
+    and the spherical-parallel family's solver alone (the entries call a family's solver
+    through its address, ``families.dispatch.solve_family``); a new process then solves
+    an arm of a family no bundled robot has, drawn at random, compiling that family's
+    solver and nothing else of the IK."""
+    head, env = _head(tmp_path)
     cold = _python("-c", head + "rob = r3kin.load('puma560')\n" + _CALLS, env=env
                    ).stdout.split()
     assert "r3kin.ik.families.candidates.one" in cold, cold  # compiled, not loaded
     solvers = {n for n in cold if n.startswith("r3kin.ik.families.") and n.endswith("solve_one")}
-    assert "r3kin.ik.families.spherical_general.solve_one" in solvers, solvers
-    other = _python("-c", head + "from families_arms import random_arm, robot_of\n"
-                    f"rob = robot_of(*random_arm({FAMILY!r}, np.random.default_rng(5)))\n"
-                    + _CALLS, env=env).stdout.split()
-    ik = [n for n in other if not n.startswith("r3kin.geometry.")]
-    assert ik == [], other  # nothing compiled: all from the cache
+    assert solvers == {"r3kin.ik.families.spherical_parallel.solve_one"}, solvers
+    other = _python("-c", head + _ARM + _CALLS, env=env).stdout.split()
+    family = ("r3kin.geometry.", "r3kin.ik.families.spherical_general.",
+              "r3kin.ik.families._wrist.", "r3kin.ik.families.dispatch._solve_one_typed.",
+              "numba.")
+    assert "r3kin.ik.families.spherical_general.solve_one" in other, other
+    assert [n for n in other if not n.startswith(family)] == [], other
+
+
+def test_the_families_job_leaves_nothing_to_compile_for_an_arm_not_bundled():
+    """After ``compile_families`` (``r3kin compile --all`` / ``--families``), the random
+    arm's closed-form calls compile nothing of the IK (``.ci/run`` compiled the rest)."""
+    head, _ = _head()
+    _python("-c", "from r3kin.precompile import compile_families; compile_families()")
+    again = _python("-c", head + _ARM + _CALLS).stdout.split()
+    assert [n for n in again if not n.startswith(("r3kin.geometry.", "numba."))] == [], again

@@ -42,7 +42,7 @@ import numpy as np
 from ...geometry.batch import common_normal
 from ..model import Array
 from . import mirrored
-from .dispatch import KINDS, solve_family
+from .dispatch import KINDS, address, solve_family
 
 #: Geometric tolerance (m, and sine of an angle) for "parallel" and "meet".
 GEOMETRY_TOL = 1e-9
@@ -141,7 +141,8 @@ def solve(family: Family, targets: Any) -> tuple[Array, Array]:
     t = np.ascontiguousarray(t)
     q = np.empty((t.shape[0], 8, 6))
     ok = np.empty((t.shape[0], 8), dtype=np.bool_)
-    solve_family(KINDS.index(family.kind), family.H, family.P, t, q, ok)
+    solve_family(address(KINDS.index(family.kind)), np.ascontiguousarray(family.H, float),
+                 np.ascontiguousarray(family.P, float), t, q, ok, np.empty((0, 5)))
     ok &= np.isfinite(q).all(axis=2)
     return q, ok
 

@@ -37,7 +37,7 @@ from ...kernels.limits import keep_distinct, to_source_row, wrap_row
 from ...kernels.lm import polish, polish_scratch
 from ...kernels.measure import pose_ok
 from ...kernels.rotation import Mat, log
-from .dispatch import KINDS, solve_family
+from .dispatch import KINDS, address, solve_family
 
 #: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
@@ -97,7 +97,7 @@ def _measure(q: np.ndarray, model: np.ndarray, t: np.ndarray, i: int, pose: np.n
 
 
 @kernel(inline=True)  # (into both entries)
-def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
+def candidates(solver: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                targets: np.ndarray, ref: np.ndarray, model: np.ndarray, joint: np.ndarray,
                rotary: np.ndarray, tol: np.ndarray, iterations: int, q: np.ndarray,
                conv: np.ndarray, perr: np.ndarray, aerr: np.ndarray,
@@ -109,8 +109,9 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
     converged one within the limits are not worked out (``conv`` / ``keep`` / ``inside``
     False; what :func:`choose` without a reference needs).
 
-    ``kind``: :data:`KIND_CODES`; ``h`` (6, 3), ``p`` (7, 3): the family's axes and
-    offsets; ``home_t`` (3, 3): the TCP's home rotation transposed; ``ref`` (N or 1, dof);
+    ``solver``: the family solver's address (:func:`r3kin.ik.families.dispatch.address`);
+    ``h`` (6, 3), ``p`` (7, 3): the family's axes and offsets; ``home_t`` (3, 3): the
+    TCP's home rotation transposed; ``ref`` (N or 1, dof);
     ``joint`` (4, dof): offset, sign, lower and upper limit; ``tol`` (3,): position,
     orientation and duplicate tolerances."""
     n = targets.shape[0]
@@ -129,7 +130,8 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                                + targets[i, a, 2] * home_t[2, b])
     theta = np.empty((n, 8, 6))
     exact = np.empty((n, 8), dtype=np.bool_)
-    solve_family(kind, h, p, ft, theta, exact)
+    nobox = np.empty((0, 5))
+    solve_family(solver, h, p, ft, theta, exact, nobox)
     # (an allocation costs ~80 ns, a view nothing: a single target's call is short)
     rows = np.empty((3, 1, dof))
     cur, orig, trial = rows[0], rows[1], rows[2]
@@ -182,7 +184,7 @@ def candidates(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                                           + am[a, 2] * (targets[i, 2, 3] - pose[0, 2, 3])
                                           + targets[i, a, 3])
                     one_t[0, 3, 3] = 1.0
-                    solve_family(kind, h, p, one_t, one_th, one_ok)
+                    solve_family(solver, h, p, one_t, one_th, one_ok, nobox)
                     to_source_row(one_th[0, s], ref[ri], sign, off, rotary, lo, hi, trial[0])
                     pc, ac = _measure(trial, model, targets, i, pose, pts, rots, none,
                                       last, first_row)
@@ -269,9 +271,10 @@ def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: n
 # ---------------------------------------------------------------------------------------
 
 #: Header of a packed setup: kind code, dof, duplicate tolerance (rad), largest accepted
-#: target coordinate (m); then ``h`` (18), ``p`` (21), ``home_t`` (9), ``joint`` (4 dof)
-#: and the rotary mask (dof, 1.0 / 0.0).
-HEAD = 4
+#: target coordinate (m), the family solver's address in this process (an integer below
+#: 2**53, exact in a float); then ``h`` (18), ``p`` (21), ``home_t`` (9), ``joint``
+#: (4 dof) and the rotary mask (dof, 1.0 / 0.0).
+HEAD = 5
 
 
 def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.ndarray,
@@ -279,16 +282,19 @@ def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.
     """The constants of :func:`candidates` for one chain as one float array (see
     :data:`HEAD`), the first argument of :func:`one` and :func:`batch`."""
     dof = joint.shape[1]
+    solver = address(kind)
+    if solver >= 2 ** 53:  # (no platform r3kin runs on maps code that high)
+        raise RuntimeError(f"the family solver's address {solver:#x} does not fit a float")
     return np.ascontiguousarray(np.concatenate([
-        [float(kind), float(dof), dup, max_coordinate], np.ravel(h), np.ravel(p),
+        [float(kind), float(dof), dup, max_coordinate, float(solver)], np.ravel(h), np.ravel(p),
         np.ravel(home_t), np.ravel(joint), np.asarray(rotary, dtype=float)]))
 
 
 @kernel(inline=True)
 def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                       np.ndarray]:
-    """``(kind, h, p, home_t, joint, rotary)`` of a packed setup: views, no copies
-    (``rotary`` as 1.0 / 0.0)."""
+    """``(solver, h, p, home_t, joint, rotary)`` of a packed setup: the family solver's
+    address and views, no copies (``rotary`` as 1.0 / 0.0)."""
     dof = int(pk[1])
     o = HEAD
     h = pk[o:o + 18].reshape((6, 3))
@@ -296,7 +302,7 @@ def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np
     home_t = pk[o + 39:o + 48].reshape((3, 3))
     joint = pk[o + 48:o + 48 + 4 * dof].reshape((4, dof))
     rotary = pk[o + 48 + 4 * dof:o + 48 + 5 * dof]
-    return int(pk[0]), h, p, home_t, joint, rotary
+    return int(pk[4]), h, p, home_t, joint, rotary
 
 
 #: The operations of the single-target entry :func:`one`: every solution of one target
@@ -326,7 +332,7 @@ def one(op: int, pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, 
     dispatch charges per argument, docs/kernels.md)."""
     if not pose_ok(t, pk[3]):
         return -1, 0.0, 0.0, False
-    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    solver, h, p, home_t, joint, rotary = _unpack(pk)
     dof = joint.shape[1]
     tt = np.empty((1, 4, 4))
     for a in range(4):
@@ -339,7 +345,7 @@ def one(op: int, pk: np.ndarray, model: np.ndarray, t: np.ndarray, ptol: float, 
     errs = np.empty((2, 1, 8))
     conv, keep, inside, perr, aerr = flags[0], flags[1], flags[2], errs[0], errs[1]
     zero = np.zeros((1, dof))
-    candidates(kind, h, p, home_t, tt, zero, model, joint, rotary, tol, iterations, q,
+    candidates(solver, h, p, home_t, tt, zero, model, joint, rotary, tol, iterations, q,
                conv, perr, aerr, keep, inside, op == ONE)
     if op == ONE:
         pick = np.empty(1, dtype=np.int64)
@@ -370,8 +376,8 @@ def batch(pk: np.ndarray, model: np.ndarray, targets: np.ndarray, ref: np.ndarra
           first: bool) -> None:
     """:func:`candidates` of ``targets`` (N, 4, 4) with a packed setup ``pk``; ``ptol`` (m)
     / ``rtol`` (rad) the tolerances; ``first`` as for :func:`candidates`."""
-    kind, h, p, home_t, joint, rotary = _unpack(pk)
+    solver, h, p, home_t, joint, rotary = _unpack(pk)
     tol = np.empty(3)
     tol[0], tol[1], tol[2] = ptol, rtol, pk[2]
-    candidates(kind, h, p, home_t, targets, ref, model, joint, rotary, tol, iterations,
+    candidates(solver, h, p, home_t, targets, ref, model, joint, rotary, tol, iterations,
                q, conv, perr, aerr, keep, inside, first)

@@ -3,8 +3,8 @@
 :func:`held_row` solves one pair ``(target, held value)``: it forms the six-axis target
 (end-joint hold, ``mode`` 0-3: last/first joint held, six read forwards/backwards, see
 :mod:`r3kin.ik.strategies.redundant`) or turns axes 4-7 of a spherical-shoulder arm about the held
-axis (middle hold, ``mode`` 4), solves the family (:data:`r3kin.ik.families.KINDS` index
-``kind``, :mod:`~r3kin.ik.families.dispatch`) and writes source joint values
+axis (middle hold, ``mode`` 4), solves the family (its solver's address ``solver``,
+:func:`r3kin.ik.families.dispatch.address`) and writes source joint values
 ``q = (theta - offset) * sign`` of all seven joints, the held one exactly as given.
 """
 
@@ -14,19 +14,7 @@ import numpy as np
 
 from ...geometry._vec import add, mm, mmt, mtv, mv, rot, sub, transpose, v3
 from ...kernels._jit import njit
-from . import spherical_shoulder
 from .dispatch import solve_family
-
-
-@njit(cache=True, inline=True)
-def _solve(kind, h, p, x, q, ok, box):
-    """:func:`r3kin.ik.families.dispatch.solve_family` of the one target ``x`` (1, 4, 4);
-    the spherical shoulder (kind 3) skips
-    the branches ``box`` rules out (:func:`r3kin.ik.families._wrist.admits`)."""
-    if kind == 3:
-        spherical_shoulder.solve_within(h, p, x, 0, q, ok, box)
-    else:
-        solve_family(kind, h, p, x, q, ok)
 
 
 @njit(cache=True)
@@ -64,7 +52,7 @@ def scratch(P):
 
 
 @njit(cache=True, inline=True)
-def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
+def held_row(mode, solver, H, P, hj, oj, m, home_r, order, j, offset, sign, target, value,
              q, ok, r, sc, box):
     """The 8 candidates of ``target`` (4, 4) with joint ``j`` held at source value
     ``value`` into row ``r`` of ``q`` (R, 8, 7) and ``ok`` (R, 8): ``H``, ``P`` the six's
@@ -72,7 +60,8 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
     axis and a point on it, ``m`` the home tool pose, ``home_r`` the six's home tool
     rotation, ``order`` (6,) the arm's joint of each family axis; ``sc``: :func:`scratch`;
     ``box`` (6, 5): a spherical-shoulder family skips the branches it rules out
-    (:func:`r3kin.ik.families._wrist.admits`; (0, 5): none)."""
+    (:func:`r3kin.ik.families._wrist.admits`; (0, 5): none; the other families ignore
+    it)."""
     x, six, good, hh, pp, pts = sc
     mr, mp = _m4(m)
     o = v3(oj, 0)
@@ -119,7 +108,7 @@ def held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target
         for b in range(3):
             x[0, a, b] = xr[a][b]
         x[0, a, 3] = xp[a]
-    _solve(kind, hs, pp if mode == 4 else P, x, six, good, box)
+    solve_family(solver, hs, pp if mode == 4 else P, x, six, good, box)
     for s in range(8):
         fin = True
         for c in range(6):

@@ -37,6 +37,7 @@ from ...kernels.lm import free_joints, polish_scratch
 from ...kernels.measure import measure_row
 from ...kernels.seeds import nearest
 from .. import families, seed_library
+from ..families.dispatch import address
 from ..families.held import held_row
 from ..families.held import scratch as held_scratch
 from ..model import Array
@@ -72,7 +73,8 @@ def _pack(robot: Robot) -> tuple[Array, Array]:
     offset, sign, limits, :data:`SLACK`: :func:`r3kin.ik.families._wrist.admits`), the
     library (:class:`r3kin.ik.seed_library.Library` ``flat``, the layout
     :func:`r3kin.kernels.seeds.nearest` searches), its configurations and the chain's FK
-    model; ints — mode, family kind, held joint, the six's order, the sizes of the flat
+    model; ints — mode, the six's family solver (its address in this process,
+    :func:`r3kin.ik.families.dispatch.address`), held joint, the six's order, the sizes of the flat
     library, of the library and of the model."""
     red = reduction(robot)
     assert red is not None
@@ -89,7 +91,7 @@ def _pack(robot: Robot) -> tuple[Array, Array]:
         lib.flat, np.asarray(lib.q, float).ravel(), np.asarray(ch.model, float).ravel()])
     n_model, n_lib = ch.model.shape[0], lib.q.shape[0]
     assert geo.size == _N_CONST + lib.flat.size + 7 * n_lib + 10 * n_model
-    ints = np.concatenate([[_mode(red), families.KINDS.index(red.kind), red.joint],
+    ints = np.concatenate([[_mode(red), address(families.KINDS.index(red.kind)), red.joint],
                            red.order, [lib.flat.size, n_lib, n_model]])
     return np.ascontiguousarray(geo), np.ascontiguousarray(ints, dtype=np.int64)
 
@@ -112,18 +114,18 @@ def _views(geo, ints):
 
 
 @njit(cache=True, inline=True)  # (into the entry: its one call site)
-def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q,
+def _try(solver, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, ws, out_q,
          out_e):
     """One try: the usable candidate of least ``|q - ref|^2 + pen`` over the held values
     ``vals[:cnt]`` (references ``refs``, costs ``pen``); returns its branch (-1: none),
-    its values in ``out_q`` (7,), its errors in ``out_e`` (2,). ``kind``: the six's
-    family code (``ints[1]``)."""
+    its values in ``out_q`` (7,), its errors in ``out_e`` (2,). ``solver``: the six's
+    family solver (``ints[1]``)."""
     H, P, hj, oj, m, home_r, offset, sign, lo, hi, rotary = v[:11]
     mode, j = ints[0], ints[2]
     order = ints[3:9]
     free, sc, hsc, q8, ok8, cost, by_cost, qn = ws
     for a in range(cnt):
-        held_row(mode, kind, H, P, hj, oj, m, home_r, order, j, offset, sign, target,
+        held_row(mode, solver, H, P, hj, oj, m, home_r, order, j, offset, sign, target,
                  vals[a], q8, ok8, a, hsc, v[17])
     nc = cnt * 8
     live = 0
@@ -174,7 +176,7 @@ def _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol, w
 
 
 @njit(cache=True, inline=True)  # (into the entry)
-def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
+def _rows(solver, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out):
     """:func:`hold` for the targets ``first .. last - 1`` (module docstring)."""
     v = _views(geo, ints)
     model = v[18]
@@ -255,7 +257,7 @@ def _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, las
             r += 1
             if cnt == 0:
                 continue
-            b = _try(kind, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol,
+            b = _try(solver, v, ints, model, target, vals, refs, pen, cnt, want, ptol, rtol,
                      ws, q, err)
             if b >= 0:
                 copy_row(q, out[i, :7])
@@ -272,7 +274,7 @@ HOLD, QUICK, RAW, WITHIN = 0, 1, 2, 3
 @njit(cache=True, nogil=True)
 def run(op, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out, limits,
         values, q, ok):
-    """The hold's one compiled entry, for every family (the six's code ``ints[1]``; one
+    """The hold's one compiled entry, for every family (the six's solver ``ints[1]``; one
     kernel for every use: each kernel re-optimises the whole tree it links,
     docs/kernels.md). By ``op`` (the GIL released: :func:`hold` runs pieces in threads):
 
@@ -285,16 +287,16 @@ def run(op, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, o
     - ``RAW`` / ``WITHIN``: :func:`held_row` of each target with its held value ``values``
       (K,) into ``q`` (K, 8, 7) and ``ok`` (K, 8) (see :func:`closed_form`); returns
       zeros."""
-    kind = ints[1]
+    solver = ints[1]
     if op >= RAW:
         v = _views(geo, ints)
         sc = held_scratch(v[1])
         for i in range(targets.shape[0]):
-            held_row(ints[0], kind, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
+            held_row(ints[0], solver, v[0], v[1], v[2], v[3], v[4], v[5], ints[3:9], ints[2],
                      v[6], v[7], targets[i], values[i], q, ok, i, sc,
                      v[17] if op == WITHIN else v[17][:0])
         return 0, 0.0, 0.0, False
-    _rows(kind, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
+    _rows(solver, geo, ints, targets, q0, held, want, step, ptol, rtol, first, last, out)
     if op == HOLD:
         return 0, 0.0, 0.0, False
     branch = int(out[0, 7])
