@@ -137,9 +137,9 @@ def precompile(robots: Sequence[str], jobs: int | None = None,
                on_done: Callable[[JobReport, int, int], None] | None = None,
                families: bool = True) -> list[JobReport]:
     """Run :func:`exercise` for each of ``robots`` in ``jobs`` processes (default: the
-    number of CPUs this process may use), in the given order, then (``families``)
-    :func:`compile_families` (job :data:`FAMILIES`). ``on_done(report, finished,
-    total)`` after each job. Returns the reports in order."""
+    number of CPUs this process may use), in the given order, and (``families``)
+    :func:`compile_families` (job :data:`FAMILIES`, started first). ``on_done(report,
+    finished, total)`` after each job. Returns the reports in order, the families' last."""
     robots = list(robots) + ([FAMILIES] if families else [])
     if jobs is None:
         jobs = (len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
@@ -149,7 +149,9 @@ def precompile(robots: Sequence[str], jobs: int | None = None,
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(max_workers=max(1, min(jobs, len(robots))),
                                                 mp_context=ctx) as pool:
-        futures = {pool.submit(_job, name): name for name in robots}
+        # (the families' job first: no robot job needs it, and it is one of the longest)
+        futures = {pool.submit(_job, name): name for name in sorted(robots,
+                                                                      key=lambda n: n != FAMILIES)}
         for fut in concurrent.futures.as_completed(futures):
             rep = fut.result()
             reports[futures[fut]] = rep
