@@ -129,6 +129,35 @@ def test_arrays_from_pickle_take_the_quick_path() -> None:
     np.testing.assert_array_equal(r.fk(q2), target)
 
 
+def test_a_robot_pickled_after_ik_solves_the_same_in_another_process(tmp_path: Path) -> None:
+    """A chain's Workspace holds this process's compiled state (the closed-form families'
+    native solver addresses among it): pickled, it comes back empty, so a robot sent to
+    another process after its IK ran rebuilds it there and gives the same answers."""
+    import pickle
+    import subprocess
+    import sys
+
+    arms = {}
+    for name in ("ur5", "panda"):
+        r = robot(name)
+        t = r.fk(sample_q(r, 1, seed=4)[0])
+        q = r.ik_all(t).q if name == "ur5" else r.ik(t).q[None]  # (the workspace is built)
+        assert r.chain.workspace.keys()
+        arms[name] = (r, t, q)
+    path = tmp_path / "arms.pkl"
+    path.write_bytes(pickle.dumps(arms))
+    code = ("import pickle, sys, numpy as np\n"
+            f"arms = pickle.loads(open({str(path)!r}, 'rb').read())\n"
+            "for name, (r, t, q) in arms.items():\n"
+            "    assert not r.chain.workspace.keys(), name\n"
+            "    got = r.ik_all(t).q if name == 'ur5' else r.ik(t).q[None]\n"
+            "    assert np.array_equal(got, q), (name, got, q)\n"
+            "print('same')\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0 and run.stdout.strip() == "same", run.stderr
+
+
 def test_ik_all_quick_path_declines_what_the_general_path_refuses_or_converts() -> None:
     """``Robot.ik_all`` of one pose: a request the quick path does not take (a read-only,
     non-contiguous or integer target, a tolerance given as an int, a strategy of another
