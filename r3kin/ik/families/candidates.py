@@ -19,10 +19,11 @@ Per target and slot (branch order of :data:`r3kin.ik.families.BRANCHES`):
 4. ``conv``: errors within the tolerances; ``keep``: converged and not within
    ``dup_tol`` (rotary joints modulo 2 pi) of an earlier kept slot.
 
-The entry points, :func:`one` for one target and :func:`batch`, hold every family (the
-family code is a value of the packed setup): compiled once, not once per family. They take
-the per-chain constants packed in one array (:func:`pack`): numba's dispatch costs per
-argument.
+The entry points, :func:`one` for one target and :func:`batch`, serve every family: they
+call the family's solver through its native address, a value of the packed setup
+(:func:`r3kin.ik.families.dispatch.solve_family`), so they are compiled once, with no
+family's code in them. They take the per-chain constants packed in one array
+(:func:`pack`): numba's dispatch costs per argument.
 """
 
 from __future__ import annotations
