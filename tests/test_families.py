@@ -271,3 +271,13 @@ def test_wrist_centre_nearest_the_three_axes(seed: int) -> None:
     x = nearest_point(h, o2)
     for d in rng.normal(size=(20, 3)) * 1e-4:
         assert cost(x) <= cost(x + d)
+
+
+def test_a_family_code_out_of_range_is_refused_by_name() -> None:
+    """The native solver of a code that names no family is refused, naming the codes (never
+    a neighbouring family's solver)."""
+    from r3kin.ik.families.dispatch import KINDS, address
+
+    for bad in (-1, len(KINDS)):
+        with pytest.raises(ValueError, match="three-parallel"):
+            address(bad)

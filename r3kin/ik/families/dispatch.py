@@ -41,10 +41,10 @@ KINDS = ("three-parallel", "spherical-parallel", "spherical-intersecting", "sphe
 #: The forward families' ``solve_one(h, p, t, i, q, ok)`` by code (the spherical
 #: shoulder's takes the box of admitted angles, ``solve_within``); the mirrored ones
 #: follow, ``mirrored.solve_one(code, ...)``.
-_FORWARD: tuple[Any, ...] = (three_parallel.solve_one, spherical_parallel.solve_one,
-            spherical_intersecting.solve_one, spherical_shoulder.solve_within,
-            spherical_general.solve_one, shoulder_general.solve_one,
-            three_inner_parallel.solve_one, first_three_parallel.solve_one)
+_FORWARD: tuple[Any, ...] = (
+    three_parallel.solve_one, spherical_parallel.solve_one, spherical_intersecting.solve_one,
+    spherical_shoulder.solve_within, spherical_general.solve_one, shoulder_general.solve_one,
+    three_inner_parallel.solve_one, first_three_parallel.solve_one)
 _BOXED = KINDS.index("spherical-shoulder")
 
 _F64P, _BOOLP = types.CPointer(types.float64), types.CPointer(types.boolean)
@@ -124,12 +124,15 @@ def address(kind: int) -> int:
     loaded on first use in this process."""
     fn = _NATIVE.get(kind)
     if fn is None:
+        if not 0 <= kind < len(KINDS):
+            raise ValueError(f"no closed-form family has code {kind!r}: the codes are "
+                             f"0..{len(KINDS) - 1}, {', '.join(KINDS)}")
         fn = _NATIVE[kind] = _native(kind)
     return int(fn.address)
 
 
-def _call_native(typingctx: Any, addr: Any, h: Any, p: Any, t: Any, n: Any, q: Any, ok: Any,
-          box: Any, nbox: Any) -> Any:
+def _call_native(typingctx: Any, addr: Any, h: Any, p: Any, t: Any, n: Any, q: Any,
+                 ok: Any, box: Any, nbox: Any) -> Any:
     """Call the solver at ``addr`` (int64) with the arrays' data pointers."""
     sig = types.void(addr, h, p, t, n, q, ok, box, nbox)
 
