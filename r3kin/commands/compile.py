@@ -26,8 +26,8 @@ follow of every IK strategy that applies, so that their kernels are compiled and
 (docs/kernels.md, "First call"). Later processes load them from the cache in well under a
 second each. --families (implied by --all) adds a job that compiles every closed-form
 family's solver, so that an arm of a family no bundled robot has finds it cached too.
-Exit status: 0 when every job ran, 1 when a kernel did not
-compile or a robot did not load, 2 on usage errors.
+Exit status: 0 when every job ran, 1 when a kernel did not compile or a robot did not
+load, 2 on usage errors.
 """
 
 

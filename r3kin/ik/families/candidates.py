@@ -40,7 +40,7 @@ from ...kernels.measure import pose_ok
 from ...kernels.rotation import Mat, log
 from .dispatch import KINDS, address, solve_family
 
-#: Family kinds by kernel code (the ``kind`` argument of :func:`candidates`).
+#: Family kinds by code (the ``kind`` argument of :func:`pack`).
 KIND_CODES = {k: i for i, k in enumerate(KINDS)}
 
 #: A root whose FK errors exceed this fraction of the tolerances is refined (step 3); one
@@ -131,7 +131,7 @@ def candidates(solver: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray,
                                + targets[i, a, 2] * home_t[2, b])
     theta = np.empty((n, 8, 6))
     exact = np.empty((n, 8), dtype=np.bool_)
-    nobox = np.empty((0, 5))
+    nobox = theta[:0, 0, :5]  # (no box of admitted angles: an empty view, no allocation)
     solve_family(solver, h, p, ft, theta, exact, nobox)
     # (an allocation costs ~80 ns, a view nothing: a single target's call is short)
     rows = np.empty((3, 1, dof))
@@ -271,23 +271,24 @@ def choose(q: np.ndarray, conv: np.ndarray, joint: np.ndarray, want: int, ref: n
 # the per-chain constants travel in one packed array built once per chain (:func:`pack`).
 # ---------------------------------------------------------------------------------------
 
-#: Header of a packed setup: kind code, dof, duplicate tolerance (rad), largest accepted
-#: target coordinate (m), the family solver's address in this process (an integer below
-#: 2**53, exact in a float); then ``h`` (18), ``p`` (21), ``home_t`` (9), ``joint``
-#: (4 dof) and the rotary mask (dof, 1.0 / 0.0).
-HEAD = 5
+#: Header of a packed setup: the family solver's address in this process (an integer
+#: below 2**53, exact in a float), dof, duplicate tolerance (rad), largest accepted target
+#: coordinate (m); then ``h`` (18), ``p`` (21), ``home_t`` (9), ``joint`` (4 dof) and the
+#: rotary mask (dof, 1.0 / 0.0).
+HEAD = 4
 
 
 def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.ndarray,
          rotary: np.ndarray, dup: float, max_coordinate: float) -> np.ndarray:
     """The constants of :func:`candidates` for one chain as one float array (see
-    :data:`HEAD`), the first argument of :func:`one` and :func:`batch`."""
+    :data:`HEAD`), the first argument of :func:`one` and :func:`batch`; ``kind`` the
+    family's code (:data:`KIND_CODES`), whose solver's address it holds."""
     dof = joint.shape[1]
     solver = address(kind)
     if solver >= 2 ** 53:  # (no platform r3kin runs on maps code that high)
         raise RuntimeError(f"the family solver's address {solver:#x} does not fit a float")
     return np.ascontiguousarray(np.concatenate([
-        [float(kind), float(dof), dup, max_coordinate, float(solver)], np.ravel(h), np.ravel(p),
+        [float(solver), float(dof), dup, max_coordinate], np.ravel(h), np.ravel(p),
         np.ravel(home_t), np.ravel(joint), np.asarray(rotary, dtype=float)]))
 
 
@@ -303,7 +304,7 @@ def _unpack(pk: np.ndarray) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np
     home_t = pk[o + 39:o + 48].reshape((3, 3))
     joint = pk[o + 48:o + 48 + 4 * dof].reshape((4, dof))
     rotary = pk[o + 48 + 4 * dof:o + 48 + 5 * dof]
-    return int(pk[4]), h, p, home_t, joint, rotary
+    return int(pk[0]), h, p, home_t, joint, rotary
 
 
 #: The operations of the single-target entry :func:`one`: every solution of one target
