@@ -52,6 +52,21 @@ def test_sp1_exact_and_least_squares(seed: int) -> None:
     assert np.all(np.linalg.norm(_ap(k, got, p) - q2, axis=1) <= best + 1e-12)
 
 
+@given(seeds, st.floats(1e-4, 1e-1))
+def test_sp1_near_its_axis_is_as_accurate_as_the_data(seed: int, off: float) -> None:
+    # p and q within `off` of k's line: the angle is fixed only to ~eps |p| / |p_perp| by
+    # the data's rounding; SP1 must not lose more (p . q - (k.p)(k.q) cancels: 1 / off
+    # times more, caught here)
+    rng = np.random.default_rng(seed)
+    k = _unit(rng)
+    p = k * rng.uniform(0.5, 2.0, (B, 1)) + off * rng.normal(size=(B, 3))
+    a = rng.uniform(-np.pi, np.pi, B)
+    got, exact = g.sp1(k, p, _ap(k, a, p))
+    perp = np.linalg.norm(p - np.sum(k * p, axis=1, keepdims=True) * k, axis=1)
+    bound = 8 * np.finfo(float).eps * np.linalg.norm(p, axis=1) / perp
+    assert exact.all() and np.all(_wrap(got - a) <= bound)
+
+
 @given(seeds)
 def test_sp4_and_sp3_contain_the_generator_and_every_root_solves(seed: int) -> None:
     rng = np.random.default_rng(seed)

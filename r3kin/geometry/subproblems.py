@@ -8,8 +8,9 @@ the equation has an exact root (within :data:`EXACT_TOL`); when it has none, the
 returned are the least-squares ones (the closest the rotation can come), as in IK-Geo.
 
 * **SP1** ``R(k, a) p = q``: the angle turning ``p`` onto ``q`` about ``k``,
-  ``a = atan2(k . (p x q), p . q - (k . p)(k . q))``; least squares: the ``a`` minimising
-  ``|R(k, a) p - q|`` (exact iff ``|p| = |q|`` and ``k . p = k . q``).
+  ``a = atan2(k . (p' x q'), p' . q')`` on the projections ``p' = p - (k . p) k``, ``q'``
+  likewise; least squares: the ``a`` minimising ``|R(k, a) p - q|`` (exact iff
+  ``|p| = |q|`` and ``k . p = k . q``).
 * **SP4** ``h . R(k, a) p = d``: with ``h . R p = (h.k)(k.p) + r cos(a - phi)``,
   ``r cos(phi) = h . p - (h.k)(k.p)``, ``r sin(phi) = h . (k x p)``, the roots are
   ``a = phi +- arccos((d - (h.k)(k.p)) / r)`` (2 roots, ``+`` first); no root: the angle
@@ -40,7 +41,11 @@ def sp1_one(k, p, q):
     """SP1: ``(a, exact)`` with ``R(k, a) p`` closest to ``q`` (rad)."""
     kp = dot(k, p)
     kq = dot(k, q)
-    a = atan2(dot(k, cross(p, q)), dot(p, q) - kp * kq)
+    # on the plane normal to k first: p . q - (k.p)(k.q) cancels when p or q lies near
+    # k (1e-12 rad lost at |p x k| ~ 0.01 |p|); the projections' subtraction loses
+    # ~1e-16 of |p| only (tests/test_geometry.py)
+    pn, qn = sub(p, scale(kp, k)), sub(q, scale(kq, k))
+    a = atan2(dot(k, cross(pn, qn)), dot(pn, qn))
     exact = abs(norm(p) - norm(q)) <= EXACT_TOL and abs(kp - kq) <= EXACT_TOL
     return a, exact
 
