@@ -19,8 +19,8 @@ The steps are the subproblem chains of :mod:`r3kin.ik.families` (Paden–Kahan /
 subproblems of :mod:`r3kin.geometry`, compiled, looping over the targets; N = 1 for a
 single target). The candidate handling is one compiled loop as well
 (:mod:`r3kin.ik.families.candidates`, single target and batch the same code): each
-candidate is checked by FK; one above half the
-tolerances is re-solved for the target compensated by its FK error and, if still above,
+candidate is checked by FK; a near one above 99 % of the tolerances takes a Gauss-Newton
+step and, if still above, is re-solved for the target compensated by its FK error and
 polished by Newton steps (so the FK-measured error reaches the requested tolerance,
 1e-12 m / 1e-12 rad if asked); each is labelled by its silhouette, e.g.
 ``"shoulder=+ elbow=- wrist=+"`` (the sign of the root taken in each two-root step;
