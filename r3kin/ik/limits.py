@@ -25,5 +25,5 @@ def wrap_into_limits(q: Array, robot: Robot, ref: Array | None = None) -> Array:
     out = np.empty_like(flat)
     kernels.wrap_batch(flat, r, np.ascontiguousarray(robot.limits[:, 0]),
                        np.ascontiguousarray(robot.limits[:, 1]),
-                       np.ascontiguousarray(robot.is_rotary), out)
+                       np.ascontiguousarray(robot.is_rotary, dtype=float), out)
     return out.reshape(q.shape)

@@ -150,9 +150,8 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
     ok = np.zeros(n, dtype=bool)
     reasons: list[str] = []
     solvers: list[str] = []
-    rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=np.bool_)
-    lo = np.ascontiguousarray(robot.limits[:, 0], dtype=float)
-    hi = np.ascontiguousarray(robot.limits[:, 1], dtype=float)
+    rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=float)
+    limits = robot.limits  # (the follow kernels' type: one compile of continue_from)
     cand = np.empty(robot.dof)
     hand = None if not semi else np.array(prev, dtype=float)  # own, writeable copies:
     flat = np.array(targets, dtype=float, order="C")  # the compiled loop's argument types
@@ -175,7 +174,7 @@ def follow(robot: Robot, poses: ArrayLike, *, strategy: str | None = None,
         q = np.asarray(res.q, dtype=float)
         success, reason = bool(res.success), str(res.reason)
         if k > 0:  # unwrap rotary joints to the previous step (continuous angles)
-            bad = continue_from(q, qs[k - 1], rotary, lo, hi, cand)
+            bad = continue_from(q, qs[k - 1], rotary, limits, cand)
             if bad < 0:
                 q = cand
             elif success:  # the continuous value leaves the limits: a 2 pi jump, refused

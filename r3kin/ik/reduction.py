@@ -162,5 +162,5 @@ def distinct_slots(q: Array, conv: Array, rotary: Array) -> Array:
     slot (compiled)."""
     keep = np.empty(conv.shape, dtype=np.bool_)
     _distinct_kernel(np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(conv),
-                     np.ascontiguousarray(rotary, dtype=np.bool_), DUPLICATE_TOL, keep)
+                     np.ascontiguousarray(rotary, dtype=float), DUPLICATE_TOL, keep)
     return keep

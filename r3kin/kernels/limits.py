@@ -1,4 +1,7 @@
-"""Joint limits modulo 2 pi and joint-space distances."""
+"""Joint limits modulo 2 pi and joint-space distances.
+
+A ``rotary`` mask (dof,) is float64 everywhere (1.0 rotary, 0.0 telescope), as the packed
+setups carry it: one compiled specialisation of each kernel here, not one per mask type."""
 
 from __future__ import annotations
 

@@ -26,19 +26,19 @@ def predict(qs: np.ndarray, k: int, semi: bool, hand: np.ndarray, out: np.ndarra
 
 
 @kernel
-def continue_from(q: np.ndarray, prev: np.ndarray, rotary: np.ndarray, lo: np.ndarray,
-                  hi: np.ndarray, out: np.ndarray) -> int:
+def continue_from(q: np.ndarray, prev: np.ndarray, rotary: np.ndarray, limits: np.ndarray,
+                  out: np.ndarray) -> int:
     """``out`` = ``q`` (dof,) with every rotary entry moved by a multiple of 2 pi to within
     pi of ``prev`` (``prev + (q - prev + pi) % 2 pi - pi``: a path's continuous angles).
-    Returns -1 when ``out`` is inside ``[lo, hi]``, else the joint whose value changed most
-    (the first of equals): continuing there leaves the limits."""
+    Returns -1 when ``out`` is inside ``limits`` (dof, 2), else the joint whose value
+    changed most (the first of equals): continuing there leaves the limits."""
     inside = True
     for j in range(q.shape[0]):
         v = q[j]
         if rotary[j]:
             v = prev[j] + (q[j] - prev[j] + math.pi) % TWO_PI - math.pi
         out[j] = v
-        inside = inside and lo[j] <= v <= hi[j]
+        inside = inside and limits[j, 0] <= v <= limits[j, 1]
     if inside:
         return -1
     bad, worst = 0, -1.0
@@ -57,8 +57,7 @@ def keep_step(clean: bool, q: np.ndarray, qs: np.ndarray, k: int, pe: float, ae:
     within the tolerances and ``limits`` (dof, 2)) continued from ``qs[k-1]`` stored in
     ``qs[k]`` with its errors ``pe`` (m) / ``ae`` (rad); False (nothing stored) when it is
     not clean or continuing leaves the limits — the per-step path's case."""
-    if not clean or continue_from(q, qs[k - 1], rotary, limits[:, 0], limits[:, 1],
-                                  cand) >= 0:
+    if not clean or continue_from(q, qs[k - 1], rotary, limits, cand) >= 0:
         return False
     copy_row(cand, qs[k])
     pe_out[k] = pe

@@ -75,7 +75,7 @@ class _Setup:
     """The compiled candidate pipeline's constant arguments for one robot (built once, in
     the chain's Workspace): family kind code, axes ``h`` (6, 3), offsets ``p`` (7, 3), the
     TCP's home rotation transposed (3, 3), the chain model, per joint offset / sign /
-    limits ``joint`` (4, dof) and the rotary mask (dof,)."""
+    limits ``joint`` (4, dof) and the rotary mask (dof,) (1.0 / 0.0)."""
 
     st: Structure
     kind: int
@@ -119,7 +119,7 @@ def _build_setup(robot: Robot) -> _Setup:
     joint = np.ascontiguousarray(np.vstack([ch.offset, ch.sign, lim[:, 0], lim[:, 1]]))
     kind = candidates.KIND_CODES[fam.kind]
     home_t = np.ascontiguousarray(st.m[:3, :3].T)
-    rotary = np.ascontiguousarray(robot.is_rotary, dtype=np.bool_)
+    rotary = np.ascontiguousarray(robot.is_rotary, dtype=float)
     return _Setup(st, kind, fam.H, fam.P, home_t, ch.model, joint, rotary,
                   np.zeros((1, robot.dof)),
                   candidates.pack(kind, fam.H, fam.P, home_t, joint, rotary, DUPLICATE_TOL,

@@ -181,7 +181,8 @@ def wrap_joint(robot: Robot, k: int, v: Array, ref: Array) -> Array:
     out = np.empty_like(flat)
     f64 = np.ascontiguousarray
     kernels.wrap_batch(flat, f64(ref.reshape(-1, 1)), f64(robot.limits[k:k + 1, 0]),
-                       f64(robot.limits[k:k + 1, 1]), f64(robot.is_rotary[k:k + 1]), out)
+                       f64(robot.limits[k:k + 1, 1]),
+                       f64(robot.is_rotary[k:k + 1], dtype=float), out)
     return out.reshape(v.shape)
 
 
@@ -209,6 +210,6 @@ def _verify(robot: Robot, q: Array, targets: Array, ref: Array | None,
     good = np.empty(m, dtype=np.bool_)
     kernel: Any = verify_batch  # a compiled dispatcher
     kernel(f64(robot.chain.model), red.joint, f64(robot.limits[:, 0]),
-           f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=np.bool_), f64(q, dtype=float),
+           f64(robot.limits[:, 1]), f64(robot.is_rotary, dtype=float), f64(q, dtype=float),
            f64(targets, dtype=float), refs, ptol, rtol, qp, good)
     return qp, good

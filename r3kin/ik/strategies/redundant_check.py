@@ -55,7 +55,7 @@ def verify_batch(model, j, lo, hi, rotary, q, targets, refs, ptol, rtol, out_q, 
     for i in range(q.shape[0]):
         out_ok[i] = verified(model, free, targets[i], q[i], refs[i], lo, hi, rotary, j,
                               ptol, rtol, sc, qn)[0]
-        out_q[i] = qn
+        copy_row(qn, out_q[i])  # (not out_q[i] = qn: numba's shape error)
 
 
 @njit(cache=True)

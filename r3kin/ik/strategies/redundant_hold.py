@@ -109,7 +109,7 @@ def _views(geo, ints):
     return (geo[0:18].reshape((6, 3)), geo[18:39].reshape((7, 3)),
             geo[39:42].reshape((1, 3)), geo[42:45].reshape((1, 3)),
             geo[45:61].reshape((4, 4)), geo[61:70].reshape((3, 3)), geo[70:77],
-            geo[77:84], geo[84:91], geo[91:98], geo[98:105] > 0.5, geo[105], lib, lib,
+            geo[77:84], geo[84:91], geo[91:98], geo[98:105], geo[105], lib, lib,
             lib, lib, lib_q, geo[106:136].reshape((6, 5)), model)
 
 

@@ -32,7 +32,7 @@ from ...geometry._vec import rot as rot3
 from ...geometry.lines import parallel_sign
 from ...geometry.turn_split import turn_split_one
 from ...kernels._jit import njit
-from ...kernels.limits import sq_distance, to_source_row
+from ...kernels.limits import copy_row, sq_distance, to_source_row
 from ...kernels.measure import measure_row
 from ...kernels.path import keep_step, predict
 from ...kernels.trig import cos_sin
@@ -127,7 +127,7 @@ def _kernel_args(robot: Robot) -> tuple[tuple[Any, ...], tuple[float, float]]:
     tr = st.tail_rows
     a, b = (float(np.linalg.norm(v)) for v in st.links[:2])
     return (np.ascontiguousarray(ch.tool, dtype=float), ch.sign.astype(float),
-            ch.offset.astype(float), ch.is_rotary.astype(np.bool_),
+            ch.offset.astype(float), ch.is_rotary.astype(float),
             robot.limits[:, 0].astype(float), robot.limits[:, 1].astype(float),
             st.z_joints.astype(np.int64), st.z_sign.astype(float), int(st.stroke),
             float(st.stroke_dir), st.shoulder.astype(float), st.links.astype(float),
@@ -281,7 +281,7 @@ def follow_steps(robot: Robot, name: str, targets: Array, qs: Array, pe: Array, 
     returns the first step left to the per-step path and the strategy's name."""
     fixed = _FIXED[name]
     args, _reach = _kernel_args(robot)
-    rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=np.bool_)
+    rotary = np.ascontiguousarray(robot.chain.is_rotary, dtype=float)
     stop = _follow_kernel(targets, qs, pe, ae, start, args, _ELBOWS[fixed],
                           _default_balls(robot)[0], robot.chain.model, robot.limits,
                           position_tol, orientation_tol, rotary)
@@ -371,7 +371,7 @@ def _scara_kernel(targets, ref, tool, sign, offset, rotary, lo, hi, z_joints, z_
             score += (1e12 if code != 0 else 0.0) + (0.0 if inside else 1e6)
             if score < best:
                 best = score
-                q_out[i] = q
+                copy_row(q, q_out[i])  # (not q_out[i] = q: numba's shape error)
                 code_out[i] = code
                 dist_out[i] = dist
                 pick_out[i, 0] = e

@@ -141,7 +141,7 @@ def follow_steps(robot: Robot, strategy: str | None, targets: Array, qs: Array, 
     setup = _setup(robot, strategy)
     g_mode, g_value, g_ref = _held(setup, strategy, axis, True)
     rotary = robot.chain.workspace.get(
-        ("planar.rotary",), lambda: np.ascontiguousarray(robot.chain.is_rotary, dtype=bool))
+        ("planar.rotary",), lambda: np.ascontiguousarray(robot.chain.is_rotary, dtype=float))
     stop = K.follow_steps(targets, qs, pe, ae, start, hand is not None,
                           setup.zero[0] if hand is None else hand, setup.combos, setup.bounds,
                           g_mode, g_value, g_ref, setup.kargs, setup.model, setup.limits,

@@ -155,5 +155,5 @@ def kernel_args(robot: Robot) -> tuple[Any, ...]:
             f(st.links, dtype=float), angs, np.linalg.norm(st.links, axis=1),
             f(st.start, dtype=float), int(st.n_catch), f(st.held, dtype=np.int64),
             f(ch.sign, dtype=float), f(ch.offset, dtype=float),
-            f(ch.is_rotary, dtype=np.bool_), f(robot.limits[:, 0], dtype=float),
+            f(ch.is_rotary, dtype=float), f(robot.limits[:, 0], dtype=float),
             f(robot.limits[:, 1], dtype=float))
