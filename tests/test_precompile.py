@@ -94,3 +94,22 @@ def test_the_families_job_leaves_nothing_to_compile_for_an_arm_not_bundled():
     _python("-c", "from r3kin.precompile import compile_families; compile_families()")
     again = _python("-c", head + _ARM + _CALLS).stdout.split()
     assert [n for n in again if not n.startswith(("r3kin.geometry.", "numba."))] == [], again
+
+
+def test_every_kernel_has_one_specialisation_in_a_process_meeting_every_robot():
+    """numba compiles a kernel once per argument type; each argument of a kernel has one
+    type at every call site (docs/kernels.md, "First call"), so a process making every
+    bundled robot's calls holds one specialisation of each r3kin kernel (a second is a
+    second compile of it and of every kernel linked into it)."""
+    code = ("import gc\n"
+            "from numba.core.registry import CPUDispatcher\n"
+            "import r3kin\n"
+            "from r3kin.precompile import exercise\n"
+            "for name in r3kin.robots():\n"
+            "    exercise(name)\n"
+            "for d in gc.get_objects():\n"
+            "    if (isinstance(d, CPUDispatcher) and len(d.overloads) > 1\n"
+            "            and d.py_func.__module__.startswith('r3kin')):\n"
+            "        print(d.py_func.__module__ + '.' + d.py_func.__qualname__,\n"
+            "              *d.overloads, sep='\\n    ')\n")
+    assert _python("-c", code).stdout == ""
