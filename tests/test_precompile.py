@@ -35,8 +35,12 @@ def test_after_compile_a_new_process_compiles_nothing():
     # a call that does not apply to the robot is skipped and named ("call/strategy: why")
     assert all("/" in s and ": " in s for s in report["skipped"]), report["skipped"]
     again = _python("-c", "from r3kin.precompile import exercise; "
-                    f"print(exercise({ROBOT!r})[0])")
-    assert again.stdout.strip() == "0", again.stdout  # every kernel loaded from the cache
+                    f"print(exercise({ROBOT!r})[0]); "
+                    "from r3kin.kernels import lm_solve; "
+                    "print([f.cache_hits for f in lm_solve._NATIVE])")
+    # every kernel loaded from the cache, the numeric solver's C-callable one too (numba
+    # reports no compile event for it)
+    assert again.stdout.split() == ["0", "[1]"], again.stdout
 
 
 FAMILY = "spherical-general"  # no bundled robot is of this family

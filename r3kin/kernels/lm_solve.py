@@ -15,7 +15,8 @@ answers.
 ``plan`` (float64): ``[0:PLAN]`` position_tol, orientation_tol, nullspace_gain, max_step
 (inf: none), hop fraction, mode (0 pose / 1 position / 2 position+yaw), max_iterations,
 restarts, burst, first lanes, library starts, seed (high, low 32 bits), n_free, dof,
-reach (m, inf: none), reach slack (m), max_jump (inf: none); then the free joints' box
+reach (m, inf: none), reach slack (m), max_jump (inf: none), the address of
+:func:`solve_target` in this process (:func:`solver_address`); then the free joints' box
 (4, n_free) rows limits lo, hi and sampling box slo, shi; the free joints' indices
 (n_free,); the fixed joints' values (dof,); the configuration returned for a target out
 of reach (dof,).
@@ -33,11 +34,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import carray, cfunc, types
+from numba.core.errors import NumbaError
 
-from ._jit import kernel
+from ._jit import KernelCompileError, kernel
 from .fk import chain_pass, unwanted
 from .lm import LAMBDA0, LAMBDA_MAX, LAMBDA_MIN, lm_step, residual, sigma_min
 from .measure import finite_rows, measure_row
+from .native import call
 from .seeds import lib_value, nearest, spread, target_key, uniforms
 
 STALL_WINDOW = 5
@@ -47,7 +51,7 @@ NEAR_PATIENCE = 2
 NEAR_STALL_FACTOR = 0.9
 MAX_BURST = 32
 ROUND_LOOPS = 10
-PLAN = 18  # header length of ``plan``
+PLAN = 19  # header length of ``plan``
 #: Columns of ``out`` after the ``dof`` joint values.
 O_SCORE, O_PE, O_AE, O_SIGMA, O_STATUS, O_ITER, O_ATT, O_JUMP, O_LIMITS = range(9)
 OUT = 9
@@ -89,28 +93,61 @@ def start(a: int, target: np.ndarray, key: np.uint64, seed: np.uint64, q0: np.nd
 
 
 @kernel
-def workspace(plan: np.ndarray, lib: np.ndarray) -> tuple:
-    """Scratch for :func:`solve_target`, allocated once per batch (or per thread's share
-    of it): the lanes' state for ``restarts + 1`` attempts and the step's buffers."""
+def _sizes(plan: np.ndarray) -> tuple[int, int, int, int, int]:
+    """``(n_free, dof, m, cap, small)``: the sizes of :func:`workspace`'s arrays."""
     nf, dof = int(plan[13]), int(plan[14])
     mode = int(plan[5])
     m = 6 if mode == 0 else (3 if mode == 1 else 4)
     cap = int(plan[7]) + 1
-    lanes = np.empty((cap, 2 * nf + m + 5))
-    jacs = np.empty((cap, m, nf))
-    flags = np.empty((cap, 3), dtype=np.int64)
-    small = np.empty(6 * nf + 2 * nf * nf + m + m * nf + 2 * cap + 16 + 4 * 4 + 6 * dof + dof)
-    lib_idx = np.empty(max(cap, 1), dtype=np.int64)
-    free = plan[PLAN + 4 * nf:PLAN + 5 * nf].astype(np.int64)
-    return lanes, jacs, flags, small, lib_idx, free
+    return nf, dof, m, cap, 6 * nf + 2 * nf * nf + m + m * nf + 2 * cap + 32 + 7 * dof
 
 
 @kernel
-def solve_target(targets: np.ndarray, t: int, q0: np.ndarray, has_q0: bool,
-                 model: np.ndarray, plan: np.ndarray, lib: np.ndarray, out: np.ndarray,
-                 ws: tuple) -> None:
+def workspace(plan: np.ndarray, lib: np.ndarray) -> tuple:
+    """Scratch for :func:`solve_target`, allocated once per batch (or per thread's share
+    of it): the lanes' state for ``restarts + 1`` attempts and the step's buffers."""
+    nf, _dof, m, cap, small = _sizes(plan)
+    lanes = np.empty((cap, 2 * nf + m + 5))
+    jacs = np.empty((cap, m, nf))
+    flags = np.empty((cap, 3), dtype=np.int64)
+    lib_idx = np.empty(max(cap, 1), dtype=np.int64)
+    free = plan[PLAN + 4 * nf:PLAN + 5 * nf].astype(np.int64)
+    return lanes, jacs, flags, np.empty(small), lib_idx, free
+
+
+@kernel
+def _arrays(targets, n, q0, nq0, model, nrows, plan, nplan, lib, nlib, out, ncols, lanes,
+            jacs, flags, small, lib_idx, free):
+    """:func:`solve_target`'s arguments as arrays (views of the pointers; shapes from the
+    plan). (A kernel of its own: ``carray`` in the C-callable solver itself compiles again
+    in every process.)"""
+    pl = carray(plan, (nplan,))
+    nf, _dof, m, cap, size = _sizes(pl)
+    return (carray(targets, (n, 4, 4)), carray(q0, (nq0,)), carray(model, (nrows, 10)), pl,
+            carray(lib, (nlib,)), carray(out, (n, ncols)),
+            (carray(lanes, (cap, 2 * nf + m + 5)), carray(jacs, (cap, m, nf)),
+             carray(flags, (cap, 3)), carray(small, (size,)),
+             carray(lib_idx, (max(cap, 1),)), carray(free, (nf,))))
+
+
+_F64P, _I64P, _I64 = types.CPointer(types.float64), types.CPointer(types.int64), types.int64
+#: The C signature of :func:`solve_target`: ``targets`` (n, 4, 4), ``t``, ``q0`` (nq0,),
+#: ``model`` (nrows, 10), ``plan``, ``lib``, ``out`` (n, ncols) and the scratch of
+#: :func:`workspace` (lanes, jacs, flags, small, lib_idx, free), each a data pointer.
+SIGNATURE = types.void(_F64P, _I64, _I64, _F64P, _I64, _F64P, _I64, _F64P, _I64, _F64P, _I64,
+                       _F64P, _I64, _F64P, _F64P, _I64P, _F64P, _I64P, _I64P)
+
+
+def solve_target(targets_p, n, t, q0_p, nq0, model_p, nrows, plan_p, nplan, lib_p, nlib,
+                 out_p, ncols, lanes_p, jacs_p, flags_p, small_p, idx_p, free_p):
     """Multi-start LM for ``targets[t]`` (see the module docstring) into ``out[t]``;
-    ``q0`` (dof,) (ignored unless ``has_q0``); ``ws`` from :func:`workspace`."""
+    ``q0`` (dof,) or (0,): none. Compiled as a C-callable kernel (:data:`SIGNATURE`, every
+    array a data pointer, :func:`solver_address`): the batch entry calls it by address,
+    so its code is optimised once, not again inside the entry (:mod:`.native`)."""
+    targets, q0, model, plan, lib, out, ws = _arrays(
+        targets_p, n, q0_p, nq0, model_p, nrows, plan_p, nplan, lib_p, nlib, out_p, ncols,
+        lanes_p, jacs_p, flags_p, small_p, idx_p, free_p)
+    has_q0 = nq0 > 0
     lanes, jacs, flags, small, lib_idx, free = ws
     target = targets[t]
     ptol, rtol, gain, max_step, hop = plan[0], plan[1], plan[2], plan[3], plan[4]
@@ -362,14 +399,39 @@ def solve_batch(targets: np.ndarray, q0: np.ndarray, model: np.ndarray, plan: np
                 lib: np.ndarray, limits: np.ndarray, out: np.ndarray) -> None:
     """:func:`solve_target` for each of ``targets`` (N, 4, 4), one thread, and the
     verdict's measurements of each answer (:func:`_verdict`); ``q0`` (N, dof) or (1, 0)
-    for none; ``limits`` (dof, 2); ``out`` (N, dof + OUT). One target is N = 1; a large
-    batch runs on parts in Python threads (:func:`r3kin.kernels.threads.split`: the
-    kernel drops the GIL)."""
-    ws = workspace(plan, lib)
-    has_q0 = q0.shape[1] > 0
+    for none; ``limits`` (dof, 2); ``out`` (N, dof + OUT); every array C-contiguous; the
+    solver's address is ``plan[PLAN - 1]`` (:func:`solver_address`). One target is N = 1;
+    a large batch runs on parts in Python threads (:func:`r3kin.kernels.threads.split`:
+    the kernel drops the GIL)."""
+    lanes, jacs, flags, small, lib_idx, free = workspace(plan, lib)
+    solver = int(plan[PLAN - 1])
+    n = targets.shape[0]
     q1 = np.empty((1, out.shape[1] - OUT))
     pose = np.empty((1, 4, 4))
-    for t in range(targets.shape[0]):
-        solve_target(targets, t, q0[min(t, q0.shape[0] - 1)], has_q0, model, plan, lib,
-                     out, ws)
+    for t in range(n):
+        row = q0[min(t, q0.shape[0] - 1)]
+        call(solver, (targets, n, t, row, row.shape[0], model, model.shape[0], plan,
+                      plan.shape[0], lib, lib.shape[0], out, out.shape[1], lanes, jacs,
+                      flags, small, lib_idx, free))
         _verdict(out, t, targets[t], model, limits, int(plan[5]), q1, pose)
+
+
+_NATIVE: list[object] = []  # the compiled solve_target of this process
+
+
+def solver_address() -> int:
+    """The native address of :func:`solve_target` in this process (compiled, or loaded
+    from the disk cache, on first use): the last slot of a plan's header. Raises
+    :class:`~r3kin.kernels._jit.KernelCompileError` (one line) when numba cannot compile
+    it."""
+    if not _NATIVE:
+        try:
+            _NATIVE.append(cfunc(SIGNATURE, cache=True)(solve_target))
+        except NumbaError as exc:
+            line = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+            raise KernelCompileError(f"numba could not compile r3kin kernel 'solve_target': "
+                                     f"{line}") from None
+    addr = int(_NATIVE[0].address)  # type: ignore[attr-defined]
+    if addr >= 2 ** 53:  # (a plan is float64; no platform r3kin runs on maps code there)
+        raise RuntimeError(f"the numeric solver's address {addr:#x} does not fit a float")
+    return addr

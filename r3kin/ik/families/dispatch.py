@@ -5,9 +5,10 @@ Each family's ``solve_one`` is wrapped, on first use, in a C-callable kernel
 ``solve(h, p, t, n, q, ok, box, nbox)`` with the (6, 3), (7, 3), (n, 4, 4), (n, 8, 6),
 (n, 8) and (nbox, 5) arrays as data pointers (C-contiguous). :func:`address` gives its
 address; the compiled callers (the candidate loop, the redundant hold) hold the address as
-a run-time value and call it through :func:`solve_family`. So those callers are compiled
-once for every family without any family's solver in their code, and a process compiles
-the solvers of the families it meets only (docs/kernels.md, "First call").
+a run-time value and call it through :func:`solve_family` (:mod:`r3kin.kernels.native`).
+So those callers are compiled once for every family without any family's solver in their
+code, and a process compiles the solvers of the families it meets only (docs/kernels.md,
+"First call").
 """
 
 from __future__ import annotations
@@ -15,12 +16,12 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from llvmlite import ir
 from numba import carray, cfunc, types
 from numba.core.errors import TypingError
-from numba.extending import intrinsic, overload
+from numba.extending import overload
 
 from ...kernels._jit import njit
+from ...kernels.native import call
 from . import (
     first_three_parallel,
     mirrored,
@@ -131,37 +132,10 @@ def address(kind: int) -> int:
     return int(fn.address)
 
 
-def _call_native(typingctx: Any, addr: Any, h: Any, p: Any, t: Any, n: Any, q: Any,
-                 ok: Any, box: Any, nbox: Any) -> Any:
-    """Call the solver at ``addr`` (int64) with the arrays' data pointers."""
-    sig = types.void(addr, h, p, t, n, q, ok, box, nbox)
-
-    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
-        tys = signature.args
-        f64p = context.get_value_type(_F64P)
-        boolp = context.get_value_type(_BOOLP)
-
-        def data(i: int, to: Any) -> Any:
-            arr = context.make_array(tys[i])(context, builder, value=args[i])
-            return builder.bitcast(arr.data, to)
-
-        fnty = ir.FunctionType(ir.VoidType(), [f64p, f64p, f64p, ir.IntType(64), f64p, boolp,
-                                               f64p, ir.IntType(64)])
-        fp = builder.inttoptr(args[0], fnty.as_pointer())
-        builder.call(fp, [data(1, f64p), data(2, f64p), data(3, f64p), args[4],
-                          data(5, f64p), data(6, boolp), data(7, f64p), args[8]])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
-
-_call: Any = intrinsic(_call_native)
-
-
 @njit(cache=True)
 def solve_family(addr, h, p, t, q, ok, box):
     """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) by the family
     solver at ``addr`` (:func:`address`); ``h`` (6, 3), ``p`` (7, 3) its axes and offsets;
     ``box`` (K, 5) the spherical shoulder's admitted angles (K = 0: all; the other
     families ignore it). Every array C-contiguous."""
-    _call(addr, h, p, t, t.shape[0], q, ok, box, box.shape[0])
+    call(addr, (h, p, t, t.shape[0], q, ok, box, box.shape[0]))

@@ -203,7 +203,8 @@ def _make_plan(robot: Robot, has_q0: bool, options: dict[str, Any]) -> _Plan:
                o["nullspace_gain"], np.inf if max_step is None else max_step, HOP,
                _MODES[mode], o["max_iterations"], restarts, o["burst"], first, LIBRARY_STARTS,
                s >> 32, s & 0xFFFFFFFF, prob.free.size, robot.dof, prob.reach,
-               max(ptol, 1e-9), np.inf if max_jump is None else max_jump)
+               max(ptol, 1e-9), np.inf if max_jump is None else max_jump,
+               _ls.solver_address())
     par = np.concatenate([head, prob.box.ravel(), prob.free, prob.q_fixed, prob.q_base])
     return _Plan(prob, np.ascontiguousarray(par, dtype=float), lib, mode,
                  o["max_iterations"], o["timeout"], max_jump, bool(o["continuity"]), robot.dof)
