@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .kernels import native
 from .kernels._jit import KernelCompileError
 
 if TYPE_CHECKING:
@@ -75,6 +76,7 @@ def exercise(name: str) -> tuple[int, tuple[str, ...]]:
         except _NOT_APPLICABLE as exc:
             skipped.append(f"{what}: {_first_line(exc)}")
 
+    c_before = native.compiled  # (C-callable kernels: no compile events)
     with event.install_recorder("numba:compile") as rec:
         robot = load(name)
         qs = _configurations(robot, 3)
@@ -91,7 +93,7 @@ def exercise(name: str) -> tuple[int, tuple[str, ...]]:
             attempt(f"ik q0/{label}", robot.ik, target, q0=qs[0], strategy=strategy)
             attempt(f"ik_all/{label}", robot.ik_all, target, strategy=strategy)
             attempt(f"ik_all batch/{label}", robot.ik_all, targets, strategy=strategy)
-    compiled = sum(1 for _, ev in rec.buffer if ev.is_start)
+    compiled = sum(1 for _, ev in rec.buffer if ev.is_start) + native.compiled - c_before
     return compiled, tuple(skipped)
 
 
@@ -108,18 +110,14 @@ def compile_families() -> tuple[int, tuple[str, ...]]:
     (:func:`r3kin.ik.families.dispatch.address`), so that an arm of a family no bundled
     robot has finds it cached. Returns the number of kernels compiled and ``()``."""
     from numba.core import event
-    from numba.core.errors import NumbaError
 
     from .ik.families.dispatch import KINDS, address
 
+    c_before = native.compiled
     with event.install_recorder("numba:compile") as rec:
-        for kind, name in enumerate(KINDS):
-            try:
-                address(kind)
-            except NumbaError as exc:
-                raise KernelCompileError(f"numba could not compile the {name} family's "
-                                         f"solver: {_first_line(exc)}") from None
-    return sum(1 for _, ev in rec.buffer if ev.is_start), ()
+        for kind in range(len(KINDS)):
+            address(kind)  # (a failure: KernelCompileError, one line)
+    return sum(1 for _, ev in rec.buffer if ev.is_start) + native.compiled - c_before, ()
 
 
 def _job(name: str) -> JobReport:

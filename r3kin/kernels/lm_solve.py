@@ -34,14 +34,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import carray, cfunc, types
-from numba.core.errors import NumbaError
+from numba import carray, types
 
-from ._jit import KernelCompileError, kernel
+from ._jit import kernel
 from .fk import chain_pass, unwanted
 from .lm import LAMBDA0, LAMBDA_MAX, LAMBDA_MIN, lm_step, residual, sigma_min
 from .measure import finite_rows, measure_row
-from .native import call
+from .native import address_of, c_kernel, call
 from .seeds import lib_value, nearest, spread, target_key, uniforms
 
 STALL_WINDOW = 5
@@ -425,13 +424,5 @@ def solver_address() -> int:
     :class:`~r3kin.kernels._jit.KernelCompileError` (one line) when numba cannot compile
     it."""
     if not _NATIVE:
-        try:
-            _NATIVE.append(cfunc(SIGNATURE, cache=True)(solve_target))
-        except NumbaError as exc:
-            line = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
-            raise KernelCompileError(f"numba could not compile r3kin kernel 'solve_target': "
-                                     f"{line}") from None
-    addr = int(_NATIVE[0].address)  # type: ignore[attr-defined]
-    if addr >= 2 ** 53:  # (a plan is float64; no platform r3kin runs on maps code there)
-        raise RuntimeError(f"the numeric solver's address {addr:#x} does not fit a float")
-    return addr
+        _NATIVE.append(c_kernel(SIGNATURE, solve_target, "solve_target"))
+    return address_of(_NATIVE[0])

@@ -15,13 +15,45 @@ arrays).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from llvmlite import ir
-from numba import types
+from numba import cfunc, types
 from numba.core import cgutils
-from numba.core.errors import TypingError
+from numba.core.errors import NumbaError, TypingError
 from numba.extending import intrinsic
+
+from ._jit import KernelCompileError
+
+#: C-callable kernels compiled (not loaded from the disk cache) in this process: numba
+#: reports no compile event for them (``r3kin compile`` adds this count to its own).
+compiled = 0
+
+
+def c_kernel(signature: Any, fn: Callable[..., Any], name: str) -> Any:
+    """``numba.cfunc(signature, cache=True)(fn)``: compiled now, or loaded from the disk
+    cache. Raises :class:`~r3kin.kernels._jit.KernelCompileError` (one line naming numba
+    and ``name``) when numba cannot compile it."""
+    global compiled
+    try:
+        c = cfunc(signature, cache=True)(fn)
+    except NumbaError as exc:
+        line = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise KernelCompileError(f"numba could not compile r3kin kernel {name!r}: {line}"
+                                 ) from None
+    compiled += c.cache_hits == 0
+    return c
+
+
+def address_of(c: Any) -> int:
+    """The native address of the C-callable kernel ``c``, checked to fit a float64 (the
+    packed setups that carry it are float arrays; no platform r3kin runs on maps code
+    above 2**53)."""
+    addr = int(c.address)
+    if addr >= 2 ** 53:
+        raise RuntimeError(f"a compiled kernel's address {addr:#x} does not fit a float")
+    return addr
 
 
 def _call(typingctx: Any, addr: Any, args: Any) -> Any:

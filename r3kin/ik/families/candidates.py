@@ -284,9 +284,7 @@ def pack(kind: int, h: np.ndarray, p: np.ndarray, home_t: np.ndarray, joint: np.
     :data:`HEAD`), the first argument of :func:`one` and :func:`batch`; ``kind`` the
     family's code (:data:`KIND_CODES`), whose solver's address it holds."""
     dof = joint.shape[1]
-    solver = address(kind)
-    if solver >= 2 ** 53:  # (no platform r3kin runs on maps code that high)
-        raise RuntimeError(f"the family solver's address {solver:#x} does not fit a float")
+    solver = address(kind)  # (below 2**53: exact in a float, native.address_of)
     return np.ascontiguousarray(np.concatenate([
         [float(solver), float(dof), dup, max_coordinate], np.ravel(h), np.ravel(p),
         np.ravel(home_t), np.ravel(joint), np.asarray(rotary, dtype=float)]))

@@ -16,12 +16,12 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from numba import carray, cfunc, types
+from numba import carray, types
 from numba.core.errors import TypingError
 from numba.extending import overload
 
 from ...kernels._jit import njit
-from ...kernels.native import call
+from ...kernels.native import address_of, c_kernel, call
 from . import (
     first_three_parallel,
     mirrored,
@@ -114,7 +114,7 @@ def _native(kind: int) -> Any:
         for i in range(n):
             _blank(Q, OK, i)
             _solve_one(kind, H, P, T, i, Q, OK, B)
-    return cfunc(SIGNATURE, cache=True)(run)
+    return c_kernel(SIGNATURE, run, f"{KINDS[kind]} family's solver")
 
 
 _NATIVE: dict[int, Any] = {}  # the compiled solvers of this process, by family code
@@ -129,7 +129,7 @@ def address(kind: int) -> int:
             raise ValueError(f"no closed-form family has code {kind!r}: the codes are "
                              f"0..{len(KINDS) - 1}, {', '.join(KINDS)}")
         fn = _NATIVE[kind] = _native(kind)
-    return int(fn.address)
+    return address_of(fn)
 
 
 @njit(cache=True)
