@@ -7,7 +7,9 @@
 * :mod:`.lm` — pose error, the damped box-constrained Levenberg-Marquardt step;
 * :mod:`.lm_solve` — the whole multi-start numeric IK solve of one target or a batch;
 * :mod:`.seeds` — its starts: the seed library's nearest poses, counter-based restarts;
-* :mod:`.measure` — the IK verdict's FK-measured errors and limit test, the target check.
+* :mod:`.measure` — the IK verdict's FK-measured errors and limit test, the target check;
+* :mod:`.native` — a C-callable kernel and the call through its address (compiled once,
+  linked into no caller).
 
 Kernels never see a ``Robot``; the chain's array (:class:`r3kin.chain.Chain` ``model``)
 is their input. Compiled on first use and cached on disk
