@@ -281,3 +281,27 @@ def test_a_family_code_out_of_range_is_refused_by_name() -> None:
     for bad in (-1, len(KINDS)):
         with pytest.raises(ValueError, match="three-parallel"):
             address(bad)
+
+
+def test_the_native_solver_call_reads_strided_inputs_by_value_and_refuses_strided_outputs():
+    """A family's solver is called through its address with data pointers
+    (``dispatch.solve_family``): strided inputs give the contiguous inputs' roots, a
+    strided output is refused (it could only be written wrongly)."""
+    from r3kin.ik.families import dispatch
+    from r3kin.ik.strategies import analytic
+
+    rob = robot("puma560")
+    s = analytic._setup(rob)
+    addr = dispatch.address(s.kind)
+    t = rob.fk(sample_q(rob, 4, seed=8))
+    wide = np.zeros((4, 4, 8))
+    wide[:, :, ::2] = t
+    box = np.empty((0, 5))
+    q = [np.empty((4, 8, 6)) for _ in range(2)]
+    ok = [np.empty((4, 8), dtype=bool) for _ in range(2)]
+    dispatch.solve_family(addr, s.h, s.p, t, q[0], ok[0], box)
+    dispatch.solve_family(addr, np.asfortranarray(s.h), s.p, wide[:, :, ::2], q[1], ok[1], box)
+    np.testing.assert_array_equal(q[0], q[1])
+    assert ok[0].all() and np.array_equal(ok[0], ok[1])
+    with pytest.raises(ValueError, match="C-contiguous"):
+        dispatch.solve_family(addr, s.h, s.p, t, np.empty((4, 8, 12))[:, :, ::2], ok[0], box)

@@ -418,3 +418,32 @@ def test_newton_polish_makes_near_solutions_exact(name: str, held: int) -> None:
     if held >= 0:
         np.testing.assert_array_equal(out[:, held], start[:, held])
     np.testing.assert_array_equal(out[-1], start[-1])
+
+
+def test_the_compiled_solve_reads_strided_inputs_by_value_and_refuses_a_strided_out() -> None:
+    """The solve of one target is called through its address with data pointers: the batch
+    entry makes strided inputs contiguous (same answers) and refuses an ``out`` it could
+    only write wrongly."""
+    from r3kin import kernels
+    from r3kin.kernels import lm_solve
+
+    rob = robot("ur5")
+    dof = rob.dof
+    targets = rob.fk(sample_q(rob, 3, seed=2))
+    q0 = sample_q(rob, 3, seed=3)
+    plan = numeric._plan(rob, True, {})
+    wide_t = np.zeros((3, 4, 8))
+    wide_t[:, :, ::2] = targets
+    wide_q = np.zeros((3, 2 * dof))
+    wide_q[:, ::2] = q0
+    outs = [np.empty((3, dof + lm_solve.OUT)) for _ in range(2)]
+    args = (rob.chain.model, plan.par, plan.lib, rob.limits)
+    kernels.solve_batch(targets, q0, *args, outs[0])
+    kernels.solve_batch(wide_t[:, :, ::2], wide_q[:, ::2], *args, outs[1])
+    np.testing.assert_array_equal(outs[0], outs[1])
+    assert np.all(outs[0][:, dof + lm_solve.O_STATUS] == 1.0)
+    with pytest.raises(ValueError, match="C-contiguous"):
+        kernels.solve_batch(targets, q0, *args, np.empty((3, 2 * (dof + lm_solve.OUT)))[:, ::2])
+    # and through the API: a strided q0 is the same request as its contiguous copy
+    one = rob.ik(targets[0], q0=wide_q[0, ::2], strategy="numeric")
+    assert np.array_equal(one.q, rob.ik(targets[0], q0=q0[0], strategy="numeric").q)

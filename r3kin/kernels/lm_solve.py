@@ -398,10 +398,16 @@ def solve_batch(targets: np.ndarray, q0: np.ndarray, model: np.ndarray, plan: np
                 lib: np.ndarray, limits: np.ndarray, out: np.ndarray) -> None:
     """:func:`solve_target` for each of ``targets`` (N, 4, 4), one thread, and the
     verdict's measurements of each answer (:func:`_verdict`); ``q0`` (N, dof) or (1, 0)
-    for none; ``limits`` (dof, 2); ``out`` (N, dof + OUT); every array C-contiguous; the
-    solver's address is ``plan[PLAN - 1]`` (:func:`solver_address`). One target is N = 1;
-    a large batch runs on parts in Python threads (:func:`r3kin.kernels.threads.split`:
-    the kernel drops the GIL)."""
+    for none; ``limits`` (dof, 2); ``out`` (N, dof + OUT), C-contiguous (the inputs are
+    copied when not: the solver reads data pointers); the solver's address is
+    ``plan[PLAN - 1]`` (:func:`solver_address`). One target is N = 1; a large batch runs on
+    parts in Python threads (:func:`r3kin.kernels.threads.split`: the kernel drops the
+    GIL)."""
+    if not out.flags.c_contiguous:
+        raise ValueError("solve_batch writes `out` through its data pointer: C-contiguous")
+    targets, q0 = np.ascontiguousarray(targets), np.ascontiguousarray(q0)  # (no copy when
+    model, plan, lib = (np.ascontiguousarray(model), np.ascontiguousarray(plan),  # C)
+                        np.ascontiguousarray(lib))
     lanes, jacs, flags, small, lib_idx, free = workspace(plan, lib)
     solver = int(plan[PLAN - 1])
     n = targets.shape[0]

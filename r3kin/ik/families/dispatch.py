@@ -137,5 +137,11 @@ def solve_family(addr, h, p, t, q, ok, box):
     """``q`` (N, 8, 6) rad and ``ok`` (N, 8) for targets ``t`` (N, 4, 4) by the family
     solver at ``addr`` (:func:`address`); ``h`` (6, 3), ``p`` (7, 3) its axes and offsets;
     ``box`` (K, 5) the spherical shoulder's admitted angles (K = 0: all; the other
-    families ignore it). Every array C-contiguous."""
+    families ignore it). ``q`` and ``ok`` C-contiguous (written through their data
+    pointers); the inputs are copied when not (no copy when they are)."""
+    if not (q.flags.c_contiguous and ok.flags.c_contiguous):
+        raise ValueError("solve_family writes `q` and `ok` through their data pointers: "
+                         "C-contiguous")
+    h, p, t, box = (np.ascontiguousarray(h), np.ascontiguousarray(p),
+                    np.ascontiguousarray(t), np.ascontiguousarray(box))
     call(addr, (h, p, t, t.shape[0], q, ok, box, box.shape[0]))

@@ -381,7 +381,8 @@ def solve_one(robot: Robot, target: Array, q0: Array | None = None, **options: A
     plan = _plan(robot, q0 is not None, options)
     _check_q0(plan, q0)
     dof = plan.dof
-    q0a = None if q0 is None else np.asarray(q0, float).reshape(1, dof)
+    q0a = None if q0 is None else np.require(np.asarray(q0, float).reshape(1, dof),
+                                             requirements=("C", "W"))
     targets = np.ascontiguousarray(target, dtype=float)[None]
     out, n_tried, timeout = _run(robot, targets, q0a, plan)
     if n_tried == 0:
