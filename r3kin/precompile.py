@@ -30,9 +30,9 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class JobReport:
-    """One job: its name (the robot), wall seconds, the kernels
-    compiled (not loaded from the cache) and the calls skipped because they do not apply
-    (``"ik_all batch/scara: ..."``)."""
+    """One job: its name (the robot, or :data:`FAMILIES`), wall seconds, the kernels
+    compiled (not loaded from the cache; the C-callable ones included) and the calls
+    skipped because they do not apply (``"ik_all batch/scara: ..."``)."""
 
     job: str
     seconds: float
